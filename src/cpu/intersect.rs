@@ -1,0 +1,190 @@
+//! Robust ray/primitive intersection in f64 for the reference tracer.
+//!
+//! Same algorithms as the kernel (`shaders/intersect.wgsl`), chosen for stability rather than
+//! speed, so that the reference is trustworthy on the hard cases of `tests/stability.rs`:
+//! - spheres: Ray Tracing Gems ch. 7 ("Precision Improvements for Ray/Sphere Intersection"):
+//!   the discriminant as `r^2 - |f - (f.d) d|^2` and the root pair `q`, `c/q`;
+//! - triangles: watertight (Woop, Benthin, Wald 2013, as in pbrt-v4): no ray slips between two
+//!   triangles that share an edge;
+//! - planes: no division unless the quotient is known to be finite and below `T_MAX`.
+//!
+//! Every hit point is re-projected onto its surface and carries an absolute error bound `err`;
+//! secondary rays start at `p + err * n` on the side they leave toward (`offset_origin`), the
+//! error-bound offset of pbrt-v4 (Pharr, Jakob, Humphreys, 4th ed., sec. 6.8). That replaces the
+//! book's fixed `kEpsilon` (1e-3, 1e-4), which is too large near the origin and, in f32, smaller
+//! than one ulp beyond |x| = 2048.
+
+use glam::DVec3;
+
+use crate::camera::Ray;
+use crate::scene::{Plane, Scene, Sphere, Triangle};
+
+/// The farthest hit any ray accepts: large, finite (the kernel may assume finite math).
+pub const T_MAX: f64 = 1e30;
+
+/// Unit roundoff of f64.
+const EPS: f64 = f64::EPSILON * 0.5;
+/// Error-bound multiplier: generous over the few operations each re-projection takes, so the
+/// offset origin is certainly on the intended side of the surface.
+const ERR_K: f64 = 64.0;
+
+#[derive(Clone, Copy, Debug)]
+pub struct Hit {
+    pub t: f64,
+    /// Re-projected onto the surface.
+    pub p: DVec3,
+    /// Geometric unit normal (as stored, not yet flipped toward the ray).
+    pub ng: DVec3,
+    /// Shading unit normal: interpolated vertex normals on smooth triangles, else `ng`.
+    pub ns: DVec3,
+    /// Absolute error bound on each component of `p`.
+    pub err: f64,
+    pub material: u32,
+}
+
+fn max_abs(v: DVec3) -> f64 {
+    v.abs().max_element()
+}
+
+/// The origin for a ray leaving hit point `p` in direction `dir`: pushed by the error bound
+/// along the geometric normal to the side `dir` points to.
+pub fn offset_origin(h: &Hit, dir: DVec3) -> DVec3 {
+    let d = h.ng.abs().dot(DVec3::splat(h.err));
+    let side = if h.ng.dot(dir) < 0.0 { -1.0 } else { 1.0 };
+    h.p + side * d * h.ng
+}
+
+pub fn sphere(s: &Sphere, ray: &Ray, t_max: f64) -> Option<Hit> {
+    // Ray Tracing Gems ch. 7: with unit d, b = f.d and the discriminant r^2 - |f - b d|^2 does
+    // not cancel catastrophically when the sphere is small and far away.
+    let f = ray.o - s.center;
+    let b = f.dot(ray.d);
+    let l = f - b * ray.d;
+    let disc = s.radius * s.radius - l.dot(l);
+    if disc < 0.0 {
+        return None;
+    }
+    let c = f.dot(f) - s.radius * s.radius;
+    let q = -b - disc.sqrt().copysign(b);
+    // Roots c/q and q (a = 1); q = 0 only when b = 0 and disc = 0 (tangent through the centre
+    // plane), where both roots are 0.
+    let (mut t0, mut t1) = if q != 0.0 { (c / q, q) } else { (0.0, 0.0) };
+    if t0 > t1 {
+        std::mem::swap(&mut t0, &mut t1);
+    }
+    let t = if t0 > 0.0 { t0 } else { t1 };
+    if !(t > 0.0 && t < t_max) {
+        return None;
+    }
+    let raw = ray.o + t * ray.d;
+    let n = (raw - s.center) / s.radius;
+    let n = if n.length_squared() > 0.0 { n.normalize() } else { DVec3::Y };
+    let p = s.center + s.radius * n;
+    let err = ERR_K * EPS * (max_abs(s.center) + s.radius);
+    Some(Hit { t, p, ng: n, ns: n, err, material: s.material })
+}
+
+pub fn plane(pl: &Plane, ray: &Ray, t_max: f64) -> Option<Hit> {
+    let denom = ray.d.dot(pl.normal);
+    let num = (pl.point - ray.o).dot(pl.normal);
+    // t = num / denom, only when that is positive and below t_max: checked without dividing,
+    // so a ray parallel to the plane (denom = 0, or tiny) never produces inf or garbage.
+    if denom == 0.0 || num * denom <= 0.0 || num.abs() >= t_max * denom.abs() {
+        return None;
+    }
+    let t = num / denom;
+    let raw = ray.o + t * ray.d;
+    let p = raw - (raw - pl.point).dot(pl.normal) * pl.normal;
+    let err = ERR_K * EPS * (max_abs(p) + max_abs(pl.point));
+    Some(Hit { t, p, ng: pl.normal, ns: pl.normal, err, material: pl.material })
+}
+
+/// The permutation that makes the ray direction's largest component z (Woop et al. sec. 3).
+pub fn max_dim(d: DVec3) -> usize {
+    let a = d.abs();
+    if a.x > a.y {
+        if a.x > a.z { 0 } else { 2 }
+    } else if a.y > a.z {
+        1
+    } else {
+        2
+    }
+}
+
+pub fn triangle(tri: &Triangle, ray: &Ray, t_max: f64) -> Option<Hit> {
+    // Watertight ray/triangle (Woop, Benthin, Wald 2013; pbrt-v4 Triangle::Intersect).
+    let kz = max_dim(ray.d);
+    let kx = (kz + 1) % 3;
+    let ky = (kx + 1) % 3;
+    let perm = |v: DVec3| DVec3::new(v[kx], v[ky], v[kz]);
+    let d = perm(ray.d);
+    let (sx, sy, sz) = (-d.x / d.z, -d.y / d.z, 1.0 / d.z);
+    let shear = |v: DVec3| {
+        let v = perm(v - ray.o);
+        DVec3::new(v.x + sx * v.z, v.y + sy * v.z, v.z)
+    };
+    let (p0, p1, p2) = (shear(tri.v[0]), shear(tri.v[1]), shear(tri.v[2]));
+    let e0 = p1.x * p2.y - p1.y * p2.x;
+    let e1 = p2.x * p0.y - p2.y * p0.x;
+    let e2 = p0.x * p1.y - p0.y * p1.x;
+    if (e0 < 0.0 || e1 < 0.0 || e2 < 0.0) && (e0 > 0.0 || e1 > 0.0 || e2 > 0.0) {
+        return None;
+    }
+    let det = e0 + e1 + e2;
+    if det == 0.0 {
+        return None;
+    }
+    let (z0, z1, z2) = (p0.z * sz, p1.z * sz, p2.z * sz);
+    let t_scaled = e0 * z0 + e1 * z1 + e2 * z2;
+    // t = t_scaled / det must lie in (0, t_max): compare before dividing, with det's sign.
+    if det < 0.0 && (t_scaled >= 0.0 || t_scaled <= t_max * det) {
+        return None;
+    }
+    if det > 0.0 && (t_scaled <= 0.0 || t_scaled >= t_max * det) {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let (b0, b1, b2) = (e0 * inv, e1 * inv, e2 * inv);
+    let t = t_scaled * inv;
+    let p = b0 * tri.v[0] + b1 * tri.v[1] + b2 * tri.v[2];
+    let ng = (tri.v[1] - tri.v[0]).cross(tri.v[2] - tri.v[0]).normalize();
+    let ns = match tri.normals {
+        Some(n) => {
+            let s = b0 * n[0] + b1 * n[1] + b2 * n[2];
+            if s.length_squared() > 0.0 { s.normalize() } else { ng }
+        }
+        None => ng,
+    };
+    let scale = b0.abs() * max_abs(tri.v[0]) + b1.abs() * max_abs(tri.v[1]) + b2.abs() * max_abs(tri.v[2]);
+    let err = ERR_K * EPS * scale;
+    Some(Hit { t, p, ng, ns, err, material: tri.material })
+}
+
+/// The closest hit along `ray` before `t_max`, over every object (brute force).
+pub fn closest_hit(scene: &Scene, ray: &Ray) -> Option<Hit> {
+    let mut best: Option<Hit> = None;
+    let mut t_max = T_MAX;
+    let mut take = |h: Option<Hit>, t_max: &mut f64| {
+        if let Some(h) = h {
+            *t_max = h.t;
+            best = Some(h);
+        }
+    };
+    for s in &scene.spheres {
+        take(sphere(s, ray, t_max), &mut t_max);
+    }
+    for p in &scene.planes {
+        take(plane(p, ray, t_max), &mut t_max);
+    }
+    for t in &scene.triangles {
+        take(triangle(t, ray, t_max), &mut t_max);
+    }
+    best
+}
+
+/// Whether any shadow-casting object lies along `ray` before `t_max`.
+pub fn occluded(scene: &Scene, ray: &Ray, t_max: f64) -> bool {
+    scene.spheres.iter().any(|s| s.casts_shadows && sphere(s, ray, t_max).is_some())
+        || scene.planes.iter().any(|p| p.casts_shadows && plane(p, ray, t_max).is_some())
+        || scene.triangles.iter().any(|t| t.casts_shadows && triangle(t, ray, t_max).is_some())
+}

@@ -1,0 +1,53 @@
+//! The CPU reference tracer: f64, recursive, brute force over every object, rows in parallel.
+//! Deliberately unlike the kernel (recursion instead of a throughput loop, f64 instead of f32,
+//! world coordinates instead of eye-relative ones), so agreement between them means something.
+
+pub mod intersect;
+pub mod shade;
+
+use rayon::prelude::*;
+
+use crate::camera::primary_ray;
+use crate::film::Film;
+use crate::sampling::{sample_unit, sampler_code};
+use crate::scene::Scene;
+use crate::stats::RayCounts;
+
+/// Renders `scene`; the film holds the mean linear radiance of each pixel's samples.
+pub fn render(scene: &Scene) -> (Film, RayCounts) {
+    let (w, h) = (scene.render.width, scene.render.height);
+    let spp = scene.render.samples;
+    let sampler = sampler_code(scene.render.sampler);
+    let rows: Vec<(Vec<[f32; 3]>, RayCounts)> = (0..h)
+        .into_par_iter()
+        .map(|py| {
+            let mut counts = RayCounts::default();
+            let row = (0..w)
+                .map(|px| {
+                    let mut sum = glam::DVec3::ZERO;
+                    for s in 0..spp {
+                        let (sx, sy) = sample_unit(sampler, spp, s, px, py);
+                        let ray = primary_ray(&scene.camera, w, h, px, py, sx, sy);
+                        counts.eye += 1;
+                        let l = shade::trace_ray(scene, &ray, 0, &mut counts);
+                        if l.is_finite() {
+                            sum += l;
+                        } else {
+                            counts.nonfinite += 1;
+                        }
+                    }
+                    let mean = sum / spp as f64;
+                    [mean.x as f32, mean.y as f32, mean.z as f32]
+                })
+                .collect();
+            (row, counts)
+        })
+        .collect();
+    let mut counts = RayCounts::default();
+    let mut pixels = Vec::with_capacity((w * h) as usize);
+    for (row, c) in rows {
+        pixels.extend(row);
+        counts.add(&c);
+    }
+    (Film { width: w, height: h, pixels }, counts)
+}

@@ -1,0 +1,79 @@
+//! The recursive Whitted tracer, exactly as the book writes it (`Whitted::trace_ray` and the
+//! materials' `shade`), in f64. The kernel's iterative form must sum the same terms.
+
+use std::f64::consts::FRAC_1_PI;
+
+use glam::DVec3;
+
+use super::intersect::{T_MAX, closest_hit, occluded, offset_origin};
+use crate::camera::Ray;
+use crate::scene::{LightKind, MaterialKind, Rgb, Scene};
+use crate::stats::RayCounts;
+
+/// `Whitted::trace_ray`: black beyond max_depth, background on a miss, else the hit's shade.
+pub fn trace_ray(scene: &Scene, ray: &Ray, depth: u32, counts: &mut RayCounts) -> Rgb {
+    if depth > scene.render.max_depth {
+        return DVec3::ZERO;
+    }
+    match closest_hit(scene, ray) {
+        None => scene.render.background,
+        Some(hit) => {
+            if depth == 0 {
+                counts.eye_hits += 1;
+            }
+            shade(scene, ray, &hit, depth, counts)
+        }
+    }
+}
+
+fn shade(scene: &Scene, ray: &Ray, hit: &super::intersect::Hit, depth: u32, counts: &mut RayCounts) -> Rgb {
+    let m = &scene.materials[hit.material as usize];
+    if m.kind == MaterialKind::Emissive {
+        return m.emission;
+    }
+    let wo = -ray.d;
+    // Two-sided surfaces: the shading normal turned to face the viewer.
+    let n = if hit.ns.dot(wo) < 0.0 { -hit.ns } else { hit.ns };
+
+    // Matte / Phong: ambient plus, per light, diffuse and glossy specular.
+    let mut l = m.ka * m.cd * scene.ambient;
+    for light in &scene.lights {
+        let wi = match light.kind {
+            LightKind::Point { position } => (position - hit.p).normalize(),
+            LightKind::Directional { direction } => direction,
+        };
+        let ndotwi = n.dot(wi);
+        if ndotwi <= 0.0 {
+            continue;
+        }
+        if light.shadows {
+            counts.shadow += 1;
+            let o = offset_origin(hit, wi);
+            let t_max = match light.kind {
+                LightKind::Point { position } => (position - o).length(),
+                LightKind::Directional { .. } => T_MAX,
+            };
+            if occluded(scene, &Ray { o, d: wi }, t_max) {
+                continue;
+            }
+        }
+        let mut f = m.kd * m.cd * FRAC_1_PI;
+        if m.ks > 0.0 {
+            let r = -wi + 2.0 * ndotwi * n;
+            let rdotwo = r.dot(wo);
+            if rdotwo > 0.0 {
+                f += m.ks * m.cs * rdotwo.powf(m.exp);
+            }
+        }
+        l += f * light.radiance * ndotwi;
+    }
+
+    // Reflective: perfect mirror, fr = kr cr / (n.wi) times (n.wi).
+    if m.kind == MaterialKind::Reflective && depth < scene.render.max_depth && m.is_reflective() {
+        counts.reflected += 1;
+        let wr = -wo + 2.0 * n.dot(wo) * n;
+        let reflected = Ray { o: offset_origin(hit, wr), d: wr };
+        l += m.kr * m.cr * trace_ray(scene, &reflected, depth + 1, counts);
+    }
+    l
+}

@@ -1,0 +1,147 @@
+//! The linear film both back ends fill, its tone mapping, and PNG / EXR output.
+
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use crate::scene::{Gamma, RenderSettings, Tonemap};
+
+/// Linear f32 RGB radiance, row-major from the top-left pixel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Film {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<[f32; 3]>,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum FilmError {
+    #[error("{}: unsupported output format (use .png for an 8-bit tone-mapped image or .exr for linear radiance)", .0.display())]
+    UnknownFormat(PathBuf),
+    #[error("{}: cannot write image: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}: cannot encode image: {source}", path.display())]
+    Encode {
+        path: PathBuf,
+        #[source]
+        source: image::ImageError,
+    },
+}
+
+impl Film {
+    pub fn get(&self, x: u32, y: u32) -> [f32; 3] {
+        self.pixels[(y * self.width + x) as usize]
+    }
+
+    /// 8-bit display values: tone map out-of-gamut colours, then encode with `gamma`.
+    pub fn to_rgb8(&self, tonemap: Tonemap, gamma: Gamma) -> Vec<u8> {
+        self.pixels.iter().flat_map(|&c| display(c, tonemap, gamma)).collect()
+    }
+
+    /// Writes `.png` (tone-mapped, 8-bit) or `.exr` (linear f32) by the extension. The image goes
+    /// to a temporary file beside `path` that is renamed into place only when complete, so an
+    /// interrupted or failed run never leaves a truncated image behind.
+    pub fn save(&self, path: &Path, settings: &RenderSettings) -> Result<(), FilmError> {
+        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        let format = match ext.as_deref() {
+            Some("png") => image::ImageFormat::Png,
+            Some("exr") => image::ImageFormat::OpenExr,
+            _ => return Err(FilmError::UnknownFormat(path.to_path_buf())),
+        };
+        let tmp = temp_path(path);
+        let result = self.write_to(&tmp, format, settings).and_then(|()| {
+            std::fs::rename(&tmp, path).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })
+        });
+        if result.is_err() {
+            let _ = std::fs::remove_file(&tmp);
+        }
+        result
+    }
+
+    fn write_to(&self, tmp: &Path, format: image::ImageFormat, settings: &RenderSettings) -> Result<(), FilmError> {
+        let write_err = |source| FilmError::Write { path: tmp.to_path_buf(), source };
+        let file = std::fs::File::create(tmp).map_err(write_err)?;
+        let mut out = BufWriter::new(file);
+        let encode_err = |source| FilmError::Encode { path: tmp.to_path_buf(), source };
+        match format {
+            image::ImageFormat::OpenExr => {
+                let data: Vec<f32> = self.pixels.iter().flatten().copied().collect();
+                let img =
+                    image::Rgb32FImage::from_raw(self.width, self.height, data).expect("film size matches its pixels");
+                img.write_to(&mut out, format).map_err(encode_err)?;
+            }
+            _ => {
+                let img =
+                    image::RgbImage::from_raw(self.width, self.height, self.to_rgb8(settings.tonemap, settings.gamma))
+                        .expect("film size matches its pixels");
+                img.write_to(&mut out, format).map_err(encode_err)?;
+            }
+        }
+        let file = out.into_inner().map_err(|e| write_err(e.into_error()))?;
+        file.sync_all().map_err(write_err)?;
+        drop(file);
+        Ok(())
+    }
+}
+
+fn temp_path(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+/// One pixel's tone mapping and encoding.
+pub fn display(c: [f32; 3], tonemap: Tonemap, gamma: Gamma) -> [u8; 3] {
+    let mapped = tone_map(c, tonemap);
+    mapped.map(|x| (encode(x, gamma) * 255.0 + 0.5).clamp(0.0, 255.0) as u8)
+}
+
+/// Brings a colour into [0, 1]: `max_to_one` divides by the largest channel when it exceeds 1
+/// (keeping hue), `clamp` clips each channel.
+pub fn tone_map(c: [f32; 3], tonemap: Tonemap) -> [f32; 3] {
+    let c = c.map(|x| if x.is_finite() { x.max(0.0) } else { 0.0 });
+    match tonemap {
+        Tonemap::Clamp => c.map(|x| x.min(1.0)),
+        Tonemap::MaxToOne => {
+            let m = c[0].max(c[1]).max(c[2]);
+            if m > 1.0 { c.map(|x| x / m) } else { c }
+        }
+    }
+}
+
+pub fn encode(x: f32, gamma: Gamma) -> f32 {
+    match gamma {
+        Gamma::Power(g) if g == 1.0 => x,
+        Gamma::Power(g) => x.powf(1.0 / g as f32),
+        Gamma::Srgb => {
+            if x <= 0.003_130_8 {
+                12.92 * x
+            } else {
+                1.055 * x.powf(1.0 / 2.4) - 0.055
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn max_to_one_keeps_hue_and_clamp_clips() {
+        assert_eq!(tone_map([2.0, 1.0, 0.5], Tonemap::MaxToOne), [1.0, 0.5, 0.25]);
+        assert_eq!(tone_map([2.0, 1.0, 0.5], Tonemap::Clamp), [1.0, 1.0, 0.5]);
+        assert_eq!(tone_map([0.5, 0.25, 0.0], Tonemap::MaxToOne), [0.5, 0.25, 0.0]);
+    }
+
+    #[test]
+    fn srgb_encodes_the_standard_points() {
+        assert!((encode(0.5, Gamma::Srgb) - 0.735_357).abs() < 1e-5);
+        assert_eq!(encode(0.0, Gamma::Srgb), 0.0);
+        assert!((encode(1.0, Gamma::Srgb) - 1.0).abs() < 1e-6);
+        assert_eq!(encode(0.25, Gamma::Power(1.0)), 0.25);
+        assert!((encode(0.25, Gamma::Power(2.0)) - 0.5).abs() < 1e-6);
+    }
+}

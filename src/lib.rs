@@ -1,0 +1,9 @@
+//! whitted: a Whitted ray tracer with one WGSL compute kernel (`gpu`) and an independent f64
+//! CPU reference (`cpu`) that render the same `scene::Scene` into the same linear `film::Film`.
+
+pub mod camera;
+pub mod cpu;
+pub mod film;
+pub mod sampling;
+pub mod scene;
+pub mod stats;

@@ -1,0 +1,595 @@
+//! TOML scene loading: parse (`scene::raw`), then validate every value and resolve every default
+//! into a `Scene`. Errors name the file, line, column and field.
+
+use std::collections::HashMap;
+use std::ops::Range;
+use std::path::Path;
+
+use glam::DVec3;
+use toml::Spanned;
+
+use super::error::{SceneError, SourceMap};
+use super::raw::*;
+use super::shapes::{self, Transform};
+use super::types::*;
+
+/// Largest image side we accept; beyond this a film would not fit common memory anyway.
+pub const MAX_IMAGE_SIDE: i64 = 16384;
+pub const MAX_SAMPLES: i64 = 4096;
+pub const MAX_DEPTH: i64 = 1000;
+pub const MAX_SIERPINSKI_LEVEL: i64 = 7;
+
+pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
+    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.to_path_buf(), source })?;
+    load_str(&text, path)
+}
+
+/// Parses scene text; `path` is used only to name the source in errors.
+pub fn load_str(text: &str, path: &Path) -> Result<Scene, SceneError> {
+    let src = SourceMap { path, text };
+    let raw: RawScene = toml::from_str(text).map_err(|e| {
+        let span = e.span().unwrap_or(0..0);
+        src.error(span, "", e.message().trim_end().to_string())
+    })?;
+    Validator { src }.scene(raw)
+}
+
+struct Validator<'a> {
+    src: SourceMap<'a>,
+}
+
+type R<T> = Result<T, SceneError>;
+
+impl Validator<'_> {
+    fn err(&self, span: Range<usize>, field: &str, msg: impl Into<String>) -> SceneError {
+        self.src.error(span, field, msg)
+    }
+
+    fn scene(&self, raw: RawScene) -> R<Scene> {
+        let render = self.render(raw.render)?;
+        let Some(camera) = raw.camera else {
+            return Err(self.err(0..0, "camera", "the scene has no [camera] table"));
+        };
+        let camera = self.camera(camera, render.height)?;
+        let ambient = match raw.ambient {
+            None => DVec3::ZERO,
+            Some(a) => {
+                let a = a.into_inner();
+                let ls = self.nonneg(&a.ls, "ambient.ls")?.unwrap_or(1.0);
+                let c = self.color(&a.color, "ambient.color")?.unwrap_or(DVec3::ONE);
+                ls * c
+            }
+        };
+        let lights = raw
+            .lights
+            .iter()
+            .enumerate()
+            .map(|(i, l)| self.light(l, &format!("lights[{i}]")))
+            .collect::<R<Vec<_>>>()?;
+
+        let mut materials = Vec::new();
+        let mut material_index = HashMap::new();
+        for (name, m) in &raw.materials {
+            let field = format!("materials.{}", name.get_ref());
+            material_index.insert(name.get_ref().clone(), materials.len() as u32);
+            materials.push(self.material(m, &field)?);
+        }
+
+        let mut scene = Scene {
+            render,
+            camera,
+            ambient,
+            lights,
+            materials,
+            spheres: Vec::new(),
+            planes: Vec::new(),
+            triangles: Vec::new(),
+            warnings: Vec::new(),
+        };
+        for (i, o) in raw.objects.iter().enumerate() {
+            self.object(o, &format!("objects[{i}]"), &material_index, &mut scene)?;
+        }
+        shapes::drop_degenerate(&mut scene);
+        Ok(scene)
+    }
+
+    fn render(&self, raw: Option<Spanned<RawRender>>) -> R<RenderSettings> {
+        let mut s = RenderSettings {
+            width: 400,
+            height: 400,
+            samples: 1,
+            sampler: SamplerKind::MultiJittered,
+            max_depth: 5,
+            background: DVec3::ZERO,
+            tonemap: Tonemap::MaxToOne,
+            gamma: Gamma::Power(1.0),
+        };
+        let Some(raw) = raw else { return Ok(s) };
+        let r = raw.get_ref();
+        if let Some(w) = self.int(&r.width, "render.width", 1, MAX_IMAGE_SIDE)? {
+            s.width = w as u32;
+        }
+        if let Some(h) = self.int(&r.height, "render.height", 1, MAX_IMAGE_SIDE)? {
+            s.height = h as u32;
+        }
+        if let Some(n) = self.int(&r.samples, "render.samples", 1, MAX_SAMPLES)? {
+            s.samples = n as u32;
+        }
+        if let Some(d) = self.int(&r.max_depth, "render.max_depth", 0, MAX_DEPTH)? {
+            s.max_depth = d as u32;
+        }
+        if let Some(k) = &r.sampler {
+            s.sampler = match k.get_ref().as_str() {
+                "regular" => SamplerKind::Regular,
+                "jittered" => SamplerKind::Jittered,
+                "multi_jittered" => SamplerKind::MultiJittered,
+                other => {
+                    return Err(self.one_of(
+                        k.span(),
+                        "render.sampler",
+                        other,
+                        &["regular", "jittered", "multi_jittered"],
+                    ));
+                }
+            };
+        }
+        if let Some(b) = self.color(&r.background, "render.background")? {
+            s.background = b;
+        }
+        if let Some(t) = &r.tonemap {
+            s.tonemap = match t.get_ref().as_str() {
+                "max_to_one" => Tonemap::MaxToOne,
+                "clamp" => Tonemap::Clamp,
+                other => return Err(self.one_of(t.span(), "render.tonemap", other, &["max_to_one", "clamp"])),
+            };
+        }
+        if let Some(g) = &r.gamma {
+            s.gamma = match g.get_ref() {
+                toml::Value::String(x) if x == "srgb" => Gamma::Srgb,
+                toml::Value::Float(x) if x.is_finite() && *x > 0.0 => Gamma::Power(*x),
+                toml::Value::Integer(x) if *x > 0 => Gamma::Power(*x as f64),
+                _ => {
+                    return Err(self.err(g.span(), "render.gamma", "must be a positive number or \"srgb\""));
+                }
+            };
+        }
+        Ok(s)
+    }
+
+    fn camera(&self, raw: Spanned<RawCamera>, height: u32) -> R<Camera> {
+        let span = raw.span();
+        let c = raw.into_inner();
+        let kind = c.kind.as_ref().map_or("pinhole", |k| k.get_ref().as_str());
+        let eye = self.req_vec3(&c.eye, "camera.eye", span.clone())?;
+        let look_at = self.req_vec3(&c.look_at, "camera.look_at", span.clone())?;
+        let up = self.vec3(&c.up, "camera.up")?.unwrap_or(DVec3::Y);
+        let zoom = self.positive(&c.zoom, "camera.zoom")?.unwrap_or(1.0);
+        let pixel_size = self.positive(&c.pixel_size, "camera.pixel_size")?.unwrap_or(1.0) / zoom;
+
+        let (look_span, up_span) = (field_span(&c.look_at, &span), field_span(&c.up, &span));
+        let view = eye - look_at;
+        if view.length() == 0.0 || !view.is_finite() {
+            return Err(self.err(look_span, "camera.look_at", "look_at equals eye: the camera has no view direction"));
+        }
+        let w = view.normalize();
+        if up.length() == 0.0 {
+            return Err(self.err(up_span, "camera.up", "up is the zero vector"));
+        }
+        let u = up.cross(w);
+        // |up x w| = sin(angle); below ~1e-9 the basis is numerically meaningless.
+        if u.length() <= 1e-9 * up.length() {
+            return Err(self.err(
+                up_span,
+                "camera.up",
+                "up is parallel to the view direction (eye - look_at); pick another up",
+            ));
+        }
+        let u = u.normalize();
+        let v = w.cross(u);
+
+        let projection = match kind {
+            "pinhole" => {
+                match (&c.view_distance, &c.fov) {
+                    (Some(_), Some(f)) => {
+                        return Err(self.err(f.span(), "camera.fov", "give either view_distance or fov, not both"));
+                    }
+                    (None, None) => {
+                        return Err(self.err(
+                            span,
+                            "camera",
+                            "a pinhole camera needs view_distance (the book's d) or fov (vertical, degrees)",
+                        ));
+                    }
+                    (Some(_), None) => Projection::Pinhole {
+                        view_distance: self.positive(&c.view_distance, "camera.view_distance")?.unwrap(),
+                    },
+                    (None, Some(f)) => {
+                        let fov = *f.get_ref();
+                        if !(fov > 0.0 && fov < 180.0) {
+                            return Err(self.err(
+                                f.span(),
+                                "camera.fov",
+                                format!("fov must lie strictly between 0 and 180 degrees, got {fov}"),
+                            ));
+                        }
+                        // The view plane's height (height * pixel_size) subtends fov.
+                        let half = 0.5 * height as f64 * pixel_size;
+                        Projection::Pinhole { view_distance: half / (0.5 * fov.to_radians()).tan() }
+                    }
+                }
+            }
+            "orthographic" => {
+                for (k, n) in [(&c.view_distance, "view_distance"), (&c.fov, "fov")] {
+                    if let Some(x) = k {
+                        return Err(self.err(
+                            x.span(),
+                            &format!("camera.{n}"),
+                            "an orthographic camera takes no view_distance or fov (use pixel_size and zoom)",
+                        ));
+                    }
+                }
+                Projection::Orthographic
+            }
+            other => {
+                let s = c.kind.as_ref().unwrap().span();
+                return Err(self.one_of(s, "camera.type", other, &["pinhole", "orthographic"]));
+            }
+        };
+        Ok(Camera { projection, eye, u, v, w, pixel_size })
+    }
+
+    fn light(&self, raw: &Spanned<RawLight>, field: &str) -> R<Light> {
+        let l = raw.get_ref();
+        let Some(kind_s) = &l.kind else {
+            return Err(self.err(raw.span(), &format!("{field}.type"), "missing `type` (point | directional)"));
+        };
+        let f = |k: &str| format!("{field}.{k}");
+        let kind = match kind_s.get_ref().as_str() {
+            "point" => {
+                if let Some(d) = &l.direction {
+                    return Err(self.err(d.span(), &f("direction"), "a point light takes `position`, not `direction`"));
+                }
+                LightKind::Point { position: self.req_vec3(&l.position, &f("position"), raw.span())? }
+            }
+            "directional" => {
+                if let Some(p) = &l.position {
+                    return Err(self.err(
+                        p.span(),
+                        &f("position"),
+                        "a directional light takes `direction`, not `position`",
+                    ));
+                }
+                LightKind::Directional { direction: self.req_unit(&l.direction, &f("direction"), raw.span())? }
+            }
+            other => return Err(self.one_of(kind_s.span(), &f("type"), other, &["point", "directional"])),
+        };
+        let ls = self.nonneg(&l.ls, &f("ls"))?.unwrap_or(1.0);
+        let color = self.color(&l.color, &f("color"))?.unwrap_or(DVec3::ONE);
+        // The book's lights cast no shadows unless set_shadows(true) is called.
+        let shadows = l.shadows.as_ref().is_some_and(|s| *s.get_ref());
+        Ok(Light { kind, radiance: ls * color, shadows })
+    }
+
+    fn material(&self, raw: &Spanned<RawMaterial>, field: &str) -> R<Material> {
+        let m = raw.get_ref();
+        let f = |k: &str| format!("{field}.{k}");
+        let Some(kind_s) = &m.kind else {
+            return Err(self.err(raw.span(), &f("type"), "missing `type` (matte | phong | reflective | emissive)"));
+        };
+        let (kind, allowed): (MaterialKind, &[&str]) = match kind_s.get_ref().as_str() {
+            "matte" => (MaterialKind::Matte, &["ka", "kd", "cd"]),
+            "phong" => (MaterialKind::Phong, &["ka", "kd", "cd", "ks", "cs", "exp"]),
+            "reflective" => (MaterialKind::Reflective, &["ka", "kd", "cd", "ks", "cs", "exp", "kr", "cr"]),
+            "emissive" => (MaterialKind::Emissive, &["ls", "ce"]),
+            other => {
+                return Err(self.one_of(
+                    kind_s.span(),
+                    &f("type"),
+                    other,
+                    &["matte", "phong", "reflective", "emissive"],
+                ));
+            }
+        };
+        for (key, span) in m.present_keys() {
+            if !allowed.contains(&key) {
+                return Err(self.err(
+                    span,
+                    &f(key),
+                    format!("a {} material takes no `{key}` (it takes {})", kind_s.get_ref(), allowed.join(", ")),
+                ));
+            }
+        }
+        let mut out = Material {
+            kind,
+            ka: 0.0,
+            kd: 0.0,
+            cd: DVec3::ZERO,
+            ks: 0.0,
+            cs: DVec3::ONE,
+            exp: 1.0,
+            kr: 0.0,
+            cr: DVec3::ONE,
+            emission: DVec3::ZERO,
+        };
+        if kind == MaterialKind::Emissive {
+            let ls = self.nonneg(&m.ls, &f("ls"))?.unwrap_or(1.0);
+            let ce = self.color(&m.ce, &f("ce"))?.unwrap_or(DVec3::ONE);
+            out.emission = ls * ce;
+            return Ok(out);
+        }
+        out.ka = self.nonneg(&m.ka, &f("ka"))?.unwrap_or(0.25);
+        out.kd = self.nonneg(&m.kd, &f("kd"))?.unwrap_or(0.75);
+        out.cd = self.color(&m.cd, &f("cd"))?.unwrap_or(DVec3::ONE);
+        if kind != MaterialKind::Matte {
+            out.ks = self.nonneg(&m.ks, &f("ks"))?.unwrap_or(0.25);
+            out.cs = self.color(&m.cs, &f("cs"))?.unwrap_or(DVec3::ONE);
+            out.exp = self.positive(&m.exp, &f("exp"))?.unwrap_or(20.0);
+        }
+        if kind == MaterialKind::Reflective {
+            out.kr = self.nonneg(&m.kr, &f("kr"))?.unwrap_or(0.75);
+            out.cr = self.color(&m.cr, &f("cr"))?.unwrap_or(DVec3::ONE);
+        }
+        Ok(out)
+    }
+
+    fn object(
+        &self,
+        raw: &Spanned<RawObject>,
+        field: &str,
+        materials: &HashMap<String, u32>,
+        scene: &mut Scene,
+    ) -> R<()> {
+        let o = raw.get_ref();
+        let span = raw.span();
+        let f = |k: &str| format!("{field}.{k}");
+        let Some(kind_s) = &o.kind else {
+            return Err(self.err(span, &f("type"), "missing `type`"));
+        };
+        let kind = kind_s.get_ref().as_str();
+        let allowed: &[&str] = match kind {
+            "sphere" => &["center", "radius"],
+            "plane" => &["point", "normal"],
+            "triangle" => &["v0", "v1", "v2", "n0", "n1", "n2"],
+            "rectangle" => &["p0", "a", "b", "transform"],
+            "disk" => &["center", "normal", "radius", "segments", "transform"],
+            "box" => &["min", "max", "transform"],
+            "cylinder" => &["y0", "y1", "radius", "solid", "segments", "transform"],
+            "sierpinski" => &["center", "size", "level", "transform"],
+            other => {
+                return Err(self.one_of(
+                    kind_s.span(),
+                    &f("type"),
+                    other,
+                    &["sphere", "plane", "triangle", "rectangle", "disk", "box", "cylinder", "sierpinski"],
+                ));
+            }
+        };
+        for (key, kspan) in o.present_keys() {
+            if key != "shadows" && !allowed.contains(&key) {
+                return Err(self.err(
+                    kspan,
+                    &f(key),
+                    format!("a {kind} takes no `{key}` (it takes {}, material, shadows)", allowed.join(", ")),
+                ));
+            }
+        }
+        let Some(mat_s) = &o.material else {
+            return Err(self.err(span, &f("material"), "missing `material`"));
+        };
+        let Some(&material) = materials.get(mat_s.get_ref()) else {
+            let mut known: Vec<_> = materials.keys().map(String::as_str).collect();
+            known.sort();
+            return Err(self.err(
+                mat_s.span(),
+                &f("material"),
+                format!(
+                    "unknown material \"{}\" (defined: {})",
+                    mat_s.get_ref(),
+                    if known.is_empty() { "none".to_string() } else { known.join(", ") }
+                ),
+            ));
+        };
+        let casts_shadows = o.shadows.as_ref().is_none_or(|s| *s.get_ref());
+        let transform = self.transform(&o.transform, &f("transform"))?;
+        let segments = self.int(&o.segments, &f("segments"), 3, 4096)?.unwrap_or(96) as u32;
+        let tri = |v: [DVec3; 3], normals| Triangle { v, normals, material, casts_shadows };
+        let mut tris = Vec::new();
+        match kind {
+            "sphere" => {
+                let center = self.req_vec3(&o.center, &f("center"), span.clone())?;
+                let radius = self.req_positive(&o.radius, &f("radius"), span)?;
+                scene.spheres.push(Sphere { center, radius, material, casts_shadows });
+            }
+            "plane" => {
+                let point = self.req_vec3(&o.point, &f("point"), span.clone())?;
+                let normal = self.req_unit(&o.normal, &f("normal"), span)?;
+                scene.planes.push(Plane { point, normal, material, casts_shadows });
+            }
+            "triangle" => {
+                let v = [
+                    self.req_vec3(&o.v0, &f("v0"), span.clone())?,
+                    self.req_vec3(&o.v1, &f("v1"), span.clone())?,
+                    self.req_vec3(&o.v2, &f("v2"), span.clone())?,
+                ];
+                let normals = match (&o.n0, &o.n1, &o.n2) {
+                    (None, None, None) => None,
+                    (Some(_), Some(_), Some(_)) => Some([
+                        self.req_unit(&o.n0, &f("n0"), span.clone())?,
+                        self.req_unit(&o.n1, &f("n1"), span.clone())?,
+                        self.req_unit(&o.n2, &f("n2"), span.clone())?,
+                    ]),
+                    _ => return Err(self.err(span, &f("n0"), "give all three vertex normals n0, n1, n2 or none")),
+                };
+                scene.triangles.push(tri(v, normals));
+            }
+            "rectangle" => {
+                let p0 = self.req_vec3(&o.p0, &f("p0"), span.clone())?;
+                let a = self.req_vec3(&o.a, &f("a"), span.clone())?;
+                let b = self.req_vec3(&o.b, &f("b"), span.clone())?;
+                if a.cross(b).length() == 0.0 {
+                    return Err(self.err(
+                        field_span(&o.b, &span),
+                        &f("b"),
+                        "the edges a and b are parallel or zero: the rectangle has no area",
+                    ));
+                }
+                shapes::rectangle(p0, a, b, &mut tris);
+            }
+            "disk" => {
+                let center = self.req_vec3(&o.center, &f("center"), span.clone())?;
+                let normal = self.req_unit(&o.normal, &f("normal"), span.clone())?;
+                let radius = self.req_positive(&o.radius, &f("radius"), span)?;
+                shapes::disk(center, normal, radius, segments, &mut tris);
+            }
+            "box" => {
+                let lo = self.req_vec3(&o.min, &f("min"), span.clone())?;
+                let hi = self.req_vec3(&o.max, &f("max"), span.clone())?;
+                if !(lo.cmplt(hi).all()) {
+                    return Err(self.err(
+                        field_span(&o.max, &span),
+                        &f("max"),
+                        "every component of max must exceed min",
+                    ));
+                }
+                shapes::aabox(lo, hi, &mut tris);
+            }
+            "cylinder" => {
+                let y0 = self.req_num(&o.y0, &f("y0"), span.clone())?;
+                let y1 = self.req_num(&o.y1, &f("y1"), span.clone())?;
+                if y1 <= y0 {
+                    return Err(self.err(field_span(&o.y1, &span), &f("y1"), "y1 must exceed y0"));
+                }
+                let radius = self.req_positive(&o.radius, &f("radius"), span)?;
+                let solid = o.solid.as_ref().is_some_and(|s| *s.get_ref());
+                shapes::cylinder(y0, y1, radius, solid, segments, &mut tris);
+            }
+            "sierpinski" => {
+                let center = self.vec3(&o.center, &f("center"))?.unwrap_or(DVec3::ZERO);
+                let size = self.positive(&o.size, &f("size"))?.unwrap_or(1.0);
+                let level = self.int(&o.level, &f("level"), 0, MAX_SIERPINSKI_LEVEL)?.unwrap_or(3) as u32;
+                shapes::sierpinski(center, size, level, &mut tris);
+            }
+            _ => unreachable!("kind checked above"),
+        }
+        for (v, n) in tris {
+            let (v, n) = transform.apply(v, n);
+            scene.triangles.push(tri(v, n));
+        }
+        Ok(())
+    }
+
+    fn transform(&self, raw: &S<RawTransform>, field: &str) -> R<Transform> {
+        let Some(t) = raw else { return Ok(Transform::default()) };
+        let t = t.get_ref();
+        let f = |k: &str| format!("{field}.{k}");
+        Ok(Transform {
+            scale: self.positive(&t.scale, &f("scale"))?.unwrap_or(1.0),
+            rotate_deg: DVec3::new(
+                self.num(&t.rotate_x, &f("rotate_x"))?.unwrap_or(0.0),
+                self.num(&t.rotate_y, &f("rotate_y"))?.unwrap_or(0.0),
+                self.num(&t.rotate_z, &f("rotate_z"))?.unwrap_or(0.0),
+            ),
+            translate: self.vec3(&t.translate, &f("translate"))?.unwrap_or(DVec3::ZERO),
+        })
+    }
+
+    // ---- value helpers: each checks one kind of value and names the field on failure ----
+
+    fn one_of(&self, span: Range<usize>, field: &str, got: &str, options: &[&str]) -> SceneError {
+        self.err(span, field, format!("unknown value \"{got}\" (expected one of: {})", options.join(", ")))
+    }
+
+    fn int(&self, v: &S<i64>, field: &str, lo: i64, hi: i64) -> R<Option<i64>> {
+        let Some(s) = v else { return Ok(None) };
+        let x = *s.get_ref();
+        if x < lo || x > hi {
+            let what = if lo == 1 && x <= 0 {
+                format!("must be at least 1, got {x}")
+            } else {
+                format!("must lie in {lo}..={hi}, got {x}")
+            };
+            return Err(self.err(s.span(), field, what));
+        }
+        Ok(Some(x))
+    }
+
+    fn num(&self, v: &S<f64>, field: &str) -> R<Option<f64>> {
+        let Some(s) = v else { return Ok(None) };
+        let x = *s.get_ref();
+        if !x.is_finite() {
+            return Err(self.err(s.span(), field, format!("must be a finite number, got {x}")));
+        }
+        Ok(Some(x))
+    }
+
+    fn nonneg(&self, v: &S<f64>, field: &str) -> R<Option<f64>> {
+        let x = self.num(v, field)?;
+        if let (Some(x), Some(s)) = (x, v)
+            && x < 0.0
+        {
+            return Err(self.err(s.span(), field, format!("must not be negative, got {x}")));
+        }
+        Ok(x)
+    }
+
+    fn positive(&self, v: &S<f64>, field: &str) -> R<Option<f64>> {
+        let x = self.num(v, field)?;
+        if let (Some(x), Some(s)) = (x, v)
+            && x <= 0.0
+        {
+            return Err(self.err(s.span(), field, format!("must be positive, got {x}")));
+        }
+        Ok(x)
+    }
+
+    fn vec3(&self, v: &S<Vec<f64>>, field: &str) -> R<Option<DVec3>> {
+        let Some(s) = v else { return Ok(None) };
+        let a = s.get_ref();
+        if a.len() != 3 {
+            return Err(self.err(s.span(), field, format!("must be a list of 3 numbers, got {}", a.len())));
+        }
+        if a.iter().any(|x| !x.is_finite()) {
+            return Err(self.err(s.span(), field, "components must be finite numbers"));
+        }
+        Ok(Some(DVec3::new(a[0], a[1], a[2])))
+    }
+
+    fn color(&self, v: &S<Vec<f64>>, field: &str) -> R<Option<DVec3>> {
+        let c = self.vec3(v, field)?;
+        if let (Some(c), Some(s)) = (c, v)
+            && c.min_element() < 0.0
+        {
+            return Err(self.err(s.span(), field, "colour components must not be negative"));
+        }
+        Ok(c)
+    }
+
+    fn req_vec3(&self, v: &S<Vec<f64>>, field: &str, table: Range<usize>) -> R<DVec3> {
+        self.vec3(v, field)?.ok_or_else(|| self.missing(table, field))
+    }
+
+    fn req_unit(&self, v: &S<Vec<f64>>, field: &str, table: Range<usize>) -> R<DVec3> {
+        let x = self.req_vec3(v, field, table)?;
+        if x.length() == 0.0 {
+            return Err(self.err(v.as_ref().unwrap().span(), field, "is the zero vector: it has no direction"));
+        }
+        Ok(x.normalize())
+    }
+
+    fn req_num(&self, v: &S<f64>, field: &str, table: Range<usize>) -> R<f64> {
+        self.num(v, field)?.ok_or_else(|| self.missing(table, field))
+    }
+
+    fn req_positive(&self, v: &S<f64>, field: &str, table: Range<usize>) -> R<f64> {
+        self.positive(v, field)?.ok_or_else(|| self.missing(table, field))
+    }
+
+    fn missing(&self, table: Range<usize>, field: &str) -> SceneError {
+        let key = field.rsplit('.').next().unwrap_or(field);
+        self.err(table, field, format!("missing `{key}`"))
+    }
+}
+
+fn field_span<T>(v: &S<T>, table: &Range<usize>) -> Range<usize> {
+    v.as_ref().map_or(table.clone(), |s| s.span())
+}

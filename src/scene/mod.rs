@@ -1,0 +1,25 @@
+//! Scenes: the resolved model (`types`), the TOML format (`raw`, `load`), tessellation
+//! (`shapes`) and what a scene needs from a tracer (`features`).
+
+mod error;
+pub mod features;
+mod load;
+mod raw;
+pub mod shapes;
+mod types;
+
+pub use error::SceneError;
+pub use features::Features;
+pub use load::{MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SAMPLES, load_file, load_str};
+pub use types::*;
+
+impl Scene {
+    /// Changes the image size and keeps what the camera sees: the view plane's height stays
+    /// the same, so a 64x64 preview of a 600x600 scene is the same picture, smaller.
+    pub fn resize(&mut self, width: u32, height: u32) {
+        let scale = self.render.height as f64 / height as f64;
+        self.camera.pixel_size *= scale;
+        self.render.width = width;
+        self.render.height = height;
+    }
+}

@@ -1,0 +1,161 @@
+//! Host-side tessellation: the GPU sees only spheres, planes and triangles, so rectangles, disks,
+//! boxes, cylinders and Sierpinski gaskets become triangles here, once, for both back ends.
+
+use std::f64::consts::TAU;
+
+use glam::{DMat3, DVec3};
+
+use super::types::Scene;
+
+/// Vertices, and per-vertex normals for smooth shading.
+pub type TriangleData = ([DVec3; 3], Option<[DVec3; 3]>);
+
+/// Uniform scale, then rotation about x, y, z (degrees), then translation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    pub scale: f64,
+    pub rotate_deg: DVec3,
+    pub translate: DVec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Transform { scale: 1.0, rotate_deg: DVec3::ZERO, translate: DVec3::ZERO }
+    }
+}
+
+impl Transform {
+    fn rotation(&self) -> DMat3 {
+        let r = self.rotate_deg * (std::f64::consts::PI / 180.0);
+        DMat3::from_rotation_z(r.z) * DMat3::from_rotation_y(r.y) * DMat3::from_rotation_x(r.x)
+    }
+
+    pub fn apply(&self, v: [DVec3; 3], n: Option<[DVec3; 3]>) -> TriangleData {
+        if *self == Transform::default() {
+            return (v, n);
+        }
+        let rot = self.rotation();
+        let p = v.map(|p| rot * (p * self.scale) + self.translate);
+        // A uniform scale leaves normals' directions alone; rotation turns them.
+        (p, n.map(|n| n.map(|n| (rot * n).normalize())))
+    }
+}
+
+/// The book's Rectangle: corner `p0` and edge vectors `a`, `b`.
+pub fn rectangle(p0: DVec3, a: DVec3, b: DVec3, out: &mut Vec<TriangleData>) {
+    out.push(([p0, p0 + a, p0 + a + b], None));
+    out.push(([p0, p0 + a + b, p0 + b], None));
+}
+
+/// Two unit vectors perpendicular to `n` and to each other (Frisvad / Duff et al. 2017).
+fn basis(n: DVec3) -> (DVec3, DVec3) {
+    let sign = 1.0f64.copysign(n.z);
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    (DVec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x), DVec3::new(b, sign + n.y * n.y * a, -n.y))
+}
+
+/// A disk as a fan of `segments` triangles inscribed in the circle.
+pub fn disk(center: DVec3, normal: DVec3, radius: f64, segments: u32, out: &mut Vec<TriangleData>) {
+    let (t, b) = basis(normal);
+    let rim = |i: u32| {
+        let phi = TAU * i as f64 / segments as f64;
+        center + radius * (phi.cos() * t + phi.sin() * b)
+    };
+    for i in 0..segments {
+        out.push(([center, rim(i), rim(i + 1)], None));
+    }
+}
+
+/// An axis-aligned box as 12 triangles.
+pub fn aabox(lo: DVec3, hi: DVec3, out: &mut Vec<TriangleData>) {
+    let d = hi - lo;
+    let (x, y, z) = (DVec3::X * d.x, DVec3::Y * d.y, DVec3::Z * d.z);
+    for (p0, a, b) in [(lo, y, z), (lo + x, y, z), (lo, x, z), (lo + y, x, z), (lo, x, y), (lo + z, x, y)] {
+        rectangle(p0, a, b, out);
+    }
+}
+
+/// The book's OpenCylinder about the y axis from `y0` to `y1`, as `segments` quads with smooth
+/// (analytic) vertex normals; `solid` adds flat end caps (the book's SolidCylinder).
+pub fn cylinder(y0: f64, y1: f64, radius: f64, solid: bool, segments: u32, out: &mut Vec<TriangleData>) {
+    let dir = |i: u32| {
+        let phi = TAU * i as f64 / segments as f64;
+        DVec3::new(phi.cos(), 0.0, phi.sin())
+    };
+    for i in 0..segments {
+        let (n0, n1) = (dir(i), dir(i + 1));
+        let (a, b) = (n0 * radius, n1 * radius);
+        let (lo, hi) = (DVec3::Y * y0, DVec3::Y * y1);
+        out.push(([a + lo, b + lo, b + hi], Some([n0, n1, n1])));
+        out.push(([a + lo, b + hi, a + hi], Some([n0, n1, n0])));
+    }
+    if solid {
+        disk(DVec3::Y * y0, DVec3::NEG_Y, radius, segments, out);
+        disk(DVec3::Y * y1, DVec3::Y, radius, segments, out);
+    }
+}
+
+/// A Sierpinski tetrahedron: a regular tetrahedron of edge `size`, base centroid at `center`,
+/// apex toward +y, subdivided `level` times into 4^level tetrahedra (4 faces each).
+pub fn sierpinski(center: DVec3, size: f64, level: u32, out: &mut Vec<TriangleData>) {
+    let r = size / 3f64.sqrt(); // circumradius of the base triangle
+    let h = size * (2.0f64 / 3.0).sqrt();
+    let base = |k: f64| {
+        let phi = TAU * k / 3.0 + TAU / 4.0;
+        center + DVec3::new(r * phi.cos(), 0.0, r * phi.sin())
+    };
+    let tet = [base(0.0), base(1.0), base(2.0), center + DVec3::Y * h];
+    subdivide(tet, level, out);
+}
+
+fn subdivide(t: [DVec3; 4], level: u32, out: &mut Vec<TriangleData>) {
+    if level == 0 {
+        for (a, b, c) in [(0, 1, 2), (0, 1, 3), (1, 2, 3), (2, 0, 3)] {
+            out.push(([t[a], t[b], t[c]], None));
+        }
+        return;
+    }
+    let mid = |a: usize, b: usize| 0.5 * (t[a] + t[b]);
+    for corner in 0..4 {
+        let mut s = [DVec3::ZERO; 4];
+        for (other, slot) in s.iter_mut().enumerate() {
+            *slot = if other == corner { t[corner] } else { mid(corner, other) };
+        }
+        subdivide(s, level - 1, out);
+    }
+}
+
+/// Drops primitives that no ray can hit meaningfully: zero-radius spheres and triangles whose
+/// area is zero to f64 precision (collinear or repeated vertices). A warning says how many and
+/// which. Such input comes from importers and generators; written TOML values are validated
+/// before this and rejected with a line number instead.
+pub fn drop_degenerate(scene: &mut Scene) {
+    let before = scene.triangles.len();
+    let mut first = None;
+    let mut index = 0usize;
+    scene.triangles.retain(|t| {
+        let longest = (0..3).map(|i| (t.v[(i + 1) % 3] - t.v[i]).length_squared()).fold(0.0, f64::max);
+        // Twice the area over the longest edge squared is ~sin of the smallest angle; below
+        // 1e-14 the triangle is collinear within f64 rounding of its vertices.
+        let ok = t.v.iter().all(|v| v.is_finite()) && t.double_area() > 1e-14 * longest;
+        if !ok && first.is_none() {
+            first = Some(index);
+        }
+        index += 1;
+        ok
+    });
+    let dropped = before - scene.triangles.len();
+    if dropped > 0 {
+        scene.warnings.push(format!(
+            "dropped {dropped} degenerate (zero-area) triangle(s) of {before}; the first was triangle {}",
+            first.unwrap()
+        ));
+    }
+    let before = scene.spheres.len();
+    scene.spheres.retain(|s| s.radius > 0.0 && s.center.is_finite() && s.radius.is_finite());
+    let dropped = before - scene.spheres.len();
+    if dropped > 0 {
+        scene.warnings.push(format!("dropped {dropped} zero-radius sphere(s) of {before}"));
+    }
+}
