@@ -1,9 +1,12 @@
 //! whitted: a Whitted ray tracer with one WGSL compute kernel (`gpu`) and an independent f64
 //! CPU reference (`cpu`) that render the same `scene::Scene` into the same linear `film::Film`.
 
+pub mod bench;
 pub mod camera;
+pub mod compare;
 pub mod cpu;
 pub mod film;
+pub mod gpu;
 pub mod sampling;
 pub mod scene;
 pub mod stats;

@@ -5,6 +5,8 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use whitted::gpu::GpuContext;
 use whitted::scene::{self, Features, Scene};
 
 #[derive(Parser)]
@@ -46,6 +48,23 @@ enum Command {
     },
     /// Object, light and material counts, bounds, and the effects a scene uses.
     Info { scene: PathBuf },
+    /// GPU ms per frame (median) and rays per second against the CPU reference, as markdown.
+    Bench {
+        /// Scenes to time (default: every scene in scenes/).
+        scenes: Vec<PathBuf>,
+        /// Image height; the width follows each scene's aspect ratio.
+        #[arg(long, default_value_t = 512)]
+        size: u32,
+        /// Timed GPU runs per scene (after one warm-up); the median is reported.
+        #[arg(long, default_value_t = 7)]
+        runs: usize,
+        /// Timed CPU reference runs per scene.
+        #[arg(long, default_value_t = 3)]
+        cpu_runs: usize,
+        /// Print the rows as JSON instead of a markdown table.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> anyhow::Result<()> {
@@ -54,40 +73,54 @@ fn main() -> anyhow::Result<()> {
         Command::Render { scene, output, backend, width, height, samples, max_depth, json } => {
             let mut s = load(&scene)?;
             apply_overrides(&mut s, width, height, samples, max_depth)?;
-            if backend == Backend::Gpu {
-                bail!("the GPU back end is not built yet; use --backend cpu");
-            }
-            let start = Instant::now();
-            let (film, counts) = whitted::cpu::render(&s);
-            let wall_ms = start.elapsed().as_secs_f64() * 1e3;
-            film.save(&output, &s.render).with_context(|| format!("writing {}", output.display()))?;
+            let out = match backend {
+                Backend::Cpu => render_cpu(&s),
+                Backend::Gpu => render_gpu(&s)?,
+            };
+            out.film.save(&output, &s.render).with_context(|| format!("writing {}", output.display()))?;
             let r = &s.render;
             if json {
                 let stats = serde_json::json!({
-                    "adapter": "cpu reference (f64)",
-                    "backend": "cpu",
+                    "adapter": out.adapter,
+                    "backend": out.backend,
                     "width": r.width,
                     "height": r.height,
                     "samples": r.samples,
                     "max_depth": r.max_depth,
-                    "gpu_ms": null,
-                    "wall_ms": wall_ms,
-                    "rays": counts,
+                    "gpu_ms": out.gpu_ms,
+                    "wall_ms": out.wall_ms,
+                    "rays": out.counts,
                 });
                 println!("{stats}");
             } else {
+                let ms = out.gpu_ms.unwrap_or(out.wall_ms);
                 eprintln!(
-                    "cpu reference: {}x{}, {} spp, depth {}: {:.1} ms, {} rays ({:.2} M rays/s), {} non-finite samples -> {}",
+                    "{} ({}): {}x{}, {} spp, depth {}: {:.1} ms {}, {} rays ({:.2} M rays/s, {:.2} M primary/s), \
+                     {} non-finite samples -> {}",
+                    out.adapter,
+                    out.backend,
                     r.width,
                     r.height,
                     r.samples,
                     r.max_depth,
-                    wall_ms,
-                    counts.total(),
-                    counts.total() as f64 / wall_ms / 1e3,
-                    counts.nonfinite,
+                    ms,
+                    if out.gpu_ms.is_some() { "GPU" } else { "wall" },
+                    out.counts.total(),
+                    out.counts.total() as f64 / ms / 1e3,
+                    out.counts.eye as f64 / ms / 1e3,
+                    out.counts.nonfinite,
                     output.display()
                 );
+            }
+        }
+        Command::Bench { scenes, size, runs, cpu_runs, json } => {
+            let scenes = if scenes.is_empty() { default_scenes()? } else { scenes };
+            let ctx = GpuContext::new()?;
+            let rows = whitted::bench::run(&ctx, &scenes, size, runs, cpu_runs)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&rows)?);
+            } else {
+                print!("{}", whitted::bench::markdown(&ctx.adapter.name, &rows));
             }
         }
         Command::Info { scene } => {
@@ -96,6 +129,59 @@ fn main() -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// What either back end hands back, for saving and reporting.
+struct Output {
+    film: whitted::film::Film,
+    counts: whitted::stats::RayCounts,
+    adapter: String,
+    backend: String,
+    gpu_ms: Option<f64>,
+    wall_ms: f64,
+}
+
+fn render_cpu(s: &Scene) -> Output {
+    let start = Instant::now();
+    let (film, counts) = whitted::cpu::render(s);
+    let wall_ms = start.elapsed().as_secs_f64() * 1e3;
+    Output { film, counts, adapter: "cpu reference (f64)".into(), backend: "cpu".into(), gpu_ms: None, wall_ms }
+}
+
+fn render_gpu(s: &Scene) -> anyhow::Result<Output> {
+    let ctx = GpuContext::new()?;
+    // A bar only for renders that take more than about a second.
+    let start = Instant::now();
+    let bar = ProgressBar::hidden();
+    bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} tiles, {eta} left").unwrap());
+    bar.set_message(ctx.adapter.name.clone());
+    let r = ctx.render(s, &mut |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+        if bar.is_hidden() && done < total && start.elapsed().as_secs_f64() > 1.0 {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+    })?;
+    bar.finish_and_clear();
+    Ok(Output {
+        film: r.film,
+        counts: r.counts,
+        adapter: ctx.adapter.name.clone(),
+        backend: ctx.adapter.backend.clone(),
+        gpu_ms: r.gpu_ms,
+        wall_ms: r.wall_ms,
+    })
+}
+
+fn default_scenes() -> anyhow::Result<Vec<PathBuf>> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .with_context(|| format!("listing {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    Ok(v)
 }
 
 fn load(path: &std::path::Path) -> anyhow::Result<Scene> {

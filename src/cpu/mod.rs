@@ -15,6 +15,12 @@ use crate::stats::RayCounts;
 
 /// Renders `scene`; the film holds the mean linear radiance of each pixel's samples.
 pub fn render(scene: &Scene) -> (Film, RayCounts) {
+    render_offset(scene, (0.0, 0.0))
+}
+
+/// Like `render`, with every sample position moved by `offset` pixels: the sensitivity probe of
+/// `sensitivity_mask`.
+pub fn render_offset(scene: &Scene, offset: (f64, f64)) -> (Film, RayCounts) {
     let (w, h) = (scene.render.width, scene.render.height);
     let spp = scene.render.samples;
     let sampler = sampler_code(scene.render.sampler);
@@ -27,7 +33,7 @@ pub fn render(scene: &Scene) -> (Film, RayCounts) {
                     let mut sum = glam::DVec3::ZERO;
                     for s in 0..spp {
                         let (sx, sy) = sample_unit(sampler, spp, s, px, py);
-                        let ray = primary_ray(&scene.camera, w, h, px, py, sx, sy);
+                        let ray = primary_ray(&scene.camera, w, h, px, py, sx + offset.0, sy + offset.1);
                         counts.eye += 1;
                         let l = shade::trace_ray(scene, &ray, 0, &mut counts);
                         if l.is_finite() {
@@ -50,4 +56,27 @@ pub fn render(scene: &Scene) -> (Film, RayCounts) {
         counts.add(&c);
     }
     (Film { width: w, height: h, pixels }, counts)
+}
+
+/// Pixels whose f64 radiance is not a stable function of the ray: moving every sample by
+/// `delta` pixels (in each of four diagonal directions) changes some channel by more than
+/// `tolerance`, in linear radiance or after tone mapping (which can hide a jump between two
+/// saturated values). There, hit/miss flips at silhouettes or chaotic multi-bounce paths make the
+/// result depend on rounding, so an f32 renderer cannot be expected to agree; parity tests mask
+/// them out and report how many. `delta` should exceed f32's direction error (~1e-5 pixel at
+/// test sizes) by a margin.
+pub fn sensitivity_mask(scene: &Scene, delta: f64, tolerance: f32) -> Vec<bool> {
+    let tm = scene.render.tonemap;
+    let (base, _) = render(scene);
+    let mut mask = vec![false; base.pixels.len()];
+    for (dx, dy) in [(delta, delta), (-delta, delta), (delta, -delta), (-delta, -delta)] {
+        let (moved, _) = render_offset(scene, (dx, dy));
+        for (i, (a, b)) in base.pixels.iter().zip(&moved.pixels).enumerate() {
+            let (ta, tb) = (crate::film::tone_map(*a, tm), crate::film::tone_map(*b, tm));
+            if (0..3).any(|k| (ta[k] - tb[k]).abs() > tolerance || (a[k] - b[k]).abs() > tolerance) {
+                mask[i] = true;
+            }
+        }
+    }
+    mask
 }

@@ -1,0 +1,127 @@
+// Robust ray/primitive intersection in f32: the twin of src/cpu/intersect.rs (same algorithms;
+// see there for references and reasoning). Functions return t, or -1 for a miss, so the closest-hit
+// loop stays small; `hit_record` then rebuilds the full record for the one primitive that won.
+
+// The farthest hit any ray accepts: large and finite, since WGSL may assume finite math.
+// 1e18 rather than the CPU twin's 1e30: the triangle and plane tests compare t_scaled with
+// t_max * det, and |det| grows with the square of coordinates, so this keeps the product finite
+// in f32 (below 3.4e38) for coordinates up to 1e10.
+const T_MAX: f32 = 1e18;
+// f32 unit roundoff 2^-24, and the same generous multiplier as the CPU twin.
+const EPS: f32 = 5.9604645e-8;
+const ERR_K: f32 = 64.0;
+
+struct Ray {
+    o: vec3<f32>,
+    d: vec3<f32>,   // unit length
+}
+
+struct Hit {
+    t: f32,
+    p: vec3<f32>,   // re-projected onto the surface
+    ng: vec3<f32>,  // geometric unit normal, as stored
+    ns: vec3<f32>,  // shading unit normal
+    err: f32,       // absolute error bound on each component of p
+    material: u32,
+}
+
+fn max_abs(v: vec3<f32>) -> f32 {
+    let a = abs(v);
+    return max(a.x, max(a.y, a.z));
+}
+
+// The origin for a ray leaving h toward `dir`: pushed by the error bound along the geometric
+// normal, to the side `dir` points to (pbrt-v4 OffsetRayOrigin).
+fn offset_origin(h: Hit, dir: vec3<f32>) -> vec3<f32> {
+    let d = dot(abs(h.ng), vec3<f32>(h.err));
+    let side = select(1.0, -1.0, dot(h.ng, dir) < 0.0);
+    return h.p + side * d * h.ng;
+}
+
+// Ray Tracing Gems ch. 7: b = f.d, discriminant r^2 - |f - b d|^2, roots q and c/q.
+fn sphere_t(s: Sphere, ray: Ray, t_max: f32) -> f32 {
+    let f = ray.o - s.center;
+    let b = dot(f, ray.d);
+    let l = f - b * ray.d;
+    let r2 = s.radius * s.radius;
+    let disc = r2 - dot(l, l);
+    if disc < 0.0 {
+        return -1.0;
+    }
+    let c = dot(f, f) - r2;
+    let root = sqrt(disc);
+    let q = -b - select(root, -root, b < 0.0);
+    if q == 0.0 {
+        return -1.0;
+    }
+    let t0 = min(c / q, q);
+    let t1 = max(c / q, q);
+    let t = select(t1, t0, t0 > 0.0);
+    return select(-1.0, t, t > 0.0 && t < t_max);
+}
+
+// t = num / denom only when it is positive and below t_max, checked before dividing.
+fn plane_t(pl: Plane, ray: Ray, t_max: f32) -> f32 {
+    let denom = dot(ray.d, pl.normal);
+    let num = dot(pl.point - ray.o, pl.normal);
+    if denom == 0.0 || num * denom <= 0.0 || abs(num) >= t_max * abs(denom) {
+        return -1.0;
+    }
+    return num / denom;
+}
+
+// Per-ray part of the watertight test (Woop, Benthin, Wald 2013): the permutation that makes
+// the direction's largest component z, and the shear that aligns the ray with +z.
+struct RayShear {
+    kx: u32,
+    ky: u32,
+    kz: u32,
+    s: vec3<f32>,  // (-dx/dz, -dy/dz, 1/dz) after permutation
+}
+
+fn ray_shear(d: vec3<f32>) -> RayShear {
+    let a = abs(d);
+    var kz = 2u;
+    if a.x > a.y {
+        if a.x > a.z { kz = 0u; }
+    } else if a.y > a.z {
+        kz = 1u;
+    }
+    let kx = (kz + 1u) % 3u;
+    let ky = (kx + 1u) % 3u;
+    let dz = d[kz];
+    return RayShear(kx, ky, kz, vec3<f32>(-d[kx] / dz, -d[ky] / dz, 1.0 / dz));
+}
+
+fn shear_vertex(v: vec3<f32>, ray: Ray, sh: RayShear) -> vec3<f32> {
+    let r = v - ray.o;
+    let z = r[sh.kz];
+    return vec3<f32>(r[sh.kx] + sh.s.x * z, r[sh.ky] + sh.s.y * z, z);
+}
+
+// Edge functions and t, or barycentrics for the hit record. Returns (t, b0, b1, b2), t < 0 on miss.
+fn triangle_tb(tri: Triangle, ray: Ray, sh: RayShear, t_max: f32) -> vec4<f32> {
+    let p0 = shear_vertex(tri.v0, ray, sh);
+    let p1 = shear_vertex(tri.v1, ray, sh);
+    let p2 = shear_vertex(tri.v2, ray, sh);
+    let e0 = p1.x * p2.y - p1.y * p2.x;
+    let e1 = p2.x * p0.y - p2.y * p0.x;
+    let e2 = p0.x * p1.y - p0.y * p1.x;
+    let miss = vec4<f32>(-1.0, 0.0, 0.0, 0.0);
+    if (e0 < 0.0 || e1 < 0.0 || e2 < 0.0) && (e0 > 0.0 || e1 > 0.0 || e2 > 0.0) {
+        return miss;
+    }
+    let det = e0 + e1 + e2;
+    if det == 0.0 {
+        return miss;
+    }
+    let t_scaled = (e0 * p0.z + e1 * p1.z + e2 * p2.z) * sh.s.z;
+    if det < 0.0 && (t_scaled >= 0.0 || t_scaled <= t_max * det) {
+        return miss;
+    }
+    if det > 0.0 && (t_scaled <= 0.0 || t_scaled >= t_max * det) {
+        return miss;
+    }
+    let inv = 1.0 / det;
+    return vec4<f32>(t_scaled * inv, e0 * inv, e1 * inv, e2 * inv);
+}

@@ -1,0 +1,271 @@
+// The Whitted kernel: one invocation per pixel, every sample of it, iterative.
+// CPU twin: src/cpu/shade.rs (recursive). The loop carries the throughput T (the product of
+// kr * cr so far) and adds T * direct(hit) per bounce: the same sum as the book's recursion
+// L = direct + kr cr trace(depth + 1), term for term.
+//
+// Prepended at build time (src/gpu/shader.rs): types.wgsl, sampling.wgsl, intersect.wgsl.
+
+// Specialisation ("simulate only the effects a scene calls for"): the host sets these from
+// `scene::Features`, so a scene without triangles never runs the triangle loop. Every default is
+// `true`, the general kernel; a specialised kernel renders the same image bit for bit.
+override HAS_SPHERES: bool = true;
+override HAS_PLANES: bool = true;
+override HAS_TRIANGLES: bool = true;
+override HAS_SMOOTH: bool = true;
+override HAS_SHADOWS: bool = true;
+override HAS_SPECULAR: bool = true;
+override HAS_REFLECTION: bool = true;
+override HAS_EMISSION: bool = true;
+
+@group(0) @binding(0) var<uniform> settings: Settings;
+@group(0) @binding(1) var<storage, read> spheres: array<Sphere>;
+@group(0) @binding(2) var<storage, read> planes: array<Plane>;
+@group(0) @binding(3) var<storage, read> triangles: array<Triangle>;
+@group(0) @binding(4) var<storage, read> tri_normals: array<TriNormals>;
+@group(0) @binding(5) var<storage, read> materials: array<Material>;
+@group(0) @binding(6) var<storage, read> lights: array<Light>;
+@group(0) @binding(7) var film: texture_storage_2d<rgba32float, write>;
+@group(0) @binding(8) var<storage, read_write> counters: array<atomic<u32>>;
+
+// Per-workgroup sums of the ray counts: one global atomic per counter per workgroup.
+var<workgroup> wg_counts: array<atomic<u32>, 5>;
+
+const KIND_MISS: u32 = 0u;
+const KIND_SPHERE: u32 = 1u;
+const KIND_PLANE: u32 = 2u;
+const KIND_TRIANGLE: u32 = 3u;
+
+struct Closest {
+    t: f32,
+    kind: u32,
+    index: u32,
+}
+
+fn closest_hit(ray: Ray) -> Closest {
+    var best = Closest(T_MAX, KIND_MISS, 0u);
+    if HAS_SPHERES {
+        for (var i = 0u; i < settings.num_spheres; i++) {
+            let t = sphere_t(spheres[i], ray, best.t);
+            if t > 0.0 {
+                best = Closest(t, KIND_SPHERE, i);
+            }
+        }
+    }
+    if HAS_PLANES {
+        for (var i = 0u; i < settings.num_planes; i++) {
+            let t = plane_t(planes[i], ray, best.t);
+            if t > 0.0 {
+                best = Closest(t, KIND_PLANE, i);
+            }
+        }
+    }
+    if HAS_TRIANGLES {
+        let sh = ray_shear(ray.d);
+        for (var i = 0u; i < settings.num_triangles; i++) {
+            let t = triangle_tb(triangles[i], ray, sh, best.t).x;
+            if t > 0.0 {
+                best = Closest(t, KIND_TRIANGLE, i);
+            }
+        }
+    }
+    return best;
+}
+
+// Whether a shadow-casting object lies on `ray` before t_max (any hit ends the search).
+fn occluded(ray: Ray, t_max: f32) -> bool {
+    if HAS_SPHERES {
+        for (var i = 0u; i < settings.num_spheres; i++) {
+            let s = spheres[i];
+            if s.casts_shadows != 0u && sphere_t(s, ray, t_max) > 0.0 {
+                return true;
+            }
+        }
+    }
+    if HAS_PLANES {
+        for (var i = 0u; i < settings.num_planes; i++) {
+            let p = planes[i];
+            if p.casts_shadows != 0u && plane_t(p, ray, t_max) > 0.0 {
+                return true;
+            }
+        }
+    }
+    if HAS_TRIANGLES {
+        let sh = ray_shear(ray.d);
+        for (var i = 0u; i < settings.num_triangles; i++) {
+            let tri = triangles[i];
+            if tri.casts_shadows != 0u && triangle_tb(tri, ray, sh, t_max).x > 0.0 {
+                return true;
+            }
+        }
+    }
+    return false;
+}
+
+// The full record for the winning primitive: re-projected point, normals, error bound.
+fn hit_record(c: Closest, ray: Ray) -> Hit {
+    if c.kind == KIND_SPHERE {
+        let s = spheres[c.index];
+        let raw = ray.o + c.t * ray.d;
+        let n = normalize((raw - s.center) / s.radius);
+        let p = s.center + s.radius * n;
+        let err = ERR_K * EPS * (max_abs(s.center) + s.radius);
+        return Hit(c.t, p, n, n, err, s.material);
+    }
+    if c.kind == KIND_PLANE {
+        let pl = planes[c.index];
+        let raw = ray.o + c.t * ray.d;
+        let p = raw - dot(raw - pl.point, pl.normal) * pl.normal;
+        let err = ERR_K * EPS * (max_abs(p) + max_abs(pl.point));
+        return Hit(c.t, p, pl.normal, pl.normal, err, pl.material);
+    }
+    let tri = triangles[c.index];
+    let tb = triangle_tb(tri, ray, ray_shear(ray.d), T_MAX);
+    let b = tb.yzw;
+    let p = b.x * tri.v0 + b.y * tri.v1 + b.z * tri.v2;
+    var ns = tri.ng;
+    if HAS_SMOOTH && tri.normals != NO_NORMALS {
+        let nn = tri_normals[tri.normals];
+        let s = b.x * nn.n0.xyz + b.y * nn.n1.xyz + b.z * nn.n2.xyz;
+        if dot(s, s) > 0.0 {
+            ns = normalize(s);
+        }
+    }
+    let scale = abs(b.x) * max_abs(tri.v0) + abs(b.y) * max_abs(tri.v1) + abs(b.z) * max_abs(tri.v2);
+    return Hit(c.t, p, tri.ng, ns, ERR_K * EPS * scale, tri.material);
+}
+
+struct Counts {
+    eye: u32,
+    eye_hits: u32,
+    reflected: u32,
+    shadow: u32,
+    nonfinite: u32,
+}
+
+// Ambient plus, per light facing the surface and not in shadow, diffuse and glossy specular.
+fn direct(h: Hit, wo: vec3<f32>, n: vec3<f32>, m: Material, counts: ptr<function, Counts>) -> vec3<f32> {
+    var l = m.ambient;
+    for (var i = 0u; i < settings.num_lights; i++) {
+        let light = lights[i];
+        var wi = light.position;
+        if light.kind == 0u {
+            wi = normalize(light.position - h.p);
+        }
+        let ndotwi = dot(n, wi);
+        if ndotwi <= 0.0 {
+            continue;
+        }
+        if HAS_SHADOWS && light.shadows != 0u {
+            (*counts).shadow += 1u;
+            let o = offset_origin(h, wi);
+            var t_max = T_MAX;
+            if light.kind == 0u {
+                t_max = length(light.position - o);
+            }
+            if occluded(Ray(o, wi), t_max) {
+                continue;
+            }
+        }
+        var f = m.diffuse;
+        if HAS_SPECULAR && m.has_specular != 0u {
+            let r = -wi + 2.0 * ndotwi * n;
+            let rdotwo = dot(r, wo);
+            if rdotwo > 0.0 {
+                f += m.specular * pow(rdotwo, m.exp);
+            }
+        }
+        l += f * light.radiance * ndotwi;
+    }
+    return l;
+}
+
+fn primary_ray(px: u32, py: u32, sx: f32, sy: f32) -> Ray {
+    let s = settings.pixel_size;
+    // 2 px - W and H - 2 py are exact integers in f32; the halves are exact too.
+    let xv = s * (0.5 * f32(i32(2u * px) - i32(settings.width)) + sx);
+    let yv = s * (0.5 * f32(i32(settings.height) - i32(2u * py)) - sy);
+    let on_plane = xv * settings.cam_u + yv * settings.cam_v;
+    if settings.projection == 0u {
+        return Ray(vec3<f32>(0.0), normalize(on_plane - settings.view_distance * settings.cam_w));
+    }
+    return Ray(on_plane, -settings.cam_w);
+}
+
+fn trace(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
+    var ray = primary;
+    var l = vec3<f32>(0.0);
+    var throughput = vec3<f32>(1.0);
+    for (var depth = 0u; ; depth++) {
+        let c = closest_hit(ray);
+        if c.kind == KIND_MISS {
+            l += throughput * settings.background;
+            break;
+        }
+        if depth == 0u {
+            (*counts).eye_hits += 1u;
+        }
+        let h = hit_record(c, ray);
+        let m = materials[h.material];
+        if HAS_EMISSION && m.emissive != 0u {
+            l += throughput * m.emission;
+            break;
+        }
+        let wo = -ray.d;
+        let n = select(h.ns, -h.ns, dot(h.ns, wo) < 0.0);
+        l += throughput * direct(h, wo, n, m, counts);
+        if !HAS_REFLECTION || m.reflects == 0u || depth >= settings.max_depth {
+            break;
+        }
+        (*counts).reflected += 1u;
+        throughput *= m.reflect;
+        let wr = -wo + 2.0 * dot(n, wo) * n;
+        ray = Ray(offset_origin(h, wr), wr);
+    }
+    return l;
+}
+
+// Non-finite without comparing x != x (which finite-math compilers may fold to false): the
+// exponent bits are all ones exactly for inf and NaN.
+fn is_nonfinite(v: vec3<f32>) -> bool {
+    let e = bitcast<vec3<u32>>(v) & vec3<u32>(0x7f800000u);
+    return any(e == vec3<u32>(0x7f800000u));
+}
+
+// Workgroup shape, set by the host (src/gpu/shader.rs `workgroup`) so it can be tuned per adapter.
+override WG_X: u32 = 8u;
+override WG_Y: u32 = 8u;
+
+@compute @workgroup_size(WG_X, WG_Y, 1)
+fn render(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) lidx: u32) {
+    let px = settings.tile_x + gid.x;
+    let py = settings.tile_y + gid.y;
+    var counts = Counts(0u, 0u, 0u, 0u, 0u);
+    if px < settings.width && py < settings.height {
+        var sum = vec3<f32>(0.0);
+        for (var s = 0u; s < settings.samples; s++) {
+            let uv = sample_unit(settings.sampler, settings.samples, settings.grid_m, settings.grid_n, s, px, py);
+            counts.eye += 1u;
+            let l = trace(primary_ray(px, py, uv.x, uv.y), &counts);
+            if is_nonfinite(l) {
+                counts.nonfinite += 1u;
+            } else {
+                sum += l;
+            }
+        }
+        textureStore(film, vec2<u32>(px, py), vec4<f32>(sum / f32(settings.samples), 1.0));
+    }
+    atomicAdd(&wg_counts[0], counts.eye);
+    atomicAdd(&wg_counts[1], counts.eye_hits);
+    atomicAdd(&wg_counts[2], counts.reflected);
+    atomicAdd(&wg_counts[3], counts.shadow);
+    atomicAdd(&wg_counts[4], counts.nonfinite);
+    workgroupBarrier();
+    if lidx == 0u {
+        let base = settings.tile_index * COUNTER_STRIDE;
+        atomicAdd(&counters[base + C_EYE], atomicLoad(&wg_counts[0]));
+        atomicAdd(&counters[base + C_EYE_HITS], atomicLoad(&wg_counts[1]));
+        atomicAdd(&counters[base + C_REFLECTED], atomicLoad(&wg_counts[2]));
+        atomicAdd(&counters[base + C_SHADOW], atomicLoad(&wg_counts[3]));
+        atomicAdd(&counters[base + C_NONFINITE], atomicLoad(&wg_counts[4]));
+    }
+}

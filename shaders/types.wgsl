@@ -1,0 +1,95 @@
+// Buffer layouts. Each struct's Rust twin is in src/gpu/pack.rs (same name with a `Gpu` prefix);
+// tests/layout.rs checks sizes and member offsets against naga's layouter, so they cannot drift.
+
+// All positions are relative to the camera's eye (the host subtracts it in f64 before packing
+// f32), so f32 precision is spent where the image is, whatever the scene's world offset.
+
+struct Settings {              // GpuSettings
+    cam_u: vec3<f32>,
+    pixel_size: f32,           // the book's s / zoom
+    cam_v: vec3<f32>,
+    view_distance: f32,        // the book's d (pinhole)
+    cam_w: vec3<f32>,
+    projection: u32,           // 0 pinhole, 1 orthographic
+    background: vec3<f32>,
+    max_depth: u32,
+    width: u32,
+    height: u32,
+    samples: u32,
+    sampler: u32,              // 0 regular, 1 jittered, 2 multi-jittered
+    grid_m: u32,               // sampling grid (src/sampling.rs `grid`)
+    grid_n: u32,
+    num_spheres: u32,
+    num_planes: u32,
+    num_triangles: u32,
+    num_lights: u32,
+    tile_x: u32,               // this dispatch's tile origin in pixels
+    tile_y: u32,
+    tile_index: u32,           // which slot of `counters` this tile adds to
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+struct Sphere {                // GpuSphere
+    center: vec3<f32>,
+    radius: f32,
+    material: u32,
+    casts_shadows: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+struct Plane {                 // GpuPlane
+    point: vec3<f32>,          // the point of the plane nearest the eye
+    material: u32,
+    normal: vec3<f32>,
+    casts_shadows: u32,
+}
+
+struct Triangle {              // GpuTriangle
+    v0: vec3<f32>,
+    material: u32,
+    v1: vec3<f32>,
+    casts_shadows: u32,
+    v2: vec3<f32>,
+    normals: u32,              // index into `tri_normals`, or NO_NORMALS for flat shading
+    ng: vec3<f32>,             // unit geometric normal, computed in f64 on the host
+    _pad0: u32,
+}
+
+struct TriNormals {            // GpuTriNormals
+    n0: vec4<f32>,
+    n1: vec4<f32>,
+    n2: vec4<f32>,
+}
+
+struct Material {              // GpuMaterial: the book's coefficients, pre-multiplied in f64
+    ambient: vec3<f32>,        // ka * cd * ambient radiance
+    exp: f32,
+    diffuse: vec3<f32>,        // kd * cd / pi
+    emissive: u32,             // 1: return `emission`, no lighting, no reflection
+    specular: vec3<f32>,       // ks * cs
+    has_specular: u32,
+    reflect: vec3<f32>,        // kr * cr
+    reflects: u32,
+    emission: vec3<f32>,       // ls * ce
+    _pad0: u32,
+}
+
+struct Light {                 // GpuLight
+    position: vec3<f32>,       // point: position; directional: unit direction toward the light
+    kind: u32,                 // 0 point, 1 directional
+    radiance: vec3<f32>,       // ls * color
+    shadows: u32,
+}
+
+const NO_NORMALS: u32 = 0xffffffffu;
+
+// Ray counts, one slot of COUNTER_STRIDE u32 per tile (src/gpu/render.rs sums them in u64).
+const COUNTER_STRIDE: u32 = 8u;
+const C_EYE: u32 = 0u;
+const C_EYE_HITS: u32 = 1u;
+const C_REFLECTED: u32 = 2u;
+const C_SHADOW: u32 = 3u;
+const C_NONFINITE: u32 = 4u;

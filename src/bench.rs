@@ -1,0 +1,114 @@
+//! `whitted bench`: GPU time per frame (median of several runs after a warm-up) against the CPU
+//! reference on the same machine, as a markdown table. Timing lives here, never in tests.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use crate::gpu::{GpuContext, GpuError};
+use crate::scene::{self, Scene, SceneError};
+
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct BenchRow {
+    pub scene: String,
+    pub width: u32,
+    pub height: u32,
+    pub max_depth: u32,
+    pub objects: usize,
+    pub gpu_ms: f64,
+    pub wall_ms: f64,
+    pub cpu_ms: f64,
+    pub primary_mrays_per_s: f64,
+    pub total_mrays_per_s: f64,
+    pub speedup: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Loads `path` at `size` x `size` (keeping the camera's view), 1 sample, the file's depth.
+pub fn bench_scene(path: &Path, size: u32) -> Result<Scene, SceneError> {
+    let mut s = scene::load_file(path)?;
+    let aspect = s.render.width as f64 / s.render.height as f64;
+    let w = ((size as f64 * aspect).round() as u32).max(1);
+    s.resize(w, size);
+    s.render.samples = 1;
+    Ok(s)
+}
+
+pub fn run(
+    ctx: &GpuContext,
+    scenes: &[PathBuf],
+    size: u32,
+    runs: usize,
+    cpu_runs: usize,
+) -> Result<Vec<BenchRow>, BenchError> {
+    let mut rows = Vec::new();
+    for path in scenes {
+        let s = bench_scene(path, size)?;
+        ctx.render(&s, &mut |_, _| {})?; // warm-up: pipeline build and shader JIT
+        let mut gpu = Vec::new();
+        let mut wall = Vec::new();
+        let mut counts = Default::default();
+        for _ in 0..runs.max(1) {
+            let r = ctx.render(&s, &mut |_, _| {})?;
+            gpu.push(r.gpu_ms.unwrap_or(r.wall_ms));
+            wall.push(r.wall_ms);
+            counts = r.counts;
+        }
+        let mut cpu = Vec::new();
+        for _ in 0..cpu_runs.max(1) {
+            let t = Instant::now();
+            let _ = crate::cpu::render(&s);
+            cpu.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        let (gpu_ms, cpu_ms) = (median(gpu), median(cpu));
+        let c: crate::stats::RayCounts = counts;
+        rows.push(BenchRow {
+            scene: path.file_stem().unwrap_or_default().to_string_lossy().into_owned(),
+            width: s.render.width,
+            height: s.render.height,
+            max_depth: s.render.max_depth,
+            objects: s.object_count(),
+            gpu_ms,
+            wall_ms: median(wall),
+            cpu_ms,
+            primary_mrays_per_s: c.eye as f64 / gpu_ms / 1e3,
+            total_mrays_per_s: c.total() as f64 / gpu_ms / 1e3,
+            speedup: cpu_ms / gpu_ms,
+        });
+    }
+    Ok(rows)
+}
+
+pub fn markdown(adapter: &str, rows: &[BenchRow]) -> String {
+    let mut s = format!("Adapter: {adapter}\n\n");
+    s.push_str("| scene | size | depth | objects | GPU ms | wall ms | primary Mray/s | total Mray/s | CPU ref ms | GPU speed-up |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        s.push_str(&format!(
+            "| {} | {}x{} | {} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1}x |\n",
+            r.scene,
+            r.width,
+            r.height,
+            r.max_depth,
+            r.objects,
+            r.gpu_ms,
+            r.wall_ms,
+            r.primary_mrays_per_s,
+            r.total_mrays_per_s,
+            r.cpu_ms,
+            r.speedup
+        ));
+    }
+    s
+}

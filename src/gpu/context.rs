@@ -1,0 +1,98 @@
+//! Finding an adapter and opening a device.
+
+use std::fmt::Write as _;
+
+/// Why the GPU back end cannot run. Every message says what to do about it.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    #[error(
+        "no GPU adapter found{detail}. Install a Vulkan driver (on Debian or Ubuntu, \
+         `apt-get install mesa-vulkan-drivers libvulkan1` gives lavapipe, Vulkan on the CPU), \
+         or render with `--backend cpu`"
+    )]
+    NoAdapter { detail: String },
+    #[error("WGPU_ADAPTER_NAME={wanted:?} matches no adapter; found: {found}")]
+    NoMatchingAdapter { wanted: String, found: String },
+    #[error("cannot open a device on {adapter}: {message}")]
+    RequestDevice { adapter: String, message: String },
+    #[error("{adapter} is too small for this render: {what} needs {needed}, the adapter allows {limit}")]
+    TooSmall { adapter: String, what: &'static str, needed: u64, limit: u64 },
+    #[error("the GPU reported an error ({stage}): {message}")]
+    Device { stage: &'static str, message: String },
+}
+
+/// What the user should know about the adapter in use.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct AdapterSummary {
+    pub name: String,
+    pub backend: String,
+    pub driver: String,
+    pub device_type: String,
+}
+
+/// One adapter and device, reused for every render (pipelines are cached per feature set).
+pub struct GpuContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub adapter: AdapterSummary,
+    pub limits: wgpu::Limits,
+    pub timestamps: bool,
+    pub(crate) pipelines: super::render::PipelineCache,
+}
+
+impl GpuContext {
+    /// Opens the adapter wgpu finds: `WGPU_BACKEND` picks backends (wgpu reads it), and
+    /// `WGPU_ADAPTER_NAME`, when set, must match (case-insensitive substring) an adapter's name.
+    pub fn new() -> Result<GpuContext, GpuError> {
+        pollster::block_on(Self::new_async())
+    }
+
+    async fn new_async() -> Result<GpuContext, GpuError> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
+            Ok(wanted) if !wanted.is_empty() => {
+                let adapters = instance.enumerate_adapters(wgpu::Backends::all()).await;
+                let mut found = String::new();
+                let mut chosen = None;
+                for a in adapters {
+                    let info = a.get_info();
+                    let _ =
+                        write!(found, "{}{} ({:?})", if found.is_empty() { "" } else { ", " }, info.name, info.backend);
+                    if chosen.is_none() && info.name.to_lowercase().contains(&wanted.to_lowercase()) {
+                        chosen = Some(a);
+                    }
+                }
+                if found.is_empty() {
+                    found = "none".into();
+                }
+                chosen.ok_or(GpuError::NoMatchingAdapter { wanted, found })?
+            }
+            _ => instance
+                .request_adapter(&wgpu::RequestAdapterOptions::default())
+                .await
+                .map_err(|e| GpuError::NoAdapter { detail: format!(" ({e})") })?,
+        };
+        let info = adapter.get_info();
+        let summary = AdapterSummary {
+            name: info.name.clone(),
+            backend: format!("{:?}", info.backend).to_lowercase(),
+            driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
+            device_type: format!("{:?}", info.device_type),
+        };
+        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
+        let required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
+        // Everything the adapter offers: renders check their own needs against these limits
+        // (`render::check_limits`) and say which one a too-large scene exceeds.
+        let limits = adapter.limits();
+        let (device, queue) = adapter
+            .request_device(&wgpu::DeviceDescriptor {
+                label: Some("whitted"),
+                required_features,
+                required_limits: limits.clone(),
+                ..Default::default()
+            })
+            .await
+            .map_err(|e| GpuError::RequestDevice { adapter: info.name.clone(), message: e.to_string() })?;
+        Ok(GpuContext { device, queue, adapter: summary, limits, timestamps, pipelines: Default::default() })
+    }
+}

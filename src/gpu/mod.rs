@@ -1,0 +1,9 @@
+//! The GPU back end: one WGSL compute kernel run through wgpu, headless, on any adapter.
+
+mod context;
+pub mod pack;
+mod render;
+pub mod shader;
+
+pub use context::{AdapterSummary, GpuContext, GpuError};
+pub use render::{GpuRender, Kernel};

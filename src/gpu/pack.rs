@@ -1,0 +1,262 @@
+//! The scene as flat `#[repr(C)]` Pod buffers for the kernel. Each struct's WGSL twin is in
+//! `shaders/types.wgsl` (same name without the `Gpu` prefix); `tests/layout.rs` checks sizes and
+//! member offsets against naga's layouter, which is what makes the explicit `_pad` fields safe.
+//!
+//! Precision: the host works in f64 and makes the eye the origin before converting to f32, so a
+//! scene translated by 1e5 packs to the same f32 values as the original. Planes store their point
+//! nearest the eye for the same reason. Material products (ka cd La, kd cd / pi, ...) are formed
+//! in f64 and rounded once.
+
+use bytemuck::{Pod, Zeroable};
+use glam::DVec3;
+
+use crate::sampling::{grid, sampler_code};
+use crate::scene::{LightKind, MaterialKind, Projection, Scene};
+
+fn v3(v: DVec3) -> [f32; 3] {
+    v.as_vec3().to_array()
+}
+
+/// `Settings` in shaders/types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuSettings {
+    pub cam_u: [f32; 3],
+    pub pixel_size: f32,
+    pub cam_v: [f32; 3],
+    pub view_distance: f32,
+    pub cam_w: [f32; 3],
+    pub projection: u32,
+    pub background: [f32; 3],
+    pub max_depth: u32,
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub sampler: u32,
+    pub grid_m: u32,
+    pub grid_n: u32,
+    pub num_spheres: u32,
+    pub num_planes: u32,
+    pub num_triangles: u32,
+    pub num_lights: u32,
+    pub tile_x: u32,
+    pub tile_y: u32,
+    pub tile_index: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
+}
+
+/// `Sphere` in shaders/types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuSphere {
+    pub center: [f32; 3],
+    pub radius: f32,
+    pub material: u32,
+    pub casts_shadows: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+}
+
+/// `Plane` in shaders/types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuPlane {
+    pub point: [f32; 3],
+    pub material: u32,
+    pub normal: [f32; 3],
+    pub casts_shadows: u32,
+}
+
+/// `Triangle` in shaders/types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuTriangle {
+    pub v0: [f32; 3],
+    pub material: u32,
+    pub v1: [f32; 3],
+    pub casts_shadows: u32,
+    pub v2: [f32; 3],
+    pub normals: u32,
+    pub ng: [f32; 3],
+    pub _pad0: u32,
+}
+
+/// `TriNormals` in shaders/types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuTriNormals {
+    pub n0: [f32; 4],
+    pub n1: [f32; 4],
+    pub n2: [f32; 4],
+}
+
+/// `Material` in shaders/types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuMaterial {
+    pub ambient: [f32; 3],
+    pub exp: f32,
+    pub diffuse: [f32; 3],
+    pub emissive: u32,
+    pub specular: [f32; 3],
+    pub has_specular: u32,
+    pub reflect: [f32; 3],
+    pub reflects: u32,
+    pub emission: [f32; 3],
+    pub _pad0: u32,
+}
+
+/// `Light` in shaders/types.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuLight {
+    pub position: [f32; 3],
+    pub kind: u32,
+    pub radiance: [f32; 3],
+    pub shadows: u32,
+}
+
+/// `NO_NORMALS` in shaders/types.wgsl.
+pub const NO_NORMALS: u32 = u32::MAX;
+
+/// Every buffer the kernel reads, ready to upload. Empty arrays get one zeroed element (storage
+/// bindings cannot be empty); the counts in `settings` say how many are real.
+#[derive(Clone, Debug)]
+pub struct Packed {
+    pub settings: GpuSettings,
+    pub spheres: Vec<GpuSphere>,
+    pub planes: Vec<GpuPlane>,
+    pub triangles: Vec<GpuTriangle>,
+    pub tri_normals: Vec<GpuTriNormals>,
+    pub materials: Vec<GpuMaterial>,
+    pub lights: Vec<GpuLight>,
+}
+
+fn non_empty<T: Zeroable>(mut v: Vec<T>) -> Vec<T> {
+    if v.is_empty() {
+        v.push(T::zeroed());
+    }
+    v
+}
+
+pub fn pack(scene: &Scene) -> Packed {
+    let eye = scene.camera.eye;
+    let r = &scene.render;
+    let (grid_m, grid_n) = grid(r.samples);
+    let (projection, view_distance) = match scene.camera.projection {
+        Projection::Pinhole { view_distance } => (0, view_distance),
+        Projection::Orthographic => (1, 0.0),
+    };
+    let settings = GpuSettings {
+        cam_u: v3(scene.camera.u),
+        pixel_size: scene.camera.pixel_size as f32,
+        cam_v: v3(scene.camera.v),
+        view_distance: view_distance as f32,
+        cam_w: v3(scene.camera.w),
+        projection,
+        background: v3(r.background),
+        max_depth: r.max_depth,
+        width: r.width,
+        height: r.height,
+        samples: r.samples,
+        sampler: sampler_code(r.sampler),
+        grid_m,
+        grid_n,
+        num_spheres: scene.spheres.len() as u32,
+        num_planes: scene.planes.len() as u32,
+        num_triangles: scene.triangles.len() as u32,
+        num_lights: scene.lights.len() as u32,
+        tile_x: 0,
+        tile_y: 0,
+        tile_index: 0,
+        _pad0: 0,
+        _pad1: 0,
+        _pad2: 0,
+    };
+    let spheres = scene
+        .spheres
+        .iter()
+        .map(|s| GpuSphere {
+            center: v3(s.center - eye),
+            radius: s.radius as f32,
+            material: s.material,
+            casts_shadows: s.casts_shadows as u32,
+            _pad0: 0,
+            _pad1: 0,
+        })
+        .collect();
+    let planes = scene
+        .planes
+        .iter()
+        .map(|p| GpuPlane {
+            // The plane's point nearest the eye, relative to the eye.
+            point: v3(p.normal * (p.point - eye).dot(p.normal)),
+            material: p.material,
+            normal: v3(p.normal),
+            casts_shadows: p.casts_shadows as u32,
+        })
+        .collect();
+    let mut tri_normals = Vec::new();
+    let triangles = scene
+        .triangles
+        .iter()
+        .map(|t| {
+            let normals = match t.normals {
+                Some(n) => {
+                    let w = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
+                    tri_normals.push(GpuTriNormals { n0: w(n[0]), n1: w(n[1]), n2: w(n[2]) });
+                    tri_normals.len() as u32 - 1
+                }
+                None => NO_NORMALS,
+            };
+            GpuTriangle {
+                v0: v3(t.v[0] - eye),
+                material: t.material,
+                v1: v3(t.v[1] - eye),
+                casts_shadows: t.casts_shadows as u32,
+                v2: v3(t.v[2] - eye),
+                normals,
+                ng: v3((t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]).normalize()),
+                _pad0: 0,
+            }
+        })
+        .collect();
+    let materials = scene
+        .materials
+        .iter()
+        .map(|m| GpuMaterial {
+            ambient: v3(m.ka * m.cd * scene.ambient),
+            exp: m.exp as f32,
+            diffuse: v3(m.kd * m.cd * std::f64::consts::FRAC_1_PI),
+            emissive: (m.kind == MaterialKind::Emissive) as u32,
+            specular: v3(m.ks * m.cs),
+            has_specular: (m.ks > 0.0) as u32,
+            reflect: v3(m.kr * m.cr),
+            reflects: m.is_reflective() as u32,
+            emission: v3(m.emission),
+            _pad0: 0,
+        })
+        .collect();
+    let lights = scene
+        .lights
+        .iter()
+        .map(|l| {
+            let (position, kind) = match l.kind {
+                LightKind::Point { position } => (v3(position - eye), 0),
+                LightKind::Directional { direction } => (v3(direction), 1),
+            };
+            GpuLight { position, kind, radiance: v3(l.radiance), shadows: l.shadows as u32 }
+        })
+        .collect();
+    Packed {
+        settings,
+        spheres: non_empty(spheres),
+        planes: non_empty(planes),
+        triangles: non_empty(triangles),
+        tri_normals: non_empty(tri_normals),
+        materials: non_empty(materials),
+        lights: non_empty(lights),
+    }
+}

@@ -1,0 +1,73 @@
+//! The kernel's WGSL source, its specialisation constants, and naga validation (no GPU needed).
+
+use crate::scene::Features;
+
+/// The files that make up the kernel, in the order they are concatenated.
+pub const SOURCES: [(&str, &str); 4] = [
+    ("types.wgsl", include_str!("../../shaders/types.wgsl")),
+    ("sampling.wgsl", include_str!("../../shaders/sampling.wgsl")),
+    ("intersect.wgsl", include_str!("../../shaders/intersect.wgsl")),
+    ("trace.wgsl", include_str!("../../shaders/trace.wgsl")),
+];
+
+pub const ENTRY_POINT: &str = "render";
+/// The workgroup shape (`WG_X`, `WG_Y` in `shaders/trace.wgsl`); `WHITTED_WORKGROUP=16x8`
+/// overrides it for tuning.
+pub fn workgroup() -> (u32, u32) {
+    if let Ok(v) = std::env::var("WHITTED_WORKGROUP")
+        && let Some((x, y)) = v.split_once('x')
+        && let (Ok(x), Ok(y)) = (x.parse(), y.parse())
+    {
+        return (x, y);
+    }
+    (8, 8)
+}
+
+/// The whole kernel as one WGSL module.
+pub fn kernel_source() -> String {
+    let mut s = String::new();
+    for (name, text) in SOURCES {
+        s.push_str(&format!("// ---- {name} ----\n"));
+        s.push_str(text);
+        s.push('\n');
+    }
+    s
+}
+
+/// Override constants that specialise the kernel to a scene's features (`HAS_*` in
+/// `shaders/trace.wgsl`). `None` gives the general kernel (every override at its default).
+pub fn constants(features: Option<&Features>) -> Vec<(&'static str, f64)> {
+    let (wx, wy) = workgroup();
+    let mut v = vec![("WG_X", wx as f64), ("WG_Y", wy as f64)];
+    let Some(f) = features else { return v };
+    let b = |x: bool| if x { 1.0 } else { 0.0 };
+    v.extend([
+        ("HAS_SPHERES", b(f.spheres)),
+        ("HAS_PLANES", b(f.planes)),
+        ("HAS_TRIANGLES", b(f.triangles)),
+        ("HAS_SMOOTH", b(f.smooth_triangles)),
+        ("HAS_SHADOWS", b(f.shadows)),
+        ("HAS_SPECULAR", b(f.specular)),
+        ("HAS_REFLECTION", b(f.reflection)),
+        ("HAS_EMISSION", b(f.emission)),
+    ]);
+    v
+}
+
+#[derive(Debug, thiserror::Error)]
+#[error("shader {stage} failed: {message}")]
+pub struct ShaderError {
+    pub stage: &'static str,
+    pub message: String,
+}
+
+/// Parses and validates the kernel with naga, as wgpu would, and returns the module with its
+/// validation info (the layout test reads struct layouts from it).
+pub fn validate(source: &str) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
+    let module = naga::front::wgsl::parse_str(source)
+        .map_err(|e| ShaderError { stage: "parse", message: e.emit_to_string(source) })?;
+    let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::default())
+        .validate(&module)
+        .map_err(|e| ShaderError { stage: "validation", message: e.emit_to_string(source) })?;
+    Ok((module, info))
+}

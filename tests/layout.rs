@@ -1,0 +1,67 @@
+//! Every Rust Pod struct in `gpu::pack` has the size and member offsets naga's layouter gives
+//! its WGSL twin in shaders/types.wgsl, so the explicit `_pad` fields are checked, not trusted.
+
+use std::mem::{offset_of, size_of};
+
+use whitted::gpu::pack::*;
+use whitted::gpu::shader::{kernel_source, validate};
+
+/// (member name, Rust offset) for each field, in declaration order.
+macro_rules! fields {
+    ($t:ty: $($f:ident),* $(,)?) => {
+        (size_of::<$t>(), vec![$((stringify!($f), offset_of!($t, $f))),*])
+    };
+}
+
+fn wgsl_layout(module: &naga::Module, name: &str) -> (usize, Vec<(String, usize)>) {
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).unwrap();
+    for (handle, ty) in module.types.iter() {
+        if ty.name.as_deref() == Some(name)
+            && let naga::TypeInner::Struct { members, .. } = &ty.inner
+        {
+            let fields = members.iter().map(|m| (m.name.clone().unwrap(), m.offset as usize)).collect();
+            return (layouter[handle].size as usize, fields);
+        }
+    }
+    panic!("struct {name} not found in the kernel");
+}
+
+#[test]
+fn rust_structs_match_wgsl_layouts() {
+    let (module, _) = validate(&kernel_source()).unwrap();
+    let cases = [
+        (
+            "Settings",
+            fields!(GpuSettings: cam_u, pixel_size, cam_v, view_distance, cam_w, projection, background,
+            max_depth, width, height, samples, sampler, grid_m, grid_n, num_spheres, num_planes, num_triangles,
+            num_lights, tile_x, tile_y, tile_index, _pad0, _pad1, _pad2),
+        ),
+        ("Sphere", fields!(GpuSphere: center, radius, material, casts_shadows, _pad0, _pad1)),
+        ("Plane", fields!(GpuPlane: point, material, normal, casts_shadows)),
+        ("Triangle", fields!(GpuTriangle: v0, material, v1, casts_shadows, v2, normals, ng, _pad0)),
+        ("TriNormals", fields!(GpuTriNormals: n0, n1, n2)),
+        (
+            "Material",
+            fields!(GpuMaterial: ambient, exp, diffuse, emissive, specular, has_specular, reflect,
+            reflects, emission, _pad0),
+        ),
+        ("Light", fields!(GpuLight: position, kind, radiance, shadows)),
+    ];
+    for (name, (rust_size, rust_fields)) in cases {
+        let (size, fields) = wgsl_layout(&module, name);
+        assert_eq!(rust_size, size, "{name}: Rust size {rust_size}, WGSL size {size}");
+        let wgsl: Vec<(&str, usize)> = fields.iter().map(|(n, o)| (n.as_str(), *o)).collect();
+        assert_eq!(rust_fields, wgsl, "{name}: member names or offsets differ");
+    }
+}
+
+/// Negative control: the checker notices a struct whose layout differs.
+#[test]
+fn a_mismatched_layout_is_caught() {
+    let (module, _) = validate(&kernel_source()).unwrap();
+    let (size, fields) = wgsl_layout(&module, "Sphere");
+    let (rust_size, rust_fields) = fields!(GpuPlane: point, material, normal, casts_shadows);
+    let wgsl: Vec<(&str, usize)> = fields.iter().map(|(n, o)| (n.as_str(), *o)).collect();
+    assert!(rust_size != size || rust_fields != wgsl);
+}

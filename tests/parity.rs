@@ -1,0 +1,129 @@
+//! Parity: every scene in scenes/ rendered by the GPU kernel and by the f64 CPU reference at
+//! 96x96 with 1 and 4 samples, compared on linear radiance (`whitted::compare`).
+//!
+//! Pass: all pixels finite, at least 99.5% of unmasked pixels within 1/255 of the reference
+//! after tone mapping, mean absolute linear difference below 1e-3. The mask holds the pixels the
+//! CPU reference itself shows to be unstable (`cpu::sensitivity_mask`: moving the samples by
+//! 2^-10 pixel changes them by more than 1/255): silhouettes and chaotic mirror paths, where
+//! f32 and f64 legitimately part ways. Why 2^-10: an f32 unit direction is off by ~6e-8 rad,
+//! and the book's telephoto cameras span only ~1e-3 rad per pixel at 96 px (four orbs: d = 5500),
+//! so the kernel's primary rays already differ from the reference's by ~1e-4 pixel; the probe
+//! must move rays by about ten times that to find every pixel where that difference shows. Each scene prints how many pixels it masked, and the mask
+//! may cover at most 5% of the image, so it cannot hide a real difference.
+//!
+//! Negative controls, for every scene: the same comparator must fail against the reference
+//! shifted by one pixel, and against a reference in which the material seen at the image centre
+//! has its colours changed.
+
+mod gpu_support;
+
+use std::path::{Path, PathBuf};
+
+use whitted::compare::{Criteria, compare, shifted_by_one_pixel, write_diff_images};
+use whitted::cpu;
+use whitted::gpu::GpuContext;
+use whitted::scene::{self, Scene};
+
+const SIZE: u32 = 96;
+const MASK_DELTA: f64 = 1.0 / 1024.0;
+const MAX_MASKED: f64 = 0.05;
+
+fn scene_files() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    v.sort();
+    assert!(!v.is_empty(), "no scenes found");
+    v
+}
+
+fn test_scene(path: &Path, samples: u32) -> Scene {
+    let mut s = scene::load_file(path).unwrap();
+    let aspect = s.render.width as f64 / s.render.height as f64;
+    s.resize(((SIZE as f64 * aspect).round() as u32).max(1), SIZE);
+    s.render.samples = samples;
+    s
+}
+
+/// The material of whatever the centre pixel's primary ray hits, with its colours changed.
+fn recoloured(s: &Scene) -> Option<Scene> {
+    let (w, h) = (s.render.width, s.render.height);
+    let ray = whitted::camera::primary_ray(&s.camera, w, h, w / 2, h / 2, 0.5, 0.5);
+    let hit = cpu::intersect::closest_hit(s, &ray)?;
+    let mut out = s.clone();
+    let m = &mut out.materials[hit.material as usize];
+    let swap = |c: glam::DVec3| glam::DVec3::new(c.z, c.x, c.y) * 0.5 + 0.25;
+    m.cd = swap(m.cd);
+    m.cr = swap(m.cr);
+    m.emission = swap(m.emission);
+    Some(out)
+}
+
+fn check_scene(ctx: &GpuContext, path: &Path, samples: u32) -> Result<String, String> {
+    let name = format!("{}-{}spp", path.file_stem().unwrap().to_string_lossy(), samples);
+    let s = test_scene(path, samples);
+    let gpu = ctx.render(&s, &mut |_, _| {}).map_err(|e| format!("{name}: {e}"))?;
+    let (reference, ref_counts) = cpu::render(&s);
+    let criteria = Criteria::default();
+    let mask = cpu::sensitivity_mask(&s, MASK_DELTA, criteria.display_tolerance);
+    let masked = mask.iter().filter(|m| **m).count();
+    let c = compare(&reference, &gpu.film, Some(&mask), s.render.tonemap, criteria.display_tolerance);
+    let report = format!("{name}: {c}; rays gpu {:?} cpu {:?}", gpu.counts, ref_counts);
+    if masked as f64 > MAX_MASKED * mask.len() as f64 {
+        return Err(format!("{report}: the sensitivity mask covers {masked} pixels, over {MAX_MASKED}"));
+    }
+    if gpu.counts.nonfinite != 0 || gpu.counts.eye != ref_counts.eye {
+        return Err(format!("{report}: non-finite samples or eye-ray count differ"));
+    }
+    if !c.passes(&criteria) {
+        let _ = write_diff_images(&gpu_support::failure_dir(), &name, &reference, &gpu.film, &s.render);
+        return Err(format!("{report}: FAILED (images in {})", gpu_support::failure_dir().display()));
+    }
+    // Negative controls through the very same comparator and mask.
+    let shifted = compare(
+        &shifted_by_one_pixel(&reference),
+        &gpu.film,
+        Some(&mask),
+        s.render.tonemap,
+        criteria.display_tolerance,
+    );
+    if shifted.passes(&criteria) {
+        return Err(format!("{report}: negative control passed: reference shifted by one pixel: {shifted}"));
+    }
+    if let Some(other) = recoloured(&s) {
+        let (wrong, _) = cpu::render(&other);
+        let recol = compare(&wrong, &gpu.film, Some(&mask), s.render.tonemap, criteria.display_tolerance);
+        if recol.passes(&criteria) {
+            return Err(format!("{report}: negative control passed: centre material recoloured: {recol}"));
+        }
+    }
+    Ok(report)
+}
+
+fn parity(samples: u32) {
+    let Some(ctx) = gpu_support::gpu() else { return };
+    let mut failures = Vec::new();
+    for path in scene_files() {
+        match check_scene(ctx, &path, samples) {
+            Ok(r) => eprintln!("{r}"),
+            Err(e) => {
+                eprintln!("{e}");
+                failures.push(e);
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{} scene(s) failed parity:\n{}", failures.len(), failures.join("\n"));
+}
+
+#[test]
+fn parity_one_sample() {
+    parity(1);
+}
+
+#[test]
+fn parity_four_samples() {
+    parity(4);
+}

@@ -1,0 +1,66 @@
+//! The kernel parses and validates with naga, without a GPU: as written (the general kernel)
+//! and under every specialisation the host can ask for (override constants processed the way
+//! wgpu processes them at pipeline creation).
+
+use whitted::gpu::shader::{self, kernel_source, validate};
+
+#[test]
+fn kernel_parses_and_validates() {
+    let src = kernel_source();
+    if let Err(e) = validate(&src) {
+        panic!("{}", e);
+    }
+}
+
+#[test]
+fn every_specialisation_validates() {
+    let (module, info) = validate(&kernel_source()).unwrap();
+    let flags = [
+        "HAS_SPHERES",
+        "HAS_PLANES",
+        "HAS_TRIANGLES",
+        "HAS_SMOOTH",
+        "HAS_SHADOWS",
+        "HAS_SPECULAR",
+        "HAS_REFLECTION",
+        "HAS_EMISSION",
+    ];
+    // Every override the host sets exists in the shader (a renamed override would otherwise be
+    // ignored silently and leave the kernel general).
+    let declared: Vec<&str> = module.overrides.iter().filter_map(|(_, o)| o.name.as_deref()).collect();
+    for (name, _) in shader::constants(Some(&whitted::scene::Features::of(&tiny_scene()))) {
+        assert!(declared.contains(&name), "override {name} is not declared in the kernel");
+    }
+    for f in flags {
+        assert!(declared.contains(&f), "{f} missing from the kernel");
+    }
+    for bits in 0u32..(1 << flags.len()) {
+        let mut constants = naga::back::PipelineConstants::default();
+        constants.insert("WG_X".into(), 8.0);
+        constants.insert("WG_Y".into(), 8.0);
+        for (i, f) in flags.iter().enumerate() {
+            constants.insert(f.to_string(), ((bits >> i) & 1) as f64);
+        }
+        let stage = Some((naga::ShaderStage::Compute, shader::ENTRY_POINT));
+        if let Err(e) = naga::back::pipeline_constants::process_overrides(&module, &info, stage, &constants) {
+            panic!("specialisation {bits:08b} fails: {e:?}");
+        }
+    }
+}
+
+fn tiny_scene() -> whitted::scene::Scene {
+    let text = r#"
+[camera]
+eye = [0, 0, 5]
+look_at = [0, 0, 0]
+fov = 40
+[materials.m]
+type = "matte"
+[[objects]]
+type = "sphere"
+center = [0, 0, 0]
+radius = 1
+material = "m"
+"#;
+    whitted::scene::load_str(text, std::path::Path::new("tiny.toml")).unwrap()
+}
