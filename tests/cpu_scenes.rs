@@ -50,7 +50,7 @@ fn every_scene_renders_finite_and_not_constant_at_64x64() {
             failures.push(format!("{name}: pixel ({}, {}) is {:?}", i % 64, i / 64, film.pixels[i]));
         }
         let s = spread(&film);
-        if !(s > 1e-3) {
+        if s.is_nan() || s <= 1e-3 {
             failures.push(format!("{name}: the image is constant (largest channel spread {s})"));
         }
     }
