@@ -142,12 +142,13 @@ pub fn write_diff_images(
     diff.save(&dir.join(format!("{name}.diff.png")), &linear)
 }
 
-/// The film moved right by one pixel (the first column repeated): a negative control.
+/// The film moved one pixel right and one down (edge rows and columns repeated): a negative
+/// control. Diagonal, so that an image uniform along one axis still changes.
 pub fn shifted_by_one_pixel(f: &Film) -> Film {
     let mut out = f.clone();
     for y in 0..f.height {
-        for x in 1..f.width {
-            out.pixels[(y * f.width + x) as usize] = f.get(x - 1, y);
+        for x in 0..f.width {
+            out.pixels[(y * f.width + x) as usize] = f.get(x.saturating_sub(1), y.saturating_sub(1));
         }
     }
     out

@@ -27,6 +27,8 @@ use whitted::scene::{self, Scene};
 const SIZE: u32 = 96;
 const MASK_DELTA: f64 = 1.0 / 1024.0;
 const MAX_MASKED: f64 = 0.05;
+/// Scenes the DESIGN calls chaotic, with the share of the image their mask may cover.
+const CHAOTIC: [(&str, f64); 1] = [("four_orbs_inside", 0.20)];
 
 fn scene_files() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
@@ -63,7 +65,9 @@ fn recoloured(s: &Scene) -> Option<Scene> {
 }
 
 fn check_scene(ctx: &GpuContext, path: &Path, samples: u32) -> Result<String, String> {
-    let name = format!("{}-{}spp", path.file_stem().unwrap().to_string_lossy(), samples);
+    let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+    let name = format!("{stem}-{samples}spp");
+    let max_masked = CHAOTIC.iter().find(|(n, _)| *n == stem).map_or(MAX_MASKED, |(_, m)| *m);
     let s = test_scene(path, samples);
     let gpu = ctx.render(&s, &mut |_, _| {}).map_err(|e| format!("{name}: {e}"))?;
     let (reference, ref_counts) = cpu::render(&s);
@@ -72,8 +76,8 @@ fn check_scene(ctx: &GpuContext, path: &Path, samples: u32) -> Result<String, St
     let masked = mask.iter().filter(|m| **m).count();
     let c = compare(&reference, &gpu.film, Some(&mask), s.render.tonemap, criteria.display_tolerance);
     let report = format!("{name}: {c}; rays gpu {:?} cpu {:?}", gpu.counts, ref_counts);
-    if masked as f64 > MAX_MASKED * mask.len() as f64 {
-        return Err(format!("{report}: the sensitivity mask covers {masked} pixels, over {MAX_MASKED}"));
+    if masked as f64 > max_masked * mask.len() as f64 {
+        return Err(format!("{report}: the sensitivity mask covers {masked} pixels, over {max_masked}"));
     }
     if gpu.counts.nonfinite != 0 || gpu.counts.eye != ref_counts.eye {
         return Err(format!("{report}: non-finite samples or eye-ray count differ"));
