@@ -1,0 +1,303 @@
+//! Shared helpers for the integration tests: scene builders (struct literals of the resolved
+//! `Scene`, no TOML), a render entry point per back end, and comparators with stated tolerances.
+//!
+//! Every test that could run on more than one back end loops over `BACKENDS` and takes its
+//! tolerance from the `Backend`, so adding the GPU is one enum variant, one match arm in
+//! `render` and one entry in `BACKENDS`.
+
+// Each test crate uses a different subset of these helpers.
+#![allow(dead_code)]
+
+use glam::DVec3;
+use whitted::film::Film;
+use whitted::scene::{
+    Camera, Gamma, Light, LightKind, Material, MaterialKind, Plane, Projection, RenderSettings, Rgb, SamplerKind,
+    Scene, Sphere, Tonemap, Triangle,
+};
+use whitted::stats::RayCounts;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    /// The f64 reference tracer (`whitted::cpu::render`).
+    Cpu,
+}
+
+/// The back ends every multi-back-end test runs on.
+pub const BACKENDS: &[Backend] = &[Backend::Cpu];
+
+/// Relative tolerance of the f64 CPU tracer against a closed form. Its arithmetic is good to
+/// ~1e-15 here; what limits it is the f32 film (rounding 2^-24 ~ 6e-8), so 1e-6 is tight.
+pub const CPU_REL_TOL: f64 = 1e-6;
+/// Relative tolerance for the f32 GPU kernel against a closed form (f32 arithmetic, ~64 bounces
+/// of accumulated rounding at most). Tune here when the GPU back end joins.
+pub const GPU_REL_TOL: f64 = 1e-4;
+/// Below this radiance, tolerances are absolute (`rel * REL_FLOOR`), so zero channels compare.
+pub const REL_FLOOR: f64 = 1e-3;
+
+/// Scale/translation invariance on the GPU: f32 positions at |x| = 1e5 carry ~1e-2 absolute
+/// error, so pixels near silhouettes and shadow edges may flip. Tune when the GPU joins.
+pub const GPU_INVARIANCE_REL_TOL: f64 = 1e-3;
+pub const GPU_INVARIANCE_OUTLIER_FRACTION: f64 = 0.01;
+
+impl Backend {
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Cpu => "cpu",
+        }
+    }
+
+    /// Relative tolerance against a closed-form value.
+    pub fn rel_tol(self) -> f64 {
+        match self {
+            Backend::Cpu => CPU_REL_TOL,
+        }
+    }
+
+    /// (relative tolerance, fraction of pixels allowed outside it) for comparing two renders of
+    /// the same scene moved or scaled. The CPU traces in f64 in world coordinates: moving a
+    /// scene of size ~10 by 1e5 perturbs positions by ~1e-11 relative, far below the f32 film's
+    /// rounding, and no pixel centre of a 64x64 image lies that close to an edge, so every pixel
+    /// must match to the closed-form tolerance.
+    pub fn invariance_tol(self) -> (f64, f64) {
+        match self {
+            Backend::Cpu => (CPU_REL_TOL, 0.0),
+        }
+    }
+}
+
+/// Renders `scene` on `backend` and checks the result is finite: no sample came out NaN/inf
+/// (`counts.nonfinite == 0`) and every film pixel is finite.
+pub fn render(backend: Backend, scene: &Scene) -> (Film, RayCounts) {
+    let (film, counts) = match backend {
+        Backend::Cpu => whitted::cpu::render(scene),
+    };
+    assert_eq!(counts.nonfinite, 0, "{}: {} non-finite samples", backend.name(), counts.nonfinite);
+    assert_eq!((film.width, film.height), (scene.render.width, scene.render.height));
+    assert_eq!(film.pixels.len(), (film.width * film.height) as usize);
+    if let Some((i, p)) = film.pixels.iter().enumerate().find(|(_, p)| !p.iter().all(|c| c.is_finite())) {
+        panic!("{}: pixel {i} is not finite: {p:?}", backend.name());
+    }
+    (film, counts)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scene builders
+
+/// A camera at `eye` looking at `look_at`, with the book's basis: `w = (eye - look_at)/|..|`,
+/// `u = up x w / |..|`, `v = w x u`.
+pub fn camera(projection: Projection, eye: DVec3, look_at: DVec3, up: DVec3, pixel_size: f64) -> Camera {
+    let w = (eye - look_at).normalize();
+    let u = up.cross(w).normalize();
+    let v = w.cross(u);
+    Camera { projection, eye, u, v, w, pixel_size }
+}
+
+/// A pinhole at `eye` looking down `-z` (u = +x, v = +y, w = +z), exactly axis-aligned.
+pub fn pinhole_down_z(eye: DVec3, view_distance: f64, pixel_size: f64) -> Camera {
+    Camera { projection: Projection::Pinhole { view_distance }, eye, u: DVec3::X, v: DVec3::Y, w: DVec3::Z, pixel_size }
+}
+
+/// An empty `width` x `height` scene: one sample per pixel (the pixel centre), max_depth 0,
+/// black background and no ambient light.
+pub fn scene(width: u32, height: u32, camera: Camera) -> Scene {
+    Scene {
+        render: RenderSettings {
+            width,
+            height,
+            samples: 1,
+            sampler: SamplerKind::Regular,
+            max_depth: 0,
+            background: DVec3::ZERO,
+            tonemap: Tonemap::MaxToOne,
+            gamma: Gamma::Power(1.0),
+        },
+        camera,
+        ambient: DVec3::ZERO,
+        lights: Vec::new(),
+        materials: Vec::new(),
+        spheres: Vec::new(),
+        planes: Vec::new(),
+        triangles: Vec::new(),
+        warnings: Vec::new(),
+    }
+}
+
+/// Adds `m` to the scene's materials and returns its index.
+pub fn add_material(s: &mut Scene, m: Material) -> u32 {
+    s.materials.push(m);
+    (s.materials.len() - 1) as u32
+}
+
+pub fn matte(ka: f64, kd: f64, cd: Rgb) -> Material {
+    Material {
+        kind: MaterialKind::Matte,
+        ka,
+        kd,
+        cd,
+        ks: 0.0,
+        cs: DVec3::ONE,
+        exp: 1.0,
+        kr: 0.0,
+        cr: DVec3::ONE,
+        emission: DVec3::ZERO,
+    }
+}
+
+pub fn phong(ka: f64, kd: f64, cd: Rgb, ks: f64, cs: Rgb, exp: f64) -> Material {
+    Material { kind: MaterialKind::Phong, ks, cs, exp, ..matte(ka, kd, cd) }
+}
+
+/// Suffern's Reflective: a Phong part plus a perfect mirror `kr * cr`.
+pub fn reflective(phong_part: Material, kr: f64, cr: Rgb) -> Material {
+    Material { kind: MaterialKind::Reflective, kr, cr, ..phong_part }
+}
+
+/// A pure mirror: ka = kd = ks = 0, so only `kr * cr * (reflected radiance)` is seen.
+pub fn mirror(kr: f64, cr: Rgb) -> Material {
+    reflective(phong(0.0, 0.0, DVec3::ONE, 0.0, DVec3::ONE, 1.0), kr, cr)
+}
+
+pub fn emissive(emission: Rgb) -> Material {
+    Material { kind: MaterialKind::Emissive, emission, ..matte(0.0, 0.0, DVec3::ZERO) }
+}
+
+pub fn point_light(position: DVec3, radiance: Rgb, shadows: bool) -> Light {
+    Light { kind: LightKind::Point { position }, radiance, shadows }
+}
+
+pub fn sphere(center: DVec3, radius: f64, material: u32) -> Sphere {
+    Sphere { center, radius, material, casts_shadows: true }
+}
+
+pub fn plane(point: DVec3, normal: DVec3, material: u32) -> Plane {
+    Plane { point, normal: normal.normalize(), material, casts_shadows: true }
+}
+
+pub fn triangle(v: [DVec3; 3], material: u32) -> Triangle {
+    Triangle { v, normals: None, material, casts_shadows: true }
+}
+
+/// The two triangles of the parallelogram `p0`, `p0 + a`, `p0 + a + b`, `p0 + b`.
+pub fn rectangle(p0: DVec3, a: DVec3, b: DVec3, material: u32) -> [Triangle; 2] {
+    [triangle([p0, p0 + a, p0 + a + b], material), triangle([p0, p0 + a + b, p0 + b], material)]
+}
+
+/// Two parallel mirrors z = -1 and z = +1 with the pinhole camera at the origin between them
+/// looking down -z. Each mirror has the local term `L_local = ka * cd * La` (kd = ks = 0, no
+/// lights) and mirror weight `kr` (cr = 1). Every eye ray, head-on at the centre or oblique,
+/// bounces between the planes until max_depth; the background is never seen.
+pub fn parallel_mirrors(size: u32, ka: f64, cd: Rgb, la: Rgb, kr: f64, max_depth: u32) -> Scene {
+    let mut s = scene(size, size, pinhole_down_z(DVec3::ZERO, 1.0, 0.4 / size as f64));
+    s.render.max_depth = max_depth;
+    s.render.background = DVec3::splat(100.0);
+    s.ambient = la;
+    let m = add_material(&mut s, reflective(matte(ka, 0.0, cd), kr, DVec3::ONE));
+    s.planes.push(plane(DVec3::new(0.0, 0.0, -1.0), DVec3::Z, m));
+    s.planes.push(plane(DVec3::new(0.0, 0.0, 1.0), -DVec3::Z, m));
+    s
+}
+
+// ---------------------------------------------------------------------------------------------
+// Comparators (each has a negative control in the tests that use it)
+
+pub fn rgb(p: [f32; 3]) -> DVec3 {
+    DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)
+}
+
+/// `Ok` when every channel of `actual` is within `rel * max(|expected|, REL_FLOOR)` of
+/// `expected`; otherwise a message naming the worst channel.
+pub fn check_rgb(actual: [f32; 3], expected: Rgb, rel: f64) -> Result<(), String> {
+    let a = rgb(actual);
+    for c in 0..3 {
+        let tol = rel * expected[c].abs().max(REL_FLOOR);
+        let err = (a[c] - expected[c]).abs();
+        if !(err <= tol) {
+            return Err(format!(
+                "channel {c}: got {} expected {} (|error| {err:.3e} > tol {tol:.3e}, rel {:.3e})",
+                a[c],
+                expected[c],
+                err / expected[c].abs().max(REL_FLOOR)
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// `check_rgb` over every pixel of `film` against one uniform expected value.
+pub fn check_uniform(film: &Film, expected: Rgb, rel: f64) -> Result<(), String> {
+    for (i, &p) in film.pixels.iter().enumerate() {
+        check_rgb(p, expected, rel)
+            .map_err(|e| format!("pixel ({}, {}): {e}", i as u32 % film.width, i as u32 / film.width))?;
+    }
+    Ok(())
+}
+
+/// Compares two images of the same size on linear radiance: a pixel is an outlier when some
+/// channel differs by more than `rel * max(|expected|, REL_FLOOR)`; `Ok` when outliers are at
+/// most `max_outlier_fraction` of the pixels.
+pub fn compare_images(actual: &Film, expected: &Film, rel: f64, max_outlier_fraction: f64) -> Result<(), String> {
+    if (actual.width, actual.height) != (expected.width, expected.height) {
+        return Err(format!(
+            "size {}x{} differs from {}x{}",
+            actual.width, actual.height, expected.width, expected.height
+        ));
+    }
+    let mut outliers = 0usize;
+    let mut first = None;
+    for (i, (&a, &e)) in actual.pixels.iter().zip(&expected.pixels).enumerate() {
+        if let Err(msg) = check_rgb(a, rgb(e), rel) {
+            outliers += 1;
+            first.get_or_insert_with(|| {
+                format!("pixel ({}, {}): {msg}", i as u32 % actual.width, i as u32 / actual.width)
+            });
+        }
+    }
+    let allowed = (max_outlier_fraction * actual.pixels.len() as f64).floor() as usize;
+    if outliers > allowed {
+        return Err(format!(
+            "{outliers} of {} pixels differ (allowed {allowed}); first: {}",
+            actual.pixels.len(),
+            first.unwrap()
+        ));
+    }
+    Ok(())
+}
+
+/// Writes expected / actual / |difference| (linear EXR) under the test temp dir, for a failed
+/// comparison, and returns where they went.
+pub fn write_failure_images(name: &str, actual: &Film, expected: &Film, settings: &RenderSettings) -> String {
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("failures");
+    let _ = std::fs::create_dir_all(&dir);
+    let diff = Film {
+        width: actual.width,
+        height: actual.height,
+        pixels: actual
+            .pixels
+            .iter()
+            .zip(&expected.pixels)
+            .map(|(a, e)| [(a[0] - e[0]).abs(), (a[1] - e[1]).abs(), (a[2] - e[2]).abs()])
+            .collect(),
+    };
+    for (suffix, film) in [("expected", expected), ("actual", actual), ("diff", &diff)] {
+        let path = dir.join(format!("{name}-{suffix}.exr"));
+        if let Err(e) = film.save(&path, settings) {
+            eprintln!("could not write {}: {e}", path.display());
+        }
+    }
+    dir.display().to_string()
+}
+
+/// `compare_images`, panicking with the message (and writing the images) on failure.
+pub fn assert_images_match(
+    name: &str,
+    actual: &Film,
+    expected: &Film,
+    rel: f64,
+    outliers: f64,
+    settings: &RenderSettings,
+) {
+    if let Err(msg) = compare_images(actual, expected, rel, outliers) {
+        let dir = write_failure_images(name, actual, expected, settings);
+        panic!("{name}: {msg} (images in {dir})");
+    }
+}
