@@ -134,6 +134,14 @@ pub fn triangle(tri: &Triangle, ray: &Ray, t_max: f64) -> Option<Hit> {
     if det == 0.0 {
         return None;
     }
+    // A triangle of zero area in f64 (repeated or collinear vertices) has no normal, yet after
+    // the translation and shear above its edge functions can round to a nonzero det and pass
+    // the tests, which would return a NaN normal. It is never hit.
+    let cross = (tri.v[1] - tri.v[0]).cross(tri.v[2] - tri.v[0]);
+    let cross_len2 = cross.length_squared();
+    if !(cross_len2 > 0.0 && cross_len2 < f64::INFINITY) {
+        return None;
+    }
     let (z0, z1, z2) = (p0.z * sz, p1.z * sz, p2.z * sz);
     let t_scaled = e0 * z0 + e1 * z1 + e2 * z2;
     // t = t_scaled / det must lie in (0, t_max): compare before dividing, with det's sign.
@@ -147,7 +155,7 @@ pub fn triangle(tri: &Triangle, ray: &Ray, t_max: f64) -> Option<Hit> {
     let (b0, b1, b2) = (e0 * inv, e1 * inv, e2 * inv);
     let t = t_scaled * inv;
     let p = b0 * tri.v[0] + b1 * tri.v[1] + b2 * tri.v[2];
-    let ng = (tri.v[1] - tri.v[0]).cross(tri.v[2] - tri.v[0]).normalize();
+    let ng = cross / cross_len2.sqrt();
     let ns = match tri.normals {
         Some(n) => {
             let s = b0 * n[0] + b1 * n[1] + b2 * n[2];
@@ -188,3 +196,4 @@ pub fn occluded(scene: &Scene, ray: &Ray, t_max: f64) -> bool {
         || scene.planes.iter().any(|p| p.casts_shadows && plane(p, ray, t_max).is_some())
         || scene.triangles.iter().any(|t| t.casts_shadows && triangle(t, ray, t_max).is_some())
 }
+
