@@ -299,7 +299,9 @@ mod tests {
         }
     }
 
+    /// Hits per shape; each spawns three rays, so the three shapes spawn 180000 rays in all.
     const TRIALS: usize = 20_000;
+    const _: () = assert!(3 * 3 * TRIALS >= 100_000);
 
     #[test]
     fn spheres_are_not_reintersected() {
@@ -318,6 +320,7 @@ mod tests {
             assert!((h.p - c).length() <= r * (1.0 + 1e-12) + 1e-9 * c.abs().max_element());
             spawn_from(&h, d, r, &mut rng, &|ray, t| sphere(&s, ray, t), &mut out, "sphere");
         }
+        assert_eq!(out.rays, 3 * TRIALS);
         assert_eq!(out.rehits, 0, "{} of {} spawned rays re-hit; first: {}", out.rehits, out.rays, out.first.unwrap());
     }
 
@@ -342,6 +345,7 @@ mod tests {
             assert!(hit_is_finite(&h));
             spawn_from(&h, d, scale, &mut rng, &|ray, t| plane(&pl, ray, t), &mut out, "plane");
         }
+        assert_eq!(out.rays, 3 * TRIALS);
         assert_eq!(out.rehits, 0, "{} of {} spawned rays re-hit; first: {}", out.rehits, out.rays, out.first.unwrap());
     }
 
@@ -371,13 +375,8 @@ mod tests {
             assert!(hit_is_finite(&h));
             spawn_from(&h, d, scale, &mut rng, &|ray, t| triangle(&tri, ray, t), &mut out, "triangle");
         }
+        assert_eq!(out.rays, 3 * TRIALS);
         assert_eq!(out.rehits, 0, "{} of {} spawned rays re-hit; first: {}", out.rehits, out.rays, out.first.unwrap());
-    }
-
-    /// All three shapes together spawn at least 1e5 rays.
-    #[test]
-    fn reintersection_tests_spawn_enough_rays() {
-        assert!(3 * TRIALS * 3 >= 100_000);
     }
 
     /// A closed icosphere: the icosahedron subdivided `level` times, midpoints pushed onto the

@@ -211,7 +211,7 @@ pub fn check_rgb(actual: [f32; 3], expected: Rgb, rel: f64) -> Result<(), String
     for c in 0..3 {
         let tol = rel * expected[c].abs().max(REL_FLOOR);
         let err = (a[c] - expected[c]).abs();
-        if !(err <= tol) {
+        if err.is_nan() || err > tol {
             return Err(format!(
                 "channel {c}: got {} expected {} (|error| {err:.3e} > tol {tol:.3e}, rel {:.3e})",
                 a[c],
