@@ -1,0 +1,323 @@
+//! Hard cases for numerical robustness: deep recursion, rays that start inside a mirror, tiny
+//! far objects, whole scenes moved and scaled, self-shadowing. Written over `common::BACKENDS`
+//! with each back end's tolerance, so the GPU joins by being listed there. Every render goes
+//! through `common::render`, which also requires `counts.nonfinite == 0` and finite pixels.
+
+mod common;
+
+use std::f64::consts::PI;
+
+use common::*;
+use glam::DVec3;
+use whitted::film::Film;
+use whitted::scene::{Light, LightKind, Projection, Scene};
+
+// ---------------------------------------------------------------------------------------------
+// Parallel mirrors
+
+/// Two parallel mirrors (see `common::parallel_mirrors`), recursion to depth 64. With local term
+/// L_local at every hit and the last hit (depth D = max_depth) spawning no reflection,
+///     L = sum_{i=0..D} kr^i L_local = L_local (1 - kr^(D+1)) / (1 - kr).
+/// kr = 0.95 keeps one more bounce (kr^(D+1) L_local, >= 1.8e-3 of L at D = 64) far above every
+/// back end's tolerance, so the D + 1 negative control is meaningful at every depth.
+#[test]
+fn parallel_mirrors_to_depth_64() {
+    let (ka, cd, la, kr) = (0.5, DVec3::new(1.0, 0.6, 0.2), DVec3::new(0.8, 0.9, 1.0), 0.95_f64);
+    let local = ka * cd * la;
+    let series = |d: u32| local * (1.0 - kr.powi(d as i32 + 1)) / (1.0 - kr);
+    for &b in BACKENDS {
+        for depth in [0, 1, 2, 5, 16, 33, 63, 64] {
+            let (film, counts) = render(b, &parallel_mirrors(16, ka, cd, la, kr, depth));
+            check_uniform(&film, series(depth), b.rel_tol()).unwrap_or_else(|e| panic!("{} D={depth}: {e}", b.name()));
+            assert_eq!(counts.reflected, 256 * depth as u64);
+            assert!(check_uniform(&film, series(depth + 1), b.rel_tol()).is_err(), "negative control D={depth}");
+        }
+    }
+}
+
+/// kr = 1: nothing is lost per bounce, so L = L_local (D + 1): finite, and linear in D.
+#[test]
+fn lossless_parallel_mirrors_grow_linearly() {
+    let (ka, cd, la) = (0.5, DVec3::new(1.0, 0.6, 0.2), DVec3::new(0.8, 0.9, 1.0));
+    let local = ka * cd * la;
+    for &b in BACKENDS {
+        let mut previous: Option<DVec3> = None;
+        for depth in 0..=64 {
+            // Every depth is rendered small (4x4) to see the increments; a few also at 16x16.
+            let size = if depth % 16 == 0 { 16 } else { 4 };
+            let (film, _) = render(b, &parallel_mirrors(size, ka, cd, la, 1.0, depth));
+            let expected = local * (depth + 1) as f64;
+            check_uniform(&film, expected, b.rel_tol()).unwrap_or_else(|e| panic!("{} D={depth}: {e}", b.name()));
+            assert!(check_uniform(&film, local * depth as f64, b.rel_tol()).is_err(), "negative control D={depth}");
+            // Linear growth: each extra level adds exactly L_local.
+            let l = rgb(film.get(0, 0));
+            if let Some(p) = previous {
+                check_rgb(film.get(0, 0), p + local, b.rel_tol())
+                    .unwrap_or_else(|e| panic!("increment at D={depth}: {e}"));
+            }
+            previous = Some(l);
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Inside a mirror sphere
+
+/// The camera and a point light at the centre of a reflective sphere (seen from inside: the
+/// surfaces are two-sided). Every eye ray meets the sphere head-on: n (turned toward the viewer)
+/// = wi = wo = -radial, so n.wi = 1 and r = -wi + 2 (n.wi) n = wi, r.wo = 1. The shadow ray runs
+/// from the hit back to the centre, shorter than the chord to the far side (2R), so it is not
+/// occluded. The reflected ray goes back through the centre to the antipode, again head-on. So
+///     direct = ka cd La + (kd cd / pi + ks cs 1^exp) ls   at every hit, and
+///     L = direct * sum_{i=0..D} (kr cr)^i = direct (1 - (kr cr)^(D+1)) / (1 - kr cr)
+/// per channel, the same at every pixel.
+#[test]
+fn inside_a_mirror_sphere_the_image_is_uniform() {
+    let (ka, kd, cd, ks, cs, exp) = (0.2, 0.5, DVec3::new(0.9, 0.6, 0.3), 0.25, DVec3::new(1.0, 0.9, 0.7), 10.0);
+    let (kr, cr) = (0.6, DVec3::new(1.0, 0.8, 0.5));
+    let (la, ls) = (DVec3::splat(0.3), DVec3::new(2.0, 1.5, 1.0));
+    let centre = DVec3::new(1.5, -2.0, 0.5);
+    let radius = 3.0;
+    let build = |max_depth| {
+        // 90 degrees across: the view plane is 2 wide at distance 1.
+        let mut s = scene(16, 16, pinhole_down_z(centre, 1.0, 2.0 / 16.0));
+        s.render.max_depth = max_depth;
+        s.render.background = DVec3::splat(50.0); // never seen
+        s.ambient = la;
+        s.lights.push(point_light(centre, ls, true));
+        let m = add_material(&mut s, reflective(phong(ka, kd, cd, ks, cs, exp), kr, cr));
+        s.spheres.push(sphere(centre, radius, m));
+        s
+    };
+    let direct = ka * cd * la + (kd * cd / PI + ks * cs) * ls;
+    let k = kr * cr;
+    let series = |d: u32| direct * (DVec3::ONE - k.powf(d as f64 + 1.0)) / (DVec3::ONE - k);
+    for &b in BACKENDS {
+        for depth in [0, 1, 3, 12] {
+            let (film, counts) = render(b, &build(depth));
+            check_uniform(&film, series(depth), b.rel_tol()).unwrap_or_else(|e| panic!("{} D={depth}: {e}", b.name()));
+            assert_eq!(counts.shadow, 256 * (depth as u64 + 1), "one shadow ray per hit");
+            assert!(check_uniform(&film, series(depth + 1), b.rel_tol()).is_err(), "negative control: D + 1");
+            let no_specular =
+                (ka * cd * la + kd * cd / PI * ls) * (DVec3::ONE - k.powf(depth as f64 + 1.0)) / (DVec3::ONE - k);
+            assert!(check_uniform(&film, no_specular, b.rel_tol()).is_err(), "negative control: no specular");
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Far small spheres
+
+/// The number of pixel centres of a `size` x `size` image (pixel size 1 on a view plane at
+/// `view_distance`) whose rays hit a sphere of radius `r` centred on the view axis at distance
+/// `dist`. The rays that touch the sphere form a cone of half-angle asin(r / dist), which cuts
+/// the view plane in a disc of radius
+///     rho = view_distance * tan(asin(r / dist)) = view_distance * r / sqrt(dist^2 - r^2);
+/// pixel centre (xv, yv) = (px + 0.5 - size/2, size/2 - py - 0.5) is covered when
+/// xv^2 + yv^2 < rho^2.
+fn covered_pixel_centres(size: u32, view_distance: f64, r: f64, dist: f64) -> usize {
+    let rho = view_distance * r / (dist * dist - r * r).sqrt();
+    let half = size as f64 / 2.0;
+    (0..size)
+        .flat_map(|py| (0..size).map(move |px| (px as f64 + 0.5 - half, half - py as f64 - 0.5)))
+        .filter(|(x, y)| x * x + y * y < rho * rho)
+        .count()
+}
+
+/// `Ok` when `hits` is within 1% of `expected` (and at most one pixel off for tiny discs).
+fn check_coverage(hits: usize, expected: usize) -> Result<(), String> {
+    let tol = (0.01 * expected as f64).max(1.0);
+    if (hits as f64 - expected as f64).abs() <= tol {
+        Ok(())
+    } else {
+        Err(format!("{hits} pixels hit, expected {expected} (tolerance {tol})"))
+    }
+}
+
+/// A radius-1 sphere at 1e6 and a radius-1e-3 sphere at 1e5, each alone on the view axis and
+/// emissive, in a 64x64 image whose view distance makes the disc cover ~30% of it. The number of
+/// pixels hit must match the analytic count of covered pixel centres within 1%. A naive
+/// discriminant b^2 - c (b^2 ~ dist^2) keeps only ~4 of r^2's 16 digits for r = 1 at 1e6 and
+/// none for r = 1e-3 at 1e5 (r^2 / b^2 = 1e-16), where the disc then comes out a third too
+/// small; the stable form r^2 - |f - b d|^2 keeps them.
+#[test]
+fn far_small_spheres_cover_their_projected_disc() {
+    const SIZE: u32 = 64;
+    for &(r, dist) in &[(1.0_f64, 1e6_f64), (1e-3, 1e5)] {
+        // Disc radius for 30% of the image: rho = sqrt(0.3 * 64^2 / pi) ~ 19.8 pixels.
+        let rho = (0.3 * (SIZE * SIZE) as f64 / PI).sqrt();
+        let view_distance = rho * (dist * dist - r * r).sqrt() / r;
+        let mut s = scene(SIZE, SIZE, pinhole_down_z(DVec3::ZERO, view_distance, 1.0));
+        let m = add_material(&mut s, emissive(DVec3::ONE));
+        s.spheres.push(sphere(DVec3::new(0.0, 0.0, -dist), r, m));
+        let expected = covered_pixel_centres(SIZE, view_distance, r, dist);
+        let fraction = expected as f64 / (SIZE * SIZE) as f64;
+        assert!((0.2..=0.4).contains(&fraction), "covered fraction {fraction}");
+        for &b in BACKENDS {
+            let (film, counts) = render(b, &s);
+            let hits = film.pixels.iter().filter(|p| p[0] > 0.5).count();
+            assert_eq!(hits as u64, counts.eye_hits);
+            check_coverage(hits, expected).unwrap_or_else(|e| panic!("{} r {r} at {dist}: {e}", b.name()));
+            // Negative control: a sphere 3% larger (6% more area) is told apart.
+            let wrong = covered_pixel_centres(SIZE, view_distance, 1.03 * r, dist);
+            assert!(check_coverage(hits, wrong).is_err(), "negative control: {wrong} vs {hits}");
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scale and translation invariance
+
+/// A small scene (units of ~1): a matte floor plane, a matte and a Phong sphere, a mirror
+/// sphere and a mirror rectangle (two triangles), a point light with shadows and a directional
+/// one, seen from (0, 2.5, 8). Every position, radius, light position and the camera eye and
+/// look_at are mapped by p -> offset + scale * p; the view distance and pixel size stay.
+/// Radiance has no distance fall-off in this model, so the image is unchanged.
+fn invariance_scene(scale: f64, offset: DVec3, red: DVec3) -> Scene {
+    let at = |p: DVec3| offset + scale * p;
+    let cam = camera(
+        Projection::Pinhole { view_distance: 2.0 },
+        at(DVec3::new(0.0, 2.5, 8.0)),
+        at(DVec3::new(0.0, 0.8, 0.0)),
+        DVec3::Y,
+        0.03,
+    );
+    let mut s = scene(64, 64, cam);
+    s.render.max_depth = 4;
+    s.render.background = DVec3::new(0.1, 0.15, 0.2);
+    s.ambient = DVec3::splat(0.4);
+    s.lights.push(point_light(at(DVec3::new(4.0, 8.0, 5.0)), DVec3::splat(2.5), true));
+    s.lights.push(Light {
+        kind: LightKind::Directional { direction: DVec3::new(-0.3, 1.0, 0.2).normalize() },
+        radiance: DVec3::splat(0.5),
+        shadows: true,
+    });
+    let floor = add_material(&mut s, matte(0.25, 0.75, DVec3::new(0.8, 0.8, 0.7)));
+    let matte_ball = add_material(&mut s, matte(0.25, 0.65, red));
+    let shiny = add_material(&mut s, phong(0.2, 0.6, DVec3::new(0.2, 0.4, 0.9), 0.4, DVec3::ONE, 30.0));
+    let orb = add_material(&mut s, reflective(phong(0.1, 0.2, DVec3::ONE, 0.2, DVec3::ONE, 50.0), 0.75, DVec3::ONE));
+    let glass = add_material(&mut s, reflective(matte(0.05, 0.1, DVec3::ONE), 0.8, DVec3::new(0.9, 1.0, 0.9)));
+    s.planes.push(plane(at(DVec3::ZERO), DVec3::Y, floor));
+    s.spheres.push(sphere(at(DVec3::new(-1.2, 1.0, 0.0)), scale * 1.0, matte_ball));
+    s.spheres.push(sphere(at(DVec3::new(1.3, 0.7, 0.6)), scale * 0.7, shiny));
+    s.spheres.push(sphere(at(DVec3::new(0.2, 0.5, 1.8)), scale * 0.5, orb));
+    s.triangles.extend(rectangle(
+        at(DVec3::new(-3.0, 0.0, -2.5)),
+        scale * DVec3::new(6.0, 0.0, 0.0),
+        scale * DVec3::new(0.0, 3.0, 0.0),
+        glass,
+    ));
+    s
+}
+
+#[test]
+fn scale_and_translation_invariance() {
+    let red = DVec3::new(0.9, 0.2, 0.1);
+    let dir = DVec3::new(1.0, -0.7, 0.4);
+    let variants = [
+        ("scaled 1e-3", 1e-3, DVec3::ZERO),
+        ("scaled 1e3", 1e3, DVec3::ZERO),
+        ("moved 1e3", 1.0, 1e3 * dir),
+        ("moved 1e4", 1.0, 1e4 * dir),
+        ("moved 1e5", 1.0, 1e5 * dir),
+    ];
+    for &b in BACKENDS {
+        let (rel, outliers) = b.invariance_tol();
+        let base = invariance_scene(1.0, DVec3::ZERO, red);
+        let (original, counts) = render(b, &base);
+        // The scene exercises what it claims: reflections and shadow rays.
+        assert!(counts.reflected > 500 && counts.shadow > 4000, "{counts:?}");
+
+        // Negative control: the matte sphere's colour changed by 5% in one channel must fail.
+        let (recoloured, _) = render(b, &invariance_scene(1.0, DVec3::ZERO, DVec3::new(0.855, 0.2, 0.1)));
+        assert!(compare_images(&recoloured, &original, rel, outliers).is_err(), "negative control: recoloured sphere");
+
+        for (name, scale, offset) in variants {
+            let (film, _) = render(b, &invariance_scene(scale, offset, red));
+            assert_images_match(
+                &format!("invariance-{}-{}", b.name(), name.replace(' ', "-")),
+                &film,
+                &original,
+                rel,
+                outliers,
+                &base.render,
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Shadow acne
+
+/// Pixels (x, y) whose radiance is not strictly above `ambient_only` in every channel.
+fn unlit_pixels(film: &Film, ambient_only: DVec3) -> Vec<(u32, u32)> {
+    let mut out = Vec::new();
+    for y in 0..film.height {
+        for x in 0..film.width {
+            let p = rgb(film.get(x, y));
+            if !(p.x > ambient_only.x && p.y > ambient_only.y && p.z > ambient_only.z) {
+                out.push((x, y));
+            }
+        }
+    }
+    out
+}
+
+/// A matte plane (through `point`, normal `n`) lit by a point light with shadows, nothing else;
+/// the camera above it sees only the plane. The light is above the plane, so n.wi > 0 at every
+/// visible point and, with nothing to cast a shadow, every pixel must be strictly brighter than
+/// ambient alone (ka cd La): a point that shadows itself ("acne") shows exactly ambient.
+fn acne_scene(point: DVec3, n: DVec3, scale: f64) -> Scene {
+    let t1 = n.any_orthonormal_vector();
+    let t2 = n.cross(t1);
+    let eye = point + scale * (5.0 * n + 2.0 * t1);
+    let cam = camera(Projection::Pinhole { view_distance: 1.0 }, eye, point, t2, 0.6 / 32.0);
+    let mut s = scene(32, 32, cam);
+    s.render.background = DVec3::splat(10.0);
+    s.ambient = DVec3::splat(0.5);
+    s.lights.push(point_light(point + scale * (2.0 * n - 3.0 * t2 + 1.0 * t1), DVec3::splat(1.5), true));
+    let m = add_material(&mut s, matte(0.3, 0.7, DVec3::new(0.8, 0.7, 0.6)));
+    s.planes.push(plane(point, n, m));
+    s
+}
+
+#[test]
+fn lit_plane_shows_no_acne() {
+    let ambient_only = 0.3 * DVec3::new(0.8, 0.7, 0.6) * 0.5;
+    let tilted = DVec3::new(0.3, 1.0, -0.2).normalize();
+    let odd = DVec3::new(-0.7, 0.2, 0.68).normalize();
+    let cases = [
+        (DVec3::ZERO, DVec3::Y, 1.0),
+        (DVec3::ZERO, tilted, 1.0),
+        (DVec3::new(1e3, -2e3, 5e2), tilted, 1.0),
+        (DVec3::new(1e5, 3e4, -7e4), tilted, 1.0),
+        (DVec3::new(-6e4, 1e5, 2e4), odd, 1.0),
+        (DVec3::new(1e5, 3e4, -7e4), odd, 1e-3),
+        (DVec3::new(0.5, 0.25, -0.125), odd, 1e3),
+    ];
+    for &b in BACKENDS {
+        for (point, n, scale) in cases {
+            let s = acne_scene(point, n, scale);
+            let (film, counts) = render(b, &s);
+            assert_eq!(counts.eye_hits, 32 * 32, "every pixel sees the plane");
+            assert_eq!(counts.shadow, 32 * 32, "one shadow ray per pixel");
+            let bad = unlit_pixels(&film, ambient_only);
+            assert!(
+                bad.is_empty(),
+                "{}: plane at {point:?} n {n:?} x{scale}: {} acne pixels, first {:?}",
+                b.name(),
+                bad.len(),
+                bad[0]
+            );
+        }
+        // Negative control: a sphere between the light and part of the plane leaves pixels at
+        // ambient only, and the checker finds them.
+        let mut s = acne_scene(DVec3::ZERO, tilted, 1.0);
+        let LightKind::Point { position } = s.lights[0].kind else { unreachable!() };
+        let m = s.planes[0].material;
+        s.spheres.push(sphere(0.5 * position, 0.3, m));
+        let (film, _) = render(b, &s);
+        let bad = unlit_pixels(&film, ambient_only);
+        assert!(bad.len() > 10, "negative control: the shadowed pixels were not flagged ({})", bad.len());
+    }
+}
