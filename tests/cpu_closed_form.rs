@@ -32,7 +32,7 @@ fn matte_sphere_lit_head_on() {
     let expected = ka * cd * la + kd * cd / PI * ls;
     let without_pi = ka * cd * la + kd * cd * ls;
     let without_ambient = kd * cd / PI * ls;
-    for &b in BACKENDS {
+    for b in backends() {
         let (film, counts) = render(b, &s);
         let px = film.get(MID, MID);
         check_rgb(px, expected, b.rel_tol()).unwrap_or_else(|e| panic!("{}: {e}", b.name()));
@@ -59,7 +59,7 @@ fn mirror_shows_the_background_times_kr_cr() {
     s.planes.push(plane(DVec3::ZERO, DVec3::Z, m));
 
     let expected = kr * cr * bg;
-    for &b in BACKENDS {
+    for b in backends() {
         let (film, counts) = render(b, &s);
         check_uniform(&film, expected, b.rel_tol()).unwrap_or_else(|e| panic!("{}: {e}", b.name()));
         assert_eq!(counts.reflected, (N * N) as u64, "one reflected ray per pixel");
@@ -78,7 +78,7 @@ fn two_parallel_mirrors() {
     let (ka, cd, la, kr) = (0.4, DVec3::new(1.0, 0.7, 0.3), DVec3::new(0.5, 0.6, 0.8), 0.5_f64);
     let local = ka * cd * la;
     let series = |d: u32| local * (1.0 - kr.powi(d as i32 + 1)) / (1.0 - kr);
-    for &b in BACKENDS {
+    for b in backends() {
         for depth in [0, 1, 2, 3, 7] {
             let s = parallel_mirrors(N, ka, cd, la, kr, depth);
             let (film, counts) = render(b, &s);
@@ -119,7 +119,7 @@ fn shadowed_point_gets_ambient_only() {
     let (ka, kd, cd, la, ls) = (0.3, 0.7, DVec3::new(0.8, 0.6, 0.4), DVec3::splat(0.5), DVec3::splat(1.5));
     let ambient_only = ka * cd * la;
     let lit = ambient_only + kd * cd / PI * ls;
-    for &b in BACKENDS {
+    for b in backends() {
         let tol = b.rel_tol();
         let (film, _) = render(b, &shadow_scene(true, true));
         let px = film.get(MID, MID);
@@ -160,7 +160,7 @@ fn max_depth_zero_shows_no_reflection() {
     };
     let direct = ka * cd * la + (kd * cd / PI + ks * cs) * ls;
     let with_reflection = direct + kr * cr * bg;
-    for &b in BACKENDS {
+    for b in backends() {
         let tol = b.rel_tol();
         let (film, counts) = render(b, &build(0));
         let px = film.get(MID, MID);

@@ -1,5 +1,5 @@
 //! Hard cases for numerical robustness: deep recursion, rays that start inside a mirror, tiny
-//! far objects, whole scenes moved and scaled, self-shadowing. Written over `common::BACKENDS`
+//! far objects, whole scenes moved and scaled, self-shadowing. Written over `common::backends()`
 //! with each back end's tolerance, so the GPU joins by being listed there. Every render goes
 //! through `common::render`, which also requires `counts.nonfinite == 0` and finite pixels.
 
@@ -25,7 +25,7 @@ fn parallel_mirrors_to_depth_64() {
     let (ka, cd, la, kr) = (0.5, DVec3::new(1.0, 0.6, 0.2), DVec3::new(0.8, 0.9, 1.0), 0.95_f64);
     let local = ka * cd * la;
     let series = |d: u32| local * (1.0 - kr.powi(d as i32 + 1)) / (1.0 - kr);
-    for &b in BACKENDS {
+    for b in backends() {
         for depth in [0, 1, 2, 5, 16, 33, 63, 64] {
             let (film, counts) = render(b, &parallel_mirrors(16, ka, cd, la, kr, depth));
             check_uniform(&film, series(depth), b.rel_tol()).unwrap_or_else(|e| panic!("{} D={depth}: {e}", b.name()));
@@ -40,7 +40,7 @@ fn parallel_mirrors_to_depth_64() {
 fn lossless_parallel_mirrors_grow_linearly() {
     let (ka, cd, la) = (0.5, DVec3::new(1.0, 0.6, 0.2), DVec3::new(0.8, 0.9, 1.0));
     let local = ka * cd * la;
-    for &b in BACKENDS {
+    for b in backends() {
         let mut previous: Option<DVec3> = None;
         for depth in 0..=64 {
             // Every depth is rendered small (4x4) to see the increments; a few also at 16x16.
@@ -92,7 +92,7 @@ fn inside_a_mirror_sphere_the_image_is_uniform() {
     let direct = ka * cd * la + (kd * cd / PI + ks * cs) * ls;
     let k = kr * cr;
     let series = |d: u32| direct * (DVec3::ONE - k.powf(d as f64 + 1.0)) / (DVec3::ONE - k);
-    for &b in BACKENDS {
+    for b in backends() {
         for depth in [0, 1, 3, 12] {
             let (film, counts) = render(b, &build(depth));
             check_uniform(&film, series(depth), b.rel_tol()).unwrap_or_else(|e| panic!("{} D={depth}: {e}", b.name()));
@@ -153,7 +153,7 @@ fn far_small_spheres_cover_their_projected_disc() {
         let expected = covered_pixel_centres(SIZE, view_distance, r, dist);
         let fraction = expected as f64 / (SIZE * SIZE) as f64;
         assert!((0.2..=0.4).contains(&fraction), "covered fraction {fraction}");
-        for &b in BACKENDS {
+        for b in backends() {
             let (film, counts) = render(b, &s);
             let hits = film.pixels.iter().filter(|p| p[0] > 0.5).count();
             assert_eq!(hits as u64, counts.eye_hits);
@@ -221,7 +221,7 @@ fn scale_and_translation_invariance() {
         ("moved 1e4", 1.0, 1e4 * dir),
         ("moved 1e5", 1.0, 1e5 * dir),
     ];
-    for &b in BACKENDS {
+    for b in backends() {
         let (rel, outliers) = b.invariance_tol();
         let base = invariance_scene(1.0, DVec3::ZERO, red);
         let (original, counts) = render(b, &base);
@@ -295,7 +295,7 @@ fn lit_plane_shows_no_acne() {
         (DVec3::new(1e5, 3e4, -7e4), odd, 1e-3),
         (DVec3::new(0.5, 0.25, -0.125), odd, 1e3),
     ];
-    for &b in BACKENDS {
+    for b in backends() {
         for (point, n, scale) in cases {
             let s = acne_scene(point, n, scale);
             let (film, counts) = render(b, &s);

@@ -20,29 +20,57 @@ use whitted::stats::RayCounts;
 pub enum Backend {
     /// The f64 reference tracer (`whitted::cpu::render`).
     Cpu,
+    /// The WGSL kernel on the adapter wgpu finds (`whitted::gpu`), lavapipe in CI.
+    Gpu,
 }
 
-/// The back ends every multi-back-end test runs on.
-pub const BACKENDS: &[Backend] = &[Backend::Cpu];
+/// The back ends every multi-back-end test runs on: the CPU always, the GPU where an adapter
+/// exists (with `CI=true` a missing adapter fails the test instead: see `gpu_context`).
+pub fn backends() -> Vec<Backend> {
+    let mut v = vec![Backend::Cpu];
+    if gpu_context().is_some() {
+        v.push(Backend::Gpu);
+    }
+    v
+}
+
+static GPU: std::sync::OnceLock<Option<whitted::gpu::GpuContext>> = std::sync::OnceLock::new();
+
+/// The GPU context this test binary shares; `None` (with a printed reason) when there is no
+/// adapter outside CI.
+pub fn gpu_context() -> Option<&'static whitted::gpu::GpuContext> {
+    GPU.get_or_init(|| match whitted::gpu::GpuContext::new() {
+        Ok(ctx) => Some(ctx),
+        Err(e) if std::env::var("CI").is_ok_and(|v| v == "true") => panic!("CI=true and no GPU adapter: {e}"),
+        Err(e) => {
+            eprintln!("skipping the GPU back end: {e}");
+            None
+        }
+    })
+    .as_ref()
+}
 
 /// Relative tolerance of the f64 CPU tracer against a closed form. Its arithmetic is good to
 /// ~1e-15 here; what limits it is the f32 film (rounding 2^-24 ~ 6e-8), so 1e-6 is tight.
 pub const CPU_REL_TOL: f64 = 1e-6;
-/// Relative tolerance for the f32 GPU kernel against a closed form (f32 arithmetic, ~64 bounces
-/// of accumulated rounding at most). Tune here when the GPU back end joins.
-pub const GPU_REL_TOL: f64 = 1e-4;
+/// Relative tolerance for the f32 GPU kernel against a closed form. On lavapipe the worst error
+/// seen in these tests is ~6e-8 relative (a few f32 roundings, even after 64 mirror bounces);
+/// 1e-5 leaves room for adapters with less accurate division and pow.
+pub const GPU_REL_TOL: f64 = 1e-5;
 /// Below this radiance, tolerances are absolute (`rel * REL_FLOOR`), so zero channels compare.
 pub const REL_FLOOR: f64 = 1e-3;
 
-/// Scale/translation invariance on the GPU: f32 positions at |x| = 1e5 carry ~1e-2 absolute
-/// error, so pixels near silhouettes and shadow edges may flip. Tune when the GPU joins.
-pub const GPU_INVARIANCE_REL_TOL: f64 = 1e-3;
-pub const GPU_INVARIANCE_OUTLIER_FRACTION: f64 = 0.01;
+/// Scale/translation invariance on the GPU. The host subtracts the eye in f64 before packing
+/// f32, so a translated scene packs to (nearly) the same f32 values and no pixel may flip; a
+/// scaled one differs only by f32 rounding of the scaled coordinates (~6e-8 relative).
+pub const GPU_INVARIANCE_REL_TOL: f64 = 1e-4;
+pub const GPU_INVARIANCE_OUTLIER_FRACTION: f64 = 0.0;
 
 impl Backend {
     pub fn name(self) -> &'static str {
         match self {
             Backend::Cpu => "cpu",
+            Backend::Gpu => "gpu",
         }
     }
 
@@ -50,6 +78,7 @@ impl Backend {
     pub fn rel_tol(self) -> f64 {
         match self {
             Backend::Cpu => CPU_REL_TOL,
+            Backend::Gpu => GPU_REL_TOL,
         }
     }
 
@@ -61,6 +90,7 @@ impl Backend {
     pub fn invariance_tol(self) -> (f64, f64) {
         match self {
             Backend::Cpu => (CPU_REL_TOL, 0.0),
+            Backend::Gpu => (GPU_INVARIANCE_REL_TOL, GPU_INVARIANCE_OUTLIER_FRACTION),
         }
     }
 }
@@ -70,6 +100,10 @@ impl Backend {
 pub fn render(backend: Backend, scene: &Scene) -> (Film, RayCounts) {
     let (film, counts) = match backend {
         Backend::Cpu => whitted::cpu::render(scene),
+        Backend::Gpu => {
+            let r = gpu_context().expect("GPU backend without a context").render(scene, &mut |_, _| {}).unwrap();
+            (r.film, r.counts)
+        }
     };
     assert_eq!(counts.nonfinite, 0, "{}: {} non-finite samples", backend.name(), counts.nonfinite);
     assert_eq!((film.width, film.height), (scene.render.width, scene.render.height));
