@@ -11,6 +11,14 @@ const T_MAX: f32 = 1e18;
 const EPS: f32 = 5.9604645e-8;
 const ERR_K: f32 = 64.0;
 
+// The ray-offset strategy (scene::RayOffset), set by the host. false: error-bound offsets and
+// t > 0; true: the book's kEpsilon (no offset; t above 1e-3 for spheres and planes, 1e-4 for
+// triangles). Twin of cpu::intersect::TMin.
+override BOOK_EPSILON: bool = false;
+const BOOK_EPSILON_SPHERE: f32 = 1e-3;
+const BOOK_EPSILON_PLANE: f32 = 1e-3;
+const BOOK_EPSILON_TRIANGLE: f32 = 1e-4;
+
 struct Ray {
     o: vec3<f32>,
     d: vec3<f32>,   // unit length
@@ -31,8 +39,11 @@ fn max_abs(v: vec3<f32>) -> f32 {
 }
 
 // The origin for a ray leaving h toward `dir`: pushed by the error bound along the geometric
-// normal, to the side `dir` points to (pbrt-v4 OffsetRayOrigin).
+// normal, to the side `dir` points to (pbrt-v4 OffsetRayOrigin). The book starts at the point.
 fn offset_origin(h: Hit, dir: vec3<f32>) -> vec3<f32> {
+    if BOOK_EPSILON {
+        return h.p;
+    }
     let d = dot(abs(h.ng), vec3<f32>(h.err));
     let side = select(1.0, -1.0, dot(h.ng, dir) < 0.0);
     return h.p + side * d * h.ng;
@@ -54,17 +65,21 @@ fn sphere_t(s: Sphere, ray: Ray, t_max: f32) -> f32 {
     if q == 0.0 {
         return -1.0;
     }
+    let t_min = select(0.0, BOOK_EPSILON_SPHERE, BOOK_EPSILON);
     let t0 = min(c / q, q);
     let t1 = max(c / q, q);
-    let t = select(t1, t0, t0 > 0.0);
-    return select(-1.0, t, t > 0.0 && t < t_max);
+    let t = select(t1, t0, t0 > t_min);
+    return select(-1.0, t, t > t_min && t > 0.0 && t < t_max);
 }
 
-// t = num / denom only when it is positive and below t_max, checked before dividing.
+// t = num / denom only when it lies in (t_min, t_max), checked before dividing.
 fn plane_t(pl: Plane, ray: Ray, t_max: f32) -> f32 {
+    let t_min = select(0.0, BOOK_EPSILON_PLANE, BOOK_EPSILON);
     let denom = dot(ray.d, pl.normal);
     let num = dot(pl.point - ray.o, pl.normal);
-    if denom == 0.0 || num * denom <= 0.0 || abs(num) >= t_max * abs(denom) {
+    let n = abs(num);
+    let d = abs(denom);
+    if denom == 0.0 || num * denom <= 0.0 || n >= t_max * d || n <= t_min * d {
         return -1.0;
     }
     return num / denom;
@@ -116,10 +131,11 @@ fn triangle_tb(tri: Triangle, ray: Ray, sh: RayShear, t_max: f32) -> vec4<f32> {
         return miss;
     }
     let t_scaled = (e0 * p0.z + e1 * p1.z + e2 * p2.z) * sh.s.z;
-    if det < 0.0 && (t_scaled >= 0.0 || t_scaled <= t_max * det) {
+    let t_min = select(0.0, BOOK_EPSILON_TRIANGLE, BOOK_EPSILON);
+    if det < 0.0 && (t_scaled >= t_min * det || t_scaled <= t_max * det) {
         return miss;
     }
-    if det > 0.0 && (t_scaled <= 0.0 || t_scaled >= t_max * det) {
+    if det > 0.0 && (t_scaled <= t_min * det || t_scaled >= t_max * det) {
         return miss;
     }
     let inv = 1.0 / det;

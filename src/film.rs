@@ -113,7 +113,7 @@ pub fn tone_map(c: [f32; 3], tonemap: Tonemap) -> [f32; 3] {
 
 pub fn encode(x: f32, gamma: Gamma) -> f32 {
     match gamma {
-        Gamma::Power(g) if g == 1.0 => x,
+        Gamma::Power(1.0) => x,
         Gamma::Power(g) => x.powf(1.0 / g as f32),
         Gamma::Srgb => {
             if x <= 0.003_130_8 {

@@ -131,3 +131,26 @@ fn parity_one_sample() {
 fn parity_four_samples() {
     parity(4);
 }
+
+/// "A specialised kernel renders the same image as the general one, bit for bit": every scene,
+/// both kernels, compared exactly (and the ray counts too, except shadow rays toward lights that
+/// no object can block, which only the general kernel traces).
+#[test]
+fn specialised_kernels_match_the_general_kernel_bit_for_bit() {
+    let Some(ctx) = gpu_support::gpu() else { return };
+    for path in scene_files() {
+        let s = test_scene(&path, 1);
+        let special = ctx.render_with(&s, whitted::gpu::Kernel::Specialised, &mut |_, _| {}).unwrap();
+        let general = ctx.render_with(&s, whitted::gpu::Kernel::General, &mut |_, _| {}).unwrap();
+        let differing = special
+            .film
+            .pixels
+            .iter()
+            .zip(&general.film.pixels)
+            .filter(|(a, b)| a.map(f32::to_bits) != b.map(f32::to_bits))
+            .count();
+        assert_eq!(differing, 0, "{}: {differing} pixels differ between the kernels", path.display());
+        let (a, b) = (special.counts, general.counts);
+        assert_eq!((a.eye, a.eye_hits, a.reflected), (b.eye, b.eye_hits, b.reflected), "{}", path.display());
+    }
+}

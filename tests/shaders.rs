@@ -28,7 +28,9 @@ fn every_specialisation_validates() {
     // Every override the host sets exists in the shader (a renamed override would otherwise be
     // ignored silently and leave the kernel general).
     let declared: Vec<&str> = module.overrides.iter().filter_map(|(_, o)| o.name.as_deref()).collect();
-    for (name, _) in shader::constants(Some(&whitted::scene::Features::of(&tiny_scene()))) {
+    for (name, _) in
+        shader::constants(Some(&whitted::scene::Features::of(&tiny_scene())), whitted::scene::RayOffset::BookEpsilon)
+    {
         assert!(declared.contains(&name), "override {name} is not declared in the kernel");
     }
     for f in flags {
@@ -38,6 +40,7 @@ fn every_specialisation_validates() {
         let mut constants = naga::back::PipelineConstants::default();
         constants.insert("WG_X".into(), 8.0);
         constants.insert("WG_Y".into(), 8.0);
+        constants.insert("BOOK_EPSILON".into(), (bits & 1) as f64);
         for (i, f) in flags.iter().enumerate() {
             constants.insert(f.to_string(), ((bits >> i) & 1) as f64);
         }

@@ -17,7 +17,7 @@
 use glam::DVec3;
 
 use crate::camera::Ray;
-use crate::scene::{Plane, Scene, Sphere, Triangle};
+use crate::scene::{Plane, RayOffset, Scene, Sphere, Triangle};
 
 /// The farthest hit any ray accepts: large, finite (the kernel may assume finite math).
 pub const T_MAX: f64 = 1e30;
@@ -46,6 +46,34 @@ fn max_abs(v: DVec3) -> f64 {
     v.abs().max_element()
 }
 
+/// The smallest t each kind of primitive accepts: 0 with error-bound offsets (the origin is
+/// already off the surface), the book's `kEpsilon` otherwise.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TMin {
+    pub sphere: f64,
+    pub plane: f64,
+    pub triangle: f64,
+}
+
+impl TMin {
+    pub fn of(offset: RayOffset) -> TMin {
+        match offset {
+            RayOffset::ErrorBound => TMin { sphere: 0.0, plane: 0.0, triangle: 0.0 },
+            // Suffern's kEpsilon: 0.001 in Sphere and Plane, 0.0001 in Triangle (BOOK_EPSILON_*
+            // in shaders/intersect.wgsl).
+            RayOffset::BookEpsilon => TMin { sphere: 1e-3, plane: 1e-3, triangle: 1e-4 },
+        }
+    }
+}
+
+/// Where a secondary ray leaving `h` toward `dir` starts, under the scene's strategy.
+pub fn spawn_origin(offset: RayOffset, h: &Hit, dir: DVec3) -> DVec3 {
+    match offset {
+        RayOffset::ErrorBound => offset_origin(h, dir),
+        RayOffset::BookEpsilon => h.p,
+    }
+}
+
 /// The origin for a ray leaving hit point `p` in direction `dir`: pushed by the error bound
 /// along the geometric normal to the side `dir` points to.
 pub fn offset_origin(h: &Hit, dir: DVec3) -> DVec3 {
@@ -55,6 +83,11 @@ pub fn offset_origin(h: &Hit, dir: DVec3) -> DVec3 {
 }
 
 pub fn sphere(s: &Sphere, ray: &Ray, t_max: f64) -> Option<Hit> {
+    sphere_beyond(s, ray, 0.0, t_max)
+}
+
+/// The first hit with `t_min < t < t_max`.
+pub fn sphere_beyond(s: &Sphere, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
     // Ray Tracing Gems ch. 7: with unit d, b = f.d and the discriminant r^2 - |f - b d|^2 does
     // not cancel catastrophically when the sphere is small and far away.
     let f = ray.o - s.center;
@@ -72,8 +105,8 @@ pub fn sphere(s: &Sphere, ray: &Ray, t_max: f64) -> Option<Hit> {
     if t0 > t1 {
         std::mem::swap(&mut t0, &mut t1);
     }
-    let t = if t0 > 0.0 { t0 } else { t1 };
-    if !(t > 0.0 && t < t_max) {
+    let t = if t0 > t_min { t0 } else { t1 };
+    if !(t > t_min && t > 0.0 && t < t_max) {
         return None;
     }
     let raw = ray.o + t * ray.d;
@@ -85,11 +118,16 @@ pub fn sphere(s: &Sphere, ray: &Ray, t_max: f64) -> Option<Hit> {
 }
 
 pub fn plane(pl: &Plane, ray: &Ray, t_max: f64) -> Option<Hit> {
+    plane_beyond(pl, ray, 0.0, t_max)
+}
+
+pub fn plane_beyond(pl: &Plane, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
     let denom = ray.d.dot(pl.normal);
     let num = (pl.point - ray.o).dot(pl.normal);
-    // t = num / denom, only when that is positive and below t_max: checked without dividing,
-    // so a ray parallel to the plane (denom = 0, or tiny) never produces inf or garbage.
-    if denom == 0.0 || num * denom <= 0.0 || num.abs() >= t_max * denom.abs() {
+    // t = num / denom, only when that lies in (t_min, t_max): checked without dividing, so a
+    // ray parallel to the plane (denom = 0, or tiny) never produces inf or garbage.
+    let (n, d) = (num.abs(), denom.abs());
+    if denom == 0.0 || num * denom <= 0.0 || n >= t_max * d || n <= t_min * d {
         return None;
     }
     let t = num / denom;
@@ -112,6 +150,10 @@ pub fn max_dim(d: DVec3) -> usize {
 }
 
 pub fn triangle(tri: &Triangle, ray: &Ray, t_max: f64) -> Option<Hit> {
+    triangle_beyond(tri, ray, 0.0, t_max)
+}
+
+pub fn triangle_beyond(tri: &Triangle, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
     // Watertight ray/triangle (Woop, Benthin, Wald 2013; pbrt-v4 Triangle::Intersect).
     let kz = max_dim(ray.d);
     let kx = (kz + 1) % 3;
@@ -144,11 +186,11 @@ pub fn triangle(tri: &Triangle, ray: &Ray, t_max: f64) -> Option<Hit> {
     }
     let (z0, z1, z2) = (p0.z * sz, p1.z * sz, p2.z * sz);
     let t_scaled = e0 * z0 + e1 * z1 + e2 * z2;
-    // t = t_scaled / det must lie in (0, t_max): compare before dividing, with det's sign.
-    if det < 0.0 && (t_scaled >= 0.0 || t_scaled <= t_max * det) {
+    // t = t_scaled / det must lie in (t_min, t_max): compare before dividing, with det's sign.
+    if det < 0.0 && (t_scaled >= t_min * det || t_scaled <= t_max * det) {
         return None;
     }
-    if det > 0.0 && (t_scaled <= 0.0 || t_scaled >= t_max * det) {
+    if det > 0.0 && (t_scaled <= t_min * det || t_scaled >= t_max * det) {
         return None;
     }
     let inv = 1.0 / det;
@@ -178,23 +220,25 @@ pub fn closest_hit(scene: &Scene, ray: &Ray) -> Option<Hit> {
             best = Some(h);
         }
     };
+    let e = TMin::of(scene.render.ray_offset);
     for s in &scene.spheres {
-        take(sphere(s, ray, t_max), &mut t_max);
+        take(sphere_beyond(s, ray, e.sphere, t_max), &mut t_max);
     }
     for p in &scene.planes {
-        take(plane(p, ray, t_max), &mut t_max);
+        take(plane_beyond(p, ray, e.plane, t_max), &mut t_max);
     }
     for t in &scene.triangles {
-        take(triangle(t, ray, t_max), &mut t_max);
+        take(triangle_beyond(t, ray, e.triangle, t_max), &mut t_max);
     }
     best
 }
 
 /// Whether any shadow-casting object lies along `ray` before `t_max`.
 pub fn occluded(scene: &Scene, ray: &Ray, t_max: f64) -> bool {
-    scene.spheres.iter().any(|s| s.casts_shadows && sphere(s, ray, t_max).is_some())
-        || scene.planes.iter().any(|p| p.casts_shadows && plane(p, ray, t_max).is_some())
-        || scene.triangles.iter().any(|t| t.casts_shadows && triangle(t, ray, t_max).is_some())
+    let e = TMin::of(scene.render.ray_offset);
+    scene.spheres.iter().any(|s| s.casts_shadows && sphere_beyond(s, ray, e.sphere, t_max).is_some())
+        || scene.planes.iter().any(|p| p.casts_shadows && plane_beyond(p, ray, e.plane, t_max).is_some())
+        || scene.triangles.iter().any(|t| t.casts_shadows && triangle_beyond(t, ray, e.triangle, t_max).is_some())
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@ use std::f64::consts::FRAC_1_PI;
 
 use glam::DVec3;
 
-use super::intersect::{T_MAX, closest_hit, occluded, offset_origin};
+use super::intersect::{T_MAX, closest_hit, occluded, spawn_origin};
 use crate::camera::Ray;
 use crate::scene::{LightKind, MaterialKind, Rgb, Scene};
 use crate::stats::RayCounts;
@@ -48,7 +48,7 @@ fn shade(scene: &Scene, ray: &Ray, hit: &super::intersect::Hit, depth: u32, coun
         }
         if light.shadows {
             counts.shadow += 1;
-            let o = offset_origin(hit, wi);
+            let o = spawn_origin(scene.render.ray_offset, hit, wi);
             let t_max = match light.kind {
                 LightKind::Point { position } => (position - o).length(),
                 LightKind::Directional { .. } => T_MAX,
@@ -72,7 +72,7 @@ fn shade(scene: &Scene, ray: &Ray, hit: &super::intersect::Hit, depth: u32, coun
     if m.kind == MaterialKind::Reflective && depth < scene.render.max_depth && m.is_reflective() {
         counts.reflected += 1;
         let wr = -wo + 2.0 * n.dot(wo) * n;
-        let reflected = Ray { o: offset_origin(hit, wr), d: wr };
+        let reflected = Ray { o: spawn_origin(scene.render.ray_offset, hit, wr), d: wr };
         l += m.kr * m.cr * trace_ray(scene, &reflected, depth + 1, counts);
     }
     l

@@ -180,7 +180,7 @@ impl GpuContext {
             ("the counters buffer (max_storage_buffer_binding_size)", tiles * COUNTER_STRIDE * 4),
         ];
         for (what, size) in buffers {
-            too_small(what, size, l.max_storage_buffer_binding_size as u64)?;
+            too_small(what, size, l.max_storage_buffer_binding_size)?;
         }
         let readback = padded_row_bytes(s.width) * s.height as u64;
         too_small("the film readback buffer (max_buffer_size)", readback, l.max_buffer_size)
@@ -194,7 +194,8 @@ impl GpuContext {
     ) -> Result<GpuRender, GpuError> {
         let start = Instant::now();
         let features = Features::of(scene);
-        let constants = shader::constants(if kernel == Kernel::Specialised { Some(&features) } else { None });
+        let specialise = if kernel == Kernel::Specialised { Some(&features) } else { None };
+        let constants = shader::constants(specialise, scene.render.ray_offset);
         let packed = pack(scene);
         let (width, height) = (scene.render.width, scene.render.height);
         let side = self.tile_side(scene.render.samples);

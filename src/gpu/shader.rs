@@ -1,6 +1,6 @@
 //! The kernel's WGSL source, its specialisation constants, and naga validation (no GPU needed).
 
-use crate::scene::Features;
+use crate::scene::{Features, RayOffset};
 
 /// The files that make up the kernel, in the order they are concatenated.
 pub const SOURCES: [(&str, &str); 4] = [
@@ -36,9 +36,12 @@ pub fn kernel_source() -> String {
 
 /// Override constants that specialise the kernel to a scene's features (`HAS_*` in
 /// `shaders/trace.wgsl`). `None` gives the general kernel (every override at its default).
-pub fn constants(features: Option<&Features>) -> Vec<(&'static str, f64)> {
+///
+/// The ray-offset strategy is a setting rather than a feature, so both kernels take it.
+pub fn constants(features: Option<&Features>, offset: RayOffset) -> Vec<(&'static str, f64)> {
     let (wx, wy) = workgroup();
-    let mut v = vec![("WG_X", wx as f64), ("WG_Y", wy as f64)];
+    let book = if offset == RayOffset::BookEpsilon { 1.0 } else { 0.0 };
+    let mut v = vec![("WG_X", wx as f64), ("WG_Y", wy as f64), ("BOOK_EPSILON", book)];
     let Some(f) = features else { return v };
     let b = |x: bool| if x { 1.0 } else { 0.0 };
     v.extend([

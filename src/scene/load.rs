@@ -103,6 +103,7 @@ impl Validator<'_> {
             background: DVec3::ZERO,
             tonemap: Tonemap::MaxToOne,
             gamma: Gamma::Power(1.0),
+            ray_offset: RayOffset::ErrorBound,
         };
         let Some(raw) = raw else { return Ok(s) };
         let r = raw.get_ref();
@@ -141,6 +142,15 @@ impl Validator<'_> {
                 "max_to_one" => Tonemap::MaxToOne,
                 "clamp" => Tonemap::Clamp,
                 other => return Err(self.one_of(t.span(), "render.tonemap", other, &["max_to_one", "clamp"])),
+            };
+        }
+        if let Some(o) = &r.ray_offset {
+            s.ray_offset = match o.get_ref().as_str() {
+                "error_bound" => RayOffset::ErrorBound,
+                "book_epsilon" => RayOffset::BookEpsilon,
+                other => {
+                    return Err(self.one_of(o.span(), "render.ray_offset", other, &["error_bound", "book_epsilon"]));
+                }
             };
         }
         if let Some(g) = &r.gamma {

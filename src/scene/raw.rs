@@ -38,6 +38,7 @@ pub struct RawRender {
     pub tonemap: S<String>,
     /// A number (power law) or the string "srgb".
     pub gamma: S<toml::Value>,
+    pub ray_offset: S<String>,
 }
 
 #[derive(Deserialize)]

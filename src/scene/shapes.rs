@@ -117,10 +117,10 @@ fn subdivide(t: [DVec3; 4], level: u32, out: &mut Vec<TriangleData>) {
         return;
     }
     let mid = |a: usize, b: usize| 0.5 * (t[a] + t[b]);
-    for corner in 0..4 {
+    for (corner, &apex) in t.iter().enumerate() {
         let mut s = [DVec3::ZERO; 4];
         for (other, slot) in s.iter_mut().enumerate() {
-            *slot = if other == corner { t[corner] } else { mid(corner, other) };
+            *slot = if other == corner { apex } else { mid(corner, other) };
         }
         subdivide(s, level - 1, out);
     }

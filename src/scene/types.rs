@@ -51,6 +51,18 @@ pub enum Gamma {
     Srgb,
 }
 
+/// How secondary (reflected and shadow) rays avoid re-hitting the surface they leave.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RayOffset {
+    /// Start the ray off the surface by the hit point's floating-point error bound, along the
+    /// geometric normal (pbrt-v4's approach): correct at every scale and offset.
+    ErrorBound,
+    /// The book's fixed `kEpsilon`: start at the hit point and ignore hits with t below 1e-3
+    /// (spheres, planes) or 1e-4 (triangles). Kept to show what it costs: too large near the
+    /// origin, below one f32 ulp beyond |x| = 2048.
+    BookEpsilon,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
     pub width: u32,
@@ -62,6 +74,7 @@ pub struct RenderSettings {
     pub background: Rgb,
     pub tonemap: Tonemap,
     pub gamma: Gamma,
+    pub ray_offset: RayOffset,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

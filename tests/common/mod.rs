@@ -11,8 +11,8 @@
 use glam::DVec3;
 use whitted::film::Film;
 use whitted::scene::{
-    Camera, Gamma, Light, LightKind, Material, MaterialKind, Plane, Projection, RenderSettings, Rgb, SamplerKind,
-    Scene, Sphere, Tonemap, Triangle,
+    Camera, Gamma, Light, LightKind, Material, MaterialKind, Plane, Projection, RayOffset, RenderSettings, Rgb,
+    SamplerKind, Scene, Sphere, Tonemap, Triangle,
 };
 use whitted::stats::RayCounts;
 
@@ -144,6 +144,7 @@ pub fn scene(width: u32, height: u32, camera: Camera) -> Scene {
             background: DVec3::ZERO,
             tonemap: Tonemap::MaxToOne,
             gamma: Gamma::Power(1.0),
+            ray_offset: RayOffset::ErrorBound,
         },
         camera,
         ambient: DVec3::ZERO,
