@@ -17,6 +17,15 @@ override HAS_SPECULAR: bool = true;
 override HAS_REFLECTION: bool = true;
 override HAS_EMISSION: bool = true;
 
+// Primitive and light counts, when the host specialises them (small scenes): a loop whose trip
+// count is known when the pipeline is built unrolls into straight-line code with constant
+// buffer offsets, which lavapipe runs markedly faster. DYNAMIC means "read it from Settings".
+const DYNAMIC: u32 = 0xffffffffu;
+override SPHERE_COUNT: u32 = DYNAMIC;
+override PLANE_COUNT: u32 = DYNAMIC;
+override TRIANGLE_COUNT: u32 = DYNAMIC;
+override LIGHT_COUNT: u32 = DYNAMIC;
+
 @group(0) @binding(0) var<uniform> settings: Settings;
 @group(0) @binding(1) var<storage, read> spheres: array<Sphere>;
 @group(0) @binding(2) var<storage, read> planes: array<Plane>;
@@ -29,6 +38,19 @@ override HAS_EMISSION: bool = true;
 
 // Per-workgroup sums of the ray counts: one global atomic per counter per workgroup.
 var<workgroup> wg_counts: array<atomic<u32>, 5>;
+
+fn sphere_count() -> u32 {
+    return select(SPHERE_COUNT, settings.num_spheres, SPHERE_COUNT == DYNAMIC);
+}
+fn plane_count() -> u32 {
+    return select(PLANE_COUNT, settings.num_planes, PLANE_COUNT == DYNAMIC);
+}
+fn triangle_count() -> u32 {
+    return select(TRIANGLE_COUNT, settings.num_triangles, TRIANGLE_COUNT == DYNAMIC);
+}
+fn light_count() -> u32 {
+    return select(LIGHT_COUNT, settings.num_lights, LIGHT_COUNT == DYNAMIC);
+}
 
 const KIND_MISS: u32 = 0u;
 const KIND_SPHERE: u32 = 1u;
@@ -44,7 +66,7 @@ struct Closest {
 fn closest_hit(ray: Ray) -> Closest {
     var best = Closest(T_MAX, KIND_MISS, 0u);
     if HAS_SPHERES {
-        for (var i = 0u; i < settings.num_spheres; i++) {
+        for (var i = 0u; i < sphere_count(); i++) {
             let t = sphere_t(spheres[i], ray, best.t);
             if t > 0.0 {
                 best = Closest(t, KIND_SPHERE, i);
@@ -52,7 +74,7 @@ fn closest_hit(ray: Ray) -> Closest {
         }
     }
     if HAS_PLANES {
-        for (var i = 0u; i < settings.num_planes; i++) {
+        for (var i = 0u; i < plane_count(); i++) {
             let t = plane_t(planes[i], ray, best.t);
             if t > 0.0 {
                 best = Closest(t, KIND_PLANE, i);
@@ -61,7 +83,7 @@ fn closest_hit(ray: Ray) -> Closest {
     }
     if HAS_TRIANGLES {
         let sh = ray_shear(ray.d);
-        for (var i = 0u; i < settings.num_triangles; i++) {
+        for (var i = 0u; i < triangle_count(); i++) {
             let t = triangle_tb(triangles[i], ray, sh, best.t).x;
             if t > 0.0 {
                 best = Closest(t, KIND_TRIANGLE, i);
@@ -74,7 +96,7 @@ fn closest_hit(ray: Ray) -> Closest {
 // Whether a shadow-casting object lies on `ray` before t_max (any hit ends the search).
 fn occluded(ray: Ray, t_max: f32) -> bool {
     if HAS_SPHERES {
-        for (var i = 0u; i < settings.num_spheres; i++) {
+        for (var i = 0u; i < sphere_count(); i++) {
             let s = spheres[i];
             if s.casts_shadows != 0u && sphere_t(s, ray, t_max) > 0.0 {
                 return true;
@@ -82,7 +104,7 @@ fn occluded(ray: Ray, t_max: f32) -> bool {
         }
     }
     if HAS_PLANES {
-        for (var i = 0u; i < settings.num_planes; i++) {
+        for (var i = 0u; i < plane_count(); i++) {
             let p = planes[i];
             if p.casts_shadows != 0u && plane_t(p, ray, t_max) > 0.0 {
                 return true;
@@ -91,7 +113,7 @@ fn occluded(ray: Ray, t_max: f32) -> bool {
     }
     if HAS_TRIANGLES {
         let sh = ray_shear(ray.d);
-        for (var i = 0u; i < settings.num_triangles; i++) {
+        for (var i = 0u; i < triangle_count(); i++) {
             let tri = triangles[i];
             if tri.casts_shadows != 0u && triangle_tb(tri, ray, sh, t_max).x > 0.0 {
                 return true;
@@ -145,7 +167,7 @@ struct Counts {
 // Ambient plus, per light facing the surface and not in shadow, diffuse and glossy specular.
 fn direct(h: Hit, wo: vec3<f32>, n: vec3<f32>, m: Material, counts: ptr<function, Counts>) -> vec3<f32> {
     var l = m.ambient;
-    for (var i = 0u; i < settings.num_lights; i++) {
+    for (var i = 0u; i < light_count(); i++) {
         let light = lights[i];
         var wi = light.position;
         if light.kind == 0u {

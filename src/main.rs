@@ -18,7 +18,11 @@ struct Cli {
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum Backend {
+    /// The GPU kernel when wgpu finds an adapter, else the CPU reference (with a notice).
+    Auto,
+    /// The f64 CPU reference tracer.
     Cpu,
+    /// The WGSL kernel; an error if there is no adapter.
     Gpu,
 }
 
@@ -30,7 +34,7 @@ enum Command {
         /// Output image: .png or .exr.
         #[arg(short, long)]
         output: PathBuf,
-        #[arg(long, value_enum, default_value = "cpu")]
+        #[arg(long, value_enum, default_value = "auto")]
         backend: Backend,
         /// Image width; the camera keeps its field of view.
         #[arg(long)]
@@ -75,7 +79,14 @@ fn main() -> anyhow::Result<()> {
             apply_overrides(&mut s, width, height, samples, max_depth)?;
             let out = match backend {
                 Backend::Cpu => render_cpu(&s),
-                Backend::Gpu => render_gpu(&s)?,
+                Backend::Gpu => render_gpu(&s, GpuContext::new()?)?,
+                Backend::Auto => match GpuContext::new() {
+                    Ok(ctx) => render_gpu(&s, ctx)?,
+                    Err(e) => {
+                        eprintln!("note: {e}\nnote: rendering with the CPU reference instead");
+                        render_cpu(&s)
+                    }
+                },
             };
             out.film.save(&output, &s.render).with_context(|| format!("writing {}", output.display()))?;
             let r = &s.render;
@@ -148,8 +159,7 @@ fn render_cpu(s: &Scene) -> Output {
     Output { film, counts, adapter: "cpu reference (f64)".into(), backend: "cpu".into(), gpu_ms: None, wall_ms }
 }
 
-fn render_gpu(s: &Scene) -> anyhow::Result<Output> {
-    let ctx = GpuContext::new()?;
+fn render_gpu(s: &Scene, ctx: GpuContext) -> anyhow::Result<Output> {
     // A bar only for renders that take more than about a second.
     let start = Instant::now();
     let bar = ProgressBar::hidden();

@@ -116,7 +116,10 @@ impl GpuContext {
             label: Some("whitted.trace"),
             source: wgpu::ShaderSource::Wgsl(shader::kernel_source().into()),
         };
-        let module = self.device.create_shader_module(desc);
+        let module = match std::env::var("WHITTED_CHECKS").as_deref() {
+            Ok("none") => unsafe { self.device.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked()) },
+            _ => self.device.create_shader_module(desc),
+        };
         let layout = bind_group_layout(&self.device);
         let pipeline_layout = self.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("whitted.trace"),
@@ -195,7 +198,8 @@ impl GpuContext {
         let start = Instant::now();
         let features = Features::of(scene);
         let specialise = if kernel == Kernel::Specialised { Some(&features) } else { None };
-        let constants = shader::constants(specialise, scene.render.ray_offset);
+        let counts = [scene.spheres.len(), scene.planes.len(), scene.triangles.len(), scene.lights.len()].map(|n| n as u32);
+        let constants = shader::constants(specialise, scene.render.ray_offset, counts);
         let packed = pack(scene);
         let (width, height) = (scene.render.width, scene.render.height);
         let side = self.tile_side(scene.render.samples);

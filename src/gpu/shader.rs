@@ -27,6 +27,13 @@ pub fn workgroup() -> (u32, u32) {
 pub fn kernel_source() -> String {
     let mut s = String::new();
     for (name, text) in SOURCES {
+        let owned;
+        let text = if let Ok(dir) = std::env::var("WHITTED_EXPERIMENT_DIR") {
+            owned = std::fs::read_to_string(format!("{dir}/{name}")).unwrap();
+            owned.as_str()
+        } else {
+            text
+        };
         s.push_str(&format!("// ---- {name} ----\n"));
         s.push_str(text);
         s.push('\n');
@@ -38,7 +45,9 @@ pub fn kernel_source() -> String {
 /// `shaders/trace.wgsl`). `None` gives the general kernel (every override at its default).
 ///
 /// The ray-offset strategy is a setting rather than a feature, so both kernels take it.
-pub fn constants(features: Option<&Features>, offset: RayOffset) -> Vec<(&'static str, f64)> {
+/// `counts` (spheres, planes, triangles, lights) fixes the loop trip counts of a specialised
+/// kernel when each is at most `UNROLL_LIMIT`.
+pub fn constants(features: Option<&Features>, offset: RayOffset, counts: [u32; 4]) -> Vec<(&'static str, f64)> {
     let (wx, wy) = workgroup();
     let book = if offset == RayOffset::BookEpsilon { 1.0 } else { 0.0 };
     let mut v = vec![("WG_X", wx as f64), ("WG_Y", wy as f64), ("BOOK_EPSILON", book)];
@@ -54,8 +63,18 @@ pub fn constants(features: Option<&Features>, offset: RayOffset) -> Vec<(&'stati
         ("HAS_REFLECTION", b(f.reflection)),
         ("HAS_EMISSION", b(f.emission)),
     ]);
+    let names = ["SPHERE_COUNT", "PLANE_COUNT", "TRIANGLE_COUNT", "LIGHT_COUNT"];
+    for (name, n) in names.into_iter().zip(counts) {
+        if n <= UNROLL_LIMIT {
+            v.push((name, n as f64));
+        }
+    }
     v
 }
+
+/// The largest primitive or light count a specialised kernel bakes in (and so unrolls). Larger
+/// scenes loop over the count in `Settings`, as the general kernel always does.
+pub const UNROLL_LIMIT: u32 = 16;
 
 #[derive(Debug, thiserror::Error)]
 #[error("shader {stage} failed: {message}")]
