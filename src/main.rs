@@ -197,7 +197,7 @@ fn default_scenes() -> anyhow::Result<Vec<PathBuf>> {
 fn load(path: &std::path::Path) -> anyhow::Result<Scene> {
     let s = scene::load_file(path)?;
     for w in &s.warnings {
-        eprintln!("warning: {}: {w}", path.display());
+        eprintln!("warning: {w}");
     }
     Ok(s)
 }

@@ -238,3 +238,33 @@ fn missing_file_names_the_path() {
     assert_eq!(e.line_col(), None);
     assert!(e.to_string().contains(&*path.to_string_lossy()), "{e}");
 }
+
+/// Degenerate geometry is dropped with a warning that names the file, line and object, and the
+/// rest of the scene still loads.
+#[test]
+fn zero_area_triangles_are_dropped_with_a_located_warning() {
+    let text = r#"[camera]
+eye = [0, 0, 5]
+look_at = [0, 0, 0]
+fov = 40
+[materials.m]
+type = "matte"
+[[objects]]
+type = "triangle"
+v0 = [0, 0, 0]
+v1 = [1, 1, 1]
+v2 = [2, 2, 2]
+material = "m"
+[[objects]]
+type = "triangle"
+v0 = [0, 0, 0]
+v1 = [1, 0, 0]
+v2 = [0, 1, 0]
+material = "m"
+"#;
+    let s = whitted::scene::load_str(text, std::path::Path::new("degenerate.toml")).unwrap();
+    assert_eq!(s.triangles.len(), 1, "the good triangle stays");
+    assert_eq!(s.warnings.len(), 1, "{:?}", s.warnings);
+    let w = &s.warnings[0];
+    assert!(w.starts_with("degenerate.toml:7:1: objects[0]: dropped 1 of its 1 triangle"), "{w}");
+}

@@ -28,9 +28,11 @@ fn every_specialisation_validates() {
     // Every override the host sets exists in the shader (a renamed override would otherwise be
     // ignored silently and leave the kernel general).
     let declared: Vec<&str> = module.overrides.iter().filter_map(|(_, o)| o.name.as_deref()).collect();
-    for (name, _) in
-        shader::constants(Some(&whitted::scene::Features::of(&tiny_scene())), whitted::scene::RayOffset::BookEpsilon, [1, 1, 1, 1])
-    {
+    for (name, _) in shader::constants(
+        Some(&whitted::scene::Features::of(&tiny_scene())),
+        whitted::scene::RayOffset::BookEpsilon,
+        [1, 1, 1, 1],
+    ) {
         assert!(declared.contains(&name), "override {name} is not declared in the kernel");
     }
     for f in flags {

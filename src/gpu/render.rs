@@ -117,7 +117,9 @@ impl GpuContext {
             source: wgpu::ShaderSource::Wgsl(shader::kernel_source().into()),
         };
         let module = match std::env::var("WHITTED_CHECKS").as_deref() {
-            Ok("none") => unsafe { self.device.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked()) },
+            Ok("none") => unsafe {
+                self.device.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked())
+            },
             _ => self.device.create_shader_module(desc),
         };
         let layout = bind_group_layout(&self.device);
@@ -198,7 +200,8 @@ impl GpuContext {
         let start = Instant::now();
         let features = Features::of(scene);
         let specialise = if kernel == Kernel::Specialised { Some(&features) } else { None };
-        let counts = [scene.spheres.len(), scene.planes.len(), scene.triangles.len(), scene.lights.len()].map(|n| n as u32);
+        let counts =
+            [scene.spheres.len(), scene.planes.len(), scene.triangles.len(), scene.lights.len()].map(|n| n as u32);
         let constants = shader::constants(specialise, scene.render.ray_offset, counts);
         let packed = pack(scene);
         let (width, height) = (scene.render.width, scene.render.height);

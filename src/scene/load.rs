@@ -430,7 +430,7 @@ impl Validator<'_> {
                     ]),
                     _ => return Err(self.err(span, &f("n0"), "give all three vertex normals n0, n1, n2 or none")),
                 };
-                scene.triangles.push(tri(v, normals));
+                tris.push((v, normals));
             }
             "rectangle" => {
                 let p0 = self.req_vec3(&o.p0, &f("p0"), span.clone())?;
@@ -481,9 +481,22 @@ impl Validator<'_> {
             }
             _ => unreachable!("kind checked above"),
         }
+        let made = tris.len();
+        let mut dropped = 0;
         for (v, n) in tris {
             let (v, n) = transform.apply(v, n);
-            scene.triangles.push(tri(v, n));
+            if shapes::is_degenerate(&v) {
+                dropped += 1;
+            } else {
+                scene.triangles.push(tri(v, n));
+            }
+        }
+        if dropped > 0 {
+            let (line, col) = self.src.line_col(raw.span().start);
+            scene.warnings.push(format!(
+                "{}:{line}:{col}: {field}: dropped {dropped} of its {made} triangle(s): zero area (collinear or repeated vertices)",
+                self.src.path.display()
+            ));
         }
         Ok(())
     }

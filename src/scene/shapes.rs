@@ -126,6 +126,15 @@ fn subdivide(t: [DVec3; 4], level: u32, out: &mut Vec<TriangleData>) {
     }
 }
 
+/// Whether a triangle has zero area to f64 precision (collinear or repeated vertices) or a
+/// non-finite vertex. Twice the area over the longest edge squared is ~ the sine of the smallest
+/// angle; below 1e-14 the triangle is collinear within the rounding of its vertices.
+pub fn is_degenerate(v: &[DVec3; 3]) -> bool {
+    let longest = (0..3).map(|i| (v[(i + 1) % 3] - v[i]).length_squared()).fold(0.0, f64::max);
+    let double_area = (v[1] - v[0]).cross(v[2] - v[0]).length();
+    !(v.iter().all(|p| p.is_finite()) && double_area > 1e-14 * longest)
+}
+
 /// Drops primitives that no ray can hit meaningfully: zero-radius spheres and triangles whose
 /// area is zero to f64 precision (collinear or repeated vertices). A warning says how many and
 /// which. Such input comes from importers and generators; written TOML values are validated
@@ -135,10 +144,7 @@ pub fn drop_degenerate(scene: &mut Scene) {
     let mut first = None;
     let mut index = 0usize;
     scene.triangles.retain(|t| {
-        let longest = (0..3).map(|i| (t.v[(i + 1) % 3] - t.v[i]).length_squared()).fold(0.0, f64::max);
-        // Twice the area over the longest edge squared is ~sin of the smallest angle; below
-        // 1e-14 the triangle is collinear within f64 rounding of its vertices.
-        let ok = t.v.iter().all(|v| v.is_finite()) && t.double_area() > 1e-14 * longest;
+        let ok = !is_degenerate(&t.v);
         if !ok && first.is_none() {
             first = Some(index);
         }
