@@ -116,12 +116,7 @@ impl GpuContext {
             label: Some("whitted.trace"),
             source: wgpu::ShaderSource::Wgsl(shader::kernel_source().into()),
         };
-        let module = match std::env::var("WHITTED_CHECKS").as_deref() {
-            Ok("none") => unsafe {
-                self.device.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked())
-            },
-            _ => self.device.create_shader_module(desc),
-        };
+        let module = self.device.create_shader_module(desc);
         let layout = bind_group_layout(&self.device);
         let pipeline_layout = self.device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("whitted.trace"),

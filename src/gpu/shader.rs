@@ -27,13 +27,6 @@ pub fn workgroup() -> (u32, u32) {
 pub fn kernel_source() -> String {
     let mut s = String::new();
     for (name, text) in SOURCES {
-        let owned;
-        let text = if let Ok(dir) = std::env::var("WHITTED_EXPERIMENT_DIR") {
-            owned = std::fs::read_to_string(format!("{dir}/{name}")).unwrap();
-            owned.as_str()
-        } else {
-            text
-        };
         s.push_str(&format!("// ---- {name} ----\n"));
         s.push_str(text);
         s.push('\n');
