@@ -141,3 +141,25 @@ fn triangle_tb(tri: Triangle, ray: Ray, sh: RayShear, t_max: f32) -> vec4<f32> {
     let inv = 1.0 / det;
     return vec4<f32>(t_scaled * inv, e0 * inv, e1 * inv, e2 * inv);
 }
+
+// Slab test against a BVH node (Kay & Kajiya), conservative in f32: t_far is widened by
+// 1 + 2 gamma(3) as pbrt-v4 does, so rounding never culls a box the ray touches. `inv` is the
+// reciprocal direction with components clamped away from zero (`safe_inverse`), which keeps
+// every product finite.
+const BOX_WIDEN: f32 = 1.0000004;
+
+fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
+    let tiny = vec3<f32>(1e-18);
+    let sign = select(vec3<f32>(1.0), vec3<f32>(-1.0), d < vec3<f32>(0.0));
+    return 1.0 / select(d, sign * tiny, abs(d) < tiny);
+}
+
+fn box_hit(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, inv: vec3<f32>, t_max: f32) -> bool {
+    let t0 = (lo - o) * inv;
+    let t1 = (hi - o) * inv;
+    let tn = min(t0, t1);
+    let tf = max(t0, t1);
+    let t_near = max(max(tn.x, tn.y), max(tn.z, 0.0));
+    let t_far = min(min(tf.x, tf.y), min(tf.z, t_max)) * BOX_WIDEN;
+    return t_near <= t_far;
+}

@@ -23,7 +23,6 @@ override HAS_EMISSION: bool = true;
 const DYNAMIC: u32 = 0xffffffffu;
 override SPHERE_COUNT: u32 = DYNAMIC;
 override PLANE_COUNT: u32 = DYNAMIC;
-override TRIANGLE_COUNT: u32 = DYNAMIC;
 override LIGHT_COUNT: u32 = DYNAMIC;
 
 @group(0) @binding(0) var<uniform> settings: Settings;
@@ -35,6 +34,10 @@ override LIGHT_COUNT: u32 = DYNAMIC;
 @group(0) @binding(6) var<storage, read> lights: array<Light>;
 @group(0) @binding(7) var film: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(8) var<storage, read_write> counters: array<atomic<u32>>;
+@group(0) @binding(9) var<storage, read> bvh: array<BvhNode>;
+
+// Traversal stack depth: src/gpu/bvh.rs keeps trees within bvh::MAX_DEPTH = 48 levels.
+const BVH_STACK: u32 = 48u;
 
 // Per-workgroup sums of the ray counts: one global atomic per counter per workgroup.
 var<workgroup> wg_counts: array<atomic<u32>, 5>;
@@ -46,7 +49,7 @@ fn plane_count() -> u32 {
     return select(PLANE_COUNT, settings.num_planes, PLANE_COUNT == DYNAMIC);
 }
 fn triangle_count() -> u32 {
-    return select(TRIANGLE_COUNT, settings.num_triangles, TRIANGLE_COUNT == DYNAMIC);
+    return settings.num_triangles;
 }
 fn light_count() -> u32 {
     return select(LIGHT_COUNT, settings.num_lights, LIGHT_COUNT == DYNAMIC);
@@ -81,13 +84,34 @@ fn closest_hit(ray: Ray) -> Closest {
             }
         }
     }
-    if HAS_TRIANGLES {
+    if HAS_TRIANGLES && triangle_count() > 0u {
+        // Depth-first through the BVH, pruning boxes beyond the closest hit so far.
         let sh = ray_shear(ray.d);
-        for (var i = 0u; i < triangle_count(); i++) {
-            let t = triangle_tb(triangles[i], ray, sh, best.t).x;
-            if t > 0.0 {
-                best = Closest(t, KIND_TRIANGLE, i);
+        let inv = safe_inverse(ray.d);
+        var stack: array<u32, BVH_STACK>;
+        var sp = 0u;
+        var node = 0u;
+        loop {
+            let n = bvh[node];
+            if box_hit(n.lo, n.hi, ray.o, inv, best.t) {
+                if n.count == 0u {
+                    stack[sp] = n.first + 1u;
+                    sp += 1u;
+                    node = n.first;
+                    continue;
+                }
+                for (var i = n.first; i < n.first + n.count; i++) {
+                    let t = triangle_tb(triangles[i], ray, sh, best.t).x;
+                    if t > 0.0 {
+                        best = Closest(t, KIND_TRIANGLE, i);
+                    }
+                }
             }
+            if sp == 0u {
+                break;
+            }
+            sp -= 1u;
+            node = stack[sp];
         }
     }
     return best;
@@ -111,13 +135,33 @@ fn occluded(ray: Ray, t_max: f32) -> bool {
             }
         }
     }
-    if HAS_TRIANGLES {
+    if HAS_TRIANGLES && triangle_count() > 0u {
         let sh = ray_shear(ray.d);
-        for (var i = 0u; i < triangle_count(); i++) {
-            let tri = triangles[i];
-            if tri.casts_shadows != 0u && triangle_tb(tri, ray, sh, t_max).x > 0.0 {
-                return true;
+        let inv = safe_inverse(ray.d);
+        var stack: array<u32, BVH_STACK>;
+        var sp = 0u;
+        var node = 0u;
+        loop {
+            let n = bvh[node];
+            if box_hit(n.lo, n.hi, ray.o, inv, t_max) {
+                if n.count == 0u {
+                    stack[sp] = n.first + 1u;
+                    sp += 1u;
+                    node = n.first;
+                    continue;
+                }
+                for (var i = n.first; i < n.first + n.count; i++) {
+                    let tri = triangles[i];
+                    if tri.casts_shadows != 0u && triangle_tb(tri, ray, sh, t_max).x > 0.0 {
+                        return true;
+                    }
+                }
             }
+            if sp == 0u {
+                break;
+            }
+            sp -= 1u;
+            node = stack[sp];
         }
     }
     return false;

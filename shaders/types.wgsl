@@ -64,6 +64,13 @@ struct TriNormals {            // GpuTriNormals
     n2: vec4<f32>,
 }
 
+struct BvhNode {               // GpuBvhNode (src/gpu/bvh.rs)
+    lo: vec3<f32>,             // bounds, eye-relative, rounded outward from f64
+    first: u32,                // interior: children at first, first + 1; leaf: first triangle
+    hi: vec3<f32>,
+    count: u32,                // 0 for interior nodes, else the leaf's triangle count
+}
+
 struct Material {              // GpuMaterial: the book's coefficients, pre-multiplied in f64
     ambient: vec3<f32>,        // ka * cd * ambient radiance
     exp: f32,

@@ -47,6 +47,7 @@ fn rust_structs_match_wgsl_layouts() {
             reflects, emission, _pad0),
         ),
         ("Light", fields!(GpuLight: position, kind, radiance, shadows)),
+        ("BvhNode", fields!(whitted::gpu::bvh::GpuBvhNode: lo, first, hi, count)),
     ];
     for (name, (rust_size, rust_fields)) in cases {
         let (size, fields) = wgsl_layout(&module, name);

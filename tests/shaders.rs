@@ -31,7 +31,7 @@ fn every_specialisation_validates() {
     for (name, _) in shader::constants(
         Some(&whitted::scene::Features::of(&tiny_scene())),
         whitted::scene::RayOffset::BookEpsilon,
-        [1, 1, 1, 1],
+        [1, 1, 1],
     ) {
         assert!(declared.contains(&name), "override {name} is not declared in the kernel");
     }

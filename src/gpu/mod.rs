@@ -1,5 +1,6 @@
 //! The GPU back end: one WGSL compute kernel run through wgpu, headless, on any adapter.
 
+pub mod bvh;
 mod context;
 pub mod pack;
 mod render;

@@ -10,6 +10,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
 
+use super::bvh::{self, GpuBvhNode};
 use crate::sampling::{grid, sampler_code};
 use crate::scene::{LightKind, MaterialKind, Projection, Scene};
 
@@ -132,6 +133,8 @@ pub struct Packed {
     pub tri_normals: Vec<GpuTriNormals>,
     pub materials: Vec<GpuMaterial>,
     pub lights: Vec<GpuLight>,
+    /// The triangles' hierarchy; `triangles` is in its leaf order.
+    pub bvh: Vec<GpuBvhNode>,
 }
 
 fn non_empty<T: Zeroable>(mut v: Vec<T>) -> Vec<T> {
@@ -199,9 +202,11 @@ pub fn pack(scene: &Scene) -> Packed {
         })
         .collect();
     let mut tri_normals = Vec::new();
-    let triangles = scene
-        .triangles
+    let hierarchy = bvh::build(&scene.triangles, eye);
+    let triangles = hierarchy
+        .order
         .iter()
+        .map(|&i| &scene.triangles[i])
         .map(|t| {
             let normals = match t.normals {
                 Some(n) => {
@@ -258,5 +263,6 @@ pub fn pack(scene: &Scene) -> Packed {
         tri_normals: non_empty(tri_normals),
         materials: non_empty(materials),
         lights: non_empty(lights),
+        bvh: hierarchy.nodes,
     }
 }

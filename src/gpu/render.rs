@@ -100,6 +100,7 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             storage_entry(6, true), // lights
             film,
             storage_entry(8, false), // counters
+            storage_entry(9, true),  // bvh
         ],
     })
 }
@@ -178,6 +179,7 @@ impl GpuContext {
             ("the material buffer (max_storage_buffer_binding_size)", bytes(packed.materials.len(), 80)),
             ("the light buffer (max_storage_buffer_binding_size)", bytes(packed.lights.len(), 32)),
             ("the counters buffer (max_storage_buffer_binding_size)", tiles * COUNTER_STRIDE * 4),
+            ("the BVH buffer (max_storage_buffer_binding_size)", bytes(packed.bvh.len(), 32)),
         ];
         for (what, size) in buffers {
             too_small(what, size, l.max_storage_buffer_binding_size)?;
@@ -195,8 +197,7 @@ impl GpuContext {
         let start = Instant::now();
         let features = Features::of(scene);
         let specialise = if kernel == Kernel::Specialised { Some(&features) } else { None };
-        let counts =
-            [scene.spheres.len(), scene.planes.len(), scene.triangles.len(), scene.lights.len()].map(|n| n as u32);
+        let counts = [scene.spheres.len(), scene.planes.len(), scene.lights.len()].map(|n| n as u32);
         let constants = shader::constants(specialise, scene.render.ray_offset, counts);
         let packed = pack(scene);
         let (width, height) = (scene.render.width, scene.render.height);
@@ -227,6 +228,7 @@ impl GpuContext {
         let tri_normals = storage("tri_normals", bytemuck::cast_slice(&packed.tri_normals));
         let materials = storage("materials", bytemuck::cast_slice(&packed.materials));
         let lights = storage("lights", bytemuck::cast_slice(&packed.lights));
+        let bvh = storage("bvh", bytemuck::cast_slice(&packed.bvh));
         let counters_size = tiles as u64 * COUNTER_STRIDE * 4;
         // Buffers start zeroed (wgpu guarantees it), so the counters need no clear.
         let counters = device.create_buffer(&wgpu::BufferDescriptor {
@@ -259,6 +261,7 @@ impl GpuContext {
                 buf(&lights, 6),
                 wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&film_view) },
                 buf(&counters, 8),
+                buf(&bvh, 9),
             ],
         });
 

@@ -38,9 +38,9 @@ pub fn kernel_source() -> String {
 /// `shaders/trace.wgsl`). `None` gives the general kernel (every override at its default).
 ///
 /// The ray-offset strategy is a setting rather than a feature, so both kernels take it.
-/// `counts` (spheres, planes, triangles, lights) fixes the loop trip counts of a specialised
-/// kernel when each is at most `UNROLL_LIMIT`.
-pub fn constants(features: Option<&Features>, offset: RayOffset, counts: [u32; 4]) -> Vec<(&'static str, f64)> {
+/// `counts` (spheres, planes, lights) fixes the loop trip counts of a specialised kernel when
+/// each is at most `UNROLL_LIMIT` (triangles go through the BVH instead).
+pub fn constants(features: Option<&Features>, offset: RayOffset, counts: [u32; 3]) -> Vec<(&'static str, f64)> {
     let (wx, wy) = workgroup();
     let book = if offset == RayOffset::BookEpsilon { 1.0 } else { 0.0 };
     let mut v = vec![("WG_X", wx as f64), ("WG_Y", wy as f64), ("BOOK_EPSILON", book)];
@@ -56,7 +56,7 @@ pub fn constants(features: Option<&Features>, offset: RayOffset, counts: [u32; 4
         ("HAS_REFLECTION", b(f.reflection)),
         ("HAS_EMISSION", b(f.emission)),
     ]);
-    let names = ["SPHERE_COUNT", "PLANE_COUNT", "TRIANGLE_COUNT", "LIGHT_COUNT"];
+    let names = ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT"];
     for (name, n) in names.into_iter().zip(counts) {
         if n <= UNROLL_LIMIT {
             v.push((name, n as f64));
