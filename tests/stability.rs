@@ -658,3 +658,133 @@ fn closed_meshes_are_watertight_from_inside() {
         eprintln!("{}: the mesh with a hole shows {background} background pixels", b.name());
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Degenerate and sliver triangles
+
+/// A 65x33 pinhole camera at `eye` whose centre row (py = 16, where yv = 0 exactly) holds rays in
+/// the plane through `eye`, `p` and `q`: each crosses the line pq, and those of the middle ~41
+/// columns cross it between p and q. So one image aims 41 rays exactly (to rounding) at points
+/// of the segment. With p = q it is aimed at the point only (centre pixel).
+fn row_camera(eye: DVec3, p: DVec3, q: DVec3) -> whitted::scene::Camera {
+    let mid = 0.5 * (p + q);
+    let w = (eye - mid).normalize();
+    let n = (p - eye).cross(q - eye);
+    let up = if n.length_squared() > 0.0 { n.normalize() } else { up_for(w) };
+    let mut cam = camera(Projection::Pinhole { view_distance: 1.0 }, eye, mid, up, 1.0);
+    let xv = |x: DVec3| (x - eye).dot(cam.u) / -(x - eye).dot(cam.w);
+    let span = xv(p).abs().max(xv(q).abs());
+    cam.pixel_size = if span > 0.0 { span / 20.0 } else { 1e-6 };
+    cam
+}
+
+/// The images that aim rays at triangle `v`: from two random eyes around it, a row across its
+/// longest edge and a row across its medial segment parallel to that edge (halfway inside a
+/// sliver); and a 3x3 image whose centre ray runs along the longest edge's own line, from
+/// beyond one end. Each is (camera, width, height).
+fn cameras_at(v: [DVec3; 3], rng: &mut Rng) -> Vec<(whitted::scene::Camera, u32, u32)> {
+    let (i, j) = [(0, 1), (1, 2), (2, 0)]
+        .into_iter()
+        .max_by(|a, b| (v[a.1] - v[a.0]).length_squared().total_cmp(&(v[b.1] - v[b.0]).length_squared()))
+        .unwrap();
+    let k = 3 - i - j;
+    let (mi, mj) = (0.5 * (v[i] + v[k]), 0.5 * (v[j] + v[k]));
+    let len = (v[j] - v[i]).length().max(1e-3);
+    let centre = (v[0] + v[1] + v[2]) / 3.0;
+    let mut out = Vec::new();
+    for _ in 0..2 {
+        let eye = centre + 2.0 * len * rng.unit_vector();
+        out.push((row_camera(eye, v[i], v[j]), 65, 33));
+        out.push((row_camera(eye, mi, mj), 65, 33));
+    }
+    if v[i] != v[j] {
+        let eye = v[i] - (v[j] - v[i]);
+        let w = (eye - v[j]).normalize();
+        out.push((camera(Projection::Pinhole { view_distance: 1.0 }, eye, v[j], up_for(w), 1e-6), 3, 3));
+    }
+    out
+}
+
+/// The zero-area triangles of the CPU unit test `zero_area_triangles_are_never_hit` (repeated
+/// vertices; exactly collinear ones), and the same 1e5 away.
+fn zero_area_triangles() -> Vec<[DVec3; 3]> {
+    let a = DVec3::new(1.0, -2.0, 0.5);
+    let b = DVec3::new(3.0, 2.0, 4.5);
+    let far = DVec3::new(1e5, -3e4, 2e4);
+    let mut v = vec![
+        [a, a, a],
+        [a, a, b],
+        [a, b, a],
+        [b, a, a],
+        [a, b, a + 2.0 * (b - a)],
+        [a, 0.5 * (a + b), b],
+        [DVec3::ZERO, DVec3::new(1.0, 2.0, 3.0), DVec3::new(2.0, 4.0, 6.0)],
+        [DVec3::new(0.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.25, 0.0, 0.0)],
+    ];
+    v.extend(v.clone().iter().map(|t| t.map(|p| p + far)));
+    v
+}
+
+const DEGENERATE_BACKGROUND: [f32; 3] = [0.1, 0.2, 0.3];
+
+/// A scene of the given triangles, lit and shaded so that any hit shows (or comes out NaN,
+/// which `render` rejects): matte green with ambient 1, a point light with shadows.
+fn lit_triangles(cam: whitted::scene::Camera, width: u32, height: u32, tris: &[[DVec3; 3]]) -> Scene {
+    let mut s = scene(width, height, cam);
+    s.render.background = rgb(DEGENERATE_BACKGROUND);
+    s.ambient = DVec3::ONE;
+    s.lights.push(point_light(DVec3::new(5.0, 5.0, 5.0), DVec3::ONE, true));
+    let m = add_material(&mut s, matte(0.5, 0.5, DVec3::new(0.0, 1.0, 0.0)));
+    s.triangles.extend(tris.iter().map(|&v| triangle(v, m)));
+    s
+}
+
+/// Zero-area triangles, built in code (the loader drops them), rendered on both back ends with
+/// rays aimed exactly at them: rows of rays across every one and rays along their own lines
+/// (`cameras_at`). They are never hit: every pixel is the background, exactly, and no eye ray
+/// counts a hit; the packer leaves them out. Negative control: a triangle made from one of them
+/// by moving a vertex off the line by 5% of its length shows in the same kind of image.
+#[test]
+fn zero_area_triangles_are_never_visible() {
+    let zero = zero_area_triangles();
+    for v in &zero {
+        assert_eq!(
+            whitted::scene::Triangle { v: *v, normals: None, material: 0, casts_shadows: true }.double_area(),
+            0.0
+        );
+    }
+    // The packer leaves them out (their f64 normal is NaN) and packs the rest.
+    let fat = [DVec3::ZERO, DVec3::X, DVec3::Y];
+    let mut tris = zero.clone();
+    tris.insert(5, fat);
+    let packed = whitted::gpu::pack::pack(&lit_triangles(row_camera(DVec3::Z, DVec3::X, DVec3::Y), 4, 4, &tris));
+    assert_eq!(packed.settings.num_triangles, 1, "only the one triangle with an area is packed");
+    assert_eq!(packed.triangles[0].ng, [0.0, 0.0, 1.0]);
+    for b in backends() {
+        let mut rng = Rng(21);
+        let mut images = 0;
+        for &v in &zero {
+            for (cam, width, height) in cameras_at(v, &mut rng) {
+                let s = lit_triangles(cam, width, height, &zero);
+                let (film, counts) = render(b, &s);
+                images += 1;
+                let shown = film.pixels.iter().position(|&p| p != DEGENERATE_BACKGROUND);
+                assert!(
+                    shown.is_none() && counts.eye_hits == 0,
+                    "{}: aimed at {v:?}: pixel {shown:?} = {:?}, {counts:?}",
+                    b.name(),
+                    shown.map(|i| film.pixels[i])
+                );
+            }
+        }
+        eprintln!("{}: {images} images aimed at zero-area triangles", b.name());
+
+        // Negative control.
+        let [p, q, r] = zero[4];
+        let fat = [p, q, r + 0.05 * (r - p).length() * (r - p).any_orthonormal_vector()];
+        let (cam, width, height) = cameras_at(fat, &mut rng)[1];
+        let (film, counts) = render(b, &lit_triangles(cam, width, height, &[fat]));
+        let shown = film.pixels.iter().filter(|&&p| p != DEGENERATE_BACKGROUND).count();
+        assert!(shown > 20 && counts.eye_hits == shown as u64, "{}: negative control: {shown} pixels", b.name());
+    }
+}

@@ -166,7 +166,7 @@ pub fn pack(scene: &Scene) -> Packed {
         grid_n,
         num_spheres: scene.spheres.len() as u32,
         num_planes: scene.planes.len() as u32,
-        num_triangles: scene.triangles.len() as u32,
+        num_triangles: 0, // set below, to the triangles actually packed
         num_lights: scene.lights.len() as u32,
         tile_x: 0,
         tile_y: 0,
@@ -199,10 +199,19 @@ pub fn pack(scene: &Scene) -> Packed {
         })
         .collect();
     let mut tri_normals = Vec::new();
-    let triangles = scene
+    // Zero-area triangles (repeated or collinear vertices, to f64 precision) are left out: their
+    // normal would be NaN, and once rounded to f32 relative to the eye their vertices are no
+    // longer exactly collinear, so the kernel's watertight test can hit them. The CPU reference
+    // never hits them either (`cpu::intersect::triangle` rejects a zero cross product).
+    let triangles: Vec<GpuTriangle> = scene
         .triangles
         .iter()
-        .map(|t| {
+        .filter_map(|t| {
+            let cross = (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]);
+            let len2 = cross.length_squared();
+            if !(len2 > 0.0 && len2 < f64::INFINITY) {
+                return None;
+            }
             let normals = match t.normals {
                 Some(n) => {
                     let w = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
@@ -211,16 +220,16 @@ pub fn pack(scene: &Scene) -> Packed {
                 }
                 None => NO_NORMALS,
             };
-            GpuTriangle {
+            Some(GpuTriangle {
                 v0: v3(t.v[0] - eye),
                 material: t.material,
                 v1: v3(t.v[1] - eye),
                 casts_shadows: t.casts_shadows as u32,
                 v2: v3(t.v[2] - eye),
                 normals,
-                ng: v3((t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]).normalize()),
+                ng: v3(cross.normalize()),
                 _pad0: 0,
-            }
+            })
         })
         .collect();
     let materials = scene
@@ -250,6 +259,7 @@ pub fn pack(scene: &Scene) -> Packed {
             GpuLight { position, kind, radiance: v3(l.radiance), shadows: l.shadows as u32 }
         })
         .collect();
+    let settings = GpuSettings { num_triangles: triangles.len() as u32, ..settings };
     Packed {
         settings,
         spheres: non_empty(spheres),
