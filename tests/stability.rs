@@ -788,3 +788,61 @@ fn zero_area_triangles_are_never_visible() {
         assert!(shown > 20 && counts.eye_hits == shown as u64, "{}: negative control: {shown} pixels", b.name());
     }
 }
+
+/// Slivers (long and thin, needles, nearly collinear off every axis; heights 1e-6 down to
+/// 1e-20, at the origin and 1e4 away), each alone, reflective and glossy, lit by a point and a
+/// directional light with shadows, depth 2, hit by the rays of `cameras_at` (rows across the
+/// longest edge and halfway inside the sliver, and along the edge's line): every pixel finite
+/// (`render` checks samples and pixels), on both back ends, and the slivers are hit.
+#[test]
+fn sliver_triangles_render_finite() {
+    for b in backends() {
+        let mut rng = Rng(22);
+        let (mut images, mut hits, mut packed, mut with_area) = (0, 0, 0, 0);
+        for height in [1e-6, 1e-10, 1e-14, 1e-16, 1e-20] {
+            for offset in [DVec3::ZERO, DVec3::new(1e4, -2e3, 5e2)] {
+                let slivers = [
+                    [DVec3::ZERO, DVec3::X, DVec3::new(0.5, height, 0.0)],
+                    [DVec3::ZERO, DVec3::new(height, 0.0, 0.0), DVec3::new(0.3, 1.0, 0.2)],
+                    [DVec3::new(1.0, 2.0, 3.0), DVec3::new(2.0, 3.0, 5.0), DVec3::new(1.5, 2.5, 4.0 + height)],
+                ];
+                for v in slivers {
+                    let v = v.map(|p| p + offset);
+                    for (cam, width, height) in cameras_at(v, &mut rng) {
+                        let mut s = scene(width, height, cam);
+                        s.render.max_depth = 2;
+                        s.render.background = DVec3::new(0.1, 0.2, 0.3);
+                        s.ambient = DVec3::splat(0.5);
+                        s.lights.push(point_light(v[0] + DVec3::new(1.0, 3.0, 2.0), DVec3::ONE, true));
+                        s.lights.push(Light {
+                            kind: LightKind::Directional { direction: DVec3::new(0.2, 1.0, -0.4).normalize() },
+                            radiance: DVec3::ONE,
+                            shadows: true,
+                        });
+                        let m = add_material(
+                            &mut s,
+                            reflective(
+                                phong(0.2, 0.6, DVec3::new(0.9, 0.5, 0.1), 0.3, DVec3::ONE, 10.0),
+                                0.5,
+                                DVec3::ONE,
+                            ),
+                        );
+                        s.triangles.push(triangle(v, m));
+                        packed += whitted::gpu::pack::pack(&s).settings.num_triangles;
+                        // Moved 1e4 away, the thinnest become exactly collinear in f64 too.
+                        with_area += (s.triangles[0].double_area() > 0.0) as u32;
+                        let (_, counts) = render(b, &s);
+                        images += 1;
+                        hits += counts.eye_hits;
+                    }
+                }
+            }
+        }
+        eprintln!("{}: {hits} eye rays hit slivers in {images} images ({with_area} with an area in f64)", b.name());
+        assert_eq!(packed, with_area, "every sliver with an f64 normal is packed");
+        assert!(with_area >= images / 2, "{with_area} of {images} slivers have an area in f64");
+        // f32 keeps fewer of the thin ones (lavapipe: ~800 hits, the CPU ~1600); the point is
+        // that hit records were made and shaded, and came out finite.
+        assert!(hits > 400, "{}: the slivers were hit only {hits} times", b.name());
+    }
+}
