@@ -556,16 +556,24 @@ fn no_self_intersection_in_the_image() {
 const MESH_EMISSION: DVec3 = DVec3::new(0.2, 0.6, 0.9);
 const MESH_BACKGROUND: DVec3 = DVec3::new(1.0, 0.0, 0.0);
 
-/// The closed meshes of the watertightness tests: (name, vertices, faces, interior points).
-fn closed_meshes() -> Vec<(&'static str, Vec<DVec3>, Vec<[usize; 3]>, Vec<DVec3>)> {
+/// A closed mesh of the watertightness tests and the interior points it is seen from.
+struct ClosedMesh {
+    name: &'static str,
+    verts: Vec<DVec3>,
+    faces: Vec<[usize; 3]>,
+    eyes: Vec<DVec3>,
+}
+
+fn closed_meshes() -> Vec<ClosedMesh> {
     let (ico, ico_faces) = icosphere(3);
     let (jit, jit_faces) = jittered_icosphere(2, &mut Rng(4));
     // The jittered mesh again, moved and scaled as in the CPU unit test: other f32 roundings.
     let moved: Vec<DVec3> = jit.iter().map(|&v| DVec3::splat(4096.5) + 10.0 * v).collect();
+    let mesh = |name, verts, faces, eyes| ClosedMesh { name, verts, faces, eyes };
     vec![
-        ("icosphere", ico, ico_faces.clone(), vec![DVec3::ZERO, DVec3::new(0.1, -0.2, 0.3)]),
-        ("jittered icosphere", jit, jit_faces.clone(), vec![DVec3::ZERO, DVec3::new(0.2, 0.1, -0.15)]),
-        ("jittered icosphere, moved", moved, jit_faces, vec![DVec3::splat(4096.5) + DVec3::new(-3.0, -3.0, 0.5)]),
+        mesh("icosphere", ico, ico_faces, vec![DVec3::ZERO, DVec3::new(0.1, -0.2, 0.3)]),
+        mesh("jittered icosphere", jit, jit_faces.clone(), vec![DVec3::ZERO, DVec3::new(0.2, 0.1, -0.15)]),
+        mesh("jittered icosphere, moved", moved, jit_faces, vec![DVec3::splat(4096.5) + DVec3::new(-3.0, -3.0, 0.5)]),
     ]
 }
 
@@ -614,7 +622,7 @@ fn mesh_seen_toward(b: Backend, eye: DVec3, target: DVec3, tris: &[whitted::scen
 #[test]
 fn closed_meshes_are_watertight_from_inside() {
     for b in backends() {
-        for (name, verts, faces, eyes) in closed_meshes() {
+        for ClosedMesh { name, verts, faces, eyes } in closed_meshes() {
             let tris = mesh_triangles(&verts, &faces, 0);
             for &eye in &eyes {
                 let (background, other) = background_pixels_seen_from(b, eye, &tris);
@@ -641,10 +649,7 @@ fn closed_meshes_are_watertight_from_inside() {
         }
 
         // Negative control: one triangle fewer.
-        let (verts, faces, eyes) = {
-            let (_, v, f, e) = closed_meshes().swap_remove(0);
-            (v, f, e)
-        };
+        let ClosedMesh { verts, faces, eyes, .. } = closed_meshes().swap_remove(0);
         let mut tris = mesh_triangles(&verts, &faces, 0);
         let removed = tris.remove(tris.len() / 3);
         let (background, _) = background_pixels_seen_from(b, eyes[0], &tris);
