@@ -341,6 +341,25 @@ const SELF_KR: f64 = 0.5;
 /// channel the red diffuse colour never touches.
 const SELF_BACKGROUND: [f32; 3] = [0.0, 0.0, 1.0];
 
+/// An orthographic camera's orientation. Lavapipe specialises the kernel on the uniform
+/// orthographic ray direction and basis (it inlines uniforms that feed control flow, here the
+/// watertight test's axis choice) and compiles it anew, ~0.25 s, for each new one it has not
+/// cached; so the cases share three random bases and get their variety from the objects'
+/// random orientations relative to them.
+struct CameraBasis {
+    u: DVec3,
+    v: DVec3,
+    w: DVec3,
+}
+
+impl CameraBasis {
+    fn random(rng: &mut Rng) -> CameraBasis {
+        let w = rng.unit_vector();
+        let u = rng.perpendicular(w);
+        CameraBasis { u, v: w.cross(u), w }
+    }
+}
+
 /// One configuration: the scene, and what its image must show.
 struct SelfCase {
     name: String,
@@ -353,21 +372,22 @@ struct SelfCase {
 }
 
 /// A lone `shape` of size `scale` centred `offset` from the origin in a random direction, seen
-/// by a 64x64 orthographic camera from a random direction `w` at `eye_distance * scale`, lit by
+/// by a 64x64 orthographic camera with basis `view` (looking along -w) from `eye_distance * scale`, lit by
 /// one directional light along `w` (back toward the camera: n.wi = n.w > 0 at every visible
 /// point, n turned toward the viewer) with shadows. Material: Reflective with ka = 0, kd = 0.8,
 /// red cd, ks = 0, kr = 0.5, cr = 1; max_depth 1; background pure blue; ambient 0. A pixel that
 /// sees the object is therefore exactly (kd / pi * ls * n.w, 0, kr): red 0 means its shadow ray
 /// hit the object itself, blue other than kr means its reflected ray did.
-fn self_intersection_case(shape: Lone, scale: f64, offset: f64, eye_distance: f64, rng: &mut Rng) -> SelfCase {
+fn self_intersection_case(
+    shape: Lone,
+    scale: f64,
+    offset: f64,
+    eye_distance: f64,
+    view: &CameraBasis,
+    rng: &mut Rng,
+) -> SelfCase {
     let centre = if offset == 0.0 { DVec3::ZERO } else { offset * rng.unit_vector() };
-    let w = rng.unit_vector();
-    let up = loop {
-        let up = rng.unit_vector();
-        if up.dot(w).abs() < 0.9 {
-            break up;
-        }
-    };
+    let w = view.w;
     // A normal at angle acos(cos) to w, of random sign (so the stored normal faces either way).
     let normal_at = |cos: f64, rng: &mut Rng| {
         let n = cos * w + (1.0 - cos * cos).sqrt() * rng.perpendicular(w);
@@ -386,7 +406,14 @@ fn self_intersection_case(shape: Lone, scale: f64, offset: f64, eye_distance: f6
         Lone::Plane => rng.log_uniform(-1.5, 0.0), // |n.w| from 0.03 to 1
     };
     let eye = centre + eye_distance.max(2.0 / cos) * scale * w;
-    let cam = camera(Projection::Orthographic, eye, centre, up, width * scale / 64.0);
+    let cam = whitted::scene::Camera {
+        projection: Projection::Orthographic,
+        eye,
+        u: view.u,
+        v: view.v,
+        w,
+        pixel_size: width * scale / 64.0,
+    };
     let mut s = scene(SELF_SIZE, SELF_SIZE, cam);
     s.render.max_depth = 1;
     s.render.background = rgb(SELF_BACKGROUND);
@@ -489,12 +516,16 @@ fn check_self_hits(film: &Film, red: Option<f64>, rel: f64) -> SelfReport {
 fn no_self_intersection_in_the_image() {
     for b in backends() {
         let mut rng = Rng(11);
+        let views: Vec<CameraBasis> = (0..3).map(|_| CameraBasis::random(&mut rng)).collect();
         let mut spawned = 0u64;
+        let mut cases = 0;
         for shape in [Lone::Sphere, Lone::Triangle, Lone::Plane] {
             for scale in [1e-4, 1e-2, 1.0, 1e2, 1e4] {
                 for offset in [0.0, 1e3, 1e5] {
                     for eye_distance in [3.0, 1e3] {
-                        let case = self_intersection_case(shape, scale, offset, eye_distance, &mut rng);
+                        cases += 1;
+                        let view = &views[cases % views.len()];
+                        let case = self_intersection_case(shape, scale, offset, eye_distance, view, &mut rng);
                         let (film, counts) = render(b, &case.scene);
                         let what = format!("{}: {}", b.name(), case.name);
                         let report = check_self_hits(&film, case.red, b.rel_tol());
@@ -526,7 +557,7 @@ fn no_self_intersection_in_the_image() {
         assert!(spawned >= 100_000, "{}: only {spawned} rays spawned", b.name());
 
         // Negative controls. (1) One seen pixel's red set to 0, another's blue: both reported.
-        let case = self_intersection_case(Lone::Sphere, 1.0, 1e3, 3.0, &mut rng);
+        let case = self_intersection_case(Lone::Sphere, 1.0, 1e3, 3.0, &views[0], &mut rng);
         let (film, _) = render(b, &case.scene);
         assert_eq!(check_self_hits(&film, None, b.rel_tol()).failures(), 0);
         let seen: Vec<usize> = (0..film.pixels.len()).filter(|&i| film.pixels[i] != SELF_BACKGROUND).collect();
