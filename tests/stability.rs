@@ -1,7 +1,9 @@
 //! Hard cases for numerical robustness: deep recursion, rays that start inside a mirror, tiny
-//! far objects, whole scenes moved and scaled, self-shadowing. Written over `common::backends()`
-//! with each back end's tolerance, so the GPU joins by being listed there. Every render goes
-//! through `common::render`, which also requires `counts.nonfinite == 0` and finite pixels.
+//! far objects, whole scenes moved and scaled, self-shadowing, spawned rays re-hitting their own
+//! surface, cracks in closed meshes, zero-area and sliver triangles, chaotic mirror paths (four
+//! orbs). Written over `common::backends()` with each back end's tolerance, so the GPU joins by
+//! being listed there. Every render goes through `common::render`, which also requires
+//! `counts.nonfinite == 0` and finite pixels.
 
 mod common;
 
@@ -372,9 +374,10 @@ struct SelfCase {
 }
 
 /// A lone `shape` of size `scale` centred `offset` from the origin in a random direction, seen
-/// by a 64x64 orthographic camera with basis `view` (looking along -w) from `eye_distance * scale`, lit by
-/// one directional light along `w` (back toward the camera: n.wi = n.w > 0 at every visible
-/// point, n turned toward the viewer) with shadows. Material: Reflective with ka = 0, kd = 0.8,
+/// by a 64x64 orthographic camera with basis `view` (looking along -w) from `eye_distance *
+/// scale` (farther for grazing views of the plane), lit by one directional light along `w`
+/// (back toward the camera: n.wi = n.w > 0 at every visible point, n turned toward the viewer)
+/// with shadows. Material: Reflective with ka = 0, kd = 0.8,
 /// red cd, ks = 0, kr = 0.5, cr = 1; max_depth 1; background pure blue; ambient 0. A pixel that
 /// sees the object is therefore exactly (kd / pi * ls * n.w, 0, kr): red 0 means its shadow ray
 /// hit the object itself, blue other than kr means its reflected ray did.
@@ -778,8 +781,11 @@ fn lit_triangles(cam: whitted::scene::Camera, width: u32, height: u32, tris: &[[
 /// Zero-area triangles, built in code (the loader drops them), rendered on both back ends with
 /// rays aimed exactly at them: rows of rays across every one and rays along their own lines
 /// (`cameras_at`). They are never hit: every pixel is the background, exactly, and no eye ray
-/// counts a hit; the packer leaves them out. Negative control: a triangle made from one of them
-/// by moving a vertex off the line by 5% of its length shows in the same kind of image.
+/// counts a hit; the packer leaves them out. (Before it did, lavapipe hit them in these images:
+/// once rounded to f32 relative to the eye their vertices are not exactly collinear, and the
+/// NaN normal packed for them gave 1 to 50 NaN samples per image.) Negative control: a triangle
+/// made from one of them by moving a vertex off the line by 5% of its length shows in the same
+/// kind of image.
 #[test]
 fn zero_area_triangles_are_never_visible() {
     let zero = zero_area_triangles();
