@@ -12,7 +12,7 @@ use glam::DVec3;
 
 use super::bvh::{self, GpuBvhNode};
 use crate::sampling::{grid, sampler_code};
-use crate::scene::{LightKind, MaterialKind, Projection, Scene};
+use crate::scene::{LightKind, MaterialKind, Projection, Scene, Triangle};
 
 fn v3(v: DVec3) -> [f32; 3] {
     v.as_vec3().to_array()
@@ -169,7 +169,7 @@ pub fn pack(scene: &Scene) -> Packed {
         grid_n,
         num_spheres: scene.spheres.len() as u32,
         num_planes: scene.planes.len() as u32,
-        num_triangles: scene.triangles.len() as u32,
+        num_triangles: 0, // set below, to the triangles actually packed
         num_lights: scene.lights.len() as u32,
         tile_x: 0,
         tile_y: 0,
@@ -202,12 +202,27 @@ pub fn pack(scene: &Scene) -> Packed {
         })
         .collect();
     let mut tri_normals = Vec::new();
-    let hierarchy = bvh::build(&scene.triangles, eye);
-    let triangles = hierarchy
+    // Zero-area triangles (repeated or collinear vertices, to f64 precision) are left out: their
+    // normal would be NaN, and once rounded to f32 relative to the eye their vertices are no
+    // longer exactly collinear, so the kernel's watertight test can hit them. The CPU reference
+    // never hits them either (`cpu::intersect::triangle` rejects a zero cross product).
+    let packable: Vec<Triangle> = scene
+        .triangles
+        .iter()
+        .filter(|t| {
+            let len2 = (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]).length_squared();
+            len2 > 0.0 && len2 < f64::INFINITY
+        })
+        .copied()
+        .collect();
+    // Packed in the BVH's leaf order, so a leaf's triangles are contiguous.
+    let hierarchy = bvh::build(&packable, eye);
+    let triangles: Vec<GpuTriangle> = hierarchy
         .order
         .iter()
-        .map(|&i| &scene.triangles[i])
+        .map(|&i| &packable[i])
         .map(|t| {
+            let cross = (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]);
             let normals = match t.normals {
                 Some(n) => {
                     let w = |v: DVec3| [v.x as f32, v.y as f32, v.z as f32, 0.0];
@@ -223,7 +238,7 @@ pub fn pack(scene: &Scene) -> Packed {
                 casts_shadows: t.casts_shadows as u32,
                 v2: v3(t.v[2] - eye),
                 normals,
-                ng: v3((t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]).normalize()),
+                ng: v3(cross.normalize()),
                 _pad0: 0,
             }
         })
@@ -255,6 +270,7 @@ pub fn pack(scene: &Scene) -> Packed {
             GpuLight { position, kind, radiance: v3(l.radiance), shadows: l.shadows as u32 }
         })
         .collect();
+    let settings = GpuSettings { num_triangles: triangles.len() as u32, ..settings };
     Packed {
         settings,
         spheres: non_empty(spheres),
