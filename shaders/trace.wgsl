@@ -85,34 +85,52 @@ fn closest_hit(ray: Ray) -> Closest {
         }
     }
     if HAS_TRIANGLES && triangle_count() > 0u {
-        // Depth-first through the BVH, pruning boxes beyond the closest hit so far.
-        let sh = ray_shear(ray.d);
-        let inv = safe_inverse(ray.d);
-        var stack: array<u32, BVH_STACK>;
-        var sp = 0u;
-        var node = 0u;
-        loop {
-            let n = bvh[node];
-            if box_hit(n.lo, n.hi, ray.o, inv, best.t) {
-                if n.count == 0u {
-                    stack[sp] = n.first + 1u;
-                    sp += 1u;
-                    node = n.first;
+        let tb = bvh_triangles(ray, best.t, false);
+        if tb.kind != KIND_MISS {
+            best = tb;
+        }
+    }
+    return best;
+}
+
+// Depth-first through the triangle BVH, pruning boxes beyond the closest hit so far: the
+// closest triangle hit before t_max, or with `any_hit` the first shadow-casting one (callers
+// pass a constant, so each call site compiles to one of the two loops).
+fn bvh_triangles(ray: Ray, t_max: f32, any_hit: bool) -> Closest {
+    var best = Closest(t_max, KIND_MISS, 0u);
+    let sh = ray_shear(ray.d);
+    let inv = safe_inverse(ray.d);
+    var stack: array<u32, BVH_STACK>;
+    var sp = 0u;
+    var node = 0u;
+    loop {
+        let n = bvh[node];
+        if box_hit(n.lo, n.hi, ray.o, inv, best.t) {
+            if n.count == 0u {
+                stack[sp] = n.first + 1u;
+                sp += 1u;
+                node = n.first;
+                continue;
+            }
+            for (var i = n.first; i < n.first + n.count; i++) {
+                let tri = triangles[i];
+                if any_hit && tri.casts_shadows == 0u {
                     continue;
                 }
-                for (var i = n.first; i < n.first + n.count; i++) {
-                    let t = triangle_tb(triangles[i], ray, sh, best.t).x;
-                    if t > 0.0 {
-                        best = Closest(t, KIND_TRIANGLE, i);
+                let t = triangle_tb(tri, ray, sh, best.t).x;
+                if t > 0.0 {
+                    best = Closest(t, KIND_TRIANGLE, i);
+                    if any_hit {
+                        return best;
                     }
                 }
             }
-            if sp == 0u {
-                break;
-            }
-            sp -= 1u;
-            node = stack[sp];
         }
+        if sp == 0u {
+            break;
+        }
+        sp -= 1u;
+        node = stack[sp];
     }
     return best;
 }
@@ -136,33 +154,7 @@ fn occluded(ray: Ray, t_max: f32) -> bool {
         }
     }
     if HAS_TRIANGLES && triangle_count() > 0u {
-        let sh = ray_shear(ray.d);
-        let inv = safe_inverse(ray.d);
-        var stack: array<u32, BVH_STACK>;
-        var sp = 0u;
-        var node = 0u;
-        loop {
-            let n = bvh[node];
-            if box_hit(n.lo, n.hi, ray.o, inv, t_max) {
-                if n.count == 0u {
-                    stack[sp] = n.first + 1u;
-                    sp += 1u;
-                    node = n.first;
-                    continue;
-                }
-                for (var i = n.first; i < n.first + n.count; i++) {
-                    let tri = triangles[i];
-                    if tri.casts_shadows != 0u && triangle_tb(tri, ray, sh, t_max).x > 0.0 {
-                        return true;
-                    }
-                }
-            }
-            if sp == 0u {
-                break;
-            }
-            sp -= 1u;
-            node = stack[sp];
-        }
+        return bvh_triangles(ray, t_max, true).kind != KIND_MISS;
     }
     return false;
 }

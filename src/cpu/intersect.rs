@@ -247,7 +247,7 @@ mod tests {
     //! and offsets, rays spawned from every hit must not find the same surface again; closed
     //! meshes must have no cracks; degenerate input must never hit or produce NaN.
 
-    use std::collections::HashMap;
+    use crate::scene::shapes::{edges, icosphere};
 
     use super::*;
 
@@ -421,76 +421,6 @@ mod tests {
         }
         assert_eq!(out.rays, 3 * TRIALS);
         assert_eq!(out.rehits, 0, "{} of {} spawned rays re-hit; first: {}", out.rehits, out.rays, out.first.unwrap());
-    }
-
-    /// A closed icosphere: the icosahedron subdivided `level` times, midpoints pushed onto the
-    /// unit sphere and shared between neighbours (one vertex record per position), so every edge
-    /// is shared by exactly two triangles with bit-identical endpoints.
-    fn icosphere(level: u32) -> (Vec<DVec3>, Vec<[usize; 3]>) {
-        let t = (1.0 + 5f64.sqrt()) / 2.0;
-        let mut verts: Vec<DVec3> = [
-            (-1.0, t, 0.0),
-            (1.0, t, 0.0),
-            (-1.0, -t, 0.0),
-            (1.0, -t, 0.0),
-            (0.0, -1.0, t),
-            (0.0, 1.0, t),
-            (0.0, -1.0, -t),
-            (0.0, 1.0, -t),
-            (t, 0.0, -1.0),
-            (t, 0.0, 1.0),
-            (-t, 0.0, -1.0),
-            (-t, 0.0, 1.0),
-        ]
-        .iter()
-        .map(|&(x, y, z)| DVec3::new(x, y, z).normalize())
-        .collect();
-        let mut faces = vec![
-            [0, 11, 5],
-            [0, 5, 1],
-            [0, 1, 7],
-            [0, 7, 10],
-            [0, 10, 11],
-            [1, 5, 9],
-            [5, 11, 4],
-            [11, 10, 2],
-            [10, 7, 6],
-            [7, 1, 8],
-            [3, 9, 4],
-            [3, 4, 2],
-            [3, 2, 6],
-            [3, 6, 8],
-            [3, 8, 9],
-            [4, 9, 5],
-            [2, 4, 11],
-            [6, 2, 10],
-            [8, 6, 7],
-            [9, 8, 1],
-        ];
-        for _ in 0..level {
-            let mut cache: HashMap<(usize, usize), usize> = HashMap::new();
-            let mut mid = |a: usize, b: usize, verts: &mut Vec<DVec3>| {
-                *cache.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                    verts.push((0.5 * (verts[a] + verts[b])).normalize());
-                    verts.len() - 1
-                })
-            };
-            let mut next = Vec::with_capacity(faces.len() * 4);
-            for [a, b, c] in faces {
-                let (ab, bc, ca) = (mid(a, b, &mut verts), mid(b, c, &mut verts), mid(c, a, &mut verts));
-                next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-            }
-            faces = next;
-        }
-        (verts, faces)
-    }
-
-    fn edges(faces: &[[usize; 3]]) -> Vec<(usize, usize)> {
-        let mut e: Vec<_> =
-            faces.iter().flat_map(|f| (0..3).map(|i| (f[i].min(f[(i + 1) % 3]), f[i].max(f[(i + 1) % 3])))).collect();
-        e.sort_unstable();
-        e.dedup();
-        e
     }
 
     /// Möller-Trumbore (1997), the usual fast test, which is not watertight: the edge tests of

@@ -1,6 +1,7 @@
 //! Host-side tessellation: the GPU sees only spheres, planes and triangles, so rectangles, disks,
 //! boxes, cylinders and Sierpinski gaskets become triangles here, once, for both back ends.
 
+use std::collections::HashMap;
 use std::f64::consts::TAU;
 
 use glam::{DMat3, DVec3};
@@ -124,6 +125,77 @@ fn subdivide(t: [DVec3; 4], level: u32, out: &mut Vec<TriangleData>) {
         }
         subdivide(s, level - 1, out);
     }
+}
+
+/// A closed icosphere: the icosahedron subdivided `level` times, midpoints pushed onto the unit
+/// sphere and shared between neighbours (one vertex record per position), so every edge is
+/// shared by exactly two triangles with bit-identical endpoints.
+pub fn icosphere(level: u32) -> (Vec<DVec3>, Vec<[usize; 3]>) {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut verts: Vec<DVec3> = [
+        (-1.0, t, 0.0),
+        (1.0, t, 0.0),
+        (-1.0, -t, 0.0),
+        (1.0, -t, 0.0),
+        (0.0, -1.0, t),
+        (0.0, 1.0, t),
+        (0.0, -1.0, -t),
+        (0.0, 1.0, -t),
+        (t, 0.0, -1.0),
+        (t, 0.0, 1.0),
+        (-t, 0.0, -1.0),
+        (-t, 0.0, 1.0),
+    ]
+    .iter()
+    .map(|&(x, y, z)| DVec3::new(x, y, z).normalize())
+    .collect();
+    let mut faces = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..level {
+        let mut cache: HashMap<(usize, usize), usize> = HashMap::new();
+        let mut mid = |a: usize, b: usize, verts: &mut Vec<DVec3>| {
+            *cache.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                verts.push((0.5 * (verts[a] + verts[b])).normalize());
+                verts.len() - 1
+            })
+        };
+        let mut next = Vec::with_capacity(faces.len() * 4);
+        for [a, b, c] in faces {
+            let (ab, bc, ca) = (mid(a, b, &mut verts), mid(b, c, &mut verts), mid(c, a, &mut verts));
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        faces = next;
+    }
+    (verts, faces)
+}
+
+/// Each undirected edge of `faces` once, as (smaller, larger) vertex index, sorted.
+pub fn edges(faces: &[[usize; 3]]) -> Vec<(usize, usize)> {
+    let mut e: Vec<_> =
+        faces.iter().flat_map(|f| (0..3).map(|i| (f[i].min(f[(i + 1) % 3]), f[i].max(f[(i + 1) % 3])))).collect();
+    e.sort_unstable();
+    e.dedup();
+    e
 }
 
 /// Whether a triangle has zero area to f64 precision (collinear or repeated vertices) or a
