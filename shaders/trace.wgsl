@@ -35,6 +35,39 @@ override LIGHT_COUNT: u32 = DYNAMIC;
 @group(0) @binding(7) var film: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(8) var<storage, read_write> counters: array<atomic<u32>>;
 @group(0) @binding(9) var<storage, read> bvh: array<BvhNode>;
+@group(0) @binding(10) var<uniform> small: SmallScene;
+
+// Small scenes (src/gpu/pack.rs `fits_small`) also come as one uniform buffer, and the host sets
+// SMALL_SCENE for them: the sphere, plane and light loops index every lane alike, and lavapipe
+// reads such uniform loads faster than storage-buffer ones (four_orbs_lit at 512x512, best of 7
+// interleaved runs: 49-51 ms against 55-56 ms). The data are the same either way, so the image
+// is too (tests/parity.rs checks it bit for bit against the general kernel, which reads storage).
+override SMALL_SCENE: bool = false;
+
+fn get_sphere(i: u32) -> Sphere {
+    if SMALL_SCENE {
+        return small.spheres[i];
+    }
+    return spheres[i];
+}
+fn get_plane(i: u32) -> Plane {
+    if SMALL_SCENE {
+        return small.planes[i];
+    }
+    return planes[i];
+}
+fn get_light(i: u32) -> Light {
+    if SMALL_SCENE {
+        return small.lights[i];
+    }
+    return lights[i];
+}
+fn get_material(i: u32) -> Material {
+    if SMALL_SCENE {
+        return small.materials[i];
+    }
+    return materials[i];
+}
 
 // Traversal stack depth: src/gpu/bvh.rs keeps trees within bvh::MAX_DEPTH = 48 levels.
 const BVH_STACK: u32 = 48u;
@@ -70,7 +103,7 @@ fn closest_hit(ray: Ray) -> Closest {
     var best = Closest(T_MAX, KIND_MISS, 0u);
     if HAS_SPHERES {
         for (var i = 0u; i < sphere_count(); i++) {
-            let t = sphere_t(spheres[i], ray, best.t);
+            let t = sphere_t(get_sphere(i), ray, best.t);
             if t > 0.0 {
                 best = Closest(t, KIND_SPHERE, i);
             }
@@ -78,7 +111,7 @@ fn closest_hit(ray: Ray) -> Closest {
     }
     if HAS_PLANES {
         for (var i = 0u; i < plane_count(); i++) {
-            let t = plane_t(planes[i], ray, best.t);
+            let t = plane_t(get_plane(i), ray, best.t);
             if t > 0.0 {
                 best = Closest(t, KIND_PLANE, i);
             }
@@ -139,7 +172,7 @@ fn bvh_triangles(ray: Ray, t_max: f32, any_hit: bool) -> Closest {
 fn occluded(ray: Ray, t_max: f32) -> bool {
     if HAS_SPHERES {
         for (var i = 0u; i < sphere_count(); i++) {
-            let s = spheres[i];
+            let s = get_sphere(i);
             if s.casts_shadows != 0u && sphere_t(s, ray, t_max) > 0.0 {
                 return true;
             }
@@ -147,7 +180,7 @@ fn occluded(ray: Ray, t_max: f32) -> bool {
     }
     if HAS_PLANES {
         for (var i = 0u; i < plane_count(); i++) {
-            let p = planes[i];
+            let p = get_plane(i);
             if p.casts_shadows != 0u && plane_t(p, ray, t_max) > 0.0 {
                 return true;
             }
@@ -162,7 +195,7 @@ fn occluded(ray: Ray, t_max: f32) -> bool {
 // The full record for the winning primitive: re-projected point, normals, error bound.
 fn hit_record(c: Closest, ray: Ray) -> Hit {
     if c.kind == KIND_SPHERE {
-        let s = spheres[c.index];
+        let s = get_sphere(c.index);
         let raw = ray.o + c.t * ray.d;
         let n = normalize((raw - s.center) / s.radius);
         let p = s.center + s.radius * n;
@@ -170,7 +203,7 @@ fn hit_record(c: Closest, ray: Ray) -> Hit {
         return Hit(c.t, p, n, n, err, s.material);
     }
     if c.kind == KIND_PLANE {
-        let pl = planes[c.index];
+        let pl = get_plane(c.index);
         let raw = ray.o + c.t * ray.d;
         let p = raw - dot(raw - pl.point, pl.normal) * pl.normal;
         let err = ERR_K * EPS * (max_abs(p) + max_abs(pl.point));
@@ -204,7 +237,7 @@ struct Counts {
 fn direct(h: Hit, wo: vec3<f32>, n: vec3<f32>, m: Material, counts: ptr<function, Counts>) -> vec3<f32> {
     var l = m.ambient;
     for (var i = 0u; i < light_count(); i++) {
-        let light = lights[i];
+        let light = get_light(i);
         var wi = light.position;
         if light.kind == 0u {
             wi = normalize(light.position - h.p);
@@ -263,7 +296,7 @@ fn trace(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
             (*counts).eye_hits += 1u;
         }
         let h = hit_record(c, ray);
-        let m = materials[h.material];
+        let m = get_material(h.material);
         if HAS_EMISSION && m.emissive != 0u {
             l += throughput * m.emission;
             break;

@@ -91,6 +91,19 @@ struct Light {                 // GpuLight
     shadows: u32,
 }
 
+// Capacities of SmallScene (src/gpu/pack.rs SMALL_* constants).
+const SMALL_SPHERES: u32 = 64u;
+const SMALL_PLANES: u32 = 32u;
+const SMALL_LIGHTS: u32 = 16u;
+const SMALL_MATERIALS: u32 = 64u;
+
+struct SmallScene {            // GpuSmallScene
+    spheres: array<Sphere, SMALL_SPHERES>,
+    planes: array<Plane, SMALL_PLANES>,
+    lights: array<Light, SMALL_LIGHTS>,
+    materials: array<Material, SMALL_MATERIALS>,
+}
+
 const NO_NORMALS: u32 = 0xffffffffu;
 
 // Ray counts, one slot of COUNTER_STRIDE u32 per tile (src/gpu/render.rs sums them in u64).

@@ -32,6 +32,7 @@ fn every_specialisation_validates() {
         Some(&whitted::scene::Features::of(&tiny_scene())),
         whitted::scene::RayOffset::BookEpsilon,
         [1, 1, 1],
+        true,
     ) {
         assert!(declared.contains(&name), "override {name} is not declared in the kernel");
     }
@@ -43,6 +44,7 @@ fn every_specialisation_validates() {
         constants.insert("WG_X".into(), 8.0);
         constants.insert("WG_Y".into(), 8.0);
         constants.insert("BOOK_EPSILON".into(), (bits & 1) as f64);
+        constants.insert("SMALL_SCENE".into(), ((bits >> 1) & 1) as f64);
         for (i, f) in flags.iter().enumerate() {
             constants.insert(f.to_string(), ((bits >> i) & 1) as f64);
         }

@@ -119,6 +119,23 @@ pub struct GpuLight {
     pub shadows: u32,
 }
 
+/// Capacities of `SmallScene` in shaders/types.wgsl.
+pub const SMALL_SPHERES: usize = 64;
+pub const SMALL_PLANES: usize = 32;
+pub const SMALL_LIGHTS: usize = 16;
+pub const SMALL_MATERIALS: usize = 64;
+
+/// `SmallScene` in shaders/types.wgsl: the spheres, planes, lights and materials of a scene that
+/// fits, as one uniform buffer (8.5 KiB, within every adapter's 16 KiB minimum uniform binding).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuSmallScene {
+    pub spheres: [GpuSphere; SMALL_SPHERES],
+    pub planes: [GpuPlane; SMALL_PLANES],
+    pub lights: [GpuLight; SMALL_LIGHTS],
+    pub materials: [GpuMaterial; SMALL_MATERIALS],
+}
+
 /// `NO_NORMALS` in shaders/types.wgsl.
 pub const NO_NORMALS: u32 = u32::MAX;
 
@@ -135,6 +152,10 @@ pub struct Packed {
     pub lights: Vec<GpuLight>,
     /// The triangles' hierarchy; `triangles` is in its leaf order.
     pub bvh: Vec<GpuBvhNode>,
+    /// The same spheres, planes, lights and materials as one uniform block, when they fit
+    /// (all zero otherwise).
+    pub small: Box<GpuSmallScene>,
+    pub fits_small: bool,
 }
 
 fn non_empty<T: Zeroable>(mut v: Vec<T>) -> Vec<T> {
@@ -178,7 +199,7 @@ pub fn pack(scene: &Scene) -> Packed {
         _pad1: 0,
         _pad2: 0,
     };
-    let spheres = scene
+    let spheres: Vec<GpuSphere> = scene
         .spheres
         .iter()
         .map(|s| GpuSphere {
@@ -190,7 +211,7 @@ pub fn pack(scene: &Scene) -> Packed {
             _pad1: 0,
         })
         .collect();
-    let planes = scene
+    let planes: Vec<GpuPlane> = scene
         .planes
         .iter()
         .map(|p| GpuPlane {
@@ -243,7 +264,7 @@ pub fn pack(scene: &Scene) -> Packed {
             }
         })
         .collect();
-    let materials = scene
+    let materials: Vec<GpuMaterial> = scene
         .materials
         .iter()
         .map(|m| GpuMaterial {
@@ -259,7 +280,7 @@ pub fn pack(scene: &Scene) -> Packed {
             _pad0: 0,
         })
         .collect();
-    let lights = scene
+    let lights: Vec<GpuLight> = scene
         .lights
         .iter()
         .map(|l| {
@@ -271,7 +292,20 @@ pub fn pack(scene: &Scene) -> Packed {
         })
         .collect();
     let settings = GpuSettings { num_triangles: triangles.len() as u32, ..settings };
+    let fits_small = spheres.len() <= SMALL_SPHERES
+        && planes.len() <= SMALL_PLANES
+        && lights.len() <= SMALL_LIGHTS
+        && materials.len() <= SMALL_MATERIALS;
+    let mut small: Box<GpuSmallScene> = bytemuck::zeroed_box();
+    if fits_small {
+        small.spheres[..spheres.len()].copy_from_slice(&spheres);
+        small.planes[..planes.len()].copy_from_slice(&planes);
+        small.lights[..lights.len()].copy_from_slice(&lights);
+        small.materials[..materials.len()].copy_from_slice(&materials);
+    }
     Packed {
+        small,
+        fits_small,
         settings,
         spheres: non_empty(spheres),
         planes: non_empty(planes),

@@ -12,7 +12,7 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 use super::context::{GpuContext, GpuError};
-use super::pack::{GpuSettings, Packed, pack};
+use super::pack::{GpuSettings, GpuSmallScene, Packed, pack};
 use super::shader;
 use crate::film::Film;
 use crate::scene::{Features, Scene};
@@ -101,6 +101,16 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             film,
             storage_entry(8, false), // counters
             storage_entry(9, true),  // bvh
+            wgpu::BindGroupLayoutEntry {
+                binding: 10, // small
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<GpuSmallScene>() as u64),
+                },
+                count: None,
+            },
         ],
     })
 }
@@ -198,8 +208,8 @@ impl GpuContext {
         let features = Features::of(scene);
         let specialise = if kernel == Kernel::Specialised { Some(&features) } else { None };
         let counts = [scene.spheres.len(), scene.planes.len(), scene.lights.len()].map(|n| n as u32);
-        let constants = shader::constants(specialise, scene.render.ray_offset, counts);
         let packed = pack(scene);
+        let constants = shader::constants(specialise, scene.render.ray_offset, counts, packed.fits_small);
         let (width, height) = (scene.render.width, scene.render.height);
         let side = self.tile_side(scene.render.samples);
         let (tiles_x, tiles_y) = (width.div_ceil(side), height.div_ceil(side));
@@ -229,6 +239,11 @@ impl GpuContext {
         let materials = storage("materials", bytemuck::cast_slice(&packed.materials));
         let lights = storage("lights", bytemuck::cast_slice(&packed.lights));
         let bvh = storage("bvh", bytemuck::cast_slice(&packed.bvh));
+        let small = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("small scene"),
+            contents: bytemuck::bytes_of(packed.small.as_ref()),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
         let counters_size = tiles as u64 * COUNTER_STRIDE * 4;
         // Buffers start zeroed (wgpu guarantees it), so the counters need no clear.
         let counters = device.create_buffer(&wgpu::BufferDescriptor {
@@ -262,6 +277,7 @@ impl GpuContext {
                 wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&film_view) },
                 buf(&counters, 8),
                 buf(&bvh, 9),
+                buf(&small, 10),
             ],
         });
 

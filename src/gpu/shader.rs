@@ -39,14 +39,21 @@ pub fn kernel_source() -> String {
 ///
 /// The ray-offset strategy is a setting rather than a feature, so both kernels take it.
 /// `counts` (spheres, planes, lights) fixes the loop trip counts of a specialised kernel when
-/// each is at most `UNROLL_LIMIT` (triangles go through the BVH instead).
-pub fn constants(features: Option<&Features>, offset: RayOffset, counts: [u32; 3]) -> Vec<(&'static str, f64)> {
+/// each is at most `UNROLL_LIMIT` (triangles go through the BVH instead); `small` selects the
+/// uniform copy of a scene that fits `pack::GpuSmallScene`.
+pub fn constants(
+    features: Option<&Features>,
+    offset: RayOffset,
+    counts: [u32; 3],
+    small: bool,
+) -> Vec<(&'static str, f64)> {
     let (wx, wy) = workgroup();
     let book = if offset == RayOffset::BookEpsilon { 1.0 } else { 0.0 };
     let mut v = vec![("WG_X", wx as f64), ("WG_Y", wy as f64), ("BOOK_EPSILON", book)];
     let Some(f) = features else { return v };
     let b = |x: bool| if x { 1.0 } else { 0.0 };
     v.extend([
+        ("SMALL_SCENE", b(small)),
         ("HAS_SPHERES", b(f.spheres)),
         ("HAS_PLANES", b(f.planes)),
         ("HAS_TRIANGLES", b(f.triangles)),
