@@ -45,12 +45,7 @@ impl Film {
     /// to a temporary file beside `path` that is renamed into place only when complete, so an
     /// interrupted or failed run never leaves a truncated image behind.
     pub fn save(&self, path: &Path, settings: &RenderSettings) -> Result<(), FilmError> {
-        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-        let format = match ext.as_deref() {
-            Some("png") => image::ImageFormat::Png,
-            Some("exr") => image::ImageFormat::OpenExr,
-            _ => return Err(FilmError::UnknownFormat(path.to_path_buf())),
-        };
+        let format = output_format(path)?;
         let tmp = temp_path(path);
         let result = self.write_to(&tmp, format, settings).and_then(|()| {
             std::fs::rename(&tmp, path).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })
@@ -85,6 +80,23 @@ impl Film {
         drop(file);
         Ok(())
     }
+}
+
+/// The image format for an output path (by extension), checked before a render starts so a
+/// typo costs nothing: `.png` or `.exr`, in a directory that exists.
+pub fn output_format(path: &Path) -> Result<image::ImageFormat, FilmError> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let format = match ext.as_deref() {
+        Some("png") => image::ImageFormat::Png,
+        Some("exr") => image::ImageFormat::OpenExr,
+        _ => return Err(FilmError::UnknownFormat(path.to_path_buf())),
+    };
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        let source = std::io::Error::new(std::io::ErrorKind::NotFound, "the directory does not exist");
+        return Err(FilmError::Write { path: path.to_path_buf(), source });
+    }
+    Ok(format)
 }
 
 fn temp_path(path: &Path) -> PathBuf {

@@ -77,6 +77,7 @@ fn main() -> anyhow::Result<()> {
         Command::Render { scene, output, backend, width, height, samples, max_depth, json } => {
             let mut s = load(&scene)?;
             apply_overrides(&mut s, width, height, samples, max_depth)?;
+            whitted::film::output_format(&output)?;
             let out = match backend {
                 Backend::Cpu => render_cpu(&s),
                 Backend::Gpu => render_gpu(&s, GpuContext::new()?)?,
