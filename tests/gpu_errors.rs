@@ -1,0 +1,37 @@
+//! What the GPU back end says when it cannot run: an adapter that is too small for a render,
+//! and a WGPU_ADAPTER_NAME that matches nothing. One test, because it changes the environment.
+
+mod gpu_support;
+
+use whitted::gpu::{GpuContext, GpuError, pack::pack};
+
+#[test]
+fn gpu_errors_name_the_limit_or_the_adapter() {
+    let Some(ctx) = gpu_support::gpu() else { return };
+    let text = "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n[materials.m]\ntype = \"matte\"\n\
+                [[objects]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n";
+    let s = whitted::scene::load_str(text, std::path::Path::new("tiny.toml")).unwrap();
+    let packed = pack(&s);
+    ctx.check_limits(&packed, 1).unwrap();
+    // More tiles than the counters buffer may hold: the error names the limit and both numbers.
+    let tiles = ctx.limits.max_storage_buffer_binding_size / 32 + 1;
+    match ctx.check_limits(&packed, tiles) {
+        Err(e @ GpuError::TooSmall { .. }) => {
+            let msg = e.to_string();
+            assert!(msg.contains("max_storage_buffer_binding_size") && msg.contains(&ctx.adapter.name), "{msg}");
+        }
+        other => panic!("expected TooSmall, got {other:?}"),
+    }
+
+    // SAFETY: this test binary runs this one test, so no other thread reads the environment.
+    unsafe { std::env::set_var("WGPU_ADAPTER_NAME", "no-such-adapter-anywhere") };
+    match GpuContext::new() {
+        Err(e @ GpuError::NoMatchingAdapter { .. }) => {
+            let msg = e.to_string();
+            assert!(msg.contains("no-such-adapter-anywhere") && msg.contains("found:"), "{msg}");
+        }
+        Err(other) => panic!("expected NoMatchingAdapter, got {other}"),
+        Ok(_) => panic!("an adapter matched a name that none has"),
+    }
+    unsafe { std::env::remove_var("WGPU_ADAPTER_NAME") };
+}
