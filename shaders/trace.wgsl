@@ -16,6 +16,10 @@ override HAS_SHADOWS: bool = true;
 override HAS_SPECULAR: bool = true;
 override HAS_REFLECTION: bool = true;
 override HAS_EMISSION: bool = true;
+// One sample per pixel: the host sets it so the sample loop and the sampler vanish (about 8%
+// of a 1-sample frame on lavapipe). The general kernel computes the same centre through
+// sample_unit.
+override ONE_SAMPLE: bool = false;
 
 // Primitive and light counts, when the host specialises them (small scenes): a loop whose trip
 // count is known when the pipeline is built unrolls into straight-line code with constant
@@ -333,8 +337,13 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocati
     var counts = Counts(0u, 0u, 0u, 0u, 0u);
     if px < settings.width && py < settings.height {
         var sum = vec3<f32>(0.0);
-        for (var s = 0u; s < settings.samples; s++) {
-            let uv = sample_unit(settings.sampler, settings.samples, settings.grid_m, settings.grid_n, s, px, py);
+        let samples = select(settings.samples, 1u, ONE_SAMPLE);
+        for (var s = 0u; s < samples; s++) {
+            // One sample is the pixel centre, exactly what sample_unit returns for it.
+            var uv = vec2<f32>(0.5);
+            if !ONE_SAMPLE {
+                uv = sample_unit(settings.sampler, settings.samples, settings.grid_m, settings.grid_n, s, px, py);
+            }
             counts.eye += 1u;
             let l = trace(primary_ray(px, py, uv.x, uv.y), &counts);
             if is_nonfinite(l) {
@@ -343,7 +352,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocati
                 sum += l;
             }
         }
-        textureStore(film, vec2<u32>(px, py), vec4<f32>(sum / f32(settings.samples), 1.0));
+        textureStore(film, vec2<u32>(px, py), vec4<f32>(sum / f32(samples), 1.0));
     }
     atomicAdd(&wg_counts[0], counts.eye);
     atomicAdd(&wg_counts[1], counts.eye_hits);

@@ -24,6 +24,7 @@ fn every_specialisation_validates() {
         "HAS_SPECULAR",
         "HAS_REFLECTION",
         "HAS_EMISSION",
+        "ONE_SAMPLE",
     ];
     // Every override the host sets exists in the shader (a renamed override would otherwise be
     // ignored silently and leave the kernel general).

@@ -62,6 +62,7 @@ pub fn constants(
         ("HAS_SPECULAR", b(f.specular)),
         ("HAS_REFLECTION", b(f.reflection)),
         ("HAS_EMISSION", b(f.emission)),
+        ("ONE_SAMPLE", b(f.samples == 1)),
     ]);
     let names = ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT"];
     for (name, n) in names.into_iter().zip(counts) {
