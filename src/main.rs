@@ -186,13 +186,7 @@ fn render_gpu(s: &Scene, ctx: GpuContext) -> anyhow::Result<Output> {
 
 fn default_scenes() -> anyhow::Result<Vec<PathBuf>> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .with_context(|| format!("listing {}", dir.display()))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    v.sort();
-    Ok(v)
+    scene::scene_files(&dir).with_context(|| format!("listing {}", dir.display()))
 }
 
 fn load(path: &std::path::Path) -> anyhow::Result<Scene> {

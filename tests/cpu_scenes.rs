@@ -8,13 +8,7 @@ use whitted::scene::{load_file, load_str};
 
 fn scene_files() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    files.sort();
-    files
+    whitted::scene::scene_files(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
 }
 
 /// The largest difference between two pixels in any one channel (max - min over the image).

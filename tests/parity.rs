@@ -32,12 +32,7 @@ const CHAOTIC: [(&str, f64); 1] = [("four_orbs_inside", 0.20)];
 
 fn scene_files() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    v.sort();
+    let v = whitted::scene::scene_files(&dir).unwrap();
     assert!(!v.is_empty(), "no scenes found");
     v
 }

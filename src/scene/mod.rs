@@ -23,3 +23,16 @@ impl Scene {
         self.render.height = height;
     }
 }
+
+/// The `.toml` scene files in `dir`, sorted by name.
+pub fn scene_files(dir: &std::path::Path) -> std::io::Result<Vec<std::path::PathBuf>> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir)? {
+        let path = entry?.path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            files.push(path);
+        }
+    }
+    files.sort();
+    Ok(files)
+}
