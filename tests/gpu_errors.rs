@@ -1,13 +1,13 @@
 //! What the GPU back end says when it cannot run: an adapter that is too small for a render,
 //! and a WGPU_ADAPTER_NAME that matches nothing. One test, because it changes the environment.
 
-mod gpu_support;
+mod common;
 
 use whitted::gpu::{GpuContext, GpuError, pack::pack};
 
 #[test]
 fn gpu_errors_name_the_limit_or_the_adapter() {
-    let Some(ctx) = gpu_support::gpu() else { return };
+    let Some(ctx) = common::gpu_context() else { return };
     let text = "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n[materials.m]\ntype = \"matte\"\n\
                 [[objects]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n";
     let s = whitted::scene::load_str(text, std::path::Path::new("tiny.toml")).unwrap();

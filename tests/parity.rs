@@ -15,7 +15,7 @@
 //! shifted by one pixel, and against a reference in which the material seen at the image centre
 //! has its colours changed.
 
-mod gpu_support;
+mod common;
 
 use std::path::{Path, PathBuf};
 
@@ -78,8 +78,8 @@ fn check_scene(ctx: &GpuContext, path: &Path, samples: u32) -> Result<String, St
         return Err(format!("{report}: non-finite samples or eye-ray count differ"));
     }
     if !c.passes(&criteria) {
-        let _ = write_diff_images(&gpu_support::failure_dir(), &name, &reference, &gpu.film, &s.render);
-        return Err(format!("{report}: FAILED (images in {})", gpu_support::failure_dir().display()));
+        let _ = write_diff_images(&common::failure_dir(), &name, &reference, &gpu.film, &s.render);
+        return Err(format!("{report}: FAILED (images in {})", common::failure_dir().display()));
     }
     // Negative controls through the very same comparator and mask.
     let shifted = compare(
@@ -103,7 +103,7 @@ fn check_scene(ctx: &GpuContext, path: &Path, samples: u32) -> Result<String, St
 }
 
 fn parity(samples: u32) {
-    let Some(ctx) = gpu_support::gpu() else { return };
+    let Some(ctx) = common::gpu_context() else { return };
     let mut failures = Vec::new();
     for path in scene_files() {
         match check_scene(ctx, &path, samples) {
@@ -132,7 +132,7 @@ fn parity_four_samples() {
 /// no object can block, which only the general kernel traces).
 #[test]
 fn specialised_kernels_match_the_general_kernel_bit_for_bit() {
-    let Some(ctx) = gpu_support::gpu() else { return };
+    let Some(ctx) = common::gpu_context() else { return };
     for path in scene_files() {
         let s = test_scene(&path, 1);
         let special = ctx.render_with(&s, whitted::gpu::Kernel::Specialised, &mut |_, _| {}).unwrap();

@@ -40,7 +40,10 @@ static GPU: std::sync::OnceLock<Option<whitted::gpu::GpuContext>> = std::sync::O
 /// adapter outside CI.
 pub fn gpu_context() -> Option<&'static whitted::gpu::GpuContext> {
     GPU.get_or_init(|| match whitted::gpu::GpuContext::new() {
-        Ok(ctx) => Some(ctx),
+        Ok(ctx) => {
+            eprintln!("GPU tests run on {} ({}, {})", ctx.adapter.name, ctx.adapter.backend, ctx.adapter.driver);
+            Some(ctx)
+        }
         Err(e) if std::env::var("CI").is_ok_and(|v| v == "true") => panic!("CI=true and no GPU adapter: {e}"),
         Err(e) => {
             eprintln!("skipping the GPU back end: {e}");
@@ -298,10 +301,15 @@ pub fn compare_images(actual: &Film, expected: &Film, rel: f64, max_outlier_frac
     Ok(())
 }
 
+/// Where failed comparisons leave their images.
+pub fn failure_dir() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("failures")
+}
+
 /// Writes expected / actual / |difference| (linear EXR) under the test temp dir, for a failed
 /// comparison, and returns where they went.
 pub fn write_failure_images(name: &str, actual: &Film, expected: &Film, settings: &RenderSettings) -> String {
-    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("failures");
+    let dir = failure_dir();
     let _ = std::fs::create_dir_all(&dir);
     let diff = Film {
         width: actual.width,
