@@ -29,7 +29,7 @@ override SPHERE_COUNT: u32 = DYNAMIC;
 override PLANE_COUNT: u32 = DYNAMIC;
 override LIGHT_COUNT: u32 = DYNAMIC;
 
-@group(0) @binding(0) var<uniform> settings: Settings;
+@group(0) @binding(0) var<uniform> settings_ubo: Settings;
 @group(0) @binding(1) var<storage, read> spheres: array<Sphere>;
 @group(0) @binding(2) var<storage, read> planes: array<Plane>;
 @group(0) @binding(3) var<storage, read> triangles: array<Triangle>;
@@ -41,32 +41,90 @@ override LIGHT_COUNT: u32 = DYNAMIC;
 @group(0) @binding(9) var<storage, read> bvh: array<BvhNode>;
 @group(0) @binding(10) var<uniform> small: SmallScene;
 
-// Small scenes (src/gpu/pack.rs `fits_small`) also come as one uniform buffer, and the host sets
-// SMALL_SCENE for them: the sphere, plane and light loops index every lane alike, and lavapipe
-// reads such uniform loads faster than storage-buffer ones (four_orbs_lit at 512x512, best of 7
-// interleaved runs: 49-51 ms against 55-56 ms). The data are the same either way, so the image
-// is too (tests/parity.rs checks it bit for bit against the general kernel, which reads storage).
-override SMALL_SCENE: bool = false;
+// Why the kernel copies uniforms into private variables first: lavapipe (Mesa 22.3) turns every
+// uniform-buffer load inside control flow into an eight-lane gather, even at a constant offset,
+// because it cannot know that lane 0 is active there; only loads at the top level of the kernel
+// become one scalar load. Everything below runs inside the pixel test and the bounce loop, so
+// `render` copies the settings (and a small scene, below) once at its top, and the rest of the
+// kernel reads the copies. Four orbs at 512x512: 143 -> 73 M instructions per 256x256 frame
+// (callgrind), with the image unchanged bit for bit. GPUs keep such copies in registers.
+var<private> settings: Settings;
 
+// Small scenes (src/gpu/pack.rs `fits_small`) also come as one uniform buffer, and the host sets
+// SMALL_SCENE for them. When every count is also baked in (SPHERE_COUNT and the rest, at most
+// UNROLL_LIMIT each), the kernel copies the scene into private arrays at its top, the loops over
+// them unroll, and every access has a constant index: the data stay in registers, with no
+// per-lane loads at all. The data are the same either way, so the image is too (tests/parity.rs
+// checks it bit for bit against the general kernel, which reads storage).
+override SMALL_SCENE: bool = false;
+override MATERIAL_COUNT: u32 = DYNAMIC;
+
+// Capacity of the private copies: src/gpu/shader.rs UNROLL_LIMIT.
+const UNROLL_LIMIT: u32 = 16u;
+override IN_REGISTERS: bool = SMALL_SCENE && SPHERE_COUNT <= UNROLL_LIMIT && PLANE_COUNT <= UNROLL_LIMIT
+    && LIGHT_COUNT <= UNROLL_LIMIT && MATERIAL_COUNT <= UNROLL_LIMIT;
+
+var<private> reg_spheres: array<Sphere, UNROLL_LIMIT>;
+var<private> reg_planes: array<Plane, UNROLL_LIMIT>;
+var<private> reg_lights: array<Light, UNROLL_LIMIT>;
+var<private> reg_materials: array<Material, UNROLL_LIMIT>;
+
+// Called once, at the top of `render`: loops of constant trip count, unrolled by the compiler.
+fn copy_small_scene() {
+    for (var i = 0u; i < SPHERE_COUNT; i++) {
+        reg_spheres[i] = small.spheres[i];
+    }
+    for (var i = 0u; i < PLANE_COUNT; i++) {
+        reg_planes[i] = small.planes[i];
+    }
+    for (var i = 0u; i < LIGHT_COUNT; i++) {
+        reg_lights[i] = small.lights[i];
+    }
+    for (var i = 0u; i < MATERIAL_COUNT; i++) {
+        reg_materials[i] = small.materials[i];
+    }
+}
+
+// Index `i` is a loop counter in unrolled loops (constant) wherever IN_REGISTERS holds.
 fn get_sphere(i: u32) -> Sphere {
+    if IN_REGISTERS {
+        return reg_spheres[i];
+    }
     if SMALL_SCENE {
         return small.spheres[i];
     }
     return spheres[i];
 }
 fn get_plane(i: u32) -> Plane {
+    if IN_REGISTERS {
+        return reg_planes[i];
+    }
     if SMALL_SCENE {
         return small.planes[i];
     }
     return planes[i];
 }
 fn get_light(i: u32) -> Light {
+    if IN_REGISTERS {
+        return reg_lights[i];
+    }
     if SMALL_SCENE {
         return small.lights[i];
     }
     return lights[i];
 }
+// A material index differs per lane, so with the materials in registers this is a chain of
+// selects over all of them (constant indices) rather than an indexed load.
 fn get_material(i: u32) -> Material {
+    if IN_REGISTERS {
+        var m = reg_materials[0];
+        for (var k = 1u; k < MATERIAL_COUNT; k++) {
+            if i == k {
+                m = reg_materials[k];
+            }
+        }
+        return m;
+    }
     if SMALL_SCENE {
         return small.materials[i];
     }
@@ -75,9 +133,6 @@ fn get_material(i: u32) -> Material {
 
 // Traversal stack depth: src/gpu/bvh.rs keeps trees within bvh::MAX_DEPTH = 48 levels.
 const BVH_STACK: u32 = 48u;
-
-// Per-workgroup sums of the ray counts: one global atomic per counter per workgroup.
-var<workgroup> wg_counts: array<atomic<u32>, 5>;
 
 fn sphere_count() -> u32 {
     return select(SPHERE_COUNT, settings.num_spheres, SPHERE_COUNT == DYNAMIC);
@@ -97,34 +152,49 @@ const KIND_SPHERE: u32 = 1u;
 const KIND_PLANE: u32 = 2u;
 const KIND_TRIANGLE: u32 = 3u;
 
+// The closest hit so far. The winning sphere or plane travels along (a select per field as each
+// primitive wins), so the hit record never indexes the scene by a per-lane index: with the scene
+// in registers that would be a dynamically indexed private array, which lavapipe keeps in memory.
 struct Closest {
     t: f32,
     kind: u32,
-    index: u32,
+    index: u32,                // triangles: index into `triangles`
+    sphere: Sphere,
+    plane: Plane,
 }
 
 fn closest_hit(ray: Ray) -> Closest {
-    var best = Closest(T_MAX, KIND_MISS, 0u);
+    var best: Closest;
+    best.t = T_MAX;
+    best.kind = KIND_MISS;
     if HAS_SPHERES {
         for (var i = 0u; i < sphere_count(); i++) {
-            let t = sphere_t(get_sphere(i), ray, best.t);
+            let s = get_sphere(i);
+            let t = sphere_t(s, ray, best.t);
             if t > 0.0 {
-                best = Closest(t, KIND_SPHERE, i);
+                best.t = t;
+                best.kind = KIND_SPHERE;
+                best.sphere = s;
             }
         }
     }
     if HAS_PLANES {
         for (var i = 0u; i < plane_count(); i++) {
-            let t = plane_t(get_plane(i), ray, best.t);
+            let p = get_plane(i);
+            let t = plane_t(p, ray, best.t);
             if t > 0.0 {
-                best = Closest(t, KIND_PLANE, i);
+                best.t = t;
+                best.kind = KIND_PLANE;
+                best.plane = p;
             }
         }
     }
     if HAS_TRIANGLES && triangle_count() > 0u {
         let tb = bvh_triangles(ray, best.t, false);
         if tb.kind != KIND_MISS {
-            best = tb;
+            best.t = tb.t;
+            best.kind = KIND_TRIANGLE;
+            best.index = tb.index;
         }
     }
     return best;
@@ -134,7 +204,9 @@ fn closest_hit(ray: Ray) -> Closest {
 // closest triangle hit before t_max, or with `any_hit` the first shadow-casting one (callers
 // pass a constant, so each call site compiles to one of the two loops).
 fn bvh_triangles(ray: Ray, t_max: f32, any_hit: bool) -> Closest {
-    var best = Closest(t_max, KIND_MISS, 0u);
+    var best: Closest;
+    best.t = t_max;
+    best.kind = KIND_MISS;
     let sh = ray_shear(ray.d);
     let inv = safe_inverse(ray.d);
     var stack: array<u32, BVH_STACK>;
@@ -156,7 +228,9 @@ fn bvh_triangles(ray: Ray, t_max: f32, any_hit: bool) -> Closest {
                 }
                 let t = triangle_tb(tri, ray, sh, best.t).x;
                 if t > 0.0 {
-                    best = Closest(t, KIND_TRIANGLE, i);
+                    best.t = t;
+                    best.kind = KIND_TRIANGLE;
+                    best.index = i;
                     if any_hit {
                         return best;
                     }
@@ -172,42 +246,42 @@ fn bvh_triangles(ray: Ray, t_max: f32, any_hit: bool) -> Closest {
     return best;
 }
 
-// Whether a shadow-casting object lies on `ray` before t_max (any hit ends the search).
+// Whether a shadow-casting object lies on `ray` before t_max. The sphere and plane loops have no
+// early exit (a `return` inside would keep them from unrolling, and SIMD lanes run every test
+// anyway); `&` and `|` rather than `&&` and `||`, which would branch.
 fn occluded(ray: Ray, t_max: f32) -> bool {
+    var hit = false;
     if HAS_SPHERES {
         for (var i = 0u; i < sphere_count(); i++) {
             let s = get_sphere(i);
-            if s.casts_shadows != 0u && sphere_t(s, ray, t_max) > 0.0 {
-                return true;
-            }
+            hit = hit | ((s.casts_shadows != 0u) & (sphere_t(s, ray, t_max) > 0.0));
         }
     }
     if HAS_PLANES {
         for (var i = 0u; i < plane_count(); i++) {
             let p = get_plane(i);
-            if p.casts_shadows != 0u && plane_t(p, ray, t_max) > 0.0 {
-                return true;
-            }
+            hit = hit | ((p.casts_shadows != 0u) & (plane_t(p, ray, t_max) > 0.0));
         }
     }
-    if HAS_TRIANGLES && triangle_count() > 0u {
-        return bvh_triangles(ray, t_max, true).kind != KIND_MISS;
+    if HAS_TRIANGLES && triangle_count() > 0u && !hit {
+        hit = bvh_triangles(ray, t_max, true).kind != KIND_MISS;
     }
-    return false;
+    return hit;
 }
 
 // The full record for the winning primitive: re-projected point, normals, error bound.
 fn hit_record(c: Closest, ray: Ray) -> Hit {
     if c.kind == KIND_SPHERE {
-        let s = get_sphere(c.index);
+        let s = c.sphere;
         let raw = ray.o + c.t * ray.d;
         let n = normalize((raw - s.center) / s.radius);
         let p = s.center + s.radius * n;
         let err = ERR_K * EPS * (max_abs(s.center) + s.radius);
         return Hit(c.t, p, n, n, err, s.material);
     }
-    if c.kind == KIND_PLANE {
-        let pl = get_plane(c.index);
+    // Without triangles a hit that is not a sphere is a plane (and the triangle code below goes).
+    if c.kind == KIND_PLANE || !HAS_TRIANGLES {
+        let pl = c.plane;
         let raw = ray.o + c.t * ray.d;
         let p = raw - dot(raw - pl.point, pl.normal) * pl.normal;
         let err = ERR_K * EPS * (max_abs(p) + max_abs(pl.point));
@@ -240,6 +314,7 @@ struct Counts {
 // Ambient plus, per light facing the surface and not in shadow, diffuse and glossy specular.
 fn direct(h: Hit, wo: vec3<f32>, n: vec3<f32>, m: Material, counts: ptr<function, Counts>) -> vec3<f32> {
     var l = m.ambient;
+    // No `continue`: it would keep the loop from unrolling.
     for (var i = 0u; i < light_count(); i++) {
         let light = get_light(i);
         var wi = light.position;
@@ -247,29 +322,27 @@ fn direct(h: Hit, wo: vec3<f32>, n: vec3<f32>, m: Material, counts: ptr<function
             wi = normalize(light.position - h.p);
         }
         let ndotwi = dot(n, wi);
-        if ndotwi <= 0.0 {
-            continue;
-        }
-        if HAS_SHADOWS && light.shadows != 0u {
+        var lit = ndotwi > 0.0;
+        if lit && HAS_SHADOWS && light.shadows != 0u {
             (*counts).shadow += 1u;
             let o = offset_origin(h, wi);
             var t_max = T_MAX;
             if light.kind == 0u {
                 t_max = length(light.position - o);
             }
-            if occluded(Ray(o, wi), t_max) {
-                continue;
-            }
+            lit = !occluded(Ray(o, wi), t_max);
         }
-        var f = m.diffuse;
-        if HAS_SPECULAR && m.has_specular != 0u {
-            let r = -wi + 2.0 * ndotwi * n;
-            let rdotwo = dot(r, wo);
-            if rdotwo > 0.0 {
-                f += m.specular * pow(rdotwo, m.exp);
+        if lit {
+            var f = m.diffuse;
+            if HAS_SPECULAR && m.has_specular != 0u {
+                let r = -wi + 2.0 * ndotwi * n;
+                let rdotwo = dot(r, wo);
+                if rdotwo > 0.0 {
+                    f += m.specular * pow(rdotwo, m.exp);
+                }
             }
+            l += f * light.radiance * ndotwi;
         }
-        l += f * light.radiance * ndotwi;
     }
     return l;
 }
@@ -331,7 +404,12 @@ override WG_X: u32 = 8u;
 override WG_Y: u32 = 8u;
 
 @compute @workgroup_size(WG_X, WG_Y, 1)
-fn render(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocation_index) lidx: u32) {
+fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
+    // At the top level, outside all control flow (see `settings` above).
+    settings = settings_ubo;
+    if IN_REGISTERS {
+        copy_small_scene();
+    }
     let px = settings.tile_x + gid.x;
     let py = settings.tile_y + gid.y;
     var counts = Counts(0u, 0u, 0u, 0u, 0u);
@@ -354,18 +432,22 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(local_invocati
         }
         textureStore(film, vec2<u32>(px, py), vec4<f32>(sum / f32(samples), 1.0));
     }
-    atomicAdd(&wg_counts[0], counts.eye);
-    atomicAdd(&wg_counts[1], counts.eye_hits);
-    atomicAdd(&wg_counts[2], counts.reflected);
-    atomicAdd(&wg_counts[3], counts.shadow);
-    atomicAdd(&wg_counts[4], counts.nonfinite);
-    workgroupBarrier();
-    if lidx == 0u {
-        let base = settings.tile_index * COUNTER_STRIDE;
-        atomicAdd(&counters[base + C_EYE], atomicLoad(&wg_counts[0]));
-        atomicAdd(&counters[base + C_EYE_HITS], atomicLoad(&wg_counts[1]));
-        atomicAdd(&counters[base + C_REFLECTED], atomicLoad(&wg_counts[2]));
-        atomicAdd(&counters[base + C_SHADOW], atomicLoad(&wg_counts[3]));
-        atomicAdd(&counters[base + C_NONFINITE], atomicLoad(&wg_counts[4]));
+    // One global atomic per counter and invocation. A workgroup reduction would need a barrier,
+    // and a barrier makes lavapipe run each group of eight lanes as a coroutine that re-runs the
+    // kernel's prologue (the copies above): 73 -> 67 M instructions per 256x256 four-orbs frame.
+    // GPU compilers aggregate same-address atomics across a subgroup themselves.
+    let base = settings.tile_index * COUNTER_STRIDE;
+    atomicAdd(&counters[base + C_EYE], counts.eye);
+    if counts.eye_hits != 0u {
+        atomicAdd(&counters[base + C_EYE_HITS], counts.eye_hits);
+    }
+    if counts.reflected != 0u {
+        atomicAdd(&counters[base + C_REFLECTED], counts.reflected);
+    }
+    if counts.shadow != 0u {
+        atomicAdd(&counters[base + C_SHADOW], counts.shadow);
+    }
+    if counts.nonfinite != 0u {
+        atomicAdd(&counters[base + C_NONFINITE], counts.nonfinite);
     }
 }

@@ -32,7 +32,7 @@ fn every_specialisation_validates() {
     for (name, _) in shader::constants(
         Some(&whitted::scene::Features::of(&tiny_scene())),
         whitted::scene::RayOffset::BookEpsilon,
-        [1, 1, 1],
+        [1, 1, 1, 1],
         true,
     ) {
         assert!(declared.contains(&name), "override {name} is not declared in the kernel");
@@ -46,6 +46,13 @@ fn every_specialisation_validates() {
         constants.insert("WG_Y".into(), 8.0);
         constants.insert("BOOK_EPSILON".into(), (bits & 1) as f64);
         constants.insert("SMALL_SCENE".into(), ((bits >> 1) & 1) as f64);
+        // Baked-in counts (which with SMALL_SCENE put the scene in registers) on every other
+        // combination; the rest keep the dynamic loops.
+        if bits & 4 != 0 {
+            for name in ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT"] {
+                constants.insert(name.into(), (bits % 5) as f64);
+            }
+        }
         for (i, f) in flags.iter().enumerate() {
             constants.insert(f.to_string(), ((bits >> i) & 1) as f64);
         }
@@ -54,6 +61,19 @@ fn every_specialisation_validates() {
             panic!("specialisation {bits:08b} fails: {e:?}");
         }
     }
+}
+
+/// The kernel's private scene copies hold `UNROLL_LIMIT` of each kind; the host must not bake in
+/// a larger count.
+#[test]
+fn unroll_limit_matches_the_kernel() {
+    let (module, _) = validate(&kernel_source()).unwrap();
+    let (_, c) =
+        module.constants.iter().find(|(_, c)| c.name.as_deref() == Some("UNROLL_LIMIT")).expect("UNROLL_LIMIT");
+    let naga::Expression::Literal(naga::Literal::U32(v)) = module.global_expressions[c.init] else {
+        panic!("UNROLL_LIMIT is not a u32 literal")
+    };
+    assert_eq!(v, shader::UNROLL_LIMIT);
 }
 
 fn tiny_scene() -> whitted::scene::Scene {

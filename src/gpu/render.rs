@@ -207,7 +207,8 @@ impl GpuContext {
         let start = Instant::now();
         let features = Features::of(scene);
         let specialise = if kernel == Kernel::Specialised { Some(&features) } else { None };
-        let counts = [scene.spheres.len(), scene.planes.len(), scene.lights.len()].map(|n| n as u32);
+        let counts =
+            [scene.spheres.len(), scene.planes.len(), scene.lights.len(), scene.materials.len()].map(|n| n as u32);
         let packed = pack(scene);
         let constants = shader::constants(specialise, scene.render.ray_offset, counts, packed.fits_small);
         let (width, height) = (scene.render.width, scene.render.height);

@@ -38,13 +38,14 @@ pub fn kernel_source() -> String {
 /// `shaders/trace.wgsl`). `None` gives the general kernel (every override at its default).
 ///
 /// The ray-offset strategy is a setting rather than a feature, so both kernels take it.
-/// `counts` (spheres, planes, lights) fixes the loop trip counts of a specialised kernel when
-/// each is at most `UNROLL_LIMIT` (triangles go through the BVH instead); `small` selects the
-/// uniform copy of a scene that fits `pack::GpuSmallScene`.
+/// `counts` (spheres, planes, lights, materials) fixes the loop trip counts of a specialised
+/// kernel when each is at most `UNROLL_LIMIT` (triangles go through the BVH instead); `small`
+/// selects the uniform copy of a scene that fits `pack::GpuSmallScene`. A small scene whose
+/// counts are all baked in is copied into registers (`IN_REGISTERS` in shaders/trace.wgsl).
 pub fn constants(
     features: Option<&Features>,
     offset: RayOffset,
-    counts: [u32; 3],
+    counts: [u32; 4],
     small: bool,
 ) -> Vec<(&'static str, f64)> {
     let (wx, wy) = workgroup();
@@ -64,7 +65,7 @@ pub fn constants(
         ("HAS_EMISSION", b(f.emission)),
         ("ONE_SAMPLE", b(f.samples == 1)),
     ]);
-    let names = ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT"];
+    let names = ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT"];
     for (name, n) in names.into_iter().zip(counts) {
         if n <= UNROLL_LIMIT {
             v.push((name, n as f64));
@@ -73,8 +74,10 @@ pub fn constants(
     v
 }
 
-/// The largest primitive or light count a specialised kernel bakes in (and so unrolls). Larger
-/// scenes loop over the count in `Settings`, as the general kernel always does.
+/// The largest primitive, light or material count a specialised kernel bakes in (and so
+/// unrolls); also the capacity of the kernel's private copies (`UNROLL_LIMIT` in
+/// shaders/trace.wgsl). Larger scenes loop over the count in `Settings`, as the general kernel
+/// always does.
 pub const UNROLL_LIMIT: u32 = 16;
 
 #[derive(Debug, thiserror::Error)]
