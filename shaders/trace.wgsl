@@ -399,9 +399,43 @@ fn is_nonfinite(v: vec3<f32>) -> bool {
     return any(e == vec3<u32>(0x7f800000u));
 }
 
+// One pixel, every sample of it; the ray counts add up in `counts`.
+fn render_pixel(px: u32, py: u32, counts: ptr<function, Counts>) {
+    if px >= settings.width || py >= settings.height {
+        return;
+    }
+    var sum = vec3<f32>(0.0);
+    let samples = select(settings.samples, 1u, ONE_SAMPLE);
+    var s = 0u;
+    loop {
+        // One sample is the pixel centre, exactly what sample_unit returns for it.
+        var uv = vec2<f32>(0.5);
+        if !ONE_SAMPLE {
+            uv = sample_unit(settings.sampler, settings.samples, settings.grid_m, settings.grid_n, s, px, py);
+        }
+        (*counts).eye += 1u;
+        let l = trace(primary_ray(px, py, uv.x, uv.y), counts);
+        if is_nonfinite(l) {
+            (*counts).nonfinite += 1u;
+        } else {
+            sum += l;
+        }
+        // At the end of the body, as for the row loop in `render`.
+        s++;
+        if s >= samples {
+            break;
+        }
+    }
+    textureStore(film, vec2<u32>(px, py), vec4<f32>(sum / f32(samples), 1.0));
+}
+
 // Workgroup shape, set by the host (src/gpu/shader.rs `workgroup`) so it can be tuned per adapter.
 override WG_X: u32 = 8u;
 override WG_Y: u32 = 8u;
+// Image rows per invocation (src/gpu/shader.rs `rows_per_invocation`): several on CPU adapters,
+// where the prologue and the counter atomics below cost a fifth of a four-orbs frame when paid
+// per pixel. Invocation (x, y) renders rows y * ROWS_PER_INVOCATION + k of column x.
+override ROWS_PER_INVOCATION: u32 = 1u;
 
 @compute @workgroup_size(WG_X, WG_Y, 1)
 fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -410,32 +444,24 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     if IN_REGISTERS {
         copy_small_scene();
     }
-    let px = settings.tile_x + gid.x;
-    let py = settings.tile_y + gid.y;
     var counts = Counts(0u, 0u, 0u, 0u, 0u);
-    if px < settings.width && py < settings.height {
-        var sum = vec3<f32>(0.0);
-        let samples = select(settings.samples, 1u, ONE_SAMPLE);
-        for (var s = 0u; s < samples; s++) {
-            // One sample is the pixel centre, exactly what sample_unit returns for it.
-            var uv = vec2<f32>(0.5);
-            if !ONE_SAMPLE {
-                uv = sample_unit(settings.sampler, settings.samples, settings.grid_m, settings.grid_n, s, px, py);
-            }
-            counts.eye += 1u;
-            let l = trace(primary_ray(px, py, uv.x, uv.y), &counts);
-            if is_nonfinite(l) {
-                counts.nonfinite += 1u;
-            } else {
-                sum += l;
-            }
+    let px = settings.tile_x + gid.x;
+    // The loop tests its condition at the end of its body: lavapipe does not branch around
+    // masked-off code, so a loop that fails its test at the top (a `for`, or `break if` in a
+    // `continuing` block, which naga and Mesa move to the top) runs its whole body once more
+    // with every lane off. Four orbs at 256x256, 4 rows: 56.9 -> 51.8 M instructions.
+    var row = 0u;
+    loop {
+        render_pixel(px, settings.tile_y + gid.y * ROWS_PER_INVOCATION + row, &counts);
+        row++;
+        if row >= ROWS_PER_INVOCATION {
+            break;
         }
-        textureStore(film, vec2<u32>(px, py), vec4<f32>(sum / f32(samples), 1.0));
     }
-    // One global atomic per counter and invocation. A workgroup reduction would need a barrier,
-    // and a barrier makes lavapipe run each group of eight lanes as a coroutine that re-runs the
-    // kernel's prologue (the copies above): 73 -> 67 M instructions per 256x256 four-orbs frame.
-    // GPU compilers aggregate same-address atomics across a subgroup themselves.
+    // One global atomic per counter and invocation, not a workgroup reduction: on lavapipe the
+    // reduction's workgroup atomics and barrier cost more than these (73 -> 67 M instructions
+    // per 256x256 four-orbs frame), and GPU compilers aggregate same-address atomics across a
+    // subgroup themselves.
     let base = settings.tile_index * COUNTER_STRIDE;
     atomicAdd(&counters[base + C_EYE], counts.eye);
     if counts.eye_hits != 0u {

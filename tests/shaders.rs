@@ -34,6 +34,7 @@ fn every_specialisation_validates() {
         whitted::scene::RayOffset::BookEpsilon,
         [1, 1, 1, 1],
         true,
+        4,
     ) {
         assert!(declared.contains(&name), "override {name} is not declared in the kernel");
     }
@@ -44,6 +45,7 @@ fn every_specialisation_validates() {
         let mut constants = naga::back::PipelineConstants::default();
         constants.insert("WG_X".into(), 8.0);
         constants.insert("WG_Y".into(), 8.0);
+        constants.insert("ROWS_PER_INVOCATION".into(), (1 + bits % 4) as f64);
         constants.insert("BOOK_EPSILON".into(), (bits & 1) as f64);
         constants.insert("SMALL_SCENE".into(), ((bits >> 1) & 1) as f64);
         // Baked-in counts (which with SMALL_SCENE put the scene in registers) on every other

@@ -37,6 +37,8 @@ pub struct GpuContext {
     pub adapter: AdapterSummary,
     pub limits: wgpu::Limits,
     pub timestamps: bool,
+    /// Image rows each kernel invocation renders (`ROWS_PER_INVOCATION` in shaders/trace.wgsl).
+    pub rows_per_invocation: u32,
     pub(crate) pipelines: super::render::PipelineCache,
 }
 
@@ -93,6 +95,15 @@ impl GpuContext {
             })
             .await
             .map_err(|e| GpuError::RequestDevice { adapter: info.name.clone(), message: e.to_string() })?;
-        Ok(GpuContext { device, queue, adapter: summary, limits, timestamps, pipelines: Default::default() })
+        let rows_per_invocation = super::shader::rows_per_invocation(info.device_type);
+        Ok(GpuContext {
+            device,
+            queue,
+            adapter: summary,
+            limits,
+            timestamps,
+            rows_per_invocation,
+            pipelines: Default::default(),
+        })
     }
 }

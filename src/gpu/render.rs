@@ -155,9 +155,11 @@ impl GpuContext {
         self.render_with(scene, Kernel::Specialised, progress)
     }
 
-    /// The side of a square tile for `samples` per pixel, a multiple of the workgroup size.
+    /// The side of a square tile for `samples` per pixel, a multiple of the pixels a workgroup
+    /// covers in each direction.
     pub fn tile_side(&self, samples: u32) -> u32 {
         let (wx, wy) = shader::workgroup();
+        let (wx, wy) = (wx, wy * self.rows_per_invocation);
         let per_pixel = samples.max(1) as u64;
         let side = ((SAMPLES_PER_TILE / per_pixel) as f64).sqrt() as u32;
         let max_side = self.limits.max_compute_workgroups_per_dimension.saturating_mul(wx.min(wy));
@@ -210,7 +212,8 @@ impl GpuContext {
         let counts =
             [scene.spheres.len(), scene.planes.len(), scene.lights.len(), scene.materials.len()].map(|n| n as u32);
         let packed = pack(scene);
-        let constants = shader::constants(specialise, scene.render.ray_offset, counts, packed.fits_small);
+        let rows = self.rows_per_invocation;
+        let constants = shader::constants(specialise, scene.render.ray_offset, counts, packed.fits_small, rows);
         let (width, height) = (scene.render.width, scene.render.height);
         let side = self.tile_side(scene.render.samples);
         let (tiles_x, tiles_y) = (width.div_ceil(side), height.div_ceil(side));
@@ -322,7 +325,7 @@ impl GpuContext {
                         .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("tile"), timestamp_writes });
                     pass.set_pipeline(&pipeline.pipeline);
                     pass.set_bind_group(0, &bind_group, &[]);
-                    pass.dispatch_workgroups(w.div_ceil(wx), h.div_ceil(wy), 1);
+                    pass.dispatch_workgroups(w.div_ceil(wx), h.div_ceil(wy * rows), 1);
                 }
                 if let Some((set, resolve)) = &timing {
                     encoder.resolve_query_set(set, 0..2, resolve, index as u64 * wgpu::QUERY_RESOLVE_BUFFER_ALIGNMENT);

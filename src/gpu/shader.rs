@@ -23,6 +23,24 @@ pub fn workgroup() -> (u32, u32) {
     (8, 8)
 }
 
+/// Image rows per kernel invocation (`ROWS_PER_INVOCATION` in shaders/trace.wgsl). On a CPU
+/// adapter (lavapipe) each group of SIMD lanes pays the kernel's prologue (copying the settings
+/// and small scene out of uniform buffers) and its counter atomics once per invocation, so each
+/// invocation renders several rows. GPUs want the parallelism instead. `WHITTED_ROWS=N`
+/// overrides it for tuning.
+pub fn rows_per_invocation(device_type: wgpu::DeviceType) -> u32 {
+    if let Ok(v) = std::env::var("WHITTED_ROWS")
+        && let Ok(n) = v.parse::<u32>()
+        && n > 0
+    {
+        return n;
+    }
+    if device_type == wgpu::DeviceType::Cpu { CPU_ROWS_PER_INVOCATION } else { 1 }
+}
+
+/// Rows per invocation on CPU adapters (see `rows_per_invocation`).
+pub const CPU_ROWS_PER_INVOCATION: u32 = 4;
+
 /// The whole kernel as one WGSL module.
 pub fn kernel_source() -> String {
     let mut s = String::new();
@@ -47,10 +65,12 @@ pub fn constants(
     offset: RayOffset,
     counts: [u32; 4],
     small: bool,
+    rows: u32,
 ) -> Vec<(&'static str, f64)> {
     let (wx, wy) = workgroup();
     let book = if offset == RayOffset::BookEpsilon { 1.0 } else { 0.0 };
-    let mut v = vec![("WG_X", wx as f64), ("WG_Y", wy as f64), ("BOOK_EPSILON", book)];
+    let mut v =
+        vec![("WG_X", wx as f64), ("WG_Y", wy as f64), ("ROWS_PER_INVOCATION", rows as f64), ("BOOK_EPSILON", book)];
     let Some(f) = features else { return v };
     let b = |x: bool| if x { 1.0 } else { 0.0 };
     v.extend([
