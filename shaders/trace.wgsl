@@ -221,19 +221,22 @@ fn bvh_triangles(ray: Ray, t_max: f32, any_hit: bool) -> Closest {
                 node = n.first;
                 continue;
             }
-            for (var i = n.first; i < n.first + n.count; i++) {
+            // Leaves hold at least one triangle; the test sits at the end (see `render`).
+            var i = n.first;
+            loop {
                 let tri = triangles[i];
-                if any_hit && tri.casts_shadows == 0u {
-                    continue;
-                }
                 let t = triangle_tb(tri, ray, sh, best.t).x;
-                if t > 0.0 {
+                if t > 0.0 && (!any_hit || tri.casts_shadows != 0u) {
                     best.t = t;
                     best.kind = KIND_TRIANGLE;
                     best.index = i;
                     if any_hit {
                         return best;
                     }
+                }
+                i++;
+                if i >= n.first + n.count {
+                    break;
                 }
             }
         }
