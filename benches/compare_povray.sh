@@ -6,7 +6,8 @@
 # Needs `povray` (Debian package povray) and a Vulkan adapter (lavapipe: mesa-vulkan-drivers).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-shared=${1:-../shared}
+# Absolute, since POV-Ray runs in a scratch directory.
+shared=$(cd "${1:-../shared}" && pwd)
 runs=${RUNS:-7}
 cargo build --release -q
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
@@ -24,6 +25,10 @@ pov_ms=$(for _ in $(seq "$runs"); do
         Declare=MaxTrace=13 Declare=Adc=0 +O"$tmp/pov.png" 2>&1) |
         grep 'Trace Time' | sed 's/.*(\([0-9.]*\) seconds).*/\1/' | awk '{ print $1 * 1000 }'
 done | median)
+if [ -z "$pov_ms" ]; then
+    echo "compare_povray.sh: POV-Ray printed no trace time for $shared/bench/four_orbs_lit.pov" >&2
+    exit 1
+fi
 
 echo "$adapter"
 awk -v w="$whitted_ms" -v p="$pov_ms" -v n="$runs" 'BEGIN {
