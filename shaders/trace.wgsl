@@ -58,16 +58,22 @@ var<private> settings: Settings;
 // checks it bit for bit against the general kernel, which reads storage).
 override SMALL_SCENE: bool = false;
 override MATERIAL_COUNT: u32 = DYNAMIC;
+override TRIANGLE_COUNT: u32 = DYNAMIC;
 
 // Capacity of the private copies: src/gpu/shader.rs UNROLL_LIMIT.
 const UNROLL_LIMIT: u32 = 16u;
 override IN_REGISTERS: bool = SMALL_SCENE && SPHERE_COUNT <= UNROLL_LIMIT && PLANE_COUNT <= UNROLL_LIMIT
     && LIGHT_COUNT <= UNROLL_LIMIT && MATERIAL_COUNT <= UNROLL_LIMIT;
+// A few triangles are tested brute force from registers too, instead of through the BVH, whose
+// per-lane node and triangle loads lavapipe makes one lane at a time. The copies are in BVH leaf
+// order, which is the traversal's order, so a tie between two triangles goes the same way.
+override TRIS_IN_REGISTERS: bool = IN_REGISTERS && TRIANGLE_COUNT <= UNROLL_LIMIT;
 
 var<private> reg_spheres: array<Sphere, UNROLL_LIMIT>;
 var<private> reg_planes: array<Plane, UNROLL_LIMIT>;
 var<private> reg_lights: array<Light, UNROLL_LIMIT>;
 var<private> reg_materials: array<Material, UNROLL_LIMIT>;
+var<private> reg_triangles: array<Triangle, UNROLL_LIMIT>;
 
 // Called once, at the top of `render`: loops of constant trip count, unrolled by the compiler.
 fn copy_small_scene() {
@@ -82,6 +88,11 @@ fn copy_small_scene() {
     }
     for (var i = 0u; i < MATERIAL_COUNT; i++) {
         reg_materials[i] = small.materials[i];
+    }
+    if TRIS_IN_REGISTERS {
+        for (var i = 0u; i < TRIANGLE_COUNT; i++) {
+            reg_triangles[i] = small.triangles[i];
+        }
     }
 }
 
@@ -161,6 +172,7 @@ struct Closest {
     index: u32,                // triangles: index into `triangles`
     sphere: Sphere,
     plane: Plane,
+    tri: Triangle,             // with TRIS_IN_REGISTERS only
 }
 
 fn closest_hit(ray: Ray) -> Closest {
@@ -189,7 +201,19 @@ fn closest_hit(ray: Ray) -> Closest {
             }
         }
     }
-    if HAS_TRIANGLES && triangle_count() > 0u {
+    if HAS_TRIANGLES && TRIS_IN_REGISTERS {
+        let sh = ray_shear(ray.d);
+        for (var i = 0u; i < TRIANGLE_COUNT; i++) {
+            let tri = reg_triangles[i];
+            let t = triangle_tb(tri, ray, sh, best.t).x;
+            if t > 0.0 {
+                best.t = t;
+                best.kind = KIND_TRIANGLE;
+                best.index = i;
+                best.tri = tri;
+            }
+        }
+    } else if HAS_TRIANGLES && triangle_count() > 0u {
         let tb = bvh_triangles(ray, best.t, false);
         if tb.kind != KIND_MISS {
             best.t = tb.t;
@@ -266,7 +290,13 @@ fn occluded(ray: Ray, t_max: f32) -> bool {
             hit = hit | ((p.casts_shadows != 0u) & (plane_t(p, ray, t_max) > 0.0));
         }
     }
-    if HAS_TRIANGLES && triangle_count() > 0u && !hit {
+    if HAS_TRIANGLES && TRIS_IN_REGISTERS {
+        let sh = ray_shear(ray.d);
+        for (var i = 0u; i < TRIANGLE_COUNT; i++) {
+            let tri = reg_triangles[i];
+            hit = hit | ((tri.casts_shadows != 0u) & (triangle_tb(tri, ray, sh, t_max).x > 0.0));
+        }
+    } else if HAS_TRIANGLES && triangle_count() > 0u && !hit {
         hit = bvh_triangles(ray, t_max, true).kind != KIND_MISS;
     }
     return hit;
@@ -290,7 +320,12 @@ fn hit_record(c: Closest, ray: Ray) -> Hit {
         let err = ERR_K * EPS * (max_abs(p) + max_abs(pl.point));
         return Hit(c.t, p, pl.normal, pl.normal, err, pl.material);
     }
-    let tri = triangles[c.index];
+    var tri: Triangle;
+    if TRIS_IN_REGISTERS {
+        tri = c.tri;
+    } else {
+        tri = triangles[c.index];
+    }
     let tb = triangle_tb(tri, ray, ray_shear(ray.d), T_MAX);
     let b = tb.yzw;
     let p = b.x * tri.v0 + b.y * tri.v1 + b.z * tri.v2;

@@ -96,12 +96,14 @@ const SMALL_SPHERES: u32 = 64u;
 const SMALL_PLANES: u32 = 32u;
 const SMALL_LIGHTS: u32 = 16u;
 const SMALL_MATERIALS: u32 = 64u;
+const SMALL_TRIANGLES: u32 = 16u;
 
 struct SmallScene {            // GpuSmallScene
     spheres: array<Sphere, SMALL_SPHERES>,
     planes: array<Plane, SMALL_PLANES>,
     lights: array<Light, SMALL_LIGHTS>,
     materials: array<Material, SMALL_MATERIALS>,
+    triangles: array<Triangle, SMALL_TRIANGLES>,  // only when the scene has at most this many
 }
 
 const NO_NORMALS: u32 = 0xffffffffu;

@@ -48,7 +48,7 @@ fn rust_structs_match_wgsl_layouts() {
         ),
         ("Light", fields!(GpuLight: position, kind, radiance, shadows)),
         ("BvhNode", fields!(whitted::gpu::bvh::GpuBvhNode: lo, first, hi, count)),
-        ("SmallScene", fields!(GpuSmallScene: spheres, planes, lights, materials)),
+        ("SmallScene", fields!(GpuSmallScene: spheres, planes, lights, materials, triangles)),
     ];
     for (name, (rust_size, rust_fields)) in cases {
         let (size, fields) = wgsl_layout(&module, name);

@@ -32,7 +32,7 @@ fn every_specialisation_validates() {
     for (name, _) in shader::constants(
         Some(&whitted::scene::Features::of(&tiny_scene())),
         whitted::scene::RayOffset::BookEpsilon,
-        [1, 1, 1, 1],
+        [1, 1, 1, 1, 1],
         true,
         4,
     ) {
@@ -51,7 +51,7 @@ fn every_specialisation_validates() {
         // Baked-in counts (which with SMALL_SCENE put the scene in registers) on every other
         // combination; the rest keep the dynamic loops.
         if bits & 4 != 0 {
-            for name in ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT"] {
+            for name in ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT", "TRIANGLE_COUNT"] {
                 constants.insert(name.into(), (bits % 5) as f64);
             }
         }

@@ -124,9 +124,14 @@ pub const SMALL_SPHERES: usize = 64;
 pub const SMALL_PLANES: usize = 32;
 pub const SMALL_LIGHTS: usize = 16;
 pub const SMALL_MATERIALS: usize = 64;
+/// Triangles are copied only when there are at most this many (the kernel then tests them all,
+/// from registers, instead of walking the BVH); equal to `shader::UNROLL_LIMIT`.
+pub const SMALL_TRIANGLES: usize = 16;
+const _: () = assert!(SMALL_TRIANGLES == super::shader::UNROLL_LIMIT as usize);
 
 /// `SmallScene` in shaders/types.wgsl: the spheres, planes, lights and materials of a scene that
-/// fits, as one uniform buffer (8.5 KiB, within every adapter's 16 KiB minimum uniform binding).
+/// fits, and its triangles when there are at most `SMALL_TRIANGLES`, as one uniform buffer
+/// (9.5 KiB, within every adapter's 16 KiB minimum uniform binding).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuSmallScene {
@@ -134,6 +139,7 @@ pub struct GpuSmallScene {
     pub planes: [GpuPlane; SMALL_PLANES],
     pub lights: [GpuLight; SMALL_LIGHTS],
     pub materials: [GpuMaterial; SMALL_MATERIALS],
+    pub triangles: [GpuTriangle; SMALL_TRIANGLES],
 }
 
 /// `NO_NORMALS` in shaders/types.wgsl.
@@ -302,6 +308,11 @@ pub fn pack(scene: &Scene) -> Packed {
         small.planes[..planes.len()].copy_from_slice(&planes);
         small.lights[..lights.len()].copy_from_slice(&lights);
         small.materials[..materials.len()].copy_from_slice(&materials);
+        if triangles.len() <= SMALL_TRIANGLES {
+            // In BVH leaf order, like `triangles`: the kernel's brute-force loop then meets
+            // them in the order its traversal would, so ties go the same way.
+            small.triangles[..triangles.len()].copy_from_slice(&triangles);
+        }
     }
     Packed {
         small,

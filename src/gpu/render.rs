@@ -209,9 +209,15 @@ impl GpuContext {
         let start = Instant::now();
         let features = Features::of(scene);
         let specialise = if kernel == Kernel::Specialised { Some(&features) } else { None };
-        let counts =
-            [scene.spheres.len(), scene.planes.len(), scene.lights.len(), scene.materials.len()].map(|n| n as u32);
         let packed = pack(scene);
+        let n = |len: usize| len as u32;
+        let counts = [
+            n(scene.spheres.len()),
+            n(scene.planes.len()),
+            n(scene.lights.len()),
+            n(scene.materials.len()),
+            packed.settings.num_triangles,
+        ];
         let rows = self.rows_per_invocation;
         let constants = shader::constants(specialise, scene.render.ray_offset, counts, packed.fits_small, rows);
         let (width, height) = (scene.render.width, scene.render.height);

@@ -56,14 +56,14 @@ pub fn kernel_source() -> String {
 /// `shaders/trace.wgsl`). `None` gives the general kernel (every override at its default).
 ///
 /// The ray-offset strategy is a setting rather than a feature, so both kernels take it.
-/// `counts` (spheres, planes, lights, materials) fixes the loop trip counts of a specialised
+/// `counts` (spheres, planes, lights, materials, packed triangles) fixes the loop trip counts of a specialised
 /// kernel when each is at most `UNROLL_LIMIT` (triangles go through the BVH instead); `small`
 /// selects the uniform copy of a scene that fits `pack::GpuSmallScene`. A small scene whose
 /// counts are all baked in is copied into registers (`IN_REGISTERS` in shaders/trace.wgsl).
 pub fn constants(
     features: Option<&Features>,
     offset: RayOffset,
-    counts: [u32; 4],
+    counts: [u32; 5],
     small: bool,
     rows: u32,
 ) -> Vec<(&'static str, f64)> {
@@ -85,7 +85,7 @@ pub fn constants(
         ("HAS_EMISSION", b(f.emission)),
         ("ONE_SAMPLE", b(f.samples == 1)),
     ]);
-    let names = ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT"];
+    let names = ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT", "TRIANGLE_COUNT"];
     for (name, n) in names.into_iter().zip(counts) {
         if n <= UNROLL_LIMIT {
             v.push((name, n as f64));
