@@ -46,8 +46,9 @@ override LIGHT_COUNT: u32 = DYNAMIC;
 // because it cannot know that lane 0 is active there; only loads at the top level of the kernel
 // become one scalar load. Everything below runs inside the pixel test and the bounce loop, so
 // `render` copies the settings (and a small scene, below) once at its top, and the rest of the
-// kernel reads the copies. Four orbs at 512x512: 143 -> 73 M instructions per 256x256 frame
-// (callgrind), with the image unchanged bit for bit. GPUs keep such copies in registers.
+// kernel reads the copies. With the rest of the small-scene path below, this took four_orbs_lit
+// at 256x256 from 143 to 73 M kernel instructions (benches/jit_instructions.sh), with the image
+// unchanged bit for bit. GPUs keep such copies in registers.
 var<private> settings: Settings;
 
 // Small scenes (src/gpu/pack.rs `fits_small`) also come as one uniform buffer, and the host sets
@@ -487,7 +488,8 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     // The loop tests its condition at the end of its body: lavapipe does not branch around
     // masked-off code, so a loop that fails its test at the top (a `for`, or `break if` in a
     // `continuing` block, which naga and Mesa move to the top) runs its whole body once more
-    // with every lane off. Four orbs at 256x256, 4 rows: 56.9 -> 51.8 M instructions.
+    // with every lane off. four_orbs_lit at 256x256, 4 rows: 56.9 -> 51.8 M kernel instructions
+    // (benches/jit_instructions.sh); the sample loop's fix took it on to 34 M.
     var row = 0u;
     loop {
         render_pixel(px, settings.tile_y + gid.y * ROWS_PER_INVOCATION + row, &counts);
