@@ -58,12 +58,15 @@ var<private> settings: Settings;
 // per-lane loads at all. The data are the same either way, so the image is too (tests/parity.rs
 // checks it bit for bit against the general kernel, which reads storage).
 override SMALL_SCENE: bool = false;
+// Set on CPU adapters only (src/gpu/context.rs `register_copies`): a GPU reads uniforms cheaply
+// anywhere, and the copies would only cost it registers.
+override REGISTER_COPIES: bool = false;
 override MATERIAL_COUNT: u32 = DYNAMIC;
 override TRIANGLE_COUNT: u32 = DYNAMIC;
 
 // Capacity of the private copies: src/gpu/shader.rs UNROLL_LIMIT.
 const UNROLL_LIMIT: u32 = 16u;
-override IN_REGISTERS: bool = SMALL_SCENE && SPHERE_COUNT <= UNROLL_LIMIT && PLANE_COUNT <= UNROLL_LIMIT
+override IN_REGISTERS: bool = SMALL_SCENE && REGISTER_COPIES && SPHERE_COUNT <= UNROLL_LIMIT && PLANE_COUNT <= UNROLL_LIMIT
     && LIGHT_COUNT <= UNROLL_LIMIT && MATERIAL_COUNT <= UNROLL_LIMIT;
 // A few triangles are tested brute force from registers too, instead of through the BVH, whose
 // per-lane node and triangle loads lavapipe makes one lane at a time. The copies are in BVH leaf

@@ -150,26 +150,28 @@ fn specialised_kernels_match_the_general_kernel_bit_for_bit() {
     }
 }
 
-/// Several image rows per invocation (the default on CPU adapters) render what one row per
-/// invocation does, bit for bit, at a size that leaves partial workgroups and partial row groups
-/// on both axes, with one and four samples. The negative control: the same comparison tells a
-/// render at depth 0 from the full one.
+/// The CPU-adapter kernel (four image rows per invocation, the scene copied into registers)
+/// renders what the GPU-adapter kernel (one row, uniform reads) does, bit for bit, at a size that
+/// leaves partial workgroups and partial row groups on both axes, with one and four samples. The
+/// negative control: the same comparison tells a render at depth 0 from the full one.
 #[test]
-fn rows_per_invocation_do_not_change_the_image() {
+fn cpu_and_gpu_adapter_kernels_render_the_same_image() {
     let Some(ctx) = common::gpu_context() else { return };
     let mut single = GpuContext::new().unwrap();
     single.rows_per_invocation = 1;
+    single.register_copies = false;
     let mut several = GpuContext::new().unwrap();
     several.rows_per_invocation = 4;
+    several.register_copies = true;
     let bits = |r: &whitted::gpu::GpuRender| r.film.pixels.iter().map(|p| p.map(f32::to_bits)).collect::<Vec<_>>();
-    for name in ["four_orbs.toml", "sierpinski.toml"] {
+    for name in ["four_orbs.toml", "hall_of_mirrors.toml", "sierpinski.toml"] {
         for samples in [1, 4] {
             let mut s = scene::load_file(&Path::new("scenes").join(name)).unwrap();
             s.resize(67, 45);
             s.render.samples = samples;
             let a = several.render(&s, &mut |_, _| {}).unwrap();
             let b = single.render(&s, &mut |_, _| {}).unwrap();
-            assert!(bits(&a) == bits(&b), "{name}, {samples} spp: 4 rows per invocation differ from 1");
+            assert!(bits(&a) == bits(&b), "{name}, {samples} spp: the CPU- and GPU-adapter kernels differ");
             assert_eq!(a.counts, b.counts, "{name}, {samples} spp");
             let mut shallow = s.clone();
             shallow.render.max_depth = 0;

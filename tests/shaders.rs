@@ -35,6 +35,7 @@ fn every_specialisation_validates() {
         [1, 1, 1, 1, 1],
         true,
         4,
+        true,
     ) {
         assert!(declared.contains(&name), "override {name} is not declared in the kernel");
     }
@@ -48,6 +49,7 @@ fn every_specialisation_validates() {
         constants.insert("ROWS_PER_INVOCATION".into(), (1 + bits % 4) as f64);
         constants.insert("BOOK_EPSILON".into(), (bits & 1) as f64);
         constants.insert("SMALL_SCENE".into(), ((bits >> 1) & 1) as f64);
+        constants.insert("REGISTER_COPIES".into(), ((bits >> 3) & 1) as f64);
         // Baked-in counts (which with SMALL_SCENE put the scene in registers) on every other
         // combination; the rest keep the dynamic loops.
         if bits & 4 != 0 {

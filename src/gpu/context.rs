@@ -39,6 +39,10 @@ pub struct GpuContext {
     pub timestamps: bool,
     /// Image rows each kernel invocation renders (`ROWS_PER_INVOCATION` in shaders/trace.wgsl).
     pub rows_per_invocation: u32,
+    /// Whether a small scene is copied into registers (`REGISTER_COPIES` in shaders/trace.wgsl):
+    /// on CPU adapters only, where uniform loads inside control flow are per lane. On a GPU
+    /// those loads are cheap and the copies would only add register pressure.
+    pub register_copies: bool,
     pub(crate) pipelines: super::render::PipelineCache,
 }
 
@@ -96,6 +100,7 @@ impl GpuContext {
             .await
             .map_err(|e| GpuError::RequestDevice { adapter: info.name.clone(), message: e.to_string() })?;
         let rows_per_invocation = super::shader::rows_per_invocation(info.device_type);
+        let register_copies = info.device_type == wgpu::DeviceType::Cpu;
         Ok(GpuContext {
             device,
             queue,
@@ -103,6 +108,7 @@ impl GpuContext {
             limits,
             timestamps,
             rows_per_invocation,
+            register_copies,
             pipelines: Default::default(),
         })
     }

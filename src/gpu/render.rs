@@ -219,7 +219,14 @@ impl GpuContext {
             packed.settings.num_triangles,
         ];
         let rows = self.rows_per_invocation;
-        let constants = shader::constants(specialise, scene.render.ray_offset, counts, packed.fits_small, rows);
+        let constants = shader::constants(
+            specialise,
+            scene.render.ray_offset,
+            counts,
+            packed.fits_small,
+            rows,
+            self.register_copies,
+        );
         let (width, height) = (scene.render.width, scene.render.height);
         let side = self.tile_side(scene.render.samples);
         let (tiles_x, tiles_y) = (width.div_ceil(side), height.div_ceil(side));

@@ -58,14 +58,16 @@ pub fn kernel_source() -> String {
 /// The ray-offset strategy is a setting rather than a feature, so both kernels take it.
 /// `counts` (spheres, planes, lights, materials, packed triangles) fixes the loop trip counts of a specialised
 /// kernel when each is at most `UNROLL_LIMIT` (triangles go through the BVH instead); `small`
-/// selects the uniform copy of a scene that fits `pack::GpuSmallScene`. A small scene whose
-/// counts are all baked in is copied into registers (`IN_REGISTERS` in shaders/trace.wgsl).
+/// selects the uniform copy of a scene that fits `pack::GpuSmallScene`. With `register_copies`
+/// (CPU adapters), a small scene whose counts are all baked in is copied into registers
+/// (`IN_REGISTERS` in shaders/trace.wgsl).
 pub fn constants(
     features: Option<&Features>,
     offset: RayOffset,
     counts: [u32; 5],
     small: bool,
     rows: u32,
+    register_copies: bool,
 ) -> Vec<(&'static str, f64)> {
     let (wx, wy) = workgroup();
     let book = if offset == RayOffset::BookEpsilon { 1.0 } else { 0.0 };
@@ -75,6 +77,7 @@ pub fn constants(
     let b = |x: bool| if x { 1.0 } else { 0.0 };
     v.extend([
         ("SMALL_SCENE", b(small)),
+        ("REGISTER_COPIES", b(register_copies)),
         ("HAS_SPHERES", b(f.spheres)),
         ("HAS_PLANES", b(f.planes)),
         ("HAS_TRIANGLES", b(f.triangles)),
