@@ -66,7 +66,8 @@ override TRIANGLE_COUNT: u32 = DYNAMIC;
 
 // Capacity of the private copies: src/gpu/shader.rs UNROLL_LIMIT.
 const UNROLL_LIMIT: u32 = 16u;
-override IN_REGISTERS: bool = SMALL_SCENE && REGISTER_COPIES && SPHERE_COUNT <= UNROLL_LIMIT && PLANE_COUNT <= UNROLL_LIMIT
+override IN_REGISTERS: bool = SMALL_SCENE && REGISTER_COPIES
+    && SPHERE_COUNT <= UNROLL_LIMIT && PLANE_COUNT <= UNROLL_LIMIT
     && LIGHT_COUNT <= UNROLL_LIMIT && MATERIAL_COUNT <= UNROLL_LIMIT;
 // A few triangles are tested brute force from registers too, instead of through the BVH, whose
 // per-lane node and triangle loads lavapipe makes one lane at a time. The copies are in BVH leaf
