@@ -158,7 +158,8 @@ pub struct Packed {
     pub lights: Vec<GpuLight>,
     /// The triangles' hierarchy; `triangles` is in its leaf order.
     pub bvh: Vec<GpuBvhNode>,
-    /// The same spheres, planes, lights and materials as one uniform block, when they fit
+    /// The same spheres, planes, lights and materials (and triangles, when at most
+    /// `SMALL_TRIANGLES`) as one uniform block, when they fit
     /// (all zero otherwise).
     pub small: Box<GpuSmallScene>,
     pub fits_small: bool,
