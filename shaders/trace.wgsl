@@ -147,8 +147,6 @@ fn get_material(i: u32) -> Material {
     return materials[i];
 }
 
-// Traversal stack depth: src/gpu/bvh.rs keeps trees within bvh::MAX_DEPTH = 48 levels.
-const BVH_STACK: u32 = 48u;
 
 fn sphere_count() -> u32 {
     return select(SPHERE_COUNT, settings.num_spheres, SPHERE_COUNT == DYNAMIC);
@@ -229,51 +227,51 @@ fn closest_hit(ray: Ray) -> Closest {
     return best;
 }
 
-// Depth-first through the triangle BVH, pruning boxes beyond the closest hit so far: the
-// closest triangle hit before t_max, or with `any_hit` the first shadow-casting one (callers
-// pass a constant, so each call site compiles to one of the two loops).
+// Depth-first through the triangle BVH without a stack (src/gpu/bvh.rs: preorder with skip
+// links), pruning boxes beyond the closest hit so far: the closest triangle hit before t_max,
+// or with `any_hit` the first shadow-casting one (callers pass a constant, so each call site
+// compiles to one of the two loops).
 fn bvh_triangles(ray: Ray, t_max: f32, any_hit: bool) -> Closest {
     var best: Closest;
     best.t = t_max;
     best.kind = KIND_MISS;
     let sh = ray_shear(ray.d);
     let inv = safe_inverse(ray.d);
-    var stack: array<u32, BVH_STACK>;
-    var sp = 0u;
+    let end = arrayLength(&bvh);
     var node = 0u;
     loop {
         let n = bvh[node];
+        var next = n.skip;
         if box_hit(n.lo, n.hi, ray.o, inv, best.t) {
-            if n.count == 0u {
-                stack[sp] = n.first + 1u;
-                sp += 1u;
-                node = n.first;
-                continue;
-            }
-            // Leaves hold at least one triangle; the test sits at the end (see `render`).
-            var i = n.first;
-            loop {
-                let tri = triangles[i];
-                let t = triangle_tb(tri, ray, sh, best.t).x;
-                if t > 0.0 && (!any_hit || tri.casts_shadows != 0u) {
-                    best.t = t;
-                    best.kind = KIND_TRIANGLE;
-                    best.index = i;
-                    if any_hit {
-                        return best;
+            if n.leaf == 0u {
+                next = node + 1u;
+            } else {
+                // Leaves hold at least one triangle; the test sits at the end (see `render`).
+                let first = n.leaf & ((1u << LEAF_COUNT_SHIFT) - 1u);
+                let last = first + (n.leaf >> LEAF_COUNT_SHIFT);
+                var i = first;
+                loop {
+                    let tri = triangles[i];
+                    let t = triangle_tb(tri, ray, sh, best.t).x;
+                    if t > 0.0 && (!any_hit || tri.casts_shadows != 0u) {
+                        best.t = t;
+                        best.kind = KIND_TRIANGLE;
+                        best.index = i;
+                        if any_hit {
+                            return best;
+                        }
+                    }
+                    i++;
+                    if i >= last {
+                        break;
                     }
                 }
-                i++;
-                if i >= n.first + n.count {
-                    break;
-                }
             }
         }
-        if sp == 0u {
+        node = next;
+        if node >= end {
             break;
         }
-        sp -= 1u;
-        node = stack[sp];
     }
     return best;
 }

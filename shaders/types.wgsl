@@ -64,12 +64,13 @@ struct TriNormals {            // GpuTriNormals
     n2: vec4<f32>,
 }
 
-struct BvhNode {               // GpuBvhNode (src/gpu/bvh.rs)
+struct BvhNode {               // GpuBvhNode (src/gpu/bvh.rs), in depth-first preorder
     lo: vec3<f32>,             // bounds, eye-relative, rounded outward from f64
-    first: u32,                // interior: children at first, first + 1; leaf: first triangle
+    skip: u32,                 // the first node after this one's subtree
     hi: vec3<f32>,
-    count: u32,                // 0 for interior nodes, else the leaf's triangle count
+    leaf: u32,                 // 0: interior (first child next); else count << 28 | first triangle
 }
+const LEAF_COUNT_SHIFT: u32 = 28u;  // bvh::LEAF_COUNT_SHIFT
 
 struct Material {              // GpuMaterial: the book's coefficients, pre-multiplied in f64
     ambient: vec3<f32>,        // ka * cd * ambient radiance

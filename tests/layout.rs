@@ -47,7 +47,7 @@ fn rust_structs_match_wgsl_layouts() {
             reflects, emission, _pad0),
         ),
         ("Light", fields!(GpuLight: position, kind, radiance, shadows)),
-        ("BvhNode", fields!(whitted::gpu::bvh::GpuBvhNode: lo, first, hi, count)),
+        ("BvhNode", fields!(whitted::gpu::bvh::GpuBvhNode: lo, skip, hi, leaf)),
         ("SmallScene", fields!(GpuSmallScene: spheres, planes, lights, materials, triangles)),
     ];
     for (name, (rust_size, rust_fields)) in cases {

@@ -4,8 +4,13 @@
 //! Sierpinski gaskets have hundreds to thousands of triangles.
 //!
 //! Median split of the centroids along the widest axis, leaves of at most `LEAF_SIZE`
-//! triangles: simple, O(n log n), and its depth is bounded by log2(n / LEAF_SIZE) + 1, which
-//! keeps the kernel's fixed traversal stack (`BVH_STACK` in trace.wgsl) safe.
+//! triangles: simple, O(n log n), and its depth is bounded by log2(n / LEAF_SIZE) + 1.
+//!
+//! The kernel walks the tree without a stack (a "threaded" BVH, Smits 1998): nodes are stored in
+//! depth-first preorder, so a node's first child is the next node, and each node links to the
+//! node after its subtree, where the walk goes when the node's box is missed or its leaf is done.
+//! That visits nodes in the same order as a stack-based depth-first walk, first child first.
+//! lavapipe keeps a per-lane stack in memory and loads and stores it one lane at a time.
 //!
 //! Bounds are rounded outward when converted to f32 (and the kernel widens its slab test by
 //! a few ulps), so a box never excludes a point of a triangle it holds: the watertight triangle
@@ -17,18 +22,42 @@ use glam::DVec3;
 use crate::scene::Triangle;
 
 pub const LEAF_SIZE: usize = 4;
-/// Depth the kernel's traversal stack allows (`BVH_STACK` in shaders/trace.wgsl).
+/// A bound on the tree's depth (the builder recurses that deep; the median split stays far below).
 pub const MAX_DEPTH: usize = 48;
 
-/// `BvhNode` in shaders/types.wgsl. Interior nodes: `count = 0`, children at `first` and
-/// `first + 1`. Leaves: triangles `first .. first + count` of the reordered triangle list.
+/// `BvhNode` in shaders/types.wgsl, in depth-first preorder. `skip`: the index of the first node
+/// after this one's subtree (the node count at the end). `leaf`: 0 for interior nodes (whose
+/// first child is the next node); for leaves, triangles `first .. first + count` of the reordered
+/// triangle list as `count << LEAF_COUNT_SHIFT | first`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuBvhNode {
     pub lo: [f32; 3],
-    pub first: u32,
+    pub skip: u32,
     pub hi: [f32; 3],
-    pub count: u32,
+    pub leaf: u32,
+}
+
+/// `LEAF_COUNT_SHIFT` in shaders/types.wgsl: leaves index at most 2^28 triangles (far beyond any
+/// storage binding) and hold at most 15 (`LEAF_SIZE` is 4).
+pub const LEAF_COUNT_SHIFT: u32 = 28;
+const _: () = assert!(LEAF_SIZE < 1 << (32 - LEAF_COUNT_SHIFT));
+
+impl GpuBvhNode {
+    /// The leaf's triangle range (empty for interior nodes).
+    pub fn triangles(&self) -> std::ops::Range<u32> {
+        let first = self.leaf & ((1 << LEAF_COUNT_SHIFT) - 1);
+        first..first + (self.leaf >> LEAF_COUNT_SHIFT)
+    }
+}
+
+/// The tree as built: interior nodes have `count = 0` and children at `first`, `first + 1`.
+#[derive(Clone, Copy, Default)]
+struct BuildNode {
+    lo: [f32; 3],
+    hi: [f32; 3],
+    first: u32,
+    count: u32,
 }
 
 /// The flattened tree and the order in which triangles must be packed.
@@ -67,13 +96,32 @@ pub fn build(triangles: &[Triangle], origin: DVec3) -> Bvh {
             Item { lo, hi, centroid: (lo + hi) * 0.5, index }
         })
         .collect();
-    let mut nodes = vec![GpuBvhNode::zeroed()];
+    let mut nodes = vec![BuildNode::default()];
     let mut depth = 0;
-    if !items.is_empty() {
-        let n = items.len();
-        split(&mut items, 0, n, 0, 1, &mut nodes, &mut depth);
+    if items.is_empty() {
+        // Never walked (the kernel checks the triangle count); one node keeps the buffer valid.
+        let empty = GpuBvhNode { skip: 1, ..GpuBvhNode::zeroed() };
+        return Bvh { nodes: vec![empty], order: Vec::new(), depth };
     }
-    Bvh { nodes, order: items.iter().map(|i| i.index).collect(), depth }
+    let n = items.len();
+    split(&mut items, 0, n, 0, 1, &mut nodes, &mut depth);
+    let mut threaded = Vec::with_capacity(nodes.len());
+    thread(&nodes, 0, &mut threaded);
+    Bvh { nodes: threaded, order: items.iter().map(|i| i.index).collect(), depth }
+}
+
+/// Appends node `i`'s subtree to `out` in preorder, with skip links.
+fn thread(nodes: &[BuildNode], i: usize, out: &mut Vec<GpuBvhNode>) {
+    let n = nodes[i];
+    let at = out.len();
+    out.push(GpuBvhNode { lo: n.lo, skip: 0, hi: n.hi, leaf: 0 });
+    if n.count == 0 {
+        thread(nodes, n.first as usize, out);
+        thread(nodes, n.first as usize + 1, out);
+    } else {
+        out[at].leaf = n.count << LEAF_COUNT_SHIFT | n.first;
+    }
+    out[at].skip = out.len() as u32;
 }
 
 fn split(
@@ -82,7 +130,7 @@ fn split(
     end: usize,
     node: usize,
     level: usize,
-    nodes: &mut Vec<GpuBvhNode>,
+    nodes: &mut Vec<BuildNode>,
     depth: &mut usize,
 ) {
     *depth = (*depth).max(level);
@@ -113,8 +161,8 @@ fn split(
     let mid = slice.len() / 2;
     slice.select_nth_unstable_by(mid, |a, b| a.centroid[axis].total_cmp(&b.centroid[axis]));
     let left = nodes.len();
-    nodes.push(GpuBvhNode::zeroed());
-    nodes.push(GpuBvhNode::zeroed());
+    nodes.push(BuildNode::default());
+    nodes.push(BuildNode::default());
     nodes[node].first = left as u32;
     nodes[node].count = 0;
     split(items, start, start + mid, left, level + 1, nodes, depth);
@@ -147,13 +195,21 @@ mod tests {
         let bvh = build(&tris, origin);
         assert!(bvh.depth <= MAX_DEPTH);
         let mut seen = vec![0; tris.len()];
-        // Walk every node; check each leaf's triangles lie inside every box on the way down.
-        let mut stack = vec![(0usize, Vec::<usize>::new())];
-        while let Some((n, mut path)) = stack.pop() {
+        // Walk every node as the kernel would if every box were hit (interior: next node; leaf:
+        // its skip link), keeping the path of open ancestors: a node is inside every ancestor
+        // whose skip link lies beyond it. Check each leaf's triangles lie inside every box on
+        // the way down, and that the walk ends exactly at the node count.
+        let mut path: Vec<usize> = Vec::new();
+        let mut n = 0usize;
+        while n < bvh.nodes.len() {
+            while path.last().is_some_and(|&a| bvh.nodes[a].skip as usize <= n) {
+                path.pop();
+            }
             path.push(n);
             let node = bvh.nodes[n];
-            if node.count > 0 {
-                for slot in node.first..node.first + node.count {
+            assert!(node.skip as usize > n && node.skip as usize <= bvh.nodes.len());
+            if node.leaf != 0 {
+                for slot in node.triangles() {
                     let t = &tris[bvh.order[slot as usize]];
                     seen[bvh.order[slot as usize]] += 1;
                     for &a in &path {
@@ -166,11 +222,12 @@ mod tests {
                         }
                     }
                 }
+                n = node.skip as usize;
             } else {
-                stack.push((node.first as usize, path.clone()));
-                stack.push((node.first as usize + 1, path));
+                n += 1;
             }
         }
+        assert_eq!(n, bvh.nodes.len());
         assert!(seen.iter().all(|&c| c == 1));
     }
 
