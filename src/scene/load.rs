@@ -309,18 +309,7 @@ impl Validator<'_> {
                 ));
             }
         }
-        let mut out = Material {
-            kind,
-            ka: 0.0,
-            kd: 0.0,
-            cd: DVec3::ZERO,
-            ks: 0.0,
-            cs: DVec3::ONE,
-            exp: 1.0,
-            kr: 0.0,
-            cr: DVec3::ONE,
-            emission: DVec3::ZERO,
-        };
+        let mut out = Material::unlit(kind);
         if kind == MaterialKind::Emissive {
             let ls = self.nonneg(&m.ls, &f("ls"))?.unwrap_or(1.0);
             let ce = self.color(&m.ce, &f("ce"))?.unwrap_or(DVec3::ONE);

@@ -143,6 +143,23 @@ pub struct Material {
 }
 
 impl Material {
+    /// A material of `kind` with every coefficient zero: no light from any term until the
+    /// caller sets some (the loader fills in the scene file's values and the book's defaults).
+    pub fn unlit(kind: MaterialKind) -> Material {
+        Material {
+            kind,
+            ka: 0.0,
+            kd: 0.0,
+            cd: DVec3::ZERO,
+            ks: 0.0,
+            cs: DVec3::ONE,
+            exp: 1.0,
+            kr: 0.0,
+            cr: DVec3::ONE,
+            emission: DVec3::ZERO,
+        }
+    }
+
     pub fn is_reflective(&self) -> bool {
         self.kind == MaterialKind::Reflective && self.kr > 0.0 && self.cr.max_element() > 0.0
     }

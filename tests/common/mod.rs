@@ -167,18 +167,7 @@ pub fn add_material(s: &mut Scene, m: Material) -> u32 {
 }
 
 pub fn matte(ka: f64, kd: f64, cd: Rgb) -> Material {
-    Material {
-        kind: MaterialKind::Matte,
-        ka,
-        kd,
-        cd,
-        ks: 0.0,
-        cs: DVec3::ONE,
-        exp: 1.0,
-        kr: 0.0,
-        cr: DVec3::ONE,
-        emission: DVec3::ZERO,
-    }
+    Material { ka, kd, cd, ..Material::unlit(MaterialKind::Matte) }
 }
 
 pub fn phong(ka: f64, kd: f64, cd: Rgb, ks: f64, cs: Rgb, exp: f64) -> Material {
