@@ -184,3 +184,38 @@ fn cpu_and_gpu_adapter_kernels_render_the_same_image() {
         }
     }
 }
+
+/// Two scenes whose baked-in counts have the same values under different names (3 spheres and
+/// 20 planes; 20 spheres and 3 planes) get different kernels from one context's pipeline cache:
+/// the second renders as it does on a fresh context.
+#[test]
+fn pipeline_cache_keeps_kernels_with_equal_counts_apart() {
+    use glam::DVec3;
+    if common::gpu_context().is_none() {
+        return;
+    }
+    let make = |spheres: usize, planes: usize| {
+        let cam = common::pinhole_down_z(DVec3::new(0.0, 0.0, 10.0), 1.0, 0.02);
+        let mut s = common::scene(32, 32, cam);
+        s.ambient = DVec3::ONE;
+        let m = common::add_material(&mut s, common::matte(1.0, 0.0, DVec3::new(0.2, 0.6, 0.9)));
+        // A row of spheres across the middle (the image is 6.4 wide at z = 0), floors below it.
+        for i in 0..spheres {
+            s.spheres.push(common::sphere(DVec3::new(i as f64 * 0.3 - 3.0, 0.0, 0.0), 0.15, m));
+        }
+        for i in 0..planes {
+            s.planes.push(common::plane(DVec3::new(0.0, -1.0 - 0.1 * i as f64, 0.0), DVec3::Y, m));
+        }
+        s
+    };
+    let (a, b) = (make(3, 20), make(20, 3));
+    let shared = GpuContext::new().unwrap();
+    shared.render(&a, &mut |_, _| {}).unwrap();
+    let after_a = shared.render(&b, &mut |_, _| {}).unwrap();
+    let fresh = GpuContext::new().unwrap().render(&b, &mut |_, _| {}).unwrap();
+    let bits = |r: &whitted::gpu::GpuRender| r.film.pixels.iter().map(|p| p.map(f32::to_bits)).collect::<Vec<_>>();
+    assert!(bits(&after_a) == bits(&fresh), "the second scene reused the first one's kernel");
+    // Negative control: the two scenes' images differ, so a reused kernel would show.
+    let a_alone = GpuContext::new().unwrap().render(&a, &mut |_, _| {}).unwrap();
+    assert!(bits(&a_alone) != bits(&fresh), "the two test scenes render alike");
+}

@@ -48,9 +48,11 @@ struct Pipeline {
     layout: wgpu::BindGroupLayout,
 }
 
+/// Pipelines keyed by their override constants, names and values: the list's length varies
+/// (counts are baked in only when small), so values alone could alias two kernels.
 #[derive(Default)]
 pub(crate) struct PipelineCache {
-    map: Mutex<HashMap<Vec<u32>, Arc<Pipeline>>>,
+    map: Mutex<HashMap<Vec<(String, u64)>, Arc<Pipeline>>>,
 }
 
 fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
@@ -117,7 +119,7 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
 
 impl GpuContext {
     fn pipeline(&self, constants: &[(&str, f64)]) -> Result<Arc<Pipeline>, GpuError> {
-        let key: Vec<u32> = constants.iter().map(|(_, v)| *v as u32).collect();
+        let key: Vec<(String, u64)> = constants.iter().map(|(n, v)| (n.to_string(), v.to_bits())).collect();
         let mut map = self.pipelines.map.lock().unwrap();
         if let Some(p) = map.get(&key) {
             return Ok(p.clone());
