@@ -147,7 +147,6 @@ fn get_material(i: u32) -> Material {
     return materials[i];
 }
 
-
 fn sphere_count() -> u32 {
     return select(SPHERE_COUNT, settings.num_spheres, SPHERE_COUNT == DYNAMIC);
 }
@@ -166,13 +165,14 @@ const KIND_SPHERE: u32 = 1u;
 const KIND_PLANE: u32 = 2u;
 const KIND_TRIANGLE: u32 = 3u;
 
-// The closest hit so far. The winning sphere or plane travels along (a select per field as each
-// primitive wins), so the hit record never indexes the scene by a per-lane index: with the scene
-// in registers that would be a dynamically indexed private array, which lavapipe keeps in memory.
+// The closest hit so far. The winning sphere, plane or (in registers) triangle travels along (a
+// select per field as each primitive wins), so the hit record never indexes the scene by a
+// per-lane index: with the scene in registers that would be a dynamically indexed private array,
+// which lavapipe keeps in memory.
 struct Closest {
     t: f32,
     kind: u32,
-    index: u32,                // triangles: index into `triangles`
+    index: u32,                // BVH triangles: index into `triangles`
     sphere: Sphere,
     plane: Plane,
     tri: Triangle,             // with TRIS_IN_REGISTERS only
@@ -212,7 +212,6 @@ fn closest_hit(ray: Ray) -> Closest {
             if t > 0.0 {
                 best.t = t;
                 best.kind = KIND_TRIANGLE;
-                best.index = i;
                 best.tri = tri;
             }
         }

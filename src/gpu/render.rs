@@ -50,9 +50,24 @@ struct Pipeline {
 
 /// Pipelines keyed by their override constants, names and values: the list's length varies
 /// (counts are baked in only when small), so values alone could alias two kernels.
+type PipelineKey = Vec<(String, u64)>;
+
 #[derive(Default)]
 pub(crate) struct PipelineCache {
-    map: Mutex<HashMap<Vec<(String, u64)>, Arc<Pipeline>>>,
+    map: Mutex<HashMap<PipelineKey, Arc<Pipeline>>>,
+}
+
+fn uniform_entry<T>(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<T>() as u64),
+        },
+        count: None,
+    }
 }
 
 fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
@@ -70,16 +85,6 @@ fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
 
 /// The bind group layout of `shaders/trace.wgsl`, binding by binding.
 fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let uniform = wgpu::BindGroupLayoutEntry {
-        binding: 0,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Uniform,
-            has_dynamic_offset: false,
-            min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<GpuSettings>() as u64),
-        },
-        count: None,
-    };
     let film = wgpu::BindGroupLayoutEntry {
         binding: 7,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -93,7 +98,7 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("whitted.trace"),
         entries: &[
-            uniform,
+            uniform_entry::<GpuSettings>(0),
             storage_entry(1, true), // spheres
             storage_entry(2, true), // planes
             storage_entry(3, true), // triangles
@@ -103,23 +108,14 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             film,
             storage_entry(8, false), // counters
             storage_entry(9, true),  // bvh
-            wgpu::BindGroupLayoutEntry {
-                binding: 10, // small
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<GpuSmallScene>() as u64),
-                },
-                count: None,
-            },
+            uniform_entry::<GpuSmallScene>(10),
         ],
     })
 }
 
 impl GpuContext {
     fn pipeline(&self, constants: &[(&str, f64)]) -> Result<Arc<Pipeline>, GpuError> {
-        let key: Vec<(String, u64)> = constants.iter().map(|(n, v)| (n.to_string(), v.to_bits())).collect();
+        let key: PipelineKey = constants.iter().map(|(n, v)| (n.to_string(), v.to_bits())).collect();
         let mut map = self.pipelines.map.lock().unwrap();
         if let Some(p) = map.get(&key) {
             return Ok(p.clone());
@@ -184,16 +180,15 @@ impl GpuContext {
             s.width.max(s.height) as u64,
             l.max_texture_dimension_2d as u64,
         )?;
-        let bytes = |n: usize, size: usize| (n * size) as u64;
         let buffers = [
-            ("the sphere buffer (max_storage_buffer_binding_size)", bytes(packed.spheres.len(), 32)),
-            ("the plane buffer (max_storage_buffer_binding_size)", bytes(packed.planes.len(), 32)),
-            ("the triangle buffer (max_storage_buffer_binding_size)", bytes(packed.triangles.len(), 64)),
-            ("the vertex-normal buffer (max_storage_buffer_binding_size)", bytes(packed.tri_normals.len(), 48)),
-            ("the material buffer (max_storage_buffer_binding_size)", bytes(packed.materials.len(), 80)),
-            ("the light buffer (max_storage_buffer_binding_size)", bytes(packed.lights.len(), 32)),
+            ("the sphere buffer (max_storage_buffer_binding_size)", size_of_val(&packed.spheres[..]) as u64),
+            ("the plane buffer (max_storage_buffer_binding_size)", size_of_val(&packed.planes[..]) as u64),
+            ("the triangle buffer (max_storage_buffer_binding_size)", size_of_val(&packed.triangles[..]) as u64),
+            ("the vertex-normal buffer (max_storage_buffer_binding_size)", size_of_val(&packed.tri_normals[..]) as u64),
+            ("the material buffer (max_storage_buffer_binding_size)", size_of_val(&packed.materials[..]) as u64),
+            ("the light buffer (max_storage_buffer_binding_size)", size_of_val(&packed.lights[..]) as u64),
             ("the counters buffer (max_storage_buffer_binding_size)", tiles * COUNTER_STRIDE * 4),
-            ("the BVH buffer (max_storage_buffer_binding_size)", bytes(packed.bvh.len(), 32)),
+            ("the BVH buffer (max_storage_buffer_binding_size)", size_of_val(&packed.bvh[..]) as u64),
         ];
         for (what, size) in buffers {
             too_small(what, size, l.max_storage_buffer_binding_size)?;
@@ -212,14 +207,8 @@ impl GpuContext {
         let features = Features::of(scene);
         let specialise = if kernel == Kernel::Specialised { Some(&features) } else { None };
         let packed = pack(scene);
-        let n = |len: usize| len as u32;
-        let counts = [
-            n(scene.spheres.len()),
-            n(scene.planes.len()),
-            n(scene.lights.len()),
-            n(scene.materials.len()),
-            packed.settings.num_triangles,
-        ];
+        let s = &packed.settings;
+        let counts = [s.num_spheres, s.num_planes, s.num_lights, scene.materials.len() as u32, s.num_triangles];
         let rows = self.rows_per_invocation;
         let constants = shader::constants(
             specialise,
