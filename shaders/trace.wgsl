@@ -64,82 +64,33 @@ override REGISTER_COPIES: bool = false;
 override MATERIAL_COUNT: u32 = DYNAMIC;
 override TRIANGLE_COUNT: u32 = DYNAMIC;
 
-// Capacity of the private copies: src/gpu/shader.rs UNROLL_LIMIT.
-const UNROLL_LIMIT: u32 = 16u;
-override IN_REGISTERS: bool = SMALL_SCENE && REGISTER_COPIES
-    && SPHERE_COUNT <= UNROLL_LIMIT && PLANE_COUNT <= UNROLL_LIMIT
-    && LIGHT_COUNT <= UNROLL_LIMIT && MATERIAL_COUNT <= UNROLL_LIMIT;
-// A few triangles are tested brute force from registers too, instead of through the BVH, whose
-// per-lane node and triangle loads lavapipe makes one lane at a time. The copies are in BVH leaf
-// order, which is the traversal's order, so a tie between two triangles goes the same way.
-override TRIS_IN_REGISTERS: bool = IN_REGISTERS && TRIANGLE_COUNT <= UNROLL_LIMIT;
+// The register path's override constants, private copies and written-out loops are in
+// registers.wgsl (IN_REGISTERS, TRIS_IN_REGISTERS).
 
-var<private> reg_spheres: array<Sphere, UNROLL_LIMIT>;
-var<private> reg_planes: array<Plane, UNROLL_LIMIT>;
-var<private> reg_lights: array<Light, UNROLL_LIMIT>;
-var<private> reg_materials: array<Material, UNROLL_LIMIT>;
-var<private> reg_triangles: array<Triangle, UNROLL_LIMIT>;
-
-// Called once, at the top of `render`: loops of constant trip count, unrolled by the compiler.
-fn copy_small_scene() {
-    for (var i = 0u; i < SPHERE_COUNT; i++) {
-        reg_spheres[i] = small.spheres[i];
-    }
-    for (var i = 0u; i < PLANE_COUNT; i++) {
-        reg_planes[i] = small.planes[i];
-    }
-    for (var i = 0u; i < LIGHT_COUNT; i++) {
-        reg_lights[i] = small.lights[i];
-    }
-    for (var i = 0u; i < MATERIAL_COUNT; i++) {
-        reg_materials[i] = small.materials[i];
-    }
-    if TRIS_IN_REGISTERS {
-        for (var i = 0u; i < TRIANGLE_COUNT; i++) {
-            reg_triangles[i] = small.triangles[i];
-        }
-    }
-}
-
-// Index `i` is a loop counter in unrolled loops (constant) wherever IN_REGISTERS holds.
+// Index `i` comes from a loop over the scene's count: the general path, not the register one.
 fn get_sphere(i: u32) -> Sphere {
-    if IN_REGISTERS {
-        return reg_spheres[i];
-    }
     if SMALL_SCENE {
         return small.spheres[i];
     }
     return spheres[i];
 }
 fn get_plane(i: u32) -> Plane {
-    if IN_REGISTERS {
-        return reg_planes[i];
-    }
     if SMALL_SCENE {
         return small.planes[i];
     }
     return planes[i];
 }
 fn get_light(i: u32) -> Light {
-    if IN_REGISTERS {
-        return reg_lights[i];
-    }
     if SMALL_SCENE {
         return small.lights[i];
     }
     return lights[i];
 }
-// A material index differs per lane, so with the materials in registers this is a chain of
-// selects over all of them (constant indices) rather than an indexed load.
+// With the materials in registers, a material index (which differs per lane) picks by a chain
+// of selects over all of them (registers.wgsl) rather than by an indexed load.
 fn get_material(i: u32) -> Material {
     if IN_REGISTERS {
-        var m = reg_materials[0];
-        for (var k = 1u; k < MATERIAL_COUNT; k++) {
-            if i == k {
-                m = reg_materials[k];
-            }
-        }
-        return m;
+        return reg_material(i);
     }
     if SMALL_SCENE {
         return small.materials[i];
@@ -178,44 +129,54 @@ struct Closest {
     tri: Triangle,             // with TRIS_IN_REGISTERS only
 }
 
+// One primitive against the closest hit so far; shared by the general loops below and the
+// register path's written-out ones (registers.wgsl), so both compute the same thing.
+fn closest_sphere(s: Sphere, ray: Ray, best: ptr<function, Closest>) {
+    let t = sphere_t(s, ray, (*best).t);
+    if t > 0.0 {
+        (*best).t = t;
+        (*best).kind = KIND_SPHERE;
+        (*best).sphere = s;
+    }
+}
+
+fn closest_plane(p: Plane, ray: Ray, best: ptr<function, Closest>) {
+    let t = plane_t(p, ray, (*best).t);
+    if t > 0.0 {
+        (*best).t = t;
+        (*best).kind = KIND_PLANE;
+        (*best).plane = p;
+    }
+}
+
+fn closest_triangle(tri: Triangle, ray: Ray, sh: RayShear, best: ptr<function, Closest>) {
+    let t = triangle_tb(tri, ray, sh, (*best).t).x;
+    if t > 0.0 {
+        (*best).t = t;
+        (*best).kind = KIND_TRIANGLE;
+        (*best).tri = tri;
+    }
+}
+
 fn closest_hit(ray: Ray) -> Closest {
     var best: Closest;
     best.t = T_MAX;
     best.kind = KIND_MISS;
-    if HAS_SPHERES {
-        for (var i = 0u; i < sphere_count(); i++) {
-            let s = get_sphere(i);
-            let t = sphere_t(s, ray, best.t);
-            if t > 0.0 {
-                best.t = t;
-                best.kind = KIND_SPHERE;
-                best.sphere = s;
+    if IN_REGISTERS {
+        reg_closest(ray, &best);
+    } else {
+        if HAS_SPHERES {
+            for (var i = 0u; i < sphere_count(); i++) {
+                closest_sphere(get_sphere(i), ray, &best);
+            }
+        }
+        if HAS_PLANES {
+            for (var i = 0u; i < plane_count(); i++) {
+                closest_plane(get_plane(i), ray, &best);
             }
         }
     }
-    if HAS_PLANES {
-        for (var i = 0u; i < plane_count(); i++) {
-            let p = get_plane(i);
-            let t = plane_t(p, ray, best.t);
-            if t > 0.0 {
-                best.t = t;
-                best.kind = KIND_PLANE;
-                best.plane = p;
-            }
-        }
-    }
-    if HAS_TRIANGLES && TRIS_IN_REGISTERS {
-        let sh = ray_shear(ray.d);
-        for (var i = 0u; i < TRIANGLE_COUNT; i++) {
-            let tri = reg_triangles[i];
-            let t = triangle_tb(tri, ray, sh, best.t).x;
-            if t > 0.0 {
-                best.t = t;
-                best.kind = KIND_TRIANGLE;
-                best.tri = tri;
-            }
-        }
-    } else if HAS_TRIANGLES && triangle_count() > 0u {
+    if HAS_TRIANGLES && !TRIS_IN_REGISTERS && triangle_count() > 0u {
         let tb = bvh_triangles(ray, best.t, false);
         if tb.kind != KIND_MISS {
             best.t = tb.t;
@@ -275,30 +236,40 @@ fn bvh_triangles(ray: Ray, t_max: f32, any_hit: bool) -> Closest {
     return best;
 }
 
+// Whether one primitive casts a shadow on `ray` before t_max; `&` rather than `&&`, which
+// would branch.
+fn sphere_occludes(s: Sphere, ray: Ray, t_max: f32) -> bool {
+    return (s.casts_shadows != 0u) & (sphere_t(s, ray, t_max) > 0.0);
+}
+
+fn plane_occludes(p: Plane, ray: Ray, t_max: f32) -> bool {
+    return (p.casts_shadows != 0u) & (plane_t(p, ray, t_max) > 0.0);
+}
+
+fn triangle_occludes(tri: Triangle, ray: Ray, sh: RayShear, t_max: f32) -> bool {
+    return (tri.casts_shadows != 0u) & (triangle_tb(tri, ray, sh, t_max).x > 0.0);
+}
+
 // Whether a shadow-casting object lies on `ray` before t_max. The sphere and plane loops have no
-// early exit (a `return` inside would keep them from unrolling, and SIMD lanes run every test
-// anyway); `&` and `|` rather than `&&` and `||`, which would branch.
+// early exit: a `return` inside would keep them from unrolling, and SIMD lanes run every test
+// anyway.
 fn occluded(ray: Ray, t_max: f32) -> bool {
     var hit = false;
-    if HAS_SPHERES {
-        for (var i = 0u; i < sphere_count(); i++) {
-            let s = get_sphere(i);
-            hit = hit | ((s.casts_shadows != 0u) & (sphere_t(s, ray, t_max) > 0.0));
+    if IN_REGISTERS {
+        hit = reg_occluded(ray, t_max);
+    } else {
+        if HAS_SPHERES {
+            for (var i = 0u; i < sphere_count(); i++) {
+                hit = hit | sphere_occludes(get_sphere(i), ray, t_max);
+            }
+        }
+        if HAS_PLANES {
+            for (var i = 0u; i < plane_count(); i++) {
+                hit = hit | plane_occludes(get_plane(i), ray, t_max);
+            }
         }
     }
-    if HAS_PLANES {
-        for (var i = 0u; i < plane_count(); i++) {
-            let p = get_plane(i);
-            hit = hit | ((p.casts_shadows != 0u) & (plane_t(p, ray, t_max) > 0.0));
-        }
-    }
-    if HAS_TRIANGLES && TRIS_IN_REGISTERS {
-        let sh = ray_shear(ray.d);
-        for (var i = 0u; i < TRIANGLE_COUNT; i++) {
-            let tri = reg_triangles[i];
-            hit = hit | ((tri.casts_shadows != 0u) & (triangle_tb(tri, ray, sh, t_max).x > 0.0));
-        }
-    } else if HAS_TRIANGLES && triangle_count() > 0u && !hit {
+    if HAS_TRIANGLES && !TRIS_IN_REGISTERS && triangle_count() > 0u && !hit {
         hit = bvh_triangles(ray, t_max, true).kind != KIND_MISS;
     }
     return hit;
@@ -351,37 +322,55 @@ struct Counts {
     nonfinite: u32,
 }
 
-// Ambient plus, per light facing the surface and not in shadow, diffuse and glossy specular.
-fn direct(h: Hit, wo: vec3<f32>, n: vec3<f32>, m: Material, counts: ptr<function, Counts>) -> vec3<f32> {
-    var l = m.ambient;
-    // No `continue`: it would keep the loop from unrolling.
-    for (var i = 0u; i < light_count(); i++) {
-        let light = get_light(i);
-        var wi = light.position;
+// What a light's contribution at a hit depends on: the hit, the direction back along the ray,
+// the shading normal turned toward it, and the material.
+struct Surface {
+    h: Hit,
+    wo: vec3<f32>,
+    n: vec3<f32>,
+    m: Material,
+}
+
+// One light's diffuse and glossy specular term, zero when it faces away or is in shadow.
+fn light_term(light: Light, s: Surface, counts: ptr<function, Counts>) -> vec3<f32> {
+    var wi = light.position;
+    if light.kind == 0u {
+        wi = normalize(light.position - s.h.p);
+    }
+    let ndotwi = dot(s.n, wi);
+    var lit = ndotwi > 0.0;
+    if lit && HAS_SHADOWS && light.shadows != 0u {
+        (*counts).shadow += 1u;
+        let o = offset_origin(s.h, wi);
+        var t_max = T_MAX;
         if light.kind == 0u {
-            wi = normalize(light.position - h.p);
+            t_max = length(light.position - o);
         }
-        let ndotwi = dot(n, wi);
-        var lit = ndotwi > 0.0;
-        if lit && HAS_SHADOWS && light.shadows != 0u {
-            (*counts).shadow += 1u;
-            let o = offset_origin(h, wi);
-            var t_max = T_MAX;
-            if light.kind == 0u {
-                t_max = length(light.position - o);
+        lit = !occluded(Ray(o, wi), t_max);
+    }
+    var l = vec3<f32>(0.0);
+    if lit {
+        var f = s.m.diffuse;
+        if HAS_SPECULAR && s.m.has_specular != 0u {
+            let r = -wi + 2.0 * ndotwi * s.n;
+            let rdotwo = dot(r, s.wo);
+            if rdotwo > 0.0 {
+                f += s.m.specular * pow(rdotwo, s.m.exp);
             }
-            lit = !occluded(Ray(o, wi), t_max);
         }
-        if lit {
-            var f = m.diffuse;
-            if HAS_SPECULAR && m.has_specular != 0u {
-                let r = -wi + 2.0 * ndotwi * n;
-                let rdotwo = dot(r, wo);
-                if rdotwo > 0.0 {
-                    f += m.specular * pow(rdotwo, m.exp);
-                }
-            }
-            l += f * light.radiance * ndotwi;
+        l = f * light.radiance * ndotwi;
+    }
+    return l;
+}
+
+// Ambient plus every light's term, in index order.
+fn direct(s: Surface, counts: ptr<function, Counts>) -> vec3<f32> {
+    var l = s.m.ambient;
+    if IN_REGISTERS {
+        reg_lights_sum(s, &l, counts);
+    } else {
+        for (var i = 0u; i < light_count(); i++) {
+            l += light_term(get_light(i), s, counts);
         }
     }
     return l;
@@ -420,7 +409,7 @@ fn trace(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
         }
         let wo = -ray.d;
         let n = select(h.ns, -h.ns, dot(h.ns, wo) < 0.0);
-        l += throughput * direct(h, wo, n, m, counts);
+        l += throughput * direct(Surface(h, wo, n, m), counts);
         if !HAS_REFLECTION || m.reflects == 0u || depth >= settings.max_depth {
             break;
         }
@@ -482,7 +471,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     // At the top level, outside all control flow (see `settings` above).
     settings = settings_ubo;
     if IN_REGISTERS {
-        copy_small_scene();
+        reg_copy_scene();
     }
     var counts = Counts(0u, 0u, 0u, 0u, 0u);
     let px = settings.tile_x + gid.x;

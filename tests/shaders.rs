@@ -96,3 +96,50 @@ material = "m"
 "#;
     whitted::scene::load_str(text, std::path::Path::new("tiny.toml")).unwrap()
 }
+
+/// The slots each written-out loop in `shaders/registers.wgsl` visits: for every helper
+/// `reg_*_k`, the constant first arguments of its calls, in call order.
+fn fan_slots(source: &str) -> std::collections::BTreeMap<String, Vec<u32>> {
+    let mut slots = std::collections::BTreeMap::<String, Vec<u32>>::new();
+    let mut rest = source;
+    while let Some(at) = rest.find("_k(") {
+        let name_start = rest[..at].rfind(|c: char| !(c.is_alphanumeric() || c == '_')).map_or(0, |i| i + 1);
+        let name = &rest[name_start..at + 2];
+        let args = &rest[at + 3..];
+        let digits: String = args.chars().take_while(char::is_ascii_digit).collect();
+        // Calls pass a literal `Nu`; the definition `fn reg_x_k(k: u32 ...` does not.
+        if !digits.is_empty() && args[digits.len()..].starts_with('u') {
+            slots.entry(name.to_string()).or_default().push(digits.parse().unwrap());
+        }
+        rest = &rest[at + 3..];
+    }
+    slots
+}
+
+/// lavapipe keeps the register copies in registers only if every access has a constant index,
+/// so `registers.wgsl` writes each loop over them out by hand: each must visit every slot below
+/// `UNROLL_LIMIT` exactly once, in order (the material chain starts from slot 0 and picks among
+/// the rest).
+#[test]
+fn written_out_loops_visit_every_register_slot() {
+    let check = |source: &str| -> Result<(), String> {
+        let slots = fan_slots(source);
+        let helpers = ["reg_copy_k", "reg_sphere_closest_k", "reg_plane_closest_k", "reg_triangle_closest_k"]
+            .into_iter()
+            .chain(["reg_occludes_k", "reg_light_k", "reg_material_k"]);
+        for helper in helpers {
+            let first = if helper == "reg_material_k" { 1 } else { 0 };
+            let want: Vec<u32> = (first..shader::UNROLL_LIMIT).collect();
+            match slots.get(helper) {
+                Some(got) if *got == want => {}
+                got => return Err(format!("{helper} visits {got:?}, want {want:?}")),
+            }
+        }
+        Ok(())
+    };
+    let source = shader::SOURCES.iter().find(|(name, _)| *name == "registers.wgsl").unwrap().1;
+    check(source).unwrap();
+    // Negative controls: a slot visited twice (and another skipped), and a fan cut short.
+    assert!(check(&source.replace("reg_light_k(7u", "reg_light_k(6u")).is_err());
+    assert!(check(&source.replace("reg_occludes_k(15u, ray, sh, t_max, &hit);", "")).is_err());
+}

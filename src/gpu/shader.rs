@@ -3,10 +3,11 @@
 use crate::scene::{Features, RayOffset};
 
 /// The files that make up the kernel, in the order they are concatenated.
-pub const SOURCES: [(&str, &str); 4] = [
+pub const SOURCES: [(&str, &str); 5] = [
     ("types.wgsl", include_str!("../../shaders/types.wgsl")),
     ("sampling.wgsl", include_str!("../../shaders/sampling.wgsl")),
     ("intersect.wgsl", include_str!("../../shaders/intersect.wgsl")),
+    ("registers.wgsl", include_str!("../../shaders/registers.wgsl")),
     ("trace.wgsl", include_str!("../../shaders/trace.wgsl")),
 ];
 
