@@ -32,13 +32,13 @@ override LIGHT_COUNT: u32 = DYNAMIC;
 @group(0) @binding(0) var<uniform> settings_ubo: Settings;
 @group(0) @binding(1) var<storage, read> spheres: array<Sphere>;
 @group(0) @binding(2) var<storage, read> planes: array<Plane>;
-@group(0) @binding(3) var<storage, read> triangles: array<Triangle>;
+@group(0) @binding(3) var<storage, read> triangle_words: array<vec4<u32>>;  // Triangle, see load_triangle
 @group(0) @binding(4) var<storage, read> tri_normals: array<TriNormals>;
 @group(0) @binding(5) var<storage, read> materials: array<Material>;
 @group(0) @binding(6) var<storage, read> lights: array<Light>;
 @group(0) @binding(7) var film: texture_storage_2d<rgba32float, write>;
 @group(0) @binding(8) var<storage, read_write> counters: array<atomic<u32>>;
-@group(0) @binding(9) var<storage, read> bvh: array<BvhNode>;
+@group(0) @binding(9) var<storage, read> bvh_words: array<vec4<u32>>;      // BvhNode, see load_node
 @group(0) @binding(10) var<uniform> small: SmallScene;
 
 // Why the kernel copies uniforms into private variables first: lavapipe (Mesa 22.3) turns every
@@ -187,6 +187,33 @@ fn closest_hit(ray: Ray) -> Closest {
     return best;
 }
 
+// The BVH nodes and the triangles are bound as arrays of 16-byte words, not of their structs,
+// because lavapipe loads a storage buffer lane by lane in one loop per load instruction, and a
+// struct load is one instruction per member: four loops for a node and six for the part of a
+// triangle the traversal reads, against two and three as words. Sierpinski, 600x128, 1 spp:
+// 380 -> 351 M kernel instructions (benches/jit_instructions.sh). The words follow the structs'
+// layouts in types.wgsl, member by member (tests/layout.rs checks those against the host's).
+fn load_node(i: u32) -> BvhNode {
+    let a = bvh_words[2u * i];
+    let b = bvh_words[2u * i + 1u];
+    return BvhNode(bitcast<vec3<f32>>(a.xyz), a.w, bitcast<vec3<f32>>(b.xyz), b.w);
+}
+
+// Every member but the geometric normal `ng`, which only the hit record needs.
+fn load_triangle(i: u32) -> Triangle {
+    var tri: Triangle;
+    let a = triangle_words[4u * i];
+    let b = triangle_words[4u * i + 1u];
+    let c = triangle_words[4u * i + 2u];
+    tri.v0 = bitcast<vec3<f32>>(a.xyz);
+    tri.material = a.w;
+    tri.v1 = bitcast<vec3<f32>>(b.xyz);
+    tri.casts_shadows = b.w;
+    tri.v2 = bitcast<vec3<f32>>(c.xyz);
+    tri.normals = c.w;
+    return tri;
+}
+
 // Depth-first through the triangle BVH without a stack (src/gpu/bvh.rs: preorder with skip
 // links), pruning boxes beyond the closest hit so far: the closest triangle hit before t_max,
 // or with `any_hit` the first shadow-casting one (callers pass a constant, so each call site
@@ -197,10 +224,10 @@ fn bvh_triangles(ray: Ray, t_max: f32, any_hit: bool) -> Closest {
     best.kind = KIND_MISS;
     let sh = ray_shear(ray.d);
     let inv = safe_inverse(ray.d);
-    let end = arrayLength(&bvh);
+    let end = arrayLength(&bvh_words) / 2u;
     var node = 0u;
     loop {
-        let n = bvh[node];
+        let n = load_node(node);
         var next = n.skip;
         if box_hit(n.lo, n.hi, ray.o, inv, best.t) {
             if n.leaf == 0u {
@@ -211,7 +238,7 @@ fn bvh_triangles(ray: Ray, t_max: f32, any_hit: bool) -> Closest {
                 let last = first + (n.leaf >> LEAF_COUNT_SHIFT);
                 var i = first;
                 loop {
-                    let tri = triangles[i];
+                    let tri = load_triangle(i);
                     let t = triangle_tb(tri, ray, sh, best.t).x;
                     if t > 0.0 && (!any_hit || tri.casts_shadows != 0u) {
                         best.t = t;
@@ -297,7 +324,8 @@ fn hit_record(c: Closest, ray: Ray) -> Hit {
     if TRIS_IN_REGISTERS {
         tri = c.tri;
     } else {
-        tri = triangles[c.index];
+        tri = load_triangle(c.index);
+        tri.ng = bitcast<vec3<f32>>(triangle_words[4u * c.index + 3u].xyz);
     }
     let tb = triangle_tb(tri, ray, ray_shear(ray.d), T_MAX);
     let b = tb.yzw;

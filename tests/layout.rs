@@ -67,3 +67,22 @@ fn a_mismatched_layout_is_caught() {
     let wgsl: Vec<(&str, usize)> = fields.iter().map(|(n, o)| (n.as_str(), *o)).collect();
     assert!(rust_size != size || rust_fields != wgsl);
 }
+
+/// `load_node` and `load_triangle` in shaders/trace.wgsl read nodes and triangles as 16-byte
+/// words (x, y, z, w) and take the members from fixed places: a vec3 from a word's xyz, a u32
+/// from its w. These are the places they assume.
+#[test]
+fn word_loads_match_the_struct_layouts() {
+    let (module, _) = validate(&kernel_source()).unwrap();
+    let expect = |name: &str, want: &[(&str, usize)], words: usize| {
+        let (size, fields) = wgsl_layout(&module, name);
+        assert_eq!(size, 16 * words, "{name} is {size} bytes, the loader reads {words} words");
+        for (member, offset) in want {
+            let got = fields.iter().find(|(n, _)| n == member).map(|(_, o)| *o);
+            assert_eq!(got, Some(*offset), "{name}.{member}");
+        }
+    };
+    expect("BvhNode", &[("lo", 0), ("skip", 12), ("hi", 16), ("leaf", 28)], 2);
+    let tri = [("v0", 0), ("material", 12), ("v1", 16), ("casts_shadows", 28), ("v2", 32), ("normals", 44), ("ng", 48)];
+    expect("Triangle", &tri, 4);
+}

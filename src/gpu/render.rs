@@ -101,13 +101,13 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             uniform_entry::<GpuSettings>(0),
             storage_entry(1, true), // spheres
             storage_entry(2, true), // planes
-            storage_entry(3, true), // triangles
+            storage_entry(3, true), // triangle_words
             storage_entry(4, true), // tri_normals
             storage_entry(5, true), // materials
             storage_entry(6, true), // lights
             film,
             storage_entry(8, false), // counters
-            storage_entry(9, true),  // bvh
+            storage_entry(9, true),  // bvh_words
             uniform_entry::<GpuSmallScene>(10),
         ],
     })
