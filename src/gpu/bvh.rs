@@ -3,8 +3,13 @@
 //! planes stay in flat lists: book scenes have a handful of them, but tessellated cylinders and
 //! Sierpinski gaskets have hundreds to thousands of triangles.
 //!
-//! Median split of the centroids along the widest axis, leaves of at most `LEAF_SIZE`
-//! triangles: simple, O(n log n), and its depth is bounded by log2(n / LEAF_SIZE) + 1.
+//! Each node is split by the surface area heuristic (MacDonald and Booth 1990; binned as in
+//! Wald 2007, pbrt-v4 `BVHAggregate::buildRecursive`): of the planes between `SAH_BINS` bins of
+//! the centroids along each axis, the one that minimises `area(left) * count(left) +
+//! area(right) * count(right)`, proportional to the expected number of triangle tests below
+//! the node for rays that hit it. Leaves hold at most `LEAF_SIZE` triangles. Where the centroids coincide,
+//! and below level `SAH_LEVELS` (which bounds the depth), the split is the median along the
+//! widest axis instead (docs/lavapipe.md has what this saved).
 //!
 //! The kernel walks the tree without a stack (a "threaded" BVH, Smits 1998): nodes are stored in
 //! depth-first preorder, so a node's first child is the next node, and each node links to the
@@ -22,8 +27,12 @@ use glam::DVec3;
 use crate::scene::Triangle;
 
 pub const LEAF_SIZE: usize = 4;
-/// A bound on the tree's depth (the builder recurses that deep; the median split stays far below).
-pub const MAX_DEPTH: usize = 48;
+/// A bound on the tree's depth (the builder recurses that deep). SAH splits stop at level
+/// `SAH_LEVELS`; median splits below it add at most log2(n / LEAF_SIZE) + 1 levels, which stays
+/// under this for any triangle count a storage binding can hold.
+pub const MAX_DEPTH: usize = 64;
+const SAH_LEVELS: usize = 32;
+const SAH_BINS: usize = 16;
 
 /// `BvhNode` in shaders/types.wgsl, in depth-first preorder. `skip`: the index of the first node
 /// after this one's subtree (the node count at the end). `leaf`: 0 for interior nodes (whose
@@ -150,16 +159,22 @@ fn split(
         nodes[node].count = slice.len() as u32;
         return;
     }
-    let extent = chi - clo;
-    let axis = if extent.x >= extent.y && extent.x >= extent.z {
-        0
-    } else if extent.y >= extent.z {
-        1
-    } else {
-        2
+    let mid = match sah_split(slice, clo, chi).filter(|_| level < SAH_LEVELS) {
+        Some((axis, bin)) => partition(slice, |it| centroid_bin(it, axis, clo, chi) < bin),
+        None => {
+            let extent = chi - clo;
+            let axis = if extent.x >= extent.y && extent.x >= extent.z {
+                0
+            } else if extent.y >= extent.z {
+                1
+            } else {
+                2
+            };
+            let mid = slice.len() / 2;
+            slice.select_nth_unstable_by(mid, |a, b| a.centroid[axis].total_cmp(&b.centroid[axis]));
+            mid
+        }
     };
-    let mid = slice.len() / 2;
-    slice.select_nth_unstable_by(mid, |a, b| a.centroid[axis].total_cmp(&b.centroid[axis]));
     let left = nodes.len();
     nodes.push(BuildNode::default());
     nodes.push(BuildNode::default());
@@ -167,6 +182,69 @@ fn split(
     nodes[node].count = 0;
     split(items, start, start + mid, left, level + 1, nodes, depth);
     split(items, start + mid, end, left + 1, level + 1, nodes, depth);
+}
+
+/// The bin of `it`'s centroid along `axis`, of `SAH_BINS` equal bins spanning [clo, chi].
+fn centroid_bin(it: &Item, axis: usize, clo: DVec3, chi: DVec3) -> usize {
+    let extent = chi[axis] - clo[axis];
+    let b = ((it.centroid[axis] - clo[axis]) / extent * SAH_BINS as f64) as usize;
+    b.min(SAH_BINS - 1)
+}
+
+/// Half the surface area of a box (the factor of two cancels in every comparison).
+fn half_area(lo: DVec3, hi: DVec3) -> f64 {
+    let d = (hi - lo).max(DVec3::ZERO);
+    d.x * d.y + d.y * d.z + d.z * d.x
+}
+
+/// The cheapest binned split `(axis, first bin of the right side)`, or None where every
+/// centroid falls in one bin on every axis.
+fn sah_split(slice: &[Item], clo: DVec3, chi: DVec3) -> Option<(usize, usize)> {
+    let empty = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY), 0usize);
+    let mut best: Option<(f64, usize, usize)> = None;
+    for axis in 0..3 {
+        if chi[axis] <= clo[axis] {
+            continue;
+        }
+        let mut bins = [empty; SAH_BINS];
+        for it in slice {
+            let b = &mut bins[centroid_bin(it, axis, clo, chi)];
+            *b = (b.0.min(it.lo), b.1.max(it.hi), b.2 + 1);
+        }
+        // Right-to-left sweep: cost of the right side for each split, then left-to-right.
+        let mut right = [(0.0, 0usize); SAH_BINS];
+        let mut acc = empty;
+        for b in (1..SAH_BINS).rev() {
+            acc = (acc.0.min(bins[b].0), acc.1.max(bins[b].1), acc.2 + bins[b].2);
+            right[b] = (half_area(acc.0, acc.1) * acc.2 as f64, acc.2);
+        }
+        let mut acc = empty;
+        for b in 1..SAH_BINS {
+            let l = bins[b - 1];
+            acc = (acc.0.min(l.0), acc.1.max(l.1), acc.2 + l.2);
+            // Both sides must hold a triangle.
+            if acc.2 == 0 || right[b].1 == 0 {
+                continue;
+            }
+            let cost = half_area(acc.0, acc.1) * acc.2 as f64 + right[b].0;
+            if best.is_none_or(|(c, _, _)| cost < c) {
+                best = Some((cost, axis, b));
+            }
+        }
+    }
+    best.map(|(_, axis, bin)| (axis, bin))
+}
+
+/// Moves the items for which `left` holds to the front; returns how many there are.
+fn partition(slice: &mut [Item], left: impl Fn(&Item) -> bool) -> usize {
+    let mut mid = 0;
+    for i in 0..slice.len() {
+        if left(&slice[i]) {
+            slice.swap(i, mid);
+            mid += 1;
+        }
+    }
+    mid
 }
 
 #[cfg(test)]
@@ -191,9 +269,17 @@ mod tests {
             let p = [rnd(), rnd(), rnd()];
             tris.push(tri(p, [p[0] + rnd() * 0.01, p[1], p[2]], [p[0], p[1] + rnd() * 0.01, p[2] + 0.3]));
         }
-        let origin = DVec3::new(1e5, -3.0, 7.0);
-        let bvh = build(&tris, origin);
-        assert!(bvh.depth <= MAX_DEPTH);
+        check_tree(&tris, DVec3::new(1e5, -3.0, 7.0));
+    }
+
+    /// Builds the tree and walks every node as the kernel would if every box were hit
+    /// (interior: next node; leaf: its skip link), keeping the path of open ancestors: a node is
+    /// inside every ancestor whose skip link lies beyond it. Checks each leaf's triangles lie
+    /// inside every box on the way down, that every triangle is in exactly one leaf, that the
+    /// walk ends exactly at the node count, and the depth bound.
+    fn check_tree(tris: &[Triangle], origin: DVec3) -> Bvh {
+        let bvh = build(tris, origin);
+        assert!(bvh.depth <= MAX_DEPTH, "depth {}", bvh.depth);
         let mut seen = vec![0; tris.len()];
         // Walk every node as the kernel would if every box were hit (interior: next node; leaf:
         // its skip link), keeping the path of open ancestors: a node is inside every ancestor
@@ -229,6 +315,35 @@ mod tests {
         }
         assert_eq!(n, bvh.nodes.len());
         assert!(seen.iter().all(|&c| c == 1));
+        bvh
+    }
+
+    fn tiny_tri_at(p: [f64; 3]) -> Triangle {
+        tri(p, [p[0] + 0.01, p[1], p[2]], [p[0], p[1] + 0.01, p[2]])
+    }
+
+    /// A dense cluster and three outliers far along x: the median split would cut the cluster in
+    /// two and give both halves the outliers' huge box; the area heuristic splits off the
+    /// outliers instead.
+    #[test]
+    fn area_heuristic_splits_off_outliers() {
+        let mut tris: Vec<Triangle> = (0..100).map(|i| tiny_tri_at([i as f64 * 0.02, 0.0, 0.0])).collect();
+        tris.extend((0..3).map(|i| tiny_tri_at([1000.0 + i as f64, 0.0, 0.0])));
+        let bvh = check_tree(&tris, DVec3::ZERO);
+        // The root's second child starts where the first child's subtree ends.
+        let second = bvh.nodes[1].skip as usize;
+        let count =
+            |from: usize, to: usize| -> u32 { bvh.nodes[from..to].iter().map(|n| n.triangles().len() as u32).sum() };
+        assert_eq!((count(1, second), count(second, bvh.nodes.len())), (100, 3));
+    }
+
+    /// Centroids at powers of two make the area heuristic peel off a few triangles per level
+    /// (depth 205 here without the median fallback below `SAH_LEVELS`). The f32 bounds of the
+    /// far ones overflow to infinity, which still contains them.
+    #[test]
+    fn depth_stays_bounded_for_geometric_spacing() {
+        let tris: Vec<Triangle> = (0..1000).map(|i| tiny_tri_at([2f64.powi(i), 0.0, 0.0])).collect();
+        check_tree(&tris, DVec3::ZERO);
     }
 
     #[test]
