@@ -36,7 +36,12 @@ override LIGHT_COUNT: u32 = DYNAMIC;
 @group(0) @binding(4) var<storage, read> tri_normals: array<TriNormals>;
 @group(0) @binding(5) var<storage, read> materials: array<Material>;
 @group(0) @binding(6) var<storage, read> lights: array<Light>;
-@group(0) @binding(7) var film: texture_storage_2d<rgba32float, write>;
+// The film: the rows of this tile's band of the image (src/gpu/render.rs binds the band),
+// each `settings.film_row` texels long, padded to 256 bytes as a readback copy needs. A storage
+// buffer rather than a storage texture, because lavapipe's textureStore cost a quarter of a
+// four-orbs frame: 512x512, 1 spp, best of 5 in two interleaved rounds, 8.2 and 11.1 ms with
+// the texture, 6.1 and 6.4 ms with the buffer.
+@group(0) @binding(7) var<storage, read_write> film: array<vec4<f32>>;
 @group(0) @binding(8) var<storage, read_write> counters: array<atomic<u32>>;
 @group(0) @binding(9) var<storage, read> bvh_words: array<vec4<u32>>;      // BvhNode, see load_node
 @group(0) @binding(10) var<uniform> small: SmallScene;
@@ -483,7 +488,7 @@ fn render_pixel(px: u32, py: u32, counts: ptr<function, Counts>) {
             break;
         }
     }
-    textureStore(film, vec2<u32>(px, py), vec4<f32>(sum / f32(samples), 1.0));
+    film[(py - settings.tile_y) * settings.film_row + px] = vec4<f32>(sum / f32(samples), 1.0);
 }
 
 // Workgroup shape, set by the host (src/gpu/shader.rs `workgroup`) so it can be tuned per adapter.

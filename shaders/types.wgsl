@@ -26,7 +26,7 @@ struct Settings {              // GpuSettings
     tile_x: u32,               // this dispatch's tile origin in pixels
     tile_y: u32,
     tile_index: u32,           // which slot of `counters` this tile adds to
-    _pad0: u32,
+    film_row: u32,             // texels per film row, padded to 256 bytes
     _pad1: u32,
     _pad2: u32,
 }

@@ -35,7 +35,7 @@ fn rust_structs_match_wgsl_layouts() {
             "Settings",
             fields!(GpuSettings: cam_u, pixel_size, cam_v, view_distance, cam_w, projection, background,
             max_depth, width, height, samples, sampler, grid_m, grid_n, num_spheres, num_planes, num_triangles,
-            num_lights, tile_x, tile_y, tile_index, _pad0, _pad1, _pad2),
+            num_lights, tile_x, tile_y, tile_index, film_row, _pad1, _pad2),
         ),
         ("Sphere", fields!(GpuSphere: center, radius, material, casts_shadows, _pad0, _pad1)),
         ("Plane", fields!(GpuPlane: point, material, normal, casts_shadows)),

@@ -185,6 +185,35 @@ fn cpu_and_gpu_adapter_kernels_render_the_same_image() {
     }
 }
 
+/// Tiles and film bands change nothing: a render cut into many small tiles (each dispatch binding
+/// its own band of film rows, partial tiles at the right and bottom) equals the one-tile render
+/// bit for bit. Negative control: the same comparison tells a depth-0 render from the full one.
+#[test]
+fn tiled_renders_match_the_one_tile_render() {
+    let Some(ctx) = common::gpu_context() else { return };
+    let mut tiny_tiles = GpuContext::new().unwrap();
+    tiny_tiles.samples_per_tile = 64;
+    let bits = |r: &whitted::gpu::GpuRender| r.film.pixels.iter().map(|p| p.map(f32::to_bits)).collect::<Vec<_>>();
+    for name in ["four_orbs.toml", "sierpinski.toml"] {
+        let mut s = scene::load_file(&Path::new("scenes").join(name)).unwrap();
+        s.resize(67, 45);
+        s.render.samples = 2;
+        let tiled = tiny_tiles.render(&s, &mut |_, _| {}).unwrap();
+        let whole = ctx.render(&s, &mut |_, _| {}).unwrap();
+        assert!(tiled.tiles >= 4 && whole.tiles == 1, "{name}: {} and {} tiles", tiled.tiles, whole.tiles);
+        assert!(bits(&tiled) == bits(&whole), "{name}: the tiled render differs");
+        assert_eq!(tiled.counts, whole.counts, "{name}");
+        let mut shallow = s.clone();
+        shallow.render.max_depth = 0;
+        let c = ctx.render(&shallow, &mut |_, _| {}).unwrap();
+        assert!(
+            bits(&c) != bits(&whole),
+            "{name}: the comparison cannot tell depth 0 from depth {}",
+            s.render.max_depth
+        );
+    }
+}
+
 /// Two scenes whose baked-in counts have the same values under different names (3 spheres and
 /// 20 planes; 20 spheres and 3 planes) get different kernels from one context's pipeline cache:
 /// the second renders as it does on a fresh context.

@@ -43,6 +43,8 @@ pub struct GpuContext {
     /// on CPU adapters only, where uniform loads inside control flow are per lane. On a GPU
     /// those loads are cheap and the copies would only add register pressure.
     pub register_copies: bool,
+    /// Primary samples per tile dispatch the tile size aims at (`render::tile_side`).
+    pub samples_per_tile: u64,
     pub(crate) pipelines: super::render::PipelineCache,
 }
 
@@ -109,6 +111,7 @@ impl GpuContext {
             timestamps,
             rows_per_invocation,
             register_copies,
+            samples_per_tile: super::render::SAMPLES_PER_TILE,
             pipelines: Default::default(),
         })
     }

@@ -43,7 +43,8 @@ pub struct GpuSettings {
     pub tile_x: u32,
     pub tile_y: u32,
     pub tile_index: u32,
-    pub _pad0: u32,
+    /// Texels per row of the film buffer: the width, padded to 256 bytes (16 texels).
+    pub film_row: u32,
     pub _pad1: u32,
     pub _pad2: u32,
 }
@@ -202,7 +203,7 @@ pub fn pack(scene: &Scene) -> Packed {
         tile_x: 0,
         tile_y: 0,
         tile_index: 0,
-        _pad0: 0,
+        film_row: (r.width as u64 * 16).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64) as u32 / 16,
         _pad1: 0,
         _pad2: 0,
     };

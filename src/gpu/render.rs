@@ -2,8 +2,12 @@
 //!
 //! The image is rendered in tiles, one submit each, waited on in turn: no single dispatch runs
 //! long enough for a real GPU's watchdog to reset it, and the caller can show progress. The film
-//! is an `rgba32float` storage texture read back once at the end through a buffer whose rows are
-//! padded to `COPY_BYTES_PER_ROW_ALIGNMENT` (256 bytes) and unpadded row by row here.
+//! is a storage buffer of RGBA f32 texels in image rows padded to `COPY_BYTES_PER_ROW_ALIGNMENT`
+//! (256 bytes), the layout a texture readback has; each tile's dispatch binds the band of rows it
+//! writes, so no binding exceeds the storage binding limit however large the image. It is copied
+//! to a mappable buffer once at the end and unpadded row by row here. (It was a storage texture
+//! until lavapipe's `textureStore` proved to cost a quarter of a simple frame; see
+//! shaders/trace.wgsl.)
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
@@ -22,7 +26,8 @@ use crate::stats::RayCounts;
 const COUNTER_STRIDE: u64 = 8;
 /// Primary samples per dispatch the tile size aims at: small enough that a dispatch finishes in
 /// well under a second on a real GPU even at depth 12, large enough to amortise a submit.
-const SAMPLES_PER_TILE: u64 = 1 << 20;
+/// (The default of `GpuContext::samples_per_tile`.)
+pub const SAMPLES_PER_TILE: u64 = 1 << 20;
 
 /// Which kernel to run: the general one (every feature compiled in) or the one specialised to
 /// the scene's `Features`. Both must render the same image bit for bit.
@@ -85,27 +90,17 @@ fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
 
 /// The bind group layout of `shaders/trace.wgsl`, binding by binding.
 fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
-    let film = wgpu::BindGroupLayoutEntry {
-        binding: 7,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::StorageTexture {
-            access: wgpu::StorageTextureAccess::WriteOnly,
-            format: wgpu::TextureFormat::Rgba32Float,
-            view_dimension: wgpu::TextureViewDimension::D2,
-        },
-        count: None,
-    };
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("whitted.trace"),
         entries: &[
             uniform_entry::<GpuSettings>(0),
-            storage_entry(1, true), // spheres
-            storage_entry(2, true), // planes
-            storage_entry(3, true), // triangle_words
-            storage_entry(4, true), // tri_normals
-            storage_entry(5, true), // materials
-            storage_entry(6, true), // lights
-            film,
+            storage_entry(1, true),  // spheres
+            storage_entry(2, true),  // planes
+            storage_entry(3, true),  // triangle_words
+            storage_entry(4, true),  // tri_normals
+            storage_entry(5, true),  // materials
+            storage_entry(6, true),  // lights
+            storage_entry(7, false), // film (one tile's band of rows)
             storage_entry(8, false), // counters
             storage_entry(9, true),  // bvh_words
             uniform_entry::<GpuSmallScene>(10),
@@ -153,15 +148,19 @@ impl GpuContext {
         self.render_with(scene, Kernel::Specialised, progress)
     }
 
-    /// The side of a square tile for `samples` per pixel, a multiple of the pixels a workgroup
-    /// covers in each direction.
-    pub fn tile_side(&self, samples: u32) -> u32 {
+    /// The side of a square tile for `samples` per pixel in an image `width` wide, a multiple of
+    /// the pixels a workgroup covers in each direction, and small enough that a band of that
+    /// many film rows fits one storage binding (when a band of the smallest tile does:
+    /// `check_limits` says so otherwise).
+    pub fn tile_side(&self, samples: u32, width: u32) -> u32 {
         let (wx, wy) = shader::workgroup();
         let (wx, wy) = (wx, wy * self.rows_per_invocation);
+        let step = wx.max(wy);
         let per_pixel = samples.max(1) as u64;
-        let side = ((SAMPLES_PER_TILE / per_pixel) as f64).sqrt() as u32;
+        let side = ((self.samples_per_tile / per_pixel) as f64).sqrt() as u32;
         let max_side = self.limits.max_compute_workgroups_per_dimension.saturating_mul(wx.min(wy));
-        (side / wx.max(wy) * wx.max(wy)).clamp(wx.max(wy), max_side.max(wx.max(wy)))
+        let band_rows = (self.limits.max_storage_buffer_binding_size / padded_row_bytes(width)).min(u32::MAX as u64);
+        (side / step * step).min(band_rows as u32 / step * step).clamp(step, max_side.max(step))
     }
 
     /// Checks that the scene fits this adapter's limits, naming the first one it exceeds.
@@ -175,10 +174,11 @@ impl GpuContext {
                 Ok(())
             }
         };
+        let side = self.tile_side(s.samples, s.width) as u64;
         too_small(
-            "the image side (max_texture_dimension_2d)",
-            s.width.max(s.height) as u64,
-            l.max_texture_dimension_2d as u64,
+            "one tile's band of film rows (max_storage_buffer_binding_size)",
+            side.min(s.height as u64) * padded_row_bytes(s.width),
+            l.max_storage_buffer_binding_size,
         )?;
         let buffers = [
             ("the sphere buffer (max_storage_buffer_binding_size)", size_of_val(&packed.spheres[..]) as u64),
@@ -193,8 +193,8 @@ impl GpuContext {
         for (what, size) in buffers {
             too_small(what, size, l.max_storage_buffer_binding_size)?;
         }
-        let readback = padded_row_bytes(s.width) * s.height as u64;
-        too_small("the film readback buffer (max_buffer_size)", readback, l.max_buffer_size)
+        let film = padded_row_bytes(s.width) * s.height as u64;
+        too_small("the film buffer (max_buffer_size)", film, l.max_buffer_size)
     }
 
     pub fn render_with(
@@ -219,7 +219,7 @@ impl GpuContext {
             self.register_copies,
         );
         let (width, height) = (scene.render.width, scene.render.height);
-        let side = self.tile_side(scene.render.samples);
+        let side = self.tile_side(scene.render.samples, width);
         let (tiles_x, tiles_y) = (width.div_ceil(side), height.div_ceil(side));
         let tiles = tiles_x * tiles_y;
         self.check_limits(&packed, tiles as u64)?;
@@ -260,34 +260,40 @@ impl GpuContext {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
-        let film = device.create_texture(&wgpu::TextureDescriptor {
+        let row_bytes = padded_row_bytes(width);
+        let film = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("film"),
-            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba32Float,
-            usage: wgpu::TextureUsages::STORAGE_BINDING | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
+            size: row_bytes * height as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
         });
-        let film_view = film.create_view(&Default::default());
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("whitted.trace"),
-            layout: &pipeline.layout,
-            entries: &[
-                buf(&settings_buf, 0),
-                buf(&spheres, 1),
-                buf(&planes, 2),
-                buf(&triangles, 3),
-                buf(&tri_normals, 4),
-                buf(&materials, 5),
-                buf(&lights, 6),
-                wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::TextureView(&film_view) },
-                buf(&counters, 8),
-                buf(&bvh, 9),
-                buf(&small, 10),
-            ],
-        });
+        // One bind group per band of tile rows: the film binding starts at the band's first
+        // row (row starts are 256-byte aligned, which every adapter accepts as a storage
+        // binding offset) and holds its rows.
+        let band_bind_group = |y0: u32, rows: u32| {
+            let band = wgpu::BufferBinding {
+                buffer: &film,
+                offset: y0 as u64 * row_bytes,
+                size: wgpu::BufferSize::new(rows as u64 * row_bytes),
+            };
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("whitted.trace"),
+                layout: &pipeline.layout,
+                entries: &[
+                    buf(&settings_buf, 0),
+                    buf(&spheres, 1),
+                    buf(&planes, 2),
+                    buf(&triangles, 3),
+                    buf(&tri_normals, 4),
+                    buf(&materials, 5),
+                    buf(&lights, 6),
+                    wgpu::BindGroupEntry { binding: 7, resource: wgpu::BindingResource::Buffer(band) },
+                    buf(&counters, 8),
+                    buf(&bvh, 9),
+                    buf(&small, 10),
+                ],
+            })
+        };
 
         // Timestamps: one pair per tile, each resolved to its own 256-byte-aligned slot.
         let timing = self.timestamps.then(|| {
@@ -307,6 +313,8 @@ impl GpuContext {
 
         let (wx, wy) = shader::workgroup();
         for ty in 0..tiles_y {
+            let y0 = ty * side;
+            let bind_group = band_bind_group(y0, side.min(height - y0));
             for tx in 0..tiles_x {
                 let index = ty * tiles_x + tx;
                 let (x0, y0) = (tx * side, ty * side);
@@ -341,7 +349,6 @@ impl GpuContext {
         }
 
         // Readback: the film with rows padded to 256 bytes, the counters, the timestamps.
-        let row_bytes = padded_row_bytes(width);
         let readback = |label, size| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -354,23 +361,7 @@ impl GpuContext {
         let counters_read = readback("counters readback", counters_size);
         let timing_read = timing.as_ref().map(|(_, r)| (r, readback("timestamp readback", r.size())));
         let mut encoder = device.create_command_encoder(&Default::default());
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &film,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &film_read,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(row_bytes as u32),
-                    rows_per_image: Some(height),
-                },
-            },
-            wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
-        );
+        encoder.copy_buffer_to_buffer(&film, 0, &film_read, 0, film.size());
         encoder.copy_buffer_to_buffer(&counters, 0, &counters_read, 0, counters_size);
         if let Some((src, dst)) = &timing_read {
             encoder.copy_buffer_to_buffer(src, 0, dst, 0, src.size());
@@ -445,7 +436,8 @@ fn buf(b: &wgpu::Buffer, binding: u32) -> wgpu::BindGroupEntry<'_> {
     wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() }
 }
 
-/// Bytes per row of the film readback: 16 bytes per texel, padded to 256.
+/// Bytes per row of the film and its readback: 16 bytes per texel, padded to 256
+/// (`Settings.film_row` texels).
 fn padded_row_bytes(width: u32) -> u64 {
     let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64;
     (width as u64 * 16).div_ceil(align) * align
