@@ -56,20 +56,22 @@ pub fn run(
     for path in scenes {
         let s = bench_scene(path, size)?;
         ctx.render(&s, &mut |_, _| {})?; // warm-up: pipeline build and shader JIT
-        let mut gpu = Vec::new();
-        let mut wall = Vec::new();
+        let _ = crate::cpu::render(&s); // warm-up: rayon's thread pool
+        // GPU and CPU runs alternate, so that a slow spell of a shared machine slows both.
+        let (mut gpu, mut wall, mut cpu) = (Vec::new(), Vec::new(), Vec::new());
         let mut counts = Default::default();
-        for _ in 0..runs.max(1) {
-            let r = ctx.render(&s, &mut |_, _| {})?;
-            gpu.push(r.gpu_ms.unwrap_or(r.wall_ms));
-            wall.push(r.wall_ms);
-            counts = r.counts;
-        }
-        let mut cpu = Vec::new();
-        for _ in 0..cpu_runs.max(1) {
-            let t = Instant::now();
-            let _ = crate::cpu::render(&s);
-            cpu.push(t.elapsed().as_secs_f64() * 1e3);
+        for i in 0..runs.max(cpu_runs).max(1) {
+            if i < runs.max(1) {
+                let r = ctx.render(&s, &mut |_, _| {})?;
+                gpu.push(r.gpu_ms.unwrap_or(r.wall_ms));
+                wall.push(r.wall_ms);
+                counts = r.counts;
+            }
+            if i < cpu_runs.max(1) {
+                let t = Instant::now();
+                let _ = crate::cpu::render(&s);
+                cpu.push(t.elapsed().as_secs_f64() * 1e3);
+            }
         }
         let (gpu_ms, cpu_ms) = (median(gpu), median(cpu));
         let c: crate::stats::RayCounts = counts;

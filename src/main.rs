@@ -59,10 +59,12 @@ enum Command {
         /// Image height; the width follows each scene's aspect ratio.
         #[arg(long, default_value_t = 512)]
         size: u32,
-        /// Timed GPU runs per scene (after one warm-up); the median is reported.
+        /// Timed GPU runs per scene (after one warm-up, alternating with the CPU runs); the
+        /// median is reported.
         #[arg(long, default_value_t = 7)]
         runs: usize,
-        /// Timed CPU reference runs per scene.
+        /// Timed CPU reference runs per scene (after one warm-up, alternating with the GPU runs);
+        /// the median is reported.
         #[arg(long, default_value_t = 3)]
         cpu_runs: usize,
         /// Print the rows as JSON instead of a markdown table.
