@@ -58,9 +58,9 @@ var<private> settings: Settings;
 
 // Small scenes (src/gpu/pack.rs `fits_small`) also come as one uniform buffer, and the host sets
 // SMALL_SCENE for them. When every count is also baked in (SPHERE_COUNT and the rest, at most
-// UNROLL_LIMIT each), the kernel copies the scene into private arrays at its top, the loops over
-// them unroll, and every access has a constant index: the data stay in registers, with no
-// per-lane loads at all. The data are the same either way, so the image is too (tests/parity.rs
+// UNROLL_LIMIT each), the kernel copies the scene into private arrays at its top and reads them
+// at constant indices only (registers.wgsl): the data stay in registers, with no per-lane loads
+// at all. The data are the same either way, so the image is too (tests/parity.rs
 // checks it bit for bit against the general kernel, which reads storage).
 override SMALL_SCENE: bool = false;
 // Set on CPU adapters only (src/gpu/context.rs `register_copies`): a GPU reads uniforms cheaply
@@ -128,7 +128,7 @@ const KIND_TRIANGLE: u32 = 3u;
 struct Closest {
     t: f32,
     kind: u32,
-    index: u32,                // BVH triangles: index into `triangles`
+    index: u32,                // BVH triangles: index into `triangle_words` (load_triangle)
     sphere: Sphere,
     plane: Plane,
     tri: Triangle,             // with TRIS_IN_REGISTERS only

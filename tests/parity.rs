@@ -150,6 +150,20 @@ fn specialised_kernels_match_the_general_kernel_bit_for_bit() {
     }
 }
 
+/// A render's pixels as bits, for exact comparisons.
+fn bits(r: &whitted::gpu::GpuRender) -> Vec<[u32; 3]> {
+    r.film.pixels.iter().map(|p| p.map(f32::to_bits)).collect()
+}
+
+/// Negative control for the bit-for-bit comparisons: `s` rendered at depth 0 differs from
+/// `full`, its render at the scene's depth, so a comparison that passed was able to fail.
+fn assert_depth_zero_differs(ctx: &GpuContext, s: &Scene, full: &[[u32; 3]], name: &str) {
+    let mut shallow = s.clone();
+    shallow.render.max_depth = 0;
+    let c = ctx.render(&shallow, &mut |_, _| {}).unwrap();
+    assert!(bits(&c) != full, "{name}: the comparison cannot tell depth 0 from depth {}", s.render.max_depth);
+}
+
 /// The CPU-adapter kernel (four image rows per invocation, the scene copied into registers)
 /// renders what the GPU-adapter kernel (one row, uniform reads) does, bit for bit, at a size that
 /// leaves partial workgroups and partial row groups on both axes, with one and four samples. The
@@ -163,7 +177,6 @@ fn cpu_and_gpu_adapter_kernels_render_the_same_image() {
     let mut several = GpuContext::new().unwrap();
     several.rows_per_invocation = 4;
     several.register_copies = true;
-    let bits = |r: &whitted::gpu::GpuRender| r.film.pixels.iter().map(|p| p.map(f32::to_bits)).collect::<Vec<_>>();
     for name in ["four_orbs.toml", "hall_of_mirrors.toml", "sierpinski.toml"] {
         for samples in [1, 4] {
             let mut s = scene::load_file(&Path::new("scenes").join(name)).unwrap();
@@ -173,14 +186,7 @@ fn cpu_and_gpu_adapter_kernels_render_the_same_image() {
             let b = single.render(&s, &mut |_, _| {}).unwrap();
             assert!(bits(&a) == bits(&b), "{name}, {samples} spp: the CPU- and GPU-adapter kernels differ");
             assert_eq!(a.counts, b.counts, "{name}, {samples} spp");
-            let mut shallow = s.clone();
-            shallow.render.max_depth = 0;
-            let c = ctx.render(&shallow, &mut |_, _| {}).unwrap();
-            assert!(
-                bits(&a) != bits(&c),
-                "{name}: the comparison cannot tell depth 0 from depth {}",
-                s.render.max_depth
-            );
+            assert_depth_zero_differs(ctx, &s, &bits(&a), name);
         }
     }
 }
@@ -193,7 +199,6 @@ fn tiled_renders_match_the_one_tile_render() {
     let Some(ctx) = common::gpu_context() else { return };
     let mut tiny_tiles = GpuContext::new().unwrap();
     tiny_tiles.samples_per_tile = 64;
-    let bits = |r: &whitted::gpu::GpuRender| r.film.pixels.iter().map(|p| p.map(f32::to_bits)).collect::<Vec<_>>();
     for name in ["four_orbs.toml", "sierpinski.toml"] {
         let mut s = scene::load_file(&Path::new("scenes").join(name)).unwrap();
         s.resize(67, 45);
@@ -203,14 +208,7 @@ fn tiled_renders_match_the_one_tile_render() {
         assert!(tiled.tiles >= 4 && whole.tiles == 1, "{name}: {} and {} tiles", tiled.tiles, whole.tiles);
         assert!(bits(&tiled) == bits(&whole), "{name}: the tiled render differs");
         assert_eq!(tiled.counts, whole.counts, "{name}");
-        let mut shallow = s.clone();
-        shallow.render.max_depth = 0;
-        let c = ctx.render(&shallow, &mut |_, _| {}).unwrap();
-        assert!(
-            bits(&c) != bits(&whole),
-            "{name}: the comparison cannot tell depth 0 from depth {}",
-            s.render.max_depth
-        );
+        assert_depth_zero_differs(ctx, &s, &bits(&whole), name);
     }
 }
 
@@ -242,7 +240,6 @@ fn pipeline_cache_keeps_kernels_with_equal_counts_apart() {
     shared.render(&a, &mut |_, _| {}).unwrap();
     let after_a = shared.render(&b, &mut |_, _| {}).unwrap();
     let fresh = GpuContext::new().unwrap().render(&b, &mut |_, _| {}).unwrap();
-    let bits = |r: &whitted::gpu::GpuRender| r.film.pixels.iter().map(|p| p.map(f32::to_bits)).collect::<Vec<_>>();
     assert!(bits(&after_a) == bits(&fresh), "the second scene reused the first one's kernel");
     // Negative control: the two scenes' images differ, so a reused kernel would show.
     let a_alone = GpuContext::new().unwrap().render(&a, &mut |_, _| {}).unwrap();

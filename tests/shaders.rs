@@ -124,9 +124,15 @@ fn fan_slots(source: &str) -> std::collections::BTreeMap<String, Vec<u32>> {
 fn written_out_loops_visit_every_register_slot() {
     let check = |source: &str| -> Result<(), String> {
         let slots = fan_slots(source);
-        let helpers = ["reg_copy_k", "reg_sphere_closest_k", "reg_plane_closest_k", "reg_triangle_closest_k"]
-            .into_iter()
-            .chain(["reg_occludes_k", "reg_light_k", "reg_material_k"]);
+        let helpers = [
+            "reg_copy_k",
+            "reg_sphere_closest_k",
+            "reg_plane_closest_k",
+            "reg_triangle_closest_k",
+            "reg_occludes_k",
+            "reg_light_k",
+            "reg_material_k",
+        ];
         for helper in helpers {
             let first = if helper == "reg_material_k" { 1 } else { 0 };
             let want: Vec<u32> = (first..shader::UNROLL_LIMIT).collect();

@@ -143,6 +143,13 @@ pub struct GpuSmallScene {
     pub triangles: [GpuTriangle; SMALL_TRIANGLES],
 }
 
+/// Bytes per row of the film and its readback: 16 bytes per texel, padded to 256
+/// (`COPY_BYTES_PER_ROW_ALIGNMENT`); `GpuSettings::film_row` is this in texels.
+pub fn padded_row_bytes(width: u32) -> u64 {
+    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64;
+    (width as u64 * 16).div_ceil(align) * align
+}
+
 /// `NO_NORMALS` in shaders/types.wgsl.
 pub const NO_NORMALS: u32 = u32::MAX;
 
@@ -203,7 +210,7 @@ pub fn pack(scene: &Scene) -> Packed {
         tile_x: 0,
         tile_y: 0,
         tile_index: 0,
-        film_row: (r.width as u64 * 16).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64) as u32 / 16,
+        film_row: (padded_row_bytes(r.width) / 16) as u32,
         _pad1: 0,
         _pad2: 0,
     };

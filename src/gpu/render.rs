@@ -16,7 +16,7 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 use super::context::{GpuContext, GpuError};
-use super::pack::{GpuSettings, GpuSmallScene, Packed, pack};
+use super::pack::{GpuSettings, GpuSmallScene, Packed, pack, padded_row_bytes};
 use super::shader;
 use crate::film::Film;
 use crate::scene::{Features, Scene};
@@ -317,7 +317,7 @@ impl GpuContext {
             let bind_group = band_bind_group(y0, side.min(height - y0));
             for tx in 0..tiles_x {
                 let index = ty * tiles_x + tx;
-                let (x0, y0) = (tx * side, ty * side);
+                let x0 = tx * side;
                 let (w, h) = (side.min(width - x0), side.min(height - y0));
                 let mut s = packed.settings;
                 s.tile_x = x0;
@@ -434,11 +434,4 @@ impl GpuContext {
 
 fn buf(b: &wgpu::Buffer, binding: u32) -> wgpu::BindGroupEntry<'_> {
     wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() }
-}
-
-/// Bytes per row of the film and its readback: 16 bytes per texel, padded to 256
-/// (`Settings.film_row` texels).
-fn padded_row_bytes(width: u32) -> u64 {
-    let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as u64;
-    (width as u64 * 16).div_ceil(align) * align
 }

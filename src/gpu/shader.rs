@@ -57,11 +57,12 @@ pub fn kernel_source() -> String {
 /// `shaders/trace.wgsl`). `None` gives the general kernel (every override at its default).
 ///
 /// The ray-offset strategy is a setting rather than a feature, so both kernels take it.
-/// `counts` (spheres, planes, lights, materials, packed triangles) fixes the loop trip counts of a specialised
-/// kernel when each is at most `UNROLL_LIMIT` (triangles go through the BVH instead); `small`
-/// selects the uniform copy of a scene that fits `pack::GpuSmallScene`. With `register_copies`
-/// (CPU adapters), a small scene whose counts are all baked in is copied into registers
-/// (`IN_REGISTERS` in shaders/trace.wgsl).
+/// `counts` (spheres, planes, lights, materials, packed triangles) fixes the loop trip counts of
+/// a specialised kernel when each is at most `UNROLL_LIMIT`; `small` selects the uniform copy of
+/// a scene that fits `pack::GpuSmallScene`. With `register_copies` (CPU adapters), a small scene
+/// whose counts are all baked in is copied into registers, its triangles too when there are at
+/// most `UNROLL_LIMIT` (`IN_REGISTERS`, `TRIS_IN_REGISTERS` in shaders/registers.wgsl); more
+/// triangles go through the BVH.
 pub fn constants(
     features: Option<&Features>,
     offset: RayOffset,
@@ -100,7 +101,7 @@ pub fn constants(
 
 /// The largest primitive, light or material count a specialised kernel bakes in (and so
 /// unrolls); also the capacity of the kernel's private copies (`UNROLL_LIMIT` in
-/// shaders/trace.wgsl). Larger scenes loop over the count in `Settings`, as the general kernel
+/// shaders/registers.wgsl). Larger scenes loop over the count in `Settings`, as the general kernel
 /// always does.
 pub const UNROLL_LIMIT: u32 = 16;
 
