@@ -1,6 +1,8 @@
 // Robust ray/primitive intersection in f32: the twin of src/cpu/intersect.rs (same algorithms;
 // see there for references and reasoning). Functions return t, or -1 for a miss, so the closest-hit
-// loop stays small; `hit_record` then rebuilds the full record for the one primitive that won.
+// loop stays small; `hit_record` (scene.wgsl) then rebuilds the full record for the one primitive
+// that won. The closest-hit and shadow queries over the whole scene are in scene.wgsl.
+// Needs: pack.wgsl, camera.wgsl.
 
 // The farthest hit any ray accepts: large and finite, since WGSL may assume finite math.
 // 1e18 rather than the CPU twin's 1e30: the triangle and plane tests compare t_scaled with
@@ -18,11 +20,6 @@ override BOOK_EPSILON: bool = false;
 const BOOK_EPSILON_SPHERE: f32 = 1e-3;
 const BOOK_EPSILON_PLANE: f32 = 1e-3;
 const BOOK_EPSILON_TRIANGLE: f32 = 1e-4;
-
-struct Ray {
-    o: vec3<f32>,
-    d: vec3<f32>,   // unit length
-}
 
 struct Hit {
     t: f32,

@@ -1,8 +1,9 @@
 // The small-scene register path (CPU adapters): the scene copied into private arrays once, at the
 // kernel's top, and every access to those arrays at a constant index, so that the data stay in
-// registers. Used by trace.wgsl where IN_REGISTERS (and TRIS_IN_REGISTERS) hold; the general
-// path there reads the same data from buffers, and tests/parity.rs holds the two to the same
-// image bit for bit.
+// registers. No CPU twin: it is the GPU's way of reading the same data. Used by scene.wgsl and
+// shade.wgsl where IN_REGISTERS (and TRIS_IN_REGISTERS) hold; the general path there reads the
+// same data from buffers, and tests/parity.rs holds the two to the same image bit for bit.
+// Needs: pack.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl, shade.wgsl.
 //
 // Why each loop over the copies is written out below, sixteen calls at constant indices, rather
 // than left to the compiler: lavapipe (Mesa 22.3) keeps a private array in registers only when
@@ -60,7 +61,7 @@ fn reg_copy_scene() {
 }
 
 // ---- closest hit: spheres, then planes, then triangles, each in index order, as the general
-// loops in trace.wgsl `closest_hit` go (the order decides exact ties) ----
+// loops in scene.wgsl `closest_hit` go (the order decides exact ties) ----
 
 fn reg_sphere_closest_k(k: u32, ray: Ray, best: ptr<function, Closest>) {
     if k < SPHERE_COUNT {
@@ -144,7 +145,7 @@ fn reg_occluded(ray: Ray, t_max: f32) -> bool {
     return hit;
 }
 
-// ---- direct lighting: lights in index order, as trace.wgsl `direct` adds them ----
+// ---- direct lighting: lights in index order, as shade.wgsl `direct` adds them ----
 
 fn reg_light_k(k: u32, s: Surface, l: ptr<function, vec3<f32>>, counts: ptr<function, Counts>) {
     if k < LIGHT_COUNT {

@@ -1,6 +1,7 @@
 // Deterministic sample positions: the twin of src/sampling.rs, function for function.
 // Only u32 arithmetic (wrapping multiply, xor, shifts, integer division), which WGSL defines
 // exactly, so positions are bit-identical to the CPU reference's.
+// Needs: nothing.
 
 const FIXED_ONE: u32 = 16777216u; // 2^24: positions are fixed / 2^24 in [0, 1)
 

@@ -1,4 +1,4 @@
-//! Primary rays from the book's cameras. GPU twin: `primary_ray` in `shaders/trace.wgsl`.
+//! Primary rays from the book's cameras. GPU twin: `primary_ray` in `shaders/camera.wgsl`.
 
 use glam::DVec3;
 

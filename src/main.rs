@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use whitted::gpu::GpuContext;
+use whitted::gpu::Renderer;
 use whitted::scene::{self, Features, Scene};
 
 #[derive(Parser)]
@@ -82,9 +82,9 @@ fn main() -> anyhow::Result<()> {
             whitted::film::output_format(&output)?;
             let out = match backend {
                 Backend::Cpu => render_cpu(&s),
-                Backend::Gpu => render_gpu(&s, GpuContext::new()?)?,
-                Backend::Auto => match GpuContext::new() {
-                    Ok(ctx) => render_gpu(&s, ctx)?,
+                Backend::Gpu => render_gpu(&s, &Renderer::new()?)?,
+                Backend::Auto => match Renderer::new() {
+                    Ok(gpu) => render_gpu(&s, &gpu)?,
                     Err(e) => {
                         eprintln!("note: {e}\nnote: rendering with the CPU reference instead");
                         render_cpu(&s)
@@ -129,12 +129,12 @@ fn main() -> anyhow::Result<()> {
         }
         Command::Bench { scenes, size, runs, cpu_runs, json } => {
             let scenes = if scenes.is_empty() { default_scenes()? } else { scenes };
-            let ctx = GpuContext::new()?;
-            let rows = whitted::bench::run(&ctx, &scenes, size, runs, cpu_runs)?;
+            let gpu = Renderer::new()?;
+            let rows = whitted::bench::run(&gpu, &scenes, size, runs, cpu_runs)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&rows)?);
             } else {
-                print!("{}", whitted::bench::markdown(&ctx.adapter.name, &rows));
+                print!("{}", whitted::bench::markdown(&gpu.context().adapter.name, &rows));
             }
         }
         Command::Info { scene } => {
@@ -162,13 +162,14 @@ fn render_cpu(s: &Scene) -> Output {
     Output { film, counts, adapter: "cpu reference (f64)".into(), backend: "cpu".into(), gpu_ms: None, wall_ms }
 }
 
-fn render_gpu(s: &Scene, ctx: GpuContext) -> anyhow::Result<Output> {
+fn render_gpu(s: &Scene, gpu: &Renderer) -> anyhow::Result<Output> {
+    let adapter = &gpu.context().adapter;
     // A bar only for renders that take more than about a second.
     let start = Instant::now();
     let bar = ProgressBar::hidden();
     bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} tiles, {eta} left").unwrap());
-    bar.set_message(ctx.adapter.name.clone());
-    let r = ctx.render(s, &mut |done, total| {
+    bar.set_message(adapter.name.clone());
+    let r = gpu.render(s, &mut |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
         if bar.is_hidden() && done < total && start.elapsed().as_secs_f64() > 1.0 {
@@ -179,8 +180,8 @@ fn render_gpu(s: &Scene, ctx: GpuContext) -> anyhow::Result<Output> {
     Ok(Output {
         film: r.film,
         counts: r.counts,
-        adapter: ctx.adapter.name.clone(),
-        backend: ctx.adapter.backend.clone(),
+        adapter: adapter.name.clone(),
+        backend: adapter.backend.clone(),
         gpu_ms: r.gpu_ms,
         wall_ms: r.wall_ms,
     })

@@ -82,7 +82,7 @@ pub fn grid(samples: u32) -> (u32, u32) {
     (m, samples.div_ceil(m))
 }
 
-/// Sampler kind as the integer the kernel sees (`Settings.sampler` in `shaders/trace.wgsl`).
+/// Sampler kind as the integer the kernel sees (`Settings.sampler` in `shaders/pack.wgsl`).
 pub fn sampler_code(kind: SamplerKind) -> u32 {
     match kind {
         SamplerKind::Regular => 0,

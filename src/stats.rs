@@ -1,7 +1,12 @@
 //! Ray counts, the way the Standard Procedural Databases count them: a shadow ray is one ray
-//! toward one shadow-casting light from a surface facing it; a reflected ray is one spawned at a
-//! reflective hit below max_depth. Both back ends count the same events (the GPU with atomic
-//! counters), so their totals can be compared with each other and with the published SPD tables.
+//! toward one shadow-casting light from a surface facing it, in a scene where some object casts
+//! shadows (where none does, nothing could block the ray, so none is cast or counted; every SPD
+//! scene has casters, so this agrees with the published tables); a reflected ray is one spawned
+//! at a reflective hit below max_depth. Both back ends count the same events, by the same rule
+//! (`Scene::has_shadow_casters`; the GPU packs each light's `shadows` flag with it), and
+//! tests/parity.rs holds all four counts equal on every scene. The GPU's counters are 64-bit
+//! sums (two u32 words with a carry, shaders/render.wgsl), since a tile of 2^20 samples at depth
+//! 1000 with several lights passes 2^32 shadow rays.
 
 use serde::Serialize;
 

@@ -1,5 +1,5 @@
 //! Every Rust Pod struct in `gpu::pack` has the size and member offsets naga's layouter gives
-//! its WGSL twin in shaders/types.wgsl, so the explicit `_pad` fields are checked, not trusted.
+//! its WGSL twin in shaders/pack.wgsl, so the explicit `_pad` fields are checked, not trusted.
 
 use std::mem::{offset_of, size_of};
 
@@ -68,7 +68,7 @@ fn a_mismatched_layout_is_caught() {
     assert!(rust_size != size || rust_fields != wgsl);
 }
 
-/// `load_node` and `load_triangle` in shaders/trace.wgsl read nodes and triangles as 16-byte
+/// `load_node` and `load_triangle` in shaders/bvh.wgsl read nodes and triangles as 16-byte
 /// words (x, y, z, w) and take the members from fixed places: a vec3 from a word's xyz, a u32
 /// from its w. These are the places they assume.
 #[test]

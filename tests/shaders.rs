@@ -143,7 +143,7 @@ fn written_out_loops_visit_every_register_slot() {
         }
         Ok(())
     };
-    let source = shader::SOURCES.iter().find(|(name, _)| *name == "registers.wgsl").unwrap().1;
+    let source = shader::file("registers.wgsl").unwrap().text;
     check(source).unwrap();
     // Negative controls: a slot visited twice (and another skipped), and a fan cut short.
     assert!(check(&source.replace("reg_light_k(7u", "reg_light_k(6u")).is_err());

@@ -12,6 +12,14 @@ use crate::stats::RayCounts;
 
 /// `Whitted::trace_ray`: black beyond max_depth, background on a miss, else the hit's shade.
 pub fn trace_ray(scene: &Scene, ray: &Ray, depth: u32, counts: &mut RayCounts) -> Rgb {
+    // Stops at the first object that casts shadows, usually the first one.
+    let shadow_rays = scene.has_shadow_casters();
+    trace(scene, shadow_rays, ray, depth, counts)
+}
+
+/// `trace_ray` with `shadow_rays`: whether shadow-casting lights cast shadow rays, which they
+/// do only where some object could block one (the counting rule in `crate::stats`).
+fn trace(scene: &Scene, shadow_rays: bool, ray: &Ray, depth: u32, counts: &mut RayCounts) -> Rgb {
     if depth > scene.render.max_depth {
         return DVec3::ZERO;
     }
@@ -21,12 +29,19 @@ pub fn trace_ray(scene: &Scene, ray: &Ray, depth: u32, counts: &mut RayCounts) -
             if depth == 0 {
                 counts.eye_hits += 1;
             }
-            shade(scene, ray, &hit, depth, counts)
+            shade(scene, shadow_rays, ray, &hit, depth, counts)
         }
     }
 }
 
-fn shade(scene: &Scene, ray: &Ray, hit: &super::intersect::Hit, depth: u32, counts: &mut RayCounts) -> Rgb {
+fn shade(
+    scene: &Scene,
+    shadow_rays: bool,
+    ray: &Ray,
+    hit: &super::intersect::Hit,
+    depth: u32,
+    counts: &mut RayCounts,
+) -> Rgb {
     let m = &scene.materials[hit.material as usize];
     if m.kind == MaterialKind::Emissive {
         return m.emission;
@@ -46,7 +61,7 @@ fn shade(scene: &Scene, ray: &Ray, hit: &super::intersect::Hit, depth: u32, coun
         if ndotwi <= 0.0 {
             continue;
         }
-        if light.shadows {
+        if light.shadows && shadow_rays {
             counts.shadow += 1;
             let o = spawn_origin(scene.render.ray_offset, hit, wi);
             let t_max = match light.kind {
@@ -73,7 +88,7 @@ fn shade(scene: &Scene, ray: &Ray, hit: &super::intersect::Hit, depth: u32, coun
         counts.reflected += 1;
         let wr = -wo + 2.0 * n.dot(wo) * n;
         let reflected = Ray { o: spawn_origin(scene.render.ray_offset, hit, wr), d: wr };
-        l += m.kr * m.cr * trace_ray(scene, &reflected, depth + 1, counts);
+        l += m.kr * m.cr * trace(scene, shadow_rays, &reflected, depth + 1, counts);
     }
     l
 }

@@ -1,5 +1,5 @@
 //! A bounding volume hierarchy over the triangles, built on the host in f64 and flattened for
-//! the kernel (`BvhNode` in shaders/types.wgsl, traversed in shaders/trace.wgsl). Spheres and
+//! the kernel (`BvhNode` in shaders/pack.wgsl, traversed in shaders/bvh.wgsl). Spheres and
 //! planes stay in flat lists: book scenes have a handful of them, but tessellated cylinders and
 //! Sierpinski gaskets have hundreds to thousands of triangles.
 //!
@@ -34,7 +34,7 @@ pub const MAX_DEPTH: usize = 64;
 const SAH_LEVELS: usize = 32;
 const SAH_BINS: usize = 16;
 
-/// `BvhNode` in shaders/types.wgsl, in depth-first preorder. `skip`: the index of the first node
+/// `BvhNode` in shaders/pack.wgsl, in depth-first preorder. `skip`: the index of the first node
 /// after this one's subtree (the node count at the end). `leaf`: 0 for interior nodes (whose
 /// first child is the next node); for leaves, triangles `first .. first + count` of the reordered
 /// triangle list as `count << LEAF_COUNT_SHIFT | first`.
@@ -47,7 +47,7 @@ pub struct GpuBvhNode {
     pub leaf: u32,
 }
 
-/// `LEAF_COUNT_SHIFT` in shaders/types.wgsl: leaves index at most 2^28 triangles (far beyond any
+/// `LEAF_COUNT_SHIFT` in shaders/pack.wgsl: leaves index at most 2^28 triangles (far beyond any
 /// storage binding) and hold at most 15 (`LEAF_SIZE` is 4).
 pub const LEAF_COUNT_SHIFT: u32 = 28;
 const _: () = assert!(LEAF_SIZE < 1 << (32 - LEAF_COUNT_SHIFT));

@@ -30,22 +30,18 @@ pub struct AdapterSummary {
     pub device_type: String,
 }
 
-/// One adapter and device, reused for every render (pipelines are cached per feature set).
+/// One adapter and device. A `Renderer` (src/gpu/render.rs) holds one, with its pipelines and
+/// tuning; several renderers may share a context.
 pub struct GpuContext {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     pub adapter: AdapterSummary,
+    pub device_type: wgpu::DeviceType,
+    /// The adapter's own limits, all requested: renders check their needs against them
+    /// (`tiles::check_limits`) and say which one a too-large scene exceeds.
     pub limits: wgpu::Limits,
+    /// Whether the device has timestamp queries (`GpuRender::gpu_ms`).
     pub timestamps: bool,
-    /// Image rows each kernel invocation renders (`ROWS_PER_INVOCATION` in shaders/trace.wgsl).
-    pub rows_per_invocation: u32,
-    /// Whether a small scene is copied into registers (`REGISTER_COPIES` in shaders/trace.wgsl):
-    /// on CPU adapters only, where uniform loads inside control flow are per lane. On a GPU
-    /// those loads are cheap and the copies would only add register pressure.
-    pub register_copies: bool,
-    /// Primary samples per tile dispatch the tile size aims at (`render::tile_side`).
-    pub samples_per_tile: u64,
-    pub(crate) pipelines: super::render::PipelineCache,
 }
 
 impl GpuContext {
@@ -89,8 +85,6 @@ impl GpuContext {
         };
         let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
         let required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
-        // Everything the adapter offers: renders check their own needs against these limits
-        // (`render::check_limits`) and say which one a too-large scene exceeds.
         let limits = adapter.limits();
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
@@ -101,18 +95,16 @@ impl GpuContext {
             })
             .await
             .map_err(|e| GpuError::RequestDevice { adapter: info.name.clone(), message: e.to_string() })?;
-        let rows_per_invocation = super::shader::rows_per_invocation(info.device_type);
-        let register_copies = info.device_type == wgpu::DeviceType::Cpu;
-        Ok(GpuContext {
-            device,
-            queue,
-            adapter: summary,
-            limits,
-            timestamps,
-            rows_per_invocation,
-            register_copies,
-            samples_per_tile: super::render::SAMPLES_PER_TILE,
-            pipelines: Default::default(),
-        })
+        Ok(GpuContext { device, queue, adapter: summary, device_type: info.device_type, limits, timestamps })
+    }
+}
+
+impl GpuContext {
+    /// Blocks until `submission` has finished on the device.
+    pub(crate) fn wait(&self, submission: wgpu::SubmissionIndex) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
+            .map(|_| ())
+            .map_err(|e| GpuError::Device { stage: "waiting for the GPU", message: e.to_string() })
     }
 }

@@ -1,10 +1,19 @@
 //! The GPU back end: one WGSL compute kernel run through wgpu, headless, on any adapter.
+//!
+//! `GpuContext` is the adapter and device; a `Renderer` holds one with its `Tuning` and the
+//! pipelines it has built, and renders a frame as the steps in `render`: `pack` the scene,
+//! choose the kernel (`shader`), plan the `tiles`, upload, dispatch, `readback`.
 
 pub mod bvh;
 mod context;
 pub mod pack;
+mod pipeline;
+pub mod readback;
 mod render;
 pub mod shader;
+pub mod tiles;
+pub mod tuning;
 
 pub use context::{AdapterSummary, GpuContext, GpuError};
-pub use render::{GpuRender, Kernel};
+pub use render::{GpuRender, Kernel, Renderer};
+pub use tuning::Tuning;

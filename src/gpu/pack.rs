@@ -1,5 +1,5 @@
 //! The scene as flat `#[repr(C)]` Pod buffers for the kernel. Each struct's WGSL twin is in
-//! `shaders/types.wgsl` (same name without the `Gpu` prefix); `tests/layout.rs` checks sizes and
+//! `shaders/pack.wgsl` (same name without the `Gpu` prefix); `tests/layout.rs` checks sizes and
 //! member offsets against naga's layouter, which is what makes the explicit `_pad` fields safe.
 //!
 //! Precision: the host works in f64 and makes the eye the origin before converting to f32, so a
@@ -18,7 +18,7 @@ fn v3(v: DVec3) -> [f32; 3] {
     v.as_vec3().to_array()
 }
 
-/// `Settings` in shaders/types.wgsl.
+/// `Settings` in shaders/pack.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuSettings {
@@ -49,7 +49,7 @@ pub struct GpuSettings {
     pub _pad2: u32,
 }
 
-/// `Sphere` in shaders/types.wgsl.
+/// `Sphere` in shaders/pack.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuSphere {
@@ -61,7 +61,7 @@ pub struct GpuSphere {
     pub _pad1: u32,
 }
 
-/// `Plane` in shaders/types.wgsl.
+/// `Plane` in shaders/pack.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuPlane {
@@ -71,7 +71,7 @@ pub struct GpuPlane {
     pub casts_shadows: u32,
 }
 
-/// `Triangle` in shaders/types.wgsl.
+/// `Triangle` in shaders/pack.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuTriangle {
@@ -85,7 +85,7 @@ pub struct GpuTriangle {
     pub _pad0: u32,
 }
 
-/// `TriNormals` in shaders/types.wgsl.
+/// `TriNormals` in shaders/pack.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuTriNormals {
@@ -94,7 +94,7 @@ pub struct GpuTriNormals {
     pub n2: [f32; 4],
 }
 
-/// `Material` in shaders/types.wgsl.
+/// `Material` in shaders/pack.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuMaterial {
@@ -110,7 +110,7 @@ pub struct GpuMaterial {
     pub _pad0: u32,
 }
 
-/// `Light` in shaders/types.wgsl.
+/// `Light` in shaders/pack.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuLight {
@@ -120,7 +120,7 @@ pub struct GpuLight {
     pub shadows: u32,
 }
 
-/// Capacities of `SmallScene` in shaders/types.wgsl.
+/// Capacities of `SmallScene` in shaders/pack.wgsl.
 pub const SMALL_SPHERES: usize = 64;
 pub const SMALL_PLANES: usize = 32;
 pub const SMALL_LIGHTS: usize = 16;
@@ -130,7 +130,7 @@ pub const SMALL_MATERIALS: usize = 64;
 pub const SMALL_TRIANGLES: usize = 16;
 const _: () = assert!(SMALL_TRIANGLES == super::shader::UNROLL_LIMIT as usize);
 
-/// `SmallScene` in shaders/types.wgsl: the spheres, planes, lights and materials of a scene that
+/// `SmallScene` in shaders/pack.wgsl: the spheres, planes, lights and materials of a scene that
 /// fits, and its triangles when there are at most `SMALL_TRIANGLES`, as one uniform buffer
 /// (9.5 KiB, within every adapter's 16 KiB minimum uniform binding).
 #[repr(C)]
@@ -150,7 +150,7 @@ pub fn padded_row_bytes(width: u32) -> u64 {
     (width as u64 * 16).div_ceil(align) * align
 }
 
-/// `NO_NORMALS` in shaders/types.wgsl.
+/// `NO_NORMALS` in shaders/pack.wgsl.
 pub const NO_NORMALS: u32 = u32::MAX;
 
 /// Every buffer the kernel reads, ready to upload. Empty arrays get one zeroed element (storage
@@ -295,6 +295,7 @@ pub fn pack(scene: &Scene) -> Packed {
             _pad0: 0,
         })
         .collect();
+    let casters = scene.has_shadow_casters();
     let lights: Vec<GpuLight> = scene
         .lights
         .iter()
@@ -303,7 +304,8 @@ pub fn pack(scene: &Scene) -> Packed {
                 LightKind::Point { position } => (v3(position - eye), 0),
                 LightKind::Directional { direction } => (v3(direction), 1),
             };
-            GpuLight { position, kind, radiance: v3(l.radiance), shadows: l.shadows as u32 }
+            // A light casts shadow rays only where something can block them (crate::stats).
+            GpuLight { position, kind, radiance: v3(l.radiance), shadows: (l.shadows && casters) as u32 }
         })
         .collect();
     let settings = GpuSettings { num_triangles: triangles.len() as u32, ..settings };

@@ -1,85 +1,134 @@
 //! The kernel's WGSL source, its specialisation constants, and naga validation (no GPU needed).
 
+use super::tuning::Tuning;
 use crate::scene::{Features, RayOffset};
 
-/// The files that make up the kernel, in the order they are concatenated.
-pub const SOURCES: [(&str, &str); 5] = [
-    ("types.wgsl", include_str!("../../shaders/types.wgsl")),
-    ("sampling.wgsl", include_str!("../../shaders/sampling.wgsl")),
-    ("intersect.wgsl", include_str!("../../shaders/intersect.wgsl")),
-    ("registers.wgsl", include_str!("../../shaders/registers.wgsl")),
-    ("trace.wgsl", include_str!("../../shaders/trace.wgsl")),
+/// One WGSL file of the kernel and the files it uses. WGSL declarations at module scope may come
+/// in any order, so a module is just the files concatenated; what this list pins down is which
+/// files a piece needs, so that a test module (tests/twins.rs) can take one function and what it
+/// depends on, and `tests/shaders.rs` checks that every file validates with exactly its `needs`.
+#[derive(Clone, Copy, Debug)]
+pub struct ShaderFile {
+    pub name: &'static str,
+    pub text: &'static str,
+    /// The files whose declarations this one uses (not transitively).
+    pub needs: &'static [&'static str],
+}
+
+/// Every file of the kernel, each named after its CPU twin (in brackets where it has one).
+pub const SOURCES: [ShaderFile; 9] = [
+    // [src/gpu/pack.rs] buffer layouts
+    ShaderFile { name: "pack.wgsl", text: include_str!("../../shaders/pack.wgsl"), needs: &[] },
+    // [src/sampling.rs] sample positions
+    ShaderFile { name: "sampling.wgsl", text: include_str!("../../shaders/sampling.wgsl"), needs: &[] },
+    // [src/camera.rs] primary rays
+    ShaderFile { name: "camera.wgsl", text: include_str!("../../shaders/camera.wgsl"), needs: &["pack.wgsl"] },
+    // [src/cpu/intersect.rs] one ray against one primitive
+    ShaderFile {
+        name: "intersect.wgsl",
+        text: include_str!("../../shaders/intersect.wgsl"),
+        needs: &["pack.wgsl", "camera.wgsl"],
+    },
+    // [closest_hit, occluded in src/cpu/intersect.rs] the scene's bindings and queries over it
+    ShaderFile {
+        name: "scene.wgsl",
+        text: include_str!("../../shaders/scene.wgsl"),
+        needs: &["pack.wgsl", "camera.wgsl", "intersect.wgsl", "bvh.wgsl", "registers.wgsl"],
+    },
+    // [src/gpu/bvh.rs, the builder] the triangle BVH walk
+    ShaderFile {
+        name: "bvh.wgsl",
+        text: include_str!("../../shaders/bvh.wgsl"),
+        needs: &["pack.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl"],
+    },
+    // (GPU only) the small-scene register path of CPU adapters
+    ShaderFile {
+        name: "registers.wgsl",
+        text: include_str!("../../shaders/registers.wgsl"),
+        needs: &["pack.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl", "shade.wgsl"],
+    },
+    // [src/cpu/shade.rs] Whitted shading
+    ShaderFile {
+        name: "shade.wgsl",
+        text: include_str!("../../shaders/shade.wgsl"),
+        needs: &["pack.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl", "registers.wgsl"],
+    },
+    // [render_offset in src/cpu/mod.rs] the entry point, the film and the counters
+    ShaderFile {
+        name: "render.wgsl",
+        text: include_str!("../../shaders/render.wgsl"),
+        needs: &["pack.wgsl", "sampling.wgsl", "camera.wgsl", "scene.wgsl", "shade.wgsl", "registers.wgsl"],
+    },
 ];
 
-pub const ENTRY_POINT: &str = "render";
-/// The workgroup shape (`WG_X`, `WG_Y` in `shaders/trace.wgsl`); `WHITTED_WORKGROUP=16x8`
-/// overrides it for tuning.
-pub fn workgroup() -> (u32, u32) {
-    if let Ok(v) = std::env::var("WHITTED_WORKGROUP")
-        && let Some((x, y)) = v.split_once('x')
-        && let (Ok(x), Ok(y)) = (x.parse(), y.parse())
-    {
-        return (x, y);
-    }
-    (8, 8)
+/// The file called `name`.
+pub fn file(name: &str) -> Option<&'static ShaderFile> {
+    SOURCES.iter().find(|f| f.name == name)
 }
 
-/// Image rows per kernel invocation (`ROWS_PER_INVOCATION` in shaders/trace.wgsl). On a CPU
-/// adapter (lavapipe) each group of SIMD lanes pays the kernel's prologue (copying the settings
-/// and small scene out of uniform buffers) and its counter atomics once per invocation, so each
-/// invocation renders several rows. GPUs want the parallelism instead. `WHITTED_ROWS=N`
-/// overrides it for tuning.
-pub fn rows_per_invocation(device_type: wgpu::DeviceType) -> u32 {
-    if let Ok(v) = std::env::var("WHITTED_ROWS")
-        && let Ok(n) = v.parse::<u32>()
-        && n > 0
-    {
-        return n;
+/// `roots` and every file they need, transitively, in `SOURCES` order; panics on a name that is
+/// not in `SOURCES` (a typo in a test or in a `needs` list).
+pub fn closure(roots: &[&str]) -> Vec<&'static ShaderFile> {
+    let mut wanted = std::collections::BTreeSet::new();
+    let mut todo: Vec<&str> = roots.to_vec();
+    while let Some(name) = todo.pop() {
+        let f = file(name).unwrap_or_else(|| panic!("no shader file {name}"));
+        if wanted.insert(f.name) {
+            todo.extend(f.needs);
+        }
     }
-    if device_type == wgpu::DeviceType::Cpu { CPU_ROWS_PER_INVOCATION } else { 1 }
+    SOURCES.iter().filter(|f| wanted.contains(f.name)).collect()
 }
 
-/// Rows per invocation on CPU adapters (see `rows_per_invocation`).
-pub const CPU_ROWS_PER_INVOCATION: u32 = 4;
-
-/// The whole kernel as one WGSL module.
-pub fn kernel_source() -> String {
+/// The WGSL of `roots` and what they need, as one module.
+pub fn module_source(roots: &[&str]) -> String {
     let mut s = String::new();
-    for (name, text) in SOURCES {
-        s.push_str(&format!("// ---- {name} ----\n"));
-        s.push_str(text);
+    for f in closure(roots) {
+        s.push_str(&format!("// ---- {} ----\n", f.name));
+        s.push_str(f.text);
         s.push('\n');
     }
     s
 }
 
+pub const ENTRY_POINT: &str = "render";
+/// The whole kernel as one WGSL module.
+pub fn kernel_source() -> String {
+    module_source(&["render.wgsl"])
+}
+
 /// Override constants that specialise the kernel to a scene's features (`HAS_*` in
-/// `shaders/trace.wgsl`). `None` gives the general kernel (every override at its default).
+/// `shaders/scene.wgsl` and `shaders/shade.wgsl`). `None` gives the general kernel (every
+/// override at its default).
 ///
-/// The ray-offset strategy is a setting rather than a feature, so both kernels take it.
-/// `counts` (spheres, planes, lights, materials, packed triangles) fixes the loop trip counts of
-/// a specialised kernel when each is at most `UNROLL_LIMIT`; `small` selects the uniform copy of
-/// a scene that fits `pack::GpuSmallScene`. With `register_copies` (CPU adapters), a small scene
-/// whose counts are all baked in is copied into registers, its triangles too when there are at
-/// most `UNROLL_LIMIT` (`IN_REGISTERS`, `TRIS_IN_REGISTERS` in shaders/registers.wgsl); more
-/// triangles go through the BVH.
+/// The ray-offset strategy is a setting rather than a feature, and the workgroup shape and rows
+/// per invocation come from the `Tuning`, so both kernels take those. `counts` (spheres, planes,
+/// lights, materials, packed triangles) fixes the loop trip counts of a specialised kernel when
+/// each is at most `UNROLL_LIMIT`; `small` selects the uniform copy of a scene that fits
+/// `pack::GpuSmallScene`. With `tuning.register_copies` (CPU adapters), a small scene whose counts
+/// are all baked in is copied into registers, its triangles too when there are at most
+/// `UNROLL_LIMIT` (`IN_REGISTERS`, `TRIS_IN_REGISTERS` in shaders/registers.wgsl); more triangles
+/// go through the BVH.
 pub fn constants(
     features: Option<&Features>,
     offset: RayOffset,
     counts: [u32; 5],
     small: bool,
-    rows: u32,
-    register_copies: bool,
+    tuning: &Tuning,
 ) -> Vec<(&'static str, f64)> {
-    let (wx, wy) = workgroup();
+    let (wx, wy) = tuning.workgroup;
     let book = if offset == RayOffset::BookEpsilon { 1.0 } else { 0.0 };
-    let mut v =
-        vec![("WG_X", wx as f64), ("WG_Y", wy as f64), ("ROWS_PER_INVOCATION", rows as f64), ("BOOK_EPSILON", book)];
+    let mut v = vec![
+        ("WG_X", wx as f64),
+        ("WG_Y", wy as f64),
+        ("ROWS_PER_INVOCATION", tuning.rows_per_invocation as f64),
+        ("BOOK_EPSILON", book),
+    ];
     let Some(f) = features else { return v };
     let b = |x: bool| if x { 1.0 } else { 0.0 };
     v.extend([
         ("SMALL_SCENE", b(small)),
-        ("REGISTER_COPIES", b(register_copies)),
+        ("REGISTER_COPIES", b(tuning.register_copies)),
         ("HAS_SPHERES", b(f.spheres)),
         ("HAS_PLANES", b(f.planes)),
         ("HAS_TRIANGLES", b(f.triangles)),

@@ -24,6 +24,16 @@ pub struct Features {
     pub samples: u32,
 }
 
+impl Scene {
+    /// Whether some object casts shadows. Without one, no shadow ray can be blocked, so neither
+    /// back end casts (or counts) any: the rule in `crate::stats`.
+    pub fn has_shadow_casters(&self) -> bool {
+        self.spheres.iter().any(|s| s.casts_shadows)
+            || self.planes.iter().any(|p| p.casts_shadows)
+            || self.triangles.iter().any(|t| t.casts_shadows)
+    }
+}
+
 impl Features {
     pub fn of(scene: &Scene) -> Features {
         let mut used = vec![false; scene.materials.len()];
@@ -33,9 +43,7 @@ impl Features {
         scene.triangles.iter().for_each(|t| mark(t.material));
         let in_use = || scene.materials.iter().zip(&used).filter(|(_, u)| **u).map(|(m, _)| m);
 
-        let casters = scene.spheres.iter().any(|s| s.casts_shadows)
-            || scene.planes.iter().any(|p| p.casts_shadows)
-            || scene.triangles.iter().any(|t| t.casts_shadows);
+        let casters = scene.has_shadow_casters();
         let reflection = scene.render.max_depth > 0 && in_use().any(|m| m.is_reflective());
         Features {
             spheres: !scene.spheres.is_empty(),

@@ -1,5 +1,6 @@
 // Buffer layouts. Each struct's Rust twin is in src/gpu/pack.rs (same name with a `Gpu` prefix);
 // tests/layout.rs checks sizes and member offsets against naga's layouter, so they cannot drift.
+// Needs: nothing.
 
 // All positions are relative to the camera's eye (the host subtracts it in f64 before packing
 // f32), so f32 precision is spent where the image is, whatever the scene's world offset.
@@ -109,10 +110,11 @@ struct SmallScene {            // GpuSmallScene
 
 const NO_NORMALS: u32 = 0xffffffffu;
 
-// Ray counts, one slot of COUNTER_STRIDE u32 per tile (src/gpu/render.rs sums them in u64).
-const COUNTER_STRIDE: u32 = 8u;
+// Ray counts, one slot of COUNTER_STRIDE u32 per tile (src/gpu/render.rs COUNTER_STRIDE): each
+// counter is 64-bit, its low word at C_* and its high word after it (render.wgsl `add_count`).
+const COUNTER_STRIDE: u32 = 10u;
 const C_EYE: u32 = 0u;
-const C_EYE_HITS: u32 = 1u;
-const C_REFLECTED: u32 = 2u;
-const C_SHADOW: u32 = 3u;
-const C_NONFINITE: u32 = 4u;
+const C_EYE_HITS: u32 = 2u;
+const C_REFLECTED: u32 = 4u;
+const C_SHADOW: u32 = 6u;
+const C_NONFINITE: u32 = 8u;

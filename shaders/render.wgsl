@@ -1,0 +1,108 @@
+// The kernel's entry point: one invocation per pixel column and ROWS_PER_INVOCATION rows, every
+// sample of each pixel, the film and the ray counters. CPU twin: `render_offset` in
+// src/cpu/mod.rs. Host side: src/gpu/render.rs (tiles, dispatch, readback).
+// Needs: pack.wgsl, sampling.wgsl, camera.wgsl, scene.wgsl, shade.wgsl, registers.wgsl.
+
+// One sample per pixel: the host sets it so the sample loop and the sampler vanish. The general
+// kernel computes the same centre through sample_unit.
+override ONE_SAMPLE: bool = false;
+
+// The film: the rows of this tile's band of the image (src/gpu/render.rs binds the band), each
+// `settings.film_row` texels long, padded to 256 bytes as a readback copy needs. A storage
+// buffer rather than a storage texture, because lavapipe's textureStore costs far more than a
+// buffer store (docs/lavapipe.md).
+@group(0) @binding(7) var<storage, read_write> film: array<vec4<f32>>;
+@group(0) @binding(8) var<storage, read_write> counters: array<atomic<u32>>;
+
+// Non-finite without comparing x != x (which finite-math compilers may fold to false): the
+// exponent bits are all ones exactly for inf and NaN.
+fn is_nonfinite(v: vec3<f32>) -> bool {
+    let e = bitcast<vec3<u32>>(v) & vec3<u32>(0x7f800000u);
+    return any(e == vec3<u32>(0x7f800000u));
+}
+
+// One pixel, every sample of it; the ray counts add up in `counts`.
+fn render_pixel(px: u32, py: u32, counts: ptr<function, Counts>) {
+    if px >= settings.width || py >= settings.height {
+        return;
+    }
+    var sum = vec3<f32>(0.0);
+    let samples = select(settings.samples, 1u, ONE_SAMPLE);
+    var s = 0u;
+    loop {
+        // One sample is the pixel centre, exactly what sample_unit returns for it.
+        var uv = vec2<f32>(0.5);
+        if !ONE_SAMPLE {
+            uv = sample_unit(settings.sampler, settings.samples, settings.grid_m, settings.grid_n, s, px, py);
+        }
+        (*counts).eye += 1u;
+        let l = trace(primary_ray(settings, px, py, uv.x, uv.y), counts);
+        if is_nonfinite(l) {
+            (*counts).nonfinite += 1u;
+        } else {
+            sum += l;
+        }
+        // At the end of the body, as for the row loop in `render`.
+        s++;
+        if s >= samples {
+            break;
+        }
+    }
+    film[(py - settings.tile_y) * settings.film_row + px] = vec4<f32>(sum / f32(samples), 1.0);
+}
+
+// Workgroup shape, set by the host (src/gpu/shader.rs `workgroup`) so it can be tuned per adapter.
+override WG_X: u32 = 8u;
+override WG_Y: u32 = 8u;
+// Image rows per invocation (src/gpu/shader.rs `rows_per_invocation`): several on CPU adapters,
+// where the prologue and the counter atomics below cost a fifth of a four-orbs frame when paid
+// per pixel. Invocation (x, y) renders rows y * ROWS_PER_INVOCATION + k of column x.
+override ROWS_PER_INVOCATION: u32 = 1u;
+
+@compute @workgroup_size(WG_X, WG_Y, 1)
+fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
+    // At the top level, outside all control flow (see `settings` above).
+    settings = settings_ubo;
+    if IN_REGISTERS {
+        reg_copy_scene();
+    }
+    var counts = Counts(0u, 0u, vec2<u32>(0u), vec2<u32>(0u), 0u);
+    let px = settings.tile_x + gid.x;
+    // The loop tests its condition at the end of its body: lavapipe does not branch around
+    // masked-off code, so a loop that fails its test at the top (a `for`, or `break if` in a
+    // `continuing` block, which naga and Mesa move to the top) runs its whole body once more
+    // with every lane off. four_orbs_lit at 256x256, 4 rows: 56.9 -> 51.8 M kernel instructions
+    // (benches/jit_instructions.sh); the sample loop's fix took it on to 34 M.
+    var row = 0u;
+    loop {
+        render_pixel(px, settings.tile_y + gid.y * ROWS_PER_INVOCATION + row, &counts);
+        row++;
+        if row >= ROWS_PER_INVOCATION {
+            break;
+        }
+    }
+    // One global atomic add per counter and invocation, not a workgroup reduction: on lavapipe
+    // the reduction's workgroup atomics and barrier cost more (docs/lavapipe.md), and GPU
+    // compilers aggregate same-address atomics across a subgroup themselves.
+    let base = settings.tile_index * COUNTER_STRIDE;
+    add_count(base + C_EYE, vec2<u32>(counts.eye, 0u));
+    add_count(base + C_EYE_HITS, vec2<u32>(counts.eye_hits, 0u));
+    add_count(base + C_REFLECTED, counts.reflected);
+    add_count(base + C_SHADOW, counts.shadow);
+    add_count(base + C_NONFINITE, vec2<u32>(counts.nonfinite, 0u));
+}
+
+// Adds the 64-bit count `v` (low, high) to the counter whose low word is `counters[word]` and
+// high word the next: WGSL has no 64-bit atomics, so the carry out of the low word is detected
+// from the value the atomic add returns (the sum wrapped exactly when it is below that value).
+// Zero adds nothing and costs no atomic.
+fn add_count(word: u32, v: vec2<u32>) {
+    if (v.x | v.y) == 0u {
+        return;
+    }
+    let old = atomicAdd(&counters[word], v.x);
+    let high = v.y + select(0u, 1u, old + v.x < old);
+    if high != 0u {
+        atomicAdd(&counters[word + 1u], high);
+    }
+}

@@ -1,0 +1,260 @@
+// The scene as the kernel reads it: the scene's bindings and settings, the accessors that read
+// them from storage, from the small-scene uniform block or from the register copies, and the
+// queries over the whole scene: the closest hit, shadow-ray occlusion and the hit record.
+// CPU twin: `closest_hit`, `occluded` and the per-primitive hit records in src/cpu/intersect.rs.
+// Host side: the bind group layout in src/gpu/pipeline.rs, binding for binding.
+// Needs: pack.wgsl, camera.wgsl, intersect.wgsl, bvh.wgsl, registers.wgsl.
+
+// Specialisation ("simulate only the effects a scene calls for"): the host sets the HAS_*
+// constants here and in shade.wgsl from `scene::Features`, so a scene without triangles never
+// runs the triangle loop. Every default is `true`, the general kernel; a specialised kernel
+// renders the same image bit for bit (tests/parity.rs).
+override HAS_SPHERES: bool = true;
+override HAS_PLANES: bool = true;
+override HAS_TRIANGLES: bool = true;
+override HAS_SMOOTH: bool = true;
+
+// Primitive and light counts, when the host specialises them (small scenes): a loop whose trip
+// count is known when the pipeline is built unrolls into straight-line code with constant
+// buffer offsets, which lavapipe runs markedly faster. DYNAMIC means "read it from Settings".
+const DYNAMIC: u32 = 0xffffffffu;
+override SPHERE_COUNT: u32 = DYNAMIC;
+override PLANE_COUNT: u32 = DYNAMIC;
+override LIGHT_COUNT: u32 = DYNAMIC;
+
+@group(0) @binding(0) var<uniform> settings_ubo: Settings;
+@group(0) @binding(1) var<storage, read> spheres: array<Sphere>;
+@group(0) @binding(2) var<storage, read> planes: array<Plane>;
+@group(0) @binding(3) var<storage, read> triangle_words: array<vec4<u32>>;  // Triangle, see load_triangle (bvh.wgsl)
+@group(0) @binding(4) var<storage, read> tri_normals: array<TriNormals>;
+@group(0) @binding(5) var<storage, read> materials: array<Material>;
+@group(0) @binding(6) var<storage, read> lights: array<Light>;
+@group(0) @binding(9) var<storage, read> bvh_words: array<vec4<u32>>;      // BvhNode, see load_node (bvh.wgsl)
+@group(0) @binding(10) var<uniform> small: SmallScene;
+
+// Why the kernel copies uniforms into private variables first: lavapipe (Mesa 22.3) turns every
+// uniform-buffer load inside control flow into an eight-lane gather, even at a constant offset,
+// because it cannot know that lane 0 is active there; only loads at the top level of the kernel
+// become one scalar load. Everything below runs inside the pixel test and the bounce loop, so
+// `render` copies the settings (and a small scene, below) once at its top, and the rest of the
+// kernel reads the copies. With the rest of the small-scene path below, this took four_orbs_lit
+// at 256x256 from 143 to 73 M kernel instructions (benches/jit_instructions.sh), with the image
+// unchanged bit for bit. GPUs keep such copies in registers.
+var<private> settings: Settings;
+
+
+// Small scenes (src/gpu/pack.rs `fits_small`) also come as one uniform buffer, and the host sets
+// SMALL_SCENE for them. When every count is also baked in (SPHERE_COUNT and the rest, at most
+// UNROLL_LIMIT each), the kernel copies the scene into private arrays at its top and reads them
+// at constant indices only (registers.wgsl): the data stay in registers, with no per-lane loads
+// at all. The data are the same either way, so the image is too (tests/parity.rs
+// checks it bit for bit against the general kernel, which reads storage).
+override SMALL_SCENE: bool = false;
+// Set on CPU adapters only (src/gpu/context.rs `register_copies`): a GPU reads uniforms cheaply
+// anywhere, and the copies would only cost it registers.
+override REGISTER_COPIES: bool = false;
+override MATERIAL_COUNT: u32 = DYNAMIC;
+override TRIANGLE_COUNT: u32 = DYNAMIC;
+
+// The register path's override constants, private copies and written-out loops are in
+// registers.wgsl (IN_REGISTERS, TRIS_IN_REGISTERS).
+
+// Index `i` comes from a loop over the scene's count: the general path, not the register one.
+fn get_sphere(i: u32) -> Sphere {
+    if SMALL_SCENE {
+        return small.spheres[i];
+    }
+    return spheres[i];
+}
+fn get_plane(i: u32) -> Plane {
+    if SMALL_SCENE {
+        return small.planes[i];
+    }
+    return planes[i];
+}
+fn get_light(i: u32) -> Light {
+    if SMALL_SCENE {
+        return small.lights[i];
+    }
+    return lights[i];
+}
+// With the materials in registers, a material index (which differs per lane) picks by a chain
+// of selects over all of them (registers.wgsl) rather than by an indexed load.
+fn get_material(i: u32) -> Material {
+    if IN_REGISTERS {
+        return reg_material(i);
+    }
+    if SMALL_SCENE {
+        return small.materials[i];
+    }
+    return materials[i];
+}
+
+fn sphere_count() -> u32 {
+    return select(SPHERE_COUNT, settings.num_spheres, SPHERE_COUNT == DYNAMIC);
+}
+fn plane_count() -> u32 {
+    return select(PLANE_COUNT, settings.num_planes, PLANE_COUNT == DYNAMIC);
+}
+fn triangle_count() -> u32 {
+    return settings.num_triangles;
+}
+fn light_count() -> u32 {
+    return select(LIGHT_COUNT, settings.num_lights, LIGHT_COUNT == DYNAMIC);
+}
+
+const KIND_MISS: u32 = 0u;
+const KIND_SPHERE: u32 = 1u;
+const KIND_PLANE: u32 = 2u;
+const KIND_TRIANGLE: u32 = 3u;
+
+// The closest hit so far. The winning sphere, plane or (in registers) triangle travels along (a
+// select per field as each primitive wins), so the hit record never indexes the scene by a
+// per-lane index: with the scene in registers that would be a dynamically indexed private array,
+// which lavapipe keeps in memory.
+struct Closest {
+    t: f32,
+    kind: u32,
+    index: u32,                // BVH triangles: index into `triangle_words` (load_triangle)
+    sphere: Sphere,
+    plane: Plane,
+    tri: Triangle,             // with TRIS_IN_REGISTERS only
+}
+
+// One primitive against the closest hit so far; shared by the general loops below and the
+// register path's written-out ones (registers.wgsl), so both compute the same thing.
+fn closest_sphere(s: Sphere, ray: Ray, best: ptr<function, Closest>) {
+    let t = sphere_t(s, ray, (*best).t);
+    if t > 0.0 {
+        (*best).t = t;
+        (*best).kind = KIND_SPHERE;
+        (*best).sphere = s;
+    }
+}
+
+fn closest_plane(p: Plane, ray: Ray, best: ptr<function, Closest>) {
+    let t = plane_t(p, ray, (*best).t);
+    if t > 0.0 {
+        (*best).t = t;
+        (*best).kind = KIND_PLANE;
+        (*best).plane = p;
+    }
+}
+
+fn closest_triangle(tri: Triangle, ray: Ray, sh: RayShear, best: ptr<function, Closest>) {
+    let t = triangle_tb(tri, ray, sh, (*best).t).x;
+    if t > 0.0 {
+        (*best).t = t;
+        (*best).kind = KIND_TRIANGLE;
+        (*best).tri = tri;
+    }
+}
+
+fn closest_hit(ray: Ray) -> Closest {
+    var best: Closest;
+    best.t = T_MAX;
+    best.kind = KIND_MISS;
+    if IN_REGISTERS {
+        reg_closest(ray, &best);
+    } else {
+        if HAS_SPHERES {
+            for (var i = 0u; i < sphere_count(); i++) {
+                closest_sphere(get_sphere(i), ray, &best);
+            }
+        }
+        if HAS_PLANES {
+            for (var i = 0u; i < plane_count(); i++) {
+                closest_plane(get_plane(i), ray, &best);
+            }
+        }
+    }
+    if HAS_TRIANGLES && !TRIS_IN_REGISTERS && triangle_count() > 0u {
+        let tb = bvh_triangles(ray, best.t, false);
+        if tb.kind != KIND_MISS {
+            best.t = tb.t;
+            best.kind = KIND_TRIANGLE;
+            best.index = tb.index;
+        }
+    }
+    return best;
+}
+
+// Whether one primitive casts a shadow on `ray` before t_max; `&` rather than `&&`, which
+// would branch.
+fn sphere_occludes(s: Sphere, ray: Ray, t_max: f32) -> bool {
+    return (s.casts_shadows != 0u) & (sphere_t(s, ray, t_max) > 0.0);
+}
+
+fn plane_occludes(p: Plane, ray: Ray, t_max: f32) -> bool {
+    return (p.casts_shadows != 0u) & (plane_t(p, ray, t_max) > 0.0);
+}
+
+fn triangle_occludes(tri: Triangle, ray: Ray, sh: RayShear, t_max: f32) -> bool {
+    return (tri.casts_shadows != 0u) & (triangle_tb(tri, ray, sh, t_max).x > 0.0);
+}
+
+// Whether a shadow-casting object lies on `ray` before t_max. The sphere and plane loops have no
+// early exit: a `return` inside would keep them from unrolling, and SIMD lanes run every test
+// anyway.
+fn occluded(ray: Ray, t_max: f32) -> bool {
+    var hit = false;
+    if IN_REGISTERS {
+        hit = reg_occluded(ray, t_max);
+    } else {
+        if HAS_SPHERES {
+            for (var i = 0u; i < sphere_count(); i++) {
+                hit = hit | sphere_occludes(get_sphere(i), ray, t_max);
+            }
+        }
+        if HAS_PLANES {
+            for (var i = 0u; i < plane_count(); i++) {
+                hit = hit | plane_occludes(get_plane(i), ray, t_max);
+            }
+        }
+    }
+    if HAS_TRIANGLES && !TRIS_IN_REGISTERS && triangle_count() > 0u && !hit {
+        hit = bvh_triangles(ray, t_max, true).kind != KIND_MISS;
+    }
+    return hit;
+}
+
+// The full record for the winning primitive: re-projected point, normals, error bound.
+fn hit_record(c: Closest, ray: Ray) -> Hit {
+    if c.kind == KIND_SPHERE {
+        let s = c.sphere;
+        let raw = ray.o + c.t * ray.d;
+        let n = normalize((raw - s.center) / s.radius);
+        let p = s.center + s.radius * n;
+        let err = ERR_K * EPS * (max_abs(s.center) + s.radius);
+        return Hit(c.t, p, n, n, err, s.material);
+    }
+    // Without triangles a hit that is not a sphere is a plane (and the triangle code below goes).
+    if c.kind == KIND_PLANE || !HAS_TRIANGLES {
+        let pl = c.plane;
+        let raw = ray.o + c.t * ray.d;
+        let p = raw - dot(raw - pl.point, pl.normal) * pl.normal;
+        let err = ERR_K * EPS * (max_abs(p) + max_abs(pl.point));
+        return Hit(c.t, p, pl.normal, pl.normal, err, pl.material);
+    }
+    var tri: Triangle;
+    if TRIS_IN_REGISTERS {
+        tri = c.tri;
+    } else {
+        tri = load_triangle(c.index);
+        tri.ng = bitcast<vec3<f32>>(triangle_words[4u * c.index + 3u].xyz);
+    }
+    let tb = triangle_tb(tri, ray, ray_shear(ray.d), T_MAX);
+    let b = tb.yzw;
+    let p = b.x * tri.v0 + b.y * tri.v1 + b.z * tri.v2;
+    var ns = tri.ng;
+    if HAS_SMOOTH && tri.normals != NO_NORMALS {
+        let nn = tri_normals[tri.normals];
+        let s = b.x * nn.n0.xyz + b.y * nn.n1.xyz + b.z * nn.n2.xyz;
+        if dot(s, s) > 0.0 {
+            ns = normalize(s);
+        }
+    }
+    let scale = abs(b.x) * max_abs(tri.v0) + abs(b.y) * max_abs(tri.v1) + abs(b.z) * max_abs(tri.v2);
+    return Hit(c.t, p, tri.ng, ns, ERR_K * EPS * scale, tri.material);
+}
+

@@ -1,0 +1,115 @@
+// Whitted shading, iterative. CPU twin: src/cpu/shade.rs (recursive, as the book writes it).
+// The loop carries the throughput T (the product of kr * cr so far) and adds T * direct(hit) per
+// bounce: the same sum as the book's recursion L = direct + kr cr trace(depth + 1), term for term.
+// Needs: pack.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl, registers.wgsl.
+
+// The shading effects a specialised kernel may leave out (see scene.wgsl).
+override HAS_SHADOWS: bool = true;
+override HAS_SPECULAR: bool = true;
+override HAS_REFLECTION: bool = true;
+override HAS_EMISSION: bool = true;
+
+// One invocation's ray counts (crate::stats). Reflected and shadow rays are 64-bit, as (low,
+// high) words: one invocation renders ROWS_PER_INVOCATION pixels of up to 4096 samples, each
+// with up to 1000 bounces and a shadow ray per light at each, which can pass 2^32.
+struct Counts {
+    eye: u32,
+    eye_hits: u32,
+    reflected: vec2<u32>,
+    shadow: vec2<u32>,
+    nonfinite: u32,
+}
+
+// A 64-bit count plus one.
+fn count_one(c: vec2<u32>) -> vec2<u32> {
+    let lo = c.x + 1u;
+    return vec2<u32>(lo, c.y + select(0u, 1u, lo == 0u));
+}
+
+// What a light's contribution at a hit depends on: the hit, the direction back along the ray,
+// the shading normal turned toward it, and the material.
+struct Surface {
+    h: Hit,
+    wo: vec3<f32>,
+    n: vec3<f32>,
+    m: Material,
+}
+
+// One light's diffuse and glossy specular term, zero when it faces away or is in shadow.
+fn light_term(light: Light, s: Surface, counts: ptr<function, Counts>) -> vec3<f32> {
+    var wi = light.position;
+    if light.kind == 0u {
+        wi = normalize(light.position - s.h.p);
+    }
+    let ndotwi = dot(s.n, wi);
+    var lit = ndotwi > 0.0;
+    if lit && HAS_SHADOWS && light.shadows != 0u {
+        (*counts).shadow = count_one((*counts).shadow);
+        let o = offset_origin(s.h, wi);
+        var t_max = T_MAX;
+        if light.kind == 0u {
+            t_max = length(light.position - o);
+        }
+        lit = !occluded(Ray(o, wi), t_max);
+    }
+    var l = vec3<f32>(0.0);
+    if lit {
+        var f = s.m.diffuse;
+        if HAS_SPECULAR && s.m.has_specular != 0u {
+            let r = -wi + 2.0 * ndotwi * s.n;
+            let rdotwo = dot(r, s.wo);
+            if rdotwo > 0.0 {
+                f += s.m.specular * pow(rdotwo, s.m.exp);
+            }
+        }
+        l = f * light.radiance * ndotwi;
+    }
+    return l;
+}
+
+// Ambient plus every light's term, in index order.
+fn direct(s: Surface, counts: ptr<function, Counts>) -> vec3<f32> {
+    var l = s.m.ambient;
+    if IN_REGISTERS {
+        reg_lights_sum(s, &l, counts);
+    } else {
+        for (var i = 0u; i < light_count(); i++) {
+            l += light_term(get_light(i), s, counts);
+        }
+    }
+    return l;
+}
+
+fn trace(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
+    var ray = primary;
+    var l = vec3<f32>(0.0);
+    var throughput = vec3<f32>(1.0);
+    for (var depth = 0u; ; depth++) {
+        let c = closest_hit(ray);
+        if c.kind == KIND_MISS {
+            l += throughput * settings.background;
+            break;
+        }
+        if depth == 0u {
+            (*counts).eye_hits += 1u;
+        }
+        let h = hit_record(c, ray);
+        let m = get_material(h.material);
+        if HAS_EMISSION && m.emissive != 0u {
+            l += throughput * m.emission;
+            break;
+        }
+        let wo = -ray.d;
+        let n = select(h.ns, -h.ns, dot(h.ns, wo) < 0.0);
+        l += throughput * direct(Surface(h, wo, n, m), counts);
+        if !HAS_REFLECTION || m.reflects == 0u || depth >= settings.max_depth {
+            break;
+        }
+        (*counts).reflected = count_one((*counts).reflected);
+        throughput *= m.reflect;
+        let wr = -wo + 2.0 * dot(n, wo) * n;
+        ray = Ray(offset_origin(h, wr), wr);
+    }
+    return l;
+}
+

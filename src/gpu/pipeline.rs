@@ -1,0 +1,127 @@
+//! The kernel's bind group layout, binding by binding, and its pipelines, built once per set of
+//! override constants and cached.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+use super::context::{GpuContext, GpuError};
+use super::pack::{GpuSettings, GpuSmallScene};
+use super::shader;
+
+/// A built kernel and the layout its bind groups follow.
+pub(crate) struct Pipeline {
+    pub pipeline: wgpu::ComputePipeline,
+    pub layout: wgpu::BindGroupLayout,
+}
+
+/// The bindings of the kernel (shaders/scene.wgsl and shaders/render.wgsl), in binding order.
+pub(crate) mod binding {
+    pub const SETTINGS: u32 = 0;
+    pub const SPHERES: u32 = 1;
+    pub const PLANES: u32 = 2;
+    pub const TRIANGLES: u32 = 3;
+    pub const TRI_NORMALS: u32 = 4;
+    pub const MATERIALS: u32 = 5;
+    pub const LIGHTS: u32 = 6;
+    /// One tile's band of film rows.
+    pub const FILM: u32 = 7;
+    pub const COUNTERS: u32 = 8;
+    pub const BVH: u32 = 9;
+    pub const SMALL_SCENE: u32 = 10;
+}
+
+fn uniform_entry<T>(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            has_dynamic_offset: false,
+            min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<T>() as u64),
+        },
+        count: None,
+    }
+}
+
+fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    }
+}
+
+fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    use binding::*;
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("whitted.render"),
+        entries: &[
+            uniform_entry::<GpuSettings>(SETTINGS),
+            storage_entry(SPHERES, true),
+            storage_entry(PLANES, true),
+            storage_entry(TRIANGLES, true),
+            storage_entry(TRI_NORMALS, true),
+            storage_entry(MATERIALS, true),
+            storage_entry(LIGHTS, true),
+            storage_entry(FILM, false),
+            storage_entry(COUNTERS, false),
+            storage_entry(BVH, true),
+            uniform_entry::<GpuSmallScene>(SMALL_SCENE),
+        ],
+    })
+}
+
+/// Pipelines keyed by their override constants, names and values: the list's length varies
+/// (counts are baked in only when small), so values alone could alias two kernels.
+type PipelineKey = Vec<(String, u64)>;
+
+#[derive(Default)]
+pub(crate) struct PipelineCache {
+    map: Mutex<HashMap<PipelineKey, Arc<Pipeline>>>,
+}
+
+impl PipelineCache {
+    /// The kernel built with `constants`, from the cache when it has been built before.
+    pub fn get(&self, ctx: &GpuContext, constants: &[(&str, f64)]) -> Result<Arc<Pipeline>, GpuError> {
+        let key: PipelineKey = constants.iter().map(|(n, v)| (n.to_string(), v.to_bits())).collect();
+        let mut map = self.map.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(p) = map.get(&key) {
+            return Ok(p.clone());
+        }
+        let p = Arc::new(build(ctx, constants)?);
+        map.insert(key, p.clone());
+        Ok(p)
+    }
+}
+
+fn build(ctx: &GpuContext, constants: &[(&str, f64)]) -> Result<Pipeline, GpuError> {
+    let device = &ctx.device;
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("whitted.render"),
+        source: wgpu::ShaderSource::Wgsl(shader::kernel_source().into()),
+    });
+    let layout = bind_group_layout(device);
+    let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("whitted.render"),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some("whitted.render"),
+        layout: Some(&pipeline_layout),
+        module: &module,
+        entry_point: Some(shader::ENTRY_POINT),
+        compilation_options: wgpu::PipelineCompilationOptions { constants, zero_initialize_workgroup_memory: true },
+        cache: None,
+    });
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(GpuError::Device { stage: "building the kernel", message: e.to_string() });
+    }
+    Ok(Pipeline { pipeline, layout })
+}

@@ -1,0 +1,83 @@
+//! Turning what the kernel wrote back into host values: film rows padded to 256 bytes, per-tile
+//! 64-bit ray counters, timestamp pairs. Plain functions over bytes, tested without a GPU.
+
+use super::tiles::COUNTER_STRIDE;
+use crate::film::Film;
+use crate::stats::RayCounts;
+
+/// The film from the kernel's RGBA f32 texels in rows of `row_bytes` (padded to 256 bytes, as a
+/// buffer copy of a texture has them), keeping the first `width` texels of each row and RGB.
+pub fn unpad_film(bytes: &[u8], row_bytes: usize, width: u32, height: u32) -> Film {
+    let mut pixels = Vec::with_capacity((width * height) as usize);
+    for row in bytes.chunks_exact(row_bytes).take(height as usize) {
+        let texels: &[[f32; 4]] = bytemuck::cast_slice(&row[..width as usize * 16]);
+        pixels.extend(texels.iter().map(|t| [t[0], t[1], t[2]]));
+    }
+    Film { width, height, pixels }
+}
+
+/// The ray counts summed over every tile's slot of `COUNTER_STRIDE` words: five 64-bit counters
+/// (eye, eye hits, reflected, shadow, non-finite), each its low word then its high word
+/// (`C_*` in shaders/pack.wgsl).
+pub fn sum_counters(words: &[u32]) -> RayCounts {
+    let mut counts = RayCounts::default();
+    for slot in words.chunks_exact(COUNTER_STRIDE as usize) {
+        let c = |k: usize| slot[2 * k] as u64 | (slot[2 * k + 1] as u64) << 32;
+        counts.add(&RayCounts { eye: c(0), eye_hits: c(1), reflected: c(2), shadow: c(3), nonfinite: c(4) });
+    }
+    counts
+}
+
+/// Milliseconds between each (begin, end) timestamp pair, one pair at the start of each
+/// `stride`-byte slot, summed, with ticks of `period_ns`.
+pub fn sum_timestamps(bytes: &[u8], stride: usize, period_ns: f64) -> f64 {
+    let mut ticks = 0u64;
+    for slot in bytes.chunks_exact(stride) {
+        let t: &[u64] = bytemuck::cast_slice(&slot[..16]);
+        ticks += t[1].saturating_sub(t[0]);
+    }
+    ticks as f64 * period_ns * 1e-6
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counters_join_their_high_words_and_add_across_tiles() {
+        let mut words = vec![0u32; 2 * COUNTER_STRIDE as usize];
+        // Tile 0: 5 eye rays, 2^32 + 7 shadow rays. Tile 1: 3 eye rays, 2^33 - 1 shadow rays.
+        words[0] = 5;
+        words[6] = 7;
+        words[7] = 1;
+        let t1 = COUNTER_STRIDE as usize;
+        words[t1] = 3;
+        words[t1 + 6] = u32::MAX;
+        words[t1 + 7] = 1;
+        let c = sum_counters(&words);
+        assert_eq!(c.eye, 8);
+        assert_eq!(c.shadow, (1u64 << 32) + 7 + (1u64 << 33) - 1);
+        assert_eq!((c.eye_hits, c.reflected, c.nonfinite), (0, 0, 0));
+        // Negative control: dropping the high words loses 2^32 per tile.
+        let low_only: Vec<u32> = words.iter().enumerate().map(|(i, &w)| if i % 2 == 1 { 0 } else { w }).collect();
+        assert_ne!(sum_counters(&low_only).shadow, c.shadow);
+    }
+
+    #[test]
+    fn padded_rows_lose_their_padding_and_alpha() {
+        let (width, height, row_bytes) = (3u32, 2u32, 256usize);
+        let mut bytes = vec![0u8; row_bytes * height as usize];
+        for y in 0..height as usize {
+            for x in 0..width as usize {
+                let texel = [x as f32, y as f32, 10.0 * y as f32 + x as f32, 99.0];
+                bytes[y * row_bytes + 16 * x..][..16].copy_from_slice(bytemuck::cast_slice(&texel));
+            }
+            // Padding that must not leak into the film.
+            bytes[y * row_bytes + 16 * width as usize] = 0xff;
+        }
+        let f = unpad_film(&bytes, row_bytes, width, height);
+        assert_eq!(f.pixels.len(), 6);
+        assert_eq!(f.get(2, 1), [2.0, 1.0, 12.0]);
+        assert_eq!(f.get(0, 1), [0.0, 1.0, 10.0]);
+    }
+}

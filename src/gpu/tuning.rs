@@ -1,0 +1,64 @@
+//! The knobs that change how the kernel is dispatched but never what it renders: workgroup
+//! shape, image rows per invocation, the register copies of small scenes, and the tile size.
+//! tests/parity.rs renders the same scenes under different tunings and compares them bit for bit.
+
+/// How a `Renderer` dispatches the kernel. `Tuning::for_adapter` picks the defaults for an
+/// adapter; tests and benchmarks build their own.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tuning {
+    /// Workgroup shape (`WG_X`, `WG_Y` in shaders/render.wgsl).
+    pub workgroup: (u32, u32),
+    /// Image rows each invocation renders (`ROWS_PER_INVOCATION` in shaders/render.wgsl). On a
+    /// CPU adapter (lavapipe) each group of SIMD lanes pays the kernel's prologue (copying the
+    /// settings and small scene out of uniform buffers) and its counter atomics once per
+    /// invocation, so each invocation renders several rows; GPUs want the parallelism instead.
+    pub rows_per_invocation: u32,
+    /// Whether a small scene is copied into registers (`REGISTER_COPIES` in
+    /// shaders/scene.wgsl): on CPU adapters only, where uniform loads inside control flow are
+    /// per lane. On a GPU those loads are cheap and the copies would only add register pressure.
+    pub register_copies: bool,
+    /// Primary samples per tile dispatch the tile size aims at (`tiles::TilePlan`).
+    pub samples_per_tile: u64,
+}
+
+/// Primary samples per dispatch by default: small enough that a dispatch finishes in well under
+/// a second on a real GPU even at depth 12, large enough to amortise a submit.
+pub const SAMPLES_PER_TILE: u64 = 1 << 20;
+
+/// Rows per invocation on CPU adapters (see `Tuning::rows_per_invocation`).
+pub const CPU_ROWS_PER_INVOCATION: u32 = 4;
+
+impl Tuning {
+    /// The defaults for an adapter of this type, with two overrides for tuning experiments:
+    /// `WHITTED_WORKGROUP=16x8` (the workgroup shape) and `WHITTED_ROWS=N` (rows per
+    /// invocation). Values that do not parse are ignored.
+    pub fn for_adapter(device_type: wgpu::DeviceType) -> Tuning {
+        let cpu = device_type == wgpu::DeviceType::Cpu;
+        let mut t = Tuning {
+            workgroup: (8, 8),
+            rows_per_invocation: if cpu { CPU_ROWS_PER_INVOCATION } else { 1 },
+            register_copies: cpu,
+            samples_per_tile: SAMPLES_PER_TILE,
+        };
+        if let Ok(v) = std::env::var("WHITTED_WORKGROUP")
+            && let Some((x, y)) = v.split_once('x')
+            && let (Ok(x), Ok(y)) = (x.parse::<u32>(), y.parse::<u32>())
+            && x > 0
+            && y > 0
+        {
+            t.workgroup = (x, y);
+        }
+        if let Ok(v) = std::env::var("WHITTED_ROWS")
+            && let Ok(n) = v.parse::<u32>()
+            && n > 0
+        {
+            t.rows_per_invocation = n;
+        }
+        t
+    }
+
+    /// The pixels one workgroup covers in x and in y.
+    pub fn workgroup_pixels(&self) -> (u32, u32) {
+        (self.workgroup.0, self.workgroup.1 * self.rows_per_invocation)
+    }
+}
