@@ -3,19 +3,22 @@
 
 mod common;
 
-use whitted::gpu::{GpuContext, GpuError, pack::pack};
+use whitted::gpu::{GpuContext, GpuError, pack::pack, tiles::TilePlan};
 
 #[test]
 fn gpu_errors_name_the_limit_or_the_adapter() {
-    let Some(ctx) = common::gpu_context() else { return };
+    let Some(gpu) = common::gpu() else { return };
+    let ctx = gpu.context();
     let text = "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n[materials.m]\ntype = \"matte\"\n\
                 [[objects]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n";
     let s = whitted::scene::load_str(text, std::path::Path::new("tiny.toml")).unwrap();
     let packed = pack(&s);
-    ctx.check_limits(&packed, 1).unwrap();
+    let plan = gpu.tile_plan(&s);
+    gpu.check_limits(&packed, &plan).unwrap();
     // More tiles than the counters buffer may hold: the error names the limit and both numbers.
-    let tiles = ctx.limits.max_storage_buffer_binding_size / 32 + 1;
-    match ctx.check_limits(&packed, tiles) {
+    let rows = (ctx.limits.max_storage_buffer_binding_size / 40 + 1) as u32;
+    let many = TilePlan { height: rows, tiles_x: 1, tiles_y: rows, side: 1, ..plan };
+    match gpu.check_limits(&packed, &many) {
         Err(e @ GpuError::TooSmall { .. }) => {
             let msg = e.to_string();
             assert!(msg.contains("max_storage_buffer_binding_size") && msg.contains(&ctx.adapter.name), "{msg}");

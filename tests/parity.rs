@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 
 use whitted::compare::{Criteria, compare, shifted_by_one_pixel, write_diff_images};
 use whitted::cpu;
-use whitted::gpu::GpuContext;
+use whitted::gpu::Renderer;
 use whitted::scene::{self, Scene};
 
 const SIZE: u32 = 96;
@@ -59,7 +59,7 @@ fn recoloured(s: &Scene) -> Option<Scene> {
     Some(out)
 }
 
-fn check_scene(ctx: &GpuContext, path: &Path, samples: u32) -> Result<String, String> {
+fn check_scene(ctx: &Renderer, path: &Path, samples: u32) -> Result<String, String> {
     let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
     let name = format!("{stem}-{samples}spp");
     let max_masked = CHAOTIC.iter().find(|(n, _)| *n == stem).map_or(MAX_MASKED, |(_, m)| *m);
@@ -103,7 +103,7 @@ fn check_scene(ctx: &GpuContext, path: &Path, samples: u32) -> Result<String, St
 }
 
 fn parity(samples: u32) {
-    let Some(ctx) = common::gpu_context() else { return };
+    let Some(ctx) = common::gpu() else { return };
     let mut failures = Vec::new();
     for path in scene_files() {
         match check_scene(ctx, &path, samples) {
@@ -132,7 +132,7 @@ fn parity_four_samples() {
 /// no object can block, which only the general kernel traces).
 #[test]
 fn specialised_kernels_match_the_general_kernel_bit_for_bit() {
-    let Some(ctx) = common::gpu_context() else { return };
+    let Some(ctx) = common::gpu() else { return };
     for path in scene_files() {
         let s = test_scene(&path, 1);
         let special = ctx.render_with(&s, whitted::gpu::Kernel::Specialised, &mut |_, _| {}).unwrap();
@@ -157,7 +157,7 @@ fn bits(r: &whitted::gpu::GpuRender) -> Vec<[u32; 3]> {
 
 /// Negative control for the bit-for-bit comparisons: `s` rendered at depth 0 differs from
 /// `full`, its render at the scene's depth, so a comparison that passed was able to fail.
-fn assert_depth_zero_differs(ctx: &GpuContext, s: &Scene, full: &[[u32; 3]], name: &str) {
+fn assert_depth_zero_differs(ctx: &Renderer, s: &Scene, full: &[[u32; 3]], name: &str) {
     let mut shallow = s.clone();
     shallow.render.max_depth = 0;
     let c = ctx.render(&shallow, &mut |_, _| {}).unwrap();
@@ -170,13 +170,9 @@ fn assert_depth_zero_differs(ctx: &GpuContext, s: &Scene, full: &[[u32; 3]], nam
 /// negative control: the same comparison tells a render at depth 0 from the full one.
 #[test]
 fn cpu_and_gpu_adapter_kernels_render_the_same_image() {
-    let Some(ctx) = common::gpu_context() else { return };
-    let mut single = GpuContext::new().unwrap();
-    single.rows_per_invocation = 1;
-    single.register_copies = false;
-    let mut several = GpuContext::new().unwrap();
-    several.rows_per_invocation = 4;
-    several.register_copies = true;
+    let Some(ctx) = common::gpu() else { return };
+    let single = common::gpu_with(|t| (t.rows_per_invocation, t.register_copies) = (1, false)).unwrap();
+    let several = common::gpu_with(|t| (t.rows_per_invocation, t.register_copies) = (4, true)).unwrap();
     for name in ["four_orbs.toml", "hall_of_mirrors.toml", "sierpinski.toml"] {
         for samples in [1, 4] {
             let mut s = scene::load_file(&Path::new("scenes").join(name)).unwrap();
@@ -196,9 +192,8 @@ fn cpu_and_gpu_adapter_kernels_render_the_same_image() {
 /// bit for bit. Negative control: the same comparison tells a depth-0 render from the full one.
 #[test]
 fn tiled_renders_match_the_one_tile_render() {
-    let Some(ctx) = common::gpu_context() else { return };
-    let mut tiny_tiles = GpuContext::new().unwrap();
-    tiny_tiles.samples_per_tile = 64;
+    let Some(ctx) = common::gpu() else { return };
+    let tiny_tiles = common::gpu_with(|t| t.samples_per_tile = 64).unwrap();
     for name in ["four_orbs.toml", "sierpinski.toml"] {
         let mut s = scene::load_file(&Path::new("scenes").join(name)).unwrap();
         s.resize(67, 45);
@@ -218,7 +213,7 @@ fn tiled_renders_match_the_one_tile_render() {
 #[test]
 fn pipeline_cache_keeps_kernels_with_equal_counts_apart() {
     use glam::DVec3;
-    if common::gpu_context().is_none() {
+    if common::gpu().is_none() {
         return;
     }
     let make = |spheres: usize, planes: usize| {
@@ -236,12 +231,13 @@ fn pipeline_cache_keeps_kernels_with_equal_counts_apart() {
         s
     };
     let (a, b) = (make(3, 20), make(20, 3));
-    let shared = GpuContext::new().unwrap();
+    let fresh_renderer = || common::gpu_with(|_| {}).unwrap();
+    let shared = fresh_renderer();
     shared.render(&a, &mut |_, _| {}).unwrap();
     let after_a = shared.render(&b, &mut |_, _| {}).unwrap();
-    let fresh = GpuContext::new().unwrap().render(&b, &mut |_, _| {}).unwrap();
+    let fresh = fresh_renderer().render(&b, &mut |_, _| {}).unwrap();
     assert!(bits(&after_a) == bits(&fresh), "the second scene reused the first one's kernel");
     // Negative control: the two scenes' images differ, so a reused kernel would show.
-    let a_alone = GpuContext::new().unwrap().render(&a, &mut |_, _| {}).unwrap();
+    let a_alone = fresh_renderer().render(&a, &mut |_, _| {}).unwrap();
     assert!(bits(&a_alone) != bits(&fresh), "the two test scenes render alike");
 }

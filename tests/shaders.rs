@@ -34,8 +34,7 @@ fn every_specialisation_validates() {
         whitted::scene::RayOffset::BookEpsilon,
         [1, 1, 1, 1, 1],
         true,
-        4,
-        true,
+        &whitted::gpu::Tuning::for_adapter(wgpu::DeviceType::Cpu),
     ) {
         assert!(declared.contains(&name), "override {name} is not declared in the kernel");
     }

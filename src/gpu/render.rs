@@ -207,10 +207,8 @@ impl Renderer {
             encoder.copy_buffer_to_buffer(src, 0, dst, 0, src.size());
         }
         let submission = self.ctx.queue.submit([encoder.finish()]);
-        let mapped: Vec<&wgpu::Buffer> = [Some(&film), Some(&counters), timestamps.as_ref().map(|(_, d)| d)]
-            .into_iter()
-            .flatten()
-            .collect();
+        let mapped: Vec<&wgpu::Buffer> =
+            [Some(&film), Some(&counters), timestamps.as_ref().map(|(_, d)| d)].into_iter().flatten().collect();
         for buffer in &mapped {
             buffer.slice(..).map_async(wgpu::MapMode::Read, |_| {});
         }

@@ -24,33 +24,59 @@ pub enum Backend {
     Gpu,
 }
 
-/// The back ends every multi-back-end test runs on: the CPU always, the GPU where an adapter
-/// exists (with `CI=true` a missing adapter fails the test instead: see `gpu_context`).
+/// The back ends every multi-back-end test runs on: the CPU always, the GPU where `gpu()` has
+/// one (it fails the test when there is none, unless `WHITTED_SKIP_GPU=1`).
 pub fn backends() -> Vec<Backend> {
     let mut v = vec![Backend::Cpu];
-    if gpu_context().is_some() {
+    if gpu().is_some() {
         v.push(Backend::Gpu);
     }
     v
 }
 
-static GPU: std::sync::OnceLock<Option<whitted::gpu::GpuContext>> = std::sync::OnceLock::new();
+static GPU: std::sync::OnceLock<Result<whitted::gpu::Renderer, String>> = std::sync::OnceLock::new();
 
-/// The GPU context this test binary shares; `None` (with a printed reason) when there is no
-/// adapter outside CI.
-pub fn gpu_context() -> Option<&'static whitted::gpu::GpuContext> {
-    GPU.get_or_init(|| match whitted::gpu::GpuContext::new() {
-        Ok(ctx) => {
-            eprintln!("GPU tests run on {} ({}, {})", ctx.adapter.name, ctx.adapter.backend, ctx.adapter.driver);
-            Some(ctx)
-        }
-        Err(e) if std::env::var("CI").is_ok_and(|v| v == "true") => panic!("CI=true and no GPU adapter: {e}"),
+/// Set to 1 to run the suite without a GPU adapter: the GPU halves of the tests are then
+/// skipped, each saying so on stderr. Without it, a missing adapter fails every GPU test, so a
+/// machine without Vulkan cannot pass the suite by testing nothing.
+pub const SKIP_GPU_VAR: &str = "WHITTED_SKIP_GPU";
+
+/// The renderer this test binary shares, on the adapter wgpu finds (lavapipe in CI). `None` only
+/// when there is no adapter and `WHITTED_SKIP_GPU=1` is set; with no adapter otherwise (and
+/// always with `CI=true`) the calling test fails with the reason and what to install.
+pub fn gpu() -> Option<&'static whitted::gpu::Renderer> {
+    let r = GPU.get_or_init(|| {
+        whitted::gpu::Renderer::new()
+            .inspect(|r| {
+                let a = &r.context().adapter;
+                eprintln!("GPU tests run on {} ({}, {})", a.name, a.backend, a.driver);
+            })
+            .map_err(|e| e.to_string())
+    });
+    match r {
+        Ok(r) => Some(r),
         Err(e) => {
-            eprintln!("skipping the GPU back end: {e}");
-            None
+            let ci = std::env::var("CI").is_ok_and(|v| v == "true");
+            let skip = std::env::var(SKIP_GPU_VAR).is_ok_and(|v| v == "1");
+            if skip && !ci {
+                eprintln!("{SKIP_GPU_VAR}=1: skipping the GPU half of this test: {e}");
+                return None;
+            }
+            panic!(
+                "no GPU adapter for the GPU tests: {e}{}. To run only the CPU tests, set {SKIP_GPU_VAR}=1.",
+                if ci { " (CI=true: a missing adapter is a failure)" } else { "" }
+            )
         }
-    })
-    .as_ref()
+    }
+}
+
+/// A renderer on the shared device with another tuning (rows per invocation, register copies,
+/// tile size): the way tests show that tuning never changes an image.
+pub fn gpu_with(tune: impl FnOnce(&mut whitted::gpu::Tuning)) -> Option<whitted::gpu::Renderer> {
+    let shared = gpu()?;
+    let mut t = *shared.tuning();
+    tune(&mut t);
+    Some(whitted::gpu::Renderer::with_tuning(shared.context().clone(), t))
 }
 
 /// Relative tolerance of the f64 CPU tracer against a closed form. Its arithmetic is good to
@@ -104,7 +130,7 @@ pub fn render(backend: Backend, scene: &Scene) -> (Film, RayCounts) {
     let (film, counts) = match backend {
         Backend::Cpu => whitted::cpu::render(scene),
         Backend::Gpu => {
-            let r = gpu_context().expect("GPU backend without a context").render(scene, &mut |_, _| {}).unwrap();
+            let r = gpu().expect("GPU backend without a renderer").render(scene, &mut |_, _| {}).unwrap();
             (r.film, r.counts)
         }
     };
