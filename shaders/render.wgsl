@@ -26,6 +26,7 @@ fn render_pixel(px: u32, py: u32, counts: ptr<function, Counts>) {
     if px >= settings.width || py >= settings.height {
         return;
     }
+    let before = *counts;
     var sum = vec3<f32>(0.0);
     let samples = select(settings.samples, 1u, ONE_SAMPLE);
     var s = 0u;
@@ -48,7 +49,22 @@ fn render_pixel(px: u32, py: u32, counts: ptr<function, Counts>) {
             break;
         }
     }
-    film[(py - settings.tile_y) * settings.film_row + px] = vec4<f32>(sum / f32(samples), 1.0);
+    // Wrapping differences of the low words are exact modulo 2^32, more than `census` keeps.
+    let census = pixel_census(
+        (*counts).eye_hits - before.eye_hits,
+        (*counts).reflected.x - before.reflected.x,
+        (*counts).shadow.x - before.shadow.x,
+    );
+    film[(py - settings.tile_y) * settings.film_row + px] = vec4<f32>(sum / f32(samples), census);
+}
+
+// The pixel's own ray counts, in the film's alpha channel: its eye hits, reflected rays and
+// shadow rays modulo 2^6, 2^8 and 2^10, packed into an integer below 2^24, which f32 holds
+// exactly. Twin: `pixel_census` in src/stats.rs. tests/parity.rs compares them pixel by pixel with the
+// CPU reference's, so a count that differs is found where it differs, and the totals' difference
+// is accounted for by the pixels whose paths legitimately part ways.
+fn pixel_census(eye_hits: u32, reflected: u32, shadow: u32) -> f32 {
+    return f32((eye_hits & 63u) | ((reflected & 255u) << 6u) | ((shadow & 1023u) << 14u));
 }
 
 // Workgroup shape, set by the host (src/gpu/shader.rs `workgroup`) so it can be tuned per adapter.

@@ -34,3 +34,45 @@ impl RayCounts {
         self.eye + self.reflected + self.shadow
     }
 }
+
+/// Bits of each field of a pixel census: eye hits, reflected rays, shadow rays.
+pub const CENSUS_BITS: [u32; 3] = [6, 8, 10];
+
+/// One pixel's ray counts as the kernel packs them into its film texel's alpha (its twin,
+/// `pixel_census` in shaders/render.wgsl): eye hits, reflected and shadow rays, each modulo
+/// 2^`CENSUS_BITS`, below 2^24 so that an f32 holds it exactly.
+pub fn pixel_census(c: &RayCounts) -> u32 {
+    let [a, b, c_bits] = CENSUS_BITS;
+    let field = |v: u64, bits: u32| (v & ((1 << bits) - 1)) as u32;
+    field(c.eye_hits, a) | field(c.reflected, b) << a | field(c.shadow, c_bits) << (a + b)
+}
+
+/// The counts a census holds (each modulo its field's size; eye and non-finite are not kept).
+pub fn census_counts(census: u32) -> RayCounts {
+    let [a, b, c] = CENSUS_BITS;
+    let field = |shift: u32, bits: u32| ((census >> shift) & ((1 << bits) - 1)) as u64;
+    RayCounts { eye_hits: field(0, a), reflected: field(a, b), shadow: field(a + b, c), ..Default::default() }
+}
+
+/// Whether `c` fits a census without wrapping.
+pub fn fits_census(c: &RayCounts) -> bool {
+    census_counts(pixel_census(c)) == RayCounts { eye: 0, nonfinite: 0, ..*c }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_census_holds_each_count_modulo_its_field() {
+        let c = RayCounts { eye: 9, eye_hits: 4, reflected: 200, shadow: 1000, nonfinite: 1 };
+        let packed = pixel_census(&c);
+        assert!(packed < 1 << 24, "f32 holds it exactly");
+        assert_eq!(census_counts(packed), RayCounts { eye: 0, nonfinite: 0, ..c });
+        assert!(fits_census(&c));
+        // One past each field wraps to zero and is reported as not fitting.
+        let over = RayCounts { eye_hits: 64, reflected: 256, shadow: 1024, ..c };
+        assert_eq!(census_counts(pixel_census(&over)), RayCounts::default());
+        assert!(!fits_census(&over));
+    }
+}

@@ -21,12 +21,20 @@ use std::path::{Path, PathBuf};
 
 use whitted::compare::{Criteria, compare, shifted_by_one_pixel, write_diff_images};
 use whitted::cpu;
-use whitted::gpu::Renderer;
+use whitted::gpu::{GpuRender, Renderer};
 use whitted::scene::{self, Scene};
+use whitted::stats::{RayCounts, census_counts};
 
 const SIZE: u32 = 96;
 const MASK_DELTA: f64 = 1.0 / 1024.0;
 const MAX_MASKED: f64 = 0.05;
+/// Where |n.wi| is below this, the kernel may cast a shadow ray the reference does not, or the
+/// other way round. The kernel's n and wi are unit vectors rounded in f32 from eye-relative
+/// positions: each is off by a few ulps (|error| <~ 8 * 2^-24 ~ 5e-7 in n.wi), and a point
+/// light's direction moves by the hit point's error over the light's distance (the error bound
+/// is ERR_K * 2^-24 * |p| ~ 4e-6 |p|, over distances comparable to |p| in the book's scenes).
+/// 1e-4 leaves a factor of about 20 over their sum.
+const COUNT_MARGIN: f64 = 1e-4;
 /// Scenes the DESIGN calls chaotic, with the share of the image their mask may cover.
 const CHAOTIC: [(&str, f64); 1] = [("four_orbs_inside", 0.20)];
 
@@ -45,18 +53,87 @@ fn test_scene(path: &Path, samples: u32) -> Scene {
     s
 }
 
-/// The material of whatever the centre pixel's primary ray hits, with its colours changed.
-fn recoloured(s: &Scene) -> Option<Scene> {
+/// The scene with the colours changed of the material that the pixel nearest the image centre
+/// whose primary ray hits something sees; an error when no pixel's ray hits anything.
+fn recoloured(s: &Scene) -> Result<Scene, String> {
     let (w, h) = (s.render.width, s.render.height);
-    let ray = whitted::camera::primary_ray(&s.camera, w, h, w / 2, h / 2, 0.5, 0.5);
-    let hit = cpu::intersect::closest_hit(s, &ray)?;
+    let mut pixels: Vec<(u32, u32)> = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).collect();
+    let d2 = |&(x, y): &(u32, u32)| (x as i64 - (w / 2) as i64).pow(2) + (y as i64 - (h / 2) as i64).pow(2);
+    pixels.sort_by_key(d2);
+    let hit = pixels
+        .iter()
+        .find_map(|&(x, y)| {
+            cpu::intersect::closest_hit(s, &whitted::camera::primary_ray(&s.camera, w, h, x, y, 0.5, 0.5))
+        })
+        .ok_or("no pixel's primary ray hits anything: the recoloured control cannot run")?;
     let mut out = s.clone();
     let m = &mut out.materials[hit.material as usize];
     let swap = |c: glam::DVec3| glam::DVec3::new(c.z, c.x, c.y) * 0.5 + 0.25;
     m.cd = swap(m.cd);
     m.cr = swap(m.cr);
+    m.cs = swap(m.cs);
     m.emission = swap(m.emission);
-    Some(out)
+    Ok(out)
+}
+
+/// The ray counts of both back ends, all four kinds: eye rays equal in total, and eye hits,
+/// reflected and shadow rays equal pixel by pixel on every unmasked pixel (each film texel's
+/// census, `stats::pixel_census`). Each side's census must add up to its totals, which shows
+/// that no pixel's counts wrapped a census field; so the totals differ exactly by what the
+/// masked pixels, whose paths legitimately part ways between f32 and f64, differ by. Returns a
+/// summary of that difference.
+fn check_counts(gpu: &GpuRender, cpu_counts: &RayCounts, cpu_census: &[u32], mask: &[bool]) -> Result<String, String> {
+    if gpu.counts.eye != cpu_counts.eye || gpu.counts.nonfinite != 0 {
+        return Err(format!(
+            "eye rays {} against {}, {} non-finite",
+            gpu.counts.eye, cpu_counts.eye, gpu.counts.nonfinite
+        ));
+    }
+    let kinds = |c: &RayCounts| (c.eye_hits, c.reflected, c.shadow);
+    let sum = |census: &[u32]| {
+        census.iter().fold(RayCounts::default(), |mut acc, &c| {
+            acc.add(&census_counts(c));
+            acc
+        })
+    };
+    for (side, census, totals) in [("gpu", &gpu.census, &gpu.counts), ("cpu", &cpu_census.to_vec(), cpu_counts)] {
+        if kinds(&sum(census)) != kinds(totals) {
+            return Err(format!(
+                "the {side} census adds up to {:?}, its totals are {:?}",
+                kinds(&sum(census)),
+                kinds(totals)
+            ));
+        }
+    }
+    let width = gpu.film.width as usize;
+    let (mut masked_gpu, mut masked_cpu) = (RayCounts::default(), RayCounts::default());
+    for (i, (&g, &c)) in gpu.census.iter().zip(cpu_census).enumerate() {
+        if mask[i] {
+            masked_gpu.add(&census_counts(g));
+            masked_cpu.add(&census_counts(c));
+        } else if g != c {
+            return Err(format!(
+                "pixel ({}, {}): gpu counts {:?}, cpu {:?} (eye hits, reflected, shadow)",
+                i % width,
+                i / width,
+                kinds(&census_counts(g)),
+                kinds(&census_counts(c))
+            ));
+        }
+    }
+    Ok(format!(
+        "counts equal on {} unmasked pixels; the {} masked ones: gpu {:?} cpu {:?}",
+        mask.iter().filter(|m| !**m).count(),
+        mask.iter().filter(|m| **m).count(),
+        kinds(&masked_gpu),
+        kinds(&masked_cpu)
+    ))
+}
+
+/// The census moved one pixel right and one down, as `shifted_by_one_pixel` moves a film.
+fn shifted_census(census: &[u32], width: u32) -> Vec<u32> {
+    let w = width as usize;
+    (0..census.len()).map(|i| census[(i / w).saturating_sub(1) * w + (i % w).saturating_sub(1)]).collect()
 }
 
 fn check_scene(ctx: &Renderer, path: &Path, samples: u32) -> Result<String, String> {
@@ -65,7 +142,7 @@ fn check_scene(ctx: &Renderer, path: &Path, samples: u32) -> Result<String, Stri
     let max_masked = CHAOTIC.iter().find(|(n, _)| *n == stem).map_or(MAX_MASKED, |(_, m)| *m);
     let s = test_scene(path, samples);
     let gpu = ctx.render(&s, &mut |_, _| {}).map_err(|e| format!("{name}: {e}"))?;
-    let (reference, ref_counts) = cpu::render(&s);
+    let (reference, ref_counts, ref_census) = cpu::render_with_census(&s);
     let criteria = Criteria::default();
     let mask = cpu::sensitivity_mask(&s, MASK_DELTA, criteria.display_tolerance);
     let masked = mask.iter().filter(|m| **m).count();
@@ -74,9 +151,26 @@ fn check_scene(ctx: &Renderer, path: &Path, samples: u32) -> Result<String, Stri
     if masked as f64 > max_masked * mask.len() as f64 {
         return Err(format!("{report}: the sensitivity mask covers {masked} pixels, over {max_masked}"));
     }
-    if gpu.counts.nonfinite != 0 || gpu.counts.eye != ref_counts.eye {
-        return Err(format!("{report}: non-finite samples or eye-ray count differ"));
+    // The counts are compared where neither mask is set: the image's, and the pixels where a
+    // light meets a surface at |n.wi| < COUNT_MARGIN.
+    let count_mask: Vec<bool> =
+        cpu::count_sensitivity_mask(&s, COUNT_MARGIN).iter().zip(&mask).map(|(a, b)| *a || *b).collect();
+    let mask = &count_mask;
+    let counts = check_counts(&gpu, &ref_counts, &ref_census, mask).map_err(|e| format!("{report}: {e}"))?;
+    // Negative controls of the count check: the reference's census moved by one pixel, and the
+    // census of the scene at depth 0 with every light's shadows off.
+    let moved = shifted_census(&ref_census, s.render.width);
+    if check_counts(&gpu, &ref_counts, &moved, mask).is_ok() {
+        return Err(format!("{report}: negative control passed: census shifted by one pixel"));
     }
+    let mut bare = s.clone();
+    bare.render.max_depth = 0;
+    bare.lights.iter_mut().for_each(|l| l.shadows = false);
+    let (_, bare_counts, bare_census) = cpu::render_with_census(&bare);
+    if check_counts(&gpu, &bare_counts, &bare_census, mask).is_ok() {
+        return Err(format!("{report}: negative control passed: counts of depth 0 without shadows"));
+    }
+    let report = format!("{report}; {counts}");
     if !c.passes(&criteria) {
         let _ = write_diff_images(&common::failure_dir(), &name, &reference, &gpu.film, &s.render);
         return Err(format!("{report}: FAILED (images in {})", common::failure_dir().display()));
@@ -92,12 +186,11 @@ fn check_scene(ctx: &Renderer, path: &Path, samples: u32) -> Result<String, Stri
     if shifted.passes(&criteria) {
         return Err(format!("{report}: negative control passed: reference shifted by one pixel: {shifted}"));
     }
-    if let Some(other) = recoloured(&s) {
-        let (wrong, _) = cpu::render(&other);
-        let recol = compare(&wrong, &gpu.film, Some(&mask), s.render.tonemap, criteria.display_tolerance);
-        if recol.passes(&criteria) {
-            return Err(format!("{report}: negative control passed: centre material recoloured: {recol}"));
-        }
+    let other = recoloured(&s).map_err(|e| format!("{report}: {e}"))?;
+    let (wrong, _) = cpu::render(&other);
+    let recol = compare(&wrong, &gpu.film, Some(&mask), s.render.tonemap, criteria.display_tolerance);
+    if recol.passes(&criteria) {
+        return Err(format!("{report}: negative control passed: a seen material recoloured: {recol}"));
     }
     Ok(report)
 }
@@ -128,8 +221,7 @@ fn parity_four_samples() {
 }
 
 /// "A specialised kernel renders the same image as the general one, bit for bit": every scene,
-/// both kernels, compared exactly (and the ray counts too, except shadow rays toward lights that
-/// no object can block, which only the general kernel traces).
+/// both kernels, compared exactly, with every ray count and every pixel's census.
 #[test]
 fn specialised_kernels_match_the_general_kernel_bit_for_bit() {
     let Some(ctx) = common::gpu() else { return };
@@ -145,19 +237,19 @@ fn specialised_kernels_match_the_general_kernel_bit_for_bit() {
             .filter(|(a, b)| a.map(f32::to_bits) != b.map(f32::to_bits))
             .count();
         assert_eq!(differing, 0, "{}: {differing} pixels differ between the kernels", path.display());
-        let (a, b) = (special.counts, general.counts);
-        assert_eq!((a.eye, a.eye_hits, a.reflected), (b.eye, b.eye_hits, b.reflected), "{}", path.display());
+        assert_eq!(special.counts, general.counts, "{}", path.display());
+        assert!(special.census == general.census, "{}: the pixel censuses differ", path.display());
     }
 }
 
-/// A render's pixels as bits, for exact comparisons.
-fn bits(r: &whitted::gpu::GpuRender) -> Vec<[u32; 3]> {
-    r.film.pixels.iter().map(|p| p.map(f32::to_bits)).collect()
+/// A render's pixels as bits, each with its census, for exact comparisons.
+fn bits(r: &GpuRender) -> Vec<[u32; 4]> {
+    r.film.pixels.iter().zip(&r.census).map(|(p, &c)| [p[0].to_bits(), p[1].to_bits(), p[2].to_bits(), c]).collect()
 }
 
 /// Negative control for the bit-for-bit comparisons: `s` rendered at depth 0 differs from
 /// `full`, its render at the scene's depth, so a comparison that passed was able to fail.
-fn assert_depth_zero_differs(ctx: &Renderer, s: &Scene, full: &[[u32; 3]], name: &str) {
+fn assert_depth_zero_differs(ctx: &Renderer, s: &Scene, full: &[[u32; 4]], name: &str) {
     let mut shallow = s.clone();
     shallow.render.max_depth = 0;
     let c = ctx.render(&shallow, &mut |_, _| {}).unwrap();

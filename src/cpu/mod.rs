@@ -15,47 +15,70 @@ use crate::stats::RayCounts;
 
 /// Renders `scene`; the film holds the mean linear radiance of each pixel's samples.
 pub fn render(scene: &Scene) -> (Film, RayCounts) {
-    render_offset(scene, (0.0, 0.0))
+    let (film, counts, _) = render_rows(scene, (0.0, 0.0), false);
+    (film, counts)
 }
 
 /// Like `render`, with every sample position moved by `offset` pixels: the sensitivity probe of
 /// `sensitivity_mask`.
 pub fn render_offset(scene: &Scene, offset: (f64, f64)) -> (Film, RayCounts) {
+    let (film, counts, _) = render_rows(scene, offset, false);
+    (film, counts)
+}
+
+/// `render`, and each pixel's own ray counts packed as the kernel packs them into its film's
+/// alpha channel (`stats::pixel_census`), so that the two can be compared pixel by
+/// pixel.
+pub fn render_with_census(scene: &Scene) -> (Film, RayCounts, Vec<u32>) {
+    render_rows(scene, (0.0, 0.0), true)
+}
+
+type Row = (Vec<[f32; 3]>, RayCounts, Vec<u32>);
+
+fn render_rows(scene: &Scene, offset: (f64, f64), census: bool) -> (Film, RayCounts, Vec<u32>) {
     let (w, h) = (scene.render.width, scene.render.height);
     let spp = scene.render.samples;
     let sampler = sampler_code(scene.render.sampler);
-    let rows: Vec<(Vec<[f32; 3]>, RayCounts)> = (0..h)
+    let rows: Vec<Row> = (0..h)
         .into_par_iter()
         .map(|py| {
             let mut counts = RayCounts::default();
+            let mut row_census = Vec::new();
             let row = (0..w)
                 .map(|px| {
                     let mut sum = glam::DVec3::ZERO;
+                    let mut pixel = RayCounts::default();
                     for s in 0..spp {
                         let (sx, sy) = sample_unit(sampler, spp, s, px, py);
                         let ray = primary_ray(&scene.camera, w, h, px, py, sx + offset.0, sy + offset.1);
-                        counts.eye += 1;
-                        let l = shade::trace_ray(scene, &ray, 0, &mut counts);
+                        pixel.eye += 1;
+                        let l = shade::trace_ray(scene, &ray, 0, &mut pixel);
                         if l.is_finite() {
                             sum += l;
                         } else {
-                            counts.nonfinite += 1;
+                            pixel.nonfinite += 1;
                         }
+                    }
+                    counts.add(&pixel);
+                    if census {
+                        row_census.push(crate::stats::pixel_census(&pixel));
                     }
                     let mean = sum / spp as f64;
                     [mean.x as f32, mean.y as f32, mean.z as f32]
                 })
                 .collect();
-            (row, counts)
+            (row, counts, row_census)
         })
         .collect();
     let mut counts = RayCounts::default();
     let mut pixels = Vec::with_capacity((w * h) as usize);
-    for (row, c) in rows {
+    let mut all_census = Vec::with_capacity(if census { (w * h) as usize } else { 0 });
+    for (row, c, row_census) in rows {
         pixels.extend(row);
         counts.add(&c);
+        all_census.extend(row_census);
     }
-    (Film { width: w, height: h, pixels }, counts)
+    (Film { width: w, height: h, pixels }, counts, all_census)
 }
 
 /// Pixels whose f64 radiance is not a stable function of the ray: moving every sample by
@@ -79,4 +102,49 @@ pub fn sensitivity_mask(scene: &Scene, delta: f64, tolerance: f32) -> Vec<bool> 
         }
     }
     mask
+}
+
+/// Pixels whose ray counts may legitimately differ between the reference and an f32 tracer that
+/// renders the same image: some sample's path meets a shadow-casting light at |n.wi| below
+/// `margin`, where the sign of n.wi (whether a shadow ray is cast) depends on rounding while the
+/// light's term is near zero either way. It walks the paths `shade::trace_ray` takes (every
+/// sample, every reflection) with the same intersector and formulas. A silhouette's hit or miss
+/// also changes the counts, but it changes the image too, so `sensitivity_mask` finds those.
+pub fn count_sensitivity_mask(scene: &Scene, margin: f64) -> Vec<bool> {
+    use crate::scene::{LightKind, MaterialKind};
+    let (w, h) = (scene.render.width, scene.render.height);
+    let spp = scene.render.samples;
+    let sampler = sampler_code(scene.render.sampler);
+    let casters = scene.has_shadow_casters();
+    let marginal = |px: u32, py: u32| {
+        (0..spp).any(|s| {
+            let (sx, sy) = sample_unit(sampler, spp, s, px, py);
+            let mut ray = primary_ray(&scene.camera, w, h, px, py, sx, sy);
+            for depth in 0..=scene.render.max_depth {
+                let Some(hit) = intersect::closest_hit(scene, &ray) else { return false };
+                let m = &scene.materials[hit.material as usize];
+                if m.kind == MaterialKind::Emissive {
+                    return false;
+                }
+                let wo = -ray.d;
+                let n = if hit.ns.dot(wo) < 0.0 { -hit.ns } else { hit.ns };
+                for light in scene.lights.iter().filter(|l| l.shadows && casters) {
+                    let wi = match light.kind {
+                        LightKind::Point { position } => (position - hit.p).normalize(),
+                        LightKind::Directional { direction } => direction,
+                    };
+                    if n.dot(wi).abs() < margin {
+                        return true;
+                    }
+                }
+                if !(m.kind == MaterialKind::Reflective && depth < scene.render.max_depth && m.is_reflective()) {
+                    return false;
+                }
+                let wr = -wo + 2.0 * n.dot(wo) * n;
+                ray = crate::camera::Ray { o: intersect::spawn_origin(scene.render.ray_offset, &hit, wr), d: wr };
+            }
+            false
+        })
+    };
+    (0..h).into_par_iter().flat_map_iter(|py| (0..w).map(move |px| (px, py))).map(|(px, py)| marginal(px, py)).collect()
 }

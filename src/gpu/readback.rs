@@ -6,14 +6,17 @@ use crate::film::Film;
 use crate::stats::RayCounts;
 
 /// The film from the kernel's RGBA f32 texels in rows of `row_bytes` (padded to 256 bytes, as a
-/// buffer copy of a texture has them), keeping the first `width` texels of each row and RGB.
-pub fn unpad_film(bytes: &[u8], row_bytes: usize, width: u32, height: u32) -> Film {
+/// buffer copy of a texture has them), keeping the first `width` texels of each row: RGB is the
+/// film, alpha each pixel's census (`stats::pixel_census`).
+pub fn unpad_film(bytes: &[u8], row_bytes: usize, width: u32, height: u32) -> (Film, Vec<u32>) {
     let mut pixels = Vec::with_capacity((width * height) as usize);
+    let mut census = Vec::with_capacity((width * height) as usize);
     for row in bytes.chunks_exact(row_bytes).take(height as usize) {
         let texels: &[[f32; 4]] = bytemuck::cast_slice(&row[..width as usize * 16]);
         pixels.extend(texels.iter().map(|t| [t[0], t[1], t[2]]));
+        census.extend(texels.iter().map(|t| t[3] as u32));
     }
-    Film { width, height, pixels }
+    (Film { width, height, pixels }, census)
 }
 
 /// The ray counts summed over every tile's slot of `COUNTER_STRIDE` words: five 64-bit counters
@@ -75,7 +78,8 @@ mod tests {
             // Padding that must not leak into the film.
             bytes[y * row_bytes + 16 * width as usize] = 0xff;
         }
-        let f = unpad_film(&bytes, row_bytes, width, height);
+        let (f, census) = unpad_film(&bytes, row_bytes, width, height);
+        assert_eq!(census, vec![99; 6]);
         assert_eq!(f.pixels.len(), 6);
         assert_eq!(f.get(2, 1), [2.0, 1.0, 12.0]);
         assert_eq!(f.get(0, 1), [0.0, 1.0, 10.0]);

@@ -35,6 +35,8 @@ pub enum Kernel {
 pub struct GpuRender {
     pub film: Film,
     pub counts: RayCounts,
+    /// Each pixel's own ray counts, packed (`readback::pixel_census`).
+    pub census: Vec<u32>,
     /// Kernel time from timestamp queries, summed over tiles; `None` where the adapter has none.
     pub gpu_ms: Option<f64>,
     /// Upload, dispatch and readback, as the caller waits for them.
@@ -122,8 +124,10 @@ impl Renderer {
 
         let period_ns = self.ctx.queue.get_timestamp_period() as f64;
         let stride = wgpu::QUERY_RESOLVE_BUFFER_ALIGNMENT as usize;
+        let (film, census) = unpad_film(&film_bytes, buffers.row_bytes as usize, plan.width, plan.height);
         Ok(GpuRender {
-            film: unpad_film(&film_bytes, buffers.row_bytes as usize, plan.width, plan.height),
+            film,
+            census,
             counts: sum_counters(bytemuck::cast_slice(&counter_bytes)),
             gpu_ms: timestamp_bytes.map(|b| sum_timestamps(&b, stride, period_ns)),
             wall_ms: start.elapsed().as_secs_f64() * 1e3,
