@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use whitted::scene::keys::{KeyTable, MATERIAL_KEYS, OBJECT_KEYS};
 use whitted::scene::{Scene, SceneError, load_file, load_str};
 
 fn scene_files() -> Vec<PathBuf> {
@@ -68,11 +69,16 @@ fn unknown_key_in_a_table() {
 
 #[test]
 fn unknown_key_in_an_object() {
+    let text = format!(
+        "{CAMERA}[materials.m]\ntype = \"matte\"\n[[objects]]\ntype = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\n  \
+         colour = 1.0\nmaterial = \"m\"\n"
+    );
+    // No key of a sphere is near `colour`, so there is no suggestion; the sphere's keys are listed.
     fails_at(
-        "[[objects]]\ntype = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\n  radus = 1.0\nmaterial = \"m\"\n",
-        4,
+        &text,
+        10,
         3,
-        &["radus"],
+        &["objects[0]: unknown key colour (a sphere takes type, material, shadows, center, radius)"],
     );
 }
 
@@ -81,6 +87,44 @@ fn unknown_key_in_an_inline_table() {
     fails_at("[[objects]]\ntype = \"box\"\ntransform = { scale = 2.0, spin = 3.0 }\n", 3, 28, &["spin"]);
 }
 
+/// Three spheres, the third with `radius` misspelt: the error is at the key, names the object
+/// by its path, suggests the key meant and lists only a sphere's keys.
+#[test]
+fn misspelt_key_gets_a_suggestion() {
+    let sphere =
+        |r: &str| format!("[[objects]]\ntype = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\n{r} = 1.0\nmaterial = \"m\"\n");
+    let text = format!(
+        "{CAMERA}[materials.m]\ntype = \"matte\"\n{}{}{}",
+        sphere("radius"),
+        sphere("radius"),
+        sphere("raduis")
+    );
+    // The camera takes 4 lines, the material 2, each sphere 5: the third sphere's key is on line 20.
+    fails_at(
+        &text,
+        20,
+        1,
+        &["bad.toml:20:1: objects[2]: unknown key raduis; did you mean radius? \
+           (a sphere takes type, material, shadows, center, radius)"],
+    );
+}
+
+#[test]
+fn misspelt_material_key_gets_a_suggestion() {
+    let text = format!("{CAMERA}[materials.gold]\ntype = \"phong\"\nexponent = 10.0\n");
+    // `exponent` is two edits from no key, so no suggestion; `kss` is one from `ks`.
+    fails_at(
+        &text,
+        7,
+        1,
+        &["materials.gold: unknown key exponent (a phong material takes type, ka, kd, cd, ks, cs, exp)"],
+    );
+    let text = format!("{CAMERA}[materials.gold]\ntype = \"phong\"\nkss = 0.5\n");
+    fails_at(&text, 7, 1, &["materials.gold: unknown key kss; did you mean ks?"]);
+}
+
+/// `normal` is a key of planes and disks, not of spheres: the error says which types take it and
+/// lists only a sphere's keys.
 #[test]
 fn key_not_valid_for_the_object_type() {
     let text = format!(
@@ -88,13 +132,169 @@ fn key_not_valid_for_the_object_type() {
          radius = 1.0\nnormal = [0.0, 1.0, 0.0]\nmaterial = \"m\"\n"
     );
     // The camera takes 4 lines; `normal` is on line 11.
-    fails_at(&text, 11, 10, &["objects[0].normal", "sphere"]);
+    fails_at(
+        &text,
+        11,
+        1,
+        &["objects[0]: a sphere takes no normal (plane and disk objects do); \
+           its keys are type, material, shadows, center, radius"],
+    );
 }
 
 #[test]
 fn key_not_valid_for_the_material_type() {
     let text = format!("{CAMERA}[materials.chalk]\ntype = \"matte\"\nkd = 0.5\nkr = 0.5\n");
-    fails_at(&text, 8, 6, &["materials.chalk.kr", "matte"]);
+    fails_at(
+        &text,
+        8,
+        1,
+        &["materials.chalk: a matte material takes no kr (reflective materials do); its keys are type, ka, kd, cd"],
+    );
+    let text = format!("{CAMERA}[materials.lamp]\ntype = \"emissive\"\nkd = 0.5\n");
+    fails_at(&text, 7, 1, &["materials.lamp: an emissive material takes no kd", "its keys are type, ls, ce"]);
+}
+
+/// Spheres, planes and triangles take no `transform`: given one, the loader says so (and what
+/// to write instead) rather than ignoring it.
+#[test]
+fn transform_on_a_sphere_plane_or_triangle_is_an_error() {
+    let cases = [
+        ("sphere", "center = [0.0, 0.0, 0.0]\nradius = 1.0\n", "give its center and radius in world coordinates"),
+        ("plane", "point = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]\n", "give its point and normal"),
+        (
+            "triangle",
+            "v0 = [0.0, 0.0, 0.0]\nv1 = [1.0, 0.0, 0.0]\nv2 = [0.0, 1.0, 0.0]\n",
+            "give its v0, v1, v2, n0, n1 and n2",
+        ),
+    ];
+    for (kind, keys, hint) in cases {
+        let text = format!(
+            "{CAMERA}[materials.m]\ntype = \"matte\"\n[[objects]]\ntype = \"{kind}\"\nmaterial = \"m\"\n\
+             transform = {{ translate = [0.0, 1.0, 0.0] }}\n{keys}"
+        );
+        fails_at(
+            &text,
+            10,
+            1,
+            &[
+                &format!("objects[0]: a {kind} takes no transform"),
+                hint,
+                "(only rectangle, disk, box, cylinder and sierpinski objects take a transform)",
+            ],
+        );
+    }
+}
+
+// ---- the table of valid keys ----
+
+/// Two values of every key any object or material type takes: the first for the table as first
+/// written, the second for the change that must show in the loaded scene. A key added to
+/// `scene::keys` without values here fails the test until it gets some.
+fn key_values(key: &str) -> (&'static str, &'static str) {
+    match key {
+        "material" => ("\"m\"", "\"n\""),
+        "shadows" => ("true", "false"),
+        "center" | "point" | "p0" | "v0" | "min" => ("[0.0, 0.0, 0.0]", "[0.0, 0.0, -1.0]"),
+        "radius" | "size" => ("1.0", "2.0"),
+        "normal" => ("[0.0, 1.0, 0.0]", "[0.0, 0.0, 1.0]"),
+        "v1" | "a" => ("[1.0, 0.0, 0.0]", "[2.0, 0.0, 0.0]"),
+        "v2" | "b" => ("[0.0, 1.0, 0.0]", "[0.0, 2.0, 0.0]"),
+        "n0" | "n1" | "n2" => ("[0.0, 0.0, 1.0]", "[0.0, 1.0, 1.0]"),
+        "max" => ("[1.0, 1.0, 1.0]", "[2.0, 1.0, 1.0]"),
+        "y0" => ("0.0", "-1.0"),
+        "y1" => ("1.0", "2.0"),
+        "solid" => ("false", "true"),
+        "segments" => ("8", "9"),
+        "level" => ("1", "2"),
+        "transform" => ("{ scale = 1.0 }", "{ scale = 2.0 }"),
+        "ka" | "ks" => ("0.1", "0.2"),
+        "kd" | "kr" => ("0.5", "0.6"),
+        "exp" => ("10.0", "20.0"),
+        "ls" => ("1.0", "2.0"),
+        "cd" | "cs" | "cr" | "ce" => ("[1.0, 1.0, 1.0]", "[0.5, 0.25, 1.0]"),
+        other => panic!("tests/loader.rs: no test values for the key `{other}`"),
+    }
+}
+
+/// A scene with one table of type `kind` from `table` (an object, or the material of a sphere)
+/// with every key its type takes set to its first value, then `key` set to `value`.
+fn table_scene(
+    table: &KeyTable,
+    kind: &str,
+    key: &str,
+    value: &str,
+    values: fn(&str) -> (&'static str, &'static str),
+) -> String {
+    let mut keys = table.keys_of(kind).unwrap_or_else(|| panic!("no {} type {kind}", table.noun));
+    if !keys.contains(&key) {
+        keys.push(key);
+    }
+    let mut body = format!("type = \"{kind}\"\n");
+    for k in keys.into_iter().filter(|k| *k != "type") {
+        body += &format!("{k} = {}\n", if k == key { value } else { values(k).0 });
+    }
+    if table.noun == "object" {
+        format!("{CAMERA}[materials.m]\ntype = \"matte\"\n[materials.n]\ntype = \"phong\"\n[[objects]]\n{body}")
+    } else {
+        format!(
+            "{CAMERA}[materials.m]\n{body}[[objects]]\ntype = \"sphere\"\ncenter = [0.0, 0.0, 0.0]\nradius = 1.0\n\
+             material = \"m\"\n"
+        )
+    }
+}
+
+/// Whether the loader takes `key` for a table of type `kind` and reads it: the table with every
+/// key of its type loads, so does the table with `key` changed to its second value, and the two
+/// scenes differ.
+fn key_is_read(
+    table: &KeyTable,
+    kind: &str,
+    key: &str,
+    values: fn(&str) -> (&'static str, &'static str),
+) -> Result<(), String> {
+    let (first, second) = values(key);
+    let load_text = |value| {
+        let text = table_scene(table, kind, key, value, values);
+        load(&text).map_err(|e| format!("{} {kind} with {key} = {value}: {e}\n{text}", table.noun))
+    };
+    let (a, b) = (load_text(first)?, load_text(second)?);
+    if a == b {
+        return Err(format!("{} {kind}: changing {key} from {first} to {second} has no effect", table.noun));
+    }
+    Ok(())
+}
+
+/// Every key `scene::keys` lists for a type is accepted by the loader for that type and changes
+/// the loaded scene, so the table lists no key the loader ignores; and every type it lists loads.
+#[test]
+fn every_key_in_the_table_is_read_for_its_type() {
+    let mut failures = Vec::new();
+    let mut probed = 0;
+    for table in [&OBJECT_KEYS, &MATERIAL_KEYS] {
+        for (kind, _) in table.types {
+            for key in table.keys_of(kind).unwrap().into_iter().filter(|k| *k != "type") {
+                probed += 1;
+                if let Err(e) = key_is_read(table, kind, key, key_values) {
+                    failures.push(e);
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    assert!(probed >= 50, "only {probed} keys probed");
+}
+
+/// Negative controls for the check above: a key the table does not list for the type is
+/// rejected, and a change that cannot show (the same value twice) is reported as no effect.
+#[test]
+fn the_key_table_check_can_fail() {
+    let e = key_is_read(&OBJECT_KEYS, "box", "radius", key_values).unwrap_err();
+    assert!(e.contains("a box takes no radius"), "{e}");
+    let e = key_is_read(&MATERIAL_KEYS, "matte", "kr", key_values).unwrap_err();
+    assert!(e.contains("a matte material takes no kr"), "{e}");
+    let unchanged = |k: &str| (key_values(k).0, key_values(k).0);
+    let e = key_is_read(&OBJECT_KEYS, "cylinder", "segments", unchanged).unwrap_err();
+    assert!(e.contains("changing segments from 8 to 8 has no effect"), "{e}");
 }
 
 // ---- unknown names and types ----

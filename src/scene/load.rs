@@ -1,14 +1,17 @@
 //! TOML scene loading: parse (`scene::raw`), then validate every value and resolve every default
 //! into a `Scene`. Errors name the file, line, column and field.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::ops::Range;
 use std::path::Path;
 
 use glam::DVec3;
+use serde::Deserialize;
 use toml::Spanned;
+use toml::de::{DeTable, DeValue};
 
 use super::error::{SceneError, SourceMap};
+use super::keys::{KeyTable, MATERIAL_KEYS, OBJECT_KEYS};
 use super::raw::*;
 use super::shapes::{self, Transform};
 use super::types::*;
@@ -27,15 +30,50 @@ pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
 /// Parses scene text; `path` is used only to name the source in errors.
 pub fn load_str(text: &str, path: &Path) -> Result<Scene, SceneError> {
     let src = SourceMap { path, text };
-    let raw: RawScene = toml::from_str(text).map_err(|e| {
+    let toml_error = |e: toml::de::Error| {
         let span = e.span().unwrap_or(0..0);
         src.error(span, "", e.message().trim_end().to_string())
-    })?;
-    Validator { src }.scene(raw)
+    };
+    let doc = DeTable::parse(text).map_err(toml_error)?;
+    let written = WrittenKeys::of(doc.get_ref());
+    let raw = RawScene::deserialize(toml::de::Deserializer::from(doc)).map_err(toml_error)?;
+    Validator { src, written }.scene(raw)
+}
+
+/// A key as written in the file, with its span.
+type Key = (String, Range<usize>);
+
+/// The keys written in each object and material table, in the order they appear. The typed
+/// tables (`RawObject`, `RawMaterial`) cannot report keys they do not know, and which keys are
+/// valid depends on the table's `type`, so the loader checks these against `scene::keys`.
+#[derive(Default)]
+struct WrittenKeys {
+    objects: Vec<Vec<Key>>,
+    materials: BTreeMap<String, Vec<Key>>,
+}
+
+impl WrittenKeys {
+    fn of(doc: &DeTable) -> WrittenKeys {
+        fn keys(v: &DeValue) -> Vec<Key> {
+            let DeValue::Table(t) = v else { return Vec::new() };
+            let mut out: Vec<Key> = t.iter().map(|(k, _)| (k.get_ref().to_string(), k.span())).collect();
+            out.sort_by_key(|(_, span)| span.start);
+            out
+        }
+        let mut w = WrittenKeys::default();
+        if let Some(DeValue::Array(a)) = doc.get("objects").map(|v| v.get_ref()) {
+            w.objects = a.iter().map(|o| keys(o.get_ref())).collect();
+        }
+        if let Some(DeValue::Table(t)) = doc.get("materials").map(|v| v.get_ref()) {
+            w.materials = t.iter().map(|(name, m)| (name.get_ref().to_string(), keys(m.get_ref()))).collect();
+        }
+        w
+    }
 }
 
 struct Validator<'a> {
     src: SourceMap<'a>,
+    written: WrittenKeys,
 }
 
 type R<T> = Result<T, SceneError>;
@@ -43,6 +81,19 @@ type R<T> = Result<T, SceneError>;
 impl Validator<'_> {
     fn err(&self, span: Range<usize>, field: &str, msg: impl Into<String>) -> SceneError {
         self.src.error(span, field, msg)
+    }
+
+    /// Rejects the first key in `written` that `table` does not list for `kind`, at the key.
+    fn check_keys(&self, table: &KeyTable, kind: &str, written: Option<&Vec<Key>>, field: &str) -> R<()> {
+        for (key, span) in written.into_iter().flatten() {
+            table.check(kind, key).map_err(|msg| self.err(span.clone(), field, msg))?;
+        }
+        Ok(())
+    }
+
+    /// The unknown-type error for `table`, listing its types.
+    fn unknown_type(&self, table: &KeyTable, span: Range<usize>, field: &str, got: &str) -> SceneError {
+        self.one_of(span, field, got, &table.type_names())
     }
 
     fn scene(&self, raw: RawScene) -> R<Scene> {
@@ -72,7 +123,7 @@ impl Validator<'_> {
         for (name, m) in &raw.materials {
             let field = format!("materials.{}", name.get_ref());
             material_index.insert(name.get_ref().clone(), materials.len() as u32);
-            materials.push(self.material(m, &field)?);
+            materials.push(self.material(m, name.get_ref(), &field)?);
         }
 
         let mut scene = Scene {
@@ -87,7 +138,7 @@ impl Validator<'_> {
             warnings: Vec::new(),
         };
         for (i, o) in raw.objects.iter().enumerate() {
-            self.object(o, &format!("objects[{i}]"), &material_index, &mut scene)?;
+            self.object(o, i, &material_index, &mut scene)?;
         }
         shapes::drop_degenerate(&mut scene);
         Ok(scene)
@@ -280,35 +331,26 @@ impl Validator<'_> {
         Ok(Light { kind, radiance: ls * color, shadows })
     }
 
-    fn material(&self, raw: &Spanned<RawMaterial>, field: &str) -> R<Material> {
+    /// `[materials.NAME]` (`name`), whose path in messages is `field` (`materials.NAME`).
+    fn material(&self, raw: &Spanned<RawMaterial>, name: &str, field: &str) -> R<Material> {
         let m = raw.get_ref();
         let f = |k: &str| format!("{field}.{k}");
         let Some(kind_s) = &m.kind else {
-            return Err(self.err(raw.span(), &f("type"), "missing `type` (matte | phong | reflective | emissive)"));
+            let types = MATERIAL_KEYS.type_names().join(" | ");
+            return Err(self.err(raw.span(), &f("type"), format!("missing `type` ({types})")));
         };
-        let (kind, allowed): (MaterialKind, &[&str]) = match kind_s.get_ref().as_str() {
-            "matte" => (MaterialKind::Matte, &["ka", "kd", "cd"]),
-            "phong" => (MaterialKind::Phong, &["ka", "kd", "cd", "ks", "cs", "exp"]),
-            "reflective" => (MaterialKind::Reflective, &["ka", "kd", "cd", "ks", "cs", "exp", "kr", "cr"]),
-            "emissive" => (MaterialKind::Emissive, &["ls", "ce"]),
-            other => {
-                return Err(self.one_of(
-                    kind_s.span(),
-                    &f("type"),
-                    other,
-                    &["matte", "phong", "reflective", "emissive"],
-                ));
-            }
-        };
-        for (key, span) in m.present_keys() {
-            if !allowed.contains(&key) {
-                return Err(self.err(
-                    span,
-                    &f(key),
-                    format!("a {} material takes no `{key}` (it takes {})", kind_s.get_ref(), allowed.join(", ")),
-                ));
-            }
+        let kind = kind_s.get_ref().as_str();
+        if MATERIAL_KEYS.keys_of(kind).is_none() {
+            return Err(self.unknown_type(&MATERIAL_KEYS, kind_s.span(), &f("type"), kind));
         }
+        self.check_keys(&MATERIAL_KEYS, kind, self.written.materials.get(name), field)?;
+        let kind = match kind {
+            "matte" => MaterialKind::Matte,
+            "phong" => MaterialKind::Phong,
+            "reflective" => MaterialKind::Reflective,
+            "emissive" => MaterialKind::Emissive,
+            _ => unreachable!("MATERIAL_KEYS lists a type the loader does not build"),
+        };
         let mut out = Material::unlit(kind);
         if kind == MaterialKind::Emissive {
             let ls = self.nonneg(&m.ls, &f("ls"))?.unwrap_or(1.0);
@@ -331,47 +373,27 @@ impl Validator<'_> {
         Ok(out)
     }
 
+    /// `objects[index]`.
     fn object(
         &self,
         raw: &Spanned<RawObject>,
-        field: &str,
+        index: usize,
         materials: &HashMap<String, u32>,
         scene: &mut Scene,
     ) -> R<()> {
+        let field = &format!("objects[{index}]");
         let o = raw.get_ref();
         let span = raw.span();
         let f = |k: &str| format!("{field}.{k}");
         let Some(kind_s) = &o.kind else {
-            return Err(self.err(span, &f("type"), "missing `type`"));
+            let types = OBJECT_KEYS.type_names().join(" | ");
+            return Err(self.err(span, &f("type"), format!("missing `type` ({types})")));
         };
         let kind = kind_s.get_ref().as_str();
-        let allowed: &[&str] = match kind {
-            "sphere" => &["center", "radius"],
-            "plane" => &["point", "normal"],
-            "triangle" => &["v0", "v1", "v2", "n0", "n1", "n2"],
-            "rectangle" => &["p0", "a", "b", "transform"],
-            "disk" => &["center", "normal", "radius", "segments", "transform"],
-            "box" => &["min", "max", "transform"],
-            "cylinder" => &["y0", "y1", "radius", "solid", "segments", "transform"],
-            "sierpinski" => &["center", "size", "level", "transform"],
-            other => {
-                return Err(self.one_of(
-                    kind_s.span(),
-                    &f("type"),
-                    other,
-                    &["sphere", "plane", "triangle", "rectangle", "disk", "box", "cylinder", "sierpinski"],
-                ));
-            }
-        };
-        for (key, kspan) in o.present_keys() {
-            if key != "shadows" && !allowed.contains(&key) {
-                return Err(self.err(
-                    kspan,
-                    &f(key),
-                    format!("a {kind} takes no `{key}` (it takes {}, material, shadows)", allowed.join(", ")),
-                ));
-            }
+        if OBJECT_KEYS.keys_of(kind).is_none() {
+            return Err(self.unknown_type(&OBJECT_KEYS, kind_s.span(), &f("type"), kind));
         }
+        self.check_keys(&OBJECT_KEYS, kind, self.written.objects.get(index), field)?;
         let Some(mat_s) = &o.material else {
             return Err(self.err(span, &f("material"), "missing `material`"));
         };
@@ -468,7 +490,7 @@ impl Validator<'_> {
                 let level = self.int(&o.level, &f("level"), 0, MAX_SIERPINSKI_LEVEL)?.unwrap_or(3) as u32;
                 shapes::sierpinski(center, size, level, &mut tris);
             }
-            _ => unreachable!("kind checked above"),
+            _ => unreachable!("OBJECT_KEYS lists a type the loader does not build"),
         }
         let made = tris.len();
         let mut dropped = 0;

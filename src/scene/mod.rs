@@ -1,8 +1,10 @@
-//! Scenes: the resolved model (`types`), the TOML format (`raw`, `load`), tessellation
-//! (`shapes`) and what a scene needs from a tracer (`features`).
+//! Scenes: the resolved model (`types`), the TOML format (`raw`, `load`, and `keys`, which keys
+//! each object and material type takes), tessellation (`shapes`) and what a scene needs from a
+//! tracer (`features`).
 
 mod error;
 pub mod features;
+pub mod keys;
 mod load;
 mod raw;
 pub mod shapes;

@@ -2,8 +2,10 @@
 //! (`scene::load`) can point at the exact line and column of a bad value.
 //!
 //! Tables are flat structs rather than serde-tagged enums: a tagged enum buffers its content and
-//! loses the spans, and a flat struct lets the loader say "a sphere takes no `normal`" instead of
-//! a generic "unknown field". `deny_unknown_fields` catches keys no object type knows.
+//! loses the spans. Which keys an object or material takes depends on its `type`, so those two
+//! structs accept any key and the loader checks the keys as written against the one table of
+//! valid keys per type (`scene::keys`), which its errors quote. Every other table has one fixed
+//! set of keys, and `deny_unknown_fields` rejects the rest.
 
 use std::collections::BTreeMap;
 
@@ -74,8 +76,9 @@ pub struct RawLight {
     pub shadows: S<bool>,
 }
 
+/// Any key parses; the loader rejects those `scene::keys::MATERIAL_KEYS` does not list for the
+/// material's type.
 #[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct RawMaterial {
     #[serde(rename = "type")]
     pub kind: S<String>,
@@ -101,8 +104,9 @@ pub struct RawTransform {
     pub scale: S<f64>,
 }
 
+/// Any key parses; the loader rejects those `scene::keys::OBJECT_KEYS` does not list for the
+/// object's type. One field per key of any type.
 #[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct RawObject {
     #[serde(rename = "type")]
     pub kind: S<String>,
@@ -140,66 +144,4 @@ pub struct RawObject {
     // sierpinski
     pub level: S<i64>,
     pub size: S<f64>,
-}
-
-impl RawObject {
-    /// Every key that was written, with its name and span, for the "type X takes no Y" check.
-    pub fn present_keys(&self) -> Vec<(&'static str, std::ops::Range<usize>)> {
-        fn k<T>(out: &mut Vec<(&'static str, std::ops::Range<usize>)>, n: &'static str, v: &S<T>) {
-            if let Some(s) = v {
-                out.push((n, s.span()));
-            }
-        }
-        let mut out = Vec::new();
-        k(&mut out, "shadows", &self.shadows);
-        k(&mut out, "transform", &self.transform);
-        k(&mut out, "center", &self.center);
-        k(&mut out, "radius", &self.radius);
-        k(&mut out, "point", &self.point);
-        k(&mut out, "normal", &self.normal);
-        k(&mut out, "v0", &self.v0);
-        k(&mut out, "v1", &self.v1);
-        k(&mut out, "v2", &self.v2);
-        k(&mut out, "n0", &self.n0);
-        k(&mut out, "n1", &self.n1);
-        k(&mut out, "n2", &self.n2);
-        k(&mut out, "p0", &self.p0);
-        k(&mut out, "a", &self.a);
-        k(&mut out, "b", &self.b);
-        k(&mut out, "min", &self.min);
-        k(&mut out, "max", &self.max);
-        k(&mut out, "y0", &self.y0);
-        k(&mut out, "y1", &self.y1);
-        k(&mut out, "solid", &self.solid);
-        k(&mut out, "segments", &self.segments);
-        k(&mut out, "level", &self.level);
-        k(&mut out, "size", &self.size);
-        out
-    }
-}
-
-impl RawMaterial {
-    pub fn present_keys(&self) -> Vec<(&'static str, std::ops::Range<usize>)> {
-        let mut out = Vec::new();
-        let f = [
-            ("ka", &self.ka),
-            ("kd", &self.kd),
-            ("ks", &self.ks),
-            ("exp", &self.exp),
-            ("kr", &self.kr),
-            ("ls", &self.ls),
-        ];
-        for (n, v) in f {
-            if let Some(s) = v {
-                out.push((n, s.span()));
-            }
-        }
-        let c = [("cd", &self.cd), ("cs", &self.cs), ("cr", &self.cr), ("ce", &self.ce)];
-        for (n, v) in c {
-            if let Some(s) = v {
-                out.push((n, s.span()));
-            }
-        }
-        out
-    }
 }
