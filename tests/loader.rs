@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use whitted::scene::keys::{KeyTable, MATERIAL_KEYS, OBJECT_KEYS};
-use whitted::scene::{Scene, SceneError, load_file, load_str};
+use whitted::scene::{Scene, SceneError, check_samples, load_file, load_str};
 
 fn scene_files() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
@@ -411,6 +411,66 @@ fn height_zero() {
 #[test]
 fn samples_zero() {
     fails_at("[render]\nsamples = 0\n", 2, 11, &["render.samples"]);
+}
+
+/// 5 samples make a 2x3 grid with one cell empty; 10 a 3x4 grid with two.
+#[test]
+fn samples_that_leave_the_sampling_grid_short_are_rejected() {
+    fails_at(
+        "[render]\nwidth = 64\nsamples = 5\n",
+        3,
+        11,
+        &["bad.toml:3:11: render.samples: samples = 5 leaves a cell of the 2x3 sampling grid empty", "use 4 or 6"],
+    );
+    fails_at(
+        "[render]\nsamples = 10\n",
+        2,
+        11,
+        &["samples = 10 leaves 2 cells of the 3x4 sampling grid empty", "use 9 or 12"],
+    );
+    for n in [1, 2, 3, 4, 6, 8, 9, 12, 16, 4096] {
+        let text = format!("[render]\nsamples = {n}\n{CAMERA}");
+        assert_eq!(load(&text).unwrap_or_else(|e| panic!("{e}")).render.samples, n);
+    }
+}
+
+/// `check_samples` accepts exactly the counts whose `sampling::grid` is full, and the two counts
+/// it suggests are the nearest such counts on either side.
+#[test]
+fn check_samples_accepts_exactly_the_full_grids() {
+    let full = |n: u32| {
+        let (m, rows) = whitted::sampling::grid(n);
+        m * rows == n
+    };
+    let max = whitted::scene::MAX_SAMPLES as u32;
+    for n in 1..=max {
+        match check_samples(n) {
+            Ok(()) => assert!(full(n), "{n} accepted"),
+            Err(e) => {
+                assert!(!full(n), "{n} rejected: {e}");
+                let below = (1..n).rev().find(|&k| full(k)).unwrap();
+                let above = (n + 1..).find(|&k| full(k)).unwrap();
+                assert!(e.ends_with(&format!("use {below} or {above}")), "{e}");
+            }
+        }
+    }
+    assert!(check_samples(0).is_err() && check_samples(max + 1).is_err());
+    // Negative control for the `full` test itself: 5 leaves a 2x3 grid short.
+    assert!(!full(5));
+}
+
+// ---- ambient light ----
+
+#[test]
+fn ambient_needs_ls() {
+    let e = load(&format!("{CAMERA}[ambient]\ncolor = [1.0, 0.5, 0.5]\n")).unwrap_err().to_string();
+    assert!(e.starts_with("bad.toml:5:1: ambient.ls: missing `ls`"), "{e}");
+    // An empty table too (the case that used to give full white ambient light).
+    let e = load(&format!("{CAMERA}[ambient]\n")).unwrap_err().to_string();
+    assert!(e.starts_with("bad.toml:5:1: ambient.ls: missing `ls`"), "{e}");
+    let s = load(&format!("{CAMERA}[ambient]\nls = 0.5\ncolor = [1.0, 0.5, 0.5]\n")).unwrap();
+    assert_eq!(s.ambient, glam::DVec3::new(0.5, 0.25, 0.25));
+    assert_eq!(load(CAMERA).unwrap().ambient, glam::DVec3::ZERO, "no [ambient] table: no ambient light");
 }
 
 // ---- syntax ----

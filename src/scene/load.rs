@@ -18,9 +18,44 @@ use super::types::*;
 
 /// Largest image side we accept; beyond this a film would not fit common memory anyway.
 pub const MAX_IMAGE_SIDE: i64 = 16384;
+/// Samples per pixel: at most this many, and a count whose sampling grid is full
+/// (`check_samples`). 4096 is 64^2.
 pub const MAX_SAMPLES: i64 = 4096;
 pub const MAX_DEPTH: i64 = 1000;
 pub const MAX_SIERPINSKI_LEVEL: i64 = 7;
+
+/// `Ok` if `samples` lies in 1..=`MAX_SAMPLES` and fills its sampling grid; else a message that
+/// names the two nearest counts that do, for the loader (`render.samples`) and the command line
+/// (`--samples`) to report.
+///
+/// The regular, jittered and multi-jittered samplers place sample `s` in cell `(s % m, s / m)` of
+/// the `m x n` grid of `sampling::grid` (m = floor(sqrt N) columns, n = ceil(N / m) rows). Where
+/// `m * n > N` the last cells stay empty, so part of every pixel is never sampled and the pixel's
+/// mean is biased toward the rest. The grid is full exactly when m divides N: N = m^2, m (m + 1)
+/// or m (m + 2), that is 1, 2, 3, 4, 6, 8, 9, 12, 15, 16, 20, 24, 25, ...
+pub fn check_samples(samples: u32) -> Result<(), String> {
+    if samples == 0 || i64::from(samples) > MAX_SAMPLES {
+        return Err(format!("samples = {samples} must lie in 1..={MAX_SAMPLES}"));
+    }
+    if fills_grid(samples) {
+        return Ok(());
+    }
+    let (m, n) = crate::sampling::grid(samples);
+    let empty = m * n - samples;
+    let cells = if empty == 1 { "a cell".to_string() } else { format!("{empty} cells") };
+    // 1 and MAX_SAMPLES (a square) fill their grids, so both searches end inside the range.
+    let below = (1..samples).rev().find(|&k| fills_grid(k)).expect("1 fills its grid");
+    let above = (samples + 1..).find(|&k| fills_grid(k)).expect("a square fills its grid");
+    Err(format!(
+        "samples = {samples} leaves {cells} of the {m}x{n} sampling grid empty, which biases every sampler; \
+         use {below} or {above}"
+    ))
+}
+
+fn fills_grid(samples: u32) -> bool {
+    let (m, n) = crate::sampling::grid(samples);
+    m * n == samples
+}
 
 pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
     let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.to_path_buf(), source })?;
@@ -102,11 +137,22 @@ impl Validator<'_> {
             return Err(self.err(0..0, "camera", "the scene has no [camera] table"));
         };
         let camera = self.camera(camera, render.height)?;
+        // No [ambient] table: no ambient light. A table must say how bright its light is: with
+        // `ls` defaulted, an empty table (or one whose `ls` was commented out to turn the light
+        // off) would give the book's full white ambient light instead.
         let ambient = match raw.ambient {
             None => DVec3::ZERO,
             Some(a) => {
+                let span = a.span();
                 let a = a.into_inner();
-                let ls = self.nonneg(&a.ls, "ambient.ls")?.unwrap_or(1.0);
+                let Some(ls) = self.nonneg(&a.ls, "ambient.ls")? else {
+                    return Err(self.err(
+                        span,
+                        "ambient.ls",
+                        "missing `ls`: an [ambient] table must give its radiance scale (ls = 0 or no \
+                         [ambient] table for no ambient light)",
+                    ));
+                };
                 let c = self.color(&a.color, "ambient.color")?.unwrap_or(DVec3::ONE);
                 ls * c
             }
@@ -165,6 +211,8 @@ impl Validator<'_> {
             s.height = h as u32;
         }
         if let Some(n) = self.int(&r.samples, "render.samples", 1, MAX_SAMPLES)? {
+            let span = r.samples.as_ref().map(|v| v.span()).unwrap();
+            check_samples(n as u32).map_err(|msg| self.err(span, "render.samples", msg))?;
             s.samples = n as u32;
         }
         if let Some(d) = self.int(&r.max_depth, "render.max_depth", 0, MAX_DEPTH)? {

@@ -12,7 +12,7 @@ mod types;
 
 pub use error::SceneError;
 pub use features::Features;
-pub use load::{MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SAMPLES, load_file, load_str};
+pub use load::{MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SAMPLES, check_samples, load_file, load_str};
 pub use types::*;
 
 impl Scene {
