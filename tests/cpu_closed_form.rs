@@ -1,4 +1,4 @@
-//! Renders whose radiance has a closed form in the shading model of DESIGN.md, checked against
+//! Renders whose radiance has a closed form in the shading model of docs/design.md, checked against
 //! that formula (computed here, never from an earlier run). Every check has a negative control:
 //! the same checker must reject a plausible wrong answer, so each test can fail.
 //!

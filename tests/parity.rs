@@ -27,7 +27,7 @@ use whitted::scene::{self, Scene};
 const SIZE: u32 = 96;
 const MASK_DELTA: f64 = 1.0 / 1024.0;
 const MAX_MASKED: f64 = 0.05;
-/// Scenes the DESIGN calls chaotic, with the share of the image their mask may cover.
+/// The chaotic scenes of docs/design.md, with the share of the image their mask may cover.
 const CHAOTIC: [(&str, f64); 1] = [("four_orbs_inside", 0.20)];
 
 fn scene_files() -> Vec<PathBuf> {
