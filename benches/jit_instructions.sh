@@ -6,11 +6,11 @@
 # libLLVM and libvulkan_lvp, so it is not counted (the first run of a new kernel variant is slow
 # under valgrind, later ones hit Mesa's shader cache).
 #   usage: benches/jit_instructions.sh [SCENE] [extra `whitted render` arguments]
-#   e.g.   benches/jit_instructions.sh ../shared/bench/four_orbs_lit.toml --width 256 --height 256
+#   e.g.   benches/jit_instructions.sh benches/scenes/four_orbs_lit.toml --width 256 --height 256
 # Needs valgrind and a Vulkan adapter (lavapipe: mesa-vulkan-drivers).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scene=${1:-../shared/bench/four_orbs_lit.toml}
+scene=${1:-benches/scenes/four_orbs_lit.toml}
 shift || true
 cargo build --release -q
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"

@@ -3,7 +3,7 @@
 over the kernel's disassembly (see docs/lavapipe.md).
 
     usage: benches/jit_profile.py SCENE [extra `whitted render` arguments]
-    e.g.   benches/jit_profile.py ../shared/bench/four_orbs_lit.toml --width 256 --height 256
+    e.g.   benches/jit_profile.py benches/scenes/four_orbs_lit.toml --width 256 --height 256
 
 Runs one render under `valgrind --tool=callgrind --dump-instr=yes` with an empty Mesa shader
 cache, so lavapipe compiles the kernel afresh and stores it there as a zstd-compressed ELF

@@ -22,6 +22,16 @@ fn every_scene_file_loads() {
     }
 }
 
+/// The benchmark scene the README and benches/ scripts use (with its POV-Ray twin beside it).
+#[test]
+fn the_benchmark_scene_loads() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/scenes");
+    let scene = load_file(&dir.join("four_orbs_lit.toml")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((scene.spheres.len(), scene.planes.len(), scene.lights.len()), (4, 1, 2));
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    assert!(dir.join("four_orbs_lit.pov").is_file(), "benches/scenes/four_orbs_lit.pov is missing");
+}
+
 fn load(text: &str) -> Result<Scene, SceneError> {
     load_str(text, Path::new("bad.toml"))
 }
