@@ -126,8 +126,7 @@ pub enum MaterialKind {
 }
 
 /// One flat material record. Matte has `ks = kr = 0`, Phong has `kr = 0`; Emissive uses only
-/// `emission`. The shading model is in `cpu::shade` (and its twin in `shaders/shade.wgsl`; both
-/// are written out in docs/design.md).
+/// `emission`. The shading model is in `cpu::shade` (and its twin in `shaders/shade.wgsl`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
     pub kind: MaterialKind,
