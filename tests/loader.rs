@@ -1,5 +1,6 @@
-//! The TOML loader: every scene in `scenes/` loads, and each kind of bad input is rejected with
-//! the exact line and column of the offending key or value and a message that names it.
+//! The TOML loader: every scene in `scenes/` loads, each kind of bad input is rejected with the
+//! exact line and column of the offending key or value and a message that names it, and the
+//! table of valid keys (`scene::keys`) agrees with what the loader reads and what the docs list.
 
 use std::path::{Path, PathBuf};
 
@@ -305,6 +306,29 @@ fn the_key_table_check_can_fail() {
     let unchanged = |k: &str| (key_values(k).0, key_values(k).0);
     let e = key_is_read(&OBJECT_KEYS, "cylinder", "segments", unchanged).unwrap_err();
     assert!(e.contains("changing segments from 8 to 8 has no effect"), "{e}");
+}
+
+/// The keys docs/scene-format.md lists for `kind` in its table of `table`'s types: the backticked
+/// names in the second column of the row `| "kind" | ... |`.
+fn documented_keys(doc: &str, kind: &str) -> Option<Vec<String>> {
+    let row = doc.lines().find(|l| l.starts_with(&format!("| `\"{kind}\"` |")))?;
+    let column = row.split('|').nth(2)?;
+    Some(column.split('`').skip(1).step_by(2).map(str::to_string).collect())
+}
+
+/// docs/scene-format.md lists, for every object and material type, exactly the keys of its own
+/// that `scene::keys` gives it (the keys every type takes are listed apart).
+#[test]
+fn the_format_doc_lists_the_table_of_keys() {
+    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scene-format.md")).unwrap();
+    for table in [&OBJECT_KEYS, &MATERIAL_KEYS] {
+        for (kind, own) in table.types {
+            let listed = documented_keys(&doc, kind).unwrap_or_else(|| panic!("no row for {} type {kind}", table.noun));
+            assert_eq!(listed, *own, "docs/scene-format.md, {} type {kind}", table.noun);
+        }
+    }
+    // Negative control: another type's row does not match.
+    assert_ne!(documented_keys(&doc, "plane").unwrap(), OBJECT_KEYS.types[0].1, "sphere's keys against plane's row");
 }
 
 // ---- unknown names and types ----

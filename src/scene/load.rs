@@ -211,7 +211,7 @@ impl Validator<'_> {
             s.height = h as u32;
         }
         if let Some(n) = self.int(&r.samples, "render.samples", 1, MAX_SAMPLES)? {
-            let span = r.samples.as_ref().map(|v| v.span()).unwrap();
+            let span = field_span(&r.samples, &raw.span());
             check_samples(n as u32).map_err(|msg| self.err(span, "render.samples", msg))?;
             s.samples = n as u32;
         }
