@@ -35,7 +35,7 @@ const MAX_MASKED: f64 = 0.05;
 /// is ERR_K * 2^-24 * |p| ~ 4e-6 |p|, over distances comparable to |p| in the book's scenes).
 /// 1e-4 leaves a factor of about 20 over their sum.
 const COUNT_MARGIN: f64 = 1e-4;
-/// Scenes the DESIGN calls chaotic, with the share of the image their mask may cover.
+/// The chaotic scenes of docs/design.md, with the share of the image their mask may cover.
 const CHAOTIC: [(&str, f64); 1] = [("four_orbs_inside", 0.20)];
 
 fn scene_files() -> Vec<PathBuf> {
