@@ -221,9 +221,7 @@ fn apply_overrides(
         s.resize(w, h);
     }
     if let Some(n) = samples {
-        if n == 0 || n as i64 > scene::MAX_SAMPLES {
-            bail!("--samples {n}: must lie in 1..={}", scene::MAX_SAMPLES);
-        }
+        scene::check_samples(n).map_err(|e| anyhow::anyhow!("--samples: {e}"))?;
         s.render.samples = n;
     }
     if let Some(d) = max_depth {

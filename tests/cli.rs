@@ -45,20 +45,55 @@ fn render_writes_a_png_of_the_requested_size_and_json_stats() {
     assert_eq!(names.len(), 1, "{names:?}");
 }
 
+/// A scene that is all background, mid-grey radiance 0.25 (an exact binary fraction), with the
+/// sRGB curve and a gamma of 2.2 as its encodings: EXR output must hold 0.25 itself, while the
+/// PNG holds the encoded value. A pixel of 1.0 would not tell: every gamma maps 1 to itself.
 #[test]
 fn exr_output_holds_linear_radiance() {
     let dir = out_dir("exr");
-    let exr = dir.join("f.exr");
+    for (gamma, png_value) in [("\"srgb\"", 137u8), ("2.2", 136)] {
+        let toml = dir.join("grey.toml");
+        std::fs::write(
+            &toml,
+            format!(
+                "[render]\nwidth = 8\nheight = 8\nbackground = [0.25, 0.25, 0.25]\ngamma = {gamma}\n\
+                 [camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n"
+            ),
+        )
+        .unwrap();
+        for ext in ["exr", "png"] {
+            let file = dir.join(format!("grey.{ext}"));
+            let out = whitted()
+                .args(["render", toml.to_str().unwrap(), "-o", file.to_str().unwrap(), "--backend", "cpu"])
+                .output()
+                .unwrap();
+            assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+            let img = image::open(&file).unwrap();
+            if ext == "exr" {
+                assert_eq!(img.to_rgb32f().get_pixel(3, 3).0, [0.25; 3], "gamma {gamma}");
+            } else {
+                // sRGB: 1.055 * 0.25^(1/2.4) - 0.055 = 0.5371 -> 137; 0.25^(1/2.2) = 0.5325 -> 136.
+                assert_eq!(img.to_rgb8().get_pixel(3, 3).0, [png_value; 3], "gamma {gamma}");
+            }
+        }
+    }
+}
+
+/// A sample count that leaves a cell of the sampling grid empty is refused on the command line
+/// as in a scene file, naming the counts that fill it.
+#[test]
+fn samples_that_leave_the_grid_short_are_refused() {
+    let dir = out_dir("samples");
+    let png = dir.join("x.png");
     let out = whitted()
-        .args(["render", scene("fractal_reflections.toml").to_str().unwrap(), "-o", exr.to_str().unwrap()])
-        .args(["--backend", "cpu", "--width", "16", "--height", "16"])
+        .args(["render", scene("four_orbs.toml").to_str().unwrap(), "-o", png.to_str().unwrap()])
+        .args(["--backend", "cpu", "--width", "8", "--height", "8", "--samples", "5"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let img = image::open(&exr).unwrap().to_rgb32f();
-    assert_eq!(img.dimensions(), (16, 16));
-    // The white background is radiance 1 exactly in the corners.
-    assert_eq!(img.get_pixel(0, 0).0, [1.0, 1.0, 1.0]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--samples") && err.contains("use 4 or 6"), "{err}");
+    assert!(!png.exists());
 }
 
 #[test]

@@ -27,6 +27,19 @@ fn wgsl_layout(module: &naga::Module, name: &str) -> (usize, Vec<(String, usize)
     panic!("struct {name} not found in the kernel");
 }
 
+/// `Ok` when the Rust struct's size and (member, offset) list equal the WGSL struct's.
+fn check_layout(module: &naga::Module, name: &str, rust: &(usize, Vec<(&str, usize)>)) -> Result<(), String> {
+    let (size, fields) = wgsl_layout(module, name);
+    let wgsl: Vec<(&str, usize)> = fields.iter().map(|(n, o)| (n.as_str(), *o)).collect();
+    if rust.0 != size {
+        return Err(format!("{name}: Rust size {}, WGSL size {size}", rust.0));
+    }
+    if rust.1 != wgsl {
+        return Err(format!("{name}: members or offsets differ: Rust {:?}, WGSL {wgsl:?}", rust.1));
+    }
+    Ok(())
+}
+
 #[test]
 fn rust_structs_match_wgsl_layouts() {
     let (module, _) = validate(&kernel_source()).unwrap();
@@ -50,22 +63,33 @@ fn rust_structs_match_wgsl_layouts() {
         ("BvhNode", fields!(whitted::gpu::bvh::GpuBvhNode: lo, skip, hi, leaf)),
         ("SmallScene", fields!(GpuSmallScene: spheres, planes, lights, materials, triangles)),
     ];
-    for (name, (rust_size, rust_fields)) in cases {
-        let (size, fields) = wgsl_layout(&module, name);
-        assert_eq!(rust_size, size, "{name}: Rust size {rust_size}, WGSL size {size}");
-        let wgsl: Vec<(&str, usize)> = fields.iter().map(|(n, o)| (n.as_str(), *o)).collect();
-        assert_eq!(rust_fields, wgsl, "{name}: member names or offsets differ");
+    for (name, rust) in cases {
+        check_layout(&module, name, &rust).unwrap();
     }
 }
 
-/// Negative control: the checker notices a struct whose layout differs.
+/// Negative controls: the checker notices a member at the wrong offset (the same names, one
+/// offset moved by 4 bytes), a struct whose trailing pad is missing, and a renamed member.
 #[test]
 fn a_mismatched_layout_is_caught() {
     let (module, _) = validate(&kernel_source()).unwrap();
-    let (size, fields) = wgsl_layout(&module, "Sphere");
-    let (rust_size, rust_fields) = fields!(GpuPlane: point, material, normal, casts_shadows);
-    let wgsl: Vec<(&str, usize)> = fields.iter().map(|(n, o)| (n.as_str(), *o)).collect();
-    assert!(rust_size != size || rust_fields != wgsl);
+    let sphere = fields!(GpuSphere: center, radius, material, casts_shadows, _pad0, _pad1);
+    check_layout(&module, "Sphere", &sphere).unwrap();
+
+    let mut moved = sphere.clone();
+    moved.1[2].1 += 4;
+    assert!(check_layout(&module, "Sphere", &moved).is_err(), "a moved offset passed");
+
+    // Without its pads a #[repr(C)] GpuSphere is 24 bytes; WGSL rounds the struct up to its
+    // 16-byte alignment, 32.
+    let mut unpadded = sphere.clone();
+    unpadded.0 = 24;
+    unpadded.1.retain(|(n, _)| !n.starts_with("_pad"));
+    assert!(check_layout(&module, "Sphere", &unpadded).is_err(), "a missing pad passed");
+
+    let mut renamed = sphere.clone();
+    renamed.1[1].0 = "radious";
+    assert!(check_layout(&module, "Sphere", &renamed).is_err(), "a renamed member passed");
 }
 
 /// `load_node` and `load_triangle` in shaders/bvh.wgsl read nodes and triangles as 16-byte

@@ -1,7 +1,9 @@
-//! The kernel parses and validates with naga, without a GPU: as written (the general kernel)
-//! and under every specialisation the host can ask for (override constants processed the way
-//! wgpu processes them at pipeline creation).
+//! The kernel parses and validates with naga, without a GPU: as written (the general kernel),
+//! under every combination of the switches the host can set (override constants processed the
+//! way wgpu processes them at pipeline creation), and file by file with exactly the files each
+//! one says it needs.
 
+use rayon::prelude::*;
 use whitted::gpu::shader::{self, kernel_source, validate};
 
 #[test]
@@ -41,29 +43,49 @@ fn every_specialisation_validates() {
     for f in flags {
         assert!(declared.contains(&f), "{f} missing from the kernel");
     }
-    for bits in 0u32..(1 << flags.len()) {
-        let mut constants = naga::back::PipelineConstants::default();
-        constants.insert("WG_X".into(), 8.0);
-        constants.insert("WG_Y".into(), 8.0);
-        constants.insert("ROWS_PER_INVOCATION".into(), (1 + bits % 4) as f64);
-        constants.insert("BOOK_EPSILON".into(), (bits & 1) as f64);
-        constants.insert("SMALL_SCENE".into(), ((bits >> 1) & 1) as f64);
-        constants.insert("REGISTER_COPIES".into(), ((bits >> 3) & 1) as f64);
-        // Baked-in counts (which with SMALL_SCENE put the scene in registers) on every other
-        // combination; the rest keep the dynamic loops.
-        if bits & 4 != 0 {
-            for name in ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT", "TRIANGLE_COUNT"] {
-                constants.insert(name.into(), (bits % 5) as f64);
+    // Each switch the host can set is its own bit, so every combination of them is validated:
+    // the feature flags, the ray-offset strategy, the small-scene block, the register copies,
+    // baked-in primitive, light and material counts, and a baked-in triangle count (with the
+    // others baked in and the register copies on, the triangles go to registers too).
+    let switches = flags.len() + 5;
+    let failures: Vec<String> = (0u32..1 << switches)
+        .into_par_iter()
+        .filter_map(|bits| {
+            let on = |i: usize| ((bits >> i) & 1) as f64;
+            let mut constants = naga::back::PipelineConstants::default();
+            for (i, f) in flags.iter().enumerate() {
+                constants.insert(f.to_string(), on(i));
             }
-        }
-        for (i, f) in flags.iter().enumerate() {
-            constants.insert(f.to_string(), ((bits >> i) & 1) as f64);
-        }
-        let stage = Some((naga::ShaderStage::Compute, shader::ENTRY_POINT));
-        if let Err(e) = naga::back::pipeline_constants::process_overrides(&module, &info, stage, &constants) {
-            panic!("specialisation {bits:08b} fails: {e:?}");
-        }
-    }
+            let n = flags.len();
+            constants.insert("BOOK_EPSILON".into(), on(n));
+            constants.insert("SMALL_SCENE".into(), on(n + 1));
+            constants.insert("REGISTER_COPIES".into(), on(n + 2));
+            // Count values and rows per invocation vary across the combinations too.
+            let count = [0.0, 1.0, 5.0, shader::UNROLL_LIMIT as f64][bits as usize % 4];
+            if on(n + 3) == 1.0 {
+                for name in ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT"] {
+                    constants.insert(name.into(), count);
+                }
+            }
+            if on(n + 4) == 1.0 {
+                constants.insert("TRIANGLE_COUNT".into(), count);
+            }
+            constants.insert("WG_X".into(), 8.0);
+            constants.insert("WG_Y".into(), 8.0);
+            constants.insert("ROWS_PER_INVOCATION".into(), [1.0, 4.0][(bits.count_ones() & 1) as usize]);
+            let stage = Some((naga::ShaderStage::Compute, shader::ENTRY_POINT));
+            naga::back::pipeline_constants::process_overrides(&module, &info, stage, &constants)
+                .err()
+                .map(|e| format!("specialisation {bits:014b}: {e:?}"))
+        })
+        .collect();
+    assert!(
+        failures.is_empty(),
+        "{} of {} specialisations fail; first: {}",
+        failures.len(),
+        1 << switches,
+        failures[0]
+    );
 }
 
 /// The kernel's private scene copies hold `UNROLL_LIMIT` of each kind; the host must not bake in
@@ -147,4 +169,86 @@ fn written_out_loops_visit_every_register_slot() {
     // Negative controls: a slot visited twice (and another skipped), and a fan cut short.
     assert!(check(&source.replace("reg_light_k(7u", "reg_light_k(6u")).is_err());
     assert!(check(&source.replace("reg_occludes_k(15u, ray, sh, t_max, &hit);", "")).is_err());
+}
+
+/// The module-scope names a WGSL file declares: its functions, structs, constants, overrides
+/// and variables.
+fn declared_names(text: &str) -> Vec<String> {
+    let mut names = Vec::new();
+    for line in text.lines() {
+        let line = line.trim_start();
+        let rest = ["fn ", "struct ", "const ", "override ", "var<private> ", "var<uniform> ", "var<storage, read> "]
+            .iter()
+            .find_map(|kw| line.strip_prefix(kw))
+            .or_else(|| line.strip_prefix("@group(0)").and_then(|l| l.split_once("> ").map(|(_, n)| n)));
+        if let Some(rest) = rest {
+            let name: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+            if !name.is_empty() {
+                names.push(name);
+            }
+        }
+    }
+    names
+}
+
+/// Whether `text` uses the module-scope name `word`: as a whole word that is neither a member
+/// (`.word`) nor a declaration of a member, parameter or local (`word:`).
+fn uses_word(text: &str, word: &str) -> bool {
+    let is_ident = |c: char| c.is_alphanumeric() || c == '_';
+    text.match_indices(word).any(|(i, _)| {
+        let before = text[..i].chars().next_back();
+        let after = text[i + word.len()..].trim_start().chars().next();
+        !before.is_some_and(|c| is_ident(c) || c == '.')
+            && !text[i + word.len()..].starts_with(is_ident)
+            && after != Some(':')
+    })
+}
+
+/// Checks one file's `needs` (src/gpu/shader.rs) against what it uses: every name it uses from
+/// another file is declared in a file it needs, every file it needs declares a name it uses,
+/// and its `// Needs:` comment lists the same files.
+fn check_needs(files: &[shader::ShaderFile]) -> Result<(), String> {
+    for f in files {
+        let stated: Vec<&str> = f
+            .text
+            .lines()
+            .find_map(|l| l.strip_prefix("// Needs: "))
+            .ok_or(format!("{} has no // Needs: line", f.name))?
+            .trim_end_matches('.')
+            .split(", ")
+            .filter(|n| *n != "nothing")
+            .collect();
+        if stated != f.needs {
+            return Err(format!("{}: its comment says it needs {stated:?}, SOURCES says {:?}", f.name, f.needs));
+        }
+        let code: String = f.text.lines().map(|l| l.split("//").next().unwrap_or("")).collect::<Vec<_>>().join("\n");
+        for g in files.iter().filter(|g| g.name != f.name) {
+            let used: Vec<String> = declared_names(g.text).into_iter().filter(|n| uses_word(&code, n)).collect();
+            match (f.needs.contains(&g.name), used.is_empty()) {
+                (false, false) => {
+                    return Err(format!("{} uses {used:?} from {}, which it does not list", f.name, g.name));
+                }
+                (true, true) => return Err(format!("{} lists {}, but uses nothing from it", f.name, g.name)),
+                _ => {}
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Each file states the files it needs, exactly, and validates with them (and what they need)
+/// alone, so a test module that takes one file gets everything it uses.
+#[test]
+fn every_file_states_what_it_needs() {
+    check_needs(&shader::SOURCES).unwrap();
+    for f in &shader::SOURCES {
+        validate(&shader::module_source(&[f.name])).unwrap_or_else(|e| panic!("{} with its needs: {e}", f.name));
+    }
+    // Negative controls: a file that lists a need it does not use, and one that drops a need.
+    let mut extra = shader::SOURCES;
+    extra[2].needs = &["pack.wgsl", "sampling.wgsl"];
+    assert!(check_needs(&extra).is_err(), "an unused need passed");
+    let mut missing = shader::SOURCES;
+    missing[3].needs = &["pack.wgsl"];
+    assert!(check_needs(&missing).is_err(), "a missing need passed");
 }
