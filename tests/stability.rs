@@ -831,17 +831,44 @@ fn zero_area_triangles_are_never_visible() {
     }
 }
 
-/// Slivers (long and thin, needles, nearly collinear off every axis; heights 1e-6 down to
+/// Whether the f32 kernel must hit triangle `v` where a medial row from `eye` aims: those rays
+/// cross it halfway between its long edge and the opposite vertex, d = (its height over the
+/// long edge) / 2 from either, while the kernel's eye-relative f32 vertices and rays are off by
+/// about r 2^-24 per coordinate (r the farthest vertex from the eye) and the watertight test's
+/// edge functions by a few roundings more. With d above 8 r 2^-24 the sign of every edge
+/// function along the row is certain.
+fn medial_row_is_robust(v: [DVec3; 3], eye: DVec3) -> bool {
+    let edge = [(0, 1), (1, 2), (2, 0)].into_iter().map(|(a, b)| (v[b] - v[a]).length()).fold(0.0, f64::max);
+    let height = (v[1] - v[0]).cross(v[2] - v[0]).length() / edge;
+    let r = v.iter().map(|p| (*p - eye).length()).fold(0.0, f64::max);
+    height / 2.0 > 8.0 * r * f32::EPSILON as f64 / 2.0
+}
+
+/// The rays of the centre row of `s`'s image that hit its triangle in f64 with both neighbours
+/// hitting too: at least a pixel from either end of the segment the row crosses.
+fn interior_row_hits(s: &Scene) -> u64 {
+    let (w, h) = (s.render.width, s.render.height);
+    let hit = |px: u32| {
+        let ray = whitted::camera::primary_ray(&s.camera, w, h, px, h / 2, 0.5, 0.5);
+        whitted::cpu::intersect::triangle(&s.triangles[0], &ray, whitted::cpu::intersect::T_MAX).is_some()
+    };
+    let row: Vec<bool> = (0..w).map(hit).collect();
+    row.windows(3).filter(|n| n.iter().all(|&x| x)).count() as u64
+}
+
+/// Slivers (long and thin, needles, nearly collinear off every axis; heights 1e-4 down to
 /// 1e-20, at the origin and 1e4 away), each alone, reflective and glossy, lit by a point and a
 /// directional light with shadows, depth 2, hit by the rays of `cameras_at` (rows across the
 /// longest edge and halfway inside the sliver, and along the edge's line): every pixel finite
-/// (`render` checks samples and pixels), on both back ends, and the slivers are hit.
+/// (`render` checks samples and pixels), on both back ends, and where the medial row is robust
+/// (`medial_row_is_robust`) it hits the sliver. Negative control: with the sliver gone, that
+/// check fails.
 #[test]
 fn sliver_triangles_render_finite() {
     for b in backends() {
         let mut rng = Rng(22);
-        let (mut images, mut hits, mut packed, mut with_area) = (0, 0, 0, 0);
-        for height in [1e-6, 1e-10, 1e-14, 1e-16, 1e-20] {
+        let (mut images, mut hits, mut packed, mut with_area, mut thickest) = (0, 0, 0, 0, Vec::new());
+        for height in [1e-4, 1e-6, 1e-10, 1e-14, 1e-16, 1e-20] {
             for offset in [DVec3::ZERO, DVec3::new(1e4, -2e3, 5e2)] {
                 let slivers = [
                     [DVec3::ZERO, DVec3::X, DVec3::new(0.5, height, 0.0)],
@@ -850,8 +877,8 @@ fn sliver_triangles_render_finite() {
                 ];
                 for v in slivers {
                     let v = v.map(|p| p + offset);
-                    for (cam, width, height) in cameras_at(v, &mut rng) {
-                        let mut s = scene(width, height, cam);
+                    for (i, (cam, w, h)) in cameras_at(v, &mut rng).into_iter().enumerate() {
+                        let mut s = scene(w, h, cam);
                         s.render.max_depth = 2;
                         s.render.background = DVec3::new(0.1, 0.2, 0.3);
                         s.ambient = DVec3::splat(0.5);
@@ -876,6 +903,16 @@ fn sliver_triangles_render_finite() {
                         let (_, counts) = render(b, &s);
                         images += 1;
                         hits += counts.eye_hits;
+                        // Images 1 and 3 aim the row across the sliver's medial segment.
+                        if (i == 1 || i == 3) && medial_row_is_robust(v, s.camera.eye) {
+                            let interior = interior_row_hits(&s);
+                            thickest.push((counts.eye_hits, interior));
+                            if thickest.len() == 1 {
+                                let mut gone = s.clone();
+                                gone.triangles.clear();
+                                assert!(render(b, &gone).1.eye_hits < interior, "negative control: no sliver");
+                            }
+                        }
                     }
                 }
             }
@@ -883,9 +920,15 @@ fn sliver_triangles_render_finite() {
         eprintln!("{}: {hits} eye rays hit slivers in {images} images ({with_area} with an area in f64)", b.name());
         assert_eq!(packed, with_area, "every sliver with an f64 normal is packed");
         assert!(with_area >= images / 2, "{with_area} of {images} slivers have an area in f64");
-        // f32 keeps fewer of the thin ones (lavapipe: ~800 hits, the CPU ~1600); the point is
-        // that hit records were made and shaded, and came out finite.
-        assert!(hits > 400, "{}: the slivers were hit only {hits} times", b.name());
+        // Where the medial row is robust (`medial_row_is_robust`), every ray of the row that is a
+        // whole pixel (1/20 of the segment) from both of its ends hits, on both back ends.
+        // Thinner slivers may vanish in f32; for them the test asks only that every hit that is
+        // made shades to a finite value.
+        assert!(thickest.len() >= 4, "only {} robust medial rows", thickest.len());
+        for &(hits, interior) in &thickest {
+            assert!(interior >= 30, "the medial row aims only {interior} rays well inside the sliver");
+            assert!(hits >= interior, "{}: a medial row across a 1e-6 sliver: {thickest:?} (hits, interior)", b.name());
+        }
     }
 }
 
@@ -1039,7 +1082,7 @@ fn agree_on(gpu: &Film, cpu: &Film, s: &Scene, include: &[bool]) -> Result<(f32,
 /// (a) every pixel is finite (`render`) and below (D + 1) max_direct + background on both back
 /// ends, where max_direct = ka cd La + (kd cd / pi + ks cs) ls = 0.28125 + 0.89525 + 0.5
 /// = 1.6765 per channel (no emission; background black);
-/// (b) the GPU renders the same image twice, bit for bit;
+/// (b) each back end renders the same image twice, bit for bit;
 /// (c) on the pixels whose path is tame (`classify_path`), which with the background must be at
 /// least half the image, GPU f32 and CPU f64 agree within 1/255 after tone mapping and 1e-3
 /// linear. The geometric tests alone (at most 12 reflections, |n.d| > 0.1, t > 1e-3 of the
@@ -1086,15 +1129,19 @@ fn four_orbs_stay_bounded_deterministic_and_tame_paths_agree() {
         assert!(tame >= 1000, "D={depth}: only {tame} tame pixels");
         let is_tame: Vec<bool> = kinds.iter().map(|&k| k == PathKind::Tame).collect();
 
-        let Some((_, gpu)) = films.iter().find(|(b, _)| *b == Backend::Gpu) else { continue };
-        // (b) Deterministic: a second run is bit-identical.
-        let (again, _) = render(Backend::Gpu, &s);
+        // (b) Deterministic, on every back end: a second run is bit-identical.
         let bits = |f: &Film| f.pixels.iter().flat_map(|p| p.map(f32::to_bits)).collect::<Vec<u32>>();
-        assert!(bits(&again) == bits(gpu), "D={depth}: two GPU runs differ");
-        let mut nudged = again.clone();
-        nudged.pixels[w as usize * 48 + 48][1] = f32::from_bits(nudged.pixels[w as usize * 48 + 48][1].to_bits() ^ 1);
-        assert!(bits(&nudged) != bits(gpu), "negative control: a one-ulp change");
+        for (b, film) in &films {
+            let (again, _) = render(*b, &s);
+            assert!(bits(&again) == bits(film), "{} D={depth}: two runs differ", b.name());
+            let mut nudged = again.clone();
+            let i = w as usize * 48 + 48;
+            nudged.pixels[i][1] = f32::from_bits(nudged.pixels[i][1].to_bits() ^ 1);
+            assert!(bits(&nudged) != bits(film), "negative control: a one-ulp change");
+        }
 
+        // (c) needs the GPU; without one (WHITTED_SKIP_GPU=1 only) common::gpu said so.
+        let Some((_, gpu)) = films.iter().find(|(b, _)| *b == Backend::Gpu) else { continue };
         // (c) Tame paths agree.
         let (display, linear) = agree_on(gpu, &cpu, &s, &is_tame).unwrap_or_else(|e| {
             write_failure_images(&format!("four-orbs-d{depth}"), gpu, &cpu, &s.render);
@@ -1167,7 +1214,7 @@ fn grazing_and_tangent_rays() {
             s.lights.push(point_light(DVec3::new(0.0, 0.0, 1e4), DVec3::ONE, true));
             let m = add_material(&mut s, matte(0.0, 0.7, DVec3::X));
             s.spheres.push(sphere(DVec3::ZERO, radius, m));
-            let (film, counts) = render(b, &s);
+            let (film, _) = render(b, &s);
             let head_on = DVec3::X * 0.7 / PI;
             if centre_hits {
                 check_rgb(film.get(2, 0), head_on, 1e-3)
@@ -1184,10 +1231,15 @@ fn grazing_and_tangent_rays() {
                     }
                     Some(false) => check_rgb(film.get(x, 0), bg, b.rel_tol())
                         .unwrap_or_else(|e| panic!("{} 1.001 r: {e}", b.name())),
-                    None => assert!(p.is_finite(), "{}: tangent ray gave {p:?}", b.name()),
+                    // Exactly tangent: a hit (the matte red surface, lit at n.wi ~ 0) or a miss
+                    // (the blue background), nothing in between.
+                    None => assert!(
+                        p == bg || (p.y == 0.0 && p.z == 0.0 && p.x >= 0.0),
+                        "{}: tangent ray gave {p:?}, neither a hit nor the background",
+                        b.name()
+                    ),
                 }
             }
-            assert_eq!(counts.nonfinite, 0);
         }
     }
 }

@@ -310,30 +310,55 @@ mod tests {
     struct Spawned {
         rays: usize,
         rehits: usize,
+        /// Spawned origins farther from the hit point than `MAX_OFFSET_ULPS` allows.
+        too_far: usize,
         first: Option<String>,
     }
 
+    /// The largest offset a spawned origin may have from its hit point, in units of f64's
+    /// roundoff times the magnitude of the coordinates the hit was computed from (`magnitude`
+    /// in `spawn_from`: the sphere's |centre| + r, the plane's |p| + |point|, the triangle's
+    /// largest vertex coordinate, each the scale of its own error bound). The error bound is
+    /// ERR_K = 64 of those units, and `offset_origin` moves by at most sqrt(3) times it along
+    /// the normal, so 111 units; 1024 leaves a factor of 9. An offset beyond what rounding can
+    /// explain would step over real geometry (a thin gap, a nearby occluder), which is what the
+    /// book's fixed kEpsilon does at small scales.
+    const MAX_OFFSET_ULPS: f64 = 1024.0;
+
+    /// Where a spawned ray starts: `offset_origin`, or (the negative control) the hit point.
+    type Origin = fn(&Hit, DVec3) -> DVec3;
+
     /// From hit `h` of a ray travelling along `d_in`, spawns the mirror reflection and
     /// `shadow_rays` rays toward random points on the side the ray came from (a segment of
-    /// random length `scale * 10^U(-2, 2)`), each from `offset_origin`; none may hit `hit_fn`.
+    /// random length `scale * 10^U(-2, 2)`), each from `origin`; none may hit `hit_fn`, and none
+    /// may start farther from `h.p` than `MAX_OFFSET_ULPS` allows.
+    #[allow(clippy::too_many_arguments)]
     fn spawn_from(
         h: &Hit,
         d_in: DVec3,
         scale: f64,
+        magnitude: f64,
         rng: &mut Rng,
         hit_fn: &dyn Fn(&Ray, f64) -> Option<Hit>,
+        origin: Origin,
         out: &mut Spawned,
         what: &str,
     ) {
         let n = if h.ng.dot(d_in) < 0.0 { h.ng } else { -h.ng };
         let wr = d_in - 2.0 * d_in.dot(n) * n;
-        let mut rays = vec![(Ray { o: offset_origin(h, wr), d: wr }, T_MAX)];
+        let mut rays = vec![(Ray { o: origin(h, wr), d: wr }, T_MAX)];
         for _ in 0..2 {
             let w = rng.hemisphere(n);
-            rays.push((Ray { o: offset_origin(h, w), d: w }, scale * rng.log_uniform(-2.0, 2.0)));
+            rays.push((Ray { o: origin(h, w), d: w }, scale * rng.log_uniform(-2.0, 2.0)));
         }
+        let max_offset = MAX_OFFSET_ULPS * EPS * magnitude;
         for (ray, t_max) in rays {
             out.rays += 1;
+            if max_abs(ray.o - h.p) > max_offset {
+                out.too_far += 1;
+                out.first
+                    .get_or_insert_with(|| format!("{what}: origin moved {:e} from {:?}", (ray.o - h.p).length(), h.p));
+            }
             if let Some(again) = hit_fn(&ray, t_max) {
                 out.rehits += 1;
                 out.first.get_or_insert_with(|| {
@@ -343,6 +368,34 @@ mod tests {
         }
     }
 
+    fn from_hit_point(h: &Hit, _: DVec3) -> DVec3 {
+        h.p
+    }
+
+    /// A tenfold-thousand error bound: the offset `MAX_OFFSET_ULPS` must refuse.
+    fn far_offset(h: &Hit, dir: DVec3) -> DVec3 {
+        offset_origin(&Hit { err: 1e4 * h.err, ..*h }, dir)
+    }
+
+    /// The three checks of a re-intersection test: `offset_origin` spawns `3 * trials` rays,
+    /// none of which re-hits or starts too far; and the negative controls, run on the same
+    /// hits: from the hit point itself some rays do re-hit, and with the error bound 1e4 times
+    /// larger every origin is too far.
+    fn assert_spawns(offset: &Spawned, at_point: &Spawned, far: &Spawned, trials: usize) {
+        assert_eq!(offset.rays, 3 * trials);
+        assert_eq!(
+            (offset.rehits, offset.too_far),
+            (0, 0),
+            "{} of {} spawned rays re-hit, {} started too far; first: {}",
+            offset.rehits,
+            offset.rays,
+            offset.too_far,
+            offset.first.as_deref().unwrap_or("")
+        );
+        assert!(at_point.rehits > 0, "negative control: no ray spawned at the hit point re-hit");
+        assert_eq!(far.too_far, far.rays, "negative control: a 1e4-times offset passed the bound");
+    }
+
     /// Hits per shape; each spawns three rays, so the three shapes spawn 180000 rays in all.
     const TRIALS: usize = 20_000;
     const _: () = assert!(3 * 3 * TRIALS >= 100_000);
@@ -350,7 +403,7 @@ mod tests {
     #[test]
     fn spheres_are_not_reintersected() {
         let mut rng = Rng(1);
-        let mut out = Spawned::default();
+        let (mut out, mut at_point, mut far) = (Spawned::default(), Spawned::default(), Spawned::default());
         for _ in 0..TRIALS {
             let (r, c) = rng.scale_and_offset();
             let s = Sphere { center: c, radius: r, material: 0, casts_shadows: true };
@@ -362,16 +415,19 @@ mod tests {
                 .unwrap_or_else(|| panic!("missed sphere {s:?} from {o:?} along {d:?}"));
             assert!(hit_is_finite(&h));
             assert!((h.p - c).length() <= r * (1.0 + 1e-12) + 1e-9 * c.abs().max_element());
-            spawn_from(&h, d, r, &mut rng, &|ray, t| sphere(&s, ray, t), &mut out, "sphere");
+            let hit_fn = |ray: &Ray, t| sphere(&s, ray, t);
+            let m = max_abs(c) + r;
+            spawn_from(&h, d, r, m, &mut rng, &hit_fn, offset_origin, &mut out, "sphere");
+            spawn_from(&h, d, r, m, &mut rng, &hit_fn, from_hit_point, &mut at_point, "sphere");
+            spawn_from(&h, d, r, m, &mut rng, &hit_fn, far_offset, &mut far, "sphere");
         }
-        assert_eq!(out.rays, 3 * TRIALS);
-        assert_eq!(out.rehits, 0, "{} of {} spawned rays re-hit; first: {}", out.rehits, out.rays, out.first.unwrap());
+        assert_spawns(&out, &at_point, &far, TRIALS);
     }
 
     #[test]
     fn planes_are_not_reintersected() {
         let mut rng = Rng(2);
-        let mut out = Spawned::default();
+        let (mut out, mut at_point, mut far) = (Spawned::default(), Spawned::default(), Spawned::default());
         for _ in 0..TRIALS {
             let (scale, point) = rng.scale_and_offset();
             let normal = rng.unit_vector();
@@ -387,16 +443,19 @@ mod tests {
                 panic!("missed plane {pl:?} from {o:?} along {d:?}");
             };
             assert!(hit_is_finite(&h));
-            spawn_from(&h, d, scale, &mut rng, &|ray, t| plane(&pl, ray, t), &mut out, "plane");
+            let hit_fn = |ray: &Ray, t| plane(&pl, ray, t);
+            let m = max_abs(h.p) + max_abs(point);
+            spawn_from(&h, d, scale, m, &mut rng, &hit_fn, offset_origin, &mut out, "plane");
+            spawn_from(&h, d, scale, m, &mut rng, &hit_fn, from_hit_point, &mut at_point, "plane");
+            spawn_from(&h, d, scale, m, &mut rng, &hit_fn, far_offset, &mut far, "plane");
         }
-        assert_eq!(out.rays, 3 * TRIALS);
-        assert_eq!(out.rehits, 0, "{} of {} spawned rays re-hit; first: {}", out.rehits, out.rays, out.first.unwrap());
+        assert_spawns(&out, &at_point, &far, TRIALS);
     }
 
     #[test]
     fn triangles_are_not_reintersected() {
         let mut rng = Rng(3);
-        let mut out = Spawned::default();
+        let (mut out, mut at_point, mut far) = (Spawned::default(), Spawned::default(), Spawned::default());
         let mut trials = 0;
         while trials < TRIALS {
             let (scale, offset) = rng.scale_and_offset();
@@ -417,10 +476,13 @@ mod tests {
             let h = triangle(&tri, &Ray { o, d }, T_MAX)
                 .unwrap_or_else(|| panic!("missed triangle {tri:?} from {o:?} along {d:?}"));
             assert!(hit_is_finite(&h));
-            spawn_from(&h, d, scale, &mut rng, &|ray, t| triangle(&tri, ray, t), &mut out, "triangle");
+            let hit_fn = |ray: &Ray, t| triangle(&tri, ray, t);
+            let m = v.iter().map(|&x| max_abs(x)).fold(0.0, f64::max);
+            spawn_from(&h, d, scale, m, &mut rng, &hit_fn, offset_origin, &mut out, "triangle");
+            spawn_from(&h, d, scale, m, &mut rng, &hit_fn, from_hit_point, &mut at_point, "triangle");
+            spawn_from(&h, d, scale, m, &mut rng, &hit_fn, far_offset, &mut far, "triangle");
         }
-        assert_eq!(out.rays, 3 * TRIALS);
-        assert_eq!(out.rehits, 0, "{} of {} spawned rays re-hit; first: {}", out.rehits, out.rays, out.first.unwrap());
+        assert_spawns(&out, &at_point, &far, TRIALS);
     }
 
     /// Möller-Trumbore (1997), the usual fast test, which is not watertight: the edge tests of
