@@ -1,11 +1,80 @@
-//! Comparing two films on linear radiance, the way the parity and stability tests judge the GPU
-//! against the CPU reference. Every criterion here has a negative control in the tests (a
-//! shifted or recoloured reference must fail), so a comparator that passes everything is caught.
+//! The repository's one image comparator: two films (or a film and an expected value) compared
+//! on linear radiance, pixel by pixel, under a `Tolerance`. The parity and stability tests judge
+//! the GPU against the CPU reference with it, the closed-form tests judge both back ends against
+//! formulas, and the CPU's sensitivity mask probes the reference with it. Every criterion here
+//! has a negative control where it is used (a shifted or recoloured reference must fail), so a
+//! comparator that passes everything is caught.
 
 use std::path::Path;
 
 use crate::film::{Film, FilmError, tone_map};
 use crate::scene::{Gamma, RenderSettings, Tonemap};
+
+/// Below this radiance a relative tolerance becomes absolute (`rel * REL_FLOOR`), so that zero
+/// channels compare.
+pub const REL_FLOOR: f64 = 1e-3;
+
+/// When one pixel counts as equal to its expected value: every bound that is set holds for every
+/// channel. A bound left `None` is not checked.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Tolerance {
+    /// |difference| after tone mapping (the scene's `Tonemap`), in display units of 0..1.
+    pub display: Option<f32>,
+    /// |difference| of linear radiance.
+    pub linear: Option<f64>,
+    /// |difference| <= rel * max(|expected|, REL_FLOOR), on linear radiance.
+    pub relative: Option<f64>,
+}
+
+impl Tolerance {
+    pub fn display(t: f32) -> Tolerance {
+        Tolerance { display: Some(t), ..Default::default() }
+    }
+
+    pub fn relative(rel: f64) -> Tolerance {
+        Tolerance { relative: Some(rel), ..Default::default() }
+    }
+
+    /// `Ok` when `actual` is within every bound of `expected`; otherwise a message naming the
+    /// first channel outside and by how much. A non-finite `actual` is always outside.
+    pub fn check(&self, expected: [f64; 3], actual: [f32; 3], tonemap: Tonemap) -> Result<(), String> {
+        let to_f32 = |v: [f64; 3]| v.map(|x| x as f32);
+        let (te, ta) = (tone_map(to_f32(expected), tonemap), tone_map(actual, tonemap));
+        for k in 0..3 {
+            let a = actual[k] as f64;
+            let err = (a - expected[k]).abs();
+            if !err.is_finite() && a != expected[k] {
+                return Err(format!("channel {k}: got {a}, expected {}", expected[k]));
+            }
+            if let Some(t) = self.display {
+                let d = (te[k] - ta[k]).abs();
+                if d > t {
+                    return Err(format!(
+                        "channel {k}: got {a} expected {} (displayed {d:.3e} apart > {t:.3e})",
+                        expected[k]
+                    ));
+                }
+            }
+            if let Some(t) = self.linear
+                && err > t
+            {
+                return Err(format!("channel {k}: got {a} expected {} (|error| {err:.3e} > {t:.3e})", expected[k]));
+            }
+            if let Some(rel) = self.relative {
+                let scale = expected[k].abs().max(REL_FLOOR);
+                if err > rel * scale {
+                    return Err(format!(
+                        "channel {k}: got {a} expected {} (|error| {err:.3e} > tol {:.3e}, rel {:.3e})",
+                        expected[k],
+                        rel * scale,
+                        err / scale
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
 
 /// What two films' differences add up to. Pixels under the mask are left out of everything
 /// except `nonfinite`, which counts every pixel of `actual`.
@@ -14,40 +83,67 @@ pub struct Comparison {
     pub pixels: usize,
     pub masked: usize,
     pub nonfinite: usize,
-    /// Unmasked pixels whose every tone-mapped channel is within `display_tolerance` of the
-    /// reference.
+    /// Unmasked pixels within the tolerance.
     pub within: usize,
     /// Mean over unmasked pixels and channels of |actual - expected| in linear radiance.
     pub mean_abs: f64,
     pub max_abs: f64,
-    /// The unmasked pixel with the largest difference.
+    /// The largest |difference| after tone mapping, over unmasked pixels and channels.
+    pub max_display: f32,
+    /// The unmasked pixel with the largest linear difference.
     pub worst: (u32, u32),
+    /// The first unmasked pixel (in row order) outside the tolerance, and why.
+    pub first_outside: Option<((u32, u32), String)>,
 }
 
 /// The parity criteria of the GPU back end: all pixels finite, at least `min_within` of the
-/// unmasked pixels within `display_tolerance` after tone mapping, and a mean absolute linear
-/// difference below `max_mean_abs`.
+/// unmasked pixels within `tolerance`, and a mean absolute linear difference below
+/// `max_mean_abs`.
 #[derive(Clone, Copy, Debug)]
 pub struct Criteria {
-    pub display_tolerance: f32,
+    pub tolerance: Tolerance,
     pub min_within: f64,
     pub max_mean_abs: f64,
 }
 
 impl Default for Criteria {
     fn default() -> Self {
-        Criteria { display_tolerance: 1.0 / 255.0, min_within: 0.995, max_mean_abs: 1e-3 }
+        Criteria { tolerance: Tolerance::display(1.0 / 255.0), min_within: 0.995, max_mean_abs: 1e-3 }
     }
 }
 
 impl Comparison {
+    pub fn unmasked(&self) -> usize {
+        self.pixels - self.masked
+    }
+
     pub fn fraction_within(&self) -> f64 {
-        let n = self.pixels - self.masked;
+        let n = self.unmasked();
         if n == 0 { 1.0 } else { self.within as f64 / n as f64 }
+    }
+
+    /// Every unmasked pixel within the tolerance, and none non-finite.
+    pub fn all_within(&self) -> bool {
+        self.nonfinite == 0 && self.within == self.unmasked()
     }
 
     pub fn passes(&self, c: &Criteria) -> bool {
         self.nonfinite == 0 && self.fraction_within() >= c.min_within && self.mean_abs < c.max_mean_abs
+    }
+
+    /// `Ok` when every unmasked pixel is within the tolerance; otherwise the first one outside.
+    pub fn require_all_within(&self) -> Result<(), String> {
+        if self.all_within() {
+            return Ok(());
+        }
+        match &self.first_outside {
+            Some(((x, y), why)) => Err(format!(
+                "{} of {} pixels differ; first ({x}, {y}): {why}",
+                self.unmasked() - self.within,
+                self.unmasked()
+            )),
+            None => Err(format!("{} non-finite pixels", self.nonfinite)),
+        }
     }
 }
 
@@ -57,7 +153,7 @@ impl std::fmt::Display for Comparison {
             f,
             "{:.3}% of {} unmasked pixels within tolerance ({} masked), mean |diff| {:.3e}, max {:.3e} at {:?}, {} non-finite",
             100.0 * self.fraction_within(),
-            self.pixels - self.masked,
+            self.unmasked(),
             self.masked,
             self.mean_abs,
             self.max_abs,
@@ -67,45 +163,69 @@ impl std::fmt::Display for Comparison {
     }
 }
 
-/// Compares `actual` with `expected`, both linear; `tonemap` is the scene's, applied to both for
-/// the display-tolerance test. `mask[i] = true` leaves pixel `i` out.
+/// Compares `actual` with `expected`, both linear, pixel by pixel under `tolerance`; `tonemap` is
+/// the scene's, applied to both for the display bound. `mask[i] = true` leaves pixel `i` out.
 pub fn compare(
     expected: &Film,
     actual: &Film,
     mask: Option<&[bool]>,
     tonemap: Tonemap,
-    display_tolerance: f32,
+    tolerance: &Tolerance,
 ) -> Comparison {
     assert_eq!((expected.width, expected.height), (actual.width, actual.height), "films of different sizes");
+    compare_with(|i| expected.pixels[i].map(f64::from), actual, mask, tonemap, tolerance)
+}
+
+/// `compare` against one expected value everywhere (a closed form), kept in f64.
+pub fn compare_uniform(expected: [f64; 3], actual: &Film, tonemap: Tonemap, tolerance: &Tolerance) -> Comparison {
+    compare_with(|_| expected, actual, None, tonemap, tolerance)
+}
+
+fn compare_with(
+    expected: impl Fn(usize) -> [f64; 3],
+    actual: &Film,
+    mask: Option<&[bool]>,
+    tonemap: Tonemap,
+    tolerance: &Tolerance,
+) -> Comparison {
     let mut c = Comparison {
-        pixels: expected.pixels.len(),
+        pixels: actual.pixels.len(),
         masked: 0,
         nonfinite: 0,
         within: 0,
         mean_abs: 0.0,
         max_abs: 0.0,
+        max_display: 0.0,
         worst: (0, 0),
+        first_outside: None,
     };
+    let xy = |i: usize| ((i as u32) % actual.width, (i as u32) / actual.width);
     let mut sum = 0.0f64;
-    for (i, (e, a)) in expected.pixels.iter().zip(&actual.pixels).enumerate() {
+    for (i, a) in actual.pixels.iter().enumerate() {
         if a.iter().any(|x| !x.is_finite()) {
             c.nonfinite += 1;
+            c.first_outside.get_or_insert_with(|| (xy(i), format!("not finite: {a:?}")));
             continue;
         }
         if mask.is_some_and(|m| m[i]) {
             c.masked += 1;
             continue;
         }
-        let (te, ta) = (tone_map(*e, tonemap), tone_map(*a, tonemap));
-        if (0..3).all(|k| (te[k] - ta[k]).abs() <= display_tolerance) {
-            c.within += 1;
+        let e = expected(i);
+        match tolerance.check(e, *a, tonemap) {
+            Ok(()) => c.within += 1,
+            Err(why) => {
+                c.first_outside.get_or_insert_with(|| (xy(i), why));
+            }
         }
+        let (te, ta) = (tone_map(e.map(|x| x as f32), tonemap), tone_map(*a, tonemap));
         for k in 0..3 {
-            let d = (e[k] as f64 - a[k] as f64).abs();
+            c.max_display = c.max_display.max((te[k] - ta[k]).abs());
+            let d = (e[k] - a[k] as f64).abs();
             sum += d;
             if d > c.max_abs {
                 c.max_abs = d;
-                c.worst = ((i as u32) % expected.width, (i as u32) / expected.width);
+                c.worst = xy(i);
             }
         }
     }
@@ -114,8 +234,9 @@ pub fn compare(
     c
 }
 
-/// Writes `NAME.expected.png`, `NAME.actual.png` and `NAME.diff.png` (|difference| scaled so the
-/// largest is white) into `dir`, for looking at a failed comparison.
+/// Writes what a failed comparison needs for a look: `NAME.expected`, `NAME.actual` and
+/// `NAME.diff` (|difference|), each as a PNG (the scene's tone mapping; the diff scaled so the
+/// largest is white) and as a linear EXR, into `dir`.
 pub fn write_diff_images(
     dir: &Path,
     name: &str,
@@ -124,22 +245,25 @@ pub fn write_diff_images(
     settings: &RenderSettings,
 ) -> Result<(), FilmError> {
     std::fs::create_dir_all(dir).map_err(|source| FilmError::Write { path: dir.to_path_buf(), source })?;
-    expected.save(&dir.join(format!("{name}.expected.png")), settings)?;
-    actual.save(&dir.join(format!("{name}.actual.png")), settings)?;
     let diff: Vec<[f32; 3]> = expected
         .pixels
         .iter()
         .zip(&actual.pixels)
         .map(|(e, a)| [0, 1, 2].map(|k| if a[k].is_finite() { (e[k] - a[k]).abs() } else { f32::MAX }))
         .collect();
-    let max = diff.iter().flatten().fold(0.0f32, |m, &x| m.max(x)).max(1e-30);
-    let diff = Film {
-        width: expected.width,
-        height: expected.height,
-        pixels: diff.iter().map(|d| d.map(|x| x / max)).collect(),
-    };
+    let diff = Film { width: expected.width, height: expected.height, pixels: diff };
+    let max = diff.pixels.iter().flatten().fold(0.0f32, |m, &x| m.max(x)).max(1e-30);
+    let scaled = Film { pixels: diff.pixels.iter().map(|d| d.map(|x| x / max)).collect(), ..diff.clone() };
     let linear = RenderSettings { tonemap: Tonemap::Clamp, gamma: Gamma::Power(1.0), ..settings.clone() };
-    diff.save(&dir.join(format!("{name}.diff.png")), &linear)
+    for (suffix, film, png_settings) in
+        [("expected", expected, settings), ("actual", actual, settings), ("diff", &scaled, &linear)]
+    {
+        film.save(&dir.join(format!("{name}.{suffix}.png")), png_settings)?;
+    }
+    for (suffix, film) in [("expected", expected), ("actual", actual), ("diff", &diff)] {
+        film.save(&dir.join(format!("{name}.{suffix}.exr")), settings)?;
+    }
+    Ok(())
 }
 
 /// The film moved one pixel right and one down (edge rows and columns repeated): a negative
@@ -162,24 +286,29 @@ mod tests {
         Film { width: w, height: h, pixels: (0..w * h).map(|i| f(i % w, i / w)).collect() }
     }
 
+    const DISPLAY: Tolerance = Tolerance { display: Some(1.0 / 255.0), linear: None, relative: None };
+
     #[test]
     fn identical_films_pass_and_perturbed_ones_fail() {
         let a = film(32, 32, |x, y| [x as f32 / 32.0, y as f32 / 32.0, 0.5]);
-        let c = compare(&a, &a, None, Tonemap::Clamp, 1.0 / 255.0);
+        let c = compare(&a, &a, None, Tonemap::Clamp, &DISPLAY);
         assert!(c.passes(&Criteria::default()), "{c}");
+        assert!(c.all_within());
         assert_eq!(c.within, 32 * 32);
 
         // Negative controls: a one-pixel shift, one bright pixel, a NaN.
         let shifted = shifted_by_one_pixel(&a);
-        assert!(!compare(&a, &shifted, None, Tonemap::Clamp, 1.0 / 255.0).passes(&Criteria::default()));
+        assert!(!compare(&a, &shifted, None, Tonemap::Clamp, &DISPLAY).passes(&Criteria::default()));
         let mut spot = a.clone();
         spot.pixels[100] = [1.0, 1.0, 1.0];
-        let c = compare(&a, &spot, None, Tonemap::Clamp, 1.0 / 255.0);
+        let c = compare(&a, &spot, None, Tonemap::Clamp, &DISPLAY);
         assert_eq!(c.within, 32 * 32 - 1);
         assert_eq!(c.worst, (100 % 32, 100 / 32));
+        assert_eq!(c.first_outside.as_ref().map(|f| f.0), Some((100 % 32, 100 / 32)));
+        assert!(c.require_all_within().is_err());
         let mut nan = a.clone();
         nan.pixels[5] = [f32::NAN, 0.0, 0.0];
-        assert!(!compare(&a, &nan, None, Tonemap::Clamp, 1.0 / 255.0).passes(&Criteria::default()));
+        assert!(!compare(&a, &nan, None, Tonemap::Clamp, &DISPLAY).passes(&Criteria::default()));
     }
 
     #[test]
@@ -189,7 +318,38 @@ mod tests {
         b.pixels[3] = [0.0; 3];
         let mut mask = vec![false; 64];
         mask[3] = true;
-        let c = compare(&a, &b, Some(&mask), Tonemap::Clamp, 1.0 / 255.0);
+        let c = compare(&a, &b, Some(&mask), Tonemap::Clamp, &DISPLAY);
         assert_eq!((c.masked, c.within, c.mean_abs), (1, 63, 0.0));
+    }
+
+    /// Each bound on its own: a difference of 2/255 fails the display bound of 1/255 but passes
+    /// a linear one of 1e-2; a relative bound of 1e-3 takes 1e-4 on 0.5 and refuses 1e-3; below
+    /// REL_FLOOR the relative bound is absolute.
+    #[test]
+    fn each_bound_is_checked_on_its_own() {
+        let t = Tonemap::Clamp;
+        let e = [0.5, 0.5, 0.5];
+        let off = |d: f32| [0.5 + d, 0.5, 0.5];
+        assert!(DISPLAY.check(e, off(2.0 / 255.0), t).is_err());
+        let linear = Tolerance { linear: Some(1e-2), ..Default::default() };
+        assert!(linear.check(e, off(2.0 / 255.0), t).is_ok());
+        assert!(linear.check(e, off(2e-2), t).is_err());
+        let rel = Tolerance::relative(1e-3);
+        assert!(rel.check(e, off(1e-4), t).is_ok());
+        assert!(rel.check(e, off(1e-3), t).is_err());
+        assert!(rel.check([0.0; 3], [5e-7, 0.0, 0.0], t).is_ok());
+        assert!(rel.check([0.0; 3], [2e-6, 0.0, 0.0], t).is_err());
+        assert!(rel.check(e, [f32::NAN, 0.5, 0.5], t).is_err());
+        // No bound at all still refuses a non-finite value.
+        assert!(Tolerance::default().check(e, [f32::INFINITY, 0.5, 0.5], t).is_err());
+    }
+
+    #[test]
+    fn a_uniform_expected_value_is_judged_in_f64() {
+        let f = film(4, 4, |_, _| [0.1, 0.2, 0.3]);
+        let c = compare_uniform([0.1, 0.2, 0.3], &f, Tonemap::Clamp, &Tolerance::relative(1e-6));
+        assert!(c.all_within(), "{c}");
+        let c = compare_uniform([0.1, 0.2, 0.31], &f, Tonemap::Clamp, &Tolerance::relative(1e-6));
+        assert_eq!((c.within, c.first_outside.map(|f| f.0)), (0, Some((0, 0))));
     }
 }

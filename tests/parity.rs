@@ -3,7 +3,7 @@
 //!
 //! Pass: all pixels finite, at least 99.5% of unmasked pixels within 1/255 of the reference
 //! after tone mapping, mean absolute linear difference below 1e-3. The mask holds the pixels the
-//! CPU reference itself shows to be unstable (`cpu::sensitivity_mask`: moving the samples by
+//! CPU reference itself shows to be unstable (`cpu::sensitivity_masks`: moving the samples by
 //! 2^-10 pixel changes them by more than 1/255): silhouettes and chaotic mirror paths, where
 //! f32 and f64 legitimately part ways. Why 2^-10: an f32 unit direction is off by ~6e-8 rad,
 //! and the book's telephoto cameras span only ~1e-3 rad per pixel at 96 px (four orbs: d = 5500),
@@ -19,7 +19,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use whitted::compare::{Criteria, compare, shifted_by_one_pixel, write_diff_images};
+use whitted::compare::{Criteria, Tolerance, compare, shifted_by_one_pixel, write_diff_images};
 use whitted::cpu;
 use whitted::gpu::{GpuRender, Renderer};
 use whitted::scene::{self, Scene};
@@ -144,17 +144,25 @@ fn check_scene(ctx: &Renderer, path: &Path, samples: u32) -> Result<String, Stri
     let gpu = ctx.render(&s, &mut |_, _| {}).map_err(|e| format!("{name}: {e}"))?;
     let (reference, ref_counts, ref_census) = cpu::render_with_census(&s);
     let criteria = Criteria::default();
-    let mask = cpu::sensitivity_mask(&s, MASK_DELTA, criteria.display_tolerance);
+    let masks = cpu::sensitivity_masks(&s, MASK_DELTA, 1.0 / 255.0, COUNT_MARGIN);
+    let mask = masks.image;
     let masked = mask.iter().filter(|m| **m).count();
-    let c = compare(&reference, &gpu.film, Some(&mask), s.render.tonemap, criteria.display_tolerance);
+    let c = compare(&reference, &gpu.film, Some(&mask), s.render.tonemap, &criteria.tolerance);
     let report = format!("{name}: {c}; rays gpu {:?} cpu {:?}", gpu.counts, ref_counts);
     if masked as f64 > max_masked * mask.len() as f64 {
         return Err(format!("{report}: the sensitivity mask covers {masked} pixels, over {max_masked}"));
     }
-    // The counts are compared where neither mask is set: the image's, and the pixels where a
-    // light meets a surface at |n.wi| < COUNT_MARGIN.
-    let count_mask: Vec<bool> =
-        cpu::count_sensitivity_mask(&s, COUNT_MARGIN).iter().zip(&mask).map(|(a, b)| *a || *b).collect();
+    // The counts are compared where the images agree closely (outside the image's mask, within
+    // 1/255 displayed and 1e-3 linear, the stability suite's agreement on tame paths: the
+    // criteria allow 0.5% of pixels outside, and a sample whose path parted ways shows there)
+    // and where the reference's counts are stable (`masks.counts`).
+    let close = Tolerance { linear: Some(1e-3), ..criteria.tolerance };
+    let count_mask: Vec<bool> = (0..mask.len())
+        .map(|i| {
+            let (e, a) = (reference.pixels[i].map(f64::from), gpu.film.pixels[i]);
+            mask[i] || masks.counts[i] || close.check(e, a, s.render.tonemap).is_err()
+        })
+        .collect();
     let mask = &count_mask;
     let counts = check_counts(&gpu, &ref_counts, &ref_census, mask).map_err(|e| format!("{report}: {e}"))?;
     // Negative controls of the count check: the reference's census moved by one pixel, and the
@@ -176,19 +184,14 @@ fn check_scene(ctx: &Renderer, path: &Path, samples: u32) -> Result<String, Stri
         return Err(format!("{report}: FAILED (images in {})", common::failure_dir().display()));
     }
     // Negative controls through the very same comparator and mask.
-    let shifted = compare(
-        &shifted_by_one_pixel(&reference),
-        &gpu.film,
-        Some(&mask),
-        s.render.tonemap,
-        criteria.display_tolerance,
-    );
+    let shifted =
+        compare(&shifted_by_one_pixel(&reference), &gpu.film, Some(&mask), s.render.tonemap, &criteria.tolerance);
     if shifted.passes(&criteria) {
         return Err(format!("{report}: negative control passed: reference shifted by one pixel: {shifted}"));
     }
     let other = recoloured(&s).map_err(|e| format!("{report}: {e}"))?;
     let (wrong, _) = cpu::render(&other);
-    let recol = compare(&wrong, &gpu.film, Some(&mask), s.render.tonemap, criteria.display_tolerance);
+    let recol = compare(&wrong, &gpu.film, Some(&mask), s.render.tonemap, &criteria.tolerance);
     if recol.passes(&criteria) {
         return Err(format!("{report}: negative control passed: a seen material recoloured: {recol}"));
     }

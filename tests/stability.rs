@@ -11,6 +11,7 @@ use std::f64::consts::PI;
 
 use common::*;
 use glam::DVec3;
+use whitted::compare::{Tolerance, compare};
 use whitted::film::Film;
 use whitted::scene::{Light, LightKind, Projection, Scene};
 
@@ -484,7 +485,8 @@ impl SelfReport {
 /// that is given.
 fn check_self_hits(film: &Film, red: Option<f64>, rel: f64) -> SelfReport {
     let mut r = SelfReport::default();
-    let close = |a: f32, e: f64| ((a as f64) - e).abs() <= rel * e.abs().max(REL_FLOOR);
+    // One channel against its expected value, through the one comparator.
+    let close = |a: f32, e: f64| check_rgb([a; 3], DVec3::splat(e), rel).is_ok();
     for (i, &p) in film.pixels.iter().enumerate() {
         if p == SELF_BACKGROUND {
             continue;
@@ -1053,28 +1055,14 @@ fn classify_path(s: &Scene, px: u32, py: u32) -> PathKind {
 }
 
 /// Compares `gpu` with `cpu` on the pixels where `include` holds: within 1/255 after tone
-/// mapping and 1e-3 in linear radiance, every channel. Returns the worst (display, linear)
-/// differences, or the first pixel outside.
+/// mapping and 1e-3 in linear radiance, every channel (`whitted::compare`). Returns the worst
+/// (display, linear) differences, or the first pixel outside.
 fn agree_on(gpu: &Film, cpu: &Film, s: &Scene, include: &[bool]) -> Result<(f32, f32), String> {
-    let tm = |p| whitted::film::tone_map(p, s.render.tonemap);
-    let (mut worst_display, mut worst_linear) = (0.0f32, 0.0f32);
-    for (i, ((&g, &c), _)) in gpu.pixels.iter().zip(&cpu.pixels).zip(include).enumerate().filter(|(_, (_, inc))| **inc)
-    {
-        let (tg, tc) = (tm(g), tm(c));
-        for k in 0..3 {
-            let (d, l) = ((tg[k] - tc[k]).abs(), (g[k] - c[k]).abs());
-            worst_display = worst_display.max(d);
-            worst_linear = worst_linear.max(l);
-            if d > 1.0 / 255.0 || l > 1e-3 {
-                return Err(format!(
-                    "pixel ({}, {}): gpu {g:?} cpu {c:?} (channel {k}: display {d:.2e}, linear {l:.2e})",
-                    i as u32 % gpu.width,
-                    i as u32 / gpu.width
-                ));
-            }
-        }
-    }
-    Ok((worst_display, worst_linear))
+    let tolerance = Tolerance { display: Some(1.0 / 255.0), linear: Some(1e-3), relative: None };
+    let exclude: Vec<bool> = include.iter().map(|i| !i).collect();
+    let c = compare(cpu, gpu, Some(&exclude), s.render.tonemap, &tolerance);
+    c.require_all_within()?;
+    Ok((c.max_display, c.max_abs as f32))
 }
 
 /// Four touching kr = 1 mirror spheres (Suffern fig. 24.20a) at 96x96, depth 12 and 40, where

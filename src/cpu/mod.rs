@@ -20,7 +20,7 @@ pub fn render(scene: &Scene) -> (Film, RayCounts) {
 }
 
 /// Like `render`, with every sample position moved by `offset` pixels: the sensitivity probe of
-/// `sensitivity_mask`.
+/// `sensitivity_masks`.
 pub fn render_offset(scene: &Scene, offset: (f64, f64)) -> (Film, RayCounts) {
     let (film, counts, _) = render_rows(scene, offset, false);
     (film, counts)
@@ -81,27 +81,37 @@ fn render_rows(scene: &Scene, offset: (f64, f64), census: bool) -> (Film, RayCou
     (Film { width: w, height: h, pixels }, counts, all_census)
 }
 
-/// Pixels whose f64 radiance is not a stable function of the ray: moving every sample by
-/// `delta` pixels (in each of four diagonal directions) changes some channel by more than
-/// `tolerance`, in linear radiance or after tone mapping (which can hide a jump between two
-/// saturated values). There, hit/miss flips at silhouettes or chaotic multi-bounce paths make the
-/// result depend on rounding, so an f32 renderer cannot be expected to agree; parity tests mask
-/// them out and report how many. `delta` should exceed f32's direction error (~1e-5 pixel at
-/// test sizes) by a margin.
-pub fn sensitivity_mask(scene: &Scene, delta: f64, tolerance: f32) -> Vec<bool> {
-    let tm = scene.render.tonemap;
-    let (base, _) = render(scene);
-    let mut mask = vec![false; base.pixels.len()];
+/// Which pixels of the reference are not a stable function of the ray, and so may legitimately
+/// differ in an f32 tracer (`sensitivity_masks`).
+pub struct SensitivityMasks {
+    /// Moving every sample by `delta` pixels (in each of four diagonal directions) changes some
+    /// channel by more than `tolerance`, in linear radiance or after tone mapping (which can
+    /// hide a jump between two saturated values). There, hit/miss flips at silhouettes or
+    /// chaotic multi-bounce paths make the result depend on rounding, so an f32 renderer cannot
+    /// be expected to agree; parity tests mask them out and report how many.
+    pub image: Vec<bool>,
+    /// The pixel's ray counts (its census, `stats::pixel_census`) change under the same moves,
+    /// or `count_margin_mask` holds: one sample's path may then take another bounce or cast
+    /// another shadow ray in f32 without a visible change to the pixel.
+    pub counts: Vec<bool>,
+}
+
+/// The masks of `SensitivityMasks`, from one render and four moved ones. `delta` should exceed
+/// f32's direction error (~1e-5 pixel at test sizes) by a margin; `margin` is the |n.wi| of
+/// `count_margin_mask`.
+pub fn sensitivity_masks(scene: &Scene, delta: f64, tolerance: f32, margin: f64) -> SensitivityMasks {
+    let (base, _, base_census) = render_rows(scene, (0.0, 0.0), true);
+    let same = crate::compare::Tolerance { display: Some(tolerance), linear: Some(tolerance as f64), relative: None };
+    let mut image = vec![false; base.pixels.len()];
+    let mut counts = count_margin_mask(scene, margin);
     for (dx, dy) in [(delta, delta), (-delta, delta), (delta, -delta), (-delta, -delta)] {
-        let (moved, _) = render_offset(scene, (dx, dy));
+        let (moved, _, moved_census) = render_rows(scene, (dx, dy), true);
         for (i, (a, b)) in base.pixels.iter().zip(&moved.pixels).enumerate() {
-            let (ta, tb) = (crate::film::tone_map(*a, tm), crate::film::tone_map(*b, tm));
-            if (0..3).any(|k| (ta[k] - tb[k]).abs() > tolerance || (a[k] - b[k]).abs() > tolerance) {
-                mask[i] = true;
-            }
+            image[i] |= same.check(a.map(f64::from), *b, scene.render.tonemap).is_err();
+            counts[i] |= base_census[i] != moved_census[i];
         }
     }
-    mask
+    SensitivityMasks { image, counts }
 }
 
 /// Pixels whose ray counts may legitimately differ between the reference and an f32 tracer that
@@ -109,8 +119,8 @@ pub fn sensitivity_mask(scene: &Scene, delta: f64, tolerance: f32) -> Vec<bool> 
 /// `margin`, where the sign of n.wi (whether a shadow ray is cast) depends on rounding while the
 /// light's term is near zero either way. It walks the paths `shade::trace_ray` takes (every
 /// sample, every reflection) with the same intersector and formulas. A silhouette's hit or miss
-/// also changes the counts, but it changes the image too, so `sensitivity_mask` finds those.
-pub fn count_sensitivity_mask(scene: &Scene, margin: f64) -> Vec<bool> {
+/// also changes the counts; the moved renders of `sensitivity_masks` find those.
+pub fn count_margin_mask(scene: &Scene, margin: f64) -> Vec<bool> {
     use crate::scene::{LightKind, MaterialKind};
     let (w, h) = (scene.render.width, scene.render.height);
     let spp = scene.render.samples;

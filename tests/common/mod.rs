@@ -9,6 +9,7 @@
 #![allow(dead_code)]
 
 use glam::DVec3;
+use whitted::compare::{Tolerance, compare, compare_uniform, write_diff_images};
 use whitted::film::Film;
 use whitted::scene::{
     Camera, Gamma, Light, LightKind, Material, MaterialKind, Plane, Projection, RayOffset, RenderSettings, Rgb,
@@ -86,8 +87,6 @@ pub const CPU_REL_TOL: f64 = 1e-6;
 /// seen in these tests is ~6e-8 relative (a few f32 roundings, even after 64 mirror bounces);
 /// 1e-5 leaves room for adapters with less accurate division and pow.
 pub const GPU_REL_TOL: f64 = 1e-5;
-/// Below this radiance, tolerances are absolute (`rel * REL_FLOOR`), so zero channels compare.
-pub const REL_FLOOR: f64 = 1e-3;
 
 /// Scale/translation invariance on the GPU. The host subtracts the eye in f64 before packing
 /// f32, so a translated scene packs to (nearly) the same f32 values and no pixel may flip; a
@@ -251,38 +250,22 @@ pub fn parallel_mirrors(size: u32, ka: f64, cd: Rgb, la: Rgb, kr: f64, max_depth
 }
 
 // ---------------------------------------------------------------------------------------------
-// Comparators (each has a negative control in the tests that use it)
+// Comparisons, all through `whitted::compare` (each has a negative control in the tests that
+// use it)
 
 pub fn rgb(p: [f32; 3]) -> DVec3 {
     DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)
 }
 
 /// `Ok` when every channel of `actual` is within `rel * max(|expected|, REL_FLOOR)` of
-/// `expected`; otherwise a message naming the worst channel.
+/// `expected`; otherwise a message naming the first channel outside.
 pub fn check_rgb(actual: [f32; 3], expected: Rgb, rel: f64) -> Result<(), String> {
-    let a = rgb(actual);
-    for c in 0..3 {
-        let tol = rel * expected[c].abs().max(REL_FLOOR);
-        let err = (a[c] - expected[c]).abs();
-        if err.is_nan() || err > tol {
-            return Err(format!(
-                "channel {c}: got {} expected {} (|error| {err:.3e} > tol {tol:.3e}, rel {:.3e})",
-                a[c],
-                expected[c],
-                err / expected[c].abs().max(REL_FLOOR)
-            ));
-        }
-    }
-    Ok(())
+    Tolerance::relative(rel).check(expected.to_array(), actual, Tonemap::Clamp)
 }
 
 /// `check_rgb` over every pixel of `film` against one uniform expected value.
 pub fn check_uniform(film: &Film, expected: Rgb, rel: f64) -> Result<(), String> {
-    for (i, &p) in film.pixels.iter().enumerate() {
-        check_rgb(p, expected, rel)
-            .map_err(|e| format!("pixel ({}, {}): {e}", i as u32 % film.width, i as u32 / film.width))?;
-    }
-    Ok(())
+    compare_uniform(expected.to_array(), film, Tonemap::Clamp, &Tolerance::relative(rel)).require_all_within()
 }
 
 /// Compares two images of the same size on linear radiance: a pixel is an outlier when some
@@ -295,22 +278,14 @@ pub fn compare_images(actual: &Film, expected: &Film, rel: f64, max_outlier_frac
             actual.width, actual.height, expected.width, expected.height
         ));
     }
-    let mut outliers = 0usize;
-    let mut first = None;
-    for (i, (&a, &e)) in actual.pixels.iter().zip(&expected.pixels).enumerate() {
-        if let Err(msg) = check_rgb(a, rgb(e), rel) {
-            outliers += 1;
-            first.get_or_insert_with(|| {
-                format!("pixel ({}, {}): {msg}", i as u32 % actual.width, i as u32 / actual.width)
-            });
-        }
-    }
-    let allowed = (max_outlier_fraction * actual.pixels.len() as f64).floor() as usize;
+    let c = compare(expected, actual, None, Tonemap::Clamp, &Tolerance::relative(rel));
+    let outliers = c.pixels - c.within;
+    let allowed = (max_outlier_fraction * c.pixels as f64).floor() as usize;
     if outliers > allowed {
+        let ((x, y), why) = c.first_outside.unwrap_or(((0, 0), String::new()));
         return Err(format!(
-            "{outliers} of {} pixels differ (allowed {allowed}); first: {}",
-            actual.pixels.len(),
-            first.unwrap()
+            "{outliers} of {} pixels differ (allowed {allowed}); first: pixel ({x}, {y}): {why}",
+            c.pixels
         ));
     }
     Ok(())
@@ -321,26 +296,12 @@ pub fn failure_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("failures")
 }
 
-/// Writes expected / actual / |difference| (linear EXR) under the test temp dir, for a failed
-/// comparison, and returns where they went.
+/// Writes expected / actual / |difference| (`whitted::compare::write_diff_images`) under the
+/// test temp dir, for a failed comparison, and returns where they went.
 pub fn write_failure_images(name: &str, actual: &Film, expected: &Film, settings: &RenderSettings) -> String {
     let dir = failure_dir();
-    let _ = std::fs::create_dir_all(&dir);
-    let diff = Film {
-        width: actual.width,
-        height: actual.height,
-        pixels: actual
-            .pixels
-            .iter()
-            .zip(&expected.pixels)
-            .map(|(a, e)| [(a[0] - e[0]).abs(), (a[1] - e[1]).abs(), (a[2] - e[2]).abs()])
-            .collect(),
-    };
-    for (suffix, film) in [("expected", expected), ("actual", actual), ("diff", &diff)] {
-        let path = dir.join(format!("{name}-{suffix}.exr"));
-        if let Err(e) = film.save(&path, settings) {
-            eprintln!("could not write {}: {e}", path.display());
-        }
+    if let Err(e) = write_diff_images(&dir, name, expected, actual, settings) {
+        eprintln!("could not write the images of {name}: {e}");
     }
     dir.display().to_string()
 }
