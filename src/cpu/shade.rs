@@ -5,9 +5,9 @@ use std::f64::consts::FRAC_1_PI;
 
 use glam::DVec3;
 
-use super::intersect::{T_MAX, closest_hit, occluded, spawn_origin};
+use super::intersect::{Hit, T_MAX, closest_hit, occluded, spawn_origin};
 use crate::camera::Ray;
-use crate::scene::{LightKind, MaterialKind, Rgb, Scene};
+use crate::scene::{LightKind, Material, MaterialKind, Rgb, Scene};
 use crate::stats::RayCounts;
 
 /// `Whitted::trace_ray`: black beyond max_depth, background on a miss, else the hit's shade.
@@ -38,7 +38,7 @@ fn shade(
     scene: &Scene,
     shadow_rays: bool,
     ray: &Ray,
-    hit: &super::intersect::Hit,
+    hit: &Hit,
     depth: u32,
     counts: &mut RayCounts,
 ) -> Rgb {
@@ -50,7 +50,31 @@ fn shade(
     // Two-sided surfaces: the shading normal turned to face the viewer.
     let n = if hit.ns.dot(wo) < 0.0 { -hit.ns } else { hit.ns };
 
-    // Matte / Phong: ambient plus, per light, diffuse and glossy specular.
+    let mut l = direct(scene, shadow_rays, hit, m, wo, n, counts);
+
+    // Reflective: perfect mirror, fr = kr cr / (n.wi) times (n.wi).
+    if m.kind == MaterialKind::Reflective && depth < scene.render.max_depth && m.is_reflective() {
+        counts.reflected += 1;
+        let wr = -wo + 2.0 * n.dot(wo) * n;
+        let reflected = Ray { o: spawn_origin(scene.render.ray_offset, hit, wr), d: wr };
+        l += m.kr * m.cr * trace(scene, shadow_rays, &reflected, depth + 1, counts);
+    }
+    l
+}
+
+/// One hit's local (direct) term: ambient plus, per light, diffuse and glossy specular, each
+/// light tested for shadow (Matte / Phong `shade` in the book). `wo` points back along the ray
+/// and `n` is the shading normal turned toward it. GPU twin: `direct` and `light_term` in
+/// shaders/shade.wgsl (tests/twins.rs compares them hit by hit).
+pub fn direct(
+    scene: &Scene,
+    shadow_rays: bool,
+    hit: &Hit,
+    m: &Material,
+    wo: DVec3,
+    n: DVec3,
+    counts: &mut RayCounts,
+) -> Rgb {
     let mut l = m.ka * m.cd * scene.ambient;
     for light in &scene.lights {
         let wi = match light.kind {
@@ -81,14 +105,6 @@ fn shade(
             }
         }
         l += f * light.radiance * ndotwi;
-    }
-
-    // Reflective: perfect mirror, fr = kr cr / (n.wi) times (n.wi).
-    if m.kind == MaterialKind::Reflective && depth < scene.render.max_depth && m.is_reflective() {
-        counts.reflected += 1;
-        let wr = -wo + 2.0 * n.dot(wo) * n;
-        let reflected = Ray { o: spawn_origin(scene.render.ray_offset, hit, wr), d: wr };
-        l += m.kr * m.cr * trace(scene, shadow_rays, &reflected, depth + 1, counts);
     }
     l
 }
