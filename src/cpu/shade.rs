@@ -34,14 +34,7 @@ fn trace(scene: &Scene, shadow_rays: bool, ray: &Ray, depth: u32, counts: &mut R
     }
 }
 
-fn shade(
-    scene: &Scene,
-    shadow_rays: bool,
-    ray: &Ray,
-    hit: &Hit,
-    depth: u32,
-    counts: &mut RayCounts,
-) -> Rgb {
+fn shade(scene: &Scene, shadow_rays: bool, ray: &Ray, hit: &Hit, depth: u32, counts: &mut RayCounts) -> Rgb {
     let m = &scene.materials[hit.material as usize];
     if m.kind == MaterialKind::Emissive {
         return m.emission;
