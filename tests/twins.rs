@@ -4,8 +4,8 @@
 //!
 //! A test module is `shader::module_source(&[the files it needs])` plus one small file of
 //! test-only entry points from tests/twins/, which read cases from a storage buffer and write
-//! results to another (`run`). Every comparator also runs on a deliberately changed shader (a
-//! `variant`, made by string replacement) and must reject it.
+//! results to another (`Kernel`). Every comparator also runs on a deliberately changed shader (a
+//! `variant`, made by string replacement) or input, and must reject it (`must_fail`).
 //!
 //! Integer functions (sample positions, the 64-bit counters) must agree bit for bit. Floating-
 //! point ones are held to bounds derived from the operations the shader performs, by running
@@ -1058,13 +1058,15 @@ fn intersect_twin<T: Pod + std::fmt::Debug>(
 ///
 /// Bound on t: `sphere_expect` carries the algorithm's steps (f = o - c, b = f.d, l = f - b d,
 /// disc = r^2 - l.l, c = f.f - r^2, q = -b - sign(b) sqrt(disc), t = c/q or q) through `E`:
-/// relative to the inputs' magnitudes that is about 12 U |f| on the discriminant's terms and, for
-/// t, U (|f| + |t|) times a small count plus the square root's sensitivity, disc's bound over
-/// 2 sqrt(disc), which grows toward the silhouette (there, t is ill-conditioned in any precision).
+/// f to U |f| per component, b to 4 U |f|, l to about 8 U |f|, so near the silhouette (|l| ~ r)
+/// disc = r^2 - l.l to about 16 U r |f| + 5 U r^2; t to a small count of U (|f| + |t|) plus the
+/// square root's sensitivity, disc's bound over 2 sqrt(disc), which grows toward the silhouette
+/// (there t is ill-conditioned in any precision).
 ///
-/// Band: hit and miss may differ only where disc is within its bound of zero, i.e. the ray passes
-/// within about bound / 2r of the silhouette (a few 1e-7 radii for spheres a few radii away), or
-/// where t is within its bound of t_min or t_max.
+/// Band: hit and miss may differ only where disc is within its bound of zero. As disc =
+/// r^2 - |l|^2, that is where the ray passes within about 8 U |f| / r radii of the silhouette
+/// (under 1e-6 radii for the origins here, a few radii from the centre), or where t is within its
+/// bound of t_min or t_max.
 #[test]
 fn sphere_t_against_cpu_sphere() {
     if common::gpu().is_none() {
@@ -1131,7 +1133,7 @@ fn check_planes(cases: &[PlaneCase], out: &[[f32; 4]], book: bool) -> Result<Tal
 ///
 /// Bound on t: t = num / denom with num = (point - o).n and denom = d.n, each a rounded
 /// difference and a three-term dot product (gamma(3) plus U on the differences, relative to the
-/// sums of magnitudes), and a division (5 U): so t's relative bound is about 10 U when neither
+/// sums of magnitudes), and a division (5 U): so t's relative bound is about 12 U when neither
 /// dot product cancels, more as the ray turns parallel (denom's bound over |denom|).
 ///
 /// Band: hit and miss may differ only where denom is within its bound of zero (parallel), num
@@ -1254,8 +1256,9 @@ fn check_triangles(cases: &[TriangleCase], out: &[[f32; 4]], book: bool) -> Resu
 /// Bound on t: `triangle_expect` carries the shear (three divisions, 5 U each), the sheared
 /// vertices (a difference, a product and a sum each), the edge functions (two products and a
 /// difference), det (two sums) and t = t_scaled / det through `E`. Near an edge the edge
-/// function cancels and its bound is relatively large, but t's bound stays of order 10-20 U
-/// relative unless det itself cancels (a ray grazing the triangle's plane).
+/// function cancels and its bound is relatively large; t's bound is some tens of U relative,
+/// growing with the origin's distance over the triangle's size (the sheared vertices are
+/// differences v - o) and as det cancels (a ray grazing the triangle's plane).
 ///
 /// Band: hit and miss may differ only where an edge function is within its bound of zero (the
 /// ray within about that bound over the edge's length of the edge, in the sheared plane), det is
@@ -1705,7 +1708,7 @@ fn check_direct(scene: &Scene, hits: &[(cpu::Hit, DVec3, DVec3)], out: &[ShadeOu
         }
     }
     Ok(format!(
-        "{} hits within bounds; undecided: {undecided:?} ({flipped} hits differ by over 1e-4 there); \
+        "{} hits within bounds; undecided: {undecided:?} (of those hits, {flipped} differ by over 1e-4 relative); \
          worst |error| / bound where decided {worst:.3}",
         hits.len()
     ))
