@@ -5,9 +5,9 @@
 // The BVH nodes and the triangles are bound as arrays of 16-byte words, not of their structs,
 // because lavapipe loads a storage buffer lane by lane in one loop per load instruction, and a
 // struct load is one instruction per member: four loops for a node and six for the part of a
-// triangle the traversal reads, against two and three as words. Sierpinski, 600x128, 1 spp:
-// 380 -> 351 M kernel instructions (benches/jit_instructions.sh). The words follow the structs'
-// layouts in pack.wgsl, member by member (tests/layout.rs checks those against the host's).
+// triangle the traversal reads, against two and three as words (docs/lavapipe.md, item 5). The
+// words follow the structs' layouts in pack.wgsl, member by member (tests/layout.rs checks
+// those against the host's).
 fn load_node(i: u32) -> BvhNode {
     let a = bvh_words[2u * i];
     let b = bvh_words[2u * i + 1u];

@@ -67,12 +67,13 @@ fn pixel_census(eye_hits: u32, reflected: u32, shadow: u32) -> f32 {
     return f32((eye_hits & 63u) | ((reflected & 255u) << 6u) | ((shadow & 1023u) << 14u));
 }
 
-// Workgroup shape, set by the host (src/gpu/shader.rs `workgroup`) so it can be tuned per adapter.
+// Workgroup shape, set by the host (src/gpu/tuning.rs `Tuning::workgroup`).
 override WG_X: u32 = 8u;
 override WG_Y: u32 = 8u;
-// Image rows per invocation (src/gpu/shader.rs `rows_per_invocation`): several on CPU adapters,
-// where the prologue and the counter atomics below cost a fifth of a four-orbs frame when paid
-// per pixel. Invocation (x, y) renders rows y * ROWS_PER_INVOCATION + k of column x.
+// Image rows per invocation (src/gpu/tuning.rs `Tuning::rows_per_invocation`): several on CPU
+// adapters, which pay the prologue and the counter atomics below once per invocation
+// (docs/lavapipe.md, item 4). Invocation (x, y) renders rows y * ROWS_PER_INVOCATION + k of
+// column x.
 override ROWS_PER_INVOCATION: u32 = 1u;
 
 @compute @workgroup_size(WG_X, WG_Y, 1)
@@ -87,8 +88,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     // The loop tests its condition at the end of its body: lavapipe does not branch around
     // masked-off code, so a loop that fails its test at the top (a `for`, or `break if` in a
     // `continuing` block, which naga and Mesa move to the top) runs its whole body once more
-    // with every lane off. four_orbs_lit at 256x256, 4 rows: 56.9 -> 51.8 M kernel instructions
-    // (benches/jit_instructions.sh); the sample loop's fix took it on to 34 M.
+    // with every lane off (docs/lavapipe.md, item 3).
     var row = 0u;
     loop {
         render_pixel(px, settings.tile_y + gid.y * ROWS_PER_INVOCATION + row, &counts);

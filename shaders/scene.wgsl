@@ -37,9 +37,7 @@ override LIGHT_COUNT: u32 = DYNAMIC;
 // because it cannot know that lane 0 is active there; only loads at the top level of the kernel
 // become one scalar load. Everything below runs inside the pixel test and the bounce loop, so
 // `render` copies the settings (and a small scene, below) once at its top, and the rest of the
-// kernel reads the copies. With the rest of the small-scene path below, this took four_orbs_lit
-// at 256x256 from 143 to 73 M kernel instructions (benches/jit_instructions.sh), with the image
-// unchanged bit for bit. GPUs keep such copies in registers.
+// kernel reads the copies (docs/lavapipe.md, item 1). GPUs keep such copies in registers.
 var<private> settings: Settings;
 
 

@@ -284,20 +284,31 @@ fn cpu_and_gpu_adapter_kernels_render_the_same_image() {
 
 /// Tiles and film bands change nothing: a render cut into many small tiles (each dispatch binding
 /// its own band of film rows, partial tiles at the right and bottom) equals the one-tile render
-/// bit for bit. Negative control: the same comparison tells a depth-0 render from the full one.
+/// bit for bit, with the same counts, also with an 8x12 workgroup of one row per invocation,
+/// which makes the tile side a multiple of 24 (as a multiple of the larger dimension alone, the
+/// 36 these tiles aim at, each tile's last column of workgroups rendered 4 columns of the next
+/// tile over again). An x side that is not a multiple of lavapipe's 8 lanes would show the
+/// rule as well, but Mesa 22.3.6 drops pixels with those in BVH scenes (docs/lavapipe.md).
+/// Negative control: the same comparison tells a depth-0 render from the full one.
 #[test]
 fn tiled_renders_match_the_one_tile_render() {
     let Some(ctx) = common::gpu() else { return };
     let tiny_tiles = common::gpu_with(|t| t.samples_per_tile = 64).unwrap();
+    let odd_groups =
+        common::gpu_with(|t| (t.workgroup, t.rows_per_invocation, t.samples_per_tile) = ((8, 12), 1, 36 * 36 * 2))
+            .unwrap();
     for name in ["four_orbs.toml", "sierpinski.toml"] {
         let mut s = scene::load_file(&Path::new("scenes").join(name)).unwrap();
-        s.resize(67, 45);
+        s.resize(203, 101);
         s.render.samples = 2;
-        let tiled = tiny_tiles.render(&s, &mut |_, _| {}).unwrap();
         let whole = ctx.render(&s, &mut |_, _| {}).unwrap();
-        assert!(tiled.tiles >= 4 && whole.tiles == 1, "{name}: {} and {} tiles", tiled.tiles, whole.tiles);
-        assert!(bits(&tiled) == bits(&whole), "{name}: the tiled render differs");
-        assert_eq!(tiled.counts, whole.counts, "{name}");
+        assert_eq!(whole.counts.eye, 203 * 101 * 2, "{name}");
+        for (what, r) in [("small tiles", &tiny_tiles), ("8x12 workgroups", &odd_groups)] {
+            let tiled = r.render(&s, &mut |_, _| {}).unwrap();
+            assert!(tiled.tiles >= 4 && whole.tiles == 1, "{name}, {what}: {} and {} tiles", tiled.tiles, whole.tiles);
+            assert!(bits(&tiled) == bits(&whole), "{name}, {what}: the tiled render differs");
+            assert_eq!(tiled.counts, whole.counts, "{name}, {what}");
+        }
         assert_depth_zero_differs(ctx, &s, &bits(&whole), name);
     }
 }

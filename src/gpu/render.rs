@@ -125,10 +125,25 @@ impl Renderer {
         let period_ns = self.ctx.queue.get_timestamp_period() as f64;
         let stride = wgpu::QUERY_RESOLVE_BUFFER_ALIGNMENT as usize;
         let (film, census) = unpad_film(&film_bytes, buffers.row_bytes as usize, plan.width, plan.height);
+        let counts = sum_counters(bytemuck::cast_slice(&counter_bytes));
+        // Every sample counts one eye ray, so a dispatch that skipped pixels shows here. Seen on
+        // lavapipe (Mesa 22.3.6) with WHITTED_WORKGROUP=4x8 or 12x8 and four rows per
+        // invocation in BVH scenes: whole rows were never rendered.
+        let expected = plan.width as u64 * plan.height as u64 * scene.render.samples as u64;
+        if counts.eye != expected {
+            return Err(GpuError::Device {
+                stage: "checking the render",
+                message: format!(
+                    "the kernel traced {} of the {expected} primary rays (workgroup {:?}, {} rows per invocation); \
+                     the image would be incomplete",
+                    counts.eye, self.tuning.workgroup, self.tuning.rows_per_invocation
+                ),
+            });
+        }
         Ok(GpuRender {
             film,
             census,
-            counts: sum_counters(bytemuck::cast_slice(&counter_bytes)),
+            counts,
             gpu_ms: timestamp_bytes.map(|b| sum_timestamps(&b, stride, period_ns)),
             wall_ms: start.elapsed().as_secs_f64() * 1e3,
             tiles: plan.count(),
