@@ -58,7 +58,7 @@ fn shade(scene: &Scene, shadow_rays: bool, ray: &Ray, hit: &Hit, depth: u32, cou
 /// One hit's local (direct) term: ambient plus, per light, diffuse and glossy specular, each
 /// light tested for shadow (Matte / Phong `shade` in the book). `wo` points back along the ray
 /// and `n` is the shading normal turned toward it. GPU twin: `direct` and `light_term` in
-/// shaders/shade.wgsl (tests/twins.rs compares them hit by hit).
+/// shaders/shade.wgsl (tests/twins/shade.rs compares them hit by hit).
 pub fn direct(
     scene: &Scene,
     shadow_rays: bool,

@@ -5,7 +5,7 @@ use crate::scene::{Features, RayOffset};
 
 /// One WGSL file of the kernel and the files it uses. WGSL declarations at module scope may come
 /// in any order, so a module is just the files concatenated; what this list pins down is which
-/// files a piece needs, so that a test module (tests/twins.rs) can take one function and what it
+/// files a piece needs, so that a test module (tests/twins/) can take one function and what it
 /// depends on, and `tests/shaders.rs` checks that every file validates with exactly its `needs`.
 #[derive(Clone, Copy, Debug)]
 pub struct ShaderFile {

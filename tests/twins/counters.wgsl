@@ -1,7 +1,7 @@
 // Test entry points for the 64-bit ray counts: `add_count` in shaders/render.wgsl and
 // `count_one` in shaders/shade.wgsl (twin: u64 arithmetic, crate::stats::RayCounts), run by
-// tests/twins.rs. Appended to shader::module_source(&["render.wgsl"]); `counters` is the kernel's
-// binding 8.
+// tests/twins/counters.rs. Appended to shader::module_source(&["render.wgsl"]); `counters` is
+// the kernel's binding 8.
 
 @group(0) @binding(20) var<storage, read> twin_in: array<vec4<u32>>;
 @group(0) @binding(21) var<storage, read_write> twin_out: array<vec2<u32>>;

@@ -1,5 +1,6 @@
-// Test entry points for shaders/sampling.wgsl (twin: src/sampling.rs), run by tests/twins.rs.
-// Appended to shader::module_source(&["sampling.wgsl"]). Every case is one invocation.
+// Test entry points for shaders/sampling.wgsl (twin: src/sampling.rs), run by
+// tests/twins/sampling.rs. Appended to shader::module_source(&["sampling.wgsl"]). Every case is
+// one invocation.
 
 @group(0) @binding(20) var<storage, read> twin_in: array<vec4<u32>>;
 @group(0) @binding(21) var<storage, read_write> twin_out: array<vec4<u32>>;
