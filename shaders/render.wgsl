@@ -21,12 +21,30 @@ fn is_nonfinite(v: vec3<f32>) -> bool {
     return any(e == vec3<u32>(0x7f800000u));
 }
 
-// One pixel, every sample of it; the ray counts add up in `counts`.
-fn render_pixel(px: u32, py: u32, counts: ptr<function, Counts>) {
+// One invocation's ray counts. Reflected and shadow rays are 64-bit, as (low, high) words: an
+// invocation renders ROWS_PER_INVOCATION pixels of up to 4096 samples, each with up to 1000
+// bounces and a shadow ray per light at each, which can pass 2^32. Eye rays, eye hits and
+// non-finite samples number at most ROWS_PER_INVOCATION x 4096.
+struct Totals {
+    eye: u32,
+    eye_hits: u32,
+    reflected: vec2<u32>,
+    shadow: vec2<u32>,
+    nonfinite: u32,
+}
+
+// The 64-bit count `a` (low, high) plus `b`.
+fn add64(a: vec2<u32>, b: u32) -> vec2<u32> {
+    let lo = a.x + b;
+    return vec2<u32>(lo, a.y + select(0u, 1u, lo < b));
+}
+
+// One pixel, every sample of it; the ray counts add up in `totals`.
+fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
     if px >= settings.width || py >= settings.height {
         return;
     }
-    let before = *counts;
+    var pixel = Counts(0u, 0u, 0u);
     var sum = vec3<f32>(0.0);
     let samples = select(settings.samples, 1u, ONE_SAMPLE);
     var s = 0u;
@@ -36,32 +54,35 @@ fn render_pixel(px: u32, py: u32, counts: ptr<function, Counts>) {
         if !ONE_SAMPLE {
             uv = sample_unit(settings.sampler, settings.samples, settings.grid_m, settings.grid_n, s, px, py);
         }
-        (*counts).eye += 1u;
-        let l = trace(primary_ray(settings, px, py, uv.x, uv.y), counts);
+        var counts = Counts(0u, 0u, 0u);
+        let l = trace(primary_ray(settings, px, py, uv.x, uv.y), &counts);
         if is_nonfinite(l) {
-            (*counts).nonfinite += 1u;
+            (*totals).nonfinite += 1u;
         } else {
             sum += l;
         }
+        (*totals).eye_hits += counts.eye_hits;
+        (*totals).reflected = add64((*totals).reflected, counts.reflected);
+        (*totals).shadow = add64((*totals).shadow, counts.shadow);
+        // Wrapping sums, exact modulo 2^32, more than `pixel_census` keeps.
+        pixel.eye_hits += counts.eye_hits;
+        pixel.reflected += counts.reflected;
+        pixel.shadow += counts.shadow;
         // At the end of the body, as for the row loop in `render`.
         s++;
         if s >= samples {
             break;
         }
     }
-    // Wrapping differences of the low words are exact modulo 2^32, more than `census` keeps.
-    let census = pixel_census(
-        (*counts).eye_hits - before.eye_hits,
-        (*counts).reflected.x - before.reflected.x,
-        (*counts).shadow.x - before.shadow.x,
-    );
+    (*totals).eye += samples;
+    let census = pixel_census(pixel.eye_hits, pixel.reflected, pixel.shadow);
     film[(py - settings.tile_y) * settings.film_row + px] = vec4<f32>(sum / f32(samples), census);
 }
 
 // The pixel's own ray counts, in the film's alpha channel: its eye hits, reflected rays and
 // shadow rays modulo 2^6, 2^8 and 2^10, packed into an integer below 2^24, which f32 holds
-// exactly. Twin: `pixel_census` in src/stats.rs. tests/parity.rs compares them pixel by pixel with the
-// CPU reference's, so a count that differs is found where it differs, and the totals' difference
+// exactly. Twin: `pixel_census` in src/stats.rs. tests/parity.rs compares them pixel by pixel
+// with the CPU reference's, so a count that differs is found where it differs, and the totals' difference
 // is accounted for by the pixels whose paths legitimately part ways.
 fn pixel_census(eye_hits: u32, reflected: u32, shadow: u32) -> f32 {
     return f32((eye_hits & 63u) | ((reflected & 255u) << 6u) | ((shadow & 1023u) << 14u));
@@ -83,7 +104,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     if IN_REGISTERS {
         reg_copy_scene();
     }
-    var counts = Counts(0u, 0u, vec2<u32>(0u), vec2<u32>(0u), 0u);
+    var totals = Totals(0u, 0u, vec2<u32>(0u), vec2<u32>(0u), 0u);
     let px = settings.tile_x + gid.x;
     // The loop tests its condition at the end of its body: lavapipe does not branch around
     // masked-off code, so a loop that fails its test at the top (a `for`, or `break if` in a
@@ -91,7 +112,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     // with every lane off (docs/lavapipe.md, item 3).
     var row = 0u;
     loop {
-        render_pixel(px, settings.tile_y + gid.y * ROWS_PER_INVOCATION + row, &counts);
+        render_pixel(px, settings.tile_y + gid.y * ROWS_PER_INVOCATION + row, &totals);
         row++;
         if row >= ROWS_PER_INVOCATION {
             break;
@@ -101,11 +122,11 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     // the reduction's workgroup atomics and barrier cost more (docs/lavapipe.md), and GPU
     // compilers aggregate same-address atomics across a subgroup themselves.
     let base = settings.tile_index * COUNTER_STRIDE;
-    add_count(base + C_EYE, vec2<u32>(counts.eye, 0u));
-    add_count(base + C_EYE_HITS, vec2<u32>(counts.eye_hits, 0u));
-    add_count(base + C_REFLECTED, counts.reflected);
-    add_count(base + C_SHADOW, counts.shadow);
-    add_count(base + C_NONFINITE, vec2<u32>(counts.nonfinite, 0u));
+    add_count(base + C_EYE, vec2<u32>(totals.eye, 0u));
+    add_count(base + C_EYE_HITS, vec2<u32>(totals.eye_hits, 0u));
+    add_count(base + C_REFLECTED, totals.reflected);
+    add_count(base + C_SHADOW, totals.shadow);
+    add_count(base + C_NONFINITE, vec2<u32>(totals.nonfinite, 0u));
 }
 
 // Adds the 64-bit count `v` (low, high) to the counter whose low word is `counters[word]` and

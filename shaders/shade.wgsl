@@ -9,21 +9,14 @@ override HAS_SPECULAR: bool = true;
 override HAS_REFLECTION: bool = true;
 override HAS_EMISSION: bool = true;
 
-// One invocation's ray counts (crate::stats). Reflected and shadow rays are 64-bit, as (low,
-// high) words: one invocation renders ROWS_PER_INVOCATION pixels of up to 4096 samples, each
-// with up to 1000 bounces and a shadow ray per light at each, which can pass 2^32.
+// One sample's ray counts (crate::stats). A path has at most 1001 hits (MAX_DEPTH + 1), each
+// with at most one shadow ray per light, so u32 holds them for up to 4 million lights, more than
+// a light buffer of one storage binding holds; render.wgsl adds each sample's counts into the
+// invocation's 64-bit totals.
 struct Counts {
-    eye: u32,
     eye_hits: u32,
-    reflected: vec2<u32>,
-    shadow: vec2<u32>,
-    nonfinite: u32,
-}
-
-// A 64-bit count plus one.
-fn count_one(c: vec2<u32>) -> vec2<u32> {
-    let lo = c.x + 1u;
-    return vec2<u32>(lo, c.y + select(0u, 1u, lo == 0u));
+    reflected: u32,
+    shadow: u32,
 }
 
 // What a light's contribution at a hit depends on: the hit, the direction back along the ray,
@@ -44,7 +37,7 @@ fn light_term(light: Light, s: Surface, counts: ptr<function, Counts>) -> vec3<f
     let ndotwi = dot(s.n, wi);
     var lit = ndotwi > 0.0;
     if lit && HAS_SHADOWS && light.shadows != 0u {
-        (*counts).shadow = count_one((*counts).shadow);
+        (*counts).shadow += 1u;
         let o = offset_origin(s.h, wi);
         var t_max = T_MAX;
         if light.kind == 0u {
@@ -105,7 +98,7 @@ fn trace(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
         if !HAS_REFLECTION || m.reflects == 0u || depth >= settings.max_depth {
             break;
         }
-        (*counts).reflected = count_one((*counts).reflected);
+        (*counts).reflected += 1u;
         throughput *= m.reflect;
         let wr = -wo + 2.0 * dot(n, wo) * n;
         ray = Ray(offset_origin(h, wr), wr);

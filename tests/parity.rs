@@ -163,19 +163,18 @@ fn check_scene(ctx: &Renderer, path: &Path, samples: u32) -> Result<String, Stri
             mask[i] || masks.counts[i] || close.check(e, a, s.render.tonemap).is_err()
         })
         .collect();
-    let mask = &count_mask;
-    let counts = check_counts(&gpu, &ref_counts, &ref_census, mask).map_err(|e| format!("{report}: {e}"))?;
+    let counts = check_counts(&gpu, &ref_counts, &ref_census, &count_mask).map_err(|e| format!("{report}: {e}"))?;
     // Negative controls of the count check: the reference's census moved by one pixel, and the
     // census of the scene at depth 0 with every light's shadows off.
     let moved = shifted_census(&ref_census, s.render.width);
-    if check_counts(&gpu, &ref_counts, &moved, mask).is_ok() {
+    if check_counts(&gpu, &ref_counts, &moved, &count_mask).is_ok() {
         return Err(format!("{report}: negative control passed: census shifted by one pixel"));
     }
     let mut bare = s.clone();
     bare.render.max_depth = 0;
     bare.lights.iter_mut().for_each(|l| l.shadows = false);
     let (_, bare_counts, bare_census) = cpu::render_with_census(&bare);
-    if check_counts(&gpu, &bare_counts, &bare_census, mask).is_ok() {
+    if check_counts(&gpu, &bare_counts, &bare_census, &count_mask).is_ok() {
         return Err(format!("{report}: negative control passed: counts of depth 0 without shadows"));
     }
     let report = format!("{report}; {counts}");

@@ -1,5 +1,5 @@
-//! The 64-bit ray counters: `add_count` of shaders/render.wgsl and `count_one` of
-//! shaders/shade.wgsl against u64 arithmetic, through tests/twins/counters.wgsl.
+//! The 64-bit ray counters: `add_count` and `add64` of shaders/render.wgsl against u64
+//! arithmetic, through tests/twins/counters.wgsl.
 
 use crate::common::{self, Rng};
 use crate::harness::{Data, module, must_fail, run, run_cases, variant};
@@ -103,10 +103,11 @@ fn add_count_carries_like_u64() {
     must_fail(check_counters(&expected, &gpu(&changed)), "a carry also when old + v.x == old");
 }
 
-/// `count_one` of shade.wgsl, applied k times from just below 2^32 (and 2^64, and elsewhere),
-/// against u64 wrapping addition.
+/// `add64` of render.wgsl (a sample's u32 count into the invocation's 64-bit total), applied k
+/// times with amount x from just below 2^32 (and 2^64, and elsewhere), against u64 wrapping
+/// addition.
 #[test]
-fn count_one_carries_like_u64() {
+fn add64_carries_like_u64() {
     if common::gpu().is_none() {
         return;
     }
@@ -114,21 +115,23 @@ fn count_one_carries_like_u64() {
     let mut cases = Vec::new();
     for k in 0..40u32 {
         for start in [0xffff_fff0u64, 0xffff_ffff_ffff_fff0, 0xffff_ffff, 0, rng.next_u64()] {
-            let [lo, hi] = split(start);
-            cases.push([lo, hi, k, 0]);
+            for x in [1u32, 7, 0xffff_ffff, rng.next_u64() as u32] {
+                let [lo, hi] = split(start);
+                cases.push([lo, hi, k, x]);
+            }
         }
     }
-    let expected: Vec<u64> = cases.iter().map(|c| join([c[0], c[1]]).wrapping_add(c[2] as u64)).collect();
+    let expected: Vec<u64> = cases.iter().map(|c| join([c[0], c[1]]).wrapping_add(c[2] as u64 * c[3] as u64)).collect();
     let source = module(&["render.wgsl"], COUNTERS);
     let gpu = |s: &str| -> Vec<u32> {
-        let words = run_cases::<[u32; 2]>(s, "twin_count_one", &[], bytemuck::cast_slice(&cases), cases.len());
+        let words = run_cases::<[u32; 2]>(s, "twin_add64", &[], bytemuck::cast_slice(&cases), cases.len());
         words.into_iter().flatten().collect()
     };
     match check_counters(&expected, &gpu(&source)) {
-        Ok(summary) => eprintln!("count_one: {summary}"),
-        Err(e) => panic!("count_one (shaders/shade.wgsl) is not a 64-bit increment: {e}"),
+        Ok(summary) => eprintln!("add64: {summary}"),
+        Err(e) => panic!("add64 (shaders/render.wgsl) is not 64-bit addition: {e}"),
     }
-    // Negative control: the carry taken from the old low word instead of the new one.
-    let changed = variant(&source, "select(0u, 1u, lo == 0u)", "select(0u, 1u, lo == 0xffffffffu)");
-    must_fail(check_counters(&expected, &gpu(&changed)), "count_one carrying one step early");
+    // Negative control: the carry tested against the old low word's wrap only when it became 0.
+    let changed = variant(&source, "select(0u, 1u, lo < b)", "select(0u, 1u, lo == 0u)");
+    must_fail(check_counters(&expected, &gpu(&changed)), "add64 carrying only through zero");
 }

@@ -1,5 +1,5 @@
-// Test entry points for the 64-bit ray counts: `add_count` in shaders/render.wgsl and
-// `count_one` in shaders/shade.wgsl (twin: u64 arithmetic, crate::stats::RayCounts), run by
+// Test entry points for the 64-bit ray counts: `add_count` and `add64` in shaders/render.wgsl
+// (twin: u64 arithmetic, crate::stats::RayCounts), run by
 // tests/twins/counters.rs. Appended to shader::module_source(&["render.wgsl"]); `counters` is
 // the kernel's binding 8.
 
@@ -19,9 +19,9 @@ fn twin_add_count(@builtin(global_invocation_id) gid: vec3<u32>) {
     add_count(c.w, c.yz);
 }
 
-// Case (lo, hi, k, _): count_one applied k times to (lo, hi).
+// Case (lo, hi, k, x): add64 of x applied k times to (lo, hi).
 @compute @workgroup_size(64)
-fn twin_count_one(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn twin_add64(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if i >= arrayLength(&twin_in) {
         return;
@@ -29,7 +29,7 @@ fn twin_count_one(@builtin(global_invocation_id) gid: vec3<u32>) {
     let c = twin_in[i];
     var v = c.xy;
     for (var k = 0u; k < c.z; k++) {
-        v = count_one(v);
+        v = add64(v, c.w);
     }
     twin_out[i] = v;
 }
