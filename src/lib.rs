@@ -6,6 +6,8 @@ pub mod camera;
 pub mod compare;
 pub mod cpu;
 pub mod film;
+#[doc(hidden)]
+pub mod fixtures;
 pub mod gpu;
 pub mod sampling;
 pub mod scene;

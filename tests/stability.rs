@@ -746,26 +746,6 @@ fn cameras_at(v: [DVec3; 3], rng: &mut Rng) -> Vec<(whitted::scene::Camera, u32,
     out
 }
 
-/// The zero-area triangles of the CPU unit test `zero_area_triangles_are_never_hit` (repeated
-/// vertices; exactly collinear ones), and the same 1e5 away.
-fn zero_area_triangles() -> Vec<[DVec3; 3]> {
-    let a = DVec3::new(1.0, -2.0, 0.5);
-    let b = DVec3::new(3.0, 2.0, 4.5);
-    let far = DVec3::new(1e5, -3e4, 2e4);
-    let mut v = vec![
-        [a, a, a],
-        [a, a, b],
-        [a, b, a],
-        [b, a, a],
-        [a, b, a + 2.0 * (b - a)],
-        [a, 0.5 * (a + b), b],
-        [DVec3::ZERO, DVec3::new(1.0, 2.0, 3.0), DVec3::new(2.0, 4.0, 6.0)],
-        [DVec3::new(0.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.25, 0.0, 0.0)],
-    ];
-    v.extend(v.clone().iter().map(|t| t.map(|p| p + far)));
-    v
-}
-
 const DEGENERATE_BACKGROUND: [f32; 3] = [0.1, 0.2, 0.3];
 
 /// A scene of the given triangles, lit and shaded so that any hit shows (or comes out NaN,
@@ -872,12 +852,7 @@ fn sliver_triangles_render_finite() {
         let (mut images, mut hits, mut packed, mut with_area, mut thickest) = (0, 0, 0, 0, Vec::new());
         for height in [1e-4, 1e-6, 1e-10, 1e-14, 1e-16, 1e-20] {
             for offset in [DVec3::ZERO, DVec3::new(1e4, -2e3, 5e2)] {
-                let slivers = [
-                    [DVec3::ZERO, DVec3::X, DVec3::new(0.5, height, 0.0)],
-                    [DVec3::ZERO, DVec3::new(height, 0.0, 0.0), DVec3::new(0.3, 1.0, 0.2)],
-                    [DVec3::new(1.0, 2.0, 3.0), DVec3::new(2.0, 3.0, 5.0), DVec3::new(1.5, 2.5, 4.0 + height)],
-                ];
-                for v in slivers {
+                for v in whitted::fixtures::sliver_triangles(height) {
                     let v = v.map(|p| p + offset);
                     for (i, (cam, w, h)) in cameras_at(v, &mut rng).into_iter().enumerate() {
                         let mut s = scene(w, h, cam);

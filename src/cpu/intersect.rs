@@ -247,60 +247,10 @@ mod tests {
     //! and offsets, rays spawned from every hit must not find the same surface again; closed
     //! meshes must have no cracks; degenerate input must never hit or produce NaN.
 
+    use crate::fixtures::{Rng, sliver_triangles, zero_area_triangles};
     use crate::scene::shapes::{edges, icosphere};
 
     use super::*;
-
-    /// SplitMix64 (Steele, Lea, Flood 2014): tiny, deterministic, good enough for test inputs.
-    struct Rng(u64);
-
-    impl Rng {
-        fn next_u64(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            z ^ (z >> 31)
-        }
-        /// Uniform in [0, 1).
-        fn f64(&mut self) -> f64 {
-            (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-        }
-        fn range(&mut self, lo: f64, hi: f64) -> f64 {
-            lo + (hi - lo) * self.f64()
-        }
-        /// 10^U(lo, hi).
-        fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
-            10f64.powf(self.range(lo, hi))
-        }
-        fn in_ball(&mut self) -> DVec3 {
-            loop {
-                let v = DVec3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
-                if v.length_squared() <= 1.0 && v.length_squared() > 1e-6 {
-                    return v;
-                }
-            }
-        }
-        fn unit_vector(&mut self) -> DVec3 {
-            self.in_ball().normalize()
-        }
-        /// A uniformly random unit vector with a positive component along `n`.
-        fn hemisphere(&mut self, n: DVec3) -> DVec3 {
-            loop {
-                let w = self.unit_vector();
-                let c = w.dot(n);
-                if c != 0.0 {
-                    return if c > 0.0 { w } else { -w };
-                }
-            }
-        }
-        /// A random scale in 1e-4..1e4 and a translation of length 0 or up to 1e5.
-        fn scale_and_offset(&mut self) -> (f64, DVec3) {
-            let scale = self.log_uniform(-4.0, 4.0);
-            let offset = if self.f64() < 0.1 { DVec3::ZERO } else { self.unit_vector() * self.log_uniform(-2.0, 5.0) };
-            (scale, offset)
-        }
-    }
 
     fn hit_is_finite(h: &Hit) -> bool {
         h.t.is_finite() && h.p.is_finite() && h.ng.is_finite() && h.ns.is_finite() && h.err.is_finite()
@@ -631,21 +581,7 @@ mod tests {
     #[test]
     fn zero_area_triangles_are_never_hit() {
         let mut rng = Rng(5);
-        let a = DVec3::new(1.0, -2.0, 0.5);
-        let b = DVec3::new(3.0, 2.0, 4.5);
-        let far = DVec3::new(1e5, -3e4, 2e4);
-        let mut degenerate = vec![
-            [a, a, a],
-            [a, a, b],
-            [a, b, a],
-            [b, a, a],
-            // Exactly collinear: the cross product of the edges is exactly zero.
-            [a, b, a + 2.0 * (b - a)],
-            [a, 0.5 * (a + b), b],
-            [DVec3::ZERO, DVec3::new(1.0, 2.0, 3.0), DVec3::new(2.0, 4.0, 6.0)],
-            [DVec3::new(0.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.25, 0.0, 0.0)],
-        ];
-        degenerate.extend(degenerate.clone().iter().map(|v| v.map(|p| p + far)));
+        let degenerate = zero_area_triangles();
         let mut rays_cast = 0;
         for v in degenerate {
             let tri = Triangle { v, normals: None, material: 0, casts_shadows: true };
@@ -665,15 +601,7 @@ mod tests {
         let mut hits = 0;
         for height in [1e-6, 1e-10, 1e-14, 1e-16, 1e-20] {
             for offset in [DVec3::ZERO, DVec3::new(1e4, -2e3, 5e2)] {
-                let slivers = [
-                    // Long and thin.
-                    [DVec3::ZERO, DVec3::X, DVec3::new(0.5, height, 0.0)],
-                    // A needle: one very short edge.
-                    [DVec3::ZERO, DVec3::new(height, 0.0, 0.0), DVec3::new(0.3, 1.0, 0.2)],
-                    // Nearly collinear in 3D, off every axis.
-                    [DVec3::new(1.0, 2.0, 3.0), DVec3::new(2.0, 3.0, 5.0), DVec3::new(1.5, 2.5, 4.0 + height)],
-                ];
-                for v in slivers {
+                for v in sliver_triangles(height) {
                     let v = v.map(|p| p + offset);
                     let tri = Triangle { v, normals: None, material: 0, casts_shadows: true };
                     for ray in rays_at(v, &mut rng, 1000) {

@@ -322,52 +322,10 @@ pub fn assert_images_match(
 }
 
 // ---------------------------------------------------------------------------------------------
-// Random inputs and closed meshes (copied from the unit tests in src/cpu/intersect.rs, which
-// are private to that module)
+// Random inputs and closed meshes
 
-/// SplitMix64 (Steele, Lea, Flood 2014): tiny, deterministic, good enough for test inputs.
-pub struct Rng(pub u64);
-
-impl Rng {
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1).
-    pub fn f64(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.f64()
-    }
-    /// 10^U(lo, hi).
-    pub fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        10f64.powf(self.range(lo, hi))
-    }
-    pub fn in_ball(&mut self) -> DVec3 {
-        loop {
-            let v = DVec3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
-            if v.length_squared() <= 1.0 && v.length_squared() > 1e-6 {
-                return v;
-            }
-        }
-    }
-    pub fn unit_vector(&mut self) -> DVec3 {
-        self.in_ball().normalize()
-    }
-    /// A random unit vector perpendicular to the unit vector `n`.
-    pub fn perpendicular(&mut self, n: DVec3) -> DVec3 {
-        loop {
-            let t = self.unit_vector().reject_from_normalized(n);
-            if t.length_squared() > 1e-4 {
-                return t.normalize();
-            }
-        }
-    }
-}
+#[allow(unused_imports)]
+pub use whitted::fixtures::{Rng, zero_area_triangles};
 
 /// The icosphere of `level` with every vertex moved radially (0.75..1.25) and sideways (up to
 /// 0.05, about a third of a level-2 edge): irregular triangles, but neighbours still share

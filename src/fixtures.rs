@@ -1,0 +1,96 @@
+//! Test inputs shared by the unit tests in src/ and the integration tests in tests/: a small
+//! deterministic random source, the zero-area triangles both back ends must never hit, and the
+//! slivers they must survive. Part
+//! of the library (hidden from its documentation) so that neither kind of test keeps a copy.
+
+use glam::DVec3;
+
+/// SplitMix64 (Steele, Lea, Flood 2014): tiny, deterministic, good enough for test inputs.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub fn f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.f64()
+    }
+    /// 10^U(lo, hi).
+    pub fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        10f64.powf(self.range(lo, hi))
+    }
+    pub fn in_ball(&mut self) -> DVec3 {
+        loop {
+            let v = DVec3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
+            if v.length_squared() <= 1.0 && v.length_squared() > 1e-6 {
+                return v;
+            }
+        }
+    }
+    pub fn unit_vector(&mut self) -> DVec3 {
+        self.in_ball().normalize()
+    }
+    /// A uniformly random unit vector with a positive component along `n`.
+    pub fn hemisphere(&mut self, n: DVec3) -> DVec3 {
+        loop {
+            let w = self.unit_vector();
+            let c = w.dot(n);
+            if c != 0.0 {
+                return if c > 0.0 { w } else { -w };
+            }
+        }
+    }
+    /// A random unit vector perpendicular to the unit vector `n`.
+    pub fn perpendicular(&mut self, n: DVec3) -> DVec3 {
+        loop {
+            let t = self.unit_vector().reject_from_normalized(n);
+            if t.length_squared() > 1e-4 {
+                return t.normalize();
+            }
+        }
+    }
+    /// A random scale in 1e-4..1e4 and a translation of length 0 or up to 1e5.
+    pub fn scale_and_offset(&mut self) -> (f64, DVec3) {
+        let scale = self.log_uniform(-4.0, 4.0);
+        let offset = if self.f64() < 0.1 { DVec3::ZERO } else { self.unit_vector() * self.log_uniform(-2.0, 5.0) };
+        (scale, offset)
+    }
+}
+
+/// Triangles of zero area: repeated vertices, and exactly collinear ones (the cross product of
+/// the edges is exactly zero), near the origin and the same 1e5 away.
+pub fn zero_area_triangles() -> Vec<[DVec3; 3]> {
+    let a = DVec3::new(1.0, -2.0, 0.5);
+    let b = DVec3::new(3.0, 2.0, 4.5);
+    let far = DVec3::new(1e5, -3e4, 2e4);
+    let mut v = vec![
+        [a, a, a],
+        [a, a, b],
+        [a, b, a],
+        [b, a, a],
+        [a, b, a + 2.0 * (b - a)],
+        [a, 0.5 * (a + b), b],
+        [DVec3::ZERO, DVec3::new(1.0, 2.0, 3.0), DVec3::new(2.0, 4.0, 6.0)],
+        [DVec3::new(0.0, 0.0, 0.0), DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.25, 0.0, 0.0)],
+    ];
+    v.extend(v.clone().iter().map(|t| t.map(|p| p + far)));
+    v
+}
+
+/// Slivers of the given height: long and thin; a needle (one very short edge); nearly collinear
+/// in 3D, off every axis.
+pub fn sliver_triangles(height: f64) -> [[DVec3; 3]; 3] {
+    [
+        [DVec3::ZERO, DVec3::X, DVec3::new(0.5, height, 0.0)],
+        [DVec3::ZERO, DVec3::new(height, 0.0, 0.0), DVec3::new(0.3, 1.0, 0.2)],
+        [DVec3::new(1.0, 2.0, 3.0), DVec3::new(2.0, 3.0, 5.0), DVec3::new(1.5, 2.5, 4.0 + height)],
+    ]
+}
