@@ -4,7 +4,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use crate::gpu::{GpuError, Renderer};
+pub mod kernels;
+
+use crate::gpu::{GpuError, Kernel, Renderer};
 use crate::scene::{self, Scene, SceneError};
 
 #[derive(Debug, thiserror::Error)]
@@ -47,6 +49,7 @@ pub fn bench_scene(path: &Path, size: u32) -> Result<Scene, SceneError> {
 
 pub fn run(
     renderer: &Renderer,
+    kernel: Kernel,
     scenes: &[PathBuf],
     size: u32,
     runs: usize,
@@ -55,14 +58,14 @@ pub fn run(
     let mut rows = Vec::new();
     for path in scenes {
         let s = bench_scene(path, size)?;
-        renderer.render(&s, &mut |_, _| {})?; // warm-up: pipeline build and shader JIT
+        renderer.render_with(&s, kernel, &mut |_, _| {})?; // warm-up: pipeline build and shader JIT
         let _ = crate::cpu::render(&s); // warm-up: rayon's thread pool
         // GPU and CPU runs alternate, so that a slow spell of a shared machine slows both.
         let (mut gpu, mut wall, mut cpu) = (Vec::new(), Vec::new(), Vec::new());
         let mut counts = Default::default();
         for i in 0..runs.max(cpu_runs).max(1) {
             if i < runs.max(1) {
-                let r = renderer.render(&s, &mut |_, _| {})?;
+                let r = renderer.render_with(&s, kernel, &mut |_, _| {})?;
                 gpu.push(r.gpu_ms.unwrap_or(r.wall_ms));
                 wall.push(r.wall_ms);
                 counts = r.counts;

@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use whitted::gpu::Renderer;
+use whitted::gpu::{Kernel, KernelVariant, Renderer};
 use whitted::scene::{self, Features, Scene};
 
 #[derive(Parser)]
@@ -49,8 +49,16 @@ enum Command {
         /// Print the render statistics as one JSON object on stdout.
         #[arg(long)]
         json: bool,
+        /// Say which effects the kernel simulates and why, and which kernel variant ran (on
+        /// stderr; with --json also as a `features` object).
+        #[arg(long)]
+        explain: bool,
+        /// The GPU kernel to run: specialised to the scene's effects, or general (every effect
+        /// compiled in, no counts baked in). Both render the same image bit for bit.
+        #[arg(long, value_enum, default_value = "specialised")]
+        kernel: KernelArg,
     },
-    /// Object, light and material counts, bounds, and the effects a scene uses.
+    /// Object, light and material counts, bounds, and the effects a scene uses and why.
     Info { scene: PathBuf },
     /// GPU ms per frame (median) and rays per second against the CPU reference, as markdown.
     Bench {
@@ -70,21 +78,44 @@ enum Command {
         /// Print the rows as JSON instead of a markdown table.
         #[arg(long)]
         json: bool,
+        /// The GPU kernel to time (see `render --kernel`).
+        #[arg(long, value_enum, default_value = "specialised")]
+        kernel: KernelArg,
+        /// Time the general kernel against the specialised one instead, in interleaved runs
+        /// (--runs of each), with the effects the specialised one leaves out.
+        #[arg(long)]
+        kernels: bool,
     },
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum KernelArg {
+    Specialised,
+    General,
+}
+
+impl KernelArg {
+    fn kernel(self) -> Kernel {
+        match self {
+            KernelArg::Specialised => Kernel::Specialised,
+            KernelArg::General => Kernel::General,
+        }
+    }
 }
 
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Render { scene, output, backend, width, height, samples, max_depth, json } => {
+        Command::Render { scene, output, backend, width, height, samples, max_depth, json, explain, kernel } => {
+            let kernel = kernel.kernel();
             let mut s = load(&scene)?;
             apply_overrides(&mut s, width, height, samples, max_depth)?;
             whitted::film::output_format(&output)?;
             let out = match backend {
                 Backend::Cpu => render_cpu(&s),
-                Backend::Gpu => render_gpu(&s, &Renderer::new()?)?,
+                Backend::Gpu => render_gpu(&s, &Renderer::new()?, kernel)?,
                 Backend::Auto => match Renderer::new() {
-                    Ok(gpu) => render_gpu(&s, &gpu)?,
+                    Ok(gpu) => render_gpu(&s, &gpu, kernel)?,
                     Err(e) => {
                         eprintln!("note: {e}\nnote: rendering with the CPU reference instead");
                         render_cpu(&s)
@@ -92,6 +123,9 @@ fn main() -> anyhow::Result<()> {
                 },
             };
             out.film.save(&output, &s.render).with_context(|| format!("writing {}", output.display()))?;
+            if explain {
+                eprint!("{}", explain_text(&s, out.variant.as_ref()));
+            }
             let r = &s.render;
             if json {
                 let stats = serde_json::json!({
@@ -105,6 +139,13 @@ fn main() -> anyhow::Result<()> {
                     "wall_ms": out.wall_ms,
                     "rays": out.counts,
                 });
+                let mut stats = stats;
+                if explain {
+                    stats["features"] = serde_json::json!({
+                        "effects": whitted::scene::explain::explain(&s),
+                        "kernel": out.variant,
+                    });
+                }
                 println!("{stats}");
             } else {
                 let ms = out.gpu_ms.unwrap_or(out.wall_ms);
@@ -127,10 +168,19 @@ fn main() -> anyhow::Result<()> {
                 );
             }
         }
-        Command::Bench { scenes, size, runs, cpu_runs, json } => {
+        Command::Bench { scenes, size, runs, cpu_runs, json, kernel, kernels } => {
             let scenes = if scenes.is_empty() { default_scenes()? } else { scenes };
             let gpu = Renderer::new()?;
-            let rows = whitted::bench::run(&gpu, &scenes, size, runs, cpu_runs)?;
+            if kernels {
+                let rows = whitted::bench::kernels::run(&gpu, &scenes, size, runs)?;
+                if json {
+                    println!("{}", serde_json::to_string_pretty(&rows)?);
+                } else {
+                    print!("{}", whitted::bench::kernels::markdown(&gpu.context().adapter.name, runs, &rows));
+                }
+                return Ok(());
+            }
+            let rows = whitted::bench::run(&gpu, kernel.kernel(), &scenes, size, runs, cpu_runs)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&rows)?);
             } else {
@@ -153,23 +203,33 @@ struct Output {
     backend: String,
     gpu_ms: Option<f64>,
     wall_ms: f64,
+    /// The GPU kernel that ran; `None` on the CPU.
+    variant: Option<KernelVariant>,
 }
 
 fn render_cpu(s: &Scene) -> Output {
     let start = Instant::now();
     let (film, counts) = whitted::cpu::render(s);
     let wall_ms = start.elapsed().as_secs_f64() * 1e3;
-    Output { film, counts, adapter: "cpu reference (f64)".into(), backend: "cpu".into(), gpu_ms: None, wall_ms }
+    Output {
+        film,
+        counts,
+        adapter: "cpu reference (f64)".into(),
+        backend: "cpu".into(),
+        gpu_ms: None,
+        wall_ms,
+        variant: None,
+    }
 }
 
-fn render_gpu(s: &Scene, gpu: &Renderer) -> anyhow::Result<Output> {
+fn render_gpu(s: &Scene, gpu: &Renderer, kernel: Kernel) -> anyhow::Result<Output> {
     let adapter = &gpu.context().adapter;
     // A bar only for renders that take more than about a second.
     let start = Instant::now();
     let bar = ProgressBar::hidden();
     bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} tiles, {eta} left").unwrap());
     bar.set_message(adapter.name.clone());
-    let r = gpu.render(s, &mut |done, total| {
+    let r = gpu.render_with(s, kernel, &mut |done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
         if bar.is_hidden() && done < total && start.elapsed().as_secs_f64() > 1.0 {
@@ -184,6 +244,7 @@ fn render_gpu(s: &Scene, gpu: &Renderer) -> anyhow::Result<Output> {
         backend: adapter.backend.clone(),
         gpu_ms: r.gpu_ms,
         wall_ms: r.wall_ms,
+        variant: Some(r.variant),
     })
 }
 
@@ -255,4 +316,33 @@ fn print_info(path: &std::path::Path, s: &Scene) {
     }
     println!("effects:    {}", f.effect_names().join(", "));
     println!("depth used: {}", f.effective_depth);
+    print!("{}", explain_text(s, None));
+}
+
+/// Each effect on or off with its reason, and the kernel variant that ran (when one did).
+fn explain_text(s: &Scene, variant: Option<&KernelVariant>) -> String {
+    use std::fmt::Write as _;
+    let mut t = String::from("effects the kernel simulates:\n");
+    for e in whitted::scene::explain::explain(s) {
+        let _ = writeln!(t, "  {:<19} {:<4} {}", format!("{}:", e.name), if e.on { "on" } else { "off" }, e.reason);
+    }
+    if let Some(v) = variant {
+        let triangles = match v.triangles {
+            whitted::gpu::TrianglePath::None => "none".to_string(),
+            whitted::gpu::TrianglePath::Registers { triangles } => {
+                format!("{triangles}, brute force from registers (at most {})", whitted::gpu::shader::UNROLL_LIMIT)
+            }
+            whitted::gpu::TrianglePath::Bvh { triangles, nodes } => format!("{triangles}, BVH of {nodes} nodes"),
+        };
+        let constants: Vec<String> = v.constants.iter().map(|(n, x)| format!("{n}={x}")).collect();
+        let _ = writeln!(t, "triangles:            {triangles}");
+        let _ = writeln!(
+            t,
+            "kernel:               {} ({}), {}",
+            if v.kernel == Kernel::General { "general" } else { "specialised" },
+            if v.cached { "from the pipeline cache" } else { "built for this render" },
+            constants.join(" ")
+        );
+    }
+    t
 }

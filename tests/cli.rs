@@ -139,3 +139,53 @@ fn info_lists_counts_and_effects() {
     assert!(text.contains("objects:"), "{text}");
     assert!(text.contains("shadows") && text.contains("reflection"), "{text}");
 }
+
+/// `--explain --json` carries every effect with its reason, and on the GPU the kernel variant
+/// that ran; `--kernel general` runs the general kernel (no HAS_* constants) and writes the same
+/// image, byte for byte, as the specialised one.
+#[test]
+fn explain_names_every_effect_and_the_kernel_variant() {
+    let dir = out_dir("explain");
+    let run = |backend: &str, kernel: &str, out: &str| {
+        let file = dir.join(out);
+        let o = whitted()
+            .args(["render", scene("hall_of_mirrors.toml").to_str().unwrap(), "-o", file.to_str().unwrap()])
+            .args(["--backend", backend, "--kernel", kernel, "--width", "24", "--height", "16", "--samples", "1"])
+            .args(["--explain", "--json"])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("effects the kernel simulates:"));
+        let stats: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        (stats, std::fs::read(&file).unwrap())
+    };
+    let (cpu, _) = run("cpu", "specialised", "cpu.exr");
+    let effects = cpu["features"]["effects"].as_array().unwrap();
+    let on: Vec<&str> = effects.iter().filter(|e| e["on"] == true).map(|e| e["name"].as_str().unwrap()).collect();
+    assert_eq!(on, ["spheres", "planes", "triangles", "point-lights", "shadows", "specular", "reflection"]);
+    let shadows = effects.iter().find(|e| e["name"] == "shadows").unwrap();
+    assert_eq!(shadows["reason"], "lights 0, 1, 2 and 3 cast shadows and 15 objects cast them");
+    assert!(cpu["features"]["kernel"].is_null(), "the CPU reference runs no kernel");
+
+    // The GPU half, where there is an adapter (see tests/common: without one this test fails
+    // unless WHITTED_SKIP_GPU=1).
+    if std::env::var("WHITTED_SKIP_GPU").is_ok_and(|v| v == "1") && whitted::gpu::GpuContext::new().is_err() {
+        eprintln!("WHITTED_SKIP_GPU=1: skipping the GPU half of this test");
+        return;
+    }
+    let (special, special_exr) = run("gpu", "specialised", "special.exr");
+    let (general, general_exr) = run("gpu", "general", "general.exr");
+    let kernel = &special["features"]["kernel"];
+    assert_eq!(kernel["kernel"], "specialised");
+    assert_eq!(kernel["cached"], false, "a fresh process builds its pipeline");
+    assert_eq!(kernel["triangles"]["path"], "registers", "{kernel}");
+    let names = |k: &serde_json::Value| -> Vec<String> {
+        k["constants"].as_array().unwrap().iter().map(|c| c[0].as_str().unwrap().to_string()).collect()
+    };
+    assert!(names(kernel).contains(&"HAS_SHADOWS".to_string()));
+    assert_eq!(general["features"]["kernel"]["kernel"], "general");
+    assert!(!names(&general["features"]["kernel"]).iter().any(|n| n.starts_with("HAS_")));
+    assert_eq!(general["features"]["kernel"]["triangles"]["path"], "bvh");
+    assert!(special_exr == general_exr, "the general and specialised kernels wrote different images");
+    assert_eq!(special["rays"], general["rays"]);
+}

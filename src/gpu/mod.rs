@@ -15,5 +15,5 @@ pub mod tiles;
 pub mod tuning;
 
 pub use context::{AdapterSummary, GpuContext, GpuError};
-pub use render::{GpuRender, Kernel, Renderer};
+pub use render::{GpuRender, Kernel, KernelVariant, Renderer, TrianglePath};
 pub use tuning::Tuning;

@@ -86,16 +86,17 @@ pub(crate) struct PipelineCache {
 }
 
 impl PipelineCache {
-    /// The kernel built with `constants`, from the cache when it has been built before.
-    pub fn get(&self, ctx: &GpuContext, constants: &[(&str, f64)]) -> Result<Arc<Pipeline>, GpuError> {
+    /// The kernel built with `constants`, and whether it came from the cache (built by an
+    /// earlier render of this renderer).
+    pub fn get(&self, ctx: &GpuContext, constants: &[(&str, f64)]) -> Result<(Arc<Pipeline>, bool), GpuError> {
         let key: PipelineKey = constants.iter().map(|(n, v)| (n.to_string(), v.to_bits())).collect();
         let mut map = self.map.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(p) = map.get(&key) {
-            return Ok(p.clone());
+            return Ok((p.clone(), true));
         }
         let p = Arc::new(build(ctx, constants)?);
         map.insert(key, p.clone());
-        Ok(p)
+        Ok((p, false))
     }
 }
 

@@ -23,12 +23,36 @@ use crate::film::Film;
 use crate::scene::{Features, Scene};
 use crate::stats::RayCounts;
 
-/// Which kernel to run: the general one (every feature compiled in) or the one specialised to
-/// the scene's `Features`. Both must render the same image bit for bit.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Which kernel to run: the general one (every feature compiled in, no counts baked in) or the
+/// one specialised to the scene's `Features`. Both must render the same image bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Kernel {
     General,
     Specialised,
+}
+
+/// How the kernel finds triangle hits for a render.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case", tag = "path")]
+pub enum TrianglePath {
+    /// The scene has none.
+    None,
+    /// At most `shader::UNROLL_LIMIT`, tested brute force from registers (CPU adapters,
+    /// specialised kernel, small scene).
+    Registers { triangles: u32 },
+    /// Through the BVH (`bvh.wgsl`).
+    Bvh { triangles: u32, nodes: u32 },
+}
+
+/// The kernel variant a render ran: which kernel, its override constants, whether the pipeline
+/// came from this renderer's cache, and its triangle path.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct KernelVariant {
+    pub kernel: Kernel,
+    pub constants: Vec<(String, f64)>,
+    pub cached: bool,
+    pub triangles: TrianglePath,
 }
 
 #[derive(Clone, Debug)]
@@ -42,6 +66,7 @@ pub struct GpuRender {
     /// Upload, dispatch and readback, as the caller waits for them.
     pub wall_ms: f64,
     pub tiles: u32,
+    pub variant: KernelVariant,
 }
 
 /// Renders scenes on one device: the context, the dispatch tuning, and the pipelines built so
@@ -101,7 +126,13 @@ impl Renderer {
         let constants = self.constants(scene, &packed, kernel);
         let plan = self.tile_plan(scene);
         self.check_limits(&packed, &plan)?;
-        let pipeline = self.pipelines.get(&self.ctx, &constants)?;
+        let (pipeline, cached) = self.pipelines.get(&self.ctx, &constants)?;
+        let variant = KernelVariant {
+            kernel,
+            constants: constants.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
+            cached,
+            triangles: triangle_path(&packed, &constants),
+        };
 
         let device = &self.ctx.device;
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -147,6 +178,7 @@ impl Renderer {
             gpu_ms: timestamp_bytes.map(|b| sum_timestamps(&b, stride, period_ns)),
             wall_ms: start.elapsed().as_secs_f64() * 1e3,
             tiles: plan.count(),
+            variant,
         })
     }
 
@@ -244,6 +276,25 @@ impl Renderer {
             None => None,
         };
         Ok((bytes(&film)?, bytes(&counters)?, timestamp_bytes))
+    }
+}
+
+/// The triangle path the kernel built with `constants` takes: registers exactly when the
+/// constants make `TRIS_IN_REGISTERS` hold (shaders/registers.wgsl).
+fn triangle_path(packed: &Packed, constants: &[(&str, f64)]) -> TrianglePath {
+    let triangles = packed.settings.num_triangles;
+    if triangles == 0 {
+        return TrianglePath::None;
+    }
+    let set = |name: &str| constants.iter().find(|(n, _)| *n == name).map(|(_, v)| *v);
+    let small = |name: &str| set(name).is_some_and(|v| v <= shader::UNROLL_LIMIT as f64);
+    let in_registers = set("SMALL_SCENE") == Some(1.0)
+        && set("REGISTER_COPIES") == Some(1.0)
+        && ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT", "TRIANGLE_COUNT"].iter().all(|n| small(n));
+    if in_registers {
+        TrianglePath::Registers { triangles }
+    } else {
+        TrianglePath::Bvh { triangles, nodes: packed.bvh.len() as u32 }
     }
 }
 

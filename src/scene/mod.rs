@@ -3,6 +3,7 @@
 //! tracer (`features`).
 
 mod error;
+pub mod explain;
 pub mod features;
 pub mod keys;
 mod load;

@@ -1,0 +1,256 @@
+//! Why each effect the kernel knows is on or off for a scene: the words behind `Features`, for
+//! `whitted render --explain` and `whitted info`. Each reason is taken from the scene itself
+//! (which lights, objects and materials), so a user can see what to change to turn an effect off.
+
+use serde::Serialize;
+
+use super::features::Features;
+use super::types::*;
+
+/// One effect, on or off, and why.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Effect {
+    pub name: &'static str,
+    pub on: bool,
+    pub reason: String,
+}
+
+/// "0", "0 and 3", "0, 2 and 5", or the count when there are more than `MAX_LISTED`.
+fn list(indices: &[usize]) -> String {
+    const MAX_LISTED: usize = 6;
+    match indices {
+        [] => String::new(),
+        [a] => a.to_string(),
+        _ if indices.len() > MAX_LISTED => format!("{} of them", indices.len()),
+        [rest @ .., last] => {
+            format!("{} and {last}", rest.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(", "))
+        }
+    }
+}
+
+/// "material 0" or "materials 0 and 3".
+fn named(noun: &str, indices: &[usize]) -> String {
+    format!("{noun}{} {}", if indices.len() == 1 { "" } else { "s" }, list(indices))
+}
+
+/// `one` for a single index, `many` for several.
+fn agree(indices: &[usize], one: &'static str, many: &'static str) -> &'static str {
+    if indices.len() == 1 { one } else { many }
+}
+
+/// "casts" for one subject, "cast" for several.
+fn verb(n: usize) -> &'static str {
+    if n == 1 { "casts" } else { "cast" }
+}
+
+fn plural(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
+/// The materials some object uses, by index.
+fn materials_in_use(scene: &Scene) -> Vec<bool> {
+    let mut used = vec![false; scene.materials.len()];
+    let mut mark = |m: u32| used[m as usize] = true;
+    scene.spheres.iter().for_each(|s| mark(s.material));
+    scene.planes.iter().for_each(|p| mark(p.material));
+    scene.triangles.iter().for_each(|t| mark(t.material));
+    used
+}
+
+/// Every effect `Features` decides, in the order `whitted info` prints them, with its reason.
+pub fn explain(scene: &Scene) -> Vec<Effect> {
+    let f = Features::of(scene);
+    let used = materials_in_use(scene);
+    let in_use = |pred: &dyn Fn(&Material) -> bool| -> Vec<usize> {
+        scene.materials.iter().enumerate().filter(|(i, m)| used[*i] && pred(m)).map(|(i, _)| i).collect()
+    };
+    let unused = |pred: &dyn Fn(&Material) -> bool| -> Vec<usize> {
+        scene.materials.iter().enumerate().filter(|(i, m)| !used[*i] && pred(m)).map(|(i, _)| i).collect()
+    };
+    let count =
+        |n: usize, what: &str| if n == 0 { format!("no {what}") } else { plural(n, &what[..what.len() - 1], what) };
+    let mut v = Vec::new();
+    let mut push = |name, on, reason: String| v.push(Effect { name, on, reason });
+
+    push("spheres", f.spheres, count(scene.spheres.len(), "spheres"));
+    push("planes", f.planes, count(scene.planes.len(), "planes"));
+    push("triangles", f.triangles, count(scene.triangles.len(), "triangles"));
+    let smooth = scene.triangles.iter().filter(|t| t.normals.is_some()).count();
+    push(
+        "smooth-normals",
+        f.smooth_triangles,
+        if smooth == 0 {
+            "no triangle has vertex normals".into()
+        } else {
+            format!("{smooth} triangles have vertex normals")
+        },
+    );
+    let point: Vec<usize> =
+        (0..scene.lights.len()).filter(|&i| matches!(scene.lights[i].kind, LightKind::Point { .. })).collect();
+    let directional: Vec<usize> =
+        (0..scene.lights.len()).filter(|&i| matches!(scene.lights[i].kind, LightKind::Directional { .. })).collect();
+    push(
+        "point-lights",
+        f.point_lights,
+        if point.is_empty() { "no point light".into() } else { named("light", &point) },
+    );
+    push(
+        "directional-lights",
+        f.directional_lights,
+        if directional.is_empty() { "no directional light".into() } else { named("light", &directional) },
+    );
+
+    let shadowing: Vec<usize> = (0..scene.lights.len()).filter(|&i| scene.lights[i].shadows).collect();
+    let casters = scene.spheres.iter().filter(|s| s.casts_shadows).count()
+        + scene.planes.iter().filter(|p| p.casts_shadows).count()
+        + scene.triangles.iter().filter(|t| t.casts_shadows).count();
+    let lights_word = |l: &[usize]| named("light", l);
+    push(
+        "shadows",
+        f.shadows,
+        match (shadowing.is_empty(), casters) {
+            (true, _) => "no light casts shadows (a light's `shadows` defaults to false)".into(),
+            (false, 0) => format!("{} {} shadows, but no object does", lights_word(&shadowing), verb(shadowing.len())),
+            (false, n) => format!(
+                "{} {} shadows and {} {} them",
+                lights_word(&shadowing),
+                verb(shadowing.len()),
+                plural(n, "object", "objects"),
+                verb(n)
+            ),
+        },
+    );
+
+    let specular = in_use(&|m| m.kind != MaterialKind::Emissive && m.ks > 0.0);
+    push(
+        "specular",
+        f.specular,
+        if specular.is_empty() {
+            "no material in use has ks > 0".into()
+        } else {
+            format!("{} in use {} ks > 0", named("material", &specular), agree(&specular, "has", "have"))
+        },
+    );
+
+    let reflective = in_use(&|m| m.is_reflective());
+    let idle = unused(&|m| m.is_reflective());
+    let idle_note = if idle.is_empty() {
+        String::new()
+    } else {
+        format!(
+            " ({} {} but no object uses {})",
+            named("material", &idle),
+            agree(&idle, "reflects", "reflect"),
+            agree(&idle, "it", "them")
+        )
+    };
+    push(
+        "reflection",
+        f.reflection,
+        if f.reflection {
+            let what = named("material", &reflective);
+            format!(
+                "to depth {}: {what} {}{idle_note}",
+                scene.render.max_depth,
+                agree(&reflective, "reflects", "reflect")
+            )
+        } else if !reflective.is_empty() {
+            format!(
+                "max_depth = 0, although {} {}",
+                named("material", &reflective),
+                agree(&reflective, "reflects", "reflect")
+            )
+        } else {
+            format!("no material in use reflects (kr > 0 and cr not black){idle_note}")
+        },
+    );
+
+    let emissive = in_use(&|m| m.kind == MaterialKind::Emissive);
+    push(
+        "emission",
+        f.emission,
+        if emissive.is_empty() {
+            "no material in use is emissive".into()
+        } else {
+            format!("{} {} emissive", named("material", &emissive), agree(&emissive, "is", "are"))
+        },
+    );
+    let r = &scene.render;
+    push(
+        "antialiasing",
+        r.samples > 1,
+        if r.samples > 1 {
+            let sampler = match r.sampler {
+                SamplerKind::Regular => "regular",
+                SamplerKind::Jittered => "jittered",
+                SamplerKind::MultiJittered => "multi-jittered",
+            };
+            format!("{} samples per pixel, {sampler} sampler", r.samples)
+        } else {
+            "1 sample per pixel, at its centre".into()
+        },
+    );
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::DVec3;
+
+    use super::*;
+
+    fn base() -> Scene {
+        let text = "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n\
+                    [materials.m]\ntype = \"matte\"\n\
+                    [[objects]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n";
+        crate::scene::load_str(text, std::path::Path::new("t.toml")).unwrap()
+    }
+
+    fn effect<'a>(e: &'a [Effect], name: &str) -> &'a Effect {
+        e.iter().find(|x| x.name == name).unwrap()
+    }
+
+    #[test]
+    fn every_feature_is_explained_and_agrees_with_features() {
+        let s = base();
+        let e = explain(&s);
+        let f = Features::of(&s);
+        let names: Vec<&str> = e.iter().filter(|x| x.on).map(|x| x.name).collect();
+        assert_eq!(names, f.effect_names());
+        assert!(e.iter().all(|x| !x.reason.is_empty()));
+    }
+
+    #[test]
+    fn shadows_name_the_lights_and_the_casters() {
+        let mut s = base();
+        s.lights.push(Light {
+            kind: LightKind::Point { position: DVec3::Y * 5.0 },
+            radiance: DVec3::ONE,
+            shadows: true,
+        });
+        let e = explain(&s);
+        assert!(effect(&e, "shadows").on);
+        assert_eq!(effect(&e, "shadows").reason, "light 0 casts shadows and 1 object casts them");
+        s.spheres[0].casts_shadows = false;
+        let e = explain(&s);
+        assert!(!effect(&e, "shadows").on);
+        assert_eq!(effect(&e, "shadows").reason, "light 0 casts shadows, but no object does");
+    }
+
+    #[test]
+    fn an_unused_reflective_material_is_named_and_leaves_reflection_off() {
+        let mut s = base();
+        s.render.max_depth = 4;
+        s.materials.push(Material { kr: 0.5, cr: DVec3::ONE, ..Material::unlit(MaterialKind::Reflective) });
+        let e = explain(&s);
+        let r = effect(&e, "reflection");
+        assert!(!r.on);
+        assert!(r.reason.contains("material 1 reflects but no object uses it"), "{}", r.reason);
+        s.spheres[0].material = 1;
+        let e = explain(&s);
+        assert!(effect(&e, "reflection").on);
+        assert_eq!(effect(&e, "reflection").reason, "to depth 4: material 1 reflects");
+        s.render.max_depth = 0;
+        assert!(effect(&explain(&s), "reflection").reason.starts_with("max_depth = 0"));
+    }
+}
