@@ -17,7 +17,8 @@ pub struct KernelsRow {
     pub specialised_ms: f64,
     /// general_ms / specialised_ms: above 1 when specialising pays.
     pub speedup: f64,
-    /// The effects the specialised kernel leaves out (the general kernel runs them all).
+    /// The effects the specialised kernel leaves out (the general kernel runs them all): those
+    /// off in the scene that have a kernel constant.
     pub left_out: Vec<&'static str>,
 }
 
@@ -46,7 +47,7 @@ pub fn run(renderer: &Renderer, scenes: &[PathBuf], size: u32, runs: usize) -> R
             general_ms,
             specialised_ms,
             speedup: general_ms / specialised_ms,
-            left_out: explain(&s).into_iter().filter(|e| !e.on).map(|e| e.name).collect(),
+            left_out: explain(&s).into_iter().filter(|e| !e.on && e.constant.is_some()).map(|e| e.name).collect(),
         });
     }
     Ok(rows)

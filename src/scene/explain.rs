@@ -13,6 +13,26 @@ pub struct Effect {
     pub name: &'static str,
     pub on: bool,
     pub reason: String,
+    /// The kernel's override constant for it (shaders/scene.wgsl, shade.wgsl, render.wgsl),
+    /// or `None` for what the kernel handles either way (the kinds of light).
+    pub constant: Option<&'static str>,
+}
+
+/// The override constant that turns each effect off in a specialised kernel.
+fn constant_of(name: &str) -> Option<&'static str> {
+    Some(match name {
+        "spheres" => "HAS_SPHERES",
+        "planes" => "HAS_PLANES",
+        "triangles" => "HAS_TRIANGLES",
+        "smooth-normals" => "HAS_SMOOTH",
+        "shadows" => "HAS_SHADOWS",
+        "specular" => "HAS_SPECULAR",
+        "reflection" => "HAS_REFLECTION",
+        "emission" => "HAS_EMISSION",
+        // Off means one sample: ONE_SAMPLE on.
+        "antialiasing" => "ONE_SAMPLE",
+        _ => return None,
+    })
 }
 
 /// "0", "0 and 3", "0, 2 and 5", or the count when there are more than `MAX_LISTED`.
@@ -70,7 +90,7 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
     let count =
         |n: usize, what: &str| if n == 0 { format!("no {what}") } else { plural(n, &what[..what.len() - 1], what) };
     let mut v = Vec::new();
-    let mut push = |name, on, reason: String| v.push(Effect { name, on, reason });
+    let mut push = |name, on, reason: String| v.push(Effect { name, on, reason, constant: constant_of(name) });
 
     push("spheres", f.spheres, count(scene.spheres.len(), "spheres"));
     push("planes", f.planes, count(scene.planes.len(), "planes"));
@@ -218,6 +238,17 @@ mod tests {
         let names: Vec<&str> = e.iter().filter(|x| x.on).map(|x| x.name).collect();
         assert_eq!(names, f.effect_names());
         assert!(e.iter().all(|x| !x.reason.is_empty()));
+        // Every constant named is one the host sets on a specialised kernel.
+        let set = crate::gpu::shader::constants(
+            Some(&f),
+            s.render.ray_offset,
+            [1; 5],
+            true,
+            &crate::gpu::Tuning::for_adapter(wgpu::DeviceType::Cpu),
+        );
+        for c in e.iter().filter_map(|x| x.constant) {
+            assert!(set.iter().any(|(n, _)| *n == c), "{c} is not a kernel constant");
+        }
     }
 
     #[test]
