@@ -84,3 +84,137 @@ impl Features {
         v
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use glam::DVec3;
+
+    use super::*;
+
+    /// One matte plane seen by a 1-sample camera at depth 0, with no lights: only `planes` is on.
+    fn base() -> Scene {
+        let text = "[render]\nmax_depth = 0\n[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n\
+                    [materials.m]\ntype = \"matte\"\n\
+                    [[objects]]\ntype = \"plane\"\npoint = [0, -1, 0]\nnormal = [0, 1, 0]\nmaterial = \"m\"\n";
+        crate::scene::load_str(text, std::path::Path::new("base.toml")).unwrap()
+    }
+
+    fn names(s: &Scene) -> Vec<&'static str> {
+        Features::of(s).effect_names()
+    }
+
+    /// The effects `changed` has that `from` lacks, and those it lacks that `from` has.
+    fn difference(from: &Scene, changed: &Scene) -> (Vec<&'static str>, Vec<&'static str>) {
+        let (a, b) = (names(from), names(changed));
+        (b.iter().filter(|n| !a.contains(n)).copied().collect(), a.iter().filter(|n| !b.contains(n)).copied().collect())
+    }
+
+    fn point_light(shadows: bool) -> Light {
+        Light { kind: LightKind::Point { position: DVec3::new(0.0, 5.0, 0.0) }, radiance: DVec3::ONE, shadows }
+    }
+
+    fn triangle(normals: Option<[DVec3; 3]>) -> Triangle {
+        Triangle { v: [DVec3::ZERO, DVec3::X, DVec3::Y], normals, material: 0, casts_shadows: true }
+    }
+
+    #[test]
+    fn the_base_scene_has_planes_only() {
+        assert_eq!(names(&base()), ["planes"]);
+    }
+
+    /// Each effect, from a scene that lacks it, turned on by one change that turns on nothing
+    /// else; and for the effects with a subtle "off", the scene that looks as if it had them.
+    #[test]
+    fn each_effect_turns_on_alone() {
+        type Change = fn(&mut Scene);
+        let with_flat_triangle: Change = |s| s.triangles.push(triangle(None));
+        let with_light: Change = |s| s.lights.push(point_light(false));
+        let cases: [(&str, Change, Change); 10] = [
+            (
+                "spheres",
+                |_| {},
+                |s| s.spheres.push(Sphere { center: DVec3::ZERO, radius: 1.0, material: 0, casts_shadows: true }),
+            ),
+            ("triangles", |_| {}, with_flat_triangle),
+            ("smooth-normals", with_flat_triangle, |s| s.triangles[0].normals = Some([DVec3::Z; 3])),
+            ("point-lights", |_| {}, with_light),
+            (
+                "directional-lights",
+                |_| {},
+                |s| {
+                    s.lights.push(Light {
+                        kind: LightKind::Directional { direction: DVec3::Y },
+                        radiance: DVec3::ONE,
+                        shadows: false,
+                    })
+                },
+            ),
+            ("shadows", with_light, |s| s.lights[0].shadows = true),
+            (
+                "specular",
+                |_| {},
+                |s| s.materials[0] = Material { kind: MaterialKind::Phong, ks: 0.5, exp: 10.0, ..s.materials[0] },
+            ),
+            (
+                "reflection",
+                |s| s.render.max_depth = 3,
+                |s| {
+                    s.materials[0] =
+                        Material { kind: MaterialKind::Reflective, kr: 0.5, cr: DVec3::ONE, ..s.materials[0] }
+                },
+            ),
+            (
+                "emission",
+                |_| {},
+                |s| s.materials[0] = Material { emission: DVec3::ONE, ..Material::unlit(MaterialKind::Emissive) },
+            ),
+            ("antialiasing", |_| {}, |s| s.render.samples = 4),
+        ];
+        for (effect, prepare, turn_on) in cases {
+            let mut off = base();
+            prepare(&mut off);
+            assert!(!names(&off).contains(&effect), "{effect} is on before the change");
+            let mut on = off.clone();
+            turn_on(&mut on);
+            assert_eq!(difference(&off, &on), (vec![effect], vec![]), "{effect}");
+        }
+    }
+
+    #[test]
+    fn shadows_need_a_light_that_casts_them_and_an_object_that_does() {
+        let mut s = base();
+        s.lights.push(point_light(true));
+        assert!(Features::of(&s).shadows);
+        s.planes[0].casts_shadows = false;
+        assert!(!Features::of(&s).shadows, "a shadow-casting light but no object that casts");
+        assert!(!s.has_shadow_casters());
+    }
+
+    #[test]
+    fn reflection_needs_depth_and_a_material_in_use() {
+        let mut s = base();
+        s.render.max_depth = 4;
+        s.materials.push(Material { kr: 0.8, cr: DVec3::ONE, ..Material::unlit(MaterialKind::Reflective) });
+        let f = Features::of(&s);
+        assert!(!f.reflection && f.effective_depth == 0, "a reflective material that no object uses");
+        s.planes[0].material = 1;
+        assert!(Features::of(&s).reflection);
+        assert_eq!(Features::of(&s).effective_depth, 4);
+        s.render.max_depth = 0;
+        assert!(!Features::of(&s).reflection, "max_depth = 0 with mirrors");
+        // A black mirror reflects nothing.
+        s.render.max_depth = 4;
+        s.materials[1].cr = DVec3::ZERO;
+        assert!(!Features::of(&s).reflection, "cr = 0");
+    }
+
+    #[test]
+    fn an_emissive_only_scene_needs_no_lighting() {
+        let mut s = base();
+        s.materials[0] = Material { emission: DVec3::ONE, ..Material::unlit(MaterialKind::Emissive) };
+        assert_eq!(names(&s), ["planes", "emission"]);
+        // An emissive material has no highlight even if its ks were set.
+        s.materials[0].ks = 1.0;
+        assert!(!Features::of(&s).specular);
+    }
+}
