@@ -38,15 +38,16 @@ impl Tolerance {
     /// `Ok` when `actual` is within every bound of `expected`; otherwise a message naming the
     /// first channel outside and by how much. A non-finite `actual` is always outside.
     pub fn check(&self, expected: [f64; 3], actual: [f32; 3], tonemap: Tonemap) -> Result<(), String> {
-        let to_f32 = |v: [f64; 3]| v.map(|x| x as f32);
-        let (te, ta) = (tone_map(to_f32(expected), tonemap), tone_map(actual, tonemap));
+        // Tone mapped only for a display bound.
+        let displayed =
+            self.display.map(|_| (tone_map(expected.map(|x| x as f32), tonemap), tone_map(actual, tonemap)));
         for k in 0..3 {
             let a = actual[k] as f64;
             let err = (a - expected[k]).abs();
             if !err.is_finite() && a != expected[k] {
                 return Err(format!("channel {k}: got {a}, expected {}", expected[k]));
             }
-            if let Some(t) = self.display {
+            if let (Some(t), Some((te, ta))) = (self.display, displayed) {
                 let d = (te[k] - ta[k]).abs();
                 if d > t {
                     return Err(format!(

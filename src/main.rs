@@ -128,7 +128,7 @@ fn main() -> anyhow::Result<()> {
             }
             let r = &s.render;
             if json {
-                let stats = serde_json::json!({
+                let mut stats = serde_json::json!({
                     "adapter": out.adapter,
                     "backend": out.backend,
                     "width": r.width,
@@ -139,7 +139,6 @@ fn main() -> anyhow::Result<()> {
                     "wall_ms": out.wall_ms,
                     "rays": out.counts,
                 });
-                let mut stats = stats;
                 if explain {
                     stats["features"] = serde_json::json!({
                         "effects": whitted::scene::explain::explain(&s),

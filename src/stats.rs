@@ -54,11 +54,6 @@ pub fn census_counts(census: u32) -> RayCounts {
     RayCounts { eye_hits: field(0, a), reflected: field(a, b), shadow: field(a + b, c), ..Default::default() }
 }
 
-/// Whether `c` fits a census without wrapping.
-pub fn fits_census(c: &RayCounts) -> bool {
-    census_counts(pixel_census(c)) == RayCounts { eye: 0, nonfinite: 0, ..*c }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -69,10 +64,8 @@ mod tests {
         let packed = pixel_census(&c);
         assert!(packed < 1 << 24, "f32 holds it exactly");
         assert_eq!(census_counts(packed), RayCounts { eye: 0, nonfinite: 0, ..c });
-        assert!(fits_census(&c));
-        // One past each field wraps to zero and is reported as not fitting.
+        // One past each field wraps to zero.
         let over = RayCounts { eye_hits: 64, reflected: 256, shadow: 1024, ..c };
         assert_eq!(census_counts(pixel_census(&over)), RayCounts::default());
-        assert!(!fits_census(&over));
     }
 }

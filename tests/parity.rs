@@ -96,7 +96,7 @@ fn check_counts(gpu: &GpuRender, cpu_counts: &RayCounts, cpu_census: &[u32], mas
             acc
         })
     };
-    for (side, census, totals) in [("gpu", &gpu.census, &gpu.counts), ("cpu", &cpu_census.to_vec(), cpu_counts)] {
+    for (side, census, totals) in [("gpu", &gpu.census[..], &gpu.counts), ("cpu", cpu_census, cpu_counts)] {
         if kinds(&sum(census)) != kinds(totals) {
             return Err(format!(
                 "the {side} census adds up to {:?}, its totals are {:?}",

@@ -63,7 +63,7 @@ fn every_specialisation_validates() {
             // Count values and rows per invocation vary across the combinations too.
             let count = [0.0, 1.0, 5.0, shader::UNROLL_LIMIT as f64][bits as usize % 4];
             if on(n + 3) == 1.0 {
-                for name in ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT"] {
+                for name in shader::COUNT_NAMES[..4].iter().copied() {
                     constants.insert(name.into(), count);
                 }
             }

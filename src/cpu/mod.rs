@@ -19,13 +19,6 @@ pub fn render(scene: &Scene) -> (Film, RayCounts) {
     (film, counts)
 }
 
-/// Like `render`, with every sample position moved by `offset` pixels: the sensitivity probe of
-/// `sensitivity_masks`.
-pub fn render_offset(scene: &Scene, offset: (f64, f64)) -> (Film, RayCounts) {
-    let (film, counts, _) = render_rows(scene, offset, false);
-    (film, counts)
-}
-
 /// `render`, and each pixel's own ray counts packed as the kernel packs them into its film's
 /// alpha channel (`stats::pixel_census`), so that the two can be compared pixel by
 /// pixel.
@@ -35,6 +28,8 @@ pub fn render_with_census(scene: &Scene) -> (Film, RayCounts, Vec<u32>) {
 
 type Row = (Vec<[f32; 3]>, RayCounts, Vec<u32>);
 
+/// The render with every sample position moved by `offset` pixels (the sensitivity probe of
+/// `sensitivity_masks`), and each pixel's census when `census` is set.
 fn render_rows(scene: &Scene, offset: (f64, f64), census: bool) -> (Film, RayCounts, Vec<u32>) {
     let (w, h) = (scene.render.width, scene.render.height);
     let spp = scene.render.samples;
@@ -118,10 +113,12 @@ pub fn sensitivity_masks(scene: &Scene, delta: f64, tolerance: f32, margin: f64)
 /// renders the same image: some sample's path meets a shadow-casting light at |n.wi| below
 /// `margin`, where the sign of n.wi (whether a shadow ray is cast) depends on rounding while the
 /// light's term is near zero either way. It walks the paths `shade::trace_ray` takes (every
-/// sample, every reflection) with the same intersector and formulas. A silhouette's hit or miss
+/// sample, every reflection) with the same intersector and the same functions of `shade`. A
+/// silhouette's hit or miss
 /// also changes the counts; the moved renders of `sensitivity_masks` find those.
 pub fn count_margin_mask(scene: &Scene, margin: f64) -> Vec<bool> {
-    use crate::scene::{LightKind, MaterialKind};
+    use crate::scene::MaterialKind;
+    use shade::{facing, light_direction, mirror_ray, reflects_at};
     let (w, h) = (scene.render.width, scene.render.height);
     let spp = scene.render.samples;
     let sampler = sampler_code(scene.render.sampler);
@@ -137,21 +134,15 @@ pub fn count_margin_mask(scene: &Scene, margin: f64) -> Vec<bool> {
                     return false;
                 }
                 let wo = -ray.d;
-                let n = if hit.ns.dot(wo) < 0.0 { -hit.ns } else { hit.ns };
-                for light in scene.lights.iter().filter(|l| l.shadows && casters) {
-                    let wi = match light.kind {
-                        LightKind::Point { position } => (position - hit.p).normalize(),
-                        LightKind::Directional { direction } => direction,
-                    };
-                    if n.dot(wi).abs() < margin {
-                        return true;
-                    }
+                let n = facing(hit.ns, wo);
+                let lights = scene.lights.iter().filter(|l| l.shadows && casters);
+                if lights.map(|l| n.dot(light_direction(l, hit.p))).any(|c| c.abs() < margin) {
+                    return true;
                 }
-                if !(m.kind == MaterialKind::Reflective && depth < scene.render.max_depth && m.is_reflective()) {
+                if !reflects_at(m, depth, scene.render.max_depth) {
                     return false;
                 }
-                let wr = -wo + 2.0 * n.dot(wo) * n;
-                ray = crate::camera::Ray { o: intersect::spawn_origin(scene.render.ray_offset, &hit, wr), d: wr };
+                ray = mirror_ray(scene, &hit, wo, n);
             }
             false
         })

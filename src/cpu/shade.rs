@@ -7,7 +7,7 @@ use glam::DVec3;
 
 use super::intersect::{Hit, T_MAX, closest_hit, occluded, spawn_origin};
 use crate::camera::Ray;
-use crate::scene::{LightKind, Material, MaterialKind, Rgb, Scene};
+use crate::scene::{Light, LightKind, Material, MaterialKind, Rgb, Scene};
 use crate::stats::RayCounts;
 
 /// `Whitted::trace_ray`: black beyond max_depth, background on a miss, else the hit's shade.
@@ -40,19 +40,43 @@ fn shade(scene: &Scene, shadow_rays: bool, ray: &Ray, hit: &Hit, depth: u32, cou
         return m.emission;
     }
     let wo = -ray.d;
-    // Two-sided surfaces: the shading normal turned to face the viewer.
-    let n = if hit.ns.dot(wo) < 0.0 { -hit.ns } else { hit.ns };
+    let n = facing(hit.ns, wo);
 
     let mut l = direct(scene, shadow_rays, hit, m, wo, n, counts);
 
     // Reflective: perfect mirror, fr = kr cr / (n.wi) times (n.wi).
-    if m.kind == MaterialKind::Reflective && depth < scene.render.max_depth && m.is_reflective() {
+    if reflects_at(m, depth, scene.render.max_depth) {
         counts.reflected += 1;
-        let wr = -wo + 2.0 * n.dot(wo) * n;
-        let reflected = Ray { o: spawn_origin(scene.render.ray_offset, hit, wr), d: wr };
+        let reflected = mirror_ray(scene, hit, wo, n);
         l += m.kr * m.cr * trace(scene, shadow_rays, &reflected, depth + 1, counts);
     }
     l
+}
+
+/// Two-sided surfaces: the shading normal `ns` turned to face `wo`, the direction back along
+/// the ray.
+pub fn facing(ns: DVec3, wo: DVec3) -> DVec3 {
+    if ns.dot(wo) < 0.0 { -ns } else { ns }
+}
+
+/// Whether a hit on `m` at `depth` spawns a mirror reflection.
+pub fn reflects_at(m: &Material, depth: u32, max_depth: u32) -> bool {
+    m.kind == MaterialKind::Reflective && depth < max_depth && m.is_reflective()
+}
+
+/// The mirror reflection of the ray that reached `hit` (`wo` back along it, `n` facing it),
+/// from the scene's spawn origin.
+pub fn mirror_ray(scene: &Scene, hit: &Hit, wo: DVec3, n: DVec3) -> Ray {
+    let wr = -wo + 2.0 * n.dot(wo) * n;
+    Ray { o: spawn_origin(scene.render.ray_offset, hit, wr), d: wr }
+}
+
+/// The unit direction from `p` toward `light`.
+pub fn light_direction(light: &Light, p: DVec3) -> DVec3 {
+    match light.kind {
+        LightKind::Point { position } => (position - p).normalize(),
+        LightKind::Directional { direction } => direction,
+    }
 }
 
 /// One hit's local (direct) term: ambient plus, per light, diffuse and glossy specular, each
@@ -70,10 +94,7 @@ pub fn direct(
 ) -> Rgb {
     let mut l = m.ka * m.cd * scene.ambient;
     for light in &scene.lights {
-        let wi = match light.kind {
-            LightKind::Point { position } => (position - hit.p).normalize(),
-            LightKind::Directional { direction } => direction,
-        };
+        let wi = light_direction(light, hit.p);
         let ndotwi = n.dot(wi);
         if ndotwi <= 0.0 {
             continue;

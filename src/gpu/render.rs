@@ -279,19 +279,12 @@ impl Renderer {
     }
 }
 
-/// The triangle path the kernel built with `constants` takes: registers exactly when the
-/// constants make `TRIS_IN_REGISTERS` hold (shaders/registers.wgsl).
+/// The triangle path the kernel built with `constants` takes.
 fn triangle_path(packed: &Packed, constants: &[(&str, f64)]) -> TrianglePath {
     let triangles = packed.settings.num_triangles;
     if triangles == 0 {
-        return TrianglePath::None;
-    }
-    let set = |name: &str| constants.iter().find(|(n, _)| *n == name).map(|(_, v)| *v);
-    let small = |name: &str| set(name).is_some_and(|v| v <= shader::UNROLL_LIMIT as f64);
-    let in_registers = set("SMALL_SCENE") == Some(1.0)
-        && set("REGISTER_COPIES") == Some(1.0)
-        && ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT", "TRIANGLE_COUNT"].iter().all(|n| small(n));
-    if in_registers {
+        TrianglePath::None
+    } else if shader::triangles_in_registers(constants) {
         TrianglePath::Registers { triangles }
     } else {
         TrianglePath::Bvh { triangles, nodes: packed.bvh.len() as u32 }

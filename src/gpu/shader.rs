@@ -68,7 +68,7 @@ pub fn file(name: &str) -> Option<&'static ShaderFile> {
 
 /// `roots` and every file they need, transitively, in `SOURCES` order; panics on a name that is
 /// not in `SOURCES` (a typo in a test or in a `needs` list).
-pub fn closure(roots: &[&str]) -> Vec<&'static ShaderFile> {
+fn closure(roots: &[&str]) -> Vec<&'static ShaderFile> {
     let mut wanted = std::collections::BTreeSet::new();
     let mut todo: Vec<&str> = roots.to_vec();
     while let Some(name) = todo.pop() {
@@ -139,13 +139,26 @@ pub fn constants(
         ("HAS_EMISSION", b(f.emission)),
         ("ONE_SAMPLE", b(f.samples == 1)),
     ]);
-    let names = ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT", "TRIANGLE_COUNT"];
-    for (name, n) in names.into_iter().zip(counts) {
+    for (name, n) in COUNT_NAMES.into_iter().zip(counts) {
         if n <= UNROLL_LIMIT {
             v.push((name, n as f64));
         }
     }
     v
+}
+
+/// The count constants, in the order of `constants`' `counts`: spheres, planes, lights,
+/// materials, packed triangles.
+pub const COUNT_NAMES: [&str; 5] = ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT", "TRIANGLE_COUNT"];
+
+/// Whether the kernel built with `constants` tests triangles brute force from registers:
+/// `TRIS_IN_REGISTERS` in shaders/registers.wgsl, which needs the small-scene block, the
+/// register copies and every count baked in at most `UNROLL_LIMIT`.
+pub fn triangles_in_registers(constants: &[(&str, f64)]) -> bool {
+    let set = |name: &str| constants.iter().find(|(n, _)| *n == name).map(|(_, v)| *v);
+    set("SMALL_SCENE") == Some(1.0)
+        && set("REGISTER_COPIES") == Some(1.0)
+        && COUNT_NAMES.iter().all(|n| set(n).is_some_and(|v| v <= UNROLL_LIMIT as f64))
 }
 
 /// The largest primitive, light or material count a specialised kernel bakes in (and so
