@@ -28,7 +28,7 @@ struct Settings {              // GpuSettings
     tile_y: u32,
     tile_index: u32,           // which slot of `counters` this tile adds to
     film_row: u32,             // texels per film row, padded to 256 bytes
-    _pad1: u32,
+    bailout: f32,              // certified bail-out threshold (src/bailout.rs); 0: off
     _pad2: u32,
 }
 
@@ -110,11 +110,22 @@ struct SmallScene {            // GpuSmallScene
 
 const NO_NORMALS: u32 = 0xffffffffu;
 
-// Ray counts, one slot of COUNTER_STRIDE u32 per tile (src/gpu/render.rs COUNTER_STRIDE): each
-// counter is 64-bit, its low word at C_* and its high word after it (render.wgsl `add_count`).
-const COUNTER_STRIDE: u32 = 10u;
+// The certified bail-out's bounds (src/bailout.rs `kernel_table`): remaining[k].rgb is the most
+// radiance a ray that may still reflect k more times can return, rounded up to f32.
+const BAILOUT_ENTRIES: u32 = 1001u;  // pack::BAILOUT_ENTRIES
+struct BailoutTable {          // pack::BAILOUT_ENTRIES vec4s
+    remaining: array<vec4<f32>, BAILOUT_ENTRIES>,
+}
+
+// Ray counts, one slot of COUNTER_STRIDE u32 per tile (src/gpu/tiles.rs COUNTER_STRIDE): each
+// counter is 64-bit, its low word at C_* and its high word after it (render.wgsl `add_count`),
+// except C_DEEPEST, one word that holds a maximum.
+const COUNTER_STRIDE: u32 = 16u;
 const C_EYE: u32 = 0u;
 const C_EYE_HITS: u32 = 2u;
 const C_REFLECTED: u32 = 4u;
 const C_SHADOW: u32 = 6u;
 const C_NONFINITE: u32 = 8u;
+const C_BAILOUTS: u32 = 10u;
+const C_SAVED: u32 = 12u;
+const C_DEEPEST: u32 = 14u;

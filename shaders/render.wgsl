@@ -21,16 +21,20 @@ fn is_nonfinite(v: vec3<f32>) -> bool {
     return any(e == vec3<u32>(0x7f800000u));
 }
 
-// One invocation's ray counts. Reflected and shadow rays are 64-bit, as (low, high) words: an
-// invocation renders ROWS_PER_INVOCATION pixels of up to 4096 samples, each with up to 1000
-// bounces and a shadow ray per light at each, which can pass 2^32. Eye rays, eye hits and
-// non-finite samples number at most ROWS_PER_INVOCATION x 4096.
+// One invocation's ray counts. Reflected and shadow rays and saved bounces are 64-bit, as (low,
+// high) words: an invocation renders ROWS_PER_INVOCATION pixels of up to 4096 samples, each with
+// up to 1000 bounces and a shadow ray per light at each, which can pass 2^32. Eye rays, eye
+// hits, non-finite samples and bail-outs number at most ROWS_PER_INVOCATION x 4096; `deepest`
+// is the largest of its paths' depths.
 struct Totals {
     eye: u32,
     eye_hits: u32,
     reflected: vec2<u32>,
     shadow: vec2<u32>,
     nonfinite: u32,
+    bailouts: u32,
+    saved: vec2<u32>,
+    deepest: u32,
 }
 
 // The 64-bit count `a` (low, high) plus `b`.
@@ -44,7 +48,7 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
     if px >= settings.width || py >= settings.height {
         return;
     }
-    var pixel = Counts(0u, 0u, 0u);
+    var pixel = Counts(0u, 0u, 0u, 0u, 0u);
     var sum = vec3<f32>(0.0);
     let samples = select(settings.samples, 1u, ONE_SAMPLE);
     var s = 0u;
@@ -54,7 +58,7 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
         if !ONE_SAMPLE {
             uv = sample_unit(settings.sampler, settings.samples, settings.grid_m, settings.grid_n, s, px, py);
         }
-        var counts = Counts(0u, 0u, 0u);
+        var counts = Counts(0u, 0u, 0u, 0u, 0u);
         let l = trace(primary_ray(settings, px, py, uv.x, uv.y), &counts);
         if is_nonfinite(l) {
             (*totals).nonfinite += 1u;
@@ -64,6 +68,13 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
         (*totals).eye_hits += counts.eye_hits;
         (*totals).reflected = add64((*totals).reflected, counts.reflected);
         (*totals).shadow = add64((*totals).shadow, counts.shadow);
+        if HAS_REFLECTION {
+            (*totals).deepest = max((*totals).deepest, counts.reflected);
+        }
+        if HAS_BAILOUT {
+            (*totals).bailouts += counts.bailouts;
+            (*totals).saved = add64((*totals).saved, counts.saved);
+        }
         // Wrapping sums, exact modulo 2^32, more than `pixel_census` keeps.
         pixel.eye_hits += counts.eye_hits;
         pixel.reflected += counts.reflected;
@@ -104,7 +115,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     if IN_REGISTERS {
         reg_copy_scene();
     }
-    var totals = Totals(0u, 0u, vec2<u32>(0u), vec2<u32>(0u), 0u);
+    var totals = Totals(0u, 0u, vec2<u32>(0u), vec2<u32>(0u), 0u, 0u, vec2<u32>(0u), 0u);
     let px = settings.tile_x + gid.x;
     // The loop tests its condition at the end of its body: lavapipe does not branch around
     // masked-off code, so a loop that fails its test at the top (a `for`, or `break if` in a
@@ -127,6 +138,11 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     add_count(base + C_REFLECTED, totals.reflected);
     add_count(base + C_SHADOW, totals.shadow);
     add_count(base + C_NONFINITE, vec2<u32>(totals.nonfinite, 0u));
+    add_count(base + C_BAILOUTS, vec2<u32>(totals.bailouts, 0u));
+    add_count(base + C_SAVED, totals.saved);
+    if totals.deepest != 0u {
+        atomicMax(&counters[base + C_DEEPEST], totals.deepest);
+    }
 }
 
 // Adds the 64-bit count `v` (low, high) to the counter whose low word is `counters[word]` and

@@ -8,15 +8,30 @@ override HAS_SHADOWS: bool = true;
 override HAS_SPECULAR: bool = true;
 override HAS_REFLECTION: bool = true;
 override HAS_EMISSION: bool = true;
+// The certified bail-out (src/bailout.rs): off in a kernel specialised to a scene without one,
+// and in the general kernel a threshold of 0 never stops a path.
+override HAS_BAILOUT: bool = true;
+
+@group(0) @binding(11) var<uniform> bailout_table: BailoutTable;
 
 // One sample's ray counts (crate::stats). A path has at most 1001 hits (MAX_DEPTH + 1), each
 // with at most one shadow ray per light, so u32 holds them for up to 4 million lights, more than
 // a light buffer of one storage binding holds; render.wgsl adds each sample's counts into the
-// invocation's 64-bit totals.
+// invocation's 64-bit totals. `reflected` is also the path's depth, the deepest bounce it took.
 struct Counts {
     eye_hits: u32,
     reflected: u32,
     shadow: u32,
+    bailouts: u32,     // 0 or 1: whether the bail-out stopped the path
+    saved: u32,        // the reflections the depth limit still allowed where it stopped
+}
+
+// Whether a path stops instead of spawning a reflected ray with throughput `t` that could still
+// reflect `k` more times: the most that ray could add is below the threshold in every channel.
+// Twin: `Bailout::stops` in src/bailout.rs.
+fn bails_out(t: vec3<f32>, k: u32) -> bool {
+    let most = t * bailout_table.remaining[k].xyz;
+    return max(most.x, max(most.y, most.z)) < settings.bailout;
 }
 
 // What a light's contribution at a hit depends on: the hit, the direction back along the ray,
@@ -98,8 +113,14 @@ fn trace(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
         if !HAS_REFLECTION || m.reflects == 0u || depth >= settings.max_depth {
             break;
         }
+        let next = throughput * m.reflect;
+        if HAS_BAILOUT && bails_out(next, settings.max_depth - depth - 1u) {
+            (*counts).bailouts = 1u;
+            (*counts).saved = settings.max_depth - depth;
+            break;
+        }
         (*counts).reflected += 1u;
-        throughput *= m.reflect;
+        throughput = next;
         let wr = -wo + 2.0 * dot(n, wo) * n;
         ray = Ray(offset_origin(h, wr), wr);
     }

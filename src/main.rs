@@ -44,8 +44,16 @@ enum Command {
         /// Samples per pixel.
         #[arg(long)]
         samples: Option<u32>,
-        #[arg(long)]
-        max_depth: Option<u32>,
+        /// Reflection depth, or `auto`: depth 1000 with the certified bail-out (1/255 unless
+        /// --bailout or the scene gives another), so each path stops where it can no longer
+        /// change its pixel by more than that.
+        #[arg(long, value_parser = parse_depth)]
+        max_depth: Option<Depth>,
+        /// Certified bail-out threshold in linear radiance: a path stops where the most its
+        /// remaining bounces could add is below it, so every pixel stays within it of the exact
+        /// render (0: off, the exact render).
+        #[arg(long, allow_negative_numbers = true)]
+        bailout: Option<f64>,
         /// Print the render statistics as one JSON object on stdout.
         #[arg(long)]
         json: bool,
@@ -85,6 +93,15 @@ enum Command {
         /// (--runs of each), with the effects the specialised one leaves out.
         #[arg(long)]
         kernels: bool,
+        /// Time the certified bail-out instead: each scene at its own depth, at depth 1000
+        /// exact, and at depth 1000 with the bail-out (--max-depth auto), in interleaved rounds
+        /// (--runs of each), with the rays saved and each image's distance from the exact
+        /// depth-1000 one. Default scenes: scenes/ and benches/scenes/parallel_mirrors.toml.
+        #[arg(long)]
+        bailout: bool,
+        /// The bail-out threshold for --bailout.
+        #[arg(long, default_value_t = scene::AUTO_BAILOUT)]
+        eps: f64,
     },
 }
 
@@ -106,10 +123,22 @@ impl KernelArg {
 fn main() -> anyhow::Result<()> {
     let cli = Cli::parse();
     match cli.command {
-        Command::Render { scene, output, backend, width, height, samples, max_depth, json, explain, kernel } => {
+        Command::Render {
+            scene,
+            output,
+            backend,
+            width,
+            height,
+            samples,
+            max_depth,
+            bailout,
+            json,
+            explain,
+            kernel,
+        } => {
             let kernel = kernel.kernel();
             let mut s = load(&scene)?;
-            apply_overrides(&mut s, width, height, samples, max_depth)?;
+            apply_overrides(&mut s, width, height, samples, max_depth, bailout)?;
             whitted::film::output_format(&output)?;
             let out = match backend {
                 Backend::Cpu => render_cpu(&s),
@@ -135,6 +164,10 @@ fn main() -> anyhow::Result<()> {
                     "height": r.height,
                     "samples": r.samples,
                     "max_depth": r.max_depth,
+                    "depth_auto": r.depth_auto,
+                    "bailout": r.bailout,
+                    "bounces_saved": out.counts.bounces_saved,
+                    "deepest_bounce": out.counts.deepest,
                     "gpu_ms": out.gpu_ms,
                     "wall_ms": out.wall_ms,
                     "rays": out.counts,
@@ -148,15 +181,24 @@ fn main() -> anyhow::Result<()> {
                 println!("{stats}");
             } else {
                 let ms = out.gpu_ms.unwrap_or(out.wall_ms);
+                let bailouts = if r.bailout > 0.0 {
+                    format!(
+                        ", {} paths bailed out (deepest bounce {}, at most {} bounces saved)",
+                        out.counts.bailouts, out.counts.deepest, out.counts.bounces_saved
+                    )
+                } else {
+                    String::new()
+                };
                 eprintln!(
-                    "{} ({}): {}x{}, {} spp, depth {}: {:.1} ms {}, {} rays ({:.2} M rays/s, {:.2} M primary/s), \
-                     {} non-finite samples -> {}",
+                    "{} ({}): {}x{}, {} spp, depth {}{}: {:.1} ms {}, {} rays ({:.2} M rays/s, {:.2} M primary/s), \
+                     {} non-finite samples{bailouts} -> {}",
                     out.adapter,
                     out.backend,
                     r.width,
                     r.height,
                     r.samples,
                     r.max_depth,
+                    depth_note(r),
                     ms,
                     if out.gpu_ms.is_some() { "GPU" } else { "wall" },
                     out.counts.total(),
@@ -167,9 +209,25 @@ fn main() -> anyhow::Result<()> {
                 );
             }
         }
-        Command::Bench { scenes, size, runs, cpu_runs, json, kernel, kernels } => {
-            let scenes = if scenes.is_empty() { default_scenes()? } else { scenes };
+        Command::Bench { scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps } => {
+            let explicit = !scenes.is_empty();
+            let mut scenes = if explicit { scenes } else { default_scenes()? };
             let gpu = Renderer::new()?;
+            if bailout {
+                if !(eps.is_finite() && eps > 0.0) {
+                    bail!("--eps {eps}: must be a finite number above 0");
+                }
+                if !explicit {
+                    scenes.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/parallel_mirrors.toml"));
+                }
+                let rows = whitted::bench::bailout::run(&gpu, &scenes, size, runs, eps)?;
+                if json {
+                    println!("{}", serde_json::to_string_pretty(&rows)?);
+                } else {
+                    print!("{}", whitted::bench::bailout::markdown(&gpu.context().adapter.name, runs, &rows));
+                }
+                return Ok(());
+            }
             if kernels {
                 let rows = whitted::bench::kernels::run(&gpu, &scenes, size, runs)?;
                 if json {
@@ -260,12 +318,30 @@ fn load(path: &std::path::Path) -> anyhow::Result<Scene> {
     Ok(s)
 }
 
+/// `--max-depth`: a depth, or `auto`.
+#[derive(Clone, Copy)]
+enum Depth {
+    Fixed(u32),
+    Auto,
+}
+
+fn parse_depth(arg: &str) -> Result<Depth, String> {
+    if arg == "auto" {
+        return Ok(Depth::Auto);
+    }
+    match arg.parse::<u32>() {
+        Ok(d) if d as i64 <= scene::MAX_DEPTH => Ok(Depth::Fixed(d)),
+        _ => Err(format!("must be an integer in 0..={} or \"auto\"", scene::MAX_DEPTH)),
+    }
+}
+
 fn apply_overrides(
     s: &mut Scene,
     width: Option<u32>,
     height: Option<u32>,
     samples: Option<u32>,
-    max_depth: Option<u32>,
+    max_depth: Option<Depth>,
+    bailout: Option<f64>,
 ) -> anyhow::Result<()> {
     let side = 1..=scene::MAX_IMAGE_SIDE as u32;
     for (name, v) in [("--width", width), ("--height", height)] {
@@ -284,11 +360,29 @@ fn apply_overrides(
         scene::check_samples(n).map_err(|e| anyhow::anyhow!("--samples: {e}"))?;
         s.render.samples = n;
     }
-    if let Some(d) = max_depth {
-        if d as i64 > scene::MAX_DEPTH {
-            bail!("--max-depth {d}: must be at most {}", scene::MAX_DEPTH);
+    match max_depth {
+        Some(Depth::Fixed(d)) => {
+            s.render.max_depth = d;
+            s.render.depth_auto = false;
         }
-        s.render.max_depth = d;
+        Some(Depth::Auto) => {
+            s.render.max_depth = scene::MAX_DEPTH as u32;
+            // The scene's own bail-out where it gives one, else the auto default.
+            if !s.render.depth_auto && s.render.bailout == 0.0 {
+                s.render.bailout = scene::AUTO_BAILOUT;
+            }
+            s.render.depth_auto = true;
+        }
+        None => {}
+    }
+    if let Some(b) = bailout {
+        if !(b.is_finite() && b >= 0.0) {
+            bail!("--bailout {b}: must be a finite number >= 0");
+        }
+        if b == 0.0 && s.render.depth_auto {
+            bail!("--bailout 0 with max_depth auto would trace every path to depth {}; give a depth", scene::MAX_DEPTH);
+        }
+        s.render.bailout = b;
     }
     Ok(())
 }
@@ -297,8 +391,13 @@ fn print_info(path: &std::path::Path, s: &Scene) {
     let f = Features::of(s);
     println!("scene:      {}", path.display());
     println!(
-        "image:      {}x{}, {} spp ({:?}), max depth {}",
-        s.render.width, s.render.height, s.render.samples, s.render.sampler, s.render.max_depth
+        "image:      {}x{}, {} spp ({:?}), max depth {}{}",
+        s.render.width,
+        s.render.height,
+        s.render.samples,
+        s.render.sampler,
+        s.render.max_depth,
+        depth_note(&s.render)
     );
     println!(
         "objects:    {} ({} spheres, {} planes, {} triangles)",
@@ -316,6 +415,15 @@ fn print_info(path: &std::path::Path, s: &Scene) {
     println!("effects:    {}", f.effect_names().join(", "));
     println!("depth used: {}", f.effective_depth);
     print!("{}", explain_text(s, None));
+}
+
+/// " (auto, bail-out 0.0039)", " (bail-out 0.01)" or nothing.
+fn depth_note(r: &whitted::scene::RenderSettings) -> String {
+    match (r.depth_auto, r.bailout > 0.0) {
+        (true, _) => format!(" (auto, bail-out {})", r.bailout),
+        (false, true) => format!(" (bail-out {})", r.bailout),
+        (false, false) => String::new(),
+    }
 }
 
 /// Each effect on or off with its reason, and the kernel variant that ran (when one did).

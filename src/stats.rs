@@ -18,6 +18,15 @@ pub struct RayCounts {
     pub shadow: u64,
     /// Samples whose radiance came out non-finite (replaced by black before they reach the film).
     pub nonfinite: u64,
+    /// Paths the certified bail-out stopped (`crate::bailout`), each instead of a reflected ray.
+    pub bailouts: u64,
+    /// For each path the bail-out stopped, the reflections its depth limit still allowed
+    /// (`max_depth - depth`): what the rule saved against paths that would have reflected to the
+    /// limit, so an upper bound on the reflected rays it saved (`whitted bench --bailout`
+    /// measures those against the exact render).
+    pub bounces_saved: u64,
+    /// The most reflections any one path took (the deepest reflected ray's depth).
+    pub deepest: u64,
 }
 
 impl RayCounts {
@@ -27,6 +36,9 @@ impl RayCounts {
         self.reflected += o.reflected;
         self.shadow += o.shadow;
         self.nonfinite += o.nonfinite;
+        self.bailouts += o.bailouts;
+        self.bounces_saved += o.bounces_saved;
+        self.deepest = self.deepest.max(o.deepest);
     }
 
     /// Every ray cast: eye, reflected and shadow.
@@ -60,10 +72,10 @@ mod tests {
 
     #[test]
     fn a_census_holds_each_count_modulo_its_field() {
-        let c = RayCounts { eye: 9, eye_hits: 4, reflected: 200, shadow: 1000, nonfinite: 1 };
+        let c = RayCounts { eye: 9, eye_hits: 4, reflected: 200, shadow: 1000, ..Default::default() };
         let packed = pixel_census(&c);
         assert!(packed < 1 << 24, "f32 holds it exactly");
-        assert_eq!(census_counts(packed), RayCounts { eye: 0, nonfinite: 0, ..c });
+        assert_eq!(census_counts(packed), RayCounts { eye: 0, ..c });
         // One past each field wraps to zero.
         let over = RayCounts { eye_hits: 64, reflected: 256, shadow: 1024, ..c };
         assert_eq!(census_counts(pixel_census(&over)), RayCounts::default());

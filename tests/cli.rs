@@ -189,3 +189,50 @@ fn explain_names_every_effect_and_the_kernel_variant() {
     assert!(special_exr == general_exr, "the general and specialised kernels wrote different images");
     assert_eq!(special["rays"], general["rays"]);
 }
+
+/// `--max-depth auto` on the bail-out's benchmark (facing kr = 0.9 mirrors): depth 1000 with the
+/// 1/255 bail-out, which stops every path that misses the ball long before 1000 and says so in
+/// `--json`; without it every such path reaches depth 1000.
+#[test]
+fn max_depth_auto_bails_out_and_reports_what_it_saved() {
+    let dir = out_dir("auto");
+    let bench = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/parallel_mirrors.toml");
+    let run = |extra: &[&str]| {
+        let out = whitted()
+            .args(["render", bench.to_str().unwrap(), "-o", dir.join("m.png").to_str().unwrap()])
+            .args(["--backend", "cpu", "--width", "16", "--height", "16", "--json"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let auto = run(&["--max-depth", "auto"]);
+    assert_eq!((auto["max_depth"].as_u64(), auto["depth_auto"].as_bool()), (Some(1000), Some(true)));
+    assert_eq!(auto["bailout"].as_f64(), Some(1.0 / 255.0));
+    let deepest = auto["deepest_bounce"].as_u64().unwrap();
+    assert!(deepest > 10 && deepest < 100, "{auto}");
+    assert!(auto["bounces_saved"].as_u64().unwrap() > 100 * 900, "{auto}");
+    let exact = run(&["--bailout", "0"]);
+    assert_eq!((exact["deepest_bounce"].as_u64(), exact["bounces_saved"].as_u64()), (Some(1000), Some(0)));
+    assert!(exact["rays"]["reflected"].as_u64() > auto["rays"]["reflected"].as_u64().map(|r| r * 10));
+}
+
+#[test]
+fn bad_depth_and_bailout_arguments_are_refused() {
+    for (args, says) in [
+        (&["--max-depth", "deep"][..], "must be an integer in 0..=1000 or \"auto\""),
+        (&["--max-depth", "1001"], "0..=1000"),
+        (&["--bailout", "-1"], "--bailout -1: must be a finite number >= 0"),
+        (&["--max-depth", "auto", "--bailout", "0"], "would trace every path to depth 1000"),
+    ] {
+        let out = whitted()
+            .args(["render", scene("four_orbs.toml").to_str().unwrap(), "-o", "/nonexistent/x.png"])
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(says), "{args:?}: {err}");
+    }
+}

@@ -48,7 +48,7 @@ fn rust_structs_match_wgsl_layouts() {
             "Settings",
             fields!(GpuSettings: cam_u, pixel_size, cam_v, view_distance, cam_w, projection, background,
             max_depth, width, height, samples, sampler, grid_m, grid_n, num_spheres, num_planes, num_triangles,
-            num_lights, tile_x, tile_y, tile_index, film_row, _pad1, _pad2),
+            num_lights, tile_x, tile_y, tile_index, film_row, bailout, _pad2),
         ),
         ("Sphere", fields!(GpuSphere: center, radius, material, casts_shadows, _pad0, _pad1)),
         ("Plane", fields!(GpuPlane: point, material, normal, casts_shadows)),
@@ -109,4 +109,15 @@ fn word_loads_match_the_struct_layouts() {
     expect("BvhNode", &[("lo", 0), ("skip", 12), ("hi", 16), ("leaf", 28)], 2);
     let tri = [("v0", 0), ("material", 12), ("v1", 16), ("casts_shadows", 28), ("v2", 32), ("normals", 44), ("ng", 48)];
     expect("Triangle", &tri, 4);
+}
+
+/// The bail-out table is uploaded as `pack::BAILOUT_ENTRIES` vec4s (`bailout::kernel_table`),
+/// and the pipeline's layout asks for exactly that many bytes.
+#[test]
+fn the_bail_out_table_holds_one_vec4_per_depth() {
+    let (module, _) = validate(&kernel_source()).unwrap();
+    let (size, fields) = wgsl_layout(&module, "BailoutTable");
+    assert_eq!(size, BAILOUT_ENTRIES * 16);
+    assert_eq!(fields, vec![("remaining".to_string(), 0)]);
+    assert_eq!(BAILOUT_ENTRIES, whitted::scene::MAX_DEPTH as usize + 1);
 }

@@ -443,6 +443,31 @@ fn height_zero() {
 }
 
 #[test]
+fn max_depth_auto_is_depth_1000_with_the_default_bail_out() {
+    let s = load(&format!("[render]\nmax_depth = \"auto\"\n{CAMERA}")).unwrap();
+    assert_eq!((s.render.max_depth, s.render.depth_auto, s.render.bailout), (1000, true, 1.0 / 255.0));
+    let s = load(&format!("[render]\nmax_depth = \"auto\"\nbailout = 0.01\n{CAMERA}")).unwrap();
+    assert_eq!((s.render.max_depth, s.render.bailout), (1000, 0.01));
+    let s = load(&format!("[render]\nmax_depth = 7\nbailout = 0.5\n{CAMERA}")).unwrap();
+    assert_eq!((s.render.max_depth, s.render.depth_auto, s.render.bailout), (7, false, 0.5));
+    // The default is the exact render.
+    assert_eq!(load(CAMERA).unwrap().render.bailout, 0.0);
+}
+
+#[test]
+fn max_depth_other_than_an_integer_or_auto() {
+    fails_at("[render]\nmax_depth = \"deep\"\n", 2, 13, &["render.max_depth", "\"auto\""]);
+    fails_at("[render]\nmax_depth = 1001\n", 2, 13, &["render.max_depth", "0..=1000"]);
+    fails_at("[render]\nmax_depth = -1\n", 2, 13, &["render.max_depth"]);
+}
+
+#[test]
+fn bailout_negative_or_zero_with_auto_depth() {
+    fails_at("[render]\nbailout = -0.1\n", 2, 11, &["render.bailout", "negative"]);
+    fails_at("[render]\nmax_depth = \"auto\"\nbailout = 0\n", 3, 11, &["render.bailout", "auto"]);
+}
+
+#[test]
 fn samples_zero() {
     fails_at("[render]\nsamples = 0\n", 2, 11, &["render.samples"]);
 }

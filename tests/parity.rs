@@ -138,9 +138,14 @@ fn shifted_census(census: &[u32], width: u32) -> Vec<u32> {
 
 fn check_scene(ctx: &Renderer, path: &Path, samples: u32) -> Result<String, String> {
     let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
-    let name = format!("{stem}-{samples}spp");
+    check(ctx, &stem, &format!("{stem}-{samples}spp"), &test_scene(path, samples))
+}
+
+/// Parity of one scene (`stem` names its entry in `CHAOTIC`, `name` the report and the
+/// failure images).
+fn check(ctx: &Renderer, stem: &str, name: &str, s: &Scene) -> Result<String, String> {
     let max_masked = CHAOTIC.iter().find(|(n, _)| *n == stem).map_or(MAX_MASKED, |(_, m)| *m);
-    let s = test_scene(path, samples);
+    let s = s.clone();
     let gpu = ctx.render(&s, &mut |_, _| {}).map_err(|e| format!("{name}: {e}"))?;
     let (reference, ref_counts, ref_census) = cpu::render_with_census(&s);
     let criteria = Criteria::default();
@@ -179,7 +184,7 @@ fn check_scene(ctx: &Renderer, path: &Path, samples: u32) -> Result<String, Stri
     }
     let report = format!("{report}; {counts}");
     if !c.passes(&criteria) {
-        let _ = write_diff_images(&common::failure_dir(), &name, &reference, &gpu.film, &s.render);
+        let _ = write_diff_images(&common::failure_dir(), name, &reference, &gpu.film, &s.render);
         return Err(format!("{report}: FAILED (images in {})", common::failure_dir().display()));
     }
     // Negative controls through the very same comparator and mask.
@@ -222,13 +227,38 @@ fn parity_four_samples() {
     parity(4);
 }
 
+/// With the certified bail-out on, both back ends stop the same paths: parity holds, census and
+/// all, on the bail-out's benchmark (facing mirrors at depth 1000, where every path that misses
+/// the ball stops) and on fractal reflections at depth 40 with a coarse threshold.
+#[test]
+fn parity_with_the_bail_out_on() {
+    let Some(ctx) = common::gpu() else { return };
+    let bench = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/parallel_mirrors.toml");
+    let mut mirrors = test_scene(&bench, 1);
+    mirrors.render.bailout = 1.0 / 255.0;
+    let mut fractal = test_scene(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/fractal_reflections.toml"), 1);
+    fractal.render.max_depth = 40;
+    fractal.render.bailout = 1.0 / 32.0;
+    for (stem, s) in [("parallel_mirrors", mirrors), ("fractal_reflections", fractal)] {
+        let report = check(ctx, stem, &format!("{stem}-bailout"), &s).unwrap_or_else(|e| panic!("{e}"));
+        eprintln!("{report}");
+        let (_, counts) = cpu::render(&s);
+        assert!(counts.bailouts > 0, "{stem}: the rule never fired, so parity did not test it");
+    }
+}
+
 /// "A specialised kernel renders the same image as the general one, bit for bit": every scene,
-/// both kernels, compared exactly, with every ray count and every pixel's census.
+/// both kernels, compared exactly, with every ray count and every pixel's census; and the
+/// bail-out's benchmark with the bail-out on, which the general kernel runs from the threshold
+/// in its settings.
 #[test]
 fn specialised_kernels_match_the_general_kernel_bit_for_bit() {
     let Some(ctx) = common::gpu() else { return };
-    for path in scene_files() {
-        let s = test_scene(&path, 1);
+    let bench = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/parallel_mirrors.toml");
+    let mut mirrors = test_scene(&bench, 1);
+    mirrors.render.bailout = 1.0 / 255.0;
+    let scenes = scene_files().into_iter().map(|p| (test_scene(&p, 1), p));
+    for (s, path) in scenes.chain([(mirrors, bench.clone())]) {
         let special = ctx.render_with(&s, whitted::gpu::Kernel::Specialised, &mut |_, _| {}).unwrap();
         let general = ctx.render_with(&s, whitted::gpu::Kernel::General, &mut |_, _| {}).unwrap();
         let differing = special

@@ -7,6 +7,7 @@ pub mod shade;
 
 use rayon::prelude::*;
 
+use crate::bailout::Bailout;
 use crate::camera::primary_ray;
 use crate::film::Film;
 use crate::sampling::{sample_unit, sampler_code};
@@ -15,7 +16,15 @@ use crate::stats::RayCounts;
 
 /// Renders `scene`; the film holds the mean linear radiance of each pixel's samples.
 pub fn render(scene: &Scene) -> (Film, RayCounts) {
-    let (film, counts, _) = render_rows(scene, (0.0, 0.0), false);
+    let (film, counts, _) = render_rows(scene, &Bailout::of(scene), (0.0, 0.0), false);
+    (film, counts)
+}
+
+/// `render` under the bail-out rule `bailout` instead of the scene's own (tests run a
+/// deliberately wrong rule as a negative control).
+#[doc(hidden)]
+pub fn render_with_bailout(scene: &Scene, bailout: &Bailout) -> (Film, RayCounts) {
+    let (film, counts, _) = render_rows(scene, bailout, (0.0, 0.0), false);
     (film, counts)
 }
 
@@ -23,17 +32,18 @@ pub fn render(scene: &Scene) -> (Film, RayCounts) {
 /// alpha channel (`stats::pixel_census`), so that the two can be compared pixel by
 /// pixel.
 pub fn render_with_census(scene: &Scene) -> (Film, RayCounts, Vec<u32>) {
-    render_rows(scene, (0.0, 0.0), true)
+    render_rows(scene, &Bailout::of(scene), (0.0, 0.0), true)
 }
 
 type Row = (Vec<[f32; 3]>, RayCounts, Vec<u32>);
 
 /// The render with every sample position moved by `offset` pixels (the sensitivity probe of
 /// `sensitivity_masks`), and each pixel's census when `census` is set.
-fn render_rows(scene: &Scene, offset: (f64, f64), census: bool) -> (Film, RayCounts, Vec<u32>) {
+fn render_rows(scene: &Scene, bailout: &Bailout, offset: (f64, f64), census: bool) -> (Film, RayCounts, Vec<u32>) {
     let (w, h) = (scene.render.width, scene.render.height);
     let spp = scene.render.samples;
     let sampler = sampler_code(scene.render.sampler);
+    let tracer = shade::Tracer::with_bailout(scene, bailout.clone());
     let rows: Vec<Row> = (0..h)
         .into_par_iter()
         .map(|py| {
@@ -47,7 +57,7 @@ fn render_rows(scene: &Scene, offset: (f64, f64), census: bool) -> (Film, RayCou
                         let (sx, sy) = sample_unit(sampler, spp, s, px, py);
                         let ray = primary_ray(&scene.camera, w, h, px, py, sx + offset.0, sy + offset.1);
                         pixel.eye += 1;
-                        let l = shade::trace_ray(scene, &ray, 0, &mut pixel);
+                        let l = tracer.trace(&ray, 0, glam::DVec3::ONE, &mut pixel);
                         if l.is_finite() {
                             sum += l;
                         } else {
@@ -95,12 +105,13 @@ pub struct SensitivityMasks {
 /// f32's direction error (~1e-5 pixel at test sizes) by a margin; `margin` is the |n.wi| of
 /// `count_margin_mask`.
 pub fn sensitivity_masks(scene: &Scene, delta: f64, tolerance: f32, margin: f64) -> SensitivityMasks {
-    let (base, _, base_census) = render_rows(scene, (0.0, 0.0), true);
+    let bailout = Bailout::of(scene);
+    let (base, _, base_census) = render_rows(scene, &bailout, (0.0, 0.0), true);
     let same = crate::compare::Tolerance { display: Some(tolerance), linear: Some(tolerance as f64), relative: None };
     let mut image = vec![false; base.pixels.len()];
     let mut counts = count_margin_mask(scene, margin);
     for (dx, dy) in [(delta, delta), (-delta, delta), (delta, -delta), (-delta, -delta)] {
-        let (moved, _, moved_census) = render_rows(scene, (dx, dy), true);
+        let (moved, _, moved_census) = render_rows(scene, &bailout, (dx, dy), true);
         for (i, (a, b)) in base.pixels.iter().zip(&moved.pixels).enumerate() {
             image[i] |= same.check(a.map(f64::from), *b, scene.render.tonemap).is_err();
             counts[i] |= base_census[i] != moved_census[i];

@@ -6,51 +6,83 @@ use std::f64::consts::FRAC_1_PI;
 use glam::DVec3;
 
 use super::intersect::{Hit, T_MAX, closest_hit, occluded, spawn_origin};
+use crate::bailout::Bailout;
 use crate::camera::Ray;
 use crate::scene::{Light, LightKind, Material, MaterialKind, Rgb, Scene};
 use crate::stats::RayCounts;
 
-/// `Whitted::trace_ray`: black beyond max_depth, background on a miss, else the hit's shade.
+/// `Whitted::trace_ray` from `depth` with throughput 1: black beyond max_depth, background on a
+/// miss, else the hit's shade. Builds the scene's `Tracer` for one ray; renders build it once.
 pub fn trace_ray(scene: &Scene, ray: &Ray, depth: u32, counts: &mut RayCounts) -> Rgb {
-    // Stops at the first object that casts shadows, usually the first one.
-    let shadow_rays = scene.has_shadow_casters();
-    trace(scene, shadow_rays, ray, depth, counts)
+    Tracer::new(scene).trace(ray, depth, DVec3::ONE, counts)
 }
 
-/// `trace_ray` with `shadow_rays`: whether shadow-casting lights cast shadow rays, which they
-/// do only where some object could block one (the counting rule in `crate::stats`).
-fn trace(scene: &Scene, shadow_rays: bool, ray: &Ray, depth: u32, counts: &mut RayCounts) -> Rgb {
-    if depth > scene.render.max_depth {
-        return DVec3::ZERO;
+/// What stays fixed over a render: the scene, whether shadow-casting lights cast shadow rays
+/// (only where some object could block one: the counting rule in `crate::stats`), and the
+/// certified bail-out rule (`crate::bailout`).
+pub struct Tracer<'a> {
+    scene: &'a Scene,
+    shadow_rays: bool,
+    bailout: Bailout,
+}
+
+impl<'a> Tracer<'a> {
+    /// The tracer of `scene` under its own bail-out.
+    pub fn new(scene: &'a Scene) -> Tracer<'a> {
+        Tracer::with_bailout(scene, Bailout::of(scene))
     }
-    match closest_hit(scene, ray) {
-        None => scene.render.background,
-        Some(hit) => {
-            if depth == 0 {
-                counts.eye_hits += 1;
+
+    /// The tracer of `scene` under the bail-out rule `bailout` (tests give a wrong one).
+    pub fn with_bailout(scene: &'a Scene, bailout: Bailout) -> Tracer<'a> {
+        Tracer { scene, shadow_rays: scene.has_shadow_casters(), bailout }
+    }
+
+    /// The radiance along `ray` at `depth`, for a path whose throughput so far is `throughput`
+    /// (the product of the `kr cr` it reflected off; only the bail-out reads it).
+    pub fn trace(&self, ray: &Ray, depth: u32, throughput: Rgb, counts: &mut RayCounts) -> Rgb {
+        let scene = self.scene;
+        if depth > scene.render.max_depth {
+            return DVec3::ZERO;
+        }
+        counts.deepest = counts.deepest.max(depth as u64);
+        match closest_hit(scene, ray) {
+            None => scene.render.background,
+            Some(hit) => {
+                if depth == 0 {
+                    counts.eye_hits += 1;
+                }
+                self.shade(ray, &hit, depth, throughput, counts)
             }
-            shade(scene, shadow_rays, ray, &hit, depth, counts)
         }
     }
-}
 
-fn shade(scene: &Scene, shadow_rays: bool, ray: &Ray, hit: &Hit, depth: u32, counts: &mut RayCounts) -> Rgb {
-    let m = &scene.materials[hit.material as usize];
-    if m.kind == MaterialKind::Emissive {
-        return m.emission;
+    fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, throughput: Rgb, counts: &mut RayCounts) -> Rgb {
+        let scene = self.scene;
+        let m = &scene.materials[hit.material as usize];
+        if m.kind == MaterialKind::Emissive {
+            return m.emission;
+        }
+        let wo = -ray.d;
+        let n = facing(hit.ns, wo);
+
+        let mut l = direct(scene, self.shadow_rays, hit, m, wo, n, counts);
+
+        // Reflective: perfect mirror, fr = kr cr / (n.wi) times (n.wi).
+        if reflects_at(m, depth, scene.render.max_depth) {
+            let max_depth = scene.render.max_depth;
+            let next = throughput * m.kr * m.cr;
+            // Twin of the kernel's `bails_out` (shaders/shade.wgsl), on the same table.
+            if self.bailout.stops(next, max_depth - depth - 1) {
+                counts.bailouts += 1;
+                counts.bounces_saved += (max_depth - depth) as u64;
+                return l;
+            }
+            counts.reflected += 1;
+            let reflected = mirror_ray(scene, hit, wo, n);
+            l += m.kr * m.cr * self.trace(&reflected, depth + 1, next, counts);
+        }
+        l
     }
-    let wo = -ray.d;
-    let n = facing(hit.ns, wo);
-
-    let mut l = direct(scene, shadow_rays, hit, m, wo, n, counts);
-
-    // Reflective: perfect mirror, fr = kr cr / (n.wi) times (n.wi).
-    if reflects_at(m, depth, scene.render.max_depth) {
-        counts.reflected += 1;
-        let reflected = mirror_ray(scene, hit, wo, n);
-        l += m.kr * m.cr * trace(scene, shadow_rays, &reflected, depth + 1, counts);
-    }
-    l
 }
 
 /// Two-sided surfaces: the shading normal `ns` turned to face `wo`, the direction back along

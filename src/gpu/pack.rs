@@ -11,6 +11,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
 
 use super::bvh::{self, GpuBvhNode};
+use crate::bailout::{self, Bailout};
 use crate::sampling::{grid, sampler_code};
 use crate::scene::{LightKind, MaterialKind, Projection, Scene, Triangle};
 
@@ -45,7 +46,8 @@ pub struct GpuSettings {
     pub tile_index: u32,
     /// Texels per row of the film buffer: the width, padded to 256 bytes (16 texels).
     pub film_row: u32,
-    pub _pad1: u32,
+    /// The certified bail-out threshold (`crate::bailout`); 0 when off.
+    pub bailout: f32,
     pub _pad2: u32,
 }
 
@@ -171,6 +173,8 @@ pub struct Packed {
     /// (all zero otherwise).
     pub small: Box<GpuSmallScene>,
     pub fits_small: bool,
+    /// The bail-out's bound table, `BAILOUT_ENTRIES` entries (`bailout::kernel_table`).
+    pub bailout_table: Vec<[f32; 4]>,
 }
 
 fn non_empty<T: Zeroable>(mut v: Vec<T>) -> Vec<T> {
@@ -180,7 +184,17 @@ fn non_empty<T: Zeroable>(mut v: Vec<T>) -> Vec<T> {
     v
 }
 
+/// Entries of `BailoutTable` in shaders/pack.wgsl: one per reflection a ray may still take,
+/// 0..=`scene::MAX_DEPTH`. 16 KiB as a uniform block, within every adapter's 16 KiB minimum.
+pub const BAILOUT_ENTRIES: usize = crate::scene::MAX_DEPTH as usize + 1;
+
+/// The scene packed with its own bail-out (`Bailout::of`).
 pub fn pack(scene: &Scene) -> Packed {
+    pack_with_bailout(scene, &Bailout::of(scene))
+}
+
+/// The scene packed with the bail-out `bailout` (tests give another rule than the scene's).
+pub fn pack_with_bailout(scene: &Scene, bailout: &Bailout) -> Packed {
     let eye = scene.camera.eye;
     let r = &scene.render;
     let (grid_m, grid_n) = grid(r.samples);
@@ -211,7 +225,7 @@ pub fn pack(scene: &Scene) -> Packed {
         tile_y: 0,
         tile_index: 0,
         film_row: (padded_row_bytes(r.width) / 16) as u32,
-        _pad1: 0,
+        bailout: bailout.eps as f32,
         _pad2: 0,
     };
     let spheres: Vec<GpuSphere> = scene
@@ -328,6 +342,7 @@ pub fn pack(scene: &Scene) -> Packed {
     Packed {
         small,
         fits_small,
+        bailout_table: bailout::kernel_table(bailout, BAILOUT_ENTRIES),
         settings,
         spheres: non_empty(spheres),
         planes: non_empty(planes),

@@ -5,7 +5,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use super::context::{GpuContext, GpuError};
-use super::pack::{GpuSettings, GpuSmallScene};
+use super::pack::{BAILOUT_ENTRIES, GpuSettings, GpuSmallScene};
 use super::shader;
 
 /// A built kernel and the layout its bind groups follow.
@@ -28,16 +28,22 @@ pub(crate) mod binding {
     pub const COUNTERS: u32 = 8;
     pub const BVH: u32 = 9;
     pub const SMALL_SCENE: u32 = 10;
+    /// The bail-out's bound table (`pack::BAILOUT_ENTRIES` vec4s).
+    pub const BAILOUT: u32 = 11;
 }
 
 fn uniform_entry<T>(binding: u32) -> wgpu::BindGroupLayoutEntry {
+    uniform_entry_of(binding, std::mem::size_of::<T>() as u64)
+}
+
+fn uniform_entry_of(binding: u32, size: u64) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
         ty: wgpu::BindingType::Buffer {
             ty: wgpu::BufferBindingType::Uniform,
             has_dynamic_offset: false,
-            min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<T>() as u64),
+            min_binding_size: wgpu::BufferSize::new(size),
         },
         count: None,
     }
@@ -72,6 +78,7 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             storage_entry(COUNTERS, false),
             storage_entry(BVH, true),
             uniform_entry::<GpuSmallScene>(SMALL_SCENE),
+            uniform_entry_of(BAILOUT, (BAILOUT_ENTRIES * 16) as u64),
         ],
     })
 }

@@ -19,14 +19,24 @@ pub fn unpad_film(bytes: &[u8], row_bytes: usize, width: u32, height: u32) -> (F
     (Film { width, height, pixels }, census)
 }
 
-/// The ray counts summed over every tile's slot of `COUNTER_STRIDE` words: five 64-bit counters
-/// (eye, eye hits, reflected, shadow, non-finite), each its low word then its high word
+/// The ray counts summed over every tile's slot of `COUNTER_STRIDE` words: seven 64-bit counters
+/// (eye, eye hits, reflected, shadow, non-finite, bail-outs, bounces saved), each its low word
+/// then its high word, and the deepest bounce, whose maximum over the tiles is taken
 /// (`C_*` in shaders/pack.wgsl).
 pub fn sum_counters(words: &[u32]) -> RayCounts {
     let mut counts = RayCounts::default();
     for slot in words.chunks_exact(COUNTER_STRIDE as usize) {
         let c = |k: usize| slot[2 * k] as u64 | (slot[2 * k + 1] as u64) << 32;
-        counts.add(&RayCounts { eye: c(0), eye_hits: c(1), reflected: c(2), shadow: c(3), nonfinite: c(4) });
+        counts.add(&RayCounts {
+            eye: c(0),
+            eye_hits: c(1),
+            reflected: c(2),
+            shadow: c(3),
+            nonfinite: c(4),
+            bailouts: c(5),
+            bounces_saved: c(6),
+            deepest: slot[14] as u64,
+        });
     }
     counts
 }
@@ -61,6 +71,12 @@ mod tests {
         assert_eq!(c.eye, 8);
         assert_eq!(c.shadow, (1u64 << 32) + 7 + (1u64 << 33) - 1);
         assert_eq!((c.eye_hits, c.reflected, c.nonfinite), (0, 0, 0));
+        // The deepest bounce is the largest over the tiles, not their sum.
+        words[14] = 9;
+        words[t1 + 14] = 4;
+        words[t1 + 12] = 6;
+        let c = sum_counters(&words);
+        assert_eq!((c.deepest, c.bounces_saved, c.bailouts), (9, 6, 0));
         // Negative control: dropping the high words loses 2^32 per tile.
         let low_only: Vec<u32> = words.iter().enumerate().map(|(i, &w)| if i % 2 == 1 { 0 } else { w }).collect();
         assert_ne!(sum_counters(&low_only).shadow, c.shadow);

@@ -13,12 +13,13 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 use super::context::{GpuContext, GpuError};
-use super::pack::{Packed, pack, padded_row_bytes};
+use super::pack::{Packed, pack_with_bailout, padded_row_bytes};
 use super::pipeline::{Pipeline, PipelineCache, binding};
 use super::readback::{sum_counters, sum_timestamps, unpad_film};
 use super::shader;
 use super::tiles::{COUNTER_STRIDE, Tile, TilePlan, check_limits};
 use super::tuning::Tuning;
+use crate::bailout::Bailout;
 use crate::film::Film;
 use crate::scene::{Features, Scene};
 use crate::stats::RayCounts;
@@ -121,8 +122,21 @@ impl Renderer {
         kernel: Kernel,
         progress: &mut dyn FnMut(u32, u32),
     ) -> Result<GpuRender, GpuError> {
+        self.render_with_bailout(scene, kernel, &Bailout::of(scene), progress)
+    }
+
+    /// `render_with` under the bail-out rule `bailout` instead of the scene's own (tests run a
+    /// deliberately wrong rule as a negative control).
+    #[doc(hidden)]
+    pub fn render_with_bailout(
+        &self,
+        scene: &Scene,
+        kernel: Kernel,
+        bailout: &Bailout,
+        progress: &mut dyn FnMut(u32, u32),
+    ) -> Result<GpuRender, GpuError> {
         let start = Instant::now();
-        let packed = pack(scene);
+        let packed = pack_with_bailout(scene, bailout);
         let constants = self.constants(scene, &packed, kernel);
         let plan = self.tile_plan(scene);
         self.check_limits(&packed, &plan)?;
@@ -307,6 +321,7 @@ struct FrameBuffers {
     lights: wgpu::Buffer,
     bvh: wgpu::Buffer,
     small: wgpu::Buffer,
+    bailout: wgpu::Buffer,
     film: wgpu::Buffer,
     row_bytes: u64,
     counters: wgpu::Buffer,
@@ -339,6 +354,7 @@ impl FrameBuffers {
             lights: storage("lights", bytemuck::cast_slice(&packed.lights)),
             bvh: storage("bvh", bytemuck::cast_slice(&packed.bvh)),
             small: init("small scene", bytemuck::bytes_of(packed.small.as_ref()), wgpu::BufferUsages::UNIFORM),
+            bailout: init("bail-out bounds", bytemuck::cast_slice(&packed.bailout_table), wgpu::BufferUsages::UNIFORM),
             film: empty("film", row_bytes * plan.height as u64, out),
             row_bytes,
             // Buffers start zeroed (wgpu guarantees it), so the counters need no clear.
@@ -380,6 +396,7 @@ impl FrameBuffers {
                 whole(binding::COUNTERS, &self.counters),
                 whole(binding::BVH, &self.bvh),
                 whole(binding::SMALL_SCENE, &self.small),
+                whole(binding::BAILOUT, &self.bailout),
             ],
         })
     }

@@ -137,6 +137,7 @@ pub fn constants(
         ("HAS_SPECULAR", b(f.specular)),
         ("HAS_REFLECTION", b(f.reflection)),
         ("HAS_EMISSION", b(f.emission)),
+        ("HAS_BAILOUT", b(f.bailout)),
         ("ONE_SAMPLE", b(f.samples == 1)),
     ]);
     for (name, n) in COUNT_NAMES.into_iter().zip(counts) {

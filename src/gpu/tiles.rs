@@ -77,9 +77,9 @@ impl TilePlan {
     }
 }
 
-/// u32 words per tile in the counters buffer (`COUNTER_STRIDE` in shaders/pack.wgsl): five
-/// 64-bit counters, low word first.
-pub const COUNTER_STRIDE: u64 = 10;
+/// u32 words per tile in the counters buffer (`COUNTER_STRIDE` in shaders/pack.wgsl): seven
+/// 64-bit counters, low word first, then the deepest bounce (a maximum, one word) and a pad.
+pub const COUNTER_STRIDE: u64 = 16;
 
 /// Checks that the render fits the adapter's limits, naming the first one it exceeds.
 pub fn check_limits(adapter: &str, limits: &wgpu::Limits, packed: &Packed, plan: &TilePlan) -> Result<(), GpuError> {

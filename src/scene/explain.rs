@@ -29,6 +29,7 @@ fn constant_of(name: &str) -> Option<&'static str> {
         "specular" => "HAS_SPECULAR",
         "reflection" => "HAS_REFLECTION",
         "emission" => "HAS_EMISSION",
+        "bail-out" => "HAS_BAILOUT",
         // Off means one sample: ONE_SAMPLE on.
         "antialiasing" => "ONE_SAMPLE",
         _ => return None,
@@ -169,8 +170,9 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
         f.reflection,
         if f.reflection {
             let what = named("material", &reflective);
+            let auto = if scene.render.depth_auto { " (auto, with the bail-out)" } else { "" };
             format!(
-                "to depth {}: {what} {}{idle_note}",
+                "to depth {}{auto}: {what} {}{idle_note}",
                 scene.render.max_depth,
                 agree(&reflective, "reflects", "reflect")
             )
@@ -196,6 +198,26 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
         },
     );
     let r = &scene.render;
+    let auto = if r.depth_auto { " (max_depth = \"auto\")" } else { "" };
+    push(
+        "bail-out",
+        f.bailout,
+        if f.bailout {
+            let b = crate::bailout::Bailout::of(scene);
+            let stop = match b.latest_stop(scene) {
+                Some(d) => format!("every path stops by bounce {d} at the latest"),
+                None => format!(
+                    "a path can still reach depth {}: some material in use reflects too much (kr cr near 1) for the rule to stop it",
+                    r.max_depth
+                ),
+            };
+            format!("a path stops where its remaining bounces could add less than {} radiance{auto}; {stop}", r.bailout)
+        } else if r.bailout > 0.0 {
+            format!("render.bailout = {}, but no path reflects", r.bailout)
+        } else {
+            "render.bailout = 0: every path reflects until max_depth (the exact render)".into()
+        },
+    );
     push(
         "antialiasing",
         r.samples > 1,
@@ -283,5 +305,26 @@ mod tests {
         assert_eq!(effect(&e, "reflection").reason, "to depth 4: material 1 reflects");
         s.render.max_depth = 0;
         assert!(effect(&explain(&s), "reflection").reason.starts_with("max_depth = 0"));
+    }
+
+    #[test]
+    fn the_bail_out_says_where_paths_stop_or_that_they_may_not() {
+        let mut s = base();
+        s.render.max_depth = 100;
+        s.render.bailout = 0.01;
+        s.materials.push(Material { kr: 0.5, cr: DVec3::ONE, ..Material::unlit(MaterialKind::Reflective) });
+        assert_eq!(effect(&explain(&s), "bail-out").reason, "render.bailout = 0.01, but no path reflects");
+        s.spheres[0].material = 1;
+        s.ambient = DVec3::ONE;
+        s.materials[1].ka = 1.0;
+        s.materials[1].cd = DVec3::ONE;
+        let e = explain(&s);
+        let b = effect(&e, "bail-out");
+        assert!(b.on);
+        // One hit returns at most 1 (ambient), a ray at most 2, so at the hit at depth d the
+        // reflected ray adds at most 0.5^(d + 1) * 2, below 0.01 from d = 7: no ray is deeper.
+        assert!(b.reason.ends_with("every path stops by bounce 7 at the latest"), "{}", b.reason);
+        s.materials[1].kr = 1.0;
+        assert!(effect(&explain(&s), "bail-out").reason.contains("can still reach depth 100"));
     }
 }

@@ -17,6 +17,8 @@ pub struct Features {
     /// Some material in use reflects (`kr > 0`, non-black `cr`) and `max_depth > 0`.
     pub reflection: bool,
     pub emission: bool,
+    /// The certified bail-out can stop a path: `render.bailout > 0` and reflection is on.
+    pub bailout: bool,
     pub directional_lights: bool,
     pub point_lights: bool,
     /// The reflection depth that can change the image: 0 without reflective materials.
@@ -54,6 +56,7 @@ impl Features {
             specular: in_use().any(|m| m.kind != MaterialKind::Emissive && m.ks > 0.0),
             reflection,
             emission: in_use().any(|m| m.kind == MaterialKind::Emissive),
+            bailout: reflection && scene.render.bailout > 0.0,
             directional_lights: scene.lights.iter().any(|l| matches!(l.kind, LightKind::Directional { .. })),
             point_lights: scene.lights.iter().any(|l| matches!(l.kind, LightKind::Point { .. })),
             effective_depth: if reflection { scene.render.max_depth } else { 0 },
@@ -75,6 +78,7 @@ impl Features {
             (self.specular, "specular"),
             (self.reflection, "reflection"),
             (self.emission, "emission"),
+            (self.bailout, "bail-out"),
             (self.samples > 1, "antialiasing"),
         ] {
             if on {
@@ -129,7 +133,7 @@ mod tests {
         type Change = fn(&mut Scene);
         let with_flat_triangle: Change = |s| s.triangles.push(triangle(None));
         let with_light: Change = |s| s.lights.push(point_light(false));
-        let cases: [(&str, Change, Change); 10] = [
+        let cases: [(&str, Change, Change); 11] = [
             (
                 "spheres",
                 |_| {},
@@ -169,6 +173,15 @@ mod tests {
                 |s| s.materials[0] = Material { emission: DVec3::ONE, ..Material::unlit(MaterialKind::Emissive) },
             ),
             ("antialiasing", |_| {}, |s| s.render.samples = 4),
+            (
+                "bail-out",
+                |s| {
+                    s.render.max_depth = 3;
+                    s.materials[0] =
+                        Material { kind: MaterialKind::Reflective, kr: 0.5, cr: DVec3::ONE, ..s.materials[0] };
+                },
+                |s| s.render.bailout = 0.01,
+            ),
         ];
         for (effect, prepare, turn_on) in cases {
             let mut off = base();
@@ -206,6 +219,19 @@ mod tests {
         s.render.max_depth = 4;
         s.materials[1].cr = DVec3::ZERO;
         assert!(!Features::of(&s).reflection, "cr = 0");
+    }
+
+    #[test]
+    fn bail_out_needs_a_threshold_and_a_path_that_reflects() {
+        let mut s = base();
+        s.render.bailout = 0.01;
+        assert!(!Features::of(&s).bailout, "nothing reflects, so no path can be stopped");
+        s.materials[0] = Material { kind: MaterialKind::Reflective, kr: 0.5, cr: DVec3::ONE, ..s.materials[0] };
+        assert!(!Features::of(&s).bailout, "max_depth = 0");
+        s.render.max_depth = 2;
+        assert!(Features::of(&s).bailout);
+        s.render.bailout = 0.0;
+        assert!(!Features::of(&s).bailout, "a threshold of 0 is the exact render");
     }
 
     #[test]

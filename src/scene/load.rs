@@ -22,6 +22,9 @@ pub const MAX_IMAGE_SIDE: i64 = 16384;
 /// (`check_samples`). 4096 is 64^2.
 pub const MAX_SAMPLES: i64 = 4096;
 pub const MAX_DEPTH: i64 = 1000;
+/// The bail-out `max_depth = "auto"` uses unless the scene gives one: one step of an 8-bit
+/// display for radiance in 0..1.
+pub const AUTO_BAILOUT: f64 = 1.0 / 255.0;
 pub const MAX_SIERPINSKI_LEVEL: i64 = 7;
 
 /// `Ok` if `samples` lies in 1..=`MAX_SAMPLES` and fills its sampling grid; else a message that
@@ -197,6 +200,8 @@ impl Validator<'_> {
             samples: 1,
             sampler: SamplerKind::MultiJittered,
             max_depth: 5,
+            depth_auto: false,
+            bailout: 0.0,
             background: DVec3::ZERO,
             tonemap: Tonemap::MaxToOne,
             gamma: Gamma::Power(1.0),
@@ -215,8 +220,28 @@ impl Validator<'_> {
             check_samples(n as u32).map_err(|msg| self.err(span, "render.samples", msg))?;
             s.samples = n as u32;
         }
-        if let Some(d) = self.int(&r.max_depth, "render.max_depth", 0, MAX_DEPTH)? {
-            s.max_depth = d as u32;
+        if let Some(d) = &r.max_depth {
+            match d.get_ref() {
+                toml::Value::Integer(x) if (0..=MAX_DEPTH).contains(x) => s.max_depth = *x as u32,
+                toml::Value::String(x) if x == "auto" => {
+                    s.max_depth = MAX_DEPTH as u32;
+                    s.depth_auto = true;
+                    s.bailout = AUTO_BAILOUT;
+                }
+                _ => {
+                    let msg = format!("must be an integer in 0..={MAX_DEPTH} or \"auto\"");
+                    return Err(self.err(d.span(), "render.max_depth", msg));
+                }
+            }
+        }
+        if let Some(b) = self.nonneg(&r.bailout, "render.bailout")? {
+            if s.depth_auto && b == 0.0 {
+                let span = field_span(&r.bailout, &raw.span());
+                let msg =
+                    "must be above 0 with max_depth = \"auto\", which would otherwise trace every path to depth 1000";
+                return Err(self.err(span, "render.bailout", msg));
+            }
+            s.bailout = b;
         }
         if let Some(k) = &r.sampler {
             s.sampler = match k.get_ref().as_str() {

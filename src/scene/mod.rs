@@ -13,7 +13,7 @@ mod types;
 
 pub use error::SceneError;
 pub use features::Features;
-pub use load::{MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SAMPLES, check_samples, load_file, load_str};
+pub use load::{AUTO_BAILOUT, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SAMPLES, check_samples, load_file, load_str};
 pub use types::*;
 
 impl Scene {

@@ -35,7 +35,9 @@ pub struct RawRender {
     pub height: S<i64>,
     pub samples: S<i64>,
     pub sampler: S<String>,
-    pub max_depth: S<i64>,
+    /// An integer, or the string "auto".
+    pub max_depth: S<toml::Value>,
+    pub bailout: S<f64>,
     pub background: S<Vec<f64>>,
     pub tonemap: S<String>,
     /// A number (power law) or the string "srgb".

@@ -71,6 +71,12 @@ pub struct RenderSettings {
     pub sampler: SamplerKind,
     /// Reflection depth: `trace` at depth > max_depth returns black.
     pub max_depth: u32,
+    /// `max_depth = "auto"`: the depth is `MAX_DEPTH` and the bail-out decides where each path
+    /// stops (`crate::bailout`).
+    pub depth_auto: bool,
+    /// Certified bail-out threshold in linear radiance (`crate::bailout`): a path stops where the
+    /// most its remaining bounces could add is below it. 0: off, the exact render.
+    pub bailout: f64,
     pub background: Rgb,
     pub tonemap: Tonemap,
     pub gamma: Gamma,

@@ -169,6 +169,8 @@ pub fn scene(width: u32, height: u32, camera: Camera) -> Scene {
             samples: 1,
             sampler: SamplerKind::Regular,
             max_depth: 0,
+            depth_auto: false,
+            bailout: 0.0,
             background: DVec3::ZERO,
             tonemap: Tonemap::MaxToOne,
             gamma: Gamma::Power(1.0),

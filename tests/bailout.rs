@@ -1,0 +1,159 @@
+//! The certified bail-out (src/bailout.rs): with `render.bailout = EPS`, every pixel is within
+//! EPS of the exact render at the same depth, on both back ends; the bound is close to what the
+//! rule skips where mirrors face each other; and a rule without the geometric series breaks it.
+//!
+//! "Within EPS" allows the f32 film's own rounding on top: the skipped terms, added in f32, move a
+//! pixel by their sum and an ulp or so of its value (src/bailout.rs, "Rounding"), so the bound
+//! checked is EPS plus 4 ulps of the largest radiance in the image. The check is one-sided: the
+//! certified render can only lack radiance, never add any.
+
+mod common;
+
+use std::path::Path;
+
+use common::{Backend, backends, parallel_mirrors, reflective};
+use glam::DVec3;
+use whitted::bailout::Bailout;
+use whitted::compare::{Tolerance, compare};
+use whitted::film::Film;
+use whitted::scene::{self, Scene, Tonemap};
+use whitted::stats::RayCounts;
+
+const EPS: f64 = 1.0 / 255.0;
+
+fn render_with(backend: Backend, s: &Scene, bailout: &Bailout) -> (Film, RayCounts) {
+    let (film, counts) = match backend {
+        Backend::Cpu => whitted::cpu::render_with_bailout(s, bailout),
+        Backend::Gpu => {
+            let gpu = common::gpu().expect("GPU backend without a renderer");
+            let r = gpu.render_with_bailout(s, whitted::gpu::Kernel::Specialised, bailout, &mut |_, _| {}).unwrap();
+            (r.film, r.counts)
+        }
+    };
+    assert_eq!(counts.nonfinite, 0);
+    (film, counts)
+}
+
+/// How far below `exact` the certified film lies: `Ok(max)` when every pixel of `certified` is
+/// within [exact - eps - slack, exact + slack], where slack is 4 ulps of the image's largest
+/// radiance; else the first pixel outside. One comparator call: the expected film is `exact`
+/// lowered by half the interval, the tolerance is half its width.
+fn below_by(exact: &Film, certified: &Film, eps: f64) -> Result<f64, String> {
+    let top = exact.pixels.iter().flatten().fold(0f32, |a, &b| a.max(b.abs()));
+    let slack = 4.0 * (top.next_up() - top) as f64;
+    let mid = Film {
+        pixels: exact.pixels.iter().map(|p| p.map(|c| (c as f64 - eps / 2.0) as f32)).collect(),
+        ..exact.clone()
+    };
+    // The lowered film's own f32 rounding (half an ulp of its values) is within the slack.
+    let half = Tolerance { linear: Some(eps / 2.0 + slack), ..Default::default() };
+    compare(&mid, certified, None, Tonemap::Clamp, &half).require_all_within()?;
+    let max = exact.pixels.iter().zip(&certified.pixels).flat_map(|(e, c)| (0..3).map(move |k| (e[k] - c[k]) as f64));
+    Ok(max.fold(0.0, f64::max))
+}
+
+/// Two facing kr = 0.9 mirrors whose local term is 0.25 (ambient only, black background): every
+/// ray bounces forever, so a path that stops at throughput T skips exactly T * 0.25 * (1 + 0.9 +
+/// ...), which is the bound itself: the rule's margin is only its SLACK and what the last
+/// bounce's throughput fell below EPS by.
+fn mirrors(depth: u32) -> Scene {
+    let mut s = parallel_mirrors(32, 0.25, DVec3::ONE, DVec3::ONE, 0.9, depth);
+    s.render.background = DVec3::ZERO;
+    s
+}
+
+#[test]
+fn facing_mirrors_stop_where_the_bound_says_and_lose_just_under_eps() {
+    for b in backends() {
+        let exact = mirrors(1000);
+        let mut certified = exact.clone();
+        certified.render.bailout = EPS;
+        let rule = Bailout::of(&certified);
+        let (e, ec) = render_with(b, &exact, &Bailout::of(&exact));
+        let (c, cc) = render_with(b, &certified, &rule);
+        let below = below_by(&e, &c, EPS).unwrap_or_else(|m| panic!("{}: {m}", b.name()));
+        eprintln!("{}: exact {ec:?}\n  certified {cc:?}\n  max below exact {below:.3e} (EPS {EPS:.3e})", b.name());
+        let pixels = (exact.render.width * exact.render.height) as u64;
+        // Every path stops, each by the bounce the bound predicts for a kr = 0.9 path.
+        assert_eq!(cc.bailouts, pixels, "{}", b.name());
+        assert_eq!(Some(cc.deepest as u32), rule.latest_stop(&certified), "{}", b.name());
+        assert_eq!(ec.deepest, 1000);
+        assert!(cc.reflected * 10 < ec.reflected, "{}: {cc:?} vs {ec:?}", b.name());
+        // The bound is tight here: each path lost more than 90% of EPS.
+        assert!(below > 0.9 * EPS, "{}: lost only {below:e}", b.name());
+    }
+}
+
+#[test]
+fn without_the_geometric_series_the_rule_breaks_its_bound() {
+    for b in backends() {
+        let exact = mirrors(1000);
+        let mut certified = exact.clone();
+        certified.render.bailout = EPS;
+        let (e, _) = render_with(b, &exact, &Bailout::of(&exact));
+        // The right rule passes (the test above), the one-hit rule stops ~20 bounces early.
+        let (wrong, counts) = render_with(b, &certified, &Bailout::without_series(&certified));
+        let result = below_by(&e, &wrong, EPS);
+        assert!(result.is_err(), "{}: the one-hit rule stayed within EPS ({result:?}, {counts:?})", b.name());
+    }
+}
+
+/// Every scene in scenes/, small, at its own depth with EPS = 1/255 and at depth 40 with the
+/// coarser EPS = 1/32 (where the rule fires on more of them): within EPS of the exact render on
+/// both back ends. At the book's depths the rule seldom fires (docs/design.md says why); the test
+/// prints how often it did and how close to EPS each scene came.
+#[test]
+fn every_scene_stays_within_eps_of_its_exact_render() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut fired = 0;
+    for path in scene::scene_files(&dir).unwrap() {
+        let name = path.file_stem().unwrap().to_string_lossy().to_string();
+        for (depth, eps) in [(None, EPS), (Some(40), 1.0 / 32.0)] {
+            let mut exact = scene::load_file(&path).unwrap();
+            let aspect = exact.render.width as f64 / exact.render.height as f64;
+            exact.resize(((48.0 * aspect).round() as u32).max(1), 48);
+            if let Some(d) = depth {
+                exact.render.max_depth = d;
+            }
+            let mut certified = exact.clone();
+            certified.render.bailout = eps;
+            for b in backends() {
+                let (e, _) = render_with(b, &exact, &Bailout::of(&exact));
+                let (c, counts) = render_with(b, &certified, &Bailout::of(&certified));
+                let depth = exact.render.max_depth;
+                let below = below_by(&e, &c, eps)
+                    .unwrap_or_else(|m| panic!("{name} depth {depth} eps {eps}, {}: {m}", b.name()));
+                eprintln!(
+                    "{name:<20} depth {depth:>3} eps {eps:.4} {}: {:>5} bail-outs, max below exact {below:.2e} ({:.0}% of eps)",
+                    b.name(),
+                    counts.bailouts,
+                    100.0 * below / eps
+                );
+                fired += (counts.bailouts > 0) as u32;
+            }
+        }
+    }
+    assert!(fired > 0, "the rule never fired, so nothing was tested");
+}
+
+/// A scene without reflection is untouched by any threshold, and the specialised kernel leaves
+/// the rule out entirely.
+#[test]
+fn a_scene_that_does_not_reflect_renders_the_same_at_any_threshold() {
+    let mut s = mirrors(1000);
+    s.materials[0].kr = 0.0;
+    let mut certified = s.clone();
+    certified.render.bailout = 0.5;
+    for b in backends() {
+        let (e, ec) = common::render(b, &s);
+        let (c, cc) = common::render(b, &certified);
+        assert_eq!(e, c, "{}", b.name());
+        assert_eq!((ec, cc.bailouts), (cc, 0), "{}", b.name());
+    }
+    // Negative control: with reflection the same threshold changes the image.
+    let mut reflecting = certified.clone();
+    reflecting.materials[0] = reflective(common::matte(0.25, 0.0, DVec3::ONE), 0.9, DVec3::ONE);
+    let mut exact = reflecting.clone();
+    exact.render.bailout = 0.0;
+    assert_ne!(common::render(Backend::Cpu, &reflecting).0, common::render(Backend::Cpu, &exact).0);
+}
