@@ -17,7 +17,7 @@ export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 valgrind --tool=callgrind --callgrind-out-file="$tmp/cg.out" \
-    ./target/release/whitted render "$scene" -o "$tmp/image.exr" --backend gpu "$@" 2>"$tmp/log" >/dev/null ||
+    "${CARGO_TARGET_DIR:-target}"/release/whitted render "$scene" -o "$tmp/image.exr" --backend gpu "$@" 2>"$tmp/log" >/dev/null ||
     { cat "$tmp/log" >&2; exit 1; }
 callgrind_annotate "$tmp/cg.out" 2>/dev/null |
     awk '/\?\?\?:0x[0-9a-f]+ \[\?\?\?\]/ { gsub(",", "", $1); n += $1 }
