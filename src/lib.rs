@@ -1,6 +1,7 @@
 //! whitted: a Whitted ray tracer with one WGSL compute kernel (`gpu`) and an independent f64
 //! CPU reference (`cpu`) that render the same `scene::Scene` into the same linear `film::Film`.
 
+pub mod accuracy;
 pub mod bench;
 pub mod camera;
 pub mod compare;

@@ -1,0 +1,7 @@
+//! The library side of `whitted accuracy`: what a configuration's image misses against a
+//! converged reference (`metrics`). Nothing here renders or times anything; the command feeds it
+//! films and timings.
+
+pub mod metrics;
+
+pub use metrics::{FlipMap, ImageError, Metric, MetricsError, image_error, image_error_with_map};
