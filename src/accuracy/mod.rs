@@ -1,7 +1,9 @@
 //! The library side of `whitted accuracy`: what a configuration's image misses against a
-//! converged reference (`metrics`). Nothing here renders or times anything; the command feeds it
-//! films and timings.
+//! converged reference (`metrics`), and the table of every configuration measured (`csv`).
+//! Nothing here renders or times anything; the command feeds it films and timings.
 
+pub mod csv;
 pub mod metrics;
 
+pub use csv::{Knob, Precision, Row};
 pub use metrics::{FlipMap, ImageError, Metric, MetricsError, image_error, image_error_with_map};
