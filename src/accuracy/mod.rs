@@ -1,9 +1,12 @@
 //! The library side of `whitted accuracy`: what a configuration's image misses against a
-//! converged reference (`metrics`), and the table of every configuration measured (`csv`).
-//! Nothing here renders or times anything; the command feeds it films and timings.
+//! converged reference (`metrics`), the table of every configuration measured (`csv`), and which
+//! of them are worth their time (`pareto`). Nothing here renders or times anything; the command
+//! feeds it films and timings.
 
 pub mod csv;
 pub mod metrics;
+pub mod pareto;
 
 pub use csv::{Knob, Precision, Row};
 pub use metrics::{FlipMap, ImageError, Metric, MetricsError, image_error, image_error_with_map};
+pub use pareto::{Recommendation, pareto_front, recommend};
