@@ -149,8 +149,9 @@ pub fn image_error_with_map(
     let frac_over_1_255 = over as f64 / reference.pixels.len() as f64;
 
     let map = flip_map(reference, test, settings);
-    // In f64: FLIP's own pool sums in f32, which for a 128x128 map of values near 1e-3 keeps
-    // only about four digits of the mean.
+    // Summed in f64 rather than through FLIP's pool, whose running sum is an f32: over the
+    // 16384 values of a 128x128 map that can be off by up to n * 2^-24, about 1e-3 of the
+    // mean, enough to blur two configurations a sweep is trying to tell apart.
     let flip_mean = map.values.iter().map(|&v| f64::from(v)).sum::<f64>() / map.values.len() as f64;
     Ok((ImageError { rmse, max_abs, flip_mean, frac_over_1_255 }, map))
 }

@@ -9,6 +9,8 @@
 //! Errors span decades (an RMSE of 1e-1 at depth 0 and 1e-6 at full depth), so the error axis is
 //! logarithmic; a zero error, which a logarithm cannot place, is drawn on the axis' bottom edge.
 //! Times and sample counts are logarithmic too, since the sweep doubles or quadruples them.
+//! A point no axis can place (an infinite error, a NaN or zero time) is left out, and a plot
+//! left with none is an error rather than an empty frame.
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
