@@ -89,6 +89,19 @@ impl Bailout {
     }
 }
 
+/// Whether the rule can stop any path of `scene` at all. Not when every mirror in use reflects
+/// fully (`kr cr >= 1` in every channel, as the book's four orbs do) and a single hit can
+/// return `bailout` or more: a path's throughput then never falls below 1, the bound never below
+/// `R(0)`, and the kernel can leave the rule out (`Features::bailout`).
+pub fn may_stop_a_path(scene: &Scene) -> bool {
+    let eps = scene.render.bailout;
+    if eps <= 0.0 {
+        return false;
+    }
+    let lossless = in_use(scene).filter(|m| m.is_reflective()).all(|m| (m.kr * m.cr).min_element() >= 1.0);
+    !(lossless && remaining_bounds(scene)[0].max_element() >= eps)
+}
+
 /// The materials that some object uses.
 fn in_use(scene: &Scene) -> impl Iterator<Item = &crate::scene::Material> {
     let mut used = vec![false; scene.materials.len()];
@@ -196,12 +209,20 @@ mod tests {
         let tail = |d: u32| 0.9f64.powi(d as i32 + 1) * 2.5 * (1.0 + SLACK);
         assert!(tail(d) < s.render.bailout && tail(d - 1) >= s.render.bailout * 0.999, "stopped at {d}");
         // Off at eps = 0, and for a lossless mirror.
+        assert!(may_stop_a_path(&s));
         s.render.bailout = 0.0;
         assert_eq!(Bailout::of(&s).latest_stop(&s), None);
         assert!(!Bailout::of(&s).stops(DVec3::splat(1e-30), 0));
+        assert!(!may_stop_a_path(&s));
         let mut lossless = mirrors(0.25, 1.0, 1000);
         lossless.render.bailout = 1.0 / 255.0;
         assert_eq!(Bailout::of(&lossless).latest_stop(&lossless), None);
+        assert!(!may_stop_a_path(&lossless), "kr = 1 keeps every throughput at 1");
+        // ... unless one hit returns less than the threshold: then the last bounce, whose ray
+        // returns at most 0.25 (one hit, no reflection left), is stopped.
+        lossless.render.bailout = 0.3;
+        assert!(may_stop_a_path(&lossless));
+        assert_eq!(Bailout::of(&lossless).latest_stop(&lossless), Some(999));
     }
 
     #[test]

@@ -224,6 +224,8 @@ mod tests {
             samples: 1,
             sampler: SamplerKind::Regular,
             max_depth: 1,
+            depth_auto: false,
+            bailout: 0.0,
             background: glam::DVec3::ZERO,
             tonemap,
             gamma: Gamma::Power(1.0),

@@ -212,6 +212,11 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
                 ),
             };
             format!("a path stops where its remaining bounces could add less than {} radiance{auto}; {stop}", r.bailout)
+        } else if r.bailout > 0.0 && f.reflection {
+            format!(
+                "render.bailout = {}, but every mirror in use reflects fully (kr cr = 1), so no path's throughput falls",
+                r.bailout
+            )
         } else if r.bailout > 0.0 {
             format!("render.bailout = {}, but no path reflects", r.bailout)
         } else {
@@ -324,7 +329,10 @@ mod tests {
         // One hit returns at most 1 (ambient), a ray at most 2, so at the hit at depth d the
         // reflected ray adds at most 0.5^(d + 1) * 2, below 0.01 from d = 7: no ray is deeper.
         assert!(b.reason.ends_with("every path stops by bounce 7 at the latest"), "{}", b.reason);
-        s.materials[1].kr = 1.0;
+        s.materials[1].kr = 0.999;
         assert!(effect(&explain(&s), "bail-out").reason.contains("can still reach depth 100"));
+        s.materials[1].kr = 1.0;
+        let b = effect(&explain(&s), "bail-out").clone();
+        assert!(!b.on && b.reason.contains("reflects fully"), "{}", b.reason);
     }
 }

@@ -17,7 +17,8 @@ pub struct Features {
     /// Some material in use reflects (`kr > 0`, non-black `cr`) and `max_depth > 0`.
     pub reflection: bool,
     pub emission: bool,
-    /// The certified bail-out can stop a path: `render.bailout > 0` and reflection is on.
+    /// The certified bail-out can stop a path: `render.bailout > 0`, reflection is on, and some
+    /// path's throughput can fall (`bailout::may_stop_a_path`).
     pub bailout: bool,
     pub directional_lights: bool,
     pub point_lights: bool,
@@ -56,7 +57,7 @@ impl Features {
             specular: in_use().any(|m| m.kind != MaterialKind::Emissive && m.ks > 0.0),
             reflection,
             emission: in_use().any(|m| m.kind == MaterialKind::Emissive),
-            bailout: reflection && scene.render.bailout > 0.0,
+            bailout: reflection && crate::bailout::may_stop_a_path(scene),
             directional_lights: scene.lights.iter().any(|l| matches!(l.kind, LightKind::Directional { .. })),
             point_lights: scene.lights.iter().any(|l| matches!(l.kind, LightKind::Point { .. })),
             effective_depth: if reflection { scene.render.max_depth } else { 0 },
@@ -232,6 +233,10 @@ mod tests {
         assert!(Features::of(&s).bailout);
         s.render.bailout = 0.0;
         assert!(!Features::of(&s).bailout, "a threshold of 0 is the exact render");
+        s.render.bailout = 0.01;
+        s.materials[0].kr = 1.0;
+        s.lights.push(point_light(false));
+        assert!(!Features::of(&s).bailout, "a lossless mirror never loses throughput");
     }
 
     #[test]
