@@ -581,3 +581,26 @@ material = "m"
     let w = &s.warnings[0];
     assert!(w.starts_with("degenerate.toml:7:1: objects[0]: dropped 1 of its 1 triangle"), "{w}");
 }
+
+/// `LoadOptions::segments` re-tessellates every disk and cylinder (and only those), and the
+/// scene counts its curved shapes.
+#[test]
+fn the_segments_option_re_tessellates_curved_shapes() {
+    let text = format!(
+        "{CAMERA}[materials.m]\ntype = \"matte\"\n\
+         [[objects]]\ntype = \"disk\"\ncenter = [0, 0, 0]\nnormal = [0, 1, 0]\nradius = 1\nsegments = 12\nmaterial = \"m\"\n\
+         [[objects]]\ntype = \"box\"\nmin = [0, 0, 0]\nmax = [1, 1, 1]\nmaterial = \"m\"\n"
+    );
+    let own = load(&text).unwrap();
+    assert_eq!((own.triangles.len(), own.curved_shapes), (12 + 12, 1));
+    let fine =
+        whitted::scene::load_str_with(&text, Path::new("t.toml"), &whitted::scene::LoadOptions { segments: Some(40) })
+            .unwrap();
+    assert_eq!((fine.triangles.len(), fine.curved_shapes), (40 + 12, 1));
+    // The scene's own value is still checked.
+    let bad = text.replace("segments = 12", "segments = 2");
+    assert!(
+        whitted::scene::load_str_with(&bad, Path::new("t.toml"), &whitted::scene::LoadOptions { segments: Some(40) })
+            .is_err()
+    );
+}

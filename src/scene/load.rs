@@ -60,13 +60,29 @@ fn fills_grid(samples: u32) -> bool {
     m * n == samples
 }
 
+/// Changes a scene the loader makes as it loads: what a study of one setting varies.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Tessellate every disk and cylinder with this many segments instead of its own `segments`
+    /// (which is still checked). `whitted accuracy` varies it.
+    pub segments: Option<u32>,
+}
+
 pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
+    load_file_with(path, &LoadOptions::default())
+}
+
+pub fn load_file_with(path: &Path, options: &LoadOptions) -> Result<Scene, SceneError> {
     let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.to_path_buf(), source })?;
-    load_str(&text, path)
+    load_str_with(&text, path, options)
 }
 
 /// Parses scene text; `path` is used only to name the source in errors.
 pub fn load_str(text: &str, path: &Path) -> Result<Scene, SceneError> {
+    load_str_with(text, path, &LoadOptions::default())
+}
+
+pub fn load_str_with(text: &str, path: &Path, options: &LoadOptions) -> Result<Scene, SceneError> {
     let src = SourceMap { path, text };
     let toml_error = |e: toml::de::Error| {
         let span = e.span().unwrap_or(0..0);
@@ -75,7 +91,7 @@ pub fn load_str(text: &str, path: &Path) -> Result<Scene, SceneError> {
     let doc = DeTable::parse(text).map_err(toml_error)?;
     let written = WrittenKeys::of(doc.get_ref());
     let raw = RawScene::deserialize(toml::de::Deserializer::from(doc)).map_err(toml_error)?;
-    Validator { src, written }.scene(raw)
+    Validator { src, written, options: *options }.scene(raw)
 }
 
 /// A key as written in the file, with its span.
@@ -112,6 +128,7 @@ impl WrittenKeys {
 struct Validator<'a> {
     src: SourceMap<'a>,
     written: WrittenKeys,
+    options: LoadOptions,
 }
 
 type R<T> = Result<T, SceneError>;
@@ -184,6 +201,7 @@ impl Validator<'_> {
             spheres: Vec::new(),
             planes: Vec::new(),
             triangles: Vec::new(),
+            curved_shapes: 0,
             warnings: Vec::new(),
         };
         for (i, o) in raw.objects.iter().enumerate() {
@@ -486,6 +504,10 @@ impl Validator<'_> {
         let casts_shadows = o.shadows.as_ref().is_none_or(|s| *s.get_ref());
         let transform = self.transform(&o.transform, &f("transform"))?;
         let segments = self.int(&o.segments, &f("segments"), 3, 4096)?.unwrap_or(96) as u32;
+        let segments = self.options.segments.unwrap_or(segments);
+        if matches!(kind, "disk" | "cylinder") {
+            scene.curved_shapes += 1;
+        }
         let tri = |v: [DVec3; 3], normals| Triangle { v, normals, material, casts_shadows };
         let mut tris = Vec::new();
         match kind {

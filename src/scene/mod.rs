@@ -13,7 +13,10 @@ mod types;
 
 pub use error::SceneError;
 pub use features::Features;
-pub use load::{AUTO_BAILOUT, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SAMPLES, check_samples, load_file, load_str};
+pub use load::{
+    AUTO_BAILOUT, LoadOptions, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SAMPLES, check_samples, load_file, load_file_with,
+    load_str, load_str_with,
+};
 pub use types::*;
 
 impl Scene {

@@ -24,6 +24,9 @@ pub struct Scene {
     pub spheres: Vec<Sphere>,
     pub planes: Vec<Plane>,
     pub triangles: Vec<Triangle>,
+    /// Disks and cylinders among the objects the scene file gave: curved shapes whose
+    /// triangles are an approximation with `segments` (`LoadOptions::segments` changes it).
+    pub curved_shapes: usize,
     /// Things the loader dropped or changed, for the user to read (degenerate input).
     pub warnings: Vec<String>,
 }

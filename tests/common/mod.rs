@@ -183,6 +183,7 @@ pub fn scene(width: u32, height: u32, camera: Camera) -> Scene {
         spheres: Vec::new(),
         planes: Vec::new(),
         triangles: Vec::new(),
+        curved_shapes: 0,
         warnings: Vec::new(),
     }
 }
