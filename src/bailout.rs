@@ -113,12 +113,11 @@ fn in_use(scene: &Scene) -> impl Iterator<Item = &crate::scene::Material> {
     scene.materials.iter().zip(used).filter(|(_, u)| *u).map(|(m, _)| m)
 }
 
-/// `R(k)` for `k = 0..=max_depth`, per channel, with `SLACK` (module docs).
-pub fn remaining_bounds(scene: &Scene) -> Vec<DVec3> {
+/// Per material in use: the most a hit on it returns without reflection (`D_m`, or the emission),
+/// and its reflectance `kr cr` (zero for a material that does not reflect).
+pub fn direct_bounds(scene: &Scene) -> Vec<(DVec3, DVec3)> {
     let light_sum: DVec3 = scene.lights.iter().map(|l| l.radiance).sum();
-    // Per material: its largest return without reflection, and its reflectance (zero for a
-    // material that does not reflect).
-    let terms: Vec<(DVec3, DVec3)> = in_use(scene)
+    in_use(scene)
         .map(|m| match m.kind {
             MaterialKind::Emissive => (m.emission, DVec3::ZERO),
             _ => {
@@ -132,7 +131,12 @@ pub fn remaining_bounds(scene: &Scene) -> Vec<DVec3> {
                 (direct, reflect)
             }
         })
-        .collect();
+        .collect()
+}
+
+/// `R(k)` for `k = 0..=max_depth`, per channel, with `SLACK` (module docs).
+pub fn remaining_bounds(scene: &Scene) -> Vec<DVec3> {
+    let terms = direct_bounds(scene);
     let mut r = Vec::with_capacity(scene.render.max_depth as usize + 1);
     let mut prev = DVec3::ZERO;
     for k in 0..=scene.render.max_depth {

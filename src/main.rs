@@ -1,4 +1,4 @@
-//! The `whitted` command line: render a scene, describe a scene.
+//! The `whitted` command line: render a scene, describe it, time it, measure its accuracy.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -68,6 +68,31 @@ enum Command {
     },
     /// Object, light and material counts, bounds, and the effects a scene uses and why.
     Info { scene: PathBuf },
+    /// What accuracy costs in time: each scene rendered in many configurations (samples, depth,
+    /// sampler, ray offset, tessellation, a samples x depth grid), timed, and compared with a
+    /// converged CPU f64 reference; writes accuracy.csv, plots, a contact sheet and accuracy.md
+    /// per scene.
+    ///
+    /// Example: whitted accuracy scenes/hall_of_mirrors.toml --out accuracy
+    #[command(verbatim_doc_comment)]
+    Accuracy {
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+        /// Image width (default: from the height and the scene's aspect ratio).
+        #[arg(long)]
+        width: Option<u32>,
+        #[arg(long, default_value_t = 128)]
+        height: u32,
+        /// Each scene's report goes to OUT/<scene>/; the references are cached in OUT/cache/.
+        #[arg(long, default_value = "accuracy")]
+        out: PathBuf,
+        /// Timed renders per configuration, after a warm-up; the median is reported.
+        #[arg(long, default_value_t = 5)]
+        reps: usize,
+        /// Also write a summary over every scene to this markdown file.
+        #[arg(long)]
+        summary: Option<PathBuf>,
+    },
     /// GPU ms per frame (median) and rays per second against the CPU reference, as markdown.
     Bench {
         /// Scenes to time (default: every scene in scenes/).
@@ -244,10 +269,73 @@ fn main() -> anyhow::Result<()> {
                 print!("{}", whitted::bench::markdown(&gpu.context().adapter.name, &rows));
             }
         }
+        Command::Accuracy { scenes, width, height, out, reps, summary } => {
+            accuracy(&scenes, width, height, &out, reps, summary.as_deref())?;
+        }
         Command::Info { scene } => {
             let s = load(&scene)?;
             print_info(&scene, &s);
         }
+    }
+    Ok(())
+}
+
+fn accuracy(
+    scenes: &[PathBuf],
+    width: Option<u32>,
+    height: u32,
+    out: &std::path::Path,
+    reps: usize,
+    summary: Option<&std::path::Path>,
+) -> anyhow::Result<()> {
+    use whitted::accuracy::{report, run, sweep::Engine};
+    let side = 1..=scene::MAX_IMAGE_SIDE as u32;
+    if !side.contains(&height) || width.is_some_and(|w| !side.contains(&w)) {
+        bail!("--width/--height: must lie in 1..={}", scene::MAX_IMAGE_SIDE);
+    }
+    let gpu = match Renderer::new() {
+        Ok(r) => Some(r),
+        Err(e) => {
+            eprintln!(
+                "note: {e}
+note: no GPU adapter, so the sweep runs on the CPU reference: its times are the f64 tracer's wall clock"
+            );
+            None
+        }
+    };
+    let engine = match &gpu {
+        Some(r) => Engine::Gpu(r),
+        None => Engine::Cpu,
+    };
+    let mut reports = Vec::new();
+    for path in scenes {
+        let name = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+        let bar = ProgressBar::new(1);
+        bar.set_draw_target(ProgressDrawTarget::stderr());
+        bar.set_style(ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg} ({elapsed})").unwrap());
+        bar.set_prefix(name.clone());
+        let r = run::run_scene(&engine, path, width, height, reps, &out.join("cache"), &mut |done, total, what| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+            bar.set_message(what.to_string());
+        })
+        .with_context(|| format!("measuring {}", path.display()))?;
+        bar.finish_and_clear();
+        let dir = out.join(&name);
+        let f = report::write_scene(&dir, &r).with_context(|| format!("writing the report in {}", dir.display()))?;
+        eprintln!(
+            "{name}: {} configurations in {:.0} s -> {}",
+            r.points.len(),
+            r.seconds,
+            dir.join("accuracy.md").display()
+        );
+        reports.push((r, f, dir));
+    }
+    if let Some(path) = summary {
+        let args: Vec<String> = std::env::args().skip(1).collect();
+        report::write_summary(path, &format!("whitted {}", args.join(" ")), &reports)
+            .with_context(|| format!("writing {}", path.display()))?;
+        eprintln!("summary -> {}", path.display());
     }
     Ok(())
 }

@@ -7,6 +7,11 @@ pub mod csv;
 pub mod metrics;
 pub mod pareto;
 pub mod plot;
+pub mod reference;
+pub mod report;
+pub mod run;
+pub mod sheet;
+pub mod sweep;
 
 pub use csv::{Knob, Precision, Row};
 pub use metrics::{FlipMap, ImageError, Metric, MetricsError, image_error, image_error_with_map};

@@ -25,7 +25,7 @@ use super::pareto::row_front;
 pub const SIZE: (u32, u32) = (640, 400);
 
 const FONT: &[u8] = include_bytes!("../../assets/fonts/Go-Regular.ttf");
-const FAMILY: &str = "sans-serif";
+pub(super) const FAMILY: &str = "sans-serif";
 
 /// Okabe and Ito's palette, which stays distinguishable under the common colour blindnesses.
 const COLOURS: [RGBColor; 7] = [
@@ -287,12 +287,12 @@ fn draw(path: &Path, plot: &'static str, spec: &Spec, groups: &[Group]) -> Resul
         .map_err(|source| PlotError::Write { path: path.to_path_buf(), source })
 }
 
-fn draw_err(e: impl std::fmt::Display) -> PlotError {
+pub(super) fn draw_err(e: impl std::fmt::Display) -> PlotError {
     PlotError::Draw(e.to_string())
 }
 
 /// Registers the embedded font once per process, under the family name the plots ask for.
-fn register_font() -> Result<(), PlotError> {
+pub(super) fn register_font() -> Result<(), PlotError> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| plotters::style::register_font(FAMILY, FontStyle::Normal, FONT).is_ok());
     if ok { Ok(()) } else { Err(PlotError::Font) }

@@ -1,0 +1,303 @@
+//! What `whitted accuracy` writes: per scene `accuracy.csv`, three plots, a contact sheet, a
+//! strip of depths and `accuracy.md`, which embeds them and says what they show; over several
+//! scenes, a summary. Every number in them is one the sweep measured.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use super::csv::{self, CsvError, Knob, Named, Row};
+use super::metrics::{Metric, MetricsError, image_error};
+use super::pareto::{FLIP_TARGET, FRAC_OVER_TARGET, recommend};
+use super::plot::{self, PlotError};
+use super::sheet::{Tile, contact_sheet};
+use super::sweep::Point;
+use crate::scene::{RayOffset, RenderSettings, SamplerKind};
+
+/// One scene's measurements, as the sweep made them.
+pub struct SceneReport {
+    pub name: String,
+    pub adapter: String,
+    pub size: (u32, u32),
+    pub reps: usize,
+    /// How the reference was made (`reference::describe`), and whether it came from the cache.
+    pub reference: String,
+    pub reference_cached: bool,
+    /// How the tessellation sweep's reference was made, for scenes with curved shapes.
+    pub segments_reference: Option<String>,
+    /// The scene's own render settings (tone mapping for the comparisons between depths).
+    pub settings: RenderSettings,
+    pub points: Vec<Point>,
+    pub seconds: f64,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error(transparent)]
+    Csv(#[from] CsvError),
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+    #[error(transparent)]
+    Metrics(#[from] MetricsError),
+    #[error("{}: cannot write: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+fn write_text(path: &Path, text: &str) -> Result<(), ReportError> {
+    std::fs::write(path, text).map_err(|source| ReportError::Write { path: path.into(), source })
+}
+
+/// What the measurements say, in numbers a sentence can carry.
+pub struct Findings {
+    /// The smallest depth from which every deeper one of the depth sweep differs from the
+    /// scene's own depth on at most `FRAC_OVER_TARGET` of the pixels (by more than 1/255
+    /// displayed): past it the image stops changing visibly.
+    pub visible_depth: Option<u32>,
+    /// (time, FLIP mean) with the robust offset and with the book's epsilon.
+    pub offsets: Option<((f64, f64), (f64, f64))>,
+    /// Per sampler, the slope of log RMSE against log samples (-0.5 is Monte Carlo's rate).
+    pub sample_slopes: Vec<(SamplerKind, f64)>,
+    pub cheapest_flip: Option<usize>,
+    pub cheapest_pixels: Option<usize>,
+}
+
+pub fn findings(r: &SceneReport) -> Result<Findings, ReportError> {
+    // The scene's own depth is the base row (the sweep lists a render once).
+    let depth_points: Vec<&Point> =
+        r.points.iter().filter(|p| matches!(p.config.knob, Knob::MaxDepth | Knob::Base)).collect();
+    let mut visible_depth = None;
+    if let Some(deepest) = depth_points.iter().max_by_key(|p| p.config.max_depth) {
+        let mut shallowest = deepest.config.max_depth;
+        let mut by_depth = depth_points.clone();
+        by_depth.sort_by_key(|p| std::cmp::Reverse(p.config.max_depth));
+        for p in by_depth {
+            if image_error(&deepest.film, &p.film, &r.settings)?.frac_over_1_255 > FRAC_OVER_TARGET {
+                break;
+            }
+            shallowest = p.config.max_depth;
+        }
+        visible_depth = Some(shallowest);
+    }
+    let offset = |o: RayOffset| {
+        r.points
+            .iter()
+            .find(|p| matches!(p.config.knob, Knob::RayOffset | Knob::Base) && p.config.ray_offset == o)
+            .map(|p| (p.row.gpu_ms, p.row.error.flip_mean))
+    };
+    let offsets = offset(RayOffset::ErrorBound).zip(offset(RayOffset::BookEpsilon));
+    let base = r.points.first().map(|p| p.config);
+    let mut sample_slopes = Vec::new();
+    for &sampler in <SamplerKind as Named>::ALL {
+        let pts: Vec<(f64, f64)> = r
+            .points
+            .iter()
+            .filter(|p| {
+                let c = p.config;
+                c.sampler == sampler
+                    && c.segments.is_none()
+                    && Some((c.max_depth, c.ray_offset)) == base.map(|b| (b.max_depth, b.ray_offset))
+                    && p.row.error.rmse > 0.0
+            })
+            .map(|p| ((p.config.samples as f64).ln(), p.row.error.rmse.ln()))
+            .collect();
+        if pts.len() >= 2 {
+            sample_slopes.push((sampler, least_squares_slope(&pts)));
+        }
+    }
+    let rows: Vec<Row> = r.points.iter().map(|p| p.row.clone()).collect();
+    let rec = recommend(&rows);
+    Ok(Findings { visible_depth, offsets, sample_slopes, cheapest_flip: rec.flip, cheapest_pixels: rec.pixels })
+}
+
+fn least_squares_slope(pts: &[(f64, f64)]) -> f64 {
+    let n = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    sxy / sxx
+}
+
+/// The depth strip: the scene at depths 0, 1, 2 and its own, each labelled with its FLIP mean
+/// and time, as the book shows the hall of mirrors.
+fn depth_strip(r: &SceneReport, path: &Path) -> Result<(), ReportError> {
+    let own = r.settings.max_depth;
+    let mut picks: Vec<u32> = vec![0, 1, 2, own];
+    picks.retain(|&d| d <= own);
+    picks.dedup();
+    let tiles: Vec<Tile> = picks
+        .iter()
+        .filter_map(|&d| {
+            r.points.iter().find(|p| matches!(p.config.knob, Knob::MaxDepth | Knob::Base) && p.config.max_depth == d)
+        })
+        .map(|p| Tile {
+            label: format!("depth {}: FLIP {:.3}, {:.1} ms", p.config.max_depth, p.row.error.flip_mean, p.row.gpu_ms),
+            image: p.tile.image.clone(),
+            error_map: p.tile.error_map.clone(),
+        })
+        .collect();
+    contact_sheet(&tiles, path)?;
+    Ok(())
+}
+
+fn describe_row(r: &Row) -> String {
+    let mut s = format!("{} spp, {}, depth {}", r.samples, r.sampler.name(), r.max_depth);
+    if r.ray_offset == RayOffset::BookEpsilon {
+        s.push_str(", the book's epsilon");
+    }
+    if let Some(n) = r.segments {
+        s.push_str(&format!(", {n} segments"));
+    }
+    format!(
+        "{s}: {:.2} ms, FLIP {:.4}, {:.3}% of pixels over 1/255",
+        r.gpu_ms,
+        r.error.flip_mean,
+        100.0 * r.error.frac_over_1_255
+    )
+}
+
+/// The findings as sentences (also the summary's per-scene paragraph).
+pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
+    let rows: Vec<&Row> = r.points.iter().map(|p| &p.row).collect();
+    let mut t = String::new();
+    let pick = |i: Option<usize>| i.map_or("none of the configurations".to_string(), |i| describe_row(rows[i]));
+    let _ = writeln!(t, "- Cheapest with a FLIP mean under {FLIP_TARGET}: {}.", pick(f.cheapest_flip));
+    let _ = writeln!(
+        t,
+        "- Cheapest with at most {}% of pixels more than 1/255 off: {}.",
+        100.0 * FRAC_OVER_TARGET,
+        pick(f.cheapest_pixels)
+    );
+    if let Some(d) = f.visible_depth {
+        let _ = writeln!(
+            t,
+            "- Past depth {d} the image stops changing visibly: every deeper render of the depth sweep differs from depth {} on at most {}% of pixels by more than 1/255.",
+            r.settings.max_depth,
+            100.0 * FRAC_OVER_TARGET
+        );
+    }
+    if let Some(((robust_ms, robust_flip), (book_ms, book_flip))) = f.offsets {
+        let _ = writeln!(
+            t,
+            "- Robust ray offsets cost {:.2}x the book's epsilon ({robust_ms:.2} against {book_ms:.2} ms), at a FLIP mean of {robust_flip:.4} against {book_flip:.4}.",
+            robust_ms / book_ms
+        );
+    }
+    for (sampler, slope) in &f.sample_slopes {
+        let _ = writeln!(t, "- {}: RMSE falls as samples^{slope:.2}.", sampler.name());
+    }
+    let _ = writeln!(
+        t,
+        "- f64: not measured. The f64 kernel (issue 9, item 2) is not built yet, so there is no f64 row; every row is the f32 kernel."
+    );
+    t
+}
+
+/// Writes one scene's report into `dir`.
+pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError> {
+    std::fs::create_dir_all(dir).map_err(|source| ReportError::Write { path: dir.into(), source })?;
+    let rows: Vec<Row> = r.points.iter().map(|p| p.row.clone()).collect();
+    csv::write_file(&dir.join("accuracy.csv"), &rows)?;
+    let title = |what: &str| format!("{}: {what}", r.name);
+    plot::error_vs_time(&rows, Metric::FlipMean, &title("FLIP mean vs GPU time"), &dir.join("time.png"))?;
+    // Each plot takes every row that differs from the scene's own settings only in what the
+    // plot varies, whatever knob listed it first.
+    let base = r.points[0].config;
+    let plain = |x: &&Row| x.ray_offset == base.ray_offset && x.segments.is_none();
+    let depth_rows: Vec<Row> = rows.iter().filter(plain).filter(|x| x.sampler == base.sampler).cloned().collect();
+    plot::error_vs_depth(&depth_rows, Metric::Rmse, &title("RMSE vs max depth"), &dir.join("depth.png"))?;
+    let sample_rows: Vec<Row> = rows.iter().filter(plain).filter(|x| x.max_depth == base.max_depth).cloned().collect();
+    plot::error_vs_samples(&sample_rows, Metric::Rmse, &title("RMSE vs samples per pixel"), &dir.join("samples.png"))?;
+    let tiles: Vec<Tile> = r
+        .points
+        .iter()
+        .map(|p| Tile { label: p.tile.label.clone(), image: p.tile.image.clone(), error_map: p.tile.error_map.clone() })
+        .collect();
+    contact_sheet(&tiles, &dir.join("contact.png"))?;
+    depth_strip(r, &dir.join("depths.png"))?;
+
+    let f = findings(r)?;
+    let mut md = format!("# Accuracy and time: {}\n\n", r.name);
+    let _ = writeln!(
+        md,
+        "{}x{} pixels on {}; each time the median of {} renders after a warm-up; {} ({}).{}\n",
+        r.size.0,
+        r.size.1,
+        r.adapter,
+        r.reps,
+        r.reference,
+        if r.reference_cached { "from the cache" } else { "rendered for this report" },
+        r.segments_reference
+            .as_ref()
+            .map_or(String::new(), |s| format!(" The tessellation rows are measured against {s}."))
+    );
+    md.push_str(&findings_text(r, &f));
+    md.push_str("\n![error against time](time.png)\n\n![error against depth](depth.png)\n\n![error against samples](samples.png)\n\n");
+    md.push_str("Depths 0, 1, 2 and the scene's own, each beside its FLIP error map:\n\n![depths](depths.png)\n\n");
+    md.push_str("Every configuration beside its FLIP error map:\n\n![contact sheet](contact.png)\n\n");
+    md.push_str("| knob | samples | sampler | depth | offset | segments | GPU ms | Mrays/s | RMSE | max abs | FLIP mean | over 1/255 |\n");
+    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    for x in &rows {
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {:.2} | {:.1} | {:.3e} | {:.3e} | {:.4} | {:.3}% |",
+            x.knob.name(),
+            x.samples,
+            x.sampler.name(),
+            x.max_depth,
+            x.ray_offset.name(),
+            x.segments.map_or("own".into(), |n| n.to_string()),
+            x.gpu_ms,
+            x.mrays_per_s,
+            x.error.rmse,
+            x.error.max_abs,
+            x.error.flip_mean,
+            100.0 * x.error.frac_over_1_255
+        );
+    }
+    let _ = writeln!(md, "\nThe sweep took {:.0} s. The same numbers are in [accuracy.csv](accuracy.csv).", r.seconds);
+    write_text(&dir.join("accuracy.md"), &md)?;
+    Ok(f)
+}
+
+/// The summary over several scenes: each scene's findings and depth strip, linked to its report
+/// (`dirs[i]`, relative to the summary's folder where it can be).
+pub fn write_summary(
+    path: &Path,
+    command: &str,
+    reports: &[(SceneReport, Findings, PathBuf)],
+) -> Result<(), ReportError> {
+    let base = path.parent().unwrap_or(Path::new("."));
+    let mut md = String::from("# What accuracy costs in time\n\n");
+    let _ = writeln!(
+        md,
+        "Generated by `{command}`. Each scene is rendered on the GPU kernel in many configurations (one knob at a \
+         time away from the scene's own settings, and a small samples x depth grid) and compared with a converged \
+         CPU f64 reference; the per-scene reports hold the tables, plots and contact sheets.\n"
+    );
+    for (r, f, dir) in reports {
+        let rel = dir.strip_prefix(base).unwrap_or(dir);
+        let _ = writeln!(md, "## {}\n", r.name);
+        let _ = writeln!(
+            md,
+            "[Report]({}/accuracy.md): {}x{} on {}, {}; the sweep took {:.0} s.\n",
+            rel.display(),
+            r.size.0,
+            r.size.1,
+            r.adapter,
+            r.reference,
+            r.seconds
+        );
+        md.push_str(&findings_text(r, f));
+        let _ = writeln!(
+            md,
+            "\n![{} at depths 0, 1, 2 and {}]({}/depths.png)\n",
+            r.name,
+            r.settings.max_depth,
+            rel.display()
+        );
+    }
+    write_text(path, &md)
+}

@@ -1,0 +1,112 @@
+//! One scene through `whitted accuracy`: load it at the report's size, make (or read) the
+//! reference, measure every configuration of the sweep, and hand the report its numbers.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::reference::{self, REFERENCE_SEGMENTS, ReferenceError};
+use super::report::SceneReport;
+use super::sweep::{Engine, SweepError, configurations, measure};
+use crate::film::Film;
+use crate::scene::{self, LoadOptions, Scene, SceneError};
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    #[error(transparent)]
+    Reference(#[from] ReferenceError),
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
+    #[error(transparent)]
+    Gpu(#[from] crate::gpu::GpuError),
+    #[error("{}: cannot read: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// The size a scene is measured at: `height` rows, and `width` columns or as many as keep the
+/// scene's aspect ratio.
+pub fn report_size(s: &Scene, width: Option<u32>, height: u32) -> (u32, u32) {
+    let aspect = s.render.width as f64 / s.render.height as f64;
+    (width.unwrap_or(((height as f64 * aspect).round() as u32).max(1)), height)
+}
+
+/// Measures the scene at `path`; `progress(done, total)` after each configuration. The
+/// references are cached under `cache`.
+pub fn run_scene(
+    engine: &Engine,
+    path: &Path,
+    width: Option<u32>,
+    height: u32,
+    reps: usize,
+    cache: &Path,
+    progress: &mut dyn FnMut(usize, usize, &str),
+) -> Result<SceneReport, RunError> {
+    let start = Instant::now();
+    let name = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+    let text = std::fs::read_to_string(path).map_err(|source| RunError::Read { path: path.into(), source })?;
+    let mut base = scene::load_str(&text, path)?;
+    let size = report_size(&base, width, height);
+    base.resize(size.0, size.1);
+    let configs = configurations(&base);
+    let total = configs.len() + 1 + (base.curved_shapes > 0) as usize;
+
+    progress(0, total, "reference (CPU f64)");
+    let ref_scene = reference::reference_scene(&base);
+    let (reference, reference_cached) =
+        reference::cached(&reference::cache_path(cache, &text, &ref_scene), &ref_scene, |s| {
+            Ok(crate::cpu::render(s).0)
+        })?;
+    let mut done = 1;
+
+    // The tessellation rows are judged against the same scene with far finer curves. The CPU
+    // reference tests every triangle of every ray, which at 4096 segments (8192 triangles and
+    // more) would take hours, so this one is the sweep's own engine.
+    let mut segments_reference: Option<(Film, String)> = None;
+    if base.curved_shapes > 0 {
+        progress(done, total, "tessellation reference");
+        let mut fine = scene::load_file_with(path, &LoadOptions { segments: Some(REFERENCE_SEGMENTS) })?;
+        fine.resize(size.0, size.1);
+        let fine_ref = reference::reference_scene(&fine);
+        let key = format!("{text}\nsegments {REFERENCE_SEGMENTS}\n{}", engine.adapter());
+        let (film, _) = reference::cached(&reference::cache_path(cache, &key, &fine_ref), &fine_ref, |s| {
+            engine.measure(s, 1).map(|m| m.film)
+        })?;
+        let how = format!(
+            "the same engine ({}) at {REFERENCE_SEGMENTS} segments, {} samples per pixel, depth {}",
+            engine.adapter(),
+            fine_ref.render.samples,
+            fine_ref.render.max_depth
+        );
+        segments_reference = Some((film, how));
+        done += 1;
+    }
+
+    let mut points = Vec::with_capacity(configs.len());
+    for c in &configs {
+        progress(done, total, &c.label());
+        let against = match (&segments_reference, c.segments) {
+            (Some((film, _)), Some(_)) => film,
+            _ => &reference,
+        };
+        points.push(measure(engine, &name, path, &base, size, c, against, reps)?);
+        done += 1;
+    }
+    progress(total, total, "done");
+    Ok(SceneReport {
+        name,
+        adapter: engine.adapter(),
+        size,
+        reps,
+        reference: reference::describe(&base),
+        reference_cached,
+        segments_reference: segments_reference.map(|(_, how)| how),
+        settings: base.render.clone(),
+        points,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
