@@ -185,8 +185,14 @@ pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
             robust_ms / book_ms
         );
     }
-    for (sampler, slope) in &f.sample_slopes {
-        let _ = writeln!(t, "- {}: RMSE falls as samples^{slope:.2}.", sampler.name());
+    if !f.sample_slopes.is_empty() {
+        let slopes: Vec<String> =
+            f.sample_slopes.iter().map(|(s, slope)| format!("{} as samples^{slope:.2}", s.name())).collect();
+        let _ = writeln!(
+            t,
+            "- At the scene's own depth, RMSE against the reference falls {} (-0.5 is plain Monte Carlo's rate; a flatter slope means the error that is left is the depth's, not the sampling's).",
+            slopes.join(", ")
+        );
     }
     let _ = writeln!(
         t,
@@ -210,10 +216,21 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
     plot::error_vs_depth(&depth_rows, Metric::Rmse, &title("RMSE vs max depth"), &dir.join("depth.png"))?;
     let sample_rows: Vec<Row> = rows.iter().filter(plain).filter(|x| x.max_depth == base.max_depth).cloned().collect();
     plot::error_vs_samples(&sample_rows, Metric::Rmse, &title("RMSE vs samples per pixel"), &dir.join("samples.png"))?;
+    // Thumbnails at most THUMB pixels high: the sheet is an overview (the depth strip and the
+    // EXR-quality numbers are full size), and it stays small enough to keep in a repository.
+    const THUMB: u32 = 64;
+    let thumb = |img: &image::RgbImage| {
+        let (w, h) = img.dimensions();
+        if h <= THUMB {
+            return img.clone();
+        }
+        let tw = (w * THUMB).div_ceil(h);
+        image::imageops::resize(img, tw, THUMB, image::imageops::FilterType::Triangle)
+    };
     let tiles: Vec<Tile> = r
         .points
         .iter()
-        .map(|p| Tile { label: p.tile.label.clone(), image: p.tile.image.clone(), error_map: p.tile.error_map.clone() })
+        .map(|p| Tile { label: p.tile.label.clone(), image: thumb(&p.tile.image), error_map: thumb(&p.tile.error_map) })
         .collect();
     contact_sheet(&tiles, &dir.join("contact.png"))?;
     depth_strip(r, &dir.join("depths.png"))?;
@@ -236,7 +253,7 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
     md.push_str(&findings_text(r, &f));
     md.push_str("\n![error against time](time.png)\n\n![error against depth](depth.png)\n\n![error against samples](samples.png)\n\n");
     md.push_str("Depths 0, 1, 2 and the scene's own, each beside its FLIP error map:\n\n![depths](depths.png)\n\n");
-    md.push_str("Every configuration beside its FLIP error map:\n\n![contact sheet](contact.png)\n\n");
+    md.push_str("Every configuration beside its FLIP error map (labels: samples, sampler (reg, jit, mj), depth, `eps` for the book's epsilon, `seg` for the tessellation):\n\n![contact sheet](contact.png)\n\n");
     md.push_str("| knob | samples | sampler | depth | offset | segments | GPU ms | Mrays/s | RMSE | max abs | FLIP mean | over 1/255 |\n");
     md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for x in &rows {
@@ -277,17 +294,24 @@ pub fn write_summary(
          time away from the scene's own settings, and a small samples x depth grid) and compared with a converged \
          CPU f64 reference; the per-scene reports hold the tables, plots and contact sheets.\n"
     );
+    let total: f64 = reports.iter().map(|(r, _, _)| r.seconds).sum();
+    let _ = writeln!(
+        md,
+        "The {} scenes took {total:.0} s in all. No row is f64: the f64 kernel (issue 9, item 2) is not built yet.\n",
+        reports.len()
+    );
     for (r, f, dir) in reports {
         let rel = dir.strip_prefix(base).unwrap_or(dir);
         let _ = writeln!(md, "## {}\n", r.name);
         let _ = writeln!(
             md,
-            "[Report]({}/accuracy.md): {}x{} on {}, {}; the sweep took {:.0} s.\n",
+            "[Report]({}/accuracy.md): {}x{} on {}, {} ({}); the sweep took {:.0} s.\n",
             rel.display(),
             r.size.0,
             r.size.1,
             r.adapter,
             r.reference,
+            if r.reference_cached { "from the cache" } else { "rendered for this run" },
             r.seconds
         );
         md.push_str(&findings_text(r, f));

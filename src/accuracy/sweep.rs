@@ -34,7 +34,12 @@ pub struct Config {
 impl Config {
     /// A short label for the contact sheet and the report's table.
     pub fn label(&self) -> String {
-        let mut s = format!("{} spp {} d{}", self.samples, self.sampler.name(), self.max_depth);
+        let sampler = match self.sampler {
+            SamplerKind::Regular => "reg",
+            SamplerKind::Jittered => "jit",
+            SamplerKind::MultiJittered => "mj",
+        };
+        let mut s = format!("{}spp {sampler} d{}", self.samples, self.max_depth);
         if self.ray_offset == RayOffset::BookEpsilon {
             s.push_str(" eps");
         }
