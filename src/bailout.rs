@@ -104,13 +104,7 @@ pub fn may_stop_a_path(scene: &Scene) -> bool {
 
 /// The materials that some object uses.
 fn in_use(scene: &Scene) -> impl Iterator<Item = &crate::scene::Material> {
-    let mut used = vec![false; scene.materials.len()];
-    let ids = scene.spheres.iter().map(|s| s.material);
-    let ids = ids.chain(scene.planes.iter().map(|p| p.material));
-    for m in ids.chain(scene.triangles.iter().map(|t| t.material)) {
-        used[m as usize] = true;
-    }
-    scene.materials.iter().zip(used).filter(|(_, u)| *u).map(|(m, _)| m)
+    scene.materials.iter().zip(scene.materials_in_use()).filter(|(_, u)| *u).map(|(m, _)| m)
 }
 
 /// Per material in use: the most a hit on it returns without reflection (`D_m`, or the emission),

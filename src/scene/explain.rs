@@ -68,20 +68,10 @@ fn plural(n: usize, one: &str, many: &str) -> String {
     format!("{n} {}", if n == 1 { one } else { many })
 }
 
-/// The materials some object uses, by index.
-fn materials_in_use(scene: &Scene) -> Vec<bool> {
-    let mut used = vec![false; scene.materials.len()];
-    let mut mark = |m: u32| used[m as usize] = true;
-    scene.spheres.iter().for_each(|s| mark(s.material));
-    scene.planes.iter().for_each(|p| mark(p.material));
-    scene.triangles.iter().for_each(|t| mark(t.material));
-    used
-}
-
 /// Every effect `Features` decides, in the order `whitted info` prints them, with its reason.
 pub fn explain(scene: &Scene) -> Vec<Effect> {
     let f = Features::of(scene);
-    let used = materials_in_use(scene);
+    let used = scene.materials_in_use();
     let in_use = |pred: &dyn Fn(&Material) -> bool| -> Vec<usize> {
         scene.materials.iter().enumerate().filter(|(i, m)| used[*i] && pred(m)).map(|(i, _)| i).collect()
     };

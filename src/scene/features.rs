@@ -28,6 +28,16 @@ pub struct Features {
 }
 
 impl Scene {
+    /// Per material, whether some object uses it: only those can change the image.
+    pub fn materials_in_use(&self) -> Vec<bool> {
+        let mut used = vec![false; self.materials.len()];
+        let ids = self.spheres.iter().map(|s| s.material).chain(self.planes.iter().map(|p| p.material));
+        for m in ids.chain(self.triangles.iter().map(|t| t.material)) {
+            used[m as usize] = true;
+        }
+        used
+    }
+
     /// Whether some object casts shadows. Without one, no shadow ray can be blocked, so neither
     /// back end casts (or counts) any: the rule in `crate::stats`.
     pub fn has_shadow_casters(&self) -> bool {
@@ -39,11 +49,7 @@ impl Scene {
 
 impl Features {
     pub fn of(scene: &Scene) -> Features {
-        let mut used = vec![false; scene.materials.len()];
-        let mut mark = |m: u32| used[m as usize] = true;
-        scene.spheres.iter().for_each(|s| mark(s.material));
-        scene.planes.iter().for_each(|p| mark(p.material));
-        scene.triangles.iter().for_each(|t| mark(t.material));
+        let used = scene.materials_in_use();
         let in_use = || scene.materials.iter().zip(&used).filter(|(_, u)| **u).map(|(m, _)| m);
 
         let casters = scene.has_shadow_casters();
