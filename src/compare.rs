@@ -246,15 +246,8 @@ pub fn write_diff_images(
     settings: &RenderSettings,
 ) -> Result<(), FilmError> {
     std::fs::create_dir_all(dir).map_err(|source| FilmError::Write { path: dir.to_path_buf(), source })?;
-    let diff: Vec<[f32; 3]> = expected
-        .pixels
-        .iter()
-        .zip(&actual.pixels)
-        .map(|(e, a)| [0, 1, 2].map(|k| if a[k].is_finite() { (e[k] - a[k]).abs() } else { f32::MAX }))
-        .collect();
-    let diff = Film { width: expected.width, height: expected.height, pixels: diff };
-    let max = diff.pixels.iter().flatten().fold(0.0f32, |m, &x| m.max(x)).max(1e-30);
-    let scaled = Film { pixels: diff.pixels.iter().map(|d| d.map(|x| x / max)).collect(), ..diff.clone() };
+    let diff = abs_diff(expected, actual);
+    let scaled = scaled_to_one(&diff);
     let linear = RenderSettings { tonemap: Tonemap::Clamp, gamma: Gamma::Power(1.0), ..settings.clone() };
     for (suffix, film, png_settings) in
         [("expected", expected, settings), ("actual", actual, settings), ("diff", &scaled, &linear)]
@@ -265,6 +258,23 @@ pub fn write_diff_images(
         film.save(&dir.join(format!("{name}.{suffix}.exr")), settings)?;
     }
     Ok(())
+}
+
+/// |expected - actual| per channel; a non-finite `actual` channel is the largest f32.
+pub fn abs_diff(expected: &Film, actual: &Film) -> Film {
+    let pixels = expected
+        .pixels
+        .iter()
+        .zip(&actual.pixels)
+        .map(|(e, a)| [0, 1, 2].map(|k| if a[k].is_finite() { (e[k] - a[k]).abs() } else { f32::MAX }))
+        .collect();
+    Film { width: expected.width, height: expected.height, pixels }
+}
+
+/// `diff` divided by its largest channel, so that the largest difference shows white.
+pub fn scaled_to_one(diff: &Film) -> Film {
+    let max = diff.pixels.iter().flatten().fold(0.0f32, |m, &x| m.max(x)).max(1e-30);
+    Film { pixels: diff.pixels.iter().map(|d| d.map(|x| x / max)).collect(), ..diff.clone() }
 }
 
 /// The film moved one pixel right and one down (edge rows and columns repeated): a negative

@@ -7,6 +7,7 @@ pub mod bench;
 pub mod camera;
 pub mod compare;
 pub mod cpu;
+pub mod diff;
 pub mod film;
 #[doc(hidden)]
 pub mod fixtures;

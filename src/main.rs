@@ -68,6 +68,40 @@ enum Command {
     },
     /// Object, light and material counts, bounds, and the effects a scene uses and why.
     Info { scene: PathBuf },
+    /// Compare two images (EXR with EXR as linear radiance, PNG with PNG as display values) with
+    /// the comparator the parity tests use. Exit status: 0 within the bounds, 1 beyond them,
+    /// 2 when the images cannot be compared.
+    ///
+    /// Example: whitted diff golden.exr new.exr --within 1/255 --flip -o diff.png
+    #[command(verbatim_doc_comment)]
+    Diff {
+        /// The expected image.
+        a: PathBuf,
+        /// The image to check.
+        b: PathBuf,
+        /// Largest per-channel difference after tone mapping, in display units (0..1).
+        #[arg(long, default_value = "1/255", value_parser = whitted::diff::parse_amount)]
+        within: f64,
+        /// Smallest share of pixels that must be within --within.
+        #[arg(long, default_value_t = 0.995)]
+        frac: f64,
+        /// Largest mean |difference| of linear values.
+        #[arg(long, default_value = "1e-3", value_parser = whitted::diff::parse_amount)]
+        mean: f64,
+        /// Tone mapping of EXR images for the display bound (PNGs are already display values).
+        #[arg(long, value_enum, default_value = "max-to-one")]
+        tonemap: TonemapArg,
+        /// Also print the FLIP mean (and write FLIP's error map with -o).
+        #[arg(long)]
+        flip: bool,
+        /// Write a difference image (PNG): |a - b| scaled so the largest is white, or FLIP's
+        /// error map with --flip.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Print the statistics as one JSON object on stdout.
+        #[arg(long)]
+        json: bool,
+    },
     /// What accuracy costs in time: each scene rendered in many configurations (samples, depth,
     /// sampler, ray offset, tessellation, a samples x depth grid), timed, and compared with a
     /// converged CPU f64 reference; writes accuracy.csv, plots, a contact sheet and accuracy.md
@@ -128,6 +162,12 @@ enum Command {
         #[arg(long, default_value_t = scene::AUTO_BAILOUT)]
         eps: f64,
     },
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum TonemapArg {
+    MaxToOne,
+    Clamp,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -272,12 +312,92 @@ fn main() -> anyhow::Result<()> {
         Command::Accuracy { scenes, width, height, out, reps, summary } => {
             accuracy(&scenes, width, height, &out, reps, summary.as_deref())?;
         }
+        Command::Diff { a, b, within, frac, mean, tonemap, flip, output, json } => {
+            let tonemap = match tonemap {
+                TonemapArg::MaxToOne => whitted::scene::Tonemap::MaxToOne,
+                TonemapArg::Clamp => whitted::scene::Tonemap::Clamp,
+            };
+            match diff_images(&a, &b, within, frac, mean, tonemap, flip, output.as_deref(), json) {
+                Ok(true) => {}
+                Ok(false) => std::process::exit(1),
+                Err(e) => {
+                    eprintln!("Error: {e:#}");
+                    std::process::exit(2);
+                }
+            }
+        }
         Command::Info { scene } => {
             let s = load(&scene)?;
             print_info(&scene, &s);
         }
     }
     Ok(())
+}
+
+/// `whitted diff`: prints the comparison and returns whether it is within the bounds.
+#[allow(clippy::too_many_arguments)]
+fn diff_images(
+    a: &std::path::Path,
+    b: &std::path::Path,
+    within: f64,
+    frac: f64,
+    mean: f64,
+    tonemap: whitted::scene::Tonemap,
+    flip: bool,
+    output: Option<&std::path::Path>,
+    json: bool,
+) -> anyhow::Result<bool> {
+    use whitted::compare::{Criteria, Tolerance};
+    use whitted::diff;
+    if !(0.0..=1.0).contains(&frac) {
+        bail!("--frac {frac}: must lie in 0..=1");
+    }
+    if let Some(o) = output {
+        whitted::film::output_format(o)?;
+    }
+    let pair = diff::read_pair(a, b)?;
+    let criteria = Criteria { tolerance: Tolerance::display(within as f32), min_within: frac, max_mean_abs: mean };
+    let c = diff::diff(&pair, &criteria, tonemap);
+    let settings = diff::display_settings(pair.encoding, tonemap, pair.a.width, pair.a.height);
+    let flip_map =
+        if flip { Some(whitted::accuracy::image_error_with_map(&pair.a, &pair.b, &settings)?) } else { None };
+    let pass = c.passes(&criteria);
+    if let Some(o) = output {
+        match &flip_map {
+            Some((_, map)) => map
+                .to_rgb_image()
+                .save_with_format(o, image::ImageFormat::Png)
+                .with_context(|| format!("writing {}", o.display()))?,
+            None => {
+                let scaled = whitted::compare::scaled_to_one(&whitted::compare::abs_diff(&pair.a, &pair.b));
+                let linear = diff::display_settings(diff::Encoding::Display, tonemap, pair.a.width, pair.a.height);
+                scaled.save(o, &linear)?;
+            }
+        }
+    }
+    if json {
+        let stats = serde_json::json!({
+            "pass": pass,
+            "pixels": c.pixels,
+            "within": c.within,
+            "fraction_within": c.fraction_within(),
+            "mean_abs": c.mean_abs,
+            "max_abs": c.max_abs,
+            "max_display": c.max_display,
+            "worst": c.worst,
+            "nonfinite": c.nonfinite,
+            "flip_mean": flip_map.as_ref().map(|(e, _)| e.flip_mean),
+        });
+        println!("{stats}");
+    } else {
+        let flip_text = flip_map.as_ref().map_or(String::new(), |(e, _)| format!(", FLIP mean {:.4}", e.flip_mean));
+        println!(
+            "{}: {c}{flip_text} (bounds: {:.3}% within {within:.3e}, mean below {mean:.1e})",
+            if pass { "within" } else { "BEYOND" },
+            100.0 * frac
+        );
+    }
+    Ok(pass)
 }
 
 fn accuracy(

@@ -275,3 +275,37 @@ fn accuracy_writes_a_row_per_configuration_and_caches_its_reference() {
     }
     assert!(run().contains("from the cache"));
 }
+
+/// `whitted diff` on renders of a scene: an image against itself is within the bounds (exit 0);
+/// against the same scene at depth 0 it is beyond them (exit 1) and the difference image is
+/// written; an EXR against a PNG cannot be compared (exit 2, saying why).
+#[test]
+fn diff_passes_equal_images_fails_different_ones_and_refuses_mixed_kinds() {
+    let dir = out_dir("diff");
+    let render = |name: &str, depth: &str| {
+        let out = dir.join(name);
+        let status = whitted()
+            .args(["render", scene("hall_of_mirrors.toml").to_str().unwrap(), "-o", out.to_str().unwrap()])
+            .args(["--backend", "cpu", "--width", "24", "--height", "24", "--max-depth", depth])
+            .status()
+            .unwrap();
+        assert!(status.success());
+        out
+    };
+    let (deep, shallow, png) = (render("deep.exr", "4"), render("shallow.exr", "0"), render("deep.png", "4"));
+    let diff = |a: &PathBuf, b: &PathBuf, extra: &[&str]| {
+        whitted().args(["diff", a.to_str().unwrap(), b.to_str().unwrap()]).args(extra).output().unwrap()
+    };
+    let same = diff(&deep, &deep, &["--flip", "--json"]);
+    assert_eq!(same.status.code(), Some(0), "{}", String::from_utf8_lossy(&same.stderr));
+    let stats: serde_json::Value = serde_json::from_slice(&same.stdout).unwrap();
+    assert_eq!((stats["pass"].as_bool(), stats["flip_mean"].as_f64()), (Some(true), Some(0.0)));
+    let map = dir.join("diff.png");
+    let other = diff(&deep, &shallow, &["-o", map.to_str().unwrap()]);
+    assert_eq!(other.status.code(), Some(1), "{}", String::from_utf8_lossy(&other.stdout));
+    assert!(String::from_utf8_lossy(&other.stdout).starts_with("BEYOND"));
+    assert!(image::open(&map).unwrap().to_rgb8().pixels().any(|p| p.0 != [0, 0, 0]));
+    let mixed = diff(&deep, &png, &[]);
+    assert_eq!(mixed.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&mixed.stderr).contains("compare EXR with EXR or PNG with PNG"));
+}
