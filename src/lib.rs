@@ -12,6 +12,7 @@ pub mod film;
 #[doc(hidden)]
 pub mod fixtures;
 pub mod gpu;
+pub mod parity;
 pub mod sampling;
 pub mod scene;
 pub mod stats;

@@ -68,6 +68,35 @@ enum Command {
     },
     /// Object, light and material counts, bounds, and the effects a scene uses and why.
     Info { scene: PathBuf },
+    /// Render each scene on the GPU adapter and on the f64 CPU reference and compare them as the
+    /// parity tests do (sensitivity mask, 1/255 after tone mapping on 99.5% of pixels, mean
+    /// below 1e-3, every ray count pixel by pixel, negative controls). One line per scene; exit
+    /// status 1 if any scene fails, with expected, actual and diff images under --out.
+    ///
+    /// Example: whitted parity scenes/*.toml --height 64
+    #[command(verbatim_doc_comment)]
+    Parity {
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+        /// Image width (default: from the height and the scene's aspect ratio).
+        #[arg(long)]
+        width: Option<u32>,
+        #[arg(long, default_value_t = 64)]
+        height: u32,
+        /// Samples per pixel (default: the scene's).
+        #[arg(long)]
+        samples: Option<u32>,
+        /// Where the images of a failing scene go.
+        #[arg(long, default_value = "parity-failures")]
+        out: PathBuf,
+        /// The largest share of the image the sensitivity mask may cover (default 0.05, and
+        /// 0.20 for the chaotic four_orbs_inside: `whitted::parity::CHAOTIC`).
+        #[arg(long)]
+        max_masked: Option<f64>,
+        /// Print one JSON object per scene on stdout instead.
+        #[arg(long)]
+        json: bool,
+    },
     /// Compare two images (EXR with EXR as linear radiance, PNG with PNG as display values) with
     /// the comparator the parity tests use. Exit status: 0 within the bounds, 1 beyond them,
     /// 2 when the images cannot be compared.
@@ -312,6 +341,11 @@ fn main() -> anyhow::Result<()> {
         Command::Accuracy { scenes, width, height, out, reps, summary } => {
             accuracy(&scenes, width, height, &out, reps, summary.as_deref())?;
         }
+        Command::Parity { scenes, width, height, samples, out, max_masked, json } => {
+            if !parity(&scenes, width, height, samples, &out, max_masked, json)? {
+                std::process::exit(1);
+            }
+        }
         Command::Diff { a, b, within, frac, mean, tonemap, flip, output, json } => {
             let tonemap = match tonemap {
                 TonemapArg::MaxToOne => whitted::scene::Tonemap::MaxToOne,
@@ -332,6 +366,51 @@ fn main() -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// `whitted parity`: one line per scene; whether every scene passed.
+fn parity(
+    scenes: &[PathBuf],
+    width: Option<u32>,
+    height: u32,
+    samples: Option<u32>,
+    out: &std::path::Path,
+    max_masked: Option<f64>,
+    json: bool,
+) -> anyhow::Result<bool> {
+    let gpu = Renderer::new()?;
+    let adapter = gpu.context().adapter.clone();
+    if !json {
+        println!("{} ({}, {})", adapter.name, adapter.backend, adapter.driver);
+    }
+    let mut all = true;
+    for path in scenes {
+        let mut s = load(path)?;
+        let (w, h) = whitted::accuracy::run::report_size(&s, width, height);
+        apply_overrides(&mut s, Some(w), Some(h), samples, None, None)?;
+        let name = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
+        let start = Instant::now();
+        let allowed = max_masked.unwrap_or_else(|| whitted::parity::max_masked_for(&name));
+        let result = whitted::parity::check(&gpu, &name, &s, allowed, Some(out));
+        let seconds = start.elapsed().as_secs_f64();
+        all &= result.is_ok();
+        if json {
+            let (pass, report) = match &result {
+                Ok(r) => (true, r),
+                Err(e) => (false, e),
+            };
+            println!(
+                "{}",
+                serde_json::json!({ "scene": name, "pass": pass, "report": report, "seconds": seconds, "adapter": adapter.name })
+            );
+        } else {
+            match result {
+                Ok(r) => println!("pass {r} ({seconds:.1} s)"),
+                Err(e) => println!("FAIL {e} ({seconds:.1} s)"),
+            }
+        }
+    }
+    Ok(all)
 }
 
 /// `whitted diff`: prints the comparison and returns whether it is within the bounds.

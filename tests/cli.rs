@@ -309,3 +309,34 @@ fn diff_passes_equal_images_fails_different_ones_and_refuses_mixed_kinds() {
     assert_eq!(mixed.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&mixed.stderr).contains("compare EXR with EXR or PNG with PNG"));
 }
+
+/// `whitted parity` passes a shipped scene on this adapter (exit 0), and fails it (exit 1, a
+/// FAIL line) when the mask may cover no pixel at all, which four orbs' silhouettes need.
+#[test]
+fn parity_passes_a_book_scene_and_fails_it_under_an_impossible_mask() {
+    if std::env::var("WHITTED_SKIP_GPU").is_ok_and(|v| v == "1") {
+        eprintln!("skipped: WHITTED_SKIP_GPU=1");
+        return;
+    }
+    let dir = out_dir("parity");
+    let run = |extra: &[&str]| {
+        whitted()
+            .args(["parity", scene("four_orbs.toml").to_str().unwrap(), "--height", "32"])
+            .args(["--out", dir.to_str().unwrap()])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let ok = run(&[]);
+    assert_eq!(
+        ok.status.code(),
+        Some(0),
+        "{}{}",
+        String::from_utf8_lossy(&ok.stdout),
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert!(String::from_utf8_lossy(&ok.stdout).contains("pass four_orbs"));
+    let strict = run(&["--max-masked", "0"]);
+    assert_eq!(strict.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&strict.stdout).contains("FAIL four_orbs"));
+}
