@@ -1,0 +1,57 @@
+//! `whitted bench`: GPU time against the CPU reference, the kernels against each other, or the
+//! certified bail-out against the exact render.
+
+use std::path::PathBuf;
+
+use anyhow::bail;
+use whitted::gpu::Renderer;
+
+use super::{KernelArg, default_scenes};
+
+#[allow(clippy::too_many_arguments)]
+pub fn run(
+    scenes: Vec<PathBuf>,
+    size: u32,
+    runs: usize,
+    cpu_runs: usize,
+    json: bool,
+    kernel: KernelArg,
+    kernels: bool,
+    bailout: bool,
+    eps: f64,
+) -> anyhow::Result<()> {
+    let explicit = !scenes.is_empty();
+    let mut scenes = if explicit { scenes } else { default_scenes()? };
+    let gpu = Renderer::new()?;
+    if bailout {
+        if !(eps.is_finite() && eps > 0.0) {
+            bail!("--eps {eps}: must be a finite number above 0");
+        }
+        if !explicit {
+            scenes.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/parallel_mirrors.toml"));
+        }
+        let rows = whitted::bench::bailout::run(&gpu, &scenes, size, runs, eps)?;
+        if json {
+            println!("{}", serde_json::to_string_pretty(&rows)?);
+        } else {
+            print!("{}", whitted::bench::bailout::markdown(&gpu.context().adapter.name, runs, &rows));
+        }
+        return Ok(());
+    }
+    if kernels {
+        let rows = whitted::bench::kernels::run(&gpu, &scenes, size, runs)?;
+        if json {
+            println!("{}", serde_json::to_string_pretty(&rows)?);
+        } else {
+            print!("{}", whitted::bench::kernels::markdown(&gpu.context().adapter.name, runs, &rows));
+        }
+        return Ok(());
+    }
+    let rows = whitted::bench::run(&gpu, kernel.kernel(), &scenes, size, runs, cpu_runs)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        print!("{}", whitted::bench::markdown(&gpu.context().adapter.name, &rows));
+    }
+    Ok(())
+}

@@ -1,0 +1,130 @@
+//! The subcommands' code, one module each; `main.rs` holds the command line itself. What several
+//! share is here: loading a scene (its warnings on stderr) and applying the size, samples and
+//! depth overrides.
+
+pub mod accuracy;
+pub mod bench;
+pub mod diff;
+pub mod info;
+pub mod parity;
+pub mod render;
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use clap::ValueEnum;
+use whitted::gpu::Kernel;
+use whitted::scene::{self, Scene};
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Backend {
+    /// The GPU kernel when wgpu finds an adapter, else the CPU reference (with a notice).
+    Auto,
+    /// The f64 CPU reference tracer.
+    Cpu,
+    /// The WGSL kernel; an error if there is no adapter.
+    Gpu,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TonemapArg {
+    MaxToOne,
+    Clamp,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum KernelArg {
+    Specialised,
+    General,
+}
+
+impl KernelArg {
+    pub fn kernel(self) -> Kernel {
+        match self {
+            KernelArg::Specialised => Kernel::Specialised,
+            KernelArg::General => Kernel::General,
+        }
+    }
+}
+
+pub fn default_scenes() -> anyhow::Result<Vec<PathBuf>> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    scene::scene_files(&dir).with_context(|| format!("listing {}", dir.display()))
+}
+
+pub fn load(path: &std::path::Path) -> anyhow::Result<Scene> {
+    let s = scene::load_file(path)?;
+    for w in &s.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(s)
+}
+
+/// `--max-depth`: a depth, or `auto`.
+#[derive(Clone, Copy)]
+pub enum Depth {
+    Fixed(u32),
+    Auto,
+}
+
+pub fn parse_depth(arg: &str) -> Result<Depth, String> {
+    if arg == "auto" {
+        return Ok(Depth::Auto);
+    }
+    match arg.parse::<u32>() {
+        Ok(d) if d as i64 <= scene::MAX_DEPTH => Ok(Depth::Fixed(d)),
+        _ => Err(format!("must be an integer in 0..={} or \"auto\"", scene::MAX_DEPTH)),
+    }
+}
+
+pub fn apply_overrides(
+    s: &mut Scene,
+    width: Option<u32>,
+    height: Option<u32>,
+    samples: Option<u32>,
+    max_depth: Option<Depth>,
+    bailout: Option<f64>,
+) -> anyhow::Result<()> {
+    let side = 1..=scene::MAX_IMAGE_SIDE as u32;
+    for (name, v) in [("--width", width), ("--height", height)] {
+        if let Some(v) = v
+            && !side.contains(&v)
+        {
+            bail!("{name} {v}: must lie in 1..={}", scene::MAX_IMAGE_SIDE);
+        }
+    }
+    if width.is_some() || height.is_some() {
+        let w = width.unwrap_or(s.render.width);
+        let h = height.unwrap_or(s.render.height);
+        s.resize(w, h);
+    }
+    if let Some(n) = samples {
+        scene::check_samples(n).map_err(|e| anyhow::anyhow!("--samples: {e}"))?;
+        s.render.samples = n;
+    }
+    match max_depth {
+        Some(Depth::Fixed(d)) => {
+            s.render.max_depth = d;
+            s.render.depth_auto = false;
+        }
+        Some(Depth::Auto) => {
+            s.render.max_depth = scene::MAX_DEPTH as u32;
+            // The scene's own bail-out where it gives one, else the auto default.
+            if !s.render.depth_auto && s.render.bailout == 0.0 {
+                s.render.bailout = scene::AUTO_BAILOUT;
+            }
+            s.render.depth_auto = true;
+        }
+        None => {}
+    }
+    if let Some(b) = bailout {
+        if !(b.is_finite() && b >= 0.0) {
+            bail!("--bailout {b}: must be a finite number >= 0");
+        }
+        if b == 0.0 && s.render.depth_auto {
+            bail!("--bailout 0 with max_depth auto would trace every path to depth {}; give a depth", scene::MAX_DEPTH);
+        }
+        s.render.bailout = b;
+    }
+    Ok(())
+}

@@ -1,0 +1,152 @@
+//! `whitted render`: one scene to a PNG or EXR, with its statistics.
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use whitted::gpu::{Kernel, KernelVariant, Renderer};
+use whitted::scene::Scene;
+
+use super::info::{depth_note, explain_text};
+use super::{Backend, Depth, KernelArg, apply_overrides, load};
+
+/// The size, samples, depth and bail-out overrides of the command line.
+pub type Overrides = (Option<u32>, Option<u32>, Option<u32>, Option<Depth>, Option<f64>);
+
+pub fn run(
+    scene: &Path,
+    output: &Path,
+    backend: Backend,
+    (width, height, samples, max_depth, bailout): Overrides,
+    json: bool,
+    explain: bool,
+    kernel: KernelArg,
+) -> anyhow::Result<()> {
+    let kernel = kernel.kernel();
+    let mut s = load(scene)?;
+    apply_overrides(&mut s, width, height, samples, max_depth, bailout)?;
+    whitted::film::output_format(output)?;
+    let out = match backend {
+        Backend::Cpu => render_cpu(&s),
+        Backend::Gpu => render_gpu(&s, &Renderer::new()?, kernel)?,
+        Backend::Auto => match Renderer::new() {
+            Ok(gpu) => render_gpu(&s, &gpu, kernel)?,
+            Err(e) => {
+                eprintln!("note: {e}\nnote: rendering with the CPU reference instead");
+                render_cpu(&s)
+            }
+        },
+    };
+    out.film.save(output, &s.render).with_context(|| format!("writing {}", output.display()))?;
+    if explain {
+        eprint!("{}", explain_text(&s, out.variant.as_ref()));
+    }
+    let r = &s.render;
+    if json {
+        let mut stats = serde_json::json!({
+            "adapter": out.adapter,
+            "backend": out.backend,
+            "width": r.width,
+            "height": r.height,
+            "samples": r.samples,
+            "max_depth": r.max_depth,
+            "depth_auto": r.depth_auto,
+            "bailout": r.bailout,
+            "bounces_saved": out.counts.bounces_saved,
+            "deepest_bounce": out.counts.deepest,
+            "gpu_ms": out.gpu_ms,
+            "wall_ms": out.wall_ms,
+            "rays": out.counts,
+        });
+        if explain {
+            stats["features"] = serde_json::json!({
+                "effects": whitted::scene::explain::explain(&s),
+                "kernel": out.variant,
+            });
+        }
+        println!("{stats}");
+    } else {
+        let ms = out.gpu_ms.unwrap_or(out.wall_ms);
+        let bailouts = if r.bailout > 0.0 {
+            format!(
+                ", {} paths bailed out (deepest bounce {}, at most {} bounces saved)",
+                out.counts.bailouts, out.counts.deepest, out.counts.bounces_saved
+            )
+        } else {
+            String::new()
+        };
+        eprintln!(
+            "{} ({}): {}x{}, {} spp, depth {}{}: {:.1} ms {}, {} rays ({:.2} M rays/s, {:.2} M primary/s), \
+                     {} non-finite samples{bailouts} -> {}",
+            out.adapter,
+            out.backend,
+            r.width,
+            r.height,
+            r.samples,
+            r.max_depth,
+            depth_note(r),
+            ms,
+            if out.gpu_ms.is_some() { "GPU" } else { "wall" },
+            out.counts.total(),
+            out.counts.total() as f64 / ms / 1e3,
+            out.counts.eye as f64 / ms / 1e3,
+            out.counts.nonfinite,
+            output.display()
+        );
+    }
+    Ok(())
+}
+
+/// What either back end hands back, for saving and reporting.
+struct Output {
+    film: whitted::film::Film,
+    counts: whitted::stats::RayCounts,
+    adapter: String,
+    backend: String,
+    gpu_ms: Option<f64>,
+    wall_ms: f64,
+    /// The GPU kernel that ran; `None` on the CPU.
+    variant: Option<KernelVariant>,
+}
+
+fn render_cpu(s: &Scene) -> Output {
+    let start = Instant::now();
+    let (film, counts) = whitted::cpu::render(s);
+    let wall_ms = start.elapsed().as_secs_f64() * 1e3;
+    Output {
+        film,
+        counts,
+        adapter: "cpu reference (f64)".into(),
+        backend: "cpu".into(),
+        gpu_ms: None,
+        wall_ms,
+        variant: None,
+    }
+}
+
+fn render_gpu(s: &Scene, gpu: &Renderer, kernel: Kernel) -> anyhow::Result<Output> {
+    let adapter = &gpu.context().adapter;
+    // A bar only for renders that take more than about a second.
+    let start = Instant::now();
+    let bar = ProgressBar::hidden();
+    bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} tiles, {eta} left").unwrap());
+    bar.set_message(adapter.name.clone());
+    let r = gpu.render_with(s, kernel, &mut |done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+        if bar.is_hidden() && done < total && start.elapsed().as_secs_f64() > 1.0 {
+            bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+    })?;
+    bar.finish_and_clear();
+    Ok(Output {
+        film: r.film,
+        counts: r.counts,
+        adapter: adapter.name.clone(),
+        backend: adapter.backend.clone(),
+        gpu_ms: r.gpu_ms,
+        wall_ms: r.wall_ms,
+        variant: Some(r.variant),
+    })
+}
