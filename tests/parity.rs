@@ -157,10 +157,13 @@ fn cpu_and_gpu_adapter_kernels_render_the_same_image() {
 /// 36 these tiles aim at, each tile's last column of workgroups rendered 4 columns of the next
 /// tile over again). An x side that is not a multiple of lavapipe's 8 lanes would show the
 /// rule as well, but Mesa 22.3.6 drops pixels with those in BVH scenes (docs/lavapipe.md).
+/// Run to run, too: the same render again on the same renderer (its pipeline from the cache) and
+/// on a fresh one (a new device, a pipeline built anew) is the same bits.
 /// Negative control: the same comparison tells a depth-0 render from the full one.
 #[test]
 fn tiled_renders_match_the_one_tile_render() {
     let Some(ctx) = common::gpu() else { return };
+    let fresh = common::gpu_with(|_| {}).unwrap();
     let tiny_tiles = common::gpu_with(|t| t.samples_per_tile = 64).unwrap();
     let odd_groups =
         common::gpu_with(|t| (t.workgroup, t.rows_per_invocation, t.samples_per_tile) = ((8, 12), 1, 36 * 36 * 2))
@@ -171,6 +174,13 @@ fn tiled_renders_match_the_one_tile_render() {
         s.render.samples = 2;
         let whole = ctx.render(&s, &mut |_, _| {}).unwrap();
         assert_eq!(whole.counts.eye, 203 * 101 * 2, "{name}");
+        for (what, r) in [("again", ctx), ("on a fresh renderer", &fresh)] {
+            let again = r.render(&s, &mut |_, _| {}).unwrap();
+            assert!(
+                bits(&again) == bits(&whole) && again.counts == whole.counts,
+                "{name}: rendered {what}, it differs"
+            );
+        }
         for (what, r) in [("small tiles", &tiny_tiles), ("8x12 workgroups", &odd_groups)] {
             let tiled = r.render(&s, &mut |_, _| {}).unwrap();
             assert!(tiled.tiles >= 4 && whole.tiles == 1, "{name}, {what}: {} and {} tiles", tiled.tiles, whole.tiles);
