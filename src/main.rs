@@ -185,8 +185,20 @@ enum Command {
     },
 }
 
-fn main() -> anyhow::Result<()> {
-    let cli = Cli::parse();
+/// Exit status 1 with one line, `error: what: why`, for every error: never a backtrace, whatever
+/// RUST_BACKTRACE says (anyhow's own report would add one when it is set). `diff` and `parity`
+/// exit themselves with their documented statuses.
+fn main() -> std::process::ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Render {
             scene,
@@ -231,7 +243,7 @@ fn main() -> anyhow::Result<()> {
                 Ok(true) => {}
                 Ok(false) => std::process::exit(1),
                 Err(e) => {
-                    eprintln!("Error: {e:#}");
+                    eprintln!("error: {e:#}");
                     std::process::exit(2);
                 }
             }

@@ -102,10 +102,16 @@ fn a_bad_scene_fails_with_file_line_column_and_leaves_no_output() {
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 5]\nfov = 40\n").unwrap();
     let png = dir.join("never.png");
-    let out = whitted().args(["render", bad.to_str().unwrap(), "-o", png.to_str().unwrap()]).output().unwrap();
-    assert!(!out.status.success());
+    // RUST_BACKTRACE set, as on many developers' machines: still one line, no backtrace.
+    let out = whitted()
+        .args(["render", bad.to_str().unwrap(), "-o", png.to_str().unwrap()])
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("bad.toml:3:11: camera.look_at"), "{err}");
+    assert!(err.starts_with("error: ") && err.contains("bad.toml:3:11: camera.look_at"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line, no backtrace: {err}");
     assert!(!png.exists());
 }
 
