@@ -86,6 +86,10 @@ enum Command {
         /// Print one JSON object per scene on stdout instead.
         #[arg(long)]
         json: bool,
+        /// Run on every adapter wgpu finds, one after another (a GPU and lavapipe side by
+        /// side), each named with its driver.
+        #[arg(long)]
+        all_adapters: bool,
     },
     /// Two images compared by the parity tests' comparator.
     ///
@@ -229,8 +233,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Accuracy { scenes, width, height, out, reps, summary } => {
             cli::accuracy::run(&scenes, width, height, &out, reps, summary.as_deref())?;
         }
-        Command::Parity { scenes, width, height, samples, out, max_masked, json } => {
-            if !cli::parity::run(&scenes, width, height, samples, &out, max_masked, json)? {
+        Command::Parity { scenes, width, height, samples, out, max_masked, json, all_adapters } => {
+            let options = cli::parity::Options { width, height, samples, out, max_masked, json, all_adapters };
+            if !cli::parity::run(&scenes, &options)? {
                 std::process::exit(1);
             }
         }

@@ -342,6 +342,13 @@ fn parity_passes_a_book_scene_and_fails_it_under_an_impossible_mask() {
         String::from_utf8_lossy(&ok.stderr)
     );
     assert!(String::from_utf8_lossy(&ok.stdout).contains("pass four_orbs"));
+    // Every adapter wgpu finds (here lavapipe through Vulkan, and through GL where the GL
+    // backend finds it): each that opens passes. One this machine cannot open says so in a
+    // `FAIL adapter:` line, which is the machine's, not the kernel's.
+    let every = run(&["--all-adapters"]);
+    let text = String::from_utf8_lossy(&every.stdout);
+    assert!(text.matches("pass four_orbs").count() >= 1, "{text}");
+    assert!(text.lines().filter(|l| l.starts_with("FAIL")).all(|l| l.starts_with("FAIL adapter:")), "{text}");
     let strict = run(&["--max-masked", "0"]);
     assert_eq!(strict.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&strict.stdout).contains("FAIL four_orbs"));

@@ -1,47 +1,84 @@
-//! `whitted parity`: `whitted::parity::check` on each scene, one line each.
+//! `whitted parity`: `whitted::parity::check` on each scene, one line each, on the adapter wgpu
+//! finds or on every one (`--all-adapters`).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Instant;
 
-use whitted::gpu::Renderer;
+use anyhow::bail;
+use whitted::gpu::{GpuContext, Renderer, Tuning};
 
 use super::{apply_overrides, load};
 
-/// `whitted parity`: one line per scene; whether every scene passed.
-pub fn run(
-    scenes: &[PathBuf],
-    width: Option<u32>,
-    height: u32,
-    samples: Option<u32>,
-    out: &Path,
-    max_masked: Option<f64>,
-    json: bool,
-) -> anyhow::Result<bool> {
-    let gpu = Renderer::new()?;
+pub struct Options {
+    pub width: Option<u32>,
+    pub height: u32,
+    pub samples: Option<u32>,
+    pub out: PathBuf,
+    pub max_masked: Option<f64>,
+    pub json: bool,
+    pub all_adapters: bool,
+}
+
+/// One line per scene and adapter; whether every scene passed on every adapter. An adapter that
+/// cannot be opened fails the run, with its error.
+pub fn run(scenes: &[PathBuf], o: &Options) -> anyhow::Result<bool> {
+    let renderers: Vec<anyhow::Result<Renderer>> = if o.all_adapters {
+        let all = GpuContext::all();
+        if all.is_empty() {
+            bail!("no GPU adapter found");
+        }
+        all.into_iter()
+            .map(|c| {
+                let ctx = Arc::new(c?);
+                let tuning = Tuning::for_adapter(ctx.device_type);
+                Ok(Renderer::with_tuning(ctx, tuning))
+            })
+            .collect()
+    } else {
+        vec![Ok(Renderer::new()?)]
+    };
+    let mut all = true;
+    for gpu in renderers {
+        let gpu = match gpu {
+            Ok(g) => g,
+            Err(e) => {
+                println!("FAIL adapter: {e:#}");
+                all = false;
+                continue;
+            }
+        };
+        all &= run_on(&gpu, scenes, o)?;
+    }
+    Ok(all)
+}
+
+fn run_on(gpu: &Renderer, scenes: &[PathBuf], o: &Options) -> anyhow::Result<bool> {
     let adapter = gpu.context().adapter.clone();
-    if !json {
+    if !o.json {
         println!("{} ({}, {})", adapter.name, adapter.backend, adapter.driver);
     }
     let mut all = true;
     for path in scenes {
         let mut s = load(path)?;
-        let (w, h) = whitted::accuracy::run::report_size(&s, width, height);
-        apply_overrides(&mut s, Some(w), Some(h), samples, None, None)?;
+        let (w, h) = whitted::accuracy::run::report_size(&s, o.width, o.height);
+        apply_overrides(&mut s, Some(w), Some(h), o.samples, None, None)?;
         let name = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
         let start = Instant::now();
-        let allowed = max_masked.unwrap_or_else(|| whitted::parity::max_masked_for(&name));
-        let result = whitted::parity::check(&gpu, &name, &s, allowed, Some(out));
+        let allowed = o.max_masked.unwrap_or_else(|| whitted::parity::max_masked_for(&name));
+        let result = whitted::parity::check(gpu, &name, &s, allowed, Some(&o.out));
         let seconds = start.elapsed().as_secs_f64();
         all &= result.is_ok();
-        if json {
+        if o.json {
             let (pass, report) = match &result {
                 Ok(r) => (true, r),
                 Err(e) => (false, e),
             };
-            println!(
-                "{}",
-                serde_json::json!({ "scene": name, "pass": pass, "report": report, "seconds": seconds, "adapter": adapter.name })
-            );
+            let line = serde_json::json!({
+                "scene": name, "pass": pass, "report": report, "seconds": seconds,
+                "adapter": adapter.name, "driver": adapter.driver,
+            });
+            println!("{line}");
         } else {
             match result {
                 Ok(r) => println!("pass {r} ({seconds:.1} s)"),

@@ -76,6 +76,25 @@ impl GpuContext {
                 .await
                 .map_err(|e| GpuError::NoAdapter { detail: format!(" ({e})") })?,
         };
+        Self::open(adapter).await
+    }
+
+    /// A context on every adapter wgpu finds (`WGPU_BACKEND` still picks the backends), each
+    /// opened or the error that stopped it: `whitted parity --all-adapters` runs on them side by
+    /// side. Empty when there is none.
+    pub fn all() -> Vec<Result<GpuContext, GpuError>> {
+        pollster::block_on(async {
+            let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+            let mut v = Vec::new();
+            for a in instance.enumerate_adapters(wgpu::Backends::all()).await {
+                v.push(Self::open(a).await);
+            }
+            v
+        })
+    }
+
+    /// Opens a device on `adapter` with all its limits and, where it has them, timestamp queries.
+    async fn open(adapter: wgpu::Adapter) -> Result<GpuContext, GpuError> {
         let info = adapter.get_info();
         let summary = AdapterSummary {
             name: info.name.clone(),
