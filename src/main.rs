@@ -193,6 +193,13 @@ enum Command {
 /// RUST_BACKTRACE says (anyhow's own report would add one when it is set). `diff` and `parity`
 /// exit themselves with their documented statuses.
 fn main() -> std::process::ExitCode {
+    // Rust ignores SIGPIPE, so a closed pipe (`whitted parity ... | head -1`) would make the
+    // next print panic; the default action ends the process quietly, as a Unix tool should.
+    #[cfg(unix)]
+    // SAFETY: at the start of main, before any thread exists; SIG_DFL is a valid disposition.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     match run(Cli::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {

@@ -353,3 +353,21 @@ fn parity_passes_a_book_scene_and_fails_it_under_an_impossible_mask() {
     assert_eq!(strict.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&strict.stdout).contains("FAIL four_orbs"));
 }
+
+/// Output into a pipe that was closed (`whitted info SCENE | head -0`) ends the process
+/// quietly, without a panic about a broken pipe.
+#[test]
+fn a_closed_pipe_ends_the_output_quietly() {
+    use std::process::Stdio;
+    let mut child = whitted()
+        .args(["info", scene("hall_of_mirrors.toml").to_str().unwrap()])
+        .env("RUST_BACKTRACE", "1")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away before the first line is written
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{err}");
+}
