@@ -60,7 +60,7 @@ impl Bailout {
     /// needed.
     #[doc(hidden)]
     pub fn without_series(scene: &Scene) -> Bailout {
-        let one_hit = remaining_bounds(scene)[0];
+        let one_hit = one_hit_bound(scene);
         let depth = scene.render.max_depth as usize;
         Bailout { eps: scene.render.bailout, remaining: vec![one_hit; depth + 1] }
     }
@@ -99,7 +99,7 @@ pub fn may_stop_a_path(scene: &Scene) -> bool {
         return false;
     }
     let lossless = in_use(scene).filter(|m| m.is_reflective()).all(|m| (m.kr * m.cr).min_element() >= 1.0);
-    !(lossless && remaining_bounds(scene)[0].max_element() >= eps)
+    !(lossless && one_hit_bound(scene).max_element() >= eps)
 }
 
 /// The materials that some object uses.
@@ -126,6 +126,13 @@ pub fn direct_bounds(scene: &Scene) -> Vec<(DVec3, DVec3)> {
             }
         })
         .collect()
+}
+
+/// `R(0)`, with `SLACK`: the most a single hit or the background returns, without building the
+/// whole table (the kernel's specialisation asks for it on every render).
+pub fn one_hit_bound(scene: &Scene) -> DVec3 {
+    let most = direct_bounds(scene).into_iter().fold(scene.render.background, |r, (direct, _)| r.max(direct));
+    most * (1.0 + SLACK)
 }
 
 /// `R(k)` for `k = 0..=max_depth`, per channel, with `SLACK` (module docs).
@@ -191,6 +198,7 @@ mod tests {
         let s = mirrors(0.25, 0.9, 40);
         let r = remaining_bounds(&s);
         assert_eq!(r.len(), 41);
+        assert_eq!(one_hit_bound(&s), r[0]);
         for (k, v) in r.iter().enumerate() {
             let exact = 0.25 * (1.0 - 0.9f64.powi(k as i32 + 1)) / (1.0 - 0.9) * (1.0 + SLACK);
             assert!((v.x - exact).abs() <= 1e-12 * exact, "k = {k}: {} vs {exact}", v.x);

@@ -74,7 +74,7 @@ pub fn run_scene(
         let fine_ref = reference::reference_scene(&fine);
         let key = format!("{text}\nsegments {REFERENCE_SEGMENTS}\n{}", engine.adapter());
         let (film, _) = reference::cached(&reference::cache_path(cache, &key, &fine_ref), &fine_ref, |s| {
-            engine.measure(s, 1).map(|m| m.film)
+            engine.render(s).map(|m| m.film)
         })?;
         let how = format!(
             "the same engine ({}) at {REFERENCE_SEGMENTS} segments, {} samples per pixel, depth {}",

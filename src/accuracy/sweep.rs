@@ -145,31 +145,36 @@ impl Engine<'_> {
         }
     }
 
-    /// A warm-up render, then the median time of `reps` more (GPU timestamps; the wall clock on
-    /// the CPU or where the adapter has no timestamps).
+    /// One render and its time (GPU timestamps; the wall clock on the CPU or where the adapter
+    /// has no timestamps).
+    pub fn render(&self, s: &Scene) -> Result<Measured, GpuError> {
+        let start = std::time::Instant::now();
+        let (film, counts, gpu_ms) = match self {
+            Engine::Gpu(r) => {
+                let g = r.render(s, &mut |_, _| {})?;
+                (g.film, g.counts, g.gpu_ms)
+            }
+            Engine::Cpu => {
+                let (f, c) = crate::cpu::render(s);
+                (f, c, None)
+            }
+        };
+        Ok(Measured { film, counts, ms: gpu_ms.unwrap_or(start.elapsed().as_secs_f64() * 1e3) })
+    }
+
+    /// A warm-up render (which builds the pipeline), then the median time of `reps` more.
     pub fn measure(&self, s: &Scene, reps: usize) -> Result<Measured, GpuError> {
+        self.render(s)?;
         let mut times = Vec::new();
         let mut last = None;
-        for rep in 0..=reps.max(1) {
-            let start = std::time::Instant::now();
-            let (film, counts, gpu_ms) = match self {
-                Engine::Gpu(r) => {
-                    let g = r.render(s, &mut |_, _| {})?;
-                    (g.film, g.counts, g.gpu_ms)
-                }
-                Engine::Cpu => {
-                    let (f, c) = crate::cpu::render(s);
-                    (f, c, None)
-                }
-            };
-            if rep > 0 {
-                times.push(gpu_ms.unwrap_or(start.elapsed().as_secs_f64() * 1e3));
-            }
-            last = Some((film, counts));
+        for _ in 0..reps.max(1) {
+            let m = self.render(s)?;
+            times.push(m.ms);
+            last = Some(m);
         }
         times.sort_by(f64::total_cmp);
-        let (film, counts) = last.expect("at least one render");
-        Ok(Measured { film, counts, ms: times[times.len() / 2] })
+        let last = last.expect("at least one render");
+        Ok(Measured { ms: times[times.len() / 2], ..last })
     }
 }
 
