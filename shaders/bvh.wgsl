@@ -1,6 +1,6 @@
 // Walking the triangle BVH that src/gpu/bvh.rs builds (its twin: the builder, whose layout and
 // threading this traversal assumes; the CPU reference stays brute force on purpose).
-// Needs: pack.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl.
+// Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl.
 
 // The BVH nodes and the triangles are bound as arrays of 16-byte words, not of their structs,
 // because lavapipe loads a storage buffer lane by lane in one loop per load instruction, and a
@@ -33,7 +33,7 @@ fn load_triangle(i: u32) -> Triangle {
 // links), pruning boxes beyond the closest hit so far: the closest triangle hit before t_max,
 // or with `any_hit` the first shadow-casting one (callers pass a constant, so each call site
 // compiles to one of the two loops).
-fn bvh_triangles(ray: Ray, t_max: f32, any_hit: bool) -> Closest {
+fn bvh_triangles(ray: Ray, t_max: real, any_hit: bool) -> Closest {
     var best: Closest;
     best.t = t_max;
     best.kind = KIND_MISS;

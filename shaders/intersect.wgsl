@@ -1,57 +1,59 @@
-// Robust ray/primitive intersection in f32: the twin of src/cpu/intersect.rs (same algorithms;
-// see there for references and reasoning). Functions return t, or -1 for a miss, so the closest-hit
+// Robust ray/primitive intersection in `real` (f32, or f64 in the f64 kernel): the twin of
+// src/cpu/intersect.rs (same algorithms; see there for references and reasoning). Functions return t, or -1 for a miss, so the closest-hit
 // loop stays small; `hit_record` (scene.wgsl) then rebuilds the full record for the one primitive
 // that won. The closest-hit and shadow queries over the whole scene are in scene.wgsl.
-// Needs: pack.wgsl, camera.wgsl.
+// The scene's data are f32 (pack.wgsl) and each test converts what it reads to `real` first.
+// Needs: pack.wgsl, precision.wgsl, camera.wgsl.
 
 // The farthest hit any ray accepts: large and finite, since WGSL may assume finite math.
 // 1e18 rather than the CPU twin's 1e30: the triangle and plane tests compare t_scaled with
 // t_max * det, and |det| grows with the square of coordinates, so this keeps the product finite
 // in f32 (below 3.4e38) for coordinates up to 1e10.
-const T_MAX: f32 = 1e18;
-// f32 unit roundoff 2^-24, and the same generous multiplier as the CPU twin.
-const EPS: f32 = 5.9604645e-8;
-const ERR_K: f32 = 64.0;
+const T_MAX: real = 1e18;
+// The unit roundoff of `real`, and the same generous multiplier as the CPU twin.
+const EPS: real = UNIT_ROUNDOFF;
+const ERR_K: real = 64.0;
 
 // The ray-offset strategy (scene::RayOffset), set by the host. false: error-bound offsets and
 // t > 0; true: the book's kEpsilon (no offset; t above 1e-3 for spheres and planes, 1e-4 for
 // triangles). Twin of cpu::intersect::TMin.
 override BOOK_EPSILON: bool = false;
-const BOOK_EPSILON_SPHERE: f32 = 1e-3;
-const BOOK_EPSILON_PLANE: f32 = 1e-3;
-const BOOK_EPSILON_TRIANGLE: f32 = 1e-4;
+const BOOK_EPSILON_SPHERE: real = 1e-3;
+const BOOK_EPSILON_PLANE: real = 1e-3;
+const BOOK_EPSILON_TRIANGLE: real = 1e-4;
 
 struct Hit {
-    t: f32,
-    p: vec3<f32>,   // re-projected onto the surface
-    ng: vec3<f32>,  // geometric unit normal, as stored
-    ns: vec3<f32>,  // shading unit normal
-    err: f32,       // absolute error bound on each component of p
+    t: real,
+    p: vec3<real>,   // re-projected onto the surface
+    ng: vec3<real>,  // geometric unit normal, as stored
+    ns: vec3<real>,  // shading unit normal
+    err: real,       // absolute error bound on each component of p
     material: u32,
 }
 
-fn max_abs(v: vec3<f32>) -> f32 {
+fn max_abs(v: vec3<real>) -> real {
     let a = abs(v);
     return max(a.x, max(a.y, a.z));
 }
 
 // The origin for a ray leaving h toward `dir`: pushed by the error bound along the geometric
 // normal, to the side `dir` points to (pbrt-v4 OffsetRayOrigin). The book starts at the point.
-fn offset_origin(h: Hit, dir: vec3<f32>) -> vec3<f32> {
+fn offset_origin(h: Hit, dir: vec3<real>) -> vec3<real> {
     if BOOK_EPSILON {
         return h.p;
     }
-    let d = dot(abs(h.ng), vec3<f32>(h.err));
-    let side = select(1.0, -1.0, dot(h.ng, dir) < 0.0);
+    let d = dot(abs(h.ng), vec3<real>(h.err));
+    let side = select(real(1.0), real(-1.0), dot(h.ng, dir) < 0.0);
     return h.p + side * d * h.ng;
 }
 
 // Ray Tracing Gems ch. 7: b = f.d, discriminant r^2 - |f - b d|^2, roots q and c/q.
-fn sphere_t(s: Sphere, ray: Ray, t_max: f32) -> f32 {
-    let f = ray.o - s.center;
+fn sphere_t(s: Sphere, ray: Ray, t_max: real) -> real {
+    let f = ray.o - vec3<real>(s.center);
     let b = dot(f, ray.d);
     let l = f - b * ray.d;
-    let r2 = s.radius * s.radius;
+    let r = real(s.radius);
+    let r2 = r * r;
     let disc = r2 - dot(l, l);
     if disc < 0.0 {
         return -1.0;
@@ -62,18 +64,19 @@ fn sphere_t(s: Sphere, ray: Ray, t_max: f32) -> f32 {
     if q == 0.0 {
         return -1.0;
     }
-    let t_min = select(0.0, BOOK_EPSILON_SPHERE, BOOK_EPSILON);
+    let t_min = select(real(0.0), BOOK_EPSILON_SPHERE, BOOK_EPSILON);
     let t0 = min(c / q, q);
     let t1 = max(c / q, q);
     let t = select(t1, t0, t0 > t_min);
-    return select(-1.0, t, t > t_min && t > 0.0 && t < t_max);
+    return select(real(-1.0), t, t > t_min && t > 0.0 && t < t_max);
 }
 
 // t = num / denom only when it lies in (t_min, t_max), checked before dividing.
-fn plane_t(pl: Plane, ray: Ray, t_max: f32) -> f32 {
-    let t_min = select(0.0, BOOK_EPSILON_PLANE, BOOK_EPSILON);
-    let denom = dot(ray.d, pl.normal);
-    let num = dot(pl.point - ray.o, pl.normal);
+fn plane_t(pl: Plane, ray: Ray, t_max: real) -> real {
+    let t_min = select(real(0.0), BOOK_EPSILON_PLANE, BOOK_EPSILON);
+    let normal = vec3<real>(pl.normal);
+    let denom = dot(ray.d, normal);
+    let num = dot(vec3<real>(pl.point) - ray.o, normal);
     let n = abs(num);
     let d = abs(denom);
     if denom == 0.0 || num * denom <= 0.0 || n >= t_max * d || n <= t_min * d {
@@ -88,10 +91,10 @@ struct RayShear {
     kx: u32,
     ky: u32,
     kz: u32,
-    s: vec3<f32>,  // (-dx/dz, -dy/dz, 1/dz) after permutation
+    s: vec3<real>,  // (-dx/dz, -dy/dz, 1/dz) after permutation
 }
 
-fn ray_shear(d: vec3<f32>) -> RayShear {
+fn ray_shear(d: vec3<real>) -> RayShear {
     let a = abs(d);
     var kz = 2u;
     if a.x > a.y {
@@ -102,24 +105,24 @@ fn ray_shear(d: vec3<f32>) -> RayShear {
     let kx = (kz + 1u) % 3u;
     let ky = (kx + 1u) % 3u;
     let dz = d[kz];
-    return RayShear(kx, ky, kz, vec3<f32>(-d[kx] / dz, -d[ky] / dz, 1.0 / dz));
+    return RayShear(kx, ky, kz, vec3<real>(-d[kx] / dz, -d[ky] / dz, 1.0 / dz));
 }
 
-fn shear_vertex(v: vec3<f32>, ray: Ray, sh: RayShear) -> vec3<f32> {
-    let r = v - ray.o;
+fn shear_vertex(v: vec3<f32>, ray: Ray, sh: RayShear) -> vec3<real> {
+    let r = vec3<real>(v) - ray.o;
     let z = r[sh.kz];
-    return vec3<f32>(r[sh.kx] + sh.s.x * z, r[sh.ky] + sh.s.y * z, z);
+    return vec3<real>(r[sh.kx] + sh.s.x * z, r[sh.ky] + sh.s.y * z, z);
 }
 
 // Edge functions and t, or barycentrics for the hit record. Returns (t, b0, b1, b2), t < 0 on miss.
-fn triangle_tb(tri: Triangle, ray: Ray, sh: RayShear, t_max: f32) -> vec4<f32> {
+fn triangle_tb(tri: Triangle, ray: Ray, sh: RayShear, t_max: real) -> vec4<real> {
     let p0 = shear_vertex(tri.v0, ray, sh);
     let p1 = shear_vertex(tri.v1, ray, sh);
     let p2 = shear_vertex(tri.v2, ray, sh);
     let e0 = p1.x * p2.y - p1.y * p2.x;
     let e1 = p2.x * p0.y - p2.y * p0.x;
     let e2 = p0.x * p1.y - p0.y * p1.x;
-    let miss = vec4<f32>(-1.0, 0.0, 0.0, 0.0);
+    let miss = vec4<real>(-1.0, 0.0, 0.0, 0.0);
     if (e0 < 0.0 || e1 < 0.0 || e2 < 0.0) && (e0 > 0.0 || e1 > 0.0 || e2 > 0.0) {
         return miss;
     }
@@ -128,7 +131,7 @@ fn triangle_tb(tri: Triangle, ray: Ray, sh: RayShear, t_max: f32) -> vec4<f32> {
         return miss;
     }
     let t_scaled = (e0 * p0.z + e1 * p1.z + e2 * p2.z) * sh.s.z;
-    let t_min = select(0.0, BOOK_EPSILON_TRIANGLE, BOOK_EPSILON);
+    let t_min = select(real(0.0), BOOK_EPSILON_TRIANGLE, BOOK_EPSILON);
     if det < 0.0 && (t_scaled >= t_min * det || t_scaled <= t_max * det) {
         return miss;
     }
@@ -136,24 +139,25 @@ fn triangle_tb(tri: Triangle, ray: Ray, sh: RayShear, t_max: f32) -> vec4<f32> {
         return miss;
     }
     let inv = 1.0 / det;
-    return vec4<f32>(t_scaled * inv, e0 * inv, e1 * inv, e2 * inv);
+    return vec4<real>(t_scaled * inv, e0 * inv, e1 * inv, e2 * inv);
 }
 
 // Slab test against a BVH node (Kay & Kajiya), conservative in f32: t_far is widened by
-// 1 + 2 gamma(3) as pbrt-v4 does, so rounding never culls a box the ray touches. `inv` is the
+// 1 + 2 gamma(3) as pbrt-v4 does, so rounding never culls a box the ray touches (in the f64
+// kernel the same factor is far wider than f64 rounding needs). `inv` is the
 // reciprocal direction with components clamped away from zero (`safe_inverse`), which keeps
 // every product finite.
-const BOX_WIDEN: f32 = 1.0000004;
+const BOX_WIDEN: real = 1.0000004;
 
-fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
-    let tiny = vec3<f32>(1e-18);
-    let sign = select(vec3<f32>(1.0), vec3<f32>(-1.0), d < vec3<f32>(0.0));
+fn safe_inverse(d: vec3<real>) -> vec3<real> {
+    let tiny = vec3<real>(1e-18);
+    let sign = select(vec3<real>(1.0), vec3<real>(-1.0), d < vec3<real>(0.0));
     return 1.0 / select(d, sign * tiny, abs(d) < tiny);
 }
 
-fn box_hit(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, inv: vec3<f32>, t_max: f32) -> bool {
-    let t0 = (lo - o) * inv;
-    let t1 = (hi - o) * inv;
+fn box_hit(lo: vec3<f32>, hi: vec3<f32>, o: vec3<real>, inv: vec3<real>, t_max: real) -> bool {
+    let t0 = (vec3<real>(lo) - o) * inv;
+    let t1 = (vec3<real>(hi) - o) * inv;
     let tn = min(t0, t1);
     let tf = max(t0, t1);
     let t_near = max(max(tn.x, tn.y), max(tn.z, 0.0));

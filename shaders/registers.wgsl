@@ -3,7 +3,7 @@
 // registers. No CPU twin: it is the GPU's way of reading the same data. Used by scene.wgsl and
 // shade.wgsl where IN_REGISTERS (and TRIS_IN_REGISTERS) hold; the general path there reads the
 // same data from buffers, and tests/parity.rs holds the two to the same image bit for bit.
-// Needs: pack.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl, shade.wgsl.
+// Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl, shade.wgsl.
 //
 // Why each loop over the copies is written out below, sixteen calls at constant indices, rather
 // than left to the compiler: lavapipe (Mesa 22.3) keeps a private array in registers only when
@@ -117,7 +117,7 @@ fn reg_closest(ray: Ray, best: ptr<function, Closest>) {
 
 // ---- shadow rays: any occluder in slot k (the order does not matter for an `or`) ----
 
-fn reg_occludes_k(k: u32, ray: Ray, sh: RayShear, t_max: f32, hit: ptr<function, bool>) {
+fn reg_occludes_k(k: u32, ray: Ray, sh: RayShear, t_max: real, hit: ptr<function, bool>) {
     if HAS_SPHERES && k < SPHERE_COUNT {
         *hit = *hit | sphere_occludes(reg_spheres[k], ray, t_max);
     }
@@ -130,7 +130,7 @@ fn reg_occludes_k(k: u32, ray: Ray, sh: RayShear, t_max: f32, hit: ptr<function,
 }
 
 // Spheres, planes and (with TRIS_IN_REGISTERS) triangles; the caller walks the BVH otherwise.
-fn reg_occluded(ray: Ray, t_max: f32) -> bool {
+fn reg_occluded(ray: Ray, t_max: real) -> bool {
     var hit = false;
     // Unused (and removed) when no triangle is in registers.
     let sh = ray_shear(ray.d);

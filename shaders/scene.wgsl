@@ -3,7 +3,7 @@
 // queries over the whole scene: the closest hit, shadow-ray occlusion and the hit record.
 // CPU twin: `closest_hit`, `occluded` and the per-primitive hit records in src/cpu/intersect.rs.
 // Host side: the bind group layout in src/gpu/pipeline.rs, binding for binding.
-// Needs: pack.wgsl, camera.wgsl, intersect.wgsl, bvh.wgsl, registers.wgsl.
+// Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, bvh.wgsl, registers.wgsl.
 
 // Specialisation ("simulate only the effects a scene calls for"): the host sets the HAS_*
 // constants here and in shade.wgsl from `scene::Features`, so a scene without triangles never
@@ -111,7 +111,7 @@ const KIND_TRIANGLE: u32 = 3u;
 // per-lane index: with the scene in registers that would be a dynamically indexed private array,
 // which lavapipe keeps in memory.
 struct Closest {
-    t: f32,
+    t: real,
     kind: u32,
     index: u32,                // BVH triangles: index into `triangle_words` (load_triangle)
     sphere: Sphere,
@@ -179,22 +179,22 @@ fn closest_hit(ray: Ray) -> Closest {
 
 // Whether one primitive casts a shadow on `ray` before t_max; `&` rather than `&&`, which
 // would branch.
-fn sphere_occludes(s: Sphere, ray: Ray, t_max: f32) -> bool {
+fn sphere_occludes(s: Sphere, ray: Ray, t_max: real) -> bool {
     return (s.casts_shadows != 0u) & (sphere_t(s, ray, t_max) > 0.0);
 }
 
-fn plane_occludes(p: Plane, ray: Ray, t_max: f32) -> bool {
+fn plane_occludes(p: Plane, ray: Ray, t_max: real) -> bool {
     return (p.casts_shadows != 0u) & (plane_t(p, ray, t_max) > 0.0);
 }
 
-fn triangle_occludes(tri: Triangle, ray: Ray, sh: RayShear, t_max: f32) -> bool {
+fn triangle_occludes(tri: Triangle, ray: Ray, sh: RayShear, t_max: real) -> bool {
     return (tri.casts_shadows != 0u) & (triangle_tb(tri, ray, sh, t_max).x > 0.0);
 }
 
 // Whether a shadow-casting object lies on `ray` before t_max. The sphere and plane loops have no
 // early exit: a `return` inside would keep them from unrolling, and SIMD lanes run every test
 // anyway.
-fn occluded(ray: Ray, t_max: f32) -> bool {
+fn occluded(ray: Ray, t_max: real) -> bool {
     var hit = false;
     if IN_REGISTERS {
         hit = reg_occluded(ray, t_max);
@@ -220,19 +220,23 @@ fn occluded(ray: Ray, t_max: f32) -> bool {
 fn hit_record(c: Closest, ray: Ray) -> Hit {
     if c.kind == KIND_SPHERE {
         let s = c.sphere;
+        let center = vec3<real>(s.center);
+        let radius = real(s.radius);
         let raw = ray.o + c.t * ray.d;
-        let n = normalize((raw - s.center) / s.radius);
-        let p = s.center + s.radius * n;
-        let err = ERR_K * EPS * (max_abs(s.center) + s.radius);
+        let n = normalize((raw - center) / radius);
+        let p = center + radius * n;
+        let err = ERR_K * EPS * (max_abs(center) + radius);
         return Hit(c.t, p, n, n, err, s.material);
     }
     // Without triangles a hit that is not a sphere is a plane (and the triangle code below goes).
     if c.kind == KIND_PLANE || !HAS_TRIANGLES {
         let pl = c.plane;
+        let point = vec3<real>(pl.point);
+        let normal = vec3<real>(pl.normal);
         let raw = ray.o + c.t * ray.d;
-        let p = raw - dot(raw - pl.point, pl.normal) * pl.normal;
-        let err = ERR_K * EPS * (max_abs(p) + max_abs(pl.point));
-        return Hit(c.t, p, pl.normal, pl.normal, err, pl.material);
+        let p = raw - dot(raw - point, normal) * normal;
+        let err = ERR_K * EPS * (max_abs(p) + max_abs(point));
+        return Hit(c.t, p, normal, normal, err, pl.material);
     }
     var tri: Triangle;
     if TRIS_IN_REGISTERS {
@@ -243,16 +247,20 @@ fn hit_record(c: Closest, ray: Ray) -> Hit {
     }
     let tb = triangle_tb(tri, ray, ray_shear(ray.d), T_MAX);
     let b = tb.yzw;
-    let p = b.x * tri.v0 + b.y * tri.v1 + b.z * tri.v2;
-    var ns = tri.ng;
+    let v0 = vec3<real>(tri.v0);
+    let v1 = vec3<real>(tri.v1);
+    let v2 = vec3<real>(tri.v2);
+    let p = b.x * v0 + b.y * v1 + b.z * v2;
+    let ng = vec3<real>(tri.ng);
+    var ns = ng;
     if HAS_SMOOTH && tri.normals != NO_NORMALS {
         let nn = tri_normals[tri.normals];
-        let s = b.x * nn.n0.xyz + b.y * nn.n1.xyz + b.z * nn.n2.xyz;
+        let s = b.x * vec3<real>(nn.n0.xyz) + b.y * vec3<real>(nn.n1.xyz) + b.z * vec3<real>(nn.n2.xyz);
         if dot(s, s) > 0.0 {
             ns = normalize(s);
         }
     }
-    let scale = abs(b.x) * max_abs(tri.v0) + abs(b.y) * max_abs(tri.v1) + abs(b.z) * max_abs(tri.v2);
-    return Hit(c.t, p, tri.ng, ns, ERR_K * EPS * scale, tri.material);
+    let scale = abs(b.x) * max_abs(v0) + abs(b.y) * max_abs(v1) + abs(b.z) * max_abs(v2);
+    return Hit(c.t, p, ng, ns, ERR_K * EPS * scale, tri.material);
 }
 

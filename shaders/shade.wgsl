@@ -1,7 +1,9 @@
 // Whitted shading, iterative. CPU twin: src/cpu/shade.rs (recursive, as the book writes it).
 // The loop carries the throughput T (the product of kr * cr so far) and adds T * direct(hit) per
 // bounce: the same sum as the book's recursion L = direct + kr cr trace(depth + 1), term for term.
-// Needs: pack.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl, registers.wgsl.
+// Shading is f32 in every kernel; the geometry it starts from (the hit, the directions toward the
+// eye and the lights, the reflected ray) is `real` (precision.wgsl).
+// Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl, registers.wgsl.
 
 // The shading effects a specialised kernel may leave out (see scene.wgsl).
 override HAS_SHADOWS: bool = true;
@@ -38,25 +40,29 @@ fn bails_out(t: vec3<f32>, k: u32) -> bool {
 // the shading normal turned toward it, and the material.
 struct Surface {
     h: Hit,
-    wo: vec3<f32>,
-    n: vec3<f32>,
+    wo: vec3<real>,
+    n: vec3<real>,
     m: Material,
 }
 
 // One light's diffuse and glossy specular term, zero when it faces away or is in shadow.
 fn light_term(light: Light, s: Surface, counts: ptr<function, Counts>) -> vec3<f32> {
-    var wi = light.position;
+    let position = vec3<real>(light.position);
+    var wi = position;
     if light.kind == 0u {
-        wi = normalize(light.position - s.h.p);
+        wi = normalize(position - s.h.p);
     }
-    let ndotwi = dot(s.n, wi);
+    // The BRDF's vectors, in f32.
+    let wi_f = vec3<f32>(wi);
+    let n_f = vec3<f32>(s.n);
+    let ndotwi = dot(n_f, wi_f);
     var lit = ndotwi > 0.0;
     if lit && HAS_SHADOWS && light.shadows != 0u {
         (*counts).shadow += 1u;
         let o = offset_origin(s.h, wi);
         var t_max = T_MAX;
         if light.kind == 0u {
-            t_max = length(light.position - o);
+            t_max = length(position - o);
         }
         lit = !occluded(Ray(o, wi), t_max);
     }
@@ -64,8 +70,8 @@ fn light_term(light: Light, s: Surface, counts: ptr<function, Counts>) -> vec3<f
     if lit {
         var f = s.m.diffuse;
         if HAS_SPECULAR && s.m.has_specular != 0u {
-            let r = -wi + 2.0 * ndotwi * s.n;
-            let rdotwo = dot(r, s.wo);
+            let r = -wi_f + 2.0 * ndotwi * n_f;
+            let rdotwo = dot(r, vec3<f32>(s.wo));
             if rdotwo > 0.0 {
                 f += s.m.specular * pow(rdotwo, s.m.exp);
             }

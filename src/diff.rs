@@ -79,6 +79,7 @@ pub fn display_settings(encoding: Encoding, tonemap: Tonemap, width: u32, height
         tonemap: if encoding == Encoding::Display { Tonemap::Clamp } else { tonemap },
         gamma: Gamma::Power(1.0),
         ray_offset: RayOffset::ErrorBound,
+        precision: crate::scene::Precision::F32,
     }
 }
 

@@ -5,7 +5,7 @@ mod cli;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use cli::{Backend, Depth, KernelArg, TonemapArg, parse_depth};
+use cli::{Backend, Depth, KernelArg, Overrides, PrecisionArg, TonemapArg, parse_depth};
 use whitted::scene;
 
 #[derive(Parser)]
@@ -43,6 +43,11 @@ enum Command {
         /// render (0: off, the exact render).
         #[arg(long, allow_negative_numbers = true)]
         bailout: Option<f64>,
+        /// Precision of the GPU kernel's geometry (rays, intersections, hit points, offsets);
+        /// shading stays f32. f64 needs an adapter with f64 shaders. The CPU reference is f64
+        /// throughout either way.
+        #[arg(long, value_enum)]
+        precision: Option<PrecisionArg>,
         /// Print the render statistics as one JSON object on stdout.
         #[arg(long)]
         json: bool,
@@ -76,6 +81,9 @@ enum Command {
         /// Samples per pixel (default: the scene's).
         #[arg(long)]
         samples: Option<u32>,
+        /// Precision of the GPU kernel's geometry (default: the scene's).
+        #[arg(long, value_enum)]
+        precision: Option<PrecisionArg>,
         /// Where the images of a failing scene go.
         #[arg(long, default_value = "parity-failures")]
         out: PathBuf,
@@ -220,19 +228,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             samples,
             max_depth,
             bailout,
+            precision,
             json,
             explain,
             kernel,
         } => {
-            cli::render::run(
-                &scene,
-                &output,
-                backend,
-                (width, height, samples, max_depth, bailout),
-                json,
-                explain,
-                kernel,
-            )?;
+            let overrides = Overrides { width, height, samples, max_depth, bailout, precision };
+            cli::render::run(&scene, &output, backend, overrides, json, explain, kernel)?;
         }
         Command::Bench { scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps } => {
             cli::bench::run(scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps)?;
@@ -240,8 +242,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Accuracy { scenes, width, height, out, reps, summary } => {
             cli::accuracy::run(&scenes, width, height, &out, reps, summary.as_deref())?;
         }
-        Command::Parity { scenes, width, height, samples, out, max_masked, json, all_adapters } => {
-            let options = cli::parity::Options { width, height, samples, out, max_masked, json, all_adapters };
+        Command::Parity { scenes, width, height, samples, precision, out, max_masked, json, all_adapters } => {
+            let options =
+                cli::parity::Options { width, height, samples, precision, out, max_masked, json, all_adapters };
             if !cli::parity::run(&scenes, &options)? {
                 std::process::exit(1);
             }

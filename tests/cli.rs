@@ -172,6 +172,7 @@ fn explain_names_every_effect_and_the_kernel_variant() {
     let shadows = effects.iter().find(|e| e["name"] == "shadows").unwrap();
     assert_eq!(shadows["reason"], "lights 0, 1, 2 and 3 cast shadows and 15 objects cast them");
     assert!(cpu["features"]["kernel"].is_null(), "the CPU reference runs no kernel");
+    assert_eq!(cpu["precision"], "f64", "the CPU reference is f64 throughout");
 
     // The GPU half, where there is an adapter (see tests/common: without one this test fails
     // unless WHITTED_SKIP_GPU=1).
@@ -183,6 +184,7 @@ fn explain_names_every_effect_and_the_kernel_variant() {
     let (general, general_exr) = run("gpu", "general", "general.exr");
     let kernel = &special["features"]["kernel"];
     assert_eq!(kernel["kernel"], "specialised");
+    assert_eq!((kernel["precision"].as_str(), special["precision"].as_str()), (Some("f32"), Some("f32")));
     assert_eq!(kernel["cached"], false, "a fresh process builds its pipeline");
     assert_eq!(kernel["triangles"]["path"], "registers", "{kernel}");
     let names = |k: &serde_json::Value| -> Vec<String> {
@@ -265,13 +267,22 @@ fn accuracy_writes_a_row_per_configuration_and_caches_its_reference() {
     let mut s = whitted::scene::load_file(&path).unwrap();
     let (w, h) = whitted::accuracy::run::report_size(&s, None, 12);
     s.resize(w, h);
-    let configs = sweep::configurations(&s);
+    // The sweep ran on the adapter wgpu finds, with an f64 row where it has f64 shaders (and on
+    // the CPU reference, with no precision knob, where there is no adapter).
+    use whitted::scene::Precision;
+    let precisions = match whitted::gpu::Renderer::new() {
+        Ok(r) if r.context().shader_f64 => vec![Precision::F32, Precision::F64],
+        Ok(_) => vec![Precision::F32],
+        Err(_) => vec![],
+    };
+    let configs = sweep::configurations(&s, &precisions);
     assert!(configs.iter().any(|c| c.segments.is_some()), "the cylinder is tessellated: a segments sweep");
     assert_eq!(rows.len(), configs.len());
     for c in &configs {
         let found = rows.iter().any(|r| {
-            (r.knob, r.samples, r.max_depth, r.sampler, r.ray_offset, r.segments)
-                == (c.knob, c.samples, c.max_depth, c.sampler, c.ray_offset, c.segments)
+            let precision = if r.adapter.starts_with("cpu") { c.precision } else { r.precision };
+            (r.knob, r.samples, r.max_depth, r.sampler, r.ray_offset, precision, r.segments)
+                == (c.knob, c.samples, c.max_depth, c.sampler, c.ray_offset, c.precision, c.segments)
         });
         assert!(found, "no row for {c:?}");
     }

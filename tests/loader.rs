@@ -467,6 +467,16 @@ fn bailout_negative_or_zero_with_auto_depth() {
     fails_at("[render]\nmax_depth = \"auto\"\nbailout = 0\n", 3, 11, &["render.bailout", "auto"]);
 }
 
+/// `render.precision` is "f32" (the default) or "f64"; anything else names the field and both.
+#[test]
+fn precision_is_f32_or_f64() {
+    let p = |v: &str| load(&format!("[render]\nprecision = \"{v}\"\n{CAMERA}")).map(|s| s.render.precision);
+    assert_eq!(p("f64").unwrap(), whitted::scene::Precision::F64);
+    assert_eq!(p("f32").unwrap(), whitted::scene::Precision::F32);
+    assert_eq!(load(CAMERA).unwrap().render.precision, whitted::scene::Precision::F32);
+    fails_at("[render]\nprecision = \"f16\"\n", 2, 13, &["render.precision", "f16", "f32", "f64"]);
+}
+
 #[test]
 fn samples_zero() {
     fails_at("[render]\nsamples = 0\n", 2, 11, &["render.samples"]);

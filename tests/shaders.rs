@@ -1,10 +1,11 @@
 //! The kernel parses and validates with naga, without a GPU: as written (the general kernel),
-//! under every combination of the switches the host can set (override constants processed the
-//! way wgpu processes them at pipeline creation), and file by file with exactly the files each
-//! one says it needs.
+//! in f64, under every combination of the switches the host can set (override constants
+//! processed the way wgpu processes them at pipeline creation), and file by file with exactly
+//! the files each one says it needs.
 
 use rayon::prelude::*;
-use whitted::gpu::shader::{self, kernel_source, validate};
+use whitted::gpu::shader::{self, kernel_source, kernel_source_in, validate, validate_in};
+use whitted::scene::Precision;
 
 #[test]
 fn kernel_parses_and_validates() {
@@ -14,9 +15,36 @@ fn kernel_parses_and_validates() {
     }
 }
 
+/// The f64 kernel is the same source with the declarations of precision.wgsl replaced: each is
+/// there exactly once to be replaced, the result validates with naga's FLOAT64 capability, and
+/// (the negative control) it does not validate without it, so its geometry really is f64.
+#[test]
+fn f64_kernel_validates_and_is_f64() {
+    let text = shader::file("precision.wgsl").unwrap().text;
+    for (f32, f64) in shader::PRECISION_DECLARATIONS {
+        assert_eq!(text.matches(f32).count(), 1, "{f32} is not in precision.wgsl exactly once");
+        assert!(!text.contains(f64));
+    }
+    let src = kernel_source_in(Precision::F64);
+    assert!(src.contains("alias real = f64;") && !src.contains("alias real = f32;"));
+    if let Err(e) = validate_in(&src, Precision::F64) {
+        panic!("{e}");
+    }
+    let e = validate_in(&src, Precision::F32).expect_err("the f64 kernel validated without FLOAT64");
+    assert!(e.message.contains("FLOAT64") || e.message.contains("f64"), "{e}");
+    // And the f32 kernel needs no f64 at all.
+    validate_in(&kernel_source(), Precision::F32).unwrap();
+}
+
 #[test]
 fn every_specialisation_validates() {
-    let (module, info) = validate(&kernel_source()).unwrap();
+    for precision in [Precision::F32, Precision::F64] {
+        every_specialisation_validates_in(precision);
+    }
+}
+
+fn every_specialisation_validates_in(precision: Precision) {
+    let (module, info) = validate_in(&kernel_source_in(precision), precision).unwrap();
     let flags = [
         "HAS_SPHERES",
         "HAS_PLANES",
@@ -76,7 +104,7 @@ fn every_specialisation_validates() {
             let stage = Some((naga::ShaderStage::Compute, shader::ENTRY_POINT));
             naga::back::pipeline_constants::process_overrides(&module, &info, stage, &constants)
                 .err()
-                .map(|e| format!("specialisation {bits:014b}: {e:?}"))
+                .map(|e| format!("{precision:?} specialisation {bits:014b}: {e:?}"))
         })
         .collect();
     assert!(
@@ -177,10 +205,19 @@ fn declared_names(text: &str) -> Vec<String> {
     let mut names = Vec::new();
     for line in text.lines() {
         let line = line.trim_start();
-        let rest = ["fn ", "struct ", "const ", "override ", "var<private> ", "var<uniform> ", "var<storage, read> "]
-            .iter()
-            .find_map(|kw| line.strip_prefix(kw))
-            .or_else(|| line.strip_prefix("@group(0)").and_then(|l| l.split_once("> ").map(|(_, n)| n)));
+        let rest = [
+            "fn ",
+            "struct ",
+            "alias ",
+            "const ",
+            "override ",
+            "var<private> ",
+            "var<uniform> ",
+            "var<storage, read> ",
+        ]
+        .iter()
+        .find_map(|kw| line.strip_prefix(kw))
+        .or_else(|| line.strip_prefix("@group(0)").and_then(|l| l.split_once("> ").map(|(_, n)| n)));
         if let Some(rest) = rest {
             let name: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
             if !name.is_empty() {
@@ -245,10 +282,20 @@ fn every_file_states_what_it_needs() {
         validate(&shader::module_source(&[f.name])).unwrap_or_else(|e| panic!("{} with its needs: {e}", f.name));
     }
     // Negative controls: a file that lists a need it does not use, and one that drops a need.
-    let mut extra = shader::SOURCES;
-    extra[2].needs = &["pack.wgsl", "sampling.wgsl"];
-    assert!(check_needs(&extra).is_err(), "an unused need passed");
-    let mut missing = shader::SOURCES;
-    missing[3].needs = &["pack.wgsl"];
-    assert!(check_needs(&missing).is_err(), "a missing need passed");
+    // Each keeps its `// Needs:` comment in step, so what fails is the check of the uses.
+    let index = |name: &str| shader::SOURCES.iter().position(|f| f.name == name).unwrap();
+    let with_needs = |name: &str, needs: &'static [&'static str]| {
+        let mut files = shader::SOURCES;
+        let i = index(name);
+        let text = files[i]
+            .text
+            .replace(&format!("// Needs: {}.", files[i].needs.join(", ")), &format!("// Needs: {}.", needs.join(", ")));
+        files[i].needs = needs;
+        files[i].text = Box::leak(text.into_boxed_str());
+        files
+    };
+    let extra = with_needs("camera.wgsl", &["pack.wgsl", "precision.wgsl", "sampling.wgsl"]);
+    assert!(check_needs(&extra).unwrap_err().contains("uses nothing from it"), "an unused need passed");
+    let missing = with_needs("intersect.wgsl", &["pack.wgsl", "camera.wgsl"]);
+    assert!(check_needs(&missing).unwrap_err().contains("which it does not list"), "a missing need passed");
 }

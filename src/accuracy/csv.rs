@@ -47,12 +47,7 @@ pub enum Knob {
     Grid,
 }
 
-/// The floating-point width of the kernel's intersection and shading arithmetic.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Precision {
-    F32,
-    F64,
-}
+pub use crate::scene::Precision;
 
 /// One configuration and what it cost and missed.
 #[derive(Clone, Debug, PartialEq)]

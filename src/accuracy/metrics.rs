@@ -230,6 +230,7 @@ mod tests {
             tonemap,
             gamma: Gamma::Power(1.0),
             ray_offset: RayOffset::ErrorBound,
+            precision: crate::scene::Precision::F32,
         }
     }
 

@@ -11,12 +11,24 @@ use super::pareto::{FLIP_TARGET, FRAC_OVER_TARGET, recommend};
 use super::plot::{self, PlotError};
 use super::sheet::{Tile, contact_sheet};
 use super::sweep::Point;
-use crate::scene::{RayOffset, RenderSettings, SamplerKind};
+use crate::scene::{Precision, RayOffset, RenderSettings, SamplerKind};
+
+/// Whether the sweep has an f64 row, and why not where it has none.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum F64Kernel {
+    /// The adapter has f64 shaders: the precision knob renders the f64 kernel.
+    Swept,
+    /// The adapter has none, so there is no f64 row.
+    NotOnAdapter,
+    /// The sweep ran on the CPU reference, f64 throughout: every row is f64.
+    CpuReference,
+}
 
 /// One scene's measurements, as the sweep made them.
 pub struct SceneReport {
     pub name: String,
     pub adapter: String,
+    pub f64_kernel: F64Kernel,
     pub size: (u32, u32),
     pub reps: usize,
     /// How the reference was made (`reference::describe`), and whether it came from the cache.
@@ -62,6 +74,9 @@ pub struct Findings {
     pub sample_slopes: Vec<(SamplerKind, f64)>,
     pub cheapest_flip: Option<usize>,
     pub cheapest_pixels: Option<usize>,
+    /// ((ms, RMSE) of the scene's own f32 render, (ms, RMSE) of the same in f64), where the
+    /// sweep has both.
+    pub precision: Option<((f64, f64), (f64, f64))>,
 }
 
 pub fn findings(r: &SceneReport) -> Result<Findings, ReportError> {
@@ -88,6 +103,13 @@ pub fn findings(r: &SceneReport) -> Result<Findings, ReportError> {
             .map(|p| (p.row.gpu_ms, p.row.error.flip_mean))
     };
     let offsets = offset(RayOffset::ErrorBound).zip(offset(RayOffset::BookEpsilon));
+    let in_precision = |q: Precision| {
+        r.points
+            .iter()
+            .find(|p| matches!(p.config.knob, Knob::Precision | Knob::Base) && p.config.precision == q)
+            .map(|p| (p.row.gpu_ms, p.row.error.rmse))
+    };
+    let precision = in_precision(Precision::F32).zip(in_precision(Precision::F64));
     let base = r.points.first().map(|p| p.config);
     let mut sample_slopes = Vec::new();
     for &sampler in <SamplerKind as Named>::ALL {
@@ -98,6 +120,7 @@ pub fn findings(r: &SceneReport) -> Result<Findings, ReportError> {
                 let c = p.config;
                 c.sampler == sampler
                     && c.segments.is_none()
+                    && Some(c.precision) == base.map(|b| b.precision)
                     && Some((c.max_depth, c.ray_offset)) == base.map(|b| (b.max_depth, b.ray_offset))
                     && p.row.error.rmse > 0.0
             })
@@ -109,7 +132,14 @@ pub fn findings(r: &SceneReport) -> Result<Findings, ReportError> {
     }
     let rows: Vec<Row> = r.points.iter().map(|p| p.row.clone()).collect();
     let rec = recommend(&rows);
-    Ok(Findings { visible_depth, offsets, sample_slopes, cheapest_flip: rec.flip, cheapest_pixels: rec.pixels })
+    Ok(Findings {
+        visible_depth,
+        offsets,
+        sample_slopes,
+        cheapest_flip: rec.flip,
+        cheapest_pixels: rec.pixels,
+        precision,
+    })
 }
 
 fn least_squares_slope(pts: &[(f64, f64)]) -> f64 {
@@ -146,6 +176,9 @@ fn describe_row(r: &Row) -> String {
     let mut s = format!("{} spp, {}, depth {}", r.samples, r.sampler.name(), r.max_depth);
     if r.ray_offset == RayOffset::BookEpsilon {
         s.push_str(", the book's epsilon");
+    }
+    if r.precision == Precision::F64 && !r.adapter.starts_with("cpu") {
+        s.push_str(", f64");
     }
     if let Some(n) = r.segments {
         s.push_str(&format!(", {n} segments"));
@@ -194,10 +227,24 @@ pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
             slopes.join(", ")
         );
     }
-    let _ = writeln!(
-        t,
-        "- f64: not measured. The f64 kernel (issue 9, item 2) is not built yet, so there is no f64 row; every row is the f32 kernel."
-    );
+    match (r.f64_kernel, f.precision) {
+        (F64Kernel::Swept, Some(((f32_ms, f32_rmse), (f64_ms, f64_rmse)))) => {
+            let _ = writeln!(
+                t,
+                "- The f64 kernel costs {:.2}x the f32 one on {} ({f64_ms:.2} against {f32_ms:.2} ms at the scene's own settings), for an RMSE of {f64_rmse:.3e} against {f32_rmse:.3e}: near the eye the error left is the sampling's and the depth's, not the arithmetic's.",
+                f64_ms / f32_ms,
+                r.adapter
+            );
+        }
+        (F64Kernel::NotOnAdapter, _) | (F64Kernel::Swept, None) => {
+            let _ =
+                writeln!(t, "- {} has no f64 shaders, so there is no f64 row: every row is the f32 kernel.", r.adapter);
+        }
+        (F64Kernel::CpuReference, _) => {
+            let _ =
+                writeln!(t, "- Every row is the CPU reference, which is f64 throughout, so precision is no knob here.");
+        }
+    }
     t
 }
 
@@ -211,7 +258,8 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
     // Each plot takes every row that differs from the scene's own settings only in what the
     // plot varies, whatever knob listed it first.
     let base = r.points[0].config;
-    let plain = |x: &&Row| x.ray_offset == base.ray_offset && x.segments.is_none();
+    let plain =
+        |x: &&Row| x.ray_offset == base.ray_offset && x.precision == r.points[0].row.precision && x.segments.is_none();
     let depth_rows: Vec<Row> = rows.iter().filter(plain).filter(|x| x.sampler == base.sampler).cloned().collect();
     plot::error_vs_depth(&depth_rows, Metric::Rmse, &title("RMSE vs max depth"), &dir.join("depth.png"))?;
     let sample_rows: Vec<Row> = rows.iter().filter(plain).filter(|x| x.max_depth == base.max_depth).cloned().collect();
@@ -253,18 +301,19 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
     md.push_str(&findings_text(r, &f));
     md.push_str("\n![error against time](time.png)\n\n![error against depth](depth.png)\n\n![error against samples](samples.png)\n\n");
     md.push_str("Depths 0, 1, 2 and the scene's own, each beside its FLIP error map:\n\n![depths](depths.png)\n\n");
-    md.push_str("Every configuration beside its FLIP error map (labels: samples, sampler (reg, jit, mj), depth, `eps` for the book's epsilon, `seg` for the tessellation):\n\n![contact sheet](contact.png)\n\n");
-    md.push_str("| knob | samples | sampler | depth | offset | segments | GPU ms | Mrays/s | RMSE | max abs | FLIP mean | over 1/255 |\n");
-    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("Every configuration beside its FLIP error map (labels: samples, sampler (reg, jit, mj), depth, `eps` for the book's epsilon, `f64` for the f64 kernel, `seg` for the tessellation):\n\n![contact sheet](contact.png)\n\n");
+    md.push_str("| knob | samples | sampler | depth | offset | precision | segments | GPU ms | Mrays/s | RMSE | max abs | FLIP mean | over 1/255 |\n");
+    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for x in &rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {:.2} | {:.1} | {:.3e} | {:.3e} | {:.4} | {:.3}% |",
+            "| {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.1} | {:.3e} | {:.3e} | {:.4} | {:.3}% |",
             x.knob.name(),
             x.samples,
             x.sampler.name(),
             x.max_depth,
             x.ray_offset.name(),
+            x.precision.name(),
             x.segments.map_or("own".into(), |n| n.to_string()),
             x.gpu_ms,
             x.mrays_per_s,
@@ -295,11 +344,7 @@ pub fn write_summary(
          CPU f64 reference; the per-scene reports hold the tables, plots and contact sheets.\n"
     );
     let total: f64 = reports.iter().map(|(r, _, _)| r.seconds).sum();
-    let _ = writeln!(
-        md,
-        "The {} scenes took {total:.0} s in all. No row is f64: the f64 kernel (issue 9, item 2) is not built yet.\n",
-        reports.len()
-    );
+    let _ = writeln!(md, "The {} scenes took {total:.0} s in all.\n", reports.len());
     for (r, f, dir) in reports {
         let rel = dir.strip_prefix(base).unwrap_or(dir);
         let _ = writeln!(md, "## {}\n", r.name);

@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::reference::{self, REFERENCE_SEGMENTS, ReferenceError};
-use super::report::SceneReport;
+use super::report::{F64Kernel, SceneReport};
 use super::sweep::{Engine, SweepError, configurations, measure};
 use crate::film::Film;
-use crate::scene::{self, LoadOptions, Scene, SceneError};
+use crate::scene::{self, LoadOptions, Precision, Scene, SceneError};
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -52,7 +52,7 @@ pub fn run_scene(
     let mut base = scene::load_str(&text, path)?;
     let size = report_size(&base, width, height);
     base.resize(size.0, size.1);
-    let configs = configurations(&base);
+    let configs = configurations(&base, &engine.precisions());
     let total = configs.len() + 1 + (base.curved_shapes > 0) as usize;
 
     progress(0, total, "reference (CPU f64)");
@@ -100,6 +100,11 @@ pub fn run_scene(
     Ok(SceneReport {
         name,
         adapter: engine.adapter(),
+        f64_kernel: match engine {
+            Engine::Cpu => F64Kernel::CpuReference,
+            _ if engine.precisions().contains(&Precision::F64) => F64Kernel::Swept,
+            _ => F64Kernel::NotOnAdapter,
+        },
         size,
         reps,
         reference: reference::describe(&base),

@@ -27,6 +27,7 @@ pub struct Config {
     pub max_depth: u32,
     pub sampler: SamplerKind,
     pub ray_offset: RayOffset,
+    pub precision: Precision,
     /// `Some(n)`: every disk and cylinder with `n` segments (`LoadOptions::segments`).
     pub segments: Option<u32>,
 }
@@ -43,6 +44,9 @@ impl Config {
         if self.ray_offset == RayOffset::BookEpsilon {
             s.push_str(" eps");
         }
+        if self.precision == Precision::F64 {
+            s.push_str(" f64");
+        }
         if let Some(n) = self.segments {
             s.push_str(&format!(" seg{n}"));
         }
@@ -57,12 +61,13 @@ impl Config {
         s.render.max_depth = self.max_depth;
         s.render.sampler = self.sampler;
         s.render.ray_offset = self.ray_offset;
+        s.render.precision = self.precision;
         s
     }
 
     fn same_render(&self, o: &Config) -> bool {
-        (self.samples, self.max_depth, self.sampler, self.ray_offset, self.segments)
-            == (o.samples, o.max_depth, o.sampler, o.ray_offset, o.segments)
+        (self.samples, self.max_depth, self.sampler, self.ray_offset, self.precision, self.segments)
+            == (o.samples, o.max_depth, o.sampler, o.ray_offset, o.precision, o.segments)
     }
 }
 
@@ -76,8 +81,9 @@ pub fn depths(depth: u32) -> Vec<u32> {
 }
 
 /// Every configuration measured for `scene`, the scene's own first; a render that two knobs
-/// would repeat is listed once, under the first.
-pub fn configurations(scene: &Scene) -> Vec<Config> {
+/// would repeat is listed once, under the first. `precisions`: those the engine can render
+/// (`Engine::precisions`).
+pub fn configurations(scene: &Scene, precisions: &[Precision]) -> Vec<Config> {
     let r = &scene.render;
     let base = Config {
         knob: Knob::Base,
@@ -85,6 +91,7 @@ pub fn configurations(scene: &Scene) -> Vec<Config> {
         max_depth: r.max_depth,
         sampler: r.sampler,
         ray_offset: r.ray_offset,
+        precision: r.precision,
         segments: None,
     };
     let mut v = vec![base];
@@ -102,6 +109,9 @@ pub fn configurations(scene: &Scene) -> Vec<Config> {
     }
     for offset in [RayOffset::ErrorBound, RayOffset::BookEpsilon] {
         v.push(Config { knob: Knob::RayOffset, ray_offset: offset, ..base });
+    }
+    for &precision in precisions {
+        v.push(Config { knob: Knob::Precision, precision, ..base });
     }
     if scene.curved_shapes > 0 {
         for n in SEGMENTS {
@@ -142,6 +152,16 @@ impl Engine<'_> {
         match self {
             Engine::Gpu(r) => r.context().adapter.name.clone(),
             Engine::Cpu => "cpu reference (f64)".into(),
+        }
+    }
+
+    /// The kernel precisions this engine renders: f64 too on an adapter with f64 shaders; none
+    /// to choose on the CPU reference, which is f64 throughout.
+    pub fn precisions(&self) -> Vec<Precision> {
+        match self {
+            Engine::Gpu(r) if r.context().shader_f64 => vec![Precision::F32, Precision::F64],
+            Engine::Gpu(_) => vec![Precision::F32],
+            Engine::Cpu => Vec::new(),
         }
     }
 
@@ -229,7 +249,8 @@ pub fn measure(
         max_depth: config.max_depth,
         sampler: config.sampler,
         ray_offset: config.ray_offset,
-        precision: Precision::F32,
+        // The CPU reference computes everything in f64, whatever the configuration says.
+        precision: if matches!(engine, Engine::Cpu) { Precision::F64 } else { config.precision },
         segments: config.segments,
         gpu_ms: m.ms,
         mrays_per_s: m.counts.total() as f64 / m.ms / 1e3,
@@ -256,7 +277,7 @@ mod tests {
 
     #[test]
     fn the_sweep_has_every_promised_configuration_once() {
-        let c = configurations(&scene(10, true));
+        let c = configurations(&scene(10, true), &[Precision::F32, Precision::F64]);
         let has = |f: &dyn Fn(&Config) -> bool| c.iter().any(f);
         assert_eq!(c[0].knob, Knob::Base);
         for n in SAMPLES {
@@ -271,6 +292,8 @@ mod tests {
             assert!(has(&|x| depth_row(x) && x.max_depth == d && x.samples == 1), "depth {d}");
         }
         assert!(has(&|x| x.ray_offset == RayOffset::BookEpsilon));
+        assert!(has(&|x| x.precision == Precision::F64 && x.knob == Knob::Precision));
+        assert_eq!(c.iter().filter(|x| x.precision == Precision::F64).count(), 1, "one f64 row");
         for n in SEGMENTS {
             assert!(has(&|x| x.segments == Some(n)));
         }
@@ -283,7 +306,9 @@ mod tests {
             assert!(!c[i + 1..].iter().any(|b| a.same_render(b)), "{a:?} twice");
         }
         // No tessellation sweep without curved shapes; a deep scene's depths are sampled.
-        assert!(!configurations(&scene(10, false)).iter().any(|x| x.segments.is_some()));
+        assert!(!configurations(&scene(10, false), &[Precision::F32]).iter().any(|x| x.segments.is_some()));
+        // No f64 row where the engine has no f64 kernel.
+        assert!(!configurations(&scene(10, false), &[Precision::F32]).iter().any(|x| x.precision == Precision::F64));
         assert_eq!(depths(40), (0..=12).chain([40]).collect::<Vec<_>>());
     }
 }

@@ -64,8 +64,9 @@ pub fn explain_text(s: &Scene, variant: Option<&KernelVariant>) -> String {
         let _ = writeln!(t, "triangles:            {triangles}");
         let _ = writeln!(
             t,
-            "kernel:               {} ({}), {}",
+            "kernel:               {}, {} geometry ({}), {}",
             if v.kernel == Kernel::General { "general" } else { "specialised" },
+            if v.precision == whitted::scene::Precision::F64 { "f64" } else { "f32" },
             if v.cached { "from the pipeline cache" } else { "built for this render" },
             constants.join(" ")
         );

@@ -1,6 +1,6 @@
 //! The subcommands' code, one module each; `main.rs` holds the command line itself. What several
-//! share is here: loading a scene (its warnings on stderr) and applying the size, samples and
-//! depth overrides.
+//! share is here: loading a scene (its warnings on stderr) and applying the size, samples,
+//! depth and precision overrides.
 
 pub mod accuracy;
 pub mod bench;
@@ -30,6 +30,22 @@ pub enum Backend {
 pub enum TonemapArg {
     MaxToOne,
     Clamp,
+}
+
+/// `--precision`: of the GPU kernel's geometry (`scene::Precision`).
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PrecisionArg {
+    F32,
+    F64,
+}
+
+impl PrecisionArg {
+    pub fn precision(self) -> scene::Precision {
+        match self {
+            PrecisionArg::F32 => scene::Precision::F32,
+            PrecisionArg::F64 => scene::Precision::F64,
+        }
+    }
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -77,14 +93,22 @@ pub fn parse_depth(arg: &str) -> Result<Depth, String> {
     }
 }
 
-pub fn apply_overrides(
-    s: &mut Scene,
-    width: Option<u32>,
-    height: Option<u32>,
-    samples: Option<u32>,
-    max_depth: Option<Depth>,
-    bailout: Option<f64>,
-) -> anyhow::Result<()> {
+/// What the command line overrides of a scene's `[render]` settings.
+#[derive(Clone, Copy, Default)]
+pub struct Overrides {
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    pub samples: Option<u32>,
+    pub max_depth: Option<Depth>,
+    pub bailout: Option<f64>,
+    pub precision: Option<PrecisionArg>,
+}
+
+pub fn apply_overrides(s: &mut Scene, o: Overrides) -> anyhow::Result<()> {
+    let Overrides { width, height, samples, max_depth, bailout, precision } = o;
+    if let Some(p) = precision {
+        s.render.precision = p.precision();
+    }
     let side = 1..=scene::MAX_IMAGE_SIDE as u32;
     for (name, v) in [("--width", width), ("--height", height)] {
         if let Some(v) = v

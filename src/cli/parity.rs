@@ -8,12 +8,13 @@ use std::time::Instant;
 use anyhow::bail;
 use whitted::gpu::{GpuContext, Renderer, Tuning};
 
-use super::{apply_overrides, load};
+use super::{Overrides, PrecisionArg, apply_overrides, load};
 
 pub struct Options {
     pub width: Option<u32>,
     pub height: u32,
     pub samples: Option<u32>,
+    pub precision: Option<PrecisionArg>,
     pub out: PathBuf,
     pub max_masked: Option<f64>,
     pub json: bool,
@@ -56,13 +57,25 @@ pub fn run(scenes: &[PathBuf], o: &Options) -> anyhow::Result<bool> {
 fn run_on(gpu: &Renderer, scenes: &[PathBuf], o: &Options) -> anyhow::Result<bool> {
     let adapter = gpu.context().adapter.clone();
     if !o.json {
-        println!("{} ({}, {})", adapter.name, adapter.backend, adapter.driver);
+        let precision = match o.precision {
+            Some(PrecisionArg::F64) => ", f64 kernel",
+            Some(PrecisionArg::F32) => ", f32 kernel",
+            None => "",
+        };
+        println!("{} ({}, {}){precision}", adapter.name, adapter.backend, adapter.driver);
     }
     let mut all = true;
     for path in scenes {
         let mut s = load(path)?;
         let (w, h) = whitted::accuracy::run::report_size(&s, o.width, o.height);
-        apply_overrides(&mut s, Some(w), Some(h), o.samples, None, None)?;
+        let overrides = Overrides {
+            width: Some(w),
+            height: Some(h),
+            samples: o.samples,
+            precision: o.precision,
+            ..Default::default()
+        };
+        apply_overrides(&mut s, overrides)?;
         let name = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
         let start = Instant::now();
         let allowed = o.max_masked.unwrap_or_else(|| whitted::parity::max_masked_for(&name));
@@ -75,7 +88,7 @@ fn run_on(gpu: &Renderer, scenes: &[PathBuf], o: &Options) -> anyhow::Result<boo
                 Err(e) => (false, e),
             };
             let line = serde_json::json!({
-                "scene": name, "pass": pass, "report": report, "seconds": seconds,
+                "scene": name, "pass": pass, "report": report, "seconds": seconds, "precision": s.render.precision,
                 "adapter": adapter.name, "driver": adapter.driver,
             });
             println!("{line}");

@@ -9,23 +9,20 @@ use whitted::gpu::{Kernel, KernelVariant, Renderer};
 use whitted::scene::Scene;
 
 use super::info::{depth_note, explain_text};
-use super::{Backend, Depth, KernelArg, apply_overrides, load};
-
-/// The size, samples, depth and bail-out overrides of the command line.
-pub type Overrides = (Option<u32>, Option<u32>, Option<u32>, Option<Depth>, Option<f64>);
+use super::{Backend, KernelArg, Overrides, apply_overrides, load};
 
 pub fn run(
     scene: &Path,
     output: &Path,
     backend: Backend,
-    (width, height, samples, max_depth, bailout): Overrides,
+    overrides: Overrides,
     json: bool,
     explain: bool,
     kernel: KernelArg,
 ) -> anyhow::Result<()> {
     let kernel = kernel.kernel();
     let mut s = load(scene)?;
-    apply_overrides(&mut s, width, height, samples, max_depth, bailout)?;
+    apply_overrides(&mut s, overrides)?;
     whitted::film::output_format(output)?;
     let out = match backend {
         Backend::Cpu => render_cpu(&s),
@@ -53,6 +50,7 @@ pub fn run(
             "max_depth": r.max_depth,
             "depth_auto": r.depth_auto,
             "bailout": r.bailout,
+            "precision": if out.variant.is_some() { r.precision } else { whitted::scene::Precision::F64 },
             "bounces_saved": out.counts.bounces_saved,
             "deepest_bounce": out.counts.deepest,
             "gpu_ms": out.gpu_ms,

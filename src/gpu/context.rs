@@ -17,6 +17,11 @@ pub enum GpuError {
     RequestDevice { adapter: String, message: String },
     #[error("{adapter} is too small for this render: {what} needs {needed}, the adapter allows {limit}")]
     TooSmall { adapter: String, what: &'static str, needed: u64, limit: u64 },
+    #[error(
+        "{adapter} has no f64 shaders (wgpu's SHADER_F64), so it cannot run the f64 kernel; \
+         render with precision f32, or with `--backend cpu` (f64 throughout)"
+    )]
+    NoF64 { adapter: String },
     #[error("the GPU reported an error ({stage}): {message}")]
     Device { stage: &'static str, message: String },
 }
@@ -42,6 +47,9 @@ pub struct GpuContext {
     pub limits: wgpu::Limits,
     /// Whether the device has timestamp queries (`GpuRender::gpu_ms`).
     pub timestamps: bool,
+    /// Whether the device runs f64 shaders (`SHADER_F64`), and so the f64 kernel
+    /// (`scene::Precision::F64`).
+    pub shader_f64: bool,
 }
 
 impl GpuContext {
@@ -93,7 +101,8 @@ impl GpuContext {
         })
     }
 
-    /// Opens a device on `adapter` with all its limits and, where it has them, timestamp queries.
+    /// Opens a device on `adapter` with all its limits and, where it has them, timestamp queries
+    /// and f64 shaders.
     async fn open(adapter: wgpu::Adapter) -> Result<GpuContext, GpuError> {
         let info = adapter.get_info();
         let summary = AdapterSummary {
@@ -102,8 +111,10 @@ impl GpuContext {
             driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
             device_type: format!("{:?}", info.device_type),
         };
-        let timestamps = adapter.features().contains(wgpu::Features::TIMESTAMP_QUERY);
-        let required_features = if timestamps { wgpu::Features::TIMESTAMP_QUERY } else { wgpu::Features::empty() };
+        let wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SHADER_F64;
+        let required_features = adapter.features() & wanted;
+        let timestamps = required_features.contains(wgpu::Features::TIMESTAMP_QUERY);
+        let shader_f64 = required_features.contains(wgpu::Features::SHADER_F64);
         let limits = adapter.limits();
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
@@ -114,7 +125,15 @@ impl GpuContext {
             })
             .await
             .map_err(|e| GpuError::RequestDevice { adapter: info.name.clone(), message: e.to_string() })?;
-        Ok(GpuContext { device, queue, adapter: summary, device_type: info.device_type, limits, timestamps })
+        Ok(GpuContext {
+            device,
+            queue,
+            adapter: summary,
+            device_type: info.device_type,
+            limits,
+            timestamps,
+            shader_f64,
+        })
     }
 }
 

@@ -7,6 +7,7 @@ use std::sync::{Arc, Mutex};
 use super::context::{GpuContext, GpuError};
 use super::pack::{BAILOUT_ENTRIES, GpuSettings, GpuSmallScene};
 use super::shader;
+use crate::scene::Precision;
 
 /// A built kernel and the layout its bind groups follow.
 pub(crate) struct Pipeline {
@@ -83,9 +84,9 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
     })
 }
 
-/// Pipelines keyed by their override constants, names and values: the list's length varies
-/// (counts are baked in only when small), so values alone could alias two kernels.
-type PipelineKey = Vec<(String, u64)>;
+/// Pipelines keyed by their precision and override constants, names and values: the list's
+/// length varies (counts are baked in only when small), so values alone could alias two kernels.
+type PipelineKey = (Precision, Vec<(String, u64)>);
 
 #[derive(Default)]
 pub(crate) struct PipelineCache {
@@ -93,26 +94,31 @@ pub(crate) struct PipelineCache {
 }
 
 impl PipelineCache {
-    /// The kernel built with `constants`, and whether it came from the cache (built by an
-    /// earlier render of this renderer).
-    pub fn get(&self, ctx: &GpuContext, constants: &[(&str, f64)]) -> Result<(Arc<Pipeline>, bool), GpuError> {
-        let key: PipelineKey = constants.iter().map(|(n, v)| (n.to_string(), v.to_bits())).collect();
+    /// The kernel in `precision` built with `constants`, and whether it came from the cache
+    /// (built by an earlier render of this renderer).
+    pub fn get(
+        &self,
+        ctx: &GpuContext,
+        precision: Precision,
+        constants: &[(&str, f64)],
+    ) -> Result<(Arc<Pipeline>, bool), GpuError> {
+        let key: PipelineKey = (precision, constants.iter().map(|(n, v)| (n.to_string(), v.to_bits())).collect());
         let mut map = self.map.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(p) = map.get(&key) {
             return Ok((p.clone(), true));
         }
-        let p = Arc::new(build(ctx, constants)?);
+        let p = Arc::new(build(ctx, precision, constants)?);
         map.insert(key, p.clone());
         Ok((p, false))
     }
 }
 
-fn build(ctx: &GpuContext, constants: &[(&str, f64)]) -> Result<Pipeline, GpuError> {
+fn build(ctx: &GpuContext, precision: Precision, constants: &[(&str, f64)]) -> Result<Pipeline, GpuError> {
     let device = &ctx.device;
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("whitted.render"),
-        source: wgpu::ShaderSource::Wgsl(shader::kernel_source().into()),
+        source: wgpu::ShaderSource::Wgsl(shader::kernel_source_in(precision).into()),
     });
     let layout = bind_group_layout(device);
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -21,7 +21,7 @@ use super::tiles::{COUNTER_STRIDE, Tile, TilePlan, check_limits};
 use super::tuning::Tuning;
 use crate::bailout::Bailout;
 use crate::film::Film;
-use crate::scene::{Features, Scene};
+use crate::scene::{Features, Precision, Scene};
 use crate::stats::RayCounts;
 
 /// Which kernel to run: the general one (every feature compiled in, no counts baked in) or the
@@ -46,11 +46,12 @@ pub enum TrianglePath {
     Bvh { triangles: u32, nodes: u32 },
 }
 
-/// The kernel variant a render ran: which kernel, its override constants, whether the pipeline
-/// came from this renderer's cache, and its triangle path.
+/// The kernel variant a render ran: which kernel, the precision of its geometry, its override
+/// constants, whether the pipeline came from this renderer's cache, and its triangle path.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct KernelVariant {
     pub kernel: Kernel,
+    pub precision: Precision,
     pub constants: Vec<(String, f64)>,
     pub cached: bool,
     pub triangles: TrianglePath,
@@ -136,13 +137,18 @@ impl Renderer {
         progress: &mut dyn FnMut(u32, u32),
     ) -> Result<GpuRender, GpuError> {
         let start = Instant::now();
+        let precision = scene.render.precision;
+        if precision == Precision::F64 && !self.ctx.shader_f64 {
+            return Err(GpuError::NoF64 { adapter: self.ctx.adapter.name.clone() });
+        }
         let packed = pack_with_bailout(scene, bailout);
         let constants = self.constants(scene, &packed, kernel);
         let plan = self.tile_plan(scene);
         self.check_limits(&packed, &plan)?;
-        let (pipeline, cached) = self.pipelines.get(&self.ctx, &constants)?;
+        let (pipeline, cached) = self.pipelines.get(&self.ctx, precision, &constants)?;
         let variant = KernelVariant {
             kernel,
+            precision,
             constants: constants.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
             cached,
             triangles: triangle_path(&packed, &constants),

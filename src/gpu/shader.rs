@@ -1,7 +1,7 @@
 //! The kernel's WGSL source, its specialisation constants, and naga validation (no GPU needed).
 
 use super::tuning::Tuning;
-use crate::scene::{Features, RayOffset};
+use crate::scene::{Features, Precision, RayOffset};
 
 /// One WGSL file of the kernel and the files it uses. WGSL declarations at module scope may come
 /// in any order, so a module is just the files concatenated; what this list pins down is which
@@ -16,42 +16,48 @@ pub struct ShaderFile {
 }
 
 /// Every file of the kernel, each named after its CPU twin (in brackets where it has one).
-pub const SOURCES: [ShaderFile; 9] = [
+pub const SOURCES: [ShaderFile; 10] = [
     // [src/gpu/pack.rs] buffer layouts
     ShaderFile { name: "pack.wgsl", text: include_str!("../../shaders/pack.wgsl"), needs: &[] },
+    // (no twin: the CPU reference is f64 throughout) the precision of the geometry
+    ShaderFile { name: "precision.wgsl", text: include_str!("../../shaders/precision.wgsl"), needs: &[] },
     // [src/sampling.rs] sample positions
     ShaderFile { name: "sampling.wgsl", text: include_str!("../../shaders/sampling.wgsl"), needs: &[] },
     // [src/camera.rs] primary rays
-    ShaderFile { name: "camera.wgsl", text: include_str!("../../shaders/camera.wgsl"), needs: &["pack.wgsl"] },
+    ShaderFile {
+        name: "camera.wgsl",
+        text: include_str!("../../shaders/camera.wgsl"),
+        needs: &["pack.wgsl", "precision.wgsl"],
+    },
     // [src/cpu/intersect.rs] one ray against one primitive
     ShaderFile {
         name: "intersect.wgsl",
         text: include_str!("../../shaders/intersect.wgsl"),
-        needs: &["pack.wgsl", "camera.wgsl"],
+        needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl"],
     },
     // [closest_hit, occluded in src/cpu/intersect.rs] the scene's bindings and queries over it
     ShaderFile {
         name: "scene.wgsl",
         text: include_str!("../../shaders/scene.wgsl"),
-        needs: &["pack.wgsl", "camera.wgsl", "intersect.wgsl", "bvh.wgsl", "registers.wgsl"],
+        needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "bvh.wgsl", "registers.wgsl"],
     },
     // [src/gpu/bvh.rs, the builder] the triangle BVH walk
     ShaderFile {
         name: "bvh.wgsl",
         text: include_str!("../../shaders/bvh.wgsl"),
-        needs: &["pack.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl"],
+        needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl"],
     },
     // (GPU only) the small-scene register path of CPU adapters
     ShaderFile {
         name: "registers.wgsl",
         text: include_str!("../../shaders/registers.wgsl"),
-        needs: &["pack.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl", "shade.wgsl"],
+        needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl", "shade.wgsl"],
     },
     // [src/cpu/shade.rs] Whitted shading
     ShaderFile {
         name: "shade.wgsl",
         text: include_str!("../../shaders/shade.wgsl"),
-        needs: &["pack.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl", "registers.wgsl"],
+        needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl", "registers.wgsl"],
     },
     // [render_offset in src/cpu/mod.rs] the entry point, the film and the counters
     ShaderFile {
@@ -80,21 +86,54 @@ fn closure(roots: &[&str]) -> Vec<&'static ShaderFile> {
     SOURCES.iter().filter(|f| wanted.contains(f.name)).collect()
 }
 
-/// The WGSL of `roots` and what they need, as one module.
+/// The WGSL of `roots` and what they need, as one module, in f32.
 pub fn module_source(roots: &[&str]) -> String {
+    module_source_in(roots, Precision::F32)
+}
+
+/// The WGSL of `roots` and what they need, as one module whose geometry is in `precision`.
+pub fn module_source_in(roots: &[&str], precision: Precision) -> String {
     let mut s = String::new();
     for f in closure(roots) {
         s.push_str(&format!("// ---- {} ----\n", f.name));
-        s.push_str(f.text);
+        if f.name == "precision.wgsl" {
+            s.push_str(&precision_source(precision));
+        } else {
+            s.push_str(f.text);
+        }
         s.push('\n');
     }
     s
 }
 
 pub const ENTRY_POINT: &str = "render";
-/// The whole kernel as one WGSL module.
+/// The whole kernel as one WGSL module, in f32.
 pub fn kernel_source() -> String {
     module_source(&["render.wgsl"])
+}
+
+/// The whole kernel with its geometry in `precision`.
+pub fn kernel_source_in(precision: Precision) -> String {
+    module_source_in(&["render.wgsl"], precision)
+}
+
+/// The declarations of shaders/precision.wgsl as written (f32), and what the f64 kernel puts in
+/// their place: the type of the geometry and its unit roundoff, 2^-53.
+pub const PRECISION_DECLARATIONS: [(&str, &str); 2] = [
+    ("alias real = f32;", "alias real = f64;"),
+    ("const UNIT_ROUNDOFF: real = 5.9604645e-8;", "const UNIT_ROUNDOFF: real = 1.1102230246251565e-16;"),
+];
+
+/// shaders/precision.wgsl for a kernel in `precision`. Override constants cannot change a type,
+/// so the f64 kernel is the same source with the two declarations replaced; each must appear
+/// exactly once (tests/shaders.rs checks it, so an edit to the file cannot leave the f64 kernel
+/// silently f32).
+pub fn precision_source(precision: Precision) -> String {
+    let text = file("precision.wgsl").expect("precision.wgsl").text;
+    match precision {
+        Precision::F32 => text.to_string(),
+        Precision::F64 => PRECISION_DECLARATIONS.iter().fold(text.to_string(), |s, (f32, f64)| s.replace(f32, f64)),
+    }
 }
 
 /// Override constants that specialise the kernel to a scene's features (`HAS_*` in
@@ -175,12 +214,23 @@ pub struct ShaderError {
     pub message: String,
 }
 
-/// Parses and validates the kernel with naga, as wgpu would, and returns the module with its
-/// validation info (the layout test reads struct layouts from it).
+/// Parses and validates an f32 kernel with naga, as wgpu would on an adapter without
+/// `SHADER_F64`, and returns the module with its validation info (the layout test reads struct
+/// layouts from it).
 pub fn validate(source: &str) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
+    validate_in(source, Precision::F32)
+}
+
+/// `validate` for a kernel in `precision`: f64 only with the `FLOAT64` capability, which wgpu
+/// grants a device opened with `SHADER_F64`, and an f32 kernel without it, so no f64 slips in.
+pub fn validate_in(source: &str, precision: Precision) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
     let module = naga::front::wgsl::parse_str(source)
         .map_err(|e| ShaderError { stage: "parse", message: e.emit_to_string(source) })?;
-    let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::default())
+    let capabilities = match precision {
+        Precision::F32 => naga::valid::Capabilities::default(),
+        Precision::F64 => naga::valid::Capabilities::default() | naga::valid::Capabilities::FLOAT64,
+    };
+    let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
         .validate(&module)
         .map_err(|e| ShaderError { stage: "validation", message: e.emit_to_string(source) })?;
     Ok((module, info))

@@ -224,6 +224,7 @@ impl Validator<'_> {
             tonemap: Tonemap::MaxToOne,
             gamma: Gamma::Power(1.0),
             ray_offset: RayOffset::ErrorBound,
+            precision: Precision::F32,
         };
         let Some(raw) = raw else { return Ok(s) };
         let r = raw.get_ref();
@@ -293,6 +294,13 @@ impl Validator<'_> {
                 other => {
                     return Err(self.one_of(o.span(), "render.ray_offset", other, &["error_bound", "book_epsilon"]));
                 }
+            };
+        }
+        if let Some(p) = &r.precision {
+            s.precision = match p.get_ref().as_str() {
+                "f32" => Precision::F32,
+                "f64" => Precision::F64,
+                other => return Err(self.one_of(p.span(), "render.precision", other, &["f32", "f64"])),
             };
         }
         if let Some(g) = &r.gamma {

@@ -43,6 +43,7 @@ pub struct RawRender {
     /// A number (power law) or the string "srgb".
     pub gamma: S<toml::Value>,
     pub ray_offset: S<String>,
+    pub precision: S<String>,
 }
 
 #[derive(Deserialize)]

@@ -66,6 +66,20 @@ pub enum RayOffset {
     BookEpsilon,
 }
 
+/// The floating-point width of the GPU kernel's geometry: ray origins and directions, the
+/// intersection tests, hit points, normals, error bounds and ray offsets (shaders/precision.wgsl).
+/// Shading, the scene's buffers and the film are f32 in both. The CPU reference is f64
+/// throughout whatever this says.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Precision {
+    #[default]
+    F32,
+    /// Needs an adapter with `SHADER_F64` (lavapipe has it; many GPUs run f64 at 1/32 or 1/64
+    /// of the f32 rate).
+    F64,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
     pub width: u32,
@@ -84,6 +98,7 @@ pub struct RenderSettings {
     pub tonemap: Tonemap,
     pub gamma: Gamma,
     pub ray_offset: RayOffset,
+    pub precision: Precision,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -175,6 +175,7 @@ pub fn scene(width: u32, height: u32, camera: Camera) -> Scene {
             tonemap: Tonemap::MaxToOne,
             gamma: Gamma::Power(1.0),
             ray_offset: RayOffset::ErrorBound,
+            precision: whitted::scene::Precision::F32,
         },
         camera,
         ambient: DVec3::ZERO,

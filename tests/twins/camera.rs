@@ -159,6 +159,6 @@ fn primary_ray_against_cpu_primary_ray() {
         Err(e) => panic!("primary_ray (shaders/camera.wgsl) drifted from whitted::camera::primary_ray: {e}"),
     }
     // Negative control: the pixel size 1e-4 too large.
-    let changed = variant(&source, "let s = cam.pixel_size;", "let s = cam.pixel_size * 1.0001;");
+    let changed = variant(&source, "let s = real(cam.pixel_size);", "let s = real(cam.pixel_size) * 1.0001;");
     must_fail(check_rays(&cases, &gpu(&changed)), "pixel size 1e-4 too large");
 }

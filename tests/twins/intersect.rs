@@ -191,7 +191,7 @@ fn sphere_t_against_cpu_sphere() {
     }
     // Negative control: the radius squared 1e-4 too large, which moves the silhouette by 5e-5
     // radii, far outside the band, and every t a little.
-    let changed = variant(&source, "let r2 = s.radius * s.radius;", "let r2 = s.radius * s.radius * 1.0001;");
+    let changed = variant(&source, "let r2 = r * r;", "let r2 = r * r * 1.0001;");
     must_fail(intersect_twin("sphere_t", &changed, "twin_sphere", 20, &cases, check_spheres), "r^2 1e-4 too large");
 }
 

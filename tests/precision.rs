@@ -1,0 +1,148 @@
+//! The f64 kernel (`scene::Precision::F64`, shaders/precision.wgsl): parity with the CPU
+//! reference on every scene, agreement with the f32 kernel, closer agreement with the reference
+//! than the f32 kernel where f32 runs out of digits (a small object far from the eye), and the
+//! error an adapter without f64 shaders gives.
+//!
+//! naga validates the f64 kernel without a GPU in tests/shaders.rs.
+
+mod common;
+
+use std::path::Path;
+use std::sync::Arc;
+
+use common::*;
+use glam::DVec3;
+use whitted::accuracy::metrics::image_error;
+use whitted::compare::{Criteria, compare};
+use whitted::gpu::{GpuContext, GpuError, Renderer};
+use whitted::parity;
+use whitted::scene::{self, Precision, Scene};
+
+/// The shared renderer when its adapter runs f64 shaders. An adapter without them skips these
+/// tests, saying so, except under CI=true: CI runs on lavapipe, which has them.
+fn f64_gpu() -> Option<&'static Renderer> {
+    let gpu = gpu()?;
+    if gpu.context().shader_f64 {
+        return Some(gpu);
+    }
+    let adapter = &gpu.context().adapter.name;
+    let ci = std::env::var("CI").is_ok_and(|v| v == "true");
+    assert!(!ci, "CI=true, and {adapter} has no f64 shaders");
+    eprintln!("{adapter} has no f64 shaders (SHADER_F64): skipping the f64 kernel's GPU test");
+    None
+}
+
+fn in_f64(mut s: Scene) -> Scene {
+    s.render.precision = Precision::F64;
+    s
+}
+
+/// Every scene in scenes/, in f64, through the parity check `whitted parity --precision f64`
+/// runs (64 px high, one sample), and against the f32 kernel's image under the parity
+/// tolerance and the same sensitivity mask.
+#[test]
+fn f64_kernel_passes_parity_and_agrees_with_f32_on_every_scene() {
+    let Some(gpu) = f64_gpu() else { return };
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut failures = Vec::new();
+    for path in scene::scene_files(&dir).unwrap() {
+        let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
+        let mut s = scene::load_file(&path).unwrap();
+        let (w, h) = whitted::accuracy::run::report_size(&s, None, 64);
+        s.resize(w, h);
+        s.render.samples = 1;
+        let f32_film = gpu.render(&s, &mut |_, _| {}).unwrap().film;
+        let s = in_f64(s);
+        let r = gpu.render(&s, &mut |_, _| {}).unwrap();
+        assert_eq!(r.variant.precision, Precision::F64, "{stem}: the f64 render ran {:?}", r.variant.precision);
+        match parity::check(gpu, &format!("{stem}-f64"), &s, parity::max_masked_for(&stem), Some(&failure_dir())) {
+            Ok(report) => eprintln!("{report}"),
+            Err(e) => failures.push(e),
+        }
+        let mask = whitted::cpu::sensitivity_masks(&s, parity::MASK_DELTA, 1.0 / 255.0, parity::COUNT_MARGIN).image;
+        let criteria = Criteria::default();
+        let c = compare(&f32_film, &r.film, Some(&mask), s.render.tonemap, &criteria.tolerance);
+        if !c.passes(&criteria) {
+            failures.push(format!("{stem}: f64 against f32: {c}"));
+        }
+    }
+    assert!(failures.is_empty(), "{} scene(s) failed parity in f64:\n{}", failures.len(), failures.join("\n"));
+}
+
+/// A Phong sphere of radius 1 seen through a narrow pinhole from 2^16 away, over a plane just
+/// behind it that catches its shadow. Every coordinate is exact in f32, so packing the scene
+/// loses nothing and what separates the kernels from the reference is their arithmetic: in
+/// f32 a hit point 2^16 from the eye is good to about 2^-8 (half an f32 ulp there), 0.4% of the
+/// radius, which tilts the normals and moves the shadow's edge; in f64 only the f32 shading is
+/// left.
+fn small_sphere_far_away(size: u32) -> Scene {
+    let far = 65536.0;
+    // The sphere (radius 1 at distance 2^16) spans about 3/4 of the image's width.
+    let view_distance = far * size as f64 * 0.4;
+    let mut s = scene(size, size, pinhole_down_z(DVec3::ZERO, view_distance, 1.0));
+    s.render.max_depth = 2;
+    s.ambient = DVec3::splat(0.25);
+    let shiny = add_material(
+        &mut s,
+        reflective(phong(0.25, 0.6, DVec3::new(0.9, 0.5, 0.2), 0.4, DVec3::ONE, 40.0), 0.3, DVec3::ONE),
+    );
+    let ground = add_material(&mut s, matte(0.25, 0.8, DVec3::new(0.4, 0.6, 0.9)));
+    s.spheres.push(sphere(DVec3::new(0.0, 0.0, -far), 1.0, shiny));
+    s.planes.push(plane(DVec3::new(0.0, 0.0, -far - 2.0), DVec3::Z, ground));
+    s.lights.push(point_light(DVec3::new(-8.0, 12.0, -far + 16.0), DVec3::splat(1.5), true));
+    s
+}
+
+/// On a scene far from the eye the f64 kernel agrees with the CPU reference at least as closely
+/// as the f32 kernel does, by RMSE and by max error; here markedly more closely. The scene does
+/// tell f32 from f64: the f32 kernel misses parity with the reference there (shadow edges and
+/// silhouettes move), while the f64 kernel passes it.
+#[test]
+fn f64_kernel_is_closer_to_the_reference_far_from_the_eye() {
+    let Some(gpu) = f64_gpu() else { return };
+    let s32 = small_sphere_far_away(96);
+    let s64 = in_f64(s32.clone());
+    let (reference, _) = whitted::cpu::render(&s32);
+    let f32_film = gpu.render(&s32, &mut |_, _| {}).unwrap().film;
+    let f64_film = gpu.render(&s64, &mut |_, _| {}).unwrap().film;
+    let e32 = image_error(&reference, &f32_film, &s32.render).unwrap();
+    let e64 = image_error(&reference, &f64_film, &s32.render).unwrap();
+    eprintln!("far from the eye, against the CPU reference: f32 {e32:?}\nf64 {e64:?}");
+
+    assert!(e64.rmse <= e32.rmse && e64.max_abs <= e32.max_abs, "f64 {e64:?} is no closer than f32 {e32:?}");
+    assert!(e32.rmse > 100.0 * e64.rmse, "f32 rmse {} is not well above f64's {}", e32.rmse, e64.rmse);
+    let criteria = Criteria::default();
+    let tol = &criteria.tolerance;
+    let c64 = compare(&reference, &f64_film, None, s32.render.tonemap, tol);
+    assert!(c64.passes(&criteria), "f64 against the reference, unmasked: {c64}");
+    let c32 = compare(&reference, &f32_film, None, s32.render.tonemap, tol);
+    assert!(!c32.passes(&criteria), "f32 passed unmasked parity far from the eye, so the scene tests nothing: {c32}");
+}
+
+/// On an adapter without f64 shaders an f64 render is one clear error naming the adapter, before
+/// anything is built or uploaded.
+#[test]
+fn f64_without_shader_f64_is_a_clear_error() {
+    let Some(gpu) = gpu() else { return };
+    let c = gpu.context();
+    let without = GpuContext {
+        device: c.device.clone(),
+        queue: c.queue.clone(),
+        adapter: c.adapter.clone(),
+        device_type: c.device_type,
+        limits: c.limits.clone(),
+        timestamps: c.timestamps,
+        shader_f64: false,
+    };
+    let renderer = Renderer::with_tuning(Arc::new(without), *gpu.tuning());
+    let s = in_f64(small_sphere_far_away(8));
+    match renderer.render(&s, &mut |_, _| {}) {
+        Err(e @ GpuError::NoF64 { .. }) => {
+            let text = e.to_string();
+            assert!(text.contains(&c.adapter.name) && text.contains("f64"), "{text}");
+        }
+        other => panic!("an f64 render without SHADER_F64 gave {:?}", other.map(|r| r.variant)),
+    }
+    // The same renderer still renders in f32.
+    renderer.render(&small_sphere_far_away(8), &mut |_, _| {}).unwrap();
+}
