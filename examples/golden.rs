@@ -13,25 +13,27 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use whitted::compare::{Criteria, compare, write_diff_images};
-use whitted::film::Film;
-use whitted::scene::Scene;
+use whitted::compare::write_diff_images;
+use whitted::{Backend, Criteria, Film, Renderer, Scene, compare};
 
 type Error = Box<dyn std::error::Error>;
 
-/// The scene's image at 64 pixels high: small enough for a test, the same picture.
+/// The scene's image: the GPU kernel where wgpu finds an adapter, the CPU reference otherwise.
 fn render(scene: &Scene) -> Result<Film, Error> {
-    match whitted::gpu::Renderer::new() {
-        Ok(gpu) => Ok(gpu.render(scene, &mut |_, _| {})?.film),
+    let gpu = Renderer::new();
+    let backend = match &gpu {
+        Ok(r) => Backend::Gpu(r),
         Err(e) => {
             eprintln!("note: {e}; rendering with the CPU reference");
-            Ok(whitted::cpu::render(scene).0)
+            Backend::Cpu
         }
-    }
+    };
+    Ok(backend.render(scene)?.film)
 }
 
 fn run(scene_path: &Path, golden: &Path) -> Result<bool, Error> {
-    let mut scene = whitted::scene::load_file(scene_path)?;
+    let mut scene = whitted::load_file(scene_path)?;
+    // 64 pixels high: small enough for a test, the same picture.
     let aspect = scene.render.width as f64 / scene.render.height as f64;
     scene.resize((64.0 * aspect).round() as u32, 64);
     let actual = render(&scene)?;

@@ -6,6 +6,7 @@ use std::time::Instant;
 
 pub mod bailout;
 pub mod kernels;
+pub mod precision;
 
 use crate::gpu::{GpuError, Kernel, Renderer};
 use crate::scene::{self, Scene, SceneError};

@@ -27,10 +27,13 @@ pub struct Tolerance {
 }
 
 impl Tolerance {
+    /// Only a display bound: each channel within `t` after tone mapping, in display units of 0..1
+    /// (1/255 is one 8-bit step).
     pub fn display(t: f32) -> Tolerance {
         Tolerance { display: Some(t), ..Default::default() }
     }
 
+    /// Only a relative bound: each channel's |difference| at most `rel * max(|expected|, REL_FLOOR)`.
     pub fn relative(rel: f64) -> Tolerance {
         Tolerance { relative: Some(rel), ..Default::default() }
     }
@@ -81,13 +84,17 @@ impl Tolerance {
 /// except `nonfinite`, which counts every pixel of `actual`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Comparison {
+    /// Pixels compared: every pixel of `actual`.
     pub pixels: usize,
+    /// Finite pixels the mask left out.
     pub masked: usize,
+    /// Pixels of `actual` with a non-finite channel, masked or not; never within.
     pub nonfinite: usize,
     /// Unmasked pixels within the tolerance.
     pub within: usize,
     /// Mean over unmasked pixels and channels of |actual - expected| in linear radiance.
     pub mean_abs: f64,
+    /// The largest |actual - expected| in linear radiance, over unmasked pixels and channels.
     pub max_abs: f64,
     /// The largest |difference| after tone mapping, over unmasked pixels and channels.
     pub max_display: f32,
@@ -102,8 +109,12 @@ pub struct Comparison {
 /// `max_mean_abs`.
 #[derive(Clone, Copy, Debug)]
 pub struct Criteria {
+    /// When one pixel counts as within (default: 1/255 after tone mapping). `compare` applies it and
+    /// `passes` does not, so hand `compare` this one.
     pub tolerance: Tolerance,
+    /// Smallest fraction of unmasked pixels within `tolerance`, in 0..=1 (default 0.995).
     pub min_within: f64,
+    /// Bound the mean absolute linear difference must stay below (default 1e-3).
     pub max_mean_abs: f64,
 }
 
@@ -114,10 +125,13 @@ impl Default for Criteria {
 }
 
 impl Comparison {
+    /// Pixels the mask did not leave out, non-finite ones included.
     pub fn unmasked(&self) -> usize {
         self.pixels - self.masked
     }
 
+    /// The fraction of unmasked pixels within the tolerance, in 0..=1; 1 when every pixel is
+    /// masked.
     pub fn fraction_within(&self) -> f64 {
         let n = self.unmasked();
         if n == 0 { 1.0 } else { self.within as f64 / n as f64 }
@@ -128,6 +142,9 @@ impl Comparison {
         self.nonfinite == 0 && self.within == self.unmasked()
     }
 
+    /// Whether the comparison meets `c`: no non-finite pixel, at least `c.min_within` of the
+    /// unmasked pixels within the tolerance, and `mean_abs` below `c.max_mean_abs`. The tolerance
+    /// is the one `compare` was given; `c.tolerance` is not consulted here.
     pub fn passes(&self, c: &Criteria) -> bool {
         self.nonfinite == 0 && self.fraction_within() >= c.min_within && self.mean_abs < c.max_mean_abs
     }

@@ -22,20 +22,45 @@ pub enum Encoding {
     Display,
 }
 
+/// Why two images cannot be compared.
 #[derive(Debug, thiserror::Error)]
 pub enum DiffError {
+    /// The file is neither `.exr` nor `.png` (by extension, any case).
     #[error("{}: unsupported image format (use .exr for linear radiance or .png for display values)", .0.display())]
     Format(PathBuf),
+    /// The file could not be opened or decoded.
     #[error("{}: cannot read the image: {source}", path.display())]
     Read {
+        /// The image that failed.
         path: PathBuf,
+        /// The decoder's error.
         #[source]
         source: image::ImageError,
     },
+    /// One image is EXR and the other PNG: linear radiance against its display encoding.
     #[error("{} is {} and {} is {}: compare EXR with EXR or PNG with PNG", a.display(), kind(*ka), b.display(), kind(*kb))]
-    Mixed { a: PathBuf, ka: Encoding, b: PathBuf, kb: Encoding },
+    Mixed {
+        /// The first image.
+        a: PathBuf,
+        /// What the first image holds.
+        ka: Encoding,
+        /// The second image.
+        b: PathBuf,
+        /// What the second image holds.
+        kb: Encoding,
+    },
+    /// The images differ in size.
     #[error("{} is {}x{} pixels and {} is {}x{}", a.display(), sa.0, sa.1, b.display(), sb.0, sb.1)]
-    Size { a: PathBuf, sa: (u32, u32), b: PathBuf, sb: (u32, u32) },
+    Size {
+        /// The first image.
+        a: PathBuf,
+        /// Its (width, height) in pixels.
+        sa: (u32, u32),
+        /// The second image.
+        b: PathBuf,
+        /// Its (width, height) in pixels.
+        sb: (u32, u32),
+    },
 }
 
 fn kind(e: Encoding) -> &'static str {
@@ -85,11 +110,16 @@ pub fn display_settings(encoding: Encoding, tonemap: Tonemap, width: u32, height
 
 /// The two images, read and checked to be comparable.
 pub struct Pair {
+    /// The expected image (the golden one).
     pub a: Film,
+    /// The image judged against `a`.
     pub b: Film,
+    /// What both files hold.
     pub encoding: Encoding,
 }
 
+/// Reads `a` (expected) and `b` (actual) and checks that they can be compared: the same
+/// encoding (`DiffError::Mixed` otherwise) and the same size (`DiffError::Size`).
 pub fn read_pair(a: &Path, b: &Path) -> Result<Pair, DiffError> {
     let (fa, ka) = read_image(a)?;
     let (fb, kb) = read_image(b)?;

@@ -8,30 +8,45 @@ use crate::scene::{Gamma, RenderSettings, Tonemap};
 /// Linear f32 RGB radiance, row-major from the top-left pixel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {
+    /// Image width in pixels.
     pub width: u32,
+    /// Image height in pixels.
     pub height: u32,
+    /// `width * height` linear RGB radiance values, row by row from the top-left pixel; index
+    /// `y * width + x`.
     pub pixels: Vec<[f32; 3]>,
 }
 
+/// Why a film could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum FilmError {
+    /// The output path ends in neither `.png` nor `.exr` (any case).
     #[error("{}: unsupported output format (use .png for an 8-bit tone-mapped image or .exr for linear radiance)", .0.display())]
     UnknownFormat(PathBuf),
+    /// A file or directory could not be created, written, synced or renamed, or the output's
+    /// directory does not exist.
     #[error("{}: cannot write image: {source}", path.display())]
     Write {
+        /// What could not be written: the output, its directory, or the temporary file beside it.
         path: PathBuf,
+        /// The I/O error.
         #[source]
         source: std::io::Error,
     },
+    /// The image encoder failed.
     #[error("{}: cannot encode image: {source}", path.display())]
     Encode {
+        /// The temporary file being encoded into, beside the output.
         path: PathBuf,
+        /// The encoder's error.
         #[source]
         source: image::ImageError,
     },
 }
 
 impl Film {
+    /// The linear RGB of pixel (`x`, `y`), `x` from the left and `y` from the top. The caller keeps
+    /// `x < width` and `y < height`: only an index past the last pixel panics.
     pub fn get(&self, x: u32, y: u32) -> [f32; 3] {
         self.pixels[(y * self.width + x) as usize]
     }
@@ -123,6 +138,8 @@ pub fn tone_map(c: [f32; 3], tonemap: Tonemap) -> [f32; 3] {
     }
 }
 
+/// Applies `gamma` to one tone-mapped channel in [0, 1]: `x^(1/g)` for `Gamma::Power(g)`,
+/// or the sRGB transfer function.
 pub fn encode(x: f32, gamma: Gamma) -> f32 {
     match gamma {
         Gamma::Power(1.0) => x,

@@ -1,13 +1,20 @@
-//! whitted: a Whitted ray tracer with one WGSL compute kernel (`gpu`) and an independent f64
-//! CPU reference (`cpu`) that render the same `scene::Scene` into the same linear `film::Film`.
+//! whitted: a Whitted ray tracer with one WGSL compute kernel (the GPU back end) and an
+//! independent f64 CPU reference, which render the same [`Scene`] into the same linear
+//! [`Film`]; and the comparator the project's own parity tests hold the GPU to.
 //!
-//! A scene from TOML text (or `scene::load_file`), rendered by the CPU reference, and compared
-//! with the repository's one comparator, as a golden-image test would (`examples/golden.rs`
-//! does it with the GPU kernel and a stored EXR):
+//! The API is small: load a scene ([`load_file`], [`load_str`]) or build one in code
+//! ([`Scene::new`]), render it on a [`Backend`] (a GPU [`Renderer`] or the CPU reference), and
+//! compare two films ([`compare()`] under [`Criteria`], or [`parity::check`] for the whole
+//! parity check with its sensitivity mask and ray counts). Modules hidden from these docs belong
+//! to the command line and the test suite and may change.
+//!
+//! A scene from TOML text, rendered by the CPU reference, and compared with the project's
+//! comparator, as a golden-image test would (`examples/golden.rs` does it with the GPU kernel and
+//! a stored EXR):
 //!
 //! ```
 //! use std::path::Path;
-//! use whitted::compare::{Criteria, compare};
+//! use whitted::{Backend, Criteria, compare};
 //!
 //! let text = r#"
 //!     [render]
@@ -28,10 +35,11 @@
 //!     radius = 1
 //!     material = "red"
 //! "#;
-//! let scene = whitted::scene::load_str(text, Path::new("red.toml")).unwrap();
-//! let (film, counts) = whitted::cpu::render(&scene);
-//! assert_eq!(counts.eye, 16 * 16);
+//! let scene = whitted::load_str(text, Path::new("red.toml")).unwrap();
+//! let r = Backend::Cpu.render(&scene).unwrap();
+//! assert_eq!(r.counts.eye, 16 * 16);
 //! // The sphere covers the centre: red there, background black at the corner.
+//! let film = r.film;
 //! assert!(film.get(8, 8)[0] > 0.0 && film.get(8, 8)[1] == 0.0);
 //! assert_eq!(film.get(0, 0), [0.0; 3]);
 //!
@@ -42,19 +50,72 @@
 //! other.pixels.iter_mut().for_each(|p| p[1] += 0.5);
 //! assert!(!compare(&film, &other, None, scene.render.tonemap, &criteria.tolerance).passes(&criteria));
 //! ```
+//!
+//! The same scene built in code, rendered on the GPU where wgpu finds an adapter (the CPU
+//! reference otherwise), and held to the CPU reference as the parity tests hold every scene:
+//!
+//! ```
+//! use whitted::glam::DVec3;
+//! use whitted::scene::{Camera, Material, MaterialKind, Projection, RenderSettings, Sphere};
+//! use whitted::{Backend, Criteria, Renderer, Scene, compare};
+//!
+//! let camera = Camera::new(Projection::Pinhole { view_distance: 40.0 }, DVec3::new(0.0, 0.0, 5.0), DVec3::ZERO, DVec3::Y, 1.0)
+//!     .unwrap();
+//! let mut scene = Scene::new(RenderSettings { width: 16, height: 16, ..Default::default() }, camera);
+//! scene.ambient = DVec3::ONE;
+//! let red = scene.add_material(Material { ka: 1.0, cd: DVec3::new(1.0, 0.0, 0.0), ..Material::unlit(MaterialKind::Matte) });
+//! scene.spheres.push(Sphere { center: DVec3::ZERO, radius: 1.0, material: red, casts_shadows: true });
+//! assert_eq!(scene, whitted::load_str(&scene_as_toml(), std::path::Path::new("red.toml")).unwrap());
+//!
+//! let gpu = Renderer::new();
+//! let backend = match &gpu {
+//!     Ok(r) => Backend::Gpu(r),
+//!     Err(_) => Backend::Cpu,
+//! };
+//! let image = backend.render(&scene).unwrap().film;
+//! let reference = Backend::Cpu.render(&scene).unwrap().film;
+//! let criteria = Criteria::default();
+//! let c = compare(&reference, &image, None, scene.render.tonemap, &criteria.tolerance);
+//! assert!(c.passes(&criteria), "{} against the CPU reference: {c}", backend.name());
+//! # fn scene_as_toml() -> String {
+//! #     "[render]\nwidth = 16\nheight = 16\n[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nview_distance = 40\n\
+//! #      [ambient]\nls = 1.0\n[materials.red]\ntype = \"matte\"\nka = 1\nkd = 0\ncd = [1, 0, 0]\n\
+//! #      [[objects]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"red\"\n".into()
+//! # }
+//! ```
 
-pub mod accuracy;
-pub mod bailout;
-pub mod bench;
-pub mod camera;
+#![warn(missing_docs)]
+
+// The API: what a user loads, renders, compares and reads, re-exported here, and the modules
+// that define it.
+pub mod backend;
 pub mod compare;
 pub mod cpu;
 pub mod diff;
 pub mod film;
-#[doc(hidden)]
-pub mod fixtures;
 pub mod gpu;
 pub mod parity;
-pub mod sampling;
 pub mod scene;
 pub mod stats;
+
+pub use backend::{Backend, Render};
+pub use compare::{Comparison, Criteria, Tolerance, compare};
+pub use film::Film;
+pub use glam;
+pub use gpu::{GpuError, Renderer};
+pub use scene::{Scene, SceneError, load_file, load_str};
+
+// The command line's and the test suite's: public so that `whitted` (the binary) and tests/ can
+// reach them, hidden from the docs because they are not the API and may change.
+#[doc(hidden)]
+pub mod accuracy;
+#[doc(hidden)]
+pub mod bailout;
+#[doc(hidden)]
+pub mod bench;
+#[doc(hidden)]
+pub mod camera;
+#[doc(hidden)]
+pub mod fixtures;
+#[doc(hidden)]
+pub mod sampling;

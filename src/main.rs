@@ -194,6 +194,11 @@ enum Command {
         /// The bail-out threshold for --bailout.
         #[arg(long, default_value_t = scene::AUTO_BAILOUT)]
         eps: f64,
+        /// Time the f64 kernel against the f32 one instead, in interleaved rounds (--runs of
+        /// each), with each image's RMSE and largest difference against the CPU reference.
+        /// Default scenes: scenes/ and benches/scenes/far_from_the_eye.toml.
+        #[arg(long, conflicts_with_all = ["bailout", "kernels"])]
+        precision: bool,
     },
 }
 
@@ -236,8 +241,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let overrides = Overrides { width, height, samples, max_depth, bailout, precision };
             cli::render::run(&scene, &output, backend, overrides, json, explain, kernel)?;
         }
-        Command::Bench { scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps } => {
-            cli::bench::run(scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps)?;
+        Command::Bench { scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps, precision } => {
+            cli::bench::run(scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps, precision)?;
         }
         Command::Accuracy { scenes, width, height, out, reps, summary } => {
             cli::accuracy::run(&scenes, width, height, &out, reps, summary.as_deref())?;

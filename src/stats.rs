@@ -10,11 +10,18 @@
 
 use serde::Serialize;
 
+/// Ray counts of one render (or one pixel, or one tile), by kind, with the bail-out's tallies. Both
+/// back ends count by the rules in the module docs; tests/parity.rs holds their four ray counts equal.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct RayCounts {
+    /// Eye (primary) rays: one per sample, `width * height * samples` for a whole render.
     pub eye: u64,
+    /// Eye rays that hit an object.
     pub eye_hits: u64,
+    /// Reflected rays, each spawned at a reflective hit below `max_depth`.
     pub reflected: u64,
+    /// Shadow rays: one per hit and shadow-casting light the surface faces (none in a scene where no
+    /// object casts shadows).
     pub shadow: u64,
     /// Samples whose radiance came out non-finite (replaced by black before they reach the film).
     pub nonfinite: u64,
@@ -30,6 +37,7 @@ pub struct RayCounts {
 }
 
 impl RayCounts {
+    /// Adds `o`'s counts to these; `deepest` takes the larger of the two.
     pub fn add(&mut self, o: &RayCounts) {
         self.eye += o.eye;
         self.eye_hits += o.eye_hits;

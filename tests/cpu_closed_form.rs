@@ -26,7 +26,7 @@ fn matte_sphere_lit_head_on() {
     let mut s = scene(N, N, pinhole_down_z(DVec3::new(0.0, 0.0, 5.0), 5.0, 0.05));
     s.ambient = la;
     s.lights.push(point_light(DVec3::new(0.0, 0.0, 10.0), ls, true));
-    let m = add_material(&mut s, matte(ka, kd, cd));
+    let m = s.add_material(matte(ka, kd, cd));
     s.spheres.push(sphere(DVec3::ZERO, 1.0, m));
 
     let expected = ka * cd * la + kd * cd / PI * ls;
@@ -55,7 +55,7 @@ fn mirror_shows_the_background_times_kr_cr() {
     s.render.max_depth = 1;
     s.ambient = DVec3::splat(0.7);
     s.lights.push(point_light(DVec3::new(1.0, 2.0, 3.0), DVec3::splat(4.0), true));
-    let m = add_material(&mut s, mirror(kr, cr));
+    let m = s.add_material(mirror(kr, cr));
     s.planes.push(plane(DVec3::ZERO, DVec3::Z, m));
 
     let expected = kr * cr * bg;
@@ -100,8 +100,8 @@ fn shadow_scene(occluder_casts_shadows: bool, light_shadows: bool) -> whitted::s
     let mut s = scene(N, N, cam);
     s.ambient = DVec3::splat(0.5);
     s.lights.push(point_light(DVec3::new(0.0, 10.0, 0.0), DVec3::splat(1.5), light_shadows));
-    let floor = add_material(&mut s, matte(0.3, 0.7, DVec3::new(0.8, 0.6, 0.4)));
-    let ball = add_material(&mut s, matte(0.3, 0.7, DVec3::ONE));
+    let floor = s.add_material(matte(0.3, 0.7, DVec3::new(0.8, 0.6, 0.4)));
+    let ball = s.add_material(matte(0.3, 0.7, DVec3::ONE));
     s.planes.push(plane(DVec3::ZERO, DVec3::Y, floor));
     s.spheres.push(whitted::scene::Sphere {
         casts_shadows: occluder_casts_shadows,
@@ -154,7 +154,7 @@ fn max_depth_zero_shows_no_reflection() {
         s.render.background = bg;
         s.ambient = la;
         s.lights.push(point_light(DVec3::new(0.0, 0.0, 10.0), ls, true));
-        let m = add_material(&mut s, reflective(phong(ka, kd, cd, ks, cs, exp), kr, cr));
+        let m = s.add_material(reflective(phong(ka, kd, cd, ks, cs, exp), kr, cr));
         s.spheres.push(sphere(DVec3::ZERO, 1.0, m));
         s
     };

@@ -204,7 +204,7 @@ fn pipeline_cache_keeps_kernels_with_equal_counts_apart() {
         let cam = common::pinhole_down_z(DVec3::new(0.0, 0.0, 10.0), 1.0, 0.02);
         let mut s = common::scene(32, 32, cam);
         s.ambient = DVec3::ONE;
-        let m = common::add_material(&mut s, common::matte(1.0, 0.0, DVec3::new(0.2, 0.6, 0.9)));
+        let m = s.add_material(common::matte(1.0, 0.0, DVec3::new(0.2, 0.6, 0.9)));
         // A row of spheres across the middle (the image is 6.4 wide at z = 0), floors below it.
         for i in 0..spheres {
             s.spheres.push(common::sphere(DVec3::new(i as f64 * 0.3 - 3.0, 0.0, 0.0), 0.15, m));

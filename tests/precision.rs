@@ -11,7 +11,6 @@ use std::path::Path;
 use std::sync::Arc;
 
 use common::*;
-use glam::DVec3;
 use whitted::accuracy::metrics::image_error;
 use whitted::compare::{Criteria, compare};
 use whitted::gpu::{GpuContext, GpuError, Renderer};
@@ -69,27 +68,13 @@ fn f64_kernel_passes_parity_and_agrees_with_f32_on_every_scene() {
     assert!(failures.is_empty(), "{} scene(s) failed parity in f64:\n{}", failures.len(), failures.join("\n"));
 }
 
-/// A Phong sphere of radius 1 seen through a narrow pinhole from 2^16 away, over a plane just
-/// behind it that catches its shadow. Every coordinate is exact in f32, so packing the scene
-/// loses nothing and what separates the kernels from the reference is their arithmetic: in
-/// f32 a hit point 2^16 from the eye is good to about 2^-8 (half an f32 ulp there), 0.4% of the
-/// radius, which tilts the normals and moves the shadow's edge; in f64 only the f32 shading is
-/// left.
+/// benches/scenes/far_from_the_eye.toml: a Phong sphere of radius 1 seen through a narrow
+/// pinhole from 2^16 away, over a plane that catches its shadow, every coordinate exact in f32
+/// (its header says why f32 falls short there).
 fn small_sphere_far_away(size: u32) -> Scene {
-    let far = 65536.0;
-    // The sphere (radius 1 at distance 2^16) spans about 3/4 of the image's width.
-    let view_distance = far * size as f64 * 0.4;
-    let mut s = scene(size, size, pinhole_down_z(DVec3::ZERO, view_distance, 1.0));
-    s.render.max_depth = 2;
-    s.ambient = DVec3::splat(0.25);
-    let shiny = add_material(
-        &mut s,
-        reflective(phong(0.25, 0.6, DVec3::new(0.9, 0.5, 0.2), 0.4, DVec3::ONE, 40.0), 0.3, DVec3::ONE),
-    );
-    let ground = add_material(&mut s, matte(0.25, 0.8, DVec3::new(0.4, 0.6, 0.9)));
-    s.spheres.push(sphere(DVec3::new(0.0, 0.0, -far), 1.0, shiny));
-    s.planes.push(plane(DVec3::new(0.0, 0.0, -far - 2.0), DVec3::Z, ground));
-    s.lights.push(point_light(DVec3::new(-8.0, 12.0, -far + 16.0), DVec3::splat(1.5), true));
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/far_from_the_eye.toml");
+    let mut s = scene::load_file(&path).unwrap();
+    s.resize(size, size);
     s
 }
 

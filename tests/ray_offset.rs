@@ -23,7 +23,7 @@ fn inside_mirror(radius: f64, offset: RayOffset) -> (whitted::scene::Scene, DVec
     s.render.background = DVec3::new(0.0, 0.0, 7.0);
     s.ambient = la;
     s.lights.push(point_light(centre, ls, true));
-    let m = add_material(&mut s, reflective(matte(ka, kd, cd), kr, DVec3::ONE));
+    let m = s.add_material(reflective(matte(ka, kd, cd), kr, DVec3::ONE));
     s.spheres.push(sphere(centre, radius, m));
     let direct = ka * cd * la + kd * cd / PI * ls;
     (s, direct * (1.0 - kr.powi(4)) / (1.0 - kr))

@@ -88,7 +88,7 @@ fn inside_a_mirror_sphere_the_image_is_uniform() {
         s.render.background = DVec3::splat(50.0); // never seen
         s.ambient = la;
         s.lights.push(point_light(centre, ls, true));
-        let m = add_material(&mut s, reflective(phong(ka, kd, cd, ks, cs, exp), kr, cr));
+        let m = s.add_material(reflective(phong(ka, kd, cd, ks, cs, exp), kr, cr));
         s.spheres.push(sphere(centre, radius, m));
         s
     };
@@ -166,7 +166,7 @@ fn far_small_spheres_cover_their_projected_disc() {
         let rho = (0.3 * (SIZE * SIZE) as f64 / PI).sqrt();
         let view_distance = rho * (dist * dist - r * r).sqrt() / r;
         let mut s = scene(SIZE, SIZE, pinhole_down_z(DVec3::ZERO, view_distance, 1.0));
-        let m = add_material(&mut s, emissive(DVec3::ONE));
+        let m = s.add_material(emissive(DVec3::ONE));
         s.spheres.push(sphere(DVec3::new(0.0, 0.0, -dist), r, m));
         let expected = covered_pixel_centres(SIZE, view_distance, r, dist);
         let fraction = expected as f64 / (SIZE * SIZE) as f64;
@@ -210,11 +210,11 @@ fn invariance_scene(scale: f64, offset: DVec3, red: DVec3) -> Scene {
         radiance: DVec3::splat(0.5),
         shadows: true,
     });
-    let floor = add_material(&mut s, matte(0.25, 0.75, DVec3::new(0.8, 0.8, 0.7)));
-    let matte_ball = add_material(&mut s, matte(0.25, 0.65, red));
-    let shiny = add_material(&mut s, phong(0.2, 0.6, DVec3::new(0.2, 0.4, 0.9), 0.4, DVec3::ONE, 30.0));
-    let orb = add_material(&mut s, reflective(phong(0.1, 0.2, DVec3::ONE, 0.2, DVec3::ONE, 50.0), 0.75, DVec3::ONE));
-    let glass = add_material(&mut s, reflective(matte(0.05, 0.1, DVec3::ONE), 0.8, DVec3::new(0.9, 1.0, 0.9)));
+    let floor = s.add_material(matte(0.25, 0.75, DVec3::new(0.8, 0.8, 0.7)));
+    let matte_ball = s.add_material(matte(0.25, 0.65, red));
+    let shiny = s.add_material(phong(0.2, 0.6, DVec3::new(0.2, 0.4, 0.9), 0.4, DVec3::ONE, 30.0));
+    let orb = s.add_material(reflective(phong(0.1, 0.2, DVec3::ONE, 0.2, DVec3::ONE, 50.0), 0.75, DVec3::ONE));
+    let glass = s.add_material(reflective(matte(0.05, 0.1, DVec3::ONE), 0.8, DVec3::new(0.9, 1.0, 0.9)));
     s.planes.push(plane(at(DVec3::ZERO), DVec3::Y, floor));
     s.spheres.push(sphere(at(DVec3::new(-1.2, 1.0, 0.0)), scale * 1.0, matte_ball));
     s.spheres.push(sphere(at(DVec3::new(1.3, 0.7, 0.6)), scale * 0.7, shiny));
@@ -294,7 +294,7 @@ fn acne_scene(point: DVec3, n: DVec3, scale: f64) -> Scene {
     s.render.background = DVec3::splat(10.0);
     s.ambient = DVec3::splat(0.5);
     s.lights.push(point_light(point + scale * (2.0 * n - 3.0 * t2 + 1.0 * t1), DVec3::splat(1.5), true));
-    let m = add_material(&mut s, matte(0.3, 0.7, DVec3::new(0.8, 0.7, 0.6)));
+    let m = s.add_material(matte(0.3, 0.7, DVec3::new(0.8, 0.7, 0.6)));
     s.planes.push(plane(point, n, m));
     s
 }
@@ -442,7 +442,7 @@ fn self_intersection_case(
         shadows: true,
     });
     let red = DVec3::new(1.0, 0.0, 0.0);
-    let m = add_material(&mut s, reflective(phong(0.0, SELF_KD, red, 0.0, DVec3::ONE, 1.0), SELF_KR, DVec3::ONE));
+    let m = s.add_material(reflective(phong(0.0, SELF_KD, red, 0.0, DVec3::ONE, 1.0), SELF_KR, DVec3::ONE));
     let diffuse = |cos: f64| SELF_KD / PI * SELF_LS * cos;
     let (red, outline) = match shape {
         Lone::Sphere => {
@@ -634,7 +634,7 @@ fn closed_meshes() -> Vec<ClosedMesh> {
 fn mesh_scene(width: u32, height: u32, cam: whitted::scene::Camera, tris: &[whitted::scene::Triangle]) -> Scene {
     let mut s = scene(width, height, cam);
     s.render.background = MESH_BACKGROUND;
-    let m = add_material(&mut s, emissive(MESH_EMISSION));
+    let m = s.add_material(emissive(MESH_EMISSION));
     s.triangles.extend(tris.iter().map(|t| whitted::scene::Triangle { material: m, ..*t }));
     s
 }
@@ -772,7 +772,7 @@ fn lit_triangles(cam: whitted::scene::Camera, width: u32, height: u32, tris: &[[
     s.render.background = rgb(DEGENERATE_BACKGROUND);
     s.ambient = DVec3::ONE;
     s.lights.push(point_light(DVec3::new(5.0, 5.0, 5.0), DVec3::ONE, true));
-    let m = add_material(&mut s, matte(0.5, 0.5, DVec3::new(0.0, 1.0, 0.0)));
+    let m = s.add_material(matte(0.5, 0.5, DVec3::new(0.0, 1.0, 0.0)));
     s.triangles.extend(tris.iter().map(|&v| triangle(v, m)));
     s
 }
@@ -882,14 +882,11 @@ fn sliver_triangles_render_finite() {
                             radiance: DVec3::ONE,
                             shadows: true,
                         });
-                        let m = add_material(
-                            &mut s,
-                            reflective(
-                                phong(0.2, 0.6, DVec3::new(0.9, 0.5, 0.1), 0.3, DVec3::ONE, 10.0),
-                                0.5,
-                                DVec3::ONE,
-                            ),
-                        );
+                        let m = s.add_material(reflective(
+                            phong(0.2, 0.6, DVec3::new(0.9, 0.5, 0.1), 0.3, DVec3::ONE, 10.0),
+                            0.5,
+                            DVec3::ONE,
+                        ));
                         s.triangles.push(triangle(v, m));
                         packed += whitted::gpu::pack::pack(&s).settings.num_triangles;
                         // Moved 1e4 away, the thinnest become exactly collinear in f64 too.
@@ -1177,7 +1174,7 @@ fn grazing_and_tangent_rays() {
         let mut s = ortho_down_z(8, 7, DVec3::new(0.0, 0.0, 10.0));
         s.render.background = bg;
         s.lights.push(point_light(DVec3::new(0.0, 5.0, 10.0), DVec3::ONE, true));
-        let m = add_material(&mut s, matte(0.2, 0.7, DVec3::X));
+        let m = s.add_material(matte(0.2, 0.7, DVec3::X));
         s.ambient = DVec3::ONE;
         s.planes.push(plane(DVec3::ZERO, DVec3::Y, m));
         let (film, _) = render(b, &s);
@@ -1193,7 +1190,7 @@ fn grazing_and_tangent_rays() {
             let mut s = ortho_down_z(5, 1, DVec3::new(0.0, 0.0, 10.0));
             s.render.background = bg;
             s.lights.push(point_light(DVec3::new(0.0, 0.0, 1e4), DVec3::ONE, true));
-            let m = add_material(&mut s, matte(0.0, 0.7, DVec3::X));
+            let m = s.add_material(matte(0.0, 0.7, DVec3::X));
             s.spheres.push(sphere(DVec3::ZERO, radius, m));
             let (film, _) = render(b, &s);
             let head_on = DVec3::X * 0.7 / PI;

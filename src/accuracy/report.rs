@@ -229,9 +229,18 @@ pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
     }
     match (r.f64_kernel, f.precision) {
         (F64Kernel::Swept, Some(((f32_ms, f32_rmse), (f64_ms, f64_rmse)))) => {
+            let change = f64_rmse / f32_rmse - 1.0;
+            let effect = if change.abs() < 0.01 {
+                "the same to within 1%: the error left is the sampling's and the depth's, not the arithmetic's"
+                    .to_string()
+            } else if f64_rmse * 2.0 < f32_rmse {
+                format!("{:.3}x lower: here the f32 arithmetic is what the error is made of", f32_rmse / f64_rmse)
+            } else {
+                format!("{:.1}% {}", 100.0 * change.abs(), if change < 0.0 { "lower" } else { "higher" })
+            };
             let _ = writeln!(
                 t,
-                "- The f64 kernel costs {:.2}x the f32 one on {} ({f64_ms:.2} against {f32_ms:.2} ms at the scene's own settings), for an RMSE of {f64_rmse:.3e} against {f32_rmse:.3e}: near the eye the error left is the sampling's and the depth's, not the arithmetic's.",
+                "- The f64 kernel costs {:.2}x the f32 one on {} ({f64_ms:.2} against {f32_ms:.2} ms at the scene's own settings), for an RMSE of {f64_rmse:.3e} against {f32_rmse:.3e}, {effect}.",
                 f64_ms / f32_ms,
                 r.adapter
             );
@@ -344,7 +353,19 @@ pub fn write_summary(
          CPU f64 reference; the per-scene reports hold the tables, plots and contact sheets.\n"
     );
     let total: f64 = reports.iter().map(|(r, _, _)| r.seconds).sum();
-    let _ = writeln!(md, "The {} scenes took {total:.0} s in all.\n", reports.len());
+    let _ = write!(md, "The {} scenes took {total:.0} s in all.", reports.len());
+    let f64_costs: Vec<f64> =
+        reports.iter().filter_map(|(_, f, _)| f.precision.map(|((f32_ms, _), (f64_ms, _))| f64_ms / f32_ms)).collect();
+    if let (Some(lo), Some(hi)) =
+        (f64_costs.iter().copied().reduce(f64::min), f64_costs.iter().copied().reduce(f64::max))
+    {
+        let _ = write!(
+            md,
+            " At each scene's own settings the f64 kernel costs {lo:.2}x to {hi:.2}x the f32 one on {}.",
+            reports[0].0.adapter
+        );
+    }
+    md.push_str("\n\n");
     for (r, f, dir) in reports {
         let rel = dir.strip_prefix(base).unwrap_or(dir);
         let _ = writeln!(md, "## {}\n", r.name);
@@ -360,13 +381,9 @@ pub fn write_summary(
             r.seconds
         );
         md.push_str(&findings_text(r, f));
-        let _ = writeln!(
-            md,
-            "\n![{} at depths 0, 1, 2 and {}]({}/depths.png)\n",
-            r.name,
-            r.settings.max_depth,
-            rel.display()
-        );
+        let own = r.settings.max_depth;
+        let depths = if own > 2 { format!("0, 1, 2 and {own}") } else { format!("0 to {own}") };
+        let _ = writeln!(md, "\n![{} at depths {depths}]({}/depths.png)\n", r.name, rel.display());
     }
     write_text(path, &md)
 }

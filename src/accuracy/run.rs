@@ -6,7 +6,8 @@ use std::time::Instant;
 
 use super::reference::{self, REFERENCE_SEGMENTS, ReferenceError};
 use super::report::{F64Kernel, SceneReport};
-use super::sweep::{Engine, SweepError, configurations, measure};
+use super::sweep::{SweepError, configurations, measure};
+use crate::backend::Backend;
 use crate::film::Film;
 use crate::scene::{self, LoadOptions, Precision, Scene, SceneError};
 
@@ -38,7 +39,7 @@ pub fn report_size(s: &Scene, width: Option<u32>, height: u32) -> (u32, u32) {
 /// Measures the scene at `path`; `progress(done, total)` after each configuration. The
 /// references are cached under `cache`.
 pub fn run_scene(
-    engine: &Engine,
+    engine: &Backend,
     path: &Path,
     width: Option<u32>,
     height: u32,
@@ -72,13 +73,13 @@ pub fn run_scene(
         let mut fine = scene::load_file_with(path, &LoadOptions { segments: Some(REFERENCE_SEGMENTS) })?;
         fine.resize(size.0, size.1);
         let fine_ref = reference::reference_scene(&fine);
-        let key = format!("{text}\nsegments {REFERENCE_SEGMENTS}\n{}", engine.adapter());
+        let key = format!("{text}\nsegments {REFERENCE_SEGMENTS}\n{}", engine.name());
         let (film, _) = reference::cached(&reference::cache_path(cache, &key, &fine_ref), &fine_ref, |s| {
             engine.render(s).map(|m| m.film)
         })?;
         let how = format!(
             "the same engine ({}) at {REFERENCE_SEGMENTS} segments, {} samples per pixel, depth {}",
-            engine.adapter(),
+            engine.name(),
             fine_ref.render.samples,
             fine_ref.render.max_depth
         );
@@ -99,9 +100,9 @@ pub fn run_scene(
     progress(total, total, "done");
     Ok(SceneReport {
         name,
-        adapter: engine.adapter(),
+        adapter: engine.name(),
         f64_kernel: match engine {
-            Engine::Cpu => F64Kernel::CpuReference,
+            Backend::Cpu => F64Kernel::CpuReference,
             _ if engine.precisions().contains(&Precision::F64) => F64Kernel::Swept,
             _ => F64Kernel::NotOnAdapter,
         },

@@ -7,10 +7,10 @@ use std::path::Path;
 use super::csv::{Knob, Named, Precision, Row};
 use super::metrics::{ImageError, MetricsError, image_error_with_map};
 use super::sheet::Tile;
+use crate::backend::{Backend, Render};
 use crate::film::Film;
-use crate::gpu::{GpuError, Renderer};
+use crate::gpu::GpuError;
 use crate::scene::{LoadOptions, RayOffset, SamplerKind, Scene, SceneError};
-use crate::stats::RayCounts;
 
 /// Samples per pixel of the samples sweep (every sampler) and of the grid.
 pub const SAMPLES: [u32; 4] = [1, 4, 16, 64];
@@ -82,7 +82,7 @@ pub fn depths(depth: u32) -> Vec<u32> {
 
 /// Every configuration measured for `scene`, the scene's own first; a render that two knobs
 /// would repeat is listed once, under the first. `precisions`: those the engine can render
-/// (`Engine::precisions`).
+/// (`Backend::precisions`).
 pub fn configurations(scene: &Scene, precisions: &[Precision]) -> Vec<Config> {
     let r = &scene.render;
     let base = Config {
@@ -134,68 +134,20 @@ pub fn configurations(scene: &Scene, precisions: &[Precision]) -> Vec<Config> {
     unique
 }
 
-/// What renders the sweep: the GPU kernel, or the CPU reference where there is no adapter.
-pub enum Engine<'a> {
-    Gpu(&'a Renderer),
-    Cpu,
-}
-
-/// One configuration's render and its median time.
-pub struct Measured {
-    pub film: Film,
-    pub counts: RayCounts,
-    pub ms: f64,
-}
-
-impl Engine<'_> {
-    pub fn adapter(&self) -> String {
-        match self {
-            Engine::Gpu(r) => r.context().adapter.name.clone(),
-            Engine::Cpu => "cpu reference (f64)".into(),
-        }
+/// A warm-up render on `backend` (which builds the pipeline), then the median time of `reps`
+/// more; the film and counts are the last render's.
+pub fn measure_median(backend: &Backend, s: &Scene, reps: usize) -> Result<Render, GpuError> {
+    backend.render(s)?;
+    let mut times = Vec::new();
+    let mut last = None;
+    for _ in 0..reps.max(1) {
+        let m = backend.render(s)?;
+        times.push(m.ms);
+        last = Some(m);
     }
-
-    /// The kernel precisions this engine renders: f64 too on an adapter with f64 shaders; none
-    /// to choose on the CPU reference, which is f64 throughout.
-    pub fn precisions(&self) -> Vec<Precision> {
-        match self {
-            Engine::Gpu(r) if r.context().shader_f64 => vec![Precision::F32, Precision::F64],
-            Engine::Gpu(_) => vec![Precision::F32],
-            Engine::Cpu => Vec::new(),
-        }
-    }
-
-    /// One render and its time (GPU timestamps; the wall clock on the CPU or where the adapter
-    /// has no timestamps).
-    pub fn render(&self, s: &Scene) -> Result<Measured, GpuError> {
-        let start = std::time::Instant::now();
-        let (film, counts, gpu_ms) = match self {
-            Engine::Gpu(r) => {
-                let g = r.render(s, &mut |_, _| {})?;
-                (g.film, g.counts, g.gpu_ms)
-            }
-            Engine::Cpu => {
-                let (f, c) = crate::cpu::render(s);
-                (f, c, None)
-            }
-        };
-        Ok(Measured { film, counts, ms: gpu_ms.unwrap_or(start.elapsed().as_secs_f64() * 1e3) })
-    }
-
-    /// A warm-up render (which builds the pipeline), then the median time of `reps` more.
-    pub fn measure(&self, s: &Scene, reps: usize) -> Result<Measured, GpuError> {
-        self.render(s)?;
-        let mut times = Vec::new();
-        let mut last = None;
-        for _ in 0..reps.max(1) {
-            let m = self.render(s)?;
-            times.push(m.ms);
-            last = Some(m);
-        }
-        times.sort_by(f64::total_cmp);
-        let last = last.expect("at least one render");
-        Ok(Measured { ms: times[times.len() / 2], ..last })
-    }
+    times.sort_by(f64::total_cmp);
+    let last = last.expect("at least one render");
+    Ok(Render { ms: times[times.len() / 2], ..last })
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -220,7 +172,7 @@ pub struct Point {
 /// `reference`. `base` is the scene as loaded; a segments configuration reloads it.
 #[allow(clippy::too_many_arguments)]
 pub fn measure(
-    engine: &Engine,
+    engine: &Backend,
     name: &str,
     path: &Path,
     base: &Scene,
@@ -238,7 +190,7 @@ pub fn measure(
         None => base.clone(),
     };
     let s = config.apply(&loaded);
-    let m = engine.measure(&s, reps)?;
+    let m = measure_median(engine, &s, reps)?;
     let (error, map): (ImageError, _) = image_error_with_map(reference, &m.film, &s.render)?;
     let rgb = m.film.to_rgb8(s.render.tonemap, s.render.gamma);
     let image = image::RgbImage::from_raw(m.film.width, m.film.height, rgb).expect("width * height RGB pixels");
@@ -250,12 +202,12 @@ pub fn measure(
         sampler: config.sampler,
         ray_offset: config.ray_offset,
         // The CPU reference computes everything in f64, whatever the configuration says.
-        precision: if matches!(engine, Engine::Cpu) { Precision::F64 } else { config.precision },
+        precision: if matches!(engine, Backend::Cpu) { Precision::F64 } else { config.precision },
         segments: config.segments,
         gpu_ms: m.ms,
         mrays_per_s: m.counts.total() as f64 / m.ms / 1e3,
         error,
-        adapter: engine.adapter(),
+        adapter: engine.name(),
     };
     let tile = Tile { label: config.label(), image, error_map: map.to_rgb_image() };
     Ok(Point { config: *config, row, film: m.film, tile })

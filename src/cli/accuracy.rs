@@ -15,7 +15,8 @@ pub fn run(
     reps: usize,
     summary: Option<&Path>,
 ) -> anyhow::Result<()> {
-    use whitted::accuracy::{report, run, sweep::Engine};
+    use whitted::Backend;
+    use whitted::accuracy::{report, run};
     let side = 1..=scene::MAX_IMAGE_SIDE as u32;
     if !side.contains(&height) || width.is_some_and(|w| !side.contains(&w)) {
         bail!("--width/--height: must lie in 1..={}", scene::MAX_IMAGE_SIDE);
@@ -31,8 +32,8 @@ note: no GPU adapter, so the sweep runs on the CPU reference: its times are the 
         }
     };
     let engine = match &gpu {
-        Some(r) => Engine::Gpu(r),
-        None => Engine::Cpu,
+        Some(r) => Backend::Gpu(r),
+        None => Backend::Cpu,
     };
     let mut reports = Vec::new();
     for path in scenes {

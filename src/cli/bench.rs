@@ -1,5 +1,5 @@
-//! `whitted bench`: GPU time against the CPU reference, the kernels against each other, or the
-//! certified bail-out against the exact render.
+//! `whitted bench`: GPU time against the CPU reference, the kernels against each other, the
+//! certified bail-out against the exact render, or the f64 kernel against the f32 one.
 
 use std::path::PathBuf;
 
@@ -19,6 +19,7 @@ pub fn run(
     kernels: bool,
     bailout: bool,
     eps: f64,
+    precision: bool,
 ) -> anyhow::Result<()> {
     let explicit = !scenes.is_empty();
     let mut scenes = if explicit { scenes } else { default_scenes()? };
@@ -35,6 +36,18 @@ pub fn run(
             println!("{}", serde_json::to_string_pretty(&rows)?);
         } else {
             print!("{}", whitted::bench::bailout::markdown(&gpu.context().adapter.name, runs, &rows));
+        }
+        return Ok(());
+    }
+    if precision {
+        if !explicit {
+            scenes.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/far_from_the_eye.toml"));
+        }
+        let rows = whitted::bench::precision::run(&gpu, &scenes, size, runs)?;
+        if json {
+            println!("{}", serde_json::to_string_pretty(&rows)?);
+        } else {
+            print!("{}", whitted::bench::precision::markdown(&gpu.context().adapter.name, runs, &rows));
         }
         return Ok(());
     }

@@ -2,7 +2,9 @@
 //! Deliberately unlike the kernel (recursion instead of a throughput loop, f64 instead of f32,
 //! world coordinates instead of eye-relative ones), so agreement between them means something.
 
+#[doc(hidden)]
 pub mod intersect;
+#[doc(hidden)]
 pub mod shade;
 
 use rayon::prelude::*;

@@ -5,42 +5,88 @@ use std::fmt::Write as _;
 /// Why the GPU back end cannot run. Every message says what to do about it.
 #[derive(Debug, thiserror::Error)]
 pub enum GpuError {
+    /// wgpu found no adapter it can use (no usable Vulkan, Metal, DX12 or GL driver).
     #[error(
         "no GPU adapter found{detail}. Install a Vulkan driver (on Debian or Ubuntu, \
          `apt-get install mesa-vulkan-drivers libvulkan1` gives lavapipe, Vulkan on the CPU), \
          or render with `--backend cpu`"
     )]
-    NoAdapter { detail: String },
+    NoAdapter {
+        /// wgpu's reason, as ` (reason)` to append to the message.
+        detail: String,
+    },
+    /// `WGPU_ADAPTER_NAME` is set, and no adapter's name contains it.
     #[error("WGPU_ADAPTER_NAME={wanted:?} matches no adapter; found: {found}")]
-    NoMatchingAdapter { wanted: String, found: String },
+    NoMatchingAdapter {
+        /// The value of `WGPU_ADAPTER_NAME`.
+        wanted: String,
+        /// The adapters there are, as `name (backend)` separated by commas, or `none`.
+        found: String,
+    },
+    /// The adapter would not open a device.
     #[error("cannot open a device on {adapter}: {message}")]
-    RequestDevice { adapter: String, message: String },
+    RequestDevice {
+        /// The adapter's name.
+        adapter: String,
+        /// wgpu's error.
+        message: String,
+    },
+    /// A buffer or binding of this render is larger than the adapter's limit for it.
     #[error("{adapter} is too small for this render: {what} needs {needed}, the adapter allows {limit}")]
-    TooSmall { adapter: String, what: &'static str, needed: u64, limit: u64 },
+    TooSmall {
+        /// The adapter's name.
+        adapter: String,
+        /// What is too large, and the wgpu limit it exceeds.
+        what: &'static str,
+        /// Bytes it needs.
+        needed: u64,
+        /// Bytes the limit allows.
+        limit: u64,
+    },
+    /// The scene asks for `Precision::F64` and the adapter has no f64 shaders (`SHADER_F64`).
     #[error(
         "{adapter} has no f64 shaders (wgpu's SHADER_F64), so it cannot run the f64 kernel; \
          render with precision f32, or with `--backend cpu` (f64 throughout)"
     )]
-    NoF64 { adapter: String },
+    NoF64 {
+        /// The adapter's name.
+        adapter: String,
+    },
+    /// wgpu reported an error while building the kernel, allocating buffers, rendering or reading
+    /// back, or the kernel traced fewer eye rays than the image has samples (an incomplete image).
     #[error("the GPU reported an error ({stage}): {message}")]
-    Device { stage: &'static str, message: String },
+    Device {
+        /// What was under way, e.g. `building the kernel` or `rendering`.
+        stage: &'static str,
+        /// wgpu's error, or what was wrong with the render.
+        message: String,
+    },
 }
 
 /// What the user should know about the adapter in use.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct AdapterSummary {
+    /// The adapter's name as the driver reports it; `WGPU_ADAPTER_NAME` matches against it.
     pub name: String,
+    /// The wgpu backend in lower case, e.g. `vulkan`, `metal`, `dx12` or `gl`.
     pub backend: String,
+    /// Driver name and version information as the driver reports them; may be empty.
     pub driver: String,
+    /// wgpu's `DeviceType` by name: `Cpu`, `IntegratedGpu`, `DiscreteGpu`, `VirtualGpu` or `Other`.
     pub device_type: String,
 }
 
 /// One adapter and device. A `Renderer` (src/gpu/render.rs) holds one, with its pipelines and
 /// tuning; several renderers may share a context.
 pub struct GpuContext {
+    /// The open device, with all the adapter's limits and, where it has them, timestamp queries and
+    /// f64 shaders.
     pub device: wgpu::Device,
+    /// The device's queue.
     pub queue: wgpu::Queue,
+    /// The adapter's name, backend, driver and type, for the user.
     pub adapter: AdapterSummary,
+    /// The adapter's type; `Tuning::for_adapter` picks its defaults by it (CPU adapters differ).
     pub device_type: wgpu::DeviceType,
     /// The adapter's own limits, all requested: renders check their needs against them
     /// (`tiles::check_limits`) and say which one a too-large scene exceeds.

@@ -4,13 +4,18 @@
 //! pipelines it has built, and renders a frame as the steps in `render`: `pack` the scene,
 //! choose the kernel (`shader`), plan the `tiles`, upload, dispatch, `readback`.
 
+#[doc(hidden)]
 pub mod bvh;
 mod context;
+#[doc(hidden)]
 pub mod pack;
 mod pipeline;
+#[doc(hidden)]
 pub mod readback;
 mod render;
+#[doc(hidden)]
 pub mod shader;
+#[doc(hidden)]
 pub mod tiles;
 pub mod tuning;
 

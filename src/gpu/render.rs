@@ -29,7 +29,10 @@ use crate::stats::RayCounts;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Kernel {
+    /// Every feature compiled in and every count read at run time, so it fits any scene.
     General,
+    /// Override constants leave out the features the scene lacks and bake in its small counts; what
+    /// `Renderer::render` runs.
     Specialised,
 }
 
@@ -41,33 +44,52 @@ pub enum TrianglePath {
     None,
     /// At most `shader::UNROLL_LIMIT`, tested brute force from registers (CPU adapters,
     /// specialised kernel, small scene).
-    Registers { triangles: u32 },
+    Registers {
+        /// Triangles the kernel tests: the scene's, less any of zero area.
+        triangles: u32,
+    },
     /// Through the BVH (`bvh.wgsl`).
-    Bvh { triangles: u32, nodes: u32 },
+    Bvh {
+        /// Triangles the kernel tests: the scene's, less any of zero area.
+        triangles: u32,
+        /// Nodes of the BVH over them.
+        nodes: u32,
+    },
 }
 
 /// The kernel variant a render ran: which kernel, the precision of its geometry, its override
 /// constants, whether the pipeline came from this renderer's cache, and its triangle path.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct KernelVariant {
+    /// General or specialised.
     pub kernel: Kernel,
+    /// Floating-point width of the kernel's geometry (`RenderSettings::precision`).
     pub precision: Precision,
+    /// The WGSL override constants the pipeline was built with, by name (flags as 0 or 1).
     pub constants: Vec<(String, f64)>,
+    /// Whether this renderer had already built the pipeline (else it was built for this render).
     pub cached: bool,
+    /// How the kernel found triangle hits.
     pub triangles: TrianglePath,
 }
 
+/// One frame rendered on the GPU: the film and ray counts, and what only the GPU back end reports
+/// (per-pixel counts, timings, tiles, the kernel variant).
 #[derive(Clone, Debug)]
 pub struct GpuRender {
+    /// Linear radiance, laid out as the CPU reference's film.
     pub film: Film,
+    /// Ray counts summed over every tile.
     pub counts: RayCounts,
-    /// Each pixel's own ray counts, packed (`readback::pixel_census`).
+    /// Each pixel's own ray counts, packed (`stats::pixel_census`).
     pub census: Vec<u32>,
     /// Kernel time from timestamp queries, summed over tiles; `None` where the adapter has none.
     pub gpu_ms: Option<f64>,
     /// Upload, dispatch and readback, as the caller waits for them.
     pub wall_ms: f64,
+    /// Tile dispatches the frame took (`Renderer::tile_plan`).
     pub tiles: u32,
+    /// The kernel variant that rendered it.
     pub variant: KernelVariant,
 }
 
@@ -92,15 +114,18 @@ impl Renderer {
         Renderer { ctx, tuning, pipelines: PipelineCache::default() }
     }
 
+    /// The adapter and device this renderer runs on.
     pub fn context(&self) -> &Arc<GpuContext> {
         &self.ctx
     }
 
+    /// How this renderer dispatches the kernel.
     pub fn tuning(&self) -> &Tuning {
         &self.tuning
     }
 
     /// The tiles a render of `scene` is cut into.
+    #[doc(hidden)]
     pub fn tile_plan(&self, scene: &Scene) -> TilePlan {
         let r = &scene.render;
         TilePlan::new(&self.ctx.limits, &self.tuning, r.width, r.height, r.samples)
@@ -108,6 +133,7 @@ impl Renderer {
 
     /// Checks that `packed`, cut into `plan`, fits this adapter, naming the first limit it
     /// exceeds.
+    #[doc(hidden)]
     pub fn check_limits(&self, packed: &Packed, plan: &TilePlan) -> Result<(), GpuError> {
         check_limits(&self.ctx.adapter.name, &self.ctx.limits, packed, plan)
     }
@@ -117,6 +143,11 @@ impl Renderer {
         self.render_with(scene, Kernel::Specialised, progress)
     }
 
+    /// Renders `scene` with `kernel` under the scene's own bail-out; the two kernels must give the same
+    /// image bit for bit. `progress` is called after each tile with (tiles done, tiles in all). Fails
+    /// with `GpuError::NoF64` for an f64 scene on an adapter without f64 shaders, `GpuError::TooSmall`
+    /// when a buffer exceeds the adapter's limits, and `GpuError::Device` for a wgpu error or a
+    /// dispatch that left samples untraced.
     pub fn render_with(
         &self,
         scene: &Scene,

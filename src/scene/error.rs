@@ -3,22 +3,31 @@
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
+/// Why a scene did not load. Its `Display` is one line that names the file and, for an invalid
+/// scene, the line, column and field.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
+    /// The scene file could not be read.
     #[error("{}: cannot read scene: {source}", path.display())]
     Io {
+        /// The file that could not be read.
         path: PathBuf,
+        /// The I/O error that stopped the read.
         #[source]
         source: std::io::Error,
     },
     /// `file:line:col: field: message`, the form compilers use, so editors can jump to it.
     #[error("{}:{line}:{col}: {}{message}", path.display(), field_prefix(field))]
     Invalid {
+        /// The scene's path as given to the loader (for `load_str`, only a name).
         path: PathBuf,
+        /// Line of the offending key or value, from 1.
         line: usize,
+        /// Column in characters, from 1.
         col: usize,
         /// The dotted key the error is about (`objects[2].radius`), empty when none applies.
         field: String,
+        /// What is wrong and, where it helps, what to write instead.
         message: String,
     },
 }
@@ -28,6 +37,7 @@ fn field_prefix(field: &str) -> String {
 }
 
 impl SceneError {
+    /// The (line, column), both from 1, that an `Invalid` error points at; `None` for `Io`.
     pub fn line_col(&self) -> Option<(usize, usize)> {
         match self {
             SceneError::Invalid { line, col, .. } => Some((*line, *col)),

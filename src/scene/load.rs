@@ -10,6 +10,7 @@ use serde::Deserialize;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
+use super::build::{CameraError, camera_basis};
 use super::error::{SceneError, SourceMap};
 use super::keys::{KeyTable, MATERIAL_KEYS, OBJECT_KEYS};
 use super::raw::*;
@@ -21,6 +22,8 @@ pub const MAX_IMAGE_SIDE: i64 = 16384;
 /// Samples per pixel: at most this many, and a count whose sampling grid is full
 /// (`check_samples`). 4096 is 64^2.
 pub const MAX_SAMPLES: i64 = 4096;
+/// Largest `max_depth` a scene may give, and the depth `max_depth = "auto"` renders to (where the
+/// bail-out, not the depth, decides where each path stops).
 pub const MAX_DEPTH: i64 = 1000;
 /// The bail-out `max_depth = "auto"` uses unless the scene gives one: one step of an 8-bit
 /// display for radiance in 0..1.
@@ -68,10 +71,15 @@ pub struct LoadOptions {
     pub segments: Option<u32>,
 }
 
+/// Reads, parses and validates the scene file at `path` with the default `LoadOptions`.
+/// `SceneError::Io` when it cannot be read; `SceneError::Invalid`, naming the line, column and
+/// field, when its content is wrong. Loader warnings (dropped degenerate triangles) land in
+/// `Scene::warnings`.
 pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
     load_file_with(path, &LoadOptions::default())
 }
 
+/// `load_file` with `options` that change what the loader builds.
 pub fn load_file_with(path: &Path, options: &LoadOptions) -> Result<Scene, SceneError> {
     let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io { path: path.to_path_buf(), source })?;
     load_str_with(&text, path, options)
@@ -82,6 +90,7 @@ pub fn load_str(text: &str, path: &Path) -> Result<Scene, SceneError> {
     load_str_with(text, path, &LoadOptions::default())
 }
 
+/// `load_str` with `options` that change what the loader builds.
 pub fn load_str_with(text: &str, path: &Path, options: &LoadOptions) -> Result<Scene, SceneError> {
     let src = SourceMap { path, text };
     let toml_error = |e: toml::de::Error| {
@@ -212,20 +221,7 @@ impl Validator<'_> {
     }
 
     fn render(&self, raw: Option<Spanned<RawRender>>) -> R<RenderSettings> {
-        let mut s = RenderSettings {
-            width: 400,
-            height: 400,
-            samples: 1,
-            sampler: SamplerKind::MultiJittered,
-            max_depth: 5,
-            depth_auto: false,
-            bailout: 0.0,
-            background: DVec3::ZERO,
-            tonemap: Tonemap::MaxToOne,
-            gamma: Gamma::Power(1.0),
-            ray_offset: RayOffset::ErrorBound,
-            precision: Precision::F32,
-        };
+        let mut s = RenderSettings::default();
         let Some(raw) = raw else { return Ok(s) };
         let r = raw.get_ref();
         if let Some(w) = self.int(&r.width, "render.width", 1, MAX_IMAGE_SIDE)? {
@@ -326,26 +322,14 @@ impl Validator<'_> {
         let zoom = self.positive(&c.zoom, "camera.zoom")?.unwrap_or(1.0);
         let pixel_size = self.positive(&c.pixel_size, "camera.pixel_size")?.unwrap_or(1.0) / zoom;
 
-        let (look_span, up_span) = (field_span(&c.look_at, &span), field_span(&c.up, &span));
-        let view = eye - look_at;
-        if view.length() == 0.0 || !view.is_finite() {
-            return Err(self.err(look_span, "camera.look_at", "look_at equals eye: the camera has no view direction"));
-        }
-        let w = view.normalize();
-        if up.length() == 0.0 {
-            return Err(self.err(up_span, "camera.up", "up is the zero vector"));
-        }
-        let u = up.cross(w);
-        // |up x w| = sin(angle); below ~1e-9 the basis is numerically meaningless.
-        if u.length() <= 1e-9 * up.length() {
-            return Err(self.err(
-                up_span,
-                "camera.up",
-                "up is parallel to the view direction (eye - look_at); pick another up",
-            ));
-        }
-        let u = u.normalize();
-        let v = w.cross(u);
+        let (u, v, w) = camera_basis(eye, look_at, up).map_err(|e| match e {
+            CameraError::NoViewDirection | CameraError::NotFinite => {
+                self.err(field_span(&c.look_at, &span), "camera.look_at", e.to_string())
+            }
+            CameraError::ZeroUp | CameraError::UpParallelToView => {
+                self.err(field_span(&c.up, &span), "camera.up", e.to_string())
+            }
+        })?;
 
         let projection = match kind {
             "pinhole" => {

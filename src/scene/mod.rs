@@ -2,15 +2,21 @@
 //! each object and material type takes), tessellation (`shapes`) and what a scene needs from a
 //! tracer (`features`).
 
+mod build;
 mod error;
+#[doc(hidden)]
 pub mod explain;
+#[doc(hidden)]
 pub mod features;
+#[doc(hidden)]
 pub mod keys;
 mod load;
 mod raw;
+#[doc(hidden)]
 pub mod shapes;
 mod types;
 
+pub use build::CameraError;
 pub use error::SceneError;
 pub use features::Features;
 pub use load::{

@@ -13,16 +13,27 @@ use glam::DVec3;
 /// An RGB triple of linear radiance or reflectance.
 pub type Rgb = DVec3;
 
+/// A scene ready to render: settings, camera, lights, materials and the primitives both back ends
+/// trace, every default applied and every value checked. `load_file` and `load_str` make one from
+/// TOML; `Scene::new` starts one in code. Objects name their material by index into `materials`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
+    /// Image size, sampling, reflection depth and output encoding (the `[render]` table).
     pub render: RenderSettings,
+    /// The camera, its basis resolved (the `[camera]` table).
     pub camera: Camera,
     /// Ambient radiance `ls * color` (Suffern's `Ambient::L`).
     pub ambient: Rgb,
+    /// Point and directional lights, in file order.
     pub lights: Vec<Light>,
+    /// Every material the file defines; objects refer to them by index.
     pub materials: Vec<Material>,
+    /// Spheres, in file order.
     pub spheres: Vec<Sphere>,
+    /// Infinite planes, in file order.
     pub planes: Vec<Plane>,
+    /// Triangles in world coordinates: those the file gives and those its rectangles, disks, boxes,
+    /// cylinders and Sierpinski gaskets were tessellated into, zero-area ones dropped.
     pub triangles: Vec<Triangle>,
     /// Disks and cylinders among the objects the scene file gave: curved shapes whose
     /// triangles are an approximation with `segments` (`LoadOptions::segments` changes it).
@@ -31,13 +42,22 @@ pub struct Scene {
     pub warnings: Vec<String>,
 }
 
+/// Where a pixel's samples lie (`render.sampler`). Each kind puts sample `s` of N in cell
+/// `(s % m, s / m)` of an m x n grid (see `check_samples`); with one sample, all three trace the
+/// pixel centre. Positions depend only on pixel and sample index, so both back ends use the same.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SamplerKind {
+    /// The centre of each cell.
     Regular,
+    /// One hashed random point in each cell.
     Jittered,
+    /// Kensler's correlated multi-jittering: jittered, and each of the N fine rows and N fine columns
+    /// holds one sample (the default).
     MultiJittered,
 }
 
+/// How out-of-gamut linear colours are brought into [0, 1] (`render.tonemap`): for PNG output and
+/// for the comparator's display bound. EXR output is not tone mapped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Tonemap {
     /// Divide by the largest channel when it exceeds 1 (Suffern's default).
@@ -46,6 +66,7 @@ pub enum Tonemap {
     Clamp,
 }
 
+/// The encoding PNG output applies after tone mapping (`render.gamma`); EXR output stays linear.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Gamma {
     /// `c^(1/g)`; the book uses 1.0.
@@ -73,6 +94,7 @@ pub enum RayOffset {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Precision {
+    /// f32 geometry (the default); runs on every adapter.
     #[default]
     F32,
     /// Needs an adapter with `SHADER_F64` (lavapipe has it; many GPUs run f64 at 1/32 or 1/64
@@ -80,11 +102,18 @@ pub enum Precision {
     F64,
 }
 
+/// The `[render]` table resolved. `RenderSettings::default()` is what a file that leaves every key
+/// out gets (docs/scene-format.md).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderSettings {
+    /// Image width in pixels, 1..=`MAX_IMAGE_SIDE`.
     pub width: u32,
+    /// Image height in pixels, 1..=`MAX_IMAGE_SIDE`.
     pub height: u32,
+    /// Samples per pixel, 1..=`MAX_SAMPLES`, a count that fills its sampling grid
+    /// (`check_samples`); 1 traces the pixel centre.
     pub samples: u32,
+    /// Sample pattern inside a pixel (used only when `samples` > 1).
     pub sampler: SamplerKind,
     /// Reflection depth: `trace` at depth > max_depth returns black.
     pub max_depth: u32,
@@ -94,17 +123,27 @@ pub struct RenderSettings {
     /// Certified bail-out threshold in linear radiance (`crate::bailout`): a path stops where the
     /// most its remaining bounces could add is below it. 0: off, the exact render.
     pub bailout: f64,
+    /// Radiance of a ray that hits nothing.
     pub background: Rgb,
+    /// Tone mapping for PNG output and for the display bound of comparisons.
     pub tonemap: Tonemap,
+    /// Encoding of PNG output, after tone mapping.
     pub gamma: Gamma,
+    /// How reflected and shadow rays avoid the surface they start on (both back ends).
     pub ray_offset: RayOffset,
+    /// Floating-point width of the GPU kernel's geometry; the CPU reference is f64 regardless.
     pub precision: Precision,
 }
 
+/// How the camera turns a point on the view plane into a ray (`camera.type`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
     /// Suffern's pinhole: rays through the view plane at distance `view_distance`.
-    Pinhole { view_distance: f64 },
+    Pinhole {
+        /// Eye to view plane (the book's `d`), in view-plane units; the loader derives it from
+        /// `fov` when the file gives that instead.
+        view_distance: f64,
+    },
     /// Parallel rays along `-w` from the view plane through the eye.
     Orthographic,
 }
@@ -112,40 +151,56 @@ pub enum Projection {
 /// The book's camera with its orthonormal basis already computed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
+    /// Pinhole or orthographic, with the pinhole's view distance.
     pub projection: Projection,
+    /// Camera position in world coordinates.
     pub eye: DVec3,
     /// Right, up and backward (`w` points from look_at to the eye).
     pub u: DVec3,
+    /// Unit up vector of the image, `w x u`.
     pub v: DVec3,
+    /// Unit backward vector, from `look_at` toward the eye: the camera looks along `-w`.
     pub w: DVec3,
     /// Size of one pixel on the view plane: `pixel_size / zoom`.
     pub pixel_size: f64,
 }
 
+/// Where a light shines from.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LightKind {
+    /// A point light, without distance attenuation as in the book.
     Point {
+        /// Light position in world coordinates; shadow rays end here.
         position: DVec3,
     },
     /// `direction` points from the scene toward the light, as in the book.
     Directional {
+        /// Unit vector toward the light; shadow rays along it have no end.
         direction: DVec3,
     },
 }
 
+/// One light of the `[[lights]]` array.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
+    /// Point or directional, with its position or direction.
     pub kind: LightKind,
     /// Radiance `ls * color`.
     pub radiance: Rgb,
+    /// Whether its direct light is tested with shadow rays (`shadows`; default false, as in the book).
     pub shadows: bool,
 }
 
+/// The book's material class, which decides which coefficients of a `Material` take part.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MaterialKind {
+    /// Ambient plus Lambertian diffuse (`ka`, `kd`, `cd`).
     Matte,
+    /// Matte plus a glossy highlight (`ks`, `cs`, `exp`).
     Phong,
+    /// Phong plus a perfect mirror (`kr`, `cr`), as the book's Reflective extends Phong.
     Reflective,
+    /// Emits `emission` on both sides and nothing else: no lighting, no reflection.
     Emissive,
 }
 
@@ -153,14 +208,23 @@ pub enum MaterialKind {
 /// `emission`. The shading model is in `cpu::shade` (and its twin in `shaders/shade.wgsl`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
+    /// The material class: which of the coefficients below are used.
     pub kind: MaterialKind,
+    /// Ambient reflection coefficient, >= 0.
     pub ka: f64,
+    /// Diffuse reflection coefficient, >= 0.
     pub kd: f64,
+    /// Diffuse colour (reflectance), also scaling the ambient term.
     pub cd: Rgb,
+    /// Specular (glossy highlight) coefficient, >= 0.
     pub ks: f64,
+    /// Specular colour.
     pub cs: Rgb,
+    /// Phong exponent of the highlight, > 0.
     pub exp: f64,
+    /// Perfect-mirror reflection coefficient, >= 0.
     pub kr: f64,
+    /// Mirror reflection colour.
     pub cr: Rgb,
     /// Emitted radiance `ls * ce` (Emissive only; zero otherwise).
     pub emission: Rgb,
@@ -184,34 +248,49 @@ impl Material {
         }
     }
 
+    /// Whether a hit on this material spawns a reflected ray (depth allowing): a Reflective
+    /// material with `kr > 0` and some channel of `cr` above zero.
     pub fn is_reflective(&self) -> bool {
         self.kind == MaterialKind::Reflective && self.kr > 0.0 && self.cr.max_element() > 0.0
     }
 }
 
+/// A sphere (`type = "sphere"`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sphere {
+    /// Centre in world coordinates.
     pub center: DVec3,
+    /// Radius in world units, > 0.
     pub radius: f64,
+    /// Index into `Scene::materials`.
     pub material: u32,
+    /// Whether it blocks shadow rays (`shadows`, default true).
     pub casts_shadows: bool,
 }
 
 /// An infinite plane through `point` with unit `normal`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Plane {
+    /// A point on the plane, in world coordinates.
     pub point: DVec3,
+    /// Unit normal; surfaces are two-sided, so either sign shades the same.
     pub normal: DVec3,
+    /// Index into `Scene::materials`.
     pub material: u32,
+    /// Whether it blocks shadow rays (`shadows`, default true).
     pub casts_shadows: bool,
 }
 
+/// A triangle in world coordinates: one the file gives, or one of a tessellated shape's.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Triangle {
+    /// The three vertices, in world coordinates.
     pub v: [DVec3; 3],
     /// Per-vertex unit normals for smooth shading; `None` shades with the geometric normal.
     pub normals: Option<[DVec3; 3]>,
+    /// Index into `Scene::materials`.
     pub material: u32,
+    /// Whether it blocks shadow rays (`shadows` of the object it came from, default true).
     pub casts_shadows: bool,
 }
 
@@ -223,6 +302,8 @@ impl Triangle {
 }
 
 impl Scene {
+    /// How many primitives the tracers see: spheres, planes and triangles (a box counts as its
+    /// 12 triangles).
     pub fn object_count(&self) -> usize {
         self.spheres.len() + self.planes.len() + self.triangles.len()
     }

@@ -12,8 +12,8 @@ use glam::DVec3;
 use whitted::compare::{Tolerance, compare, compare_uniform, write_diff_images};
 use whitted::film::Film;
 use whitted::scene::{
-    Camera, Gamma, Light, LightKind, Material, MaterialKind, Plane, Projection, RayOffset, RenderSettings, Rgb,
-    SamplerKind, Scene, Sphere, Tonemap, Triangle,
+    Camera, Light, LightKind, Material, MaterialKind, Plane, Projection, RenderSettings, Rgb, SamplerKind, Scene,
+    Sphere, Tonemap, Triangle,
 };
 use whitted::stats::RayCounts;
 
@@ -145,13 +145,9 @@ pub fn render(backend: Backend, scene: &Scene) -> (Film, RayCounts) {
 // ---------------------------------------------------------------------------------------------
 // Scene builders
 
-/// A camera at `eye` looking at `look_at`, with the book's basis: `w = (eye - look_at)/|..|`,
-/// `u = up x w / |..|`, `v = w x u`.
+/// A camera at `eye` looking at `look_at`, with the book's basis (`Camera::new`).
 pub fn camera(projection: Projection, eye: DVec3, look_at: DVec3, up: DVec3, pixel_size: f64) -> Camera {
-    let w = (eye - look_at).normalize();
-    let u = up.cross(w).normalize();
-    let v = w.cross(u);
-    Camera { projection, eye, u, v, w, pixel_size }
+    Camera::new(projection, eye, look_at, up, pixel_size).expect("a camera with a view direction and an up")
 }
 
 /// A pinhole at `eye` looking down `-z` (u = +x, v = +y, w = +z), exactly axis-aligned.
@@ -162,37 +158,8 @@ pub fn pinhole_down_z(eye: DVec3, view_distance: f64, pixel_size: f64) -> Camera
 /// An empty `width` x `height` scene: one sample per pixel (the pixel centre), max_depth 0,
 /// black background and no ambient light.
 pub fn scene(width: u32, height: u32, camera: Camera) -> Scene {
-    Scene {
-        render: RenderSettings {
-            width,
-            height,
-            samples: 1,
-            sampler: SamplerKind::Regular,
-            max_depth: 0,
-            depth_auto: false,
-            bailout: 0.0,
-            background: DVec3::ZERO,
-            tonemap: Tonemap::MaxToOne,
-            gamma: Gamma::Power(1.0),
-            ray_offset: RayOffset::ErrorBound,
-            precision: whitted::scene::Precision::F32,
-        },
-        camera,
-        ambient: DVec3::ZERO,
-        lights: Vec::new(),
-        materials: Vec::new(),
-        spheres: Vec::new(),
-        planes: Vec::new(),
-        triangles: Vec::new(),
-        curved_shapes: 0,
-        warnings: Vec::new(),
-    }
-}
-
-/// Adds `m` to the scene's materials and returns its index.
-pub fn add_material(s: &mut Scene, m: Material) -> u32 {
-    s.materials.push(m);
-    (s.materials.len() - 1) as u32
+    let render = RenderSettings { width, height, sampler: SamplerKind::Regular, max_depth: 0, ..Default::default() };
+    Scene::new(render, camera)
 }
 
 pub fn matte(ka: f64, kd: f64, cd: Rgb) -> Material {
@@ -247,7 +214,7 @@ pub fn parallel_mirrors(size: u32, ka: f64, cd: Rgb, la: Rgb, kr: f64, max_depth
     s.render.max_depth = max_depth;
     s.render.background = DVec3::splat(100.0);
     s.ambient = la;
-    let m = add_material(&mut s, reflective(matte(ka, 0.0, cd), kr, DVec3::ONE));
+    let m = s.add_material(reflective(matte(ka, 0.0, cd), kr, DVec3::ONE));
     s.planes.push(plane(DVec3::new(0.0, 0.0, -1.0), DVec3::Z, m));
     s.planes.push(plane(DVec3::new(0.0, 0.0, 1.0), -DVec3::Z, m));
     s

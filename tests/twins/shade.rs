@@ -44,16 +44,14 @@ fn shade_scene() -> Scene {
     use common::*;
     let mut s = scene(64, 64, pinhole_down_z(DVec3::ZERO, 1.0, 1.0 / 64.0));
     s.ambient = DVec3::new(0.05, 0.05, 0.06);
-    let ground = add_material(&mut s, matte(0.2, 0.7, DVec3::new(0.8, 0.8, 0.75)));
-    let red = add_material(&mut s, phong(0.1, 0.6, DVec3::new(0.9, 0.3, 0.2), 0.4, DVec3::ONE, 20.0));
-    let blue = add_material(&mut s, phong(0.15, 0.5, DVec3::new(0.2, 0.3, 0.9), 0.3, DVec3::new(1.0, 0.9, 0.8), 1.0));
-    let shiny = add_material(&mut s, phong(0.1, 0.4, DVec3::new(0.9, 0.9, 0.2), 0.6, DVec3::ONE, 100.0));
-    let dull = add_material(&mut s, matte(0.3, 0.5, DVec3::new(0.3, 0.9, 0.3)));
-    let mirror_ish = add_material(
-        &mut s,
-        reflective(phong(0.1, 0.3, DVec3::new(0.7, 0.7, 0.7), 0.5, DVec3::ONE, 5.0), 0.5, DVec3::ONE),
-    );
-    let mesh = add_material(&mut s, phong(0.1, 0.6, DVec3::new(0.6, 0.4, 0.8), 0.3, DVec3::ONE, 10.0));
+    let ground = s.add_material(matte(0.2, 0.7, DVec3::new(0.8, 0.8, 0.75)));
+    let red = s.add_material(phong(0.1, 0.6, DVec3::new(0.9, 0.3, 0.2), 0.4, DVec3::ONE, 20.0));
+    let blue = s.add_material(phong(0.15, 0.5, DVec3::new(0.2, 0.3, 0.9), 0.3, DVec3::new(1.0, 0.9, 0.8), 1.0));
+    let shiny = s.add_material(phong(0.1, 0.4, DVec3::new(0.9, 0.9, 0.2), 0.6, DVec3::ONE, 100.0));
+    let dull = s.add_material(matte(0.3, 0.5, DVec3::new(0.3, 0.9, 0.3)));
+    let mirror_ish =
+        s.add_material(reflective(phong(0.1, 0.3, DVec3::new(0.7, 0.7, 0.7), 0.5, DVec3::ONE, 5.0), 0.5, DVec3::ONE));
+    let mesh = s.add_material(phong(0.1, 0.6, DVec3::new(0.6, 0.4, 0.8), 0.3, DVec3::ONE, 10.0));
     s.planes.push(plane(DVec3::new(0.0, -1.0, 0.0), DVec3::Y, ground));
     s.spheres.push(sphere(DVec3::new(0.0, 0.0, -5.0), 1.0, red));
     s.spheres.push(sphere(DVec3::new(-2.2, -0.3, -6.0), 0.7, blue));

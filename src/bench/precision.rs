@@ -1,0 +1,128 @@
+//! `whitted bench --precision`: what the f64 kernel costs and buys on this adapter. Per scene,
+//! the f32 and the f64 kernel in interleaved rounds on one renderer, their median GPU times, and
+//! each image's RMSE and largest difference against the CPU f64 reference at the same settings
+//! (the arithmetic's share of the error; sampling and depth are the same for all three).
+
+use std::path::PathBuf;
+
+use super::{BenchError, bench_scene, median};
+use crate::film::Film;
+use crate::gpu::{GpuError, Kernel, Renderer};
+use crate::scene::Precision;
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct PrecisionRow {
+    pub scene: String,
+    pub width: u32,
+    pub height: u32,
+    /// Median GPU ms of the f32 and the f64 kernel.
+    pub f32_ms: f64,
+    pub f64_ms: f64,
+    /// RMSE of linear radiance against the CPU reference, over every pixel and channel.
+    pub f32_rmse: f64,
+    pub f64_rmse: f64,
+    /// The largest per-channel |difference| from the CPU reference.
+    pub f32_max_diff: f64,
+    pub f64_max_diff: f64,
+    /// Pixels with some channel more than 1/255 from the CPU reference, in linear radiance: a
+    /// few paths that part ways (a grazing hit, a shadow ray along an edge) can carry the RMSE
+    /// and the max, so this says how many there are.
+    pub f32_pixels_off: usize,
+    pub f64_pixels_off: usize,
+}
+
+/// (RMSE, max |difference|, pixels with a channel more than 1/255 off) of `a` against `b`.
+fn errors(a: &Film, b: &Film) -> (f64, f64, usize) {
+    let (rmse, max) = rmse_and_max(a, b);
+    let off = a.pixels.iter().zip(&b.pixels).filter(|(p, q)| (0..3).any(|k| (p[k] - q[k]).abs() > 1.0 / 255.0)).count();
+    (rmse, max, off)
+}
+
+fn rmse_and_max(a: &Film, b: &Film) -> (f64, f64) {
+    let (mut sum, mut max, mut n) = (0.0f64, 0.0f64, 0usize);
+    for (p, q) in a.pixels.iter().zip(&b.pixels) {
+        for k in 0..3 {
+            let d = (p[k] as f64 - q[k] as f64).abs();
+            sum += d * d;
+            max = max.max(d);
+            n += 1;
+        }
+    }
+    ((sum / n.max(1) as f64).sqrt(), max)
+}
+
+/// Median GPU ms of `runs` rounds of the two renders, after one warm-up round that builds the
+/// pipelines. An adapter without f64 shaders is an error before anything renders.
+pub fn run(renderer: &Renderer, scenes: &[PathBuf], size: u32, runs: usize) -> Result<Vec<PrecisionRow>, BenchError> {
+    if !renderer.context().shader_f64 {
+        return Err(GpuError::NoF64 { adapter: renderer.context().adapter.name.clone() }.into());
+    }
+    let mut rows = Vec::new();
+    for path in scenes {
+        let mut single = bench_scene(path, size)?;
+        single.render.precision = Precision::F32;
+        let mut double = single.clone();
+        double.render.precision = Precision::F64;
+        let configs = [&single, &double];
+        let mut times = [Vec::new(), Vec::new()];
+        let mut last = Vec::new();
+        for round in 0..=runs.max(1) {
+            last.clear();
+            for (k, s) in configs.iter().enumerate() {
+                let r = renderer.render_with(s, Kernel::Specialised, &mut |_, _| {})?;
+                if round > 0 {
+                    times[k].push(r.gpu_ms.unwrap_or(r.wall_ms));
+                }
+                last.push(r);
+            }
+        }
+        let [f32_ms, f64_ms] = times.map(median);
+        let (reference, _) = crate::cpu::render(&single);
+        let (f32_rmse, f32_max_diff, f32_pixels_off) = errors(&last[0].film, &reference);
+        let (f64_rmse, f64_max_diff, f64_pixels_off) = errors(&last[1].film, &reference);
+        rows.push(PrecisionRow {
+            scene: path.file_stem().unwrap_or_default().to_string_lossy().into_owned(),
+            width: single.render.width,
+            height: single.render.height,
+            f32_ms,
+            f64_ms,
+            f32_rmse,
+            f64_rmse,
+            f32_max_diff,
+            f64_max_diff,
+            f32_pixels_off,
+            f64_pixels_off,
+        });
+    }
+    Ok(rows)
+}
+
+pub fn markdown(adapter: &str, runs: usize, rows: &[PrecisionRow]) -> String {
+    let mut s = format!(
+        "Adapter: {adapter}; median GPU ms of {runs} interleaved rounds; errors against the CPU f64 reference \
+         at the same settings\n\n"
+    );
+    s.push_str(
+        "| scene | size | f32 ms | f64 ms | f64 / f32 | f32 RMSE | f64 RMSE | f32 max diff | f64 max diff | \
+         pixels over 1/255 f32 -> f64 |\n",
+    );
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        s.push_str(&format!(
+            "| {} | {}x{} | {:.1} | {:.1} | {:.2}x | {:.2e} | {:.2e} | {:.2e} | {:.2e} | {} -> {} |\n",
+            r.scene,
+            r.width,
+            r.height,
+            r.f32_ms,
+            r.f64_ms,
+            r.f64_ms / r.f32_ms,
+            r.f32_rmse,
+            r.f64_rmse,
+            r.f32_max_diff,
+            r.f64_max_diff,
+            r.f32_pixels_off,
+            r.f64_pixels_off,
+        ));
+    }
+    s
+}
