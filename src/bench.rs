@@ -8,7 +8,7 @@ pub mod bailout;
 pub mod kernels;
 pub mod precision;
 
-use crate::gpu::{GpuError, Kernel, Renderer};
+use crate::gpu::{GpuError, GpuRender, Kernel, Renderer};
 use crate::scene::{self, Scene, SceneError};
 
 #[derive(Debug, thiserror::Error)]
@@ -37,6 +37,29 @@ pub struct BenchRow {
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
+}
+
+/// `runs` interleaved rounds of renders of `scenes` with the specialised kernel, after one
+/// warm-up round that builds their pipelines: each scene's median GPU ms (wall ms where the
+/// adapter has no timestamps), and the last round's renders, in the order of `scenes`.
+fn interleaved<const N: usize>(
+    renderer: &Renderer,
+    scenes: [&Scene; N],
+    runs: usize,
+) -> Result<([f64; N], Vec<GpuRender>), BenchError> {
+    let mut times: [Vec<f64>; N] = std::array::from_fn(|_| Vec::new());
+    let mut last = Vec::new();
+    for round in 0..=runs.max(1) {
+        last.clear();
+        for (k, s) in scenes.iter().enumerate() {
+            let r = renderer.render_with(s, Kernel::Specialised, &mut |_, _| {})?;
+            if round > 0 {
+                times[k].push(r.gpu_ms.unwrap_or(r.wall_ms));
+            }
+            last.push(r);
+        }
+    }
+    Ok((times.map(median), last))
 }
 
 /// Loads `path` at `size` x `size` (keeping the camera's view), 1 sample, the file's depth.

@@ -8,9 +8,9 @@
 
 use std::path::PathBuf;
 
-use super::{BenchError, bench_scene, median};
+use super::{BenchError, bench_scene, interleaved};
 use crate::film::Film;
-use crate::gpu::{Kernel, Renderer};
+use crate::gpu::Renderer;
 use crate::scene::MAX_DEPTH;
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -63,20 +63,7 @@ pub fn run(
         let mut auto = exact.clone();
         auto.render.bailout = eps;
         auto.render.depth_auto = true;
-        let configs = [&own, &exact, &auto];
-        let mut times = [Vec::new(), Vec::new(), Vec::new()];
-        let mut last = Vec::new();
-        for round in 0..=runs.max(1) {
-            last.clear();
-            for (k, s) in configs.iter().enumerate() {
-                let r = renderer.render_with(s, Kernel::Specialised, &mut |_, _| {})?;
-                if round > 0 {
-                    times[k].push(r.gpu_ms.unwrap_or(r.wall_ms));
-                }
-                last.push(r);
-            }
-        }
-        let [own_ms, exact_ms, bailout_ms] = times.map(median);
+        let ([own_ms, exact_ms, bailout_ms], last) = interleaved(renderer, [&own, &exact, &auto], runs)?;
         let (o, e, a) = (&last[0], &last[1], &last[2]);
         rows.push(BailoutRow {
             scene: path.file_stem().unwrap_or_default().to_string_lossy().into_owned(),

@@ -5,9 +5,9 @@
 
 use std::path::PathBuf;
 
-use super::{BenchError, bench_scene, median};
+use super::{BenchError, bench_scene, interleaved};
 use crate::film::Film;
-use crate::gpu::{GpuError, Kernel, Renderer};
+use crate::gpu::{GpuError, Renderer};
 use crate::scene::Precision;
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -33,22 +33,14 @@ pub struct PrecisionRow {
 
 /// (RMSE, max |difference|, pixels with a channel more than 1/255 off) of `a` against `b`.
 fn errors(a: &Film, b: &Film) -> (f64, f64, usize) {
-    let (rmse, max) = rmse_and_max(a, b);
-    let off = a.pixels.iter().zip(&b.pixels).filter(|(p, q)| (0..3).any(|k| (p[k] - q[k]).abs() > 1.0 / 255.0)).count();
-    (rmse, max, off)
-}
-
-fn rmse_and_max(a: &Film, b: &Film) -> (f64, f64) {
-    let (mut sum, mut max, mut n) = (0.0f64, 0.0f64, 0usize);
+    let (mut sum, mut max, mut off) = (0.0f64, 0.0f64, 0usize);
     for (p, q) in a.pixels.iter().zip(&b.pixels) {
-        for k in 0..3 {
-            let d = (p[k] as f64 - q[k] as f64).abs();
-            sum += d * d;
-            max = max.max(d);
-            n += 1;
-        }
+        let d = [0, 1, 2].map(|k| (p[k] as f64 - q[k] as f64).abs());
+        sum += d.iter().map(|x| x * x).sum::<f64>();
+        max = d.into_iter().fold(max, f64::max);
+        off += d.iter().any(|&x| x > 1.0 / 255.0) as usize;
     }
-    ((sum / n.max(1) as f64).sqrt(), max)
+    ((sum / (3 * a.pixels.len()).max(1) as f64).sqrt(), max, off)
 }
 
 /// Median GPU ms of `runs` rounds of the two renders, after one warm-up round that builds the
@@ -63,20 +55,7 @@ pub fn run(renderer: &Renderer, scenes: &[PathBuf], size: u32, runs: usize) -> R
         single.render.precision = Precision::F32;
         let mut double = single.clone();
         double.render.precision = Precision::F64;
-        let configs = [&single, &double];
-        let mut times = [Vec::new(), Vec::new()];
-        let mut last = Vec::new();
-        for round in 0..=runs.max(1) {
-            last.clear();
-            for (k, s) in configs.iter().enumerate() {
-                let r = renderer.render_with(s, Kernel::Specialised, &mut |_, _| {})?;
-                if round > 0 {
-                    times[k].push(r.gpu_ms.unwrap_or(r.wall_ms));
-                }
-                last.push(r);
-            }
-        }
-        let [f32_ms, f64_ms] = times.map(median);
+        let ([f32_ms, f64_ms], last) = interleaved(renderer, [&single, &double], runs)?;
         let (reference, _) = crate::cpu::render(&single);
         let (f32_rmse, f32_max_diff, f32_pixels_off) = errors(&last[0].film, &reference);
         let (f64_rmse, f64_max_diff, f64_pixels_off) = errors(&last[1].film, &reference);
