@@ -1,4 +1,4 @@
-// Walking the triangle BVH that src/gpu/bvh.rs builds (its twin: the builder, whose layout and
+// Walking the BVH over triangles (and spheres) that src/gpu/bvh.rs builds (its twin: the builder, whose layout and
 // threading this traversal assumes; the CPU reference stays brute force on purpose).
 // Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl.
 
@@ -29,11 +29,12 @@ fn load_triangle(i: u32) -> Triangle {
     return tri;
 }
 
-// Depth-first through the triangle BVH without a stack (src/gpu/bvh.rs: preorder with skip
-// links), pruning boxes beyond the closest hit so far: the closest triangle hit before t_max,
-// or with `any_hit` the first shadow-casting one (callers pass a constant, so each call site
-// compiles to one of the two loops).
-fn bvh_triangles(ray: Ray, t_max: real, any_hit: bool) -> Closest {
+// Depth-first through the BVH without a stack (src/gpu/bvh.rs: preorder with skip links),
+// pruning boxes beyond the closest hit so far: the closest triangle or (with BVH_SPHERES) sphere
+// hit before t_max, or with `any_hit` the first shadow-casting one (callers pass a constant, so
+// each call site compiles to one of the two loops). A sphere hit carries the sphere, as the flat
+// loop's does (`closest_sphere`); a triangle hit its index.
+fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
     var best: Closest;
     best.t = t_max;
     best.kind = KIND_MISS;
@@ -48,24 +49,43 @@ fn bvh_triangles(ray: Ray, t_max: real, any_hit: bool) -> Closest {
             if n.leaf == 0u {
                 next = node + 1u;
             } else {
-                // Leaves hold at least one triangle; the test sits at the end (see `render`).
-                let first = n.leaf & ((1u << LEAF_COUNT_SHIFT) - 1u);
-                let last = first + (n.leaf >> LEAF_COUNT_SHIFT);
+                // Leaves hold at least one primitive; each test sits at the end of its loop
+                // (see `render`).
+                let first = n.leaf & LEAF_FIRST_MASK;
+                let last = first + ((n.leaf >> LEAF_COUNT_SHIFT) & LEAF_COUNT_MASK);
                 var i = first;
-                loop {
-                    let tri = load_triangle(i);
-                    let t = triangle_tb(tri, ray, sh, best.t).x;
-                    if t > 0.0 && (!any_hit || tri.casts_shadows != 0u) {
-                        best.t = t;
-                        best.kind = KIND_TRIANGLE;
-                        best.index = i;
+                if BVH_SPHERES && (n.leaf & SPHERE_LEAF) != 0u {
+                    loop {
+                        let s = spheres[i];
                         if any_hit {
-                            return best;
+                            if sphere_occludes(s, ray, best.t) {
+                                best.kind = KIND_SPHERE;
+                                return best;
+                            }
+                        } else {
+                            closest_sphere(s, ray, &best);
+                        }
+                        i++;
+                        if i >= last {
+                            break;
                         }
                     }
-                    i++;
-                    if i >= last {
-                        break;
+                } else {
+                    loop {
+                        let tri = load_triangle(i);
+                        let t = triangle_tb(tri, ray, sh, best.t).x;
+                        if t > 0.0 && (!any_hit || tri.casts_shadows != 0u) {
+                            best.t = t;
+                            best.kind = KIND_TRIANGLE;
+                            best.index = i;
+                            if any_hit {
+                                return best;
+                            }
+                        }
+                        i++;
+                        if i >= last {
+                            break;
+                        }
                     }
                 }
             }
@@ -77,4 +97,3 @@ fn bvh_triangles(ray: Ray, t_max: real, any_hit: bool) -> Closest {
     }
     return best;
 }
-

@@ -29,7 +29,7 @@ struct Settings {              // GpuSettings
     tile_index: u32,           // which slot of `counters` this tile adds to
     film_row: u32,             // texels per film row, padded to 256 bytes
     bailout: f32,              // certified bail-out threshold (src/bailout.rs); 0: off
-    _pad2: u32,
+    num_bvh_spheres: u32,      // spheres in the BVH (then num_spheres, the flat list's, is 0)
 }
 
 struct Sphere {                // GpuSphere
@@ -69,9 +69,12 @@ struct BvhNode {               // GpuBvhNode (src/gpu/bvh.rs), in depth-first pr
     lo: vec3<f32>,             // bounds, eye-relative, rounded outward from f64
     skip: u32,                 // the first node after this one's subtree
     hi: vec3<f32>,
-    leaf: u32,                 // 0: interior (first child next); else count << 28 | first triangle
+    leaf: u32,                 // 0: interior (first child next); else kind | count << 28 | first
 }
 const LEAF_COUNT_SHIFT: u32 = 28u;  // bvh::LEAF_COUNT_SHIFT
+const LEAF_COUNT_MASK: u32 = 7u;
+const LEAF_FIRST_MASK: u32 = 0x0fffffffu;
+const SPHERE_LEAF: u32 = 0x80000000u;  // bvh::SPHERE_LEAF: the leaf's primitives are spheres
 
 struct Material {              // GpuMaterial: the book's coefficients, pre-multiplied in f64
     ambient: vec3<f32>,        // ka * cd * ambient radiance

@@ -13,6 +13,9 @@ override HAS_SPHERES: bool = true;
 override HAS_PLANES: bool = true;
 override HAS_TRIANGLES: bool = true;
 override HAS_SMOOTH: bool = true;
+// Whether the BVH holds spheres (src/gpu/pack.rs puts them there when a scene has many); the
+// flat sphere loop then has none to test.
+override BVH_SPHERES: bool = true;
 
 // Primitive and light counts, when the host specialises them (small scenes): a loop whose trip
 // count is known when the pipeline is built unrolls into straight-line code with constant
@@ -97,6 +100,12 @@ fn plane_count() -> u32 {
 fn triangle_count() -> u32 {
     return settings.num_triangles;
 }
+// Primitives in the BVH: its triangles, and its spheres with BVH_SPHERES.
+fn bvh_count() -> u32 {
+    return settings.num_triangles + select(0u, settings.num_bvh_spheres, BVH_SPHERES);
+}
+// Whether this kernel can walk the BVH at all.
+override BVH_WALK: bool = (HAS_TRIANGLES || BVH_SPHERES) && !TRIS_IN_REGISTERS;
 fn light_count() -> u32 {
     return select(LIGHT_COUNT, settings.num_lights, LIGHT_COUNT == DYNAMIC);
 }
@@ -166,12 +175,13 @@ fn closest_hit(ray: Ray) -> Closest {
             }
         }
     }
-    if HAS_TRIANGLES && !TRIS_IN_REGISTERS && triangle_count() > 0u {
-        let tb = bvh_triangles(ray, best.t, false);
+    if BVH_WALK && bvh_count() > 0u {
+        let tb = bvh_closest(ray, best.t, false);
         if tb.kind != KIND_MISS {
             best.t = tb.t;
-            best.kind = KIND_TRIANGLE;
+            best.kind = tb.kind;
             best.index = tb.index;
+            best.sphere = tb.sphere;
         }
     }
     return best;
@@ -210,8 +220,8 @@ fn occluded(ray: Ray, t_max: real) -> bool {
             }
         }
     }
-    if HAS_TRIANGLES && !TRIS_IN_REGISTERS && triangle_count() > 0u && !hit {
-        hit = bvh_triangles(ray, t_max, true).kind != KIND_MISS;
+    if BVH_WALK && bvh_count() > 0u && !hit {
+        hit = bvh_closest(ray, t_max, true).kind != KIND_MISS;
     }
     return hit;
 }

@@ -7,6 +7,7 @@ use std::time::Instant;
 pub mod bailout;
 pub mod kernels;
 pub mod precision;
+pub mod spheres;
 
 use crate::gpu::{GpuError, GpuRender, Kernel, Renderer};
 use crate::scene::{self, Scene, SceneError};

@@ -199,6 +199,11 @@ enum Command {
         /// Default scenes: scenes/ and benches/scenes/far_from_the_eye.toml.
         #[arg(long, conflicts_with_all = ["bailout", "kernels"])]
         precision: bool,
+        /// Time the spheres in the flat list against the spheres in the BVH instead, on
+        /// generated grids of 4 to 4096 spheres (--runs interleaved rounds), to see from how many
+        /// the BVH is faster on this adapter (WHITTED_BVH_SPHERES sets the count a render uses).
+        #[arg(long, conflicts_with_all = ["bailout", "kernels", "precision", "scenes"])]
+        spheres: bool,
     },
 }
 
@@ -241,8 +246,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let overrides = Overrides { width, height, samples, max_depth, bailout, precision };
             cli::render::run(&scene, &output, backend, overrides, json, explain, kernel)?;
         }
-        Command::Bench { scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps, precision } => {
-            cli::bench::run(scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps, precision)?;
+        Command::Bench { scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps, precision, spheres } => {
+            let modes = cli::bench::Modes { kernels, bailout, eps, precision, spheres };
+            cli::bench::run(scenes, size, runs, cpu_runs, json, kernel, modes)?;
         }
         Command::Accuracy { scenes, width, height, out, reps, summary } => {
             cli::accuracy::run(&scenes, width, height, &out, reps, summary.as_deref())?;

@@ -225,3 +225,40 @@ fn pipeline_cache_keeps_kernels_with_equal_counts_apart() {
     let a_alone = fresh_renderer().render(&a, &mut |_, _| {}).unwrap();
     assert!(bits(&a_alone) != bits(&fresh), "the two test scenes render alike");
 }
+
+/// Spheres in the BVH (`Tuning::bvh_spheres_from`) render what the flat sphere list does, bit
+/// for bit, with the general and the specialised kernel: the same sphere test on the same data,
+/// met in another order. The grids have shadows (the any-hit walk) and mirrors, and sizes on
+/// both sides of the register path's limit and the small-scene block's. Each also passes parity
+/// against the CPU reference with the default tuning. Negative control: depth 0 differs.
+#[test]
+fn spheres_in_the_bvh_match_the_flat_list_bit_for_bit() {
+    use whitted::gpu::{Kernel, TrianglePath};
+    let Some(ctx) = common::gpu() else { return };
+    let flat = common::gpu_with(|t| t.bvh_spheres_from = usize::MAX).unwrap();
+    let in_bvh = common::gpu_with(|t| t.bvh_spheres_from = 1).unwrap();
+    for n in [5, 40, 100] {
+        let s = whitted::bench::spheres::grid_scene(n, 64);
+        let name = format!("grid of {n} spheres");
+        for kernel in [Kernel::General, Kernel::Specialised] {
+            let a = flat.render_with(&s, kernel, &mut |_, _| {}).unwrap();
+            let b = in_bvh.render_with(&s, kernel, &mut |_, _| {}).unwrap();
+            assert!(matches!(a.variant.triangles, TrianglePath::None), "{name}: {:?}", a.variant.triangles);
+            assert!(
+                matches!(b.variant.triangles, TrianglePath::Bvh { spheres, .. } if spheres as usize == n),
+                "{name}: {:?}",
+                b.variant.triangles
+            );
+            assert!(b.counts.shadow > 0 && b.counts.reflected > 0, "{name}: {:?}", b.counts);
+            assert!(bits(&a) == bits(&b), "{name}, {kernel:?} kernel: the BVH render differs from the flat one");
+            assert_eq!(a.counts, b.counts, "{name}");
+            if kernel == Kernel::Specialised {
+                assert_depth_zero_differs(&in_bvh, &s, &bits(&b), &name);
+            }
+        }
+        match check(ctx, "sphere_grid", &name, &s) {
+            Ok(r) => eprintln!("{r}"),
+            Err(e) => panic!("{e}"),
+        }
+    }
+}

@@ -64,6 +64,7 @@ fn every_specialisation_validates_in(precision: Precision) {
         whitted::scene::RayOffset::BookEpsilon,
         [1, 1, 1, 1, 1],
         true,
+        true,
         &whitted::gpu::Tuning::for_adapter(wgpu::DeviceType::Cpu),
     ) {
         assert!(declared.contains(&name), "override {name} is not declared in the kernel");
@@ -87,6 +88,8 @@ fn every_specialisation_validates_in(precision: Precision) {
             let n = flags.len();
             constants.insert("BOOK_EPSILON".into(), on(n));
             constants.insert("SMALL_SCENE".into(), on(n + 1));
+            // Spheres in the BVH never come with the small-scene block (src/gpu/pack.rs).
+            constants.insert("BVH_SPHERES".into(), 1.0 - on(n + 1));
             constants.insert("REGISTER_COPIES".into(), on(n + 2));
             // Count values and rows per invocation vary across the combinations too.
             let count = [0.0, 1.0, 5.0, shader::UNROLL_LIMIT as f64][bits as usize % 4];

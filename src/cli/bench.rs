@@ -8,7 +8,16 @@ use whitted::gpu::Renderer;
 
 use super::{KernelArg, default_scenes};
 
-#[allow(clippy::too_many_arguments)]
+/// What `whitted bench` times instead of the GPU against the CPU (at most one is set).
+pub struct Modes {
+    pub kernels: bool,
+    pub bailout: bool,
+    /// The bail-out threshold for `bailout`.
+    pub eps: f64,
+    pub precision: bool,
+    pub spheres: bool,
+}
+
 pub fn run(
     scenes: Vec<PathBuf>,
     size: u32,
@@ -16,14 +25,21 @@ pub fn run(
     cpu_runs: usize,
     json: bool,
     kernel: KernelArg,
-    kernels: bool,
-    bailout: bool,
-    eps: f64,
-    precision: bool,
+    modes: Modes,
 ) -> anyhow::Result<()> {
+    let Modes { kernels, bailout, eps, precision, spheres } = modes;
     let explicit = !scenes.is_empty();
     let mut scenes = if explicit { scenes } else { default_scenes()? };
     let gpu = Renderer::new()?;
+    if spheres {
+        let rows = whitted::bench::spheres::run(&gpu, &whitted::bench::spheres::DEFAULT_COUNTS, size, runs)?;
+        if json {
+            println!("{}", serde_json::to_string_pretty(&rows)?);
+        } else {
+            print!("{}", whitted::bench::spheres::markdown(&gpu.context().adapter.name, runs, &rows));
+        }
+        return Ok(());
+    }
     if bailout {
         if !(eps.is_finite() && eps > 0.0) {
             bail!("--eps {eps}: must be a finite number above 0");

@@ -58,7 +58,12 @@ pub fn explain_text(s: &Scene, variant: Option<&KernelVariant>) -> String {
             whitted::gpu::TrianglePath::Registers { triangles } => {
                 format!("{triangles}, brute force from registers (at most {})", whitted::gpu::shader::UNROLL_LIMIT)
             }
-            whitted::gpu::TrianglePath::Bvh { triangles, nodes } => format!("{triangles}, BVH of {nodes} nodes"),
+            whitted::gpu::TrianglePath::Bvh { triangles, spheres: 0, nodes } => {
+                format!("{triangles}, BVH of {nodes} nodes")
+            }
+            whitted::gpu::TrianglePath::Bvh { triangles, spheres, nodes } => {
+                format!("{triangles}, BVH of {nodes} nodes with the {spheres} spheres")
+            }
         };
         let constants: Vec<String> = v.constants.iter().map(|(n, x)| format!("{n}={x}")).collect();
         let _ = writeln!(t, "triangles:            {triangles}");

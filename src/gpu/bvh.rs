@@ -1,7 +1,11 @@
-//! A bounding volume hierarchy over the triangles, built on the host in f64 and flattened for
-//! the kernel (`BvhNode` in shaders/pack.wgsl, traversed in shaders/bvh.wgsl). Spheres and
-//! planes stay in flat lists: book scenes have a handful of them, but tessellated cylinders and
-//! Sierpinski gaskets have hundreds to thousands of triangles.
+//! A bounding volume hierarchy over the triangles, and over the spheres when a scene has many,
+//! built on the host in f64 and flattened for the kernel (`BvhNode` in shaders/pack.wgsl,
+//! traversed in shaders/bvh.wgsl). Planes are unbounded and stay in a flat list; so do the
+//! spheres of a scene with few of them (`Tuning::bvh_spheres_from`), which the kernel tests
+//! from registers or a uniform block faster than it walks a tree.
+//!
+//! Leaves hold one kind of primitive: triangles, or spheres (`SPHERE_LEAF`), so each leaf is
+//! one loop over one buffer. Where a leaf-sized set mixes the two, the builder splits it by kind.
 //!
 //! Each node is split by the surface area heuristic (MacDonald and Booth 1990; binned as in
 //! Wald 2007, pbrt-v4 `BVHAggregate::buildRecursive`): of the planes between `SAH_BINS` bins of
@@ -36,8 +40,9 @@ const SAH_BINS: usize = 16;
 
 /// `BvhNode` in shaders/pack.wgsl, in depth-first preorder. `skip`: the index of the first node
 /// after this one's subtree (the node count at the end). `leaf`: 0 for interior nodes (whose
-/// first child is the next node); for leaves, triangles `first .. first + count` of the reordered
-/// triangle list as `count << LEAF_COUNT_SHIFT | first`.
+/// first child is the next node); for leaves, primitives `first .. first + count` of the
+/// reordered triangle list, or of the sphere list with `SPHERE_LEAF` set, as
+/// `kind | count << LEAF_COUNT_SHIFT | first`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuBvhNode {
@@ -47,16 +52,28 @@ pub struct GpuBvhNode {
     pub leaf: u32,
 }
 
-/// `LEAF_COUNT_SHIFT` in shaders/pack.wgsl: leaves index at most 2^28 triangles (far beyond any
-/// storage binding) and hold at most 15 (`LEAF_SIZE` is 4).
+/// `LEAF_COUNT_SHIFT` in shaders/pack.wgsl: leaves index at most 2^28 primitives of each kind
+/// (far beyond any storage binding) and hold at most 7 (`LEAF_SIZE` is 4).
 pub const LEAF_COUNT_SHIFT: u32 = 28;
-const _: () = assert!(LEAF_SIZE < 1 << (32 - LEAF_COUNT_SHIFT));
+/// `SPHERE_LEAF` in shaders/pack.wgsl: the leaf's primitives are spheres.
+pub const SPHERE_LEAF: u32 = 1 << 31;
+const LEAF_COUNT_MASK: u32 = 0x7;
+const _: () = assert!(LEAF_SIZE <= LEAF_COUNT_MASK as usize);
 
 impl GpuBvhNode {
-    /// The leaf's triangle range (empty for interior nodes).
+    /// The leaf's triangle range (empty for interior nodes and sphere leaves).
     pub fn triangles(&self) -> std::ops::Range<u32> {
+        if self.leaf & SPHERE_LEAF != 0 { 0..0 } else { self.prims() }
+    }
+
+    /// The leaf's sphere range (empty for interior nodes and triangle leaves).
+    pub fn spheres(&self) -> std::ops::Range<u32> {
+        if self.leaf & SPHERE_LEAF != 0 { self.prims() } else { 0..0 }
+    }
+
+    fn prims(&self) -> std::ops::Range<u32> {
         let first = self.leaf & ((1 << LEAF_COUNT_SHIFT) - 1);
-        first..first + (self.leaf >> LEAF_COUNT_SHIFT)
+        first..first + (self.leaf >> LEAF_COUNT_SHIFT & LEAF_COUNT_MASK)
     }
 }
 
@@ -69,10 +86,13 @@ struct BuildNode {
     count: u32,
 }
 
-/// The flattened tree and the order in which triangles must be packed.
+/// The flattened tree and the order in which triangles and spheres must be packed.
 pub struct Bvh {
     pub nodes: Vec<GpuBvhNode>,
+    /// Indices into the builder's triangles, in leaf order.
     pub order: Vec<usize>,
+    /// Indices into the builder's sphere bounds, in leaf order.
+    pub sphere_order: Vec<usize>,
     pub depth: usize,
 }
 
@@ -91,44 +111,70 @@ struct Item {
     hi: DVec3,
     centroid: DVec3,
     index: usize,
+    sphere: bool,
 }
 
 /// Builds the hierarchy over `triangles`, with coordinates relative to `origin` (the eye).
 pub fn build(triangles: &[Triangle], origin: DVec3) -> Bvh {
-    let mut items: Vec<Item> = triangles
-        .iter()
-        .enumerate()
-        .map(|(index, t)| {
-            let v = t.v.map(|p| p - origin);
-            let lo = v[0].min(v[1]).min(v[2]);
-            let hi = v[0].max(v[1]).max(v[2]);
-            Item { lo, hi, centroid: (lo + hi) * 0.5, index }
-        })
-        .collect();
+    build_with_spheres(triangles, &[], origin)
+}
+
+/// Builds one hierarchy over `triangles` (world coordinates, made relative to `origin`) and the
+/// spheres whose eye-relative bounds are `spheres` (computed from the f32 values the kernel
+/// tests, so that rounding cannot move a sphere out of its box).
+pub fn build_with_spheres(triangles: &[Triangle], spheres: &[(DVec3, DVec3)], origin: DVec3) -> Bvh {
+    let tris = triangles.iter().enumerate().map(|(index, t)| {
+        let v = t.v.map(|p| p - origin);
+        let lo = v[0].min(v[1]).min(v[2]);
+        let hi = v[0].max(v[1]).max(v[2]);
+        Item { lo, hi, centroid: (lo + hi) * 0.5, index, sphere: false }
+    });
+    let balls = spheres.iter().enumerate().map(|(index, &(lo, hi))| Item {
+        lo,
+        hi,
+        centroid: (lo + hi) * 0.5,
+        index,
+        sphere: true,
+    });
+    let mut items: Vec<Item> = tris.chain(balls).collect();
     let mut nodes = vec![BuildNode::default()];
     let mut depth = 0;
     if items.is_empty() {
-        // Never walked (the kernel checks the triangle count); one node keeps the buffer valid.
+        // Never walked (the kernel checks the primitive counts); one node keeps the buffer valid.
         let empty = GpuBvhNode { skip: 1, ..GpuBvhNode::zeroed() };
-        return Bvh { nodes: vec![empty], order: Vec::new(), depth };
+        return Bvh { nodes: vec![empty], order: Vec::new(), sphere_order: Vec::new(), depth };
     }
     let n = items.len();
     split(&mut items, 0, n, 0, 1, &mut nodes, &mut depth);
+    // Each primitive's index in its own kind's packed buffer: the triangles and the spheres are
+    // each packed in the order the leaves hold them.
+    let (mut t, mut s) = (0u32, 0u32);
+    let local: Vec<u32> = items
+        .iter()
+        .map(|it| {
+            let k = if it.sphere { &mut s } else { &mut t };
+            *k += 1;
+            *k - 1
+        })
+        .collect();
     let mut threaded = Vec::with_capacity(nodes.len());
-    thread(&nodes, 0, &mut threaded);
-    Bvh { nodes: threaded, order: items.iter().map(|i| i.index).collect(), depth }
+    thread(&nodes, &items, &local, 0, &mut threaded);
+    let order_of = |sphere: bool| items.iter().filter(|i| i.sphere == sphere).map(|i| i.index).collect();
+    Bvh { nodes: threaded, order: order_of(false), sphere_order: order_of(true), depth }
 }
 
-/// Appends node `i`'s subtree to `out` in preorder, with skip links.
-fn thread(nodes: &[BuildNode], i: usize, out: &mut Vec<GpuBvhNode>) {
+/// Appends node `i`'s subtree to `out` in preorder, with skip links; `local[k]` is item `k`'s
+/// index among the items of its kind.
+fn thread(nodes: &[BuildNode], items: &[Item], local: &[u32], i: usize, out: &mut Vec<GpuBvhNode>) {
     let n = nodes[i];
     let at = out.len();
     out.push(GpuBvhNode { lo: n.lo, skip: 0, hi: n.hi, leaf: 0 });
     if n.count == 0 {
-        thread(nodes, n.first as usize, out);
-        thread(nodes, n.first as usize + 1, out);
+        thread(nodes, items, local, n.first as usize, out);
+        thread(nodes, items, local, n.first as usize + 1, out);
     } else {
-        out[at].leaf = n.count << LEAF_COUNT_SHIFT | n.first;
+        let kind = if items[n.first as usize].sphere { SPHERE_LEAF } else { 0 };
+        out[at].leaf = kind | n.count << LEAF_COUNT_SHIFT | local[n.first as usize];
     }
     out[at].skip = out.len() as u32;
 }
@@ -154,12 +200,15 @@ fn split(
     }
     nodes[node].lo = [round_f32(lo.x, true), round_f32(lo.y, true), round_f32(lo.z, true)];
     nodes[node].hi = [round_f32(hi.x, false), round_f32(hi.y, false), round_f32(hi.z, false)];
-    if slice.len() <= LEAF_SIZE {
+    let mixed = slice.iter().any(|it| it.sphere != slice[0].sphere);
+    if slice.len() <= LEAF_SIZE && !mixed {
         nodes[node].first = start as u32;
         nodes[node].count = slice.len() as u32;
         return;
     }
     let mid = match sah_split(slice, clo, chi).filter(|_| level < SAH_LEVELS) {
+        // A leaf-sized mix of triangles and spheres: one leaf of each.
+        _ if slice.len() <= LEAF_SIZE => partition(slice, |it| !it.sphere),
         Some((axis, bin)) => partition(slice, |it| centroid_bin(it, axis, clo, chi) < bin),
         None => {
             let extent = chi - clo;
@@ -278,13 +327,23 @@ mod tests {
     /// inside every box on the way down, that every triangle is in exactly one leaf, that the
     /// walk ends exactly at the node count, and the depth bound.
     fn check_tree(tris: &[Triangle], origin: DVec3) -> Bvh {
-        let bvh = build(tris, origin);
+        check_mixed_tree(tris, &[], origin)
+    }
+
+    /// `check_tree` over triangles and sphere boxes: each sphere's box must lie inside its
+    /// ancestors' too, and every sphere be in exactly one sphere leaf.
+    fn check_mixed_tree(tris: &[Triangle], spheres: &[(DVec3, DVec3)], origin: DVec3) -> Bvh {
+        let bvh = build_with_spheres(tris, spheres, origin);
         assert!(bvh.depth <= MAX_DEPTH, "depth {}", bvh.depth);
+        assert_eq!((bvh.order.len(), bvh.sphere_order.len()), (tris.len(), spheres.len()));
+        let inside = |path: &[usize], p: DVec3| {
+            path.iter().all(|&a| {
+                let (lo, hi) = (bvh.nodes[a].lo, bvh.nodes[a].hi);
+                (0..3).all(|k| lo[k] as f64 <= p[k] && p[k] <= hi[k] as f64)
+            })
+        };
         let mut seen = vec![0; tris.len()];
-        // Walk every node as the kernel would if every box were hit (interior: next node; leaf:
-        // its skip link), keeping the path of open ancestors: a node is inside every ancestor
-        // whose skip link lies beyond it. Check each leaf's triangles lie inside every box on
-        // the way down, and that the walk ends exactly at the node count.
+        let mut seen_spheres = vec![0; spheres.len()];
         let mut path: Vec<usize> = Vec::new();
         let mut n = 0usize;
         while n < bvh.nodes.len() {
@@ -295,18 +354,17 @@ mod tests {
             let node = bvh.nodes[n];
             assert!(node.skip as usize > n && node.skip as usize <= bvh.nodes.len());
             if node.leaf != 0 {
+                assert!(node.triangles().is_empty() != node.spheres().is_empty(), "a leaf holds one kind");
                 for slot in node.triangles() {
-                    let t = &tris[bvh.order[slot as usize]];
-                    seen[bvh.order[slot as usize]] += 1;
-                    for &a in &path {
-                        let (lo, hi) = (bvh.nodes[a].lo, bvh.nodes[a].hi);
-                        for v in t.v {
-                            let v = v - origin;
-                            for k in 0..3 {
-                                assert!(lo[k] as f64 <= v[k] && v[k] <= hi[k] as f64, "vertex outside node {a}");
-                            }
-                        }
-                    }
+                    let i = bvh.order[slot as usize];
+                    seen[i] += 1;
+                    assert!(tris[i].v.iter().all(|&v| inside(&path, v - origin)), "vertex outside node");
+                }
+                for slot in node.spheres() {
+                    let i = bvh.sphere_order[slot as usize];
+                    seen_spheres[i] += 1;
+                    let (lo, hi) = spheres[i];
+                    assert!(inside(&path, lo) && inside(&path, hi), "sphere {i} outside its ancestors");
                 }
                 n = node.skip as usize;
             } else {
@@ -315,7 +373,23 @@ mod tests {
         }
         assert_eq!(n, bvh.nodes.len());
         assert!(seen.iter().all(|&c| c == 1));
+        assert!(seen_spheres.iter().all(|&c| c == 1));
         bvh
+    }
+
+    /// Spheres among the triangles, some of them sharing a leaf-sized region with triangles:
+    /// every leaf still holds one kind, and every primitive is in one leaf inside its ancestors.
+    #[test]
+    fn spheres_and_triangles_share_one_tree_in_separate_leaves() {
+        let tris: Vec<Triangle> = (0..50).map(|i| tiny_tri_at([i as f64, 0.0, 0.0])).collect();
+        let spheres: Vec<(DVec3, DVec3)> = (0..70)
+            .map(|i| {
+                let c = DVec3::new(i as f64 * 0.7, 0.005, 0.0);
+                (c - 0.1, c + 0.1)
+            })
+            .collect();
+        let bvh = check_mixed_tree(&tris, &spheres, DVec3::ZERO);
+        assert!(bvh.nodes.iter().any(|n| !n.spheres().is_empty()));
     }
 
     fn tiny_tri_at(p: [f64; 3]) -> Triangle {

@@ -48,7 +48,9 @@ pub struct GpuSettings {
     pub film_row: u32,
     /// The certified bail-out threshold (`crate::bailout`); 0 when off.
     pub bailout: f32,
-    pub _pad2: u32,
+    /// Spheres in the BVH, in its leaf order: all of the scene's or none. `num_spheres` counts
+    /// those the flat loop tests (then none are in the tree).
+    pub num_bvh_spheres: u32,
 }
 
 /// `Sphere` in shaders/pack.wgsl.
@@ -166,7 +168,8 @@ pub struct Packed {
     pub tri_normals: Vec<GpuTriNormals>,
     pub materials: Vec<GpuMaterial>,
     pub lights: Vec<GpuLight>,
-    /// The triangles' hierarchy; `triangles` is in its leaf order.
+    /// The hierarchy over the triangles and, when there are many, the spheres; `triangles`, and
+    /// `spheres` when `settings.num_bvh_spheres` is not 0, are in its leaf order.
     pub bvh: Vec<GpuBvhNode>,
     /// The same spheres, planes, lights and materials (and triangles, when at most
     /// `SMALL_TRIANGLES`) as one uniform block, when they fit
@@ -188,13 +191,16 @@ fn non_empty<T: Zeroable>(mut v: Vec<T>) -> Vec<T> {
 /// 0..=`scene::MAX_DEPTH`. 16 KiB as a uniform block, within every adapter's 16 KiB minimum.
 pub const BAILOUT_ENTRIES: usize = crate::scene::MAX_DEPTH as usize + 1;
 
-/// The scene packed with its own bail-out (`Bailout::of`).
+/// The scene packed with its own bail-out (`Bailout::of`), its spheres in the BVH from the
+/// default count (`tuning::BVH_SPHERES_FROM`).
 pub fn pack(scene: &Scene) -> Packed {
-    pack_with_bailout(scene, &Bailout::of(scene))
+    pack_with(scene, &Bailout::of(scene), super::tuning::BVH_SPHERES_FROM)
 }
 
-/// The scene packed with the bail-out `bailout` (tests give another rule than the scene's).
-pub fn pack_with_bailout(scene: &Scene, bailout: &Bailout) -> Packed {
+/// The scene packed with the bail-out `bailout` (tests give another rule than the scene's), its
+/// spheres in the BVH when it has at least `bvh_spheres_from` of them (`Tuning::bvh_spheres_from`;
+/// fewer stay in the flat list).
+pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> Packed {
     let eye = scene.camera.eye;
     let r = &scene.render;
     let (grid_m, grid_n) = grid(r.samples);
@@ -226,7 +232,7 @@ pub fn pack_with_bailout(scene: &Scene, bailout: &Bailout) -> Packed {
         tile_index: 0,
         film_row: (padded_row_bytes(r.width) / 16) as u32,
         bailout: bailout.eps as f32,
-        _pad2: 0,
+        num_bvh_spheres: 0, // set below
     };
     let spheres: Vec<GpuSphere> = scene
         .spheres
@@ -265,8 +271,25 @@ pub fn pack_with_bailout(scene: &Scene, bailout: &Bailout) -> Packed {
         })
         .copied()
         .collect();
-    // Packed in the BVH's leaf order, so a leaf's triangles are contiguous.
-    let hierarchy = bvh::build(&packable, eye);
+    // Spheres in the tree are bounded by the f32 centre and radius the kernel tests, so that
+    // rounding to f32 cannot move a sphere outside its box.
+    let in_bvh = !spheres.is_empty() && spheres.len() >= bvh_spheres_from;
+    let sphere_bounds: Vec<(DVec3, DVec3)> = if in_bvh {
+        spheres
+            .iter()
+            .map(|s| {
+                let (c, r) = (DVec3::from(s.center.map(f64::from)), s.radius as f64);
+                (c - r, c + r)
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    // Packed in the BVH's leaf order, so a leaf's triangles (or spheres) are contiguous.
+    let hierarchy = bvh::build_with_spheres(&packable, &sphere_bounds, eye);
+    let spheres: Vec<GpuSphere> =
+        if in_bvh { hierarchy.sphere_order.iter().map(|&i| spheres[i]).collect() } else { spheres };
+    let num_bvh_spheres = if in_bvh { spheres.len() as u32 } else { 0 };
     let triangles: Vec<GpuTriangle> = hierarchy
         .order
         .iter()
@@ -322,8 +345,16 @@ pub fn pack_with_bailout(scene: &Scene, bailout: &Bailout) -> Packed {
             GpuLight { position, kind, radiance: v3(l.radiance), shadows: (l.shadows && casters) as u32 }
         })
         .collect();
-    let settings = GpuSettings { num_triangles: triangles.len() as u32, ..settings };
-    let fits_small = spheres.len() <= SMALL_SPHERES
+    let settings = GpuSettings {
+        num_triangles: triangles.len() as u32,
+        num_spheres: spheres.len() as u32 - num_bvh_spheres,
+        num_bvh_spheres,
+        ..settings
+    };
+    // Spheres in the tree are read from storage as the walk meets them, so the small-scene
+    // block (whose kernel may test triangles from registers instead of walking) is not used.
+    let fits_small = !in_bvh
+        && spheres.len() <= SMALL_SPHERES
         && planes.len() <= SMALL_PLANES
         && lights.len() <= SMALL_LIGHTS
         && materials.len() <= SMALL_MATERIALS;

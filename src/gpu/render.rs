@@ -13,7 +13,7 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 use super::context::{GpuContext, GpuError};
-use super::pack::{Packed, pack_with_bailout, padded_row_bytes};
+use super::pack::{Packed, pack_with, padded_row_bytes};
 use super::pipeline::{Pipeline, PipelineCache, binding};
 use super::readback::{sum_counters, sum_timestamps, unpad_film};
 use super::shader;
@@ -36,7 +36,7 @@ pub enum Kernel {
     Specialised,
 }
 
-/// How the kernel finds triangle hits for a render.
+/// How the kernel finds triangle hits for a render (and sphere hits, where the BVH holds them).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case", tag = "path")]
 pub enum TrianglePath {
@@ -48,10 +48,13 @@ pub enum TrianglePath {
         /// Triangles the kernel tests: the scene's, less any of zero area.
         triangles: u32,
     },
-    /// Through the BVH (`bvh.wgsl`).
+    /// Through the BVH (`bvh.wgsl`), with the spheres when the scene has many
+    /// (`Tuning::bvh_spheres_from`).
     Bvh {
         /// Triangles the kernel tests: the scene's, less any of zero area.
         triangles: u32,
+        /// Spheres in the BVH with them (0: the spheres, if any, are in the flat list).
+        spheres: u32,
         /// Nodes of the BVH over them.
         nodes: u32,
     },
@@ -172,7 +175,7 @@ impl Renderer {
         if precision == Precision::F64 && !self.ctx.shader_f64 {
             return Err(GpuError::NoF64 { adapter: self.ctx.adapter.name.clone() });
         }
-        let packed = pack_with_bailout(scene, bailout);
+        let packed = pack_with(scene, bailout, self.tuning.bvh_spheres_from);
         let constants = self.constants(scene, &packed, kernel);
         let plan = self.tile_plan(scene);
         self.check_limits(&packed, &plan)?;
@@ -243,6 +246,7 @@ impl Renderer {
             scene.render.ray_offset,
             counts,
             packed.fits_small,
+            s.num_bvh_spheres > 0,
             &self.tuning,
         )
     }
@@ -333,12 +337,15 @@ impl Renderer {
 /// The triangle path the kernel built with `constants` takes.
 fn triangle_path(packed: &Packed, constants: &[(&str, f64)]) -> TrianglePath {
     let triangles = packed.settings.num_triangles;
-    if triangles == 0 {
+    let spheres = packed.settings.num_bvh_spheres;
+    if spheres > 0 {
+        TrianglePath::Bvh { triangles, spheres, nodes: packed.bvh.len() as u32 }
+    } else if triangles == 0 {
         TrianglePath::None
     } else if shader::triangles_in_registers(constants) {
         TrianglePath::Registers { triangles }
     } else {
-        TrianglePath::Bvh { triangles, nodes: packed.bvh.len() as u32 }
+        TrianglePath::Bvh { triangles, spheres, nodes: packed.bvh.len() as u32 }
     }
 }
 

@@ -144,7 +144,8 @@ pub fn precision_source(precision: Precision) -> String {
 /// per invocation come from the `Tuning`, so both kernels take those. `counts` (spheres, planes,
 /// lights, materials, packed triangles) fixes the loop trip counts of a specialised kernel when
 /// each is at most `UNROLL_LIMIT`; `small` selects the uniform copy of a scene that fits
-/// `pack::GpuSmallScene`. With `tuning.register_copies` (CPU adapters), a small scene whose counts
+/// `pack::GpuSmallScene`; `bvh_spheres` says the scene's spheres are in the BVH
+/// (`BVH_SPHERES`). With `tuning.register_copies` (CPU adapters), a small scene whose counts
 /// are all baked in is copied into registers, its triangles too when there are at most
 /// `UNROLL_LIMIT` (`IN_REGISTERS`, `TRIS_IN_REGISTERS` in shaders/registers.wgsl); more triangles
 /// go through the BVH.
@@ -153,6 +154,7 @@ pub fn constants(
     offset: RayOffset,
     counts: [u32; 5],
     small: bool,
+    bvh_spheres: bool,
     tuning: &Tuning,
 ) -> Vec<(&'static str, f64)> {
     let (wx, wy) = tuning.workgroup;
@@ -167,6 +169,7 @@ pub fn constants(
     let b = |x: bool| if x { 1.0 } else { 0.0 };
     v.extend([
         ("SMALL_SCENE", b(small)),
+        ("BVH_SPHERES", b(bvh_spheres)),
         ("REGISTER_COPIES", b(tuning.register_copies)),
         ("HAS_SPHERES", b(f.spheres)),
         ("HAS_PLANES", b(f.planes)),

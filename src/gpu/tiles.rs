@@ -118,7 +118,13 @@ mod tests {
     use super::*;
 
     fn tuning(workgroup: (u32, u32), rows: u32, samples_per_tile: u64) -> Tuning {
-        Tuning { workgroup, rows_per_invocation: rows, register_copies: false, samples_per_tile }
+        Tuning {
+            workgroup,
+            rows_per_invocation: rows,
+            register_copies: false,
+            samples_per_tile,
+            bvh_spheres_from: super::super::tuning::BVH_SPHERES_FROM,
+        }
     }
 
     /// Every pixel lies in exactly one tile, and every tile but those at the right and bottom

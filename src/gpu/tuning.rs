@@ -1,5 +1,6 @@
 //! The knobs that change how the kernel is dispatched but never what it renders: workgroup
-//! shape, image rows per invocation, the register copies of small scenes, and the tile size.
+//! shape, image rows per invocation, the register copies of small scenes, the tile size, and
+//! from how many spheres on they go into the BVH.
 //! tests/parity.rs renders the same scenes under different tunings and compares them bit for bit.
 
 /// How a `Renderer` dispatches the kernel. `Tuning::for_adapter` picks the defaults for an
@@ -19,7 +20,16 @@ pub struct Tuning {
     pub register_copies: bool,
     /// Primary samples per tile dispatch the tile size aims at (`tiles::TilePlan`).
     pub samples_per_tile: u64,
+    /// A scene with at least this many spheres has them in the BVH with its triangles; with
+    /// fewer they stay in the flat list, tested by every ray (from registers or the small-scene
+    /// block where they fit), which is faster for a handful. The sphere test is the same either
+    /// way, so the image is too (tests/parity.rs).
+    pub bvh_spheres_from: usize,
 }
+
+/// Spheres from which they go into the BVH by default (`Tuning::bvh_spheres_from`), measured
+/// on lavapipe by `whitted bench --spheres` (docs/lavapipe.md).
+pub const BVH_SPHERES_FROM: usize = 17;
 
 /// Primary samples per dispatch by default: small enough that a dispatch finishes in well under
 /// a second on a real GPU even at depth 12, large enough to amortise a submit.
@@ -29,9 +39,9 @@ pub const SAMPLES_PER_TILE: u64 = 1 << 20;
 pub const CPU_ROWS_PER_INVOCATION: u32 = 4;
 
 impl Tuning {
-    /// The defaults for an adapter of this type, with two overrides for tuning experiments:
-    /// `WHITTED_WORKGROUP=16x8` (the workgroup shape) and `WHITTED_ROWS=N` (rows per
-    /// invocation). Values that do not parse are ignored.
+    /// The defaults for an adapter of this type, with three overrides for tuning experiments:
+    /// `WHITTED_WORKGROUP=16x8` (the workgroup shape), `WHITTED_ROWS=N` (rows per invocation)
+    /// and `WHITTED_BVH_SPHERES=N` (`bvh_spheres_from`). Values that do not parse are ignored.
     pub fn for_adapter(device_type: wgpu::DeviceType) -> Tuning {
         let cpu = device_type == wgpu::DeviceType::Cpu;
         let mut t = Tuning {
@@ -39,6 +49,7 @@ impl Tuning {
             rows_per_invocation: if cpu { CPU_ROWS_PER_INVOCATION } else { 1 },
             register_copies: cpu,
             samples_per_tile: SAMPLES_PER_TILE,
+            bvh_spheres_from: BVH_SPHERES_FROM,
         };
         if let Ok(v) = std::env::var("WHITTED_WORKGROUP")
             && let Some((x, y)) = v.split_once('x')
@@ -53,6 +64,11 @@ impl Tuning {
             && n > 0
         {
             t.rows_per_invocation = n;
+        }
+        if let Ok(v) = std::env::var("WHITTED_BVH_SPHERES")
+            && let Ok(n) = v.parse::<usize>()
+        {
+            t.bvh_spheres_from = n.max(1);
         }
         t
     }

@@ -261,6 +261,7 @@ mod tests {
             s.render.ray_offset,
             [1; 5],
             true,
+            false,
             &crate::gpu::Tuning::for_adapter(wgpu::DeviceType::Cpu),
         );
         for c in e.iter().filter_map(|x| x.constant) {
