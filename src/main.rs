@@ -275,8 +275,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
         }
         Command::Info { scene } => {
+            let started = std::time::Instant::now();
             let s = cli::load(&scene)?;
-            cli::info::print_info(&scene, &s);
+            cli::info::print_info(&scene, &s, started.elapsed().as_secs_f64() * 1e3);
         }
     }
     Ok(())

@@ -25,6 +25,30 @@ fn gpu_errors_name_the_limit_or_the_adapter() {
         }
         other => panic!("expected TooSmall, got {other:?}"),
     }
+    // A scene larger than one storage binding: the error names the buffer, the limit, and the
+    // scene's size in bytes, before anything is uploaded. 300 triangles of 64 bytes each against
+    // a 16 KiB binding.
+    let mut big = s.clone();
+    big.resize(8, 8);
+    for i in 0..300 {
+        let x = i as f64;
+        let v = [glam::DVec3::new(x, 0.0, 0.0), glam::DVec3::new(x + 0.5, 0.0, 0.0), glam::DVec3::new(x, 0.5, 0.0)];
+        big.triangles.push(whitted::scene::Triangle { v, normals: None, material: 0, casts_shadows: true });
+    }
+    let small = wgpu::Limits { max_storage_buffer_binding_size: 16 << 10, ..ctx.limits.clone() };
+    let big_packed = pack(&big);
+    let big_plan = gpu.tile_plan(&big);
+    let e = whitted::gpu::tiles::check_limits("a small adapter", &small, &big_packed, &big_plan).unwrap_err();
+    let msg = e.to_string();
+    let needed = (300 * size_of::<whitted::gpu::pack::GpuTriangle>()).to_string();
+    assert!(
+        msg.contains("the triangle buffer (max_storage_buffer_binding_size)")
+            && msg.contains(&format!("{needed} bytes"))
+            && msg.contains("16384 bytes"),
+        "{msg}"
+    );
+    // Negative control: the same scene fits the real adapter's binding.
+    gpu.check_limits(&big_packed, &big_plan).unwrap();
 
     // SAFETY: this test binary runs this one test, so no other thread reads the environment.
     unsafe { std::env::set_var("WGPU_ADAPTER_NAME", "no-such-adapter-anywhere") };

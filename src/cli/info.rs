@@ -6,9 +6,12 @@ use std::path::Path;
 use whitted::gpu::{Kernel, KernelVariant};
 use whitted::scene::{Features, Scene};
 
-pub fn print_info(path: &Path, s: &Scene) {
+/// Prints what `path` resolved to, how long it took to load (`load_ms`), and what the GPU back
+/// end would build from it, without opening a device.
+pub fn print_info(path: &Path, s: &Scene, load_ms: f64) {
     let f = Features::of(s);
     println!("scene:      {}", path.display());
+    println!("loaded in:  {load_ms:.1} ms");
     println!(
         "image:      {}x{}, {} spp ({:?}), max depth {}{}",
         s.render.width,
@@ -33,7 +36,44 @@ pub fn print_info(path: &Path, s: &Scene) {
     }
     println!("effects:    {}", f.effect_names().join(", "));
     println!("depth used: {}", f.effective_depth);
+    print!("{}", gpu_scene_text(s));
     print!("{}", explain_text(s, None));
+}
+
+/// The BVH and the buffers the GPU back end packs from `s` (with the default tuning), built on
+/// the host as `render` would build them.
+pub fn gpu_scene_text(s: &Scene) -> String {
+    let started = std::time::Instant::now();
+    let p = whitted::gpu::pack::pack(s);
+    let pack_ms = started.elapsed().as_secs_f64() * 1e3;
+    let (triangles, spheres) = (p.settings.num_triangles, p.settings.num_bvh_spheres);
+    let mut t = String::new();
+    if triangles + spheres == 0 {
+        t.push_str("BVH:        none (no triangles, spheres in the flat list)\n");
+    } else {
+        let over = match (triangles, spheres) {
+            (_, 0) => format!("{triangles} triangles"),
+            (0, _) => format!("{spheres} spheres"),
+            _ => format!("{triangles} triangles and {spheres} spheres"),
+        };
+        let bytes = std::mem::size_of_val(&p.bvh[..]) as u64;
+        t.push_str(&format!(
+            "BVH:        {} nodes over {over}, depth {}, {}, built in {:.1} ms\n",
+            p.bvh.len(),
+            p.bvh_depth,
+            whitted::gpu::bytes_text(bytes),
+            p.bvh_build_ms
+        ));
+    }
+    let total: usize = p.buffers().iter().map(|(_, b)| b).sum();
+    let largest = p.buffers().into_iter().max_by_key(|(_, b)| *b).expect("seven buffers");
+    t.push_str(&format!(
+        "GPU scene:  {} in all, the largest the {} buffer ({}); packed in {pack_ms:.1} ms\n",
+        whitted::gpu::bytes_text(total as u64),
+        largest.0,
+        whitted::gpu::bytes_text(largest.1 as u64)
+    ));
+    t
 }
 
 /// " (auto, bail-out 0.0039)", " (bail-out 0.01)" or nothing.

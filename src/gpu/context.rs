@@ -32,12 +32,16 @@ pub enum GpuError {
         message: String,
     },
     /// A buffer or binding of this render is larger than the adapter's limit for it.
-    #[error("{adapter} is too small for this render: {what} needs {needed}, the adapter allows {limit}")]
+    #[error(
+        "{adapter} is too small for this render: {what} needs {}, the adapter allows {}",
+        bytes_text(*needed),
+        bytes_text(*limit)
+    )]
     TooSmall {
         /// The adapter's name.
         adapter: String,
         /// What is too large, and the wgpu limit it exceeds.
-        what: &'static str,
+        what: String,
         /// Bytes it needs.
         needed: u64,
         /// Bytes the limit allows.
@@ -190,5 +194,17 @@ impl GpuContext {
             .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
             .map(|_| ())
             .map_err(|e| GpuError::Device { stage: "waiting for the GPU", message: e.to_string() })
+    }
+}
+
+/// `134217728` as "128.0 MiB (134217728 bytes)": a size a person can read, and the exact count.
+pub fn bytes_text(bytes: u64) -> String {
+    let mib = bytes as f64 / (1u64 << 20) as f64;
+    if mib >= 1024.0 {
+        format!("{:.1} GiB ({bytes} bytes)", mib / 1024.0)
+    } else if mib >= 0.1 {
+        format!("{mib:.1} MiB ({bytes} bytes)")
+    } else {
+        format!("{bytes} bytes")
     }
 }

@@ -19,6 +19,6 @@ pub mod shader;
 pub mod tiles;
 pub mod tuning;
 
-pub use context::{AdapterSummary, GpuContext, GpuError};
+pub use context::{AdapterSummary, GpuContext, GpuError, bytes_text};
 pub use render::{GpuRender, Kernel, KernelVariant, Renderer, TrianglePath};
 pub use tuning::Tuning;

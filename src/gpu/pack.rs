@@ -178,6 +178,27 @@ pub struct Packed {
     pub fits_small: bool,
     /// The bail-out's bound table, `BAILOUT_ENTRIES` entries (`bailout::kernel_table`).
     pub bailout_table: Vec<[f32; 4]>,
+    /// Levels of the BVH, the root counting 1 (0 when it is empty).
+    pub bvh_depth: usize,
+    /// Wall time of the BVH build on the host, in milliseconds.
+    pub bvh_build_ms: f64,
+}
+
+impl Packed {
+    /// The scene's storage buffers as the kernel binds them, by name, with their sizes in
+    /// bytes: what `tiles::check_limits` holds against the binding limit and `whitted info`
+    /// reports.
+    pub fn buffers(&self) -> [(&'static str, usize); 7] {
+        [
+            ("sphere", size_of_val(&self.spheres[..])),
+            ("plane", size_of_val(&self.planes[..])),
+            ("triangle", size_of_val(&self.triangles[..])),
+            ("vertex-normal", size_of_val(&self.tri_normals[..])),
+            ("material", size_of_val(&self.materials[..])),
+            ("light", size_of_val(&self.lights[..])),
+            ("BVH", size_of_val(&self.bvh[..])),
+        ]
+    }
 }
 
 fn non_empty<T: Zeroable>(mut v: Vec<T>) -> Vec<T> {
@@ -286,7 +307,9 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         Vec::new()
     };
     // Packed in the BVH's leaf order, so a leaf's triangles (or spheres) are contiguous.
+    let started = std::time::Instant::now();
     let hierarchy = bvh::build_with_spheres(&packable, &sphere_bounds, eye);
+    let bvh_build_ms = started.elapsed().as_secs_f64() * 1e3;
     let spheres: Vec<GpuSphere> =
         if in_bvh { hierarchy.sphere_order.iter().map(|&i| spheres[i]).collect() } else { spheres };
     let num_bvh_spheres = if in_bvh { spheres.len() as u32 } else { 0 };
@@ -382,5 +405,7 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         materials: non_empty(materials),
         lights: non_empty(lights),
         bvh: hierarchy.nodes,
+        bvh_depth: hierarchy.depth,
+        bvh_build_ms,
     }
 }

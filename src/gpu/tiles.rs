@@ -83,9 +83,9 @@ pub const COUNTER_STRIDE: u64 = 16;
 
 /// Checks that the render fits the adapter's limits, naming the first one it exceeds.
 pub fn check_limits(adapter: &str, limits: &wgpu::Limits, packed: &Packed, plan: &TilePlan) -> Result<(), GpuError> {
-    let too_small = |what, needed: u64, limit: u64| {
+    let too_small = |what: &str, needed: u64, limit: u64| {
         if needed > limit {
-            Err(GpuError::TooSmall { adapter: adapter.to_string(), what, needed, limit })
+            Err(GpuError::TooSmall { adapter: adapter.to_string(), what: what.to_string(), needed, limit })
         } else {
             Ok(())
         }
@@ -97,19 +97,14 @@ pub fn check_limits(adapter: &str, limits: &wgpu::Limits, packed: &Packed, plan:
         plan.side.min(plan.height) as u64 * row_bytes,
         binding,
     )?;
-    let buffers = [
-        ("the sphere buffer (max_storage_buffer_binding_size)", size_of_val(&packed.spheres[..])),
-        ("the plane buffer (max_storage_buffer_binding_size)", size_of_val(&packed.planes[..])),
-        ("the triangle buffer (max_storage_buffer_binding_size)", size_of_val(&packed.triangles[..])),
-        ("the vertex-normal buffer (max_storage_buffer_binding_size)", size_of_val(&packed.tri_normals[..])),
-        ("the material buffer (max_storage_buffer_binding_size)", size_of_val(&packed.materials[..])),
-        ("the light buffer (max_storage_buffer_binding_size)", size_of_val(&packed.lights[..])),
-        ("the counters buffer (max_storage_buffer_binding_size)", plan.count() as usize * COUNTER_STRIDE as usize * 4),
-        ("the BVH buffer (max_storage_buffer_binding_size)", size_of_val(&packed.bvh[..])),
-    ];
-    for (what, size) in buffers {
-        too_small(what, size as u64, binding)?;
+    for (name, size) in packed.buffers() {
+        too_small(&format!("the {name} buffer (max_storage_buffer_binding_size)"), size as u64, binding)?;
     }
+    too_small(
+        "the counters buffer (max_storage_buffer_binding_size)",
+        plan.count() as u64 * COUNTER_STRIDE * 4,
+        binding,
+    )?;
     too_small("the film buffer (max_buffer_size)", row_bytes * plan.height as u64, limits.max_buffer_size)
 }
 
