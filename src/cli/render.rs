@@ -21,7 +21,9 @@ pub fn run(
     kernel: KernelArg,
 ) -> anyhow::Result<()> {
     let kernel = kernel.kernel();
+    let started = Instant::now();
     let mut s = load(scene)?;
+    let load_ms = started.elapsed().as_secs_f64() * 1e3;
     apply_overrides(&mut s, overrides)?;
     whitted::film::output_format(output)?;
     let out = match backend {
@@ -53,6 +55,8 @@ pub fn run(
             "precision": if out.variant.is_some() { r.precision } else { whitted::scene::Precision::F64 },
             "bounces_saved": out.counts.bounces_saved,
             "deepest_bounce": out.counts.deepest,
+            "load_ms": load_ms,
+            "bvh_build_ms": out.bvh_build_ms,
             "gpu_ms": out.gpu_ms,
             "wall_ms": out.wall_ms,
             "rays": out.counts,
@@ -104,6 +108,8 @@ struct Output {
     backend: String,
     gpu_ms: Option<f64>,
     wall_ms: f64,
+    /// Host time building the GPU's BVH; `None` on the CPU, which has none.
+    bvh_build_ms: Option<f64>,
     /// The GPU kernel that ran; `None` on the CPU.
     variant: Option<KernelVariant>,
 }
@@ -119,6 +125,7 @@ fn render_cpu(s: &Scene) -> Output {
         backend: "cpu".into(),
         gpu_ms: None,
         wall_ms,
+        bvh_build_ms: None,
         variant: None,
     }
 }
@@ -145,6 +152,7 @@ fn render_gpu(s: &Scene, gpu: &Renderer, kernel: Kernel) -> anyhow::Result<Outpu
         backend: adapter.backend.clone(),
         gpu_ms: r.gpu_ms,
         wall_ms: r.wall_ms,
+        bvh_build_ms: Some(r.bvh_build_ms),
         variant: Some(r.variant),
     })
 }

@@ -92,6 +92,8 @@ pub struct GpuRender {
     pub wall_ms: f64,
     /// Tile dispatches the frame took (`Renderer::tile_plan`).
     pub tiles: u32,
+    /// Host time building the BVH for this frame, part of `wall_ms`.
+    pub bvh_build_ms: f64,
     /// The kernel variant that rendered it.
     pub variant: KernelVariant,
 }
@@ -232,6 +234,7 @@ impl Renderer {
             gpu_ms: timestamp_bytes.map(|b| sum_timestamps(&b, stride, period_ns)),
             wall_ms: start.elapsed().as_secs_f64() * 1e3,
             tiles: plan.count(),
+            bvh_build_ms: packed.bvh_build_ms,
             variant,
         })
     }
