@@ -8,8 +8,27 @@ use clap::{Parser, Subcommand};
 use cli::{Backend, Depth, KernelArg, Overrides, PrecisionArg, TonemapArg, parse_depth};
 use whitted::scene;
 
+/// Examples and exit statuses, at the end of `whitted --help`.
+const AFTER_HELP: &str = "\
+Examples:
+  whitted render scenes/four_orbs.toml -o four_orbs.png
+  whitted render scenes/sierpinski.toml -o s.exr --width 256 --samples 16 --json
+  whitted render ../shared/spd/balls.nff -o balls.png --max-depth 4
+  whitted info scenes/*.toml
+  whitted parity scenes/*.toml --height 64
+  whitted bench scenes/hall_of_mirrors.toml --size 256
+
+Exit status: 0 success; 1 an error in a scene, an input or a render (one line on stderr,
+`error: ...`), or a failed comparison (parity, diff); 2 a command line that does not parse
+(and, for diff, images that cannot be compared).";
+
 #[derive(Parser)]
-#[command(name = "whitted", version, about = "A Whitted ray tracer: one WGSL compute kernel, an f64 CPU reference")]
+#[command(
+    name = "whitted",
+    version,
+    about = "A Whitted ray tracer: one WGSL compute kernel, an f64 CPU reference",
+    after_help = AFTER_HELP
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -18,16 +37,25 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Render a scene to a PNG (tone-mapped, 8-bit) or EXR (linear radiance).
+    #[command(after_help = "\
+Examples:
+  whitted render scenes/four_orbs.toml -o four_orbs.png
+  whitted render scenes/hall_of_mirrors.toml -o h.exr --max-depth auto --json
+  whitted render scene.nff -o scene.png --backend cpu --width 128")]
     Render {
+        /// The scene: a whitted .toml file (docs/scene-format.md) or an NFF file (.nff).
         scene: PathBuf,
         /// Output image: .png or .exr.
         #[arg(short, long)]
         output: PathBuf,
+        /// Which back end renders.
         #[arg(long, value_enum, default_value = "auto")]
         backend: Backend,
-        /// Image width; the camera keeps its field of view.
+        /// Image width; alone, the height follows the scene's aspect ratio. The camera keeps
+        /// its field of view.
         #[arg(long)]
         width: Option<u32>,
+        /// Image height; alone, the width follows the scene's aspect ratio.
         #[arg(long)]
         height: Option<u32>,
         /// Samples per pixel.
@@ -60,8 +88,13 @@ enum Command {
         #[arg(long, value_enum, default_value = "specialised")]
         kernel: KernelArg,
     },
-    /// Object, light and material counts, bounds, and the effects a scene uses and why.
-    Info { scene: PathBuf },
+    /// Object, light and material counts, bounds, the BVH, and the effects a scene uses and why.
+    #[command(after_help = "Example: whitted info scenes/*.toml")]
+    Info {
+        /// Scene files (.toml or .nff), described one after another.
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+    },
     /// Each scene on the GPU adapter against the f64 CPU reference, as the parity tests do.
     ///
     /// The sensitivity mask, 1/255 after tone mapping on 99.5% of pixels, a mean below 1e-3,
@@ -76,7 +109,8 @@ enum Command {
         /// Image width (default: from the height and the scene's aspect ratio).
         #[arg(long)]
         width: Option<u32>,
-        #[arg(long, default_value_t = 64)]
+        /// Image height; the scene's camera keeps its field of view.
+        #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=16384))]
         height: u32,
         /// Samples per pixel (default: the scene's).
         #[arg(long)]
@@ -148,7 +182,8 @@ enum Command {
         /// Image width (default: from the height and the scene's aspect ratio).
         #[arg(long)]
         width: Option<u32>,
-        #[arg(long, default_value_t = 128)]
+        /// Image height; the scene's camera keeps its field of view.
+        #[arg(long, default_value_t = 128, value_parser = clap::value_parser!(u32).range(1..=16384))]
         height: u32,
         /// Each scene's report goes to OUT/<scene>/; the references are cached in OUT/cache/.
         #[arg(long, default_value = "accuracy")]
@@ -165,7 +200,7 @@ enum Command {
         /// Scenes to time (default: every scene in scenes/).
         scenes: Vec<PathBuf>,
         /// Image height; the width follows each scene's aspect ratio.
-        #[arg(long, default_value_t = 512)]
+        #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
         size: u32,
         /// Timed GPU runs per scene (after one warm-up, alternating with the CPU runs); the
         /// median is reported.
@@ -218,11 +253,37 @@ fn main() -> std::process::ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    quiet_runtime_dir();
     match run(Cli::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
             std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// Mesa's Vulkan drivers print `error: XDG_RUNTIME_DIR is invalid or not set` (twice) when the
+/// variable is unset, as it is in containers and CI jobs; that reads like whitted failing. Where
+/// it is unset, point it at a private directory of our own (mode 0700, as the XDG spec asks)
+/// for this process; where that cannot be made, leave it, and Mesa's message, as they are.
+fn quiet_runtime_dir() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|v| !v.is_empty()) {
+        return;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::{DirBuilderExt, MetadataExt, PermissionsExt};
+        // SAFETY: getuid cannot fail and touches no memory.
+        let uid = unsafe { libc::getuid() };
+        let dir = std::env::temp_dir().join(format!("whitted-runtime-{uid}"));
+        let _ = std::fs::DirBuilder::new().mode(0o700).create(&dir);
+        // Only a directory that is ours and private will do (another user could have made it).
+        let ok = std::fs::symlink_metadata(&dir)
+            .is_ok_and(|m| m.is_dir() && m.uid() == uid && m.permissions().mode() & 0o077 == 0);
+        if ok {
+            // SAFETY: called at the start of main, before any thread exists.
+            unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
         }
     }
 }
@@ -274,10 +335,15 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 }
             }
         }
-        Command::Info { scene } => {
-            let started = std::time::Instant::now();
-            let s = cli::load(&scene)?;
-            cli::info::print_info(&scene, &s, started.elapsed().as_secs_f64() * 1e3);
+        Command::Info { scenes } => {
+            for (i, scene) in scenes.iter().enumerate() {
+                if i > 0 {
+                    println!();
+                }
+                let started = std::time::Instant::now();
+                let s = cli::load(scene)?;
+                cli::info::print_info(scene, &s, started.elapsed().as_secs_f64() * 1e3);
+            }
         }
     }
     Ok(())

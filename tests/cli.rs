@@ -382,3 +382,56 @@ fn a_closed_pipe_ends_the_output_quietly() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{err}");
 }
+
+/// `--width` alone keeps the scene's aspect ratio (sierpinski.toml is 600x450), and so does
+/// `--height` alone; both give exactly that size. Negative control: the old rule (the other side
+/// from the file) would give 60x450 and 600x45.
+#[test]
+fn one_size_option_keeps_the_aspect_ratio() {
+    let dir = out_dir("aspect");
+    let png = dir.join("s.png");
+    for (args, expected) in [
+        (&["--width", "60"][..], (60, 45)),
+        (&["--height", "45"], (60, 45)),
+        (&["--width", "20", "--height", "30"], (20, 30)),
+    ] {
+        let out = whitted()
+            .args(["render", scene("sierpinski.toml").to_str().unwrap(), "-o", png.to_str().unwrap()])
+            .args(["--backend", "cpu", "--max-depth", "0"])
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert_eq!(image::open(&png).unwrap().to_rgb8().dimensions(), expected, "{args:?}");
+    }
+}
+
+/// `info` describes several scenes in one run, each with its load time and BVH.
+#[test]
+fn info_takes_several_scenes() {
+    let out = whitted()
+        .args(["info", scene("four_orbs.toml").to_str().unwrap(), scene("sierpinski.toml").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(text.lines().filter(|l| l.starts_with("scene:")).count(), 2, "{text}");
+    assert!(text.contains("loaded in:") && text.contains("nodes over 1024 triangles"), "{text}");
+}
+
+/// A GPU render with XDG_RUNTIME_DIR unset prints nothing of Mesa's about it: whitted points the
+/// variable at a private directory of its own.
+#[test]
+fn a_render_without_xdg_runtime_dir_is_quiet() {
+    let dir = out_dir("xdg");
+    let png = dir.join("o.png");
+    let out = whitted()
+        .env_remove("XDG_RUNTIME_DIR")
+        .args(["render", scene("four_orbs.toml").to_str().unwrap(), "-o", png.to_str().unwrap()])
+        .args(["--width", "8", "--height", "8"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
+}

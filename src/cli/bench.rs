@@ -30,6 +30,10 @@ pub fn run(
     let Modes { kernels, bailout, eps, precision, spheres } = modes;
     let explicit = !scenes.is_empty();
     let mut scenes = if explicit { scenes } else { default_scenes()? };
+    // Every scene loads before anything is timed, so a bad last file costs no minutes of runs.
+    for path in &scenes {
+        whitted::scene::load_file(path)?;
+    }
     let gpu = Renderer::new()?;
     if spheres {
         let rows = whitted::bench::spheres::run(&gpu, &whitted::bench::spheres::DEFAULT_COUNTS, size, runs)?;

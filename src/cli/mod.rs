@@ -117,9 +117,16 @@ pub fn apply_overrides(s: &mut Scene, o: Overrides) -> anyhow::Result<()> {
             bail!("{name} {v}: must lie in 1..={}", scene::MAX_IMAGE_SIDE);
         }
     }
-    if width.is_some() || height.is_some() {
-        let w = width.unwrap_or(s.render.width);
-        let h = height.unwrap_or(s.render.height);
+    // One side alone keeps the scene's aspect ratio (rounded, at least one pixel); both give
+    // exactly that size.
+    let aspect = s.render.width as f64 / s.render.height as f64;
+    let size = match (width, height) {
+        (Some(w), Some(h)) => Some((w, h)),
+        (Some(w), None) => Some((w, ((w as f64 / aspect).round() as u32).clamp(1, scene::MAX_IMAGE_SIDE as u32))),
+        (None, Some(h)) => Some((((h as f64 * aspect).round() as u32).clamp(1, scene::MAX_IMAGE_SIDE as u32), h)),
+        (None, None) => None,
+    };
+    if let Some((w, h)) = size {
         s.resize(w, h);
     }
     if let Some(n) = samples {
