@@ -435,3 +435,30 @@ fn a_render_without_xdg_runtime_dir_is_quiet() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
 }
+
+/// A WGPU_BACKEND that names no backend is an error that says so (wgpu alone would skip the
+/// entry and fall back silently); `--backend auto` does not hide it behind the CPU reference.
+/// Negative control: a valid value renders.
+#[test]
+fn a_bad_wgpu_backend_is_an_error() {
+    let dir = out_dir("wgpu_backend");
+    let png = dir.join("o.png");
+    let run = |value: &str| {
+        whitted()
+            .env("WGPU_BACKEND", value)
+            .args(["render", scene("four_orbs.toml").to_str().unwrap(), "-o", png.to_str().unwrap()])
+            .args(["--width", "8", "--height", "8"])
+            .output()
+            .unwrap()
+    };
+    let bad = run("vulcan");
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(1), "{err}");
+    assert!(
+        err.starts_with("error: WGPU_BACKEND=vulcan: unknown backend \"vulcan\"") && err.lines().count() == 1,
+        "{err}"
+    );
+    assert!(!png.exists(), "no output for a failed render");
+    let good = run("vulkan");
+    assert!(good.status.success(), "{}", String::from_utf8_lossy(&good.stderr));
+}

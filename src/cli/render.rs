@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use whitted::gpu::{Kernel, KernelVariant, Renderer};
+use whitted::gpu::{GpuError, Kernel, KernelVariant, Renderer};
 use whitted::scene::Scene;
 
 use super::info::{depth_note, explain_text};
@@ -29,13 +29,20 @@ pub fn run(
     let out = match backend {
         Backend::Cpu => render_cpu(&s),
         Backend::Gpu => render_gpu(&s, &Renderer::new()?, kernel)?,
-        Backend::Auto => match Renderer::new() {
-            Ok(gpu) => render_gpu(&s, &gpu, kernel)?,
-            Err(e) => {
-                eprintln!("note: {e}\nnote: rendering with the CPU reference instead");
-                render_cpu(&s)
+        // The CPU reference stands in where there is no adapter, or the adapter cannot hold
+        // this render; a mistake of the user's (a bad WGPU_BACKEND) stays an error.
+        Backend::Auto => {
+            match Renderer::new().map_err(anyhow::Error::from).and_then(|gpu| render_gpu(&s, &gpu, kernel)) {
+                Ok(out) => out,
+                Err(e) => match e.downcast_ref::<GpuError>() {
+                    Some(GpuError::NoAdapter { .. } | GpuError::RequestDevice { .. } | GpuError::TooSmall { .. }) => {
+                        eprintln!("note: {e}\nnote: rendering with the CPU reference instead (--backend cpu)");
+                        render_cpu(&s)
+                    }
+                    _ => return Err(e),
+                },
             }
-        },
+        }
     };
     out.film.save(output, &s.render).with_context(|| format!("writing {}", output.display()))?;
     if explain {

@@ -23,6 +23,18 @@ pub enum GpuError {
         /// The adapters there are, as `name (backend)` separated by commas, or `none`.
         found: String,
     },
+    /// `WGPU_BACKEND` names a backend wgpu does not know (wgpu itself would skip it silently and
+    /// fall back to the others, or to none).
+    #[error(
+        "WGPU_BACKEND={value}: unknown backend \"{unknown}\" (expected a comma-separated list of: vulkan, \
+         metal, dx12, gl, webgpu, noop)"
+    )]
+    BadBackendVar {
+        /// The variable's value.
+        value: String,
+        /// The first entry wgpu would not recognise.
+        unknown: String,
+    },
     /// The adapter would not open a device.
     #[error("cannot open a device on {adapter}: {message}")]
     RequestDevice {
@@ -110,6 +122,7 @@ impl GpuContext {
     }
 
     async fn new_async() -> Result<GpuContext, GpuError> {
+        check_backend_var()?;
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
             Ok(wanted) if !wanted.is_empty() => {
@@ -141,6 +154,9 @@ impl GpuContext {
     /// opened or the error that stopped it: `whitted parity --all-adapters` runs on them side by
     /// side. Empty when there is none.
     pub fn all() -> Vec<Result<GpuContext, GpuError>> {
+        if let Err(e) = check_backend_var() {
+            return vec![Err(e)];
+        }
         pollster::block_on(async {
             let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
             let mut v = Vec::new();
@@ -194,6 +210,17 @@ impl GpuContext {
             .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
             .map(|_| ())
             .map_err(|e| GpuError::Device { stage: "waiting for the GPU", message: e.to_string() })
+    }
+}
+
+/// An error for a `WGPU_BACKEND` entry that wgpu's `Backends::from_comma_list` would skip.
+fn check_backend_var() -> Result<(), GpuError> {
+    let Ok(value) = std::env::var("WGPU_BACKEND") else { return Ok(()) };
+    const KNOWN: [&str; 11] =
+        ["vulkan", "vk", "dx12", "d3d12", "metal", "mtl", "opengl", "gles", "gl", "webgpu", "noop"];
+    match value.to_lowercase().split(',').map(str::trim).find(|b| !KNOWN.contains(b)) {
+        Some(unknown) => Err(GpuError::BadBackendVar { unknown: unknown.to_string(), value }),
+        None => Ok(()),
     }
 }
 
