@@ -87,6 +87,9 @@ Examples:
         /// compiled in, no counts baked in). Both render the same image bit for bit.
         #[arg(long, value_enum, default_value = "specialised")]
         kernel: KernelArg,
+        /// No progress bar and no summary line (warnings and errors still go to stderr).
+        #[arg(short, long)]
+        quiet: bool,
     },
     /// Object, light and material counts, bounds, the BVH, and the effects a scene uses and why.
     #[command(after_help = "Example: whitted info scenes/*.toml")]
@@ -303,9 +306,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             json,
             explain,
             kernel,
+            quiet,
         } => {
             let overrides = Overrides { width, height, samples, max_depth, bailout, precision };
-            cli::render::run(&scene, &output, backend, overrides, json, explain, kernel)?;
+            cli::render::run(&scene, &output, backend, overrides, json, explain, kernel, quiet)?;
         }
         Command::Bench { scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps, precision, spheres } => {
             let modes = cli::bench::Modes { kernels, bailout, eps, precision, spheres };

@@ -462,3 +462,31 @@ fn a_bad_wgpu_backend_is_an_error() {
     let good = run("vulkan");
     assert!(good.status.success(), "{}", String::from_utf8_lossy(&good.stderr));
 }
+
+/// `--quiet` leaves stderr empty on a successful render (no summary line, no progress bar);
+/// negative control: without it the summary line is there. Not a terminal here, so neither run
+/// draws a bar.
+#[test]
+fn quiet_renders_say_nothing() {
+    let dir = out_dir("quiet");
+    let png = dir.join("o.png");
+    let run = |quiet: bool| {
+        let mut c = whitted();
+        c.args(["render", scene("four_orbs.toml").to_str().unwrap(), "-o", png.to_str().unwrap()]).args([
+            "--backend",
+            "cpu",
+            "--width",
+            "8",
+            "--height",
+            "8",
+        ]);
+        if quiet {
+            c.arg("--quiet");
+        }
+        c.output().unwrap()
+    };
+    let (q, loud) = (run(true), run(false));
+    assert!(q.status.success() && loud.status.success());
+    assert_eq!(String::from_utf8_lossy(&q.stderr), "");
+    assert!(String::from_utf8_lossy(&loud.stderr).contains("8x8, 1 spp"), "{}", String::from_utf8_lossy(&loud.stderr));
+}

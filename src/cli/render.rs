@@ -11,6 +11,7 @@ use whitted::scene::Scene;
 use super::info::{depth_note, explain_text};
 use super::{Backend, KernelArg, Overrides, apply_overrides, load};
 
+#[allow(clippy::too_many_arguments)]
 pub fn run(
     scene: &Path,
     output: &Path,
@@ -19,6 +20,7 @@ pub fn run(
     json: bool,
     explain: bool,
     kernel: KernelArg,
+    quiet: bool,
 ) -> anyhow::Result<()> {
     let kernel = kernel.kernel();
     let started = Instant::now();
@@ -27,17 +29,17 @@ pub fn run(
     apply_overrides(&mut s, overrides)?;
     whitted::film::output_format(output)?;
     let out = match backend {
-        Backend::Cpu => render_cpu(&s),
-        Backend::Gpu => render_gpu(&s, &Renderer::new()?, kernel)?,
+        Backend::Cpu => render_cpu(&s, quiet),
+        Backend::Gpu => render_gpu(&s, &Renderer::new()?, kernel, quiet)?,
         // The CPU reference stands in where there is no adapter, or the adapter cannot hold
         // this render; a mistake of the user's (a bad WGPU_BACKEND) stays an error.
         Backend::Auto => {
-            match Renderer::new().map_err(anyhow::Error::from).and_then(|gpu| render_gpu(&s, &gpu, kernel)) {
+            match Renderer::new().map_err(anyhow::Error::from).and_then(|gpu| render_gpu(&s, &gpu, kernel, quiet)) {
                 Ok(out) => out,
                 Err(e) => match e.downcast_ref::<GpuError>() {
                     Some(GpuError::NoAdapter { .. } | GpuError::RequestDevice { .. } | GpuError::TooSmall { .. }) => {
                         eprintln!("note: {e}\nnote: rendering with the CPU reference instead (--backend cpu)");
-                        render_cpu(&s)
+                        render_cpu(&s, quiet)
                     }
                     _ => return Err(e),
                 },
@@ -75,7 +77,7 @@ pub fn run(
             });
         }
         println!("{stats}");
-    } else {
+    } else if !quiet {
         let ms = out.gpu_ms.unwrap_or(out.wall_ms);
         let bailouts = if r.bailout > 0.0 {
             format!(
@@ -121,9 +123,11 @@ struct Output {
     variant: Option<KernelVariant>,
 }
 
-fn render_cpu(s: &Scene) -> Output {
+fn render_cpu(s: &Scene, quiet: bool) -> Output {
     let start = Instant::now();
-    let (film, counts) = whitted::cpu::render(s);
+    let bar = Progress::new("cpu reference (f64)", "rows", quiet);
+    let (film, counts) = whitted::cpu::render_with_progress(s, &|done, total| bar.update(done, total));
+    bar.finish();
     let wall_ms = start.elapsed().as_secs_f64() * 1e3;
     Output {
         film,
@@ -137,21 +141,42 @@ fn render_cpu(s: &Scene) -> Output {
     }
 }
 
-fn render_gpu(s: &Scene, gpu: &Renderer, kernel: Kernel) -> anyhow::Result<Output> {
-    let adapter = &gpu.context().adapter;
-    // A bar only for renders that take more than about a second.
-    let start = Instant::now();
-    let bar = ProgressBar::hidden();
-    bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} tiles, {eta} left").unwrap());
-    bar.set_message(adapter.name.clone());
-    let r = gpu.render_with(s, kernel, &mut |done, total| {
-        bar.set_length(total as u64);
-        bar.set_position(done as u64);
-        if bar.is_hidden() && done < total && start.elapsed().as_secs_f64() > 1.0 {
-            bar.set_draw_target(ProgressDrawTarget::stderr());
+/// A progress bar on stderr for renders that take more than about a second, and only where
+/// stderr is a terminal (indicatif draws nothing otherwise) and `--quiet` is not given.
+struct Progress {
+    bar: ProgressBar,
+    start: Instant,
+    quiet: bool,
+}
+
+impl Progress {
+    fn new(what: &str, unit: &str, quiet: bool) -> Progress {
+        let bar = ProgressBar::hidden();
+        let template = format!("{{msg}} [{{bar:40}}] {{pos}}/{{len}} {unit}, {{eta}} left");
+        bar.set_style(ProgressStyle::with_template(&template).expect("a valid template"));
+        bar.set_message(what.to_string());
+        Progress { bar, start: Instant::now(), quiet }
+    }
+
+    /// Safe to call from several threads (indicatif's bar is).
+    fn update(&self, done: u32, total: u32) {
+        self.bar.set_length(total as u64);
+        self.bar.set_position(done as u64);
+        if !self.quiet && self.bar.is_hidden() && done < total && self.start.elapsed().as_secs_f64() > 1.0 {
+            self.bar.set_draw_target(ProgressDrawTarget::stderr());
         }
-    })?;
-    bar.finish_and_clear();
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+fn render_gpu(s: &Scene, gpu: &Renderer, kernel: Kernel, quiet: bool) -> anyhow::Result<Output> {
+    let adapter = &gpu.context().adapter;
+    let bar = Progress::new(&adapter.name, "tiles", quiet);
+    let r = gpu.render_with(s, kernel, &mut |done, total| bar.update(done, total))?;
+    bar.finish();
     Ok(Output {
         film: r.film,
         counts: r.counts,

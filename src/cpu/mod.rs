@@ -18,7 +18,13 @@ use crate::stats::RayCounts;
 
 /// Renders `scene`; the film holds the mean linear radiance of each pixel's samples.
 pub fn render(scene: &Scene) -> (Film, RayCounts) {
-    let (film, counts, _) = render_rows(scene, &Bailout::of(scene), (0.0, 0.0), false);
+    render_with_progress(scene, &|_, _| {})
+}
+
+/// `render`, calling `progress(rows done, rows)` as each image row finishes (from the worker
+/// threads, in no particular order of rows).
+pub fn render_with_progress(scene: &Scene, progress: &(dyn Fn(u32, u32) + Sync)) -> (Film, RayCounts) {
+    let (film, counts, _) = render_rows(scene, &Bailout::of(scene), (0.0, 0.0), false, progress);
     (film, counts)
 }
 
@@ -26,7 +32,7 @@ pub fn render(scene: &Scene) -> (Film, RayCounts) {
 /// deliberately wrong rule as a negative control).
 #[doc(hidden)]
 pub fn render_with_bailout(scene: &Scene, bailout: &Bailout) -> (Film, RayCounts) {
-    let (film, counts, _) = render_rows(scene, bailout, (0.0, 0.0), false);
+    let (film, counts, _) = render_rows(scene, bailout, (0.0, 0.0), false, &|_, _| {});
     (film, counts)
 }
 
@@ -34,15 +40,22 @@ pub fn render_with_bailout(scene: &Scene, bailout: &Bailout) -> (Film, RayCounts
 /// alpha channel (`stats::pixel_census`), so that the two can be compared pixel by
 /// pixel.
 pub fn render_with_census(scene: &Scene) -> (Film, RayCounts, Vec<u32>) {
-    render_rows(scene, &Bailout::of(scene), (0.0, 0.0), true)
+    render_rows(scene, &Bailout::of(scene), (0.0, 0.0), true, &|_, _| {})
 }
 
 type Row = (Vec<[f32; 3]>, RayCounts, Vec<u32>);
 
 /// The render with every sample position moved by `offset` pixels (the sensitivity probe of
 /// `sensitivity_masks`), and each pixel's census when `census` is set.
-fn render_rows(scene: &Scene, bailout: &Bailout, offset: (f64, f64), census: bool) -> (Film, RayCounts, Vec<u32>) {
+fn render_rows(
+    scene: &Scene,
+    bailout: &Bailout,
+    offset: (f64, f64),
+    census: bool,
+    progress: &(dyn Fn(u32, u32) + Sync),
+) -> (Film, RayCounts, Vec<u32>) {
     let (w, h) = (scene.render.width, scene.render.height);
+    let done = std::sync::atomic::AtomicU32::new(0);
     let spp = scene.render.samples;
     let sampler = sampler_code(scene.render.sampler);
     let tracer = shade::Tracer::with_bailout(scene, bailout.clone());
@@ -74,6 +87,7 @@ fn render_rows(scene: &Scene, bailout: &Bailout, offset: (f64, f64), census: boo
                     [mean.x as f32, mean.y as f32, mean.z as f32]
                 })
                 .collect();
+            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, h);
             (row, counts, row_census)
         })
         .collect();
@@ -108,12 +122,12 @@ pub struct SensitivityMasks {
 /// `count_margin_mask`.
 pub fn sensitivity_masks(scene: &Scene, delta: f64, tolerance: f32, margin: f64) -> SensitivityMasks {
     let bailout = Bailout::of(scene);
-    let (base, _, base_census) = render_rows(scene, &bailout, (0.0, 0.0), true);
+    let (base, _, base_census) = render_rows(scene, &bailout, (0.0, 0.0), true, &|_, _| {});
     let same = crate::compare::Tolerance { display: Some(tolerance), linear: Some(tolerance as f64), relative: None };
     let mut image = vec![false; base.pixels.len()];
     let mut counts = count_margin_mask(scene, margin);
     for (dx, dy) in [(delta, delta), (-delta, delta), (delta, -delta), (-delta, -delta)] {
-        let (moved, _, moved_census) = render_rows(scene, &bailout, (dx, dy), true);
+        let (moved, _, moved_census) = render_rows(scene, &bailout, (dx, dy), true, &|_, _| {});
         for (i, (a, b)) in base.pixels.iter().zip(&moved.pixels).enumerate() {
             image[i] |= same.check(a.map(f64::from), *b, scene.render.tonemap).is_err();
             counts[i] |= base_census[i] != moved_census[i];
