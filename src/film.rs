@@ -108,7 +108,8 @@ pub fn output_format(path: &Path) -> Result<image::ImageFormat, FilmError> {
     };
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     if !dir.is_dir() {
-        let source = std::io::Error::new(std::io::ErrorKind::NotFound, "the directory does not exist");
+        let what = if dir.exists() { "is not a directory" } else { "does not exist" };
+        let source = std::io::Error::new(std::io::ErrorKind::NotFound, format!("{} {what}", dir.display()));
         return Err(FilmError::Write { path: path.to_path_buf(), source });
     }
     Ok(format)

@@ -134,7 +134,21 @@ fn an_unknown_output_format_is_refused_before_anything_is_written() {
         .output()
         .unwrap();
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("the directory does not exist"));
+    let err = String::from_utf8_lossy(&out.stderr);
+    let expected =
+        format!("{}: cannot write image: {} does not exist\n", missing.display(), dir.join("no/such/dir").display());
+    assert_eq!(err, format!("error: {expected}"));
+    // Onto a directory: one line, the reason once.
+    let onto = dir.join("a.png");
+    std::fs::create_dir(&onto).unwrap();
+    let out = whitted()
+        .args(["render", scene("four_orbs.toml").to_str().unwrap(), "-o", onto.to_str().unwrap()])
+        .args(["--backend", "cpu", "--width", "8", "--height", "8"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.lines().count() == 1 && err.matches("Is a directory").count() == 1, "{err}");
 }
 
 #[test]

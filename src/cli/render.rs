@@ -3,7 +3,6 @@
 use std::path::Path;
 use std::time::Instant;
 
-use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use whitted::gpu::{GpuError, Kernel, KernelVariant, Renderer};
 use whitted::scene::Scene;
@@ -46,7 +45,8 @@ pub fn run(
             }
         }
     };
-    out.film.save(output, &s.render).with_context(|| format!("writing {}", output.display()))?;
+    // FilmError names the output file itself.
+    out.film.save(output, &s.render)?;
     if explain {
         eprint!("{}", explain_text(&s, out.variant.as_ref()));
     }
