@@ -614,3 +614,27 @@ fn the_segments_option_re_tessellates_curved_shapes() {
             .is_err()
     );
 }
+
+/// A value of the wrong TOML type is named by its key path in the format's words (not Rust's
+/// `f64`, `i64`), and an unknown key of a fixed table by its table, with the nearest valid key.
+#[test]
+fn type_errors_speak_toml_and_name_the_key() {
+    let cases = [
+        (
+            "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = \"wide\"\n",
+            "t.toml:4:7: camera.fov: expected a number, found the string \"wide\"",
+        ),
+        ("[render]\nwidth = 1.5\n", "t.toml:2:9: render.width: expected an integer, found the number 1.5"),
+        (
+            "[[lights]]\ntype = \"point\"\nposition = [1, 2, \"x\"]\n",
+            "t.toml:3:19: lights[0].position: expected a number, found the string \"x\"",
+        ),
+        ("[render]\nwidht = 3\n", "t.toml:2:1: render: unknown key widht; did you mean width?"),
+        ("camera = 3\n", "t.toml:1:10: camera: expected a table, found the integer 3"),
+    ];
+    for (text, expected) in cases {
+        let e = whitted::scene::load_str(text, std::path::Path::new("t.toml")).unwrap_err().to_string();
+        assert!(e.starts_with(expected), "{text:?}:\n  got      {e}\n  expected {expected}");
+        assert!(!e.contains("f64") && !e.contains("i64"), "{e}");
+    }
+}

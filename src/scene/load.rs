@@ -95,7 +95,8 @@ pub fn load_str_with(text: &str, path: &Path, options: &LoadOptions) -> Result<S
     let src = SourceMap { path, text };
     let toml_error = |e: toml::de::Error| {
         let span = e.span().unwrap_or(0..0);
-        src.error(span, "", e.message().trim_end().to_string())
+        let field = super::toml_words::key_path_at(text, span.start);
+        src.error(span, &field, super::toml_words::plain_message(e.message().trim_end()))
     };
     let doc = DeTable::parse(text).map_err(toml_error)?;
     let written = WrittenKeys::of(doc.get_ref());

@@ -14,6 +14,7 @@ mod load;
 mod raw;
 #[doc(hidden)]
 pub mod shapes;
+mod toml_words;
 mod types;
 
 pub use build::CameraError;
