@@ -35,14 +35,16 @@ pub fn run(
         whitted::scene::load_file(path)?;
     }
     let gpu = Renderer::new()?;
+    let adapter = gpu.context().adapter.name.clone();
+    let one = |p: &PathBuf| std::slice::from_ref(p).to_vec();
     if spheres {
-        let rows = whitted::bench::spheres::run(&gpu, &whitted::bench::spheres::DEFAULT_COUNTS, size, runs)?;
-        if json {
-            println!("{}", serde_json::to_string_pretty(&rows)?);
-        } else {
-            print!("{}", whitted::bench::spheres::markdown(&gpu.context().adapter.name, runs, &rows));
-        }
-        return Ok(());
+        use whitted::bench::spheres;
+        return table(
+            &spheres::DEFAULT_COUNTS,
+            json,
+            |&n| spheres::run(&gpu, &[n], size, runs),
+            |rows| spheres::markdown(&adapter, runs, rows),
+        );
     }
     if bailout {
         if !(eps.is_finite() && eps > 0.0) {
@@ -51,40 +53,72 @@ pub fn run(
         if !explicit {
             scenes.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/parallel_mirrors.toml"));
         }
-        let rows = whitted::bench::bailout::run(&gpu, &scenes, size, runs, eps)?;
-        if json {
-            println!("{}", serde_json::to_string_pretty(&rows)?);
-        } else {
-            print!("{}", whitted::bench::bailout::markdown(&gpu.context().adapter.name, runs, &rows));
-        }
-        return Ok(());
+        use whitted::bench::bailout;
+        return table(
+            &scenes,
+            json,
+            |p| bailout::run(&gpu, &one(p), size, runs, eps),
+            |rows| bailout::markdown(&adapter, runs, rows),
+        );
     }
     if precision {
         if !explicit {
             scenes.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/far_from_the_eye.toml"));
         }
-        let rows = whitted::bench::precision::run(&gpu, &scenes, size, runs)?;
-        if json {
-            println!("{}", serde_json::to_string_pretty(&rows)?);
-        } else {
-            print!("{}", whitted::bench::precision::markdown(&gpu.context().adapter.name, runs, &rows));
-        }
-        return Ok(());
+        use whitted::bench::precision;
+        return table(
+            &scenes,
+            json,
+            |p| precision::run(&gpu, &one(p), size, runs),
+            |rows| precision::markdown(&adapter, runs, rows),
+        );
     }
     if kernels {
-        let rows = whitted::bench::kernels::run(&gpu, &scenes, size, runs)?;
-        if json {
-            println!("{}", serde_json::to_string_pretty(&rows)?);
-        } else {
-            print!("{}", whitted::bench::kernels::markdown(&gpu.context().adapter.name, runs, &rows));
-        }
-        return Ok(());
+        use whitted::bench::kernels;
+        return table(
+            &scenes,
+            json,
+            |p| kernels::run(&gpu, &one(p), size, runs),
+            |rows| kernels::markdown(&adapter, runs, rows),
+        );
     }
-    let rows = whitted::bench::run(&gpu, kernel.kernel(), &scenes, size, runs, cpu_runs)?;
+    let kernel = kernel.kernel();
+    table(
+        &scenes,
+        json,
+        |p| whitted::bench::run(&gpu, kernel, &one(p), size, runs, cpu_runs),
+        |rows| whitted::bench::markdown(&adapter, rows),
+    )
+}
+
+/// Times each of `items` with `time` and prints the markdown table (`markdown`) as it grows:
+/// the header with the first row, then each row as it finishes, so a long run shows its results
+/// at once and an error keeps the rows before it on screen. With `json`, one JSON array of every
+/// row at the end.
+fn table<I, R: serde::Serialize>(
+    items: &[I],
+    json: bool,
+    mut time: impl FnMut(&I) -> Result<Vec<R>, whitted::bench::BenchError>,
+    markdown: impl Fn(&[R]) -> String,
+) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let mut all = Vec::new();
+    for item in items {
+        let rows = time(item)?;
+        if !json {
+            let text = markdown(&rows);
+            // After the first row, print only the rows: skip the header, every line up to and
+            // including the `|---` rule.
+            let skip = if all.is_empty() { 0 } else { text.lines().take_while(|l| !l.starts_with("|---")).count() + 1 };
+            for line in text.lines().skip(skip) {
+                println!("{line}");
+            }
+            std::io::stdout().flush()?;
+        }
+        all.extend(rows);
+    }
     if json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
-    } else {
-        print!("{}", whitted::bench::markdown(&gpu.context().adapter.name, &rows));
+        println!("{}", serde_json::to_string_pretty(&all)?);
     }
     Ok(())
 }
