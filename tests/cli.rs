@@ -504,3 +504,29 @@ fn quiet_renders_say_nothing() {
     assert_eq!(String::from_utf8_lossy(&q.stderr), "");
     assert!(String::from_utf8_lossy(&loud.stderr).contains("8x8, 1 spp"), "{}", String::from_utf8_lossy(&loud.stderr));
 }
+
+/// Every key `render --json` prints (with `--explain`, on both back ends), at the top level and
+/// in `rays`, is documented in docs/json.md. Negative control: a key it does not print is not
+/// found there by the same check.
+#[test]
+fn every_render_json_key_is_documented() {
+    let doc = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/json.md")).unwrap();
+    let documented = |key: &str| doc.lines().any(|l| l.starts_with('|') && l.contains(&format!("`{key}`")));
+    assert!(!documented("no_such_key"));
+    let dir = out_dir("json_doc");
+    let png = dir.join("o.png");
+    for backend in ["cpu", "gpu"] {
+        let out = whitted()
+            .args(["render", scene("sierpinski.toml").to_str().unwrap(), "-o", png.to_str().unwrap()])
+            .args(["--backend", backend, "--width", "8", "--json", "--explain"])
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let top = v.as_object().unwrap();
+        let rays = v["rays"].as_object().unwrap();
+        for key in top.keys().chain(rays.keys()) {
+            assert!(documented(key), "{backend}: `{key}` is not in docs/json.md");
+        }
+    }
+}
