@@ -1,10 +1,11 @@
 //! Host-side tessellation: the GPU sees only spheres, planes and triangles, so rectangles, disks,
-//! boxes, cylinders and Sierpinski gaskets become triangles here, once, for both back ends.
+//! boxes, cylinders, Sierpinski gaskets and NFF polygons and cones become triangles here, once,
+//! for both back ends.
 
 use std::collections::HashMap;
 use std::f64::consts::TAU;
 
-use glam::{DMat3, DVec3};
+use glam::{DMat3, DVec2, DVec3};
 
 use super::types::Scene;
 
@@ -95,6 +96,125 @@ pub fn cylinder(y0: f64, y1: f64, radius: f64, solid: bool, segments: u32, out: 
         disk(DVec3::Y * y0, DVec3::NEG_Y, radius, segments, out);
         disk(DVec3::Y * y1, DVec3::Y, radius, segments, out);
     }
+}
+
+/// An open cone or cylinder (no end caps) about the axis from `base` to `apex`, with radius
+/// `base_radius` at the base and `apex_radius` at the apex (NFF's `c`), as `segments` quads with
+/// smooth (analytic) vertex normals. The rims are inscribed in the true circles, as
+/// `cylinder`'s are. Where a radius is zero its end is a point, and each quad there is the one
+/// triangle that has area. `base` and `apex` must differ and the radii must not be negative.
+pub fn cone(base: DVec3, base_radius: f64, apex: DVec3, apex_radius: f64, segments: u32, out: &mut Vec<TriangleData>) {
+    let axis = apex - base;
+    let height = axis.length();
+    let e = axis / height;
+    let (t, b) = basis(e);
+    let radial = |i: u32| {
+        let phi = TAU * i as f64 / segments as f64;
+        phi.cos() * t + phi.sin() * b
+    };
+    // The surface b + s axis + (r0 + s (r1 - r0)) radial has tangents d/dphi (along the rim) and
+    // axis + (r1 - r0) radial (along the slant); height radial + (r0 - r1) e is perpendicular to
+    // both, and is the radial direction itself for a cylinder.
+    let normal = |d: DVec3| (height * d + (base_radius - apex_radius) * e).normalize();
+    for i in 0..segments {
+        let (d0, d1) = (radial(i), radial(i + 1));
+        let (n0, n1) = (normal(d0), normal(d1));
+        let (b0, b1) = (base + base_radius * d0, base + base_radius * d1);
+        let (a0, a1) = (apex + apex_radius * d0, apex + apex_radius * d1);
+        if base_radius > 0.0 {
+            out.push(([b0, b1, a1], Some([n0, n1, n1])));
+        }
+        if apex_radius > 0.0 {
+            out.push(([b0, a1, a0], Some([n0, n1, n0])));
+        }
+    }
+}
+
+/// Triangulates the planar polygon whose vertices are `p`, in order (either winding), into
+/// triangles of indices into `p`, appended to `out` in the polygon's own winding.
+///
+/// A convex polygon (every turn the same way, as every SPD polygon is) becomes the fan from its
+/// first vertex: `[0, 1, 2], [0, 2, 3], ...`. Any other is ear-clipped in its plane (projected
+/// along the largest axis of Newell's normal): a vertex is cut off where it turns the polygon's
+/// way and no other vertex lies inside or on the triangle it makes with its neighbours, and a
+/// vertex where the outline runs straight on (or doubles back along itself) is dropped, as it
+/// encloses no area. That triangulates every simple polygon, concave ones included (SPD's gears
+/// have 144-vertex concave outlines). Returns false where the outline is not simple
+/// (it crosses itself, so at some point no vertex is an ear): what is left is then fanned from
+/// its first vertex, which may cover the wrong area. A polygon of zero area (every vertex on one
+/// line) is fanned as given; its triangles all have zero area for the caller to drop. Ear
+/// clipping tests each candidate against every remaining vertex: quadratic to cubic in the
+/// vertex count, which the NFF reader caps (`nff::MAX_POLYGON_VERTICES`).
+pub fn triangulate_polygon(p: &[DVec3], out: &mut Vec<[usize; 3]>) -> bool {
+    let n = p.len();
+    let fan = |ring: &[usize], out: &mut Vec<[usize; 3]>| {
+        for k in 1..ring.len().saturating_sub(1) {
+            out.push([ring[0], ring[k], ring[k + 1]]);
+        }
+    };
+    let all: Vec<usize> = (0..n).collect();
+    if n <= 3 {
+        fan(&all, out);
+        return true;
+    }
+    let mut normal = DVec3::ZERO;
+    for i in 0..n {
+        let (a, b) = (p[i], p[(i + 1) % n]);
+        normal += DVec3::new((a.y - b.y) * (a.z + b.z), (a.z - b.z) * (a.x + b.x), (a.x - b.x) * (a.y + b.y));
+    }
+    if !(normal.length() > 0.0 && normal.is_finite()) {
+        fan(&all, out);
+        return true;
+    }
+    // Newell's component along axis k is twice the signed area of the polygon projected onto the
+    // other two axes taken in cyclic order, so flipping the second by its sign winds the
+    // projection counter-clockwise: convex vertices turn left.
+    let k = normal.abs().max_position();
+    let (ax, ay) = [(1, 2), (2, 0), (0, 1)][k];
+    let sign = normal[k].signum();
+    let q: Vec<DVec2> = p.iter().map(|v| DVec2::new(v[ax], sign * v[ay])).collect();
+    // Positive: a left turn at b; relative to the edges' lengths, so straight runs read as 0.
+    let turn = |a: usize, b: usize, c: usize| {
+        let (e0, e1) = (q[b] - q[a], q[c] - q[b]);
+        let t = e0.perp_dot(e1);
+        if t.abs() <= 1e-12 * e0.length() * e1.length() { 0.0 } else { t }
+    };
+    if (0..n).all(|i| turn((i + n - 1) % n, i, (i + 1) % n) >= 0.0) {
+        fan(&all, out);
+        return true;
+    }
+    let inside = |a: usize, b: usize, c: usize, v: usize| {
+        let side = |s: usize, e: usize| (q[e] - q[s]).perp_dot(q[v] - q[s]) >= 0.0;
+        side(a, b) && side(b, c) && side(c, a)
+    };
+    let mut ring = all;
+    let (mut i, mut misses) = (0, 0);
+    while ring.len() > 3 {
+        let m = ring.len();
+        i %= m;
+        let (a, b, c) = (ring[(i + m - 1) % m], ring[i], ring[(i + 1) % m]);
+        let t = turn(a, b, c);
+        let ear = t > 0.0
+            && ring.iter().all(|&v| {
+                v == a || v == b || v == c || q[v] == q[a] || q[v] == q[b] || q[v] == q[c] || !inside(a, b, c, v)
+            });
+        if t == 0.0 || ear {
+            if ear {
+                out.push([a, b, c]);
+            }
+            ring.remove(i);
+            misses = 0;
+        } else {
+            i += 1;
+            misses += 1;
+            if misses >= m {
+                fan(&ring, out);
+                return false;
+            }
+        }
+    }
+    out.push([ring[0], ring[1], ring[2]]);
+    true
 }
 
 /// A Sierpinski tetrahedron: a regular tetrahedron of edge `size`, base centroid at `center`,
