@@ -67,11 +67,13 @@ fn fills_grid(samples: u32) -> bool {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct LoadOptions {
     /// Tessellate every disk and cylinder with this many segments instead of its own `segments`
-    /// (which is still checked). `whitted accuracy` varies it.
+    /// (which is still checked), and every NFF cone and cylinder instead of the count derived
+    /// from the file's view (`nff::cone_segments`; at least 3). `whitted accuracy` varies it.
     pub segments: Option<u32>,
 }
 
-/// Reads, parses and validates the scene file at `path` with the default `LoadOptions`.
+/// Reads, parses and validates the scene file at `path` with the default `LoadOptions`: TOML, or
+/// Eric Haines' NFF where the name ends in `.nff` (any case; see `load_str_with`).
 /// `SceneError::Io` when it cannot be read; `SceneError::Invalid`, naming the line, column and
 /// field, when its content is wrong. Loader warnings (dropped degenerate triangles) land in
 /// `Scene::warnings`.
@@ -85,13 +87,20 @@ pub fn load_file_with(path: &Path, options: &LoadOptions) -> Result<Scene, Scene
     load_str_with(&text, path, options)
 }
 
-/// Parses scene text; `path` is used only to name the source in errors.
+/// Parses scene text; `path` names the source in errors and, by its extension, says which format
+/// the text is in (`.nff`: NFF, anything else: TOML).
 pub fn load_str(text: &str, path: &Path) -> Result<Scene, SceneError> {
     load_str_with(text, path, &LoadOptions::default())
 }
 
 /// `load_str` with `options` that change what the loader builds.
+///
+/// The format follows `path`'s extension here rather than in `load_file_with`, so that callers
+/// that read the text themselves (`whitted accuracy` keys its cache on it) read NFF too.
 pub fn load_str_with(text: &str, path: &Path, options: &LoadOptions) -> Result<Scene, SceneError> {
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("nff")) {
+        return super::nff::load(text, path, options);
+    }
     let src = SourceMap { path, text };
     let toml_error = |e: toml::de::Error| {
         let span = e.span().unwrap_or(0..0);

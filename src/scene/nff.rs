@@ -1,0 +1,732 @@
+//! Eric Haines' Neutral File Format (NFF), the format of his Standard Procedural Databases
+//! (SPD): a reader that resolves a `.nff` file into the same `Scene` the TOML loader makes.
+//!
+//! The file is read as whitespace-separated words, as the SPD's own reader (`readnff.c`, which
+//! uses `fscanf`) reads it, so an entity's numbers may run on over lines; `#` starts a comment
+//! that runs to the end of the line. Every entity must start a line, which is how an entity
+//! given too many numbers is caught. How each entity and field maps onto the book's model, and
+//! why, is in docs/scene-format.md ("NFF"); in short:
+//!
+//! - `v` gives the pinhole camera (`angle` is the vertical field of view over the whole image
+//!   height, as SPD's POV-Ray output reads it) and the image size (`resolution`);
+//! - `l` is a point light that casts shadows, of radiance `pi * I` so that the book's Lambertian
+//!   `kd cd / pi` reflects NFF's `Kd * colour * I`, with `I = 1/sqrt(lights)` where the light has
+//!   no colour (the SPD's convention);
+//! - `f` is a book material: `kd = Kd`, `cd` the colour, `ks = Ks / pi` (the same scaling), a
+//!   white highlight of exponent `Shine`, a white mirror `kr = Ks`, no ambient; transmission
+//!   (`T`) and the index of refraction are not rendered;
+//! - `s` spheres, `p` polygons (triangulated; concave ones ear-clipped), `pp` polygons with
+//!   vertex normals (smooth), `c` open cones and cylinders tessellated with a segment count that
+//!   keeps their outline within half a pixel (`cone_segments`).
+//!
+//! The scene renders to depth 4 (`MAX_DEPTH`) with one sample per pixel and no ambient light.
+
+use std::f64::consts::PI;
+use std::path::Path;
+
+use glam::DVec3;
+
+use super::build::CameraError;
+use super::error::{SceneError, SourceMap};
+use super::load::{LoadOptions, MAX_IMAGE_SIDE};
+use super::shapes;
+use super::types::*;
+
+/// The reflection depth an NFF scene renders to: the SPD counts the eye ray as depth 1 of its
+/// "maximum tree depth 5", and whitted's eye ray is depth 0, so rays of depth 0..=4 are traced.
+pub const MAX_DEPTH: u32 = 4;
+/// Most vertices one `p` or `pp` may declare; a larger count is an error before anything is
+/// allocated for it. Ear clipping a concave polygon is quadratic or worse in its vertex count,
+/// and the SPD's largest polygon has 144.
+pub const MAX_POLYGON_VERTICES: usize = 4096;
+/// Fewest segments a cone or cylinder gets, however far or thin it is.
+pub const MIN_CONE_SEGMENTS: u32 = 8;
+/// Most segments a cone or cylinder gets: one the eye is inside of or touches would otherwise
+/// ask for unbounded many.
+pub const MAX_CONE_SEGMENTS: u32 = 512;
+/// The image side where `v` gives no `resolution` (the SPD's own size).
+pub const DEFAULT_RESOLUTION: u32 = 512;
+
+type R<T> = Result<T, SceneError>;
+
+/// The number of segments that keeps an open cone's (or cylinder's) outline within half a pixel
+/// of the true circle, seen from `eye` through pixels that span `pixel_angle` on a view plane at
+/// distance 1 (`2 tan(fov/2) / height`, the file's view angle and resolution).
+///
+/// A rim of radius `r` cut into `n` chords strays from the circle by at most the sagitta
+/// `r (1 - cos(pi/n))`, at the chords' middles. At distance `D` from the eye one pixel spans
+/// `D * pixel_angle`, so the outline stays within half a pixel when
+/// `r (1 - cos(pi/n)) <= D * pixel_angle / 2`, that is for
+/// `n >= pi / acos(1 - D * pixel_angle / (2 r))`. `D` is taken as the distance from the eye to
+/// the nearest point of the cone's bounding capsule (its axis segment widened by the larger
+/// radius), which no point of its outline is nearer than, so the rule errs toward more
+/// segments. The count is clamped to `MIN_CONE_SEGMENTS..=MAX_CONE_SEGMENTS`: an eye inside the
+/// capsule gets the most. Smooth vertex normals already shade the facets as round; the rule is
+/// for the outline, which is all that shows the facets. Reflections seen in the SPD's flat and
+/// convex mirrors are farther or smaller, so they need no more.
+pub fn cone_segments(
+    eye: DVec3,
+    pixel_angle: f64,
+    base: DVec3,
+    base_radius: f64,
+    apex: DVec3,
+    apex_radius: f64,
+) -> u32 {
+    let axis = apex - base;
+    let s = ((eye - base).dot(axis) / axis.length_squared()).clamp(0.0, 1.0);
+    let radius = base_radius.max(apex_radius);
+    let distance = (eye - (base + s * axis)).length() - radius;
+    if !(distance > 0.0) {
+        return MAX_CONE_SEGMENTS;
+    }
+    let tolerance = 0.5 * distance * pixel_angle / radius;
+    if !(tolerance < 1.0) {
+        return MIN_CONE_SEGMENTS;
+    }
+    let n = (PI / (1.0 - tolerance).acos()).ceil();
+    if n.is_finite() { (n as u32).clamp(MIN_CONE_SEGMENTS, MAX_CONE_SEGMENTS) } else { MAX_CONE_SEGMENTS }
+}
+
+/// One word of the file: its text, byte offset, line (from 1), and whether it starts its line.
+#[derive(Clone, Copy)]
+struct Word<'a> {
+    text: &'a str,
+    at: usize,
+    line: usize,
+    first: bool,
+}
+
+/// The words of `text`, comments left out.
+fn words(text: &str) -> Vec<Word<'_>> {
+    let mut out = Vec::new();
+    let mut offset = 0;
+    for (n, line) in text.split('\n').enumerate() {
+        let bytes = line.as_bytes();
+        let mut i = 0;
+        let mut first = true;
+        while i < bytes.len() {
+            if bytes[i].is_ascii_whitespace() {
+                i += 1;
+                continue;
+            }
+            if bytes[i] == b'#' {
+                break;
+            }
+            let start = i;
+            while i < bytes.len() && !bytes[i].is_ascii_whitespace() {
+                i += 1;
+            }
+            // ASCII whitespace never falls inside a UTF-8 sequence, so these are char boundaries.
+            out.push(Word { text: &line[start..i], at: offset + start, line: n + 1, first });
+            first = false;
+        }
+        offset += line.len() + 1;
+    }
+    out
+}
+
+/// What the `v` entity gave.
+#[derive(Clone, Copy)]
+struct View {
+    from: DVec3,
+    at: DVec3,
+    up: DVec3,
+    angle: f64,
+    width: u32,
+    height: u32,
+}
+
+/// One `l`: position, and colour if the file gives one.
+struct NffLight {
+    position: DVec3,
+    color: Option<DVec3>,
+}
+
+/// The reader's state: the words, where it is, and what it has built so far.
+struct Reader<'a> {
+    src: SourceMap<'a>,
+    words: Vec<Word<'a>>,
+    pos: usize,
+    options: LoadOptions,
+    background: DVec3,
+    /// The view and its `v` word.
+    view: Option<(View, Word<'a>)>,
+    lights: Vec<NffLight>,
+    materials: Vec<Material>,
+    /// Per material: the line of its `f`, whether T > 0, and how many objects use it.
+    material_info: Vec<(usize, bool, usize)>,
+    /// The material of the last `f`, which the objects after it take.
+    fill: Option<u32>,
+    spheres: Vec<Sphere>,
+    triangles: Vec<Triangle>,
+    cones: usize,
+    /// Objects with no area at all (every triangle degenerate), and the first one's line.
+    empty: (usize, Option<usize>),
+    /// Polygons ear clipping could not finish (not simple), and the first one's line.
+    not_simple: (usize, Option<usize>),
+}
+
+/// Reads NFF `text`; `path` names it in errors.
+pub(crate) fn load(text: &str, path: &Path, options: &LoadOptions) -> R<Scene> {
+    let mut r = Reader {
+        src: SourceMap { path, text },
+        words: words(text),
+        pos: 0,
+        options: *options,
+        background: DVec3::ZERO,
+        view: None,
+        lights: Vec::new(),
+        materials: Vec::new(),
+        material_info: Vec::new(),
+        fill: None,
+        spheres: Vec::new(),
+        triangles: Vec::new(),
+        cones: 0,
+        empty: (0, None),
+        not_simple: (0, None),
+    };
+    r.entities()?;
+    r.scene()
+}
+
+/// What each entity takes, for messages about too many or too few numbers.
+fn takes(entity: &str) -> &'static str {
+    match entity {
+        "b" => "`b` takes 3 numbers: red green blue",
+        "l" => "`l` takes 3 numbers (x y z), or 6 with a colour (x y z r g b)",
+        "f" => "`f` takes 8 numbers: red green blue Kd Ks Shine T index_of_refraction",
+        "s" => "`s` takes 4 numbers: center x y z, radius",
+        "c" => "`c` takes 8 numbers: base x y z base_radius apex x y z apex_radius",
+        "p" => "`p n` takes n vertices of 3 numbers (x y z)",
+        "pp" => "`pp n` takes n vertices of 6 numbers (x y z, normal x y z)",
+        "v.from" => "`from` takes 3 numbers",
+        "v.at" => "`at` takes 3 numbers",
+        "v.up" => "`up` takes 3 numbers",
+        "v.angle" => "`angle` takes 1 number",
+        "v.hither" => "`hither` takes 1 number",
+        "v.yon" => "`yon` takes 1 number",
+        "v.resolution" => "`resolution` takes 2 integers",
+        _ => "",
+    }
+}
+
+const ENTITIES: &str = "v, b, l, f, s, p, pp, c, and # comments";
+const VIEW_KEYS: [&str; 7] = ["from", "at", "up", "angle", "hither", "yon", "resolution"];
+
+fn is_number(w: &Word) -> bool {
+    w.text.parse::<f64>().is_ok()
+}
+
+impl<'a> Reader<'a> {
+    fn error(&self, w: &Word, field: &str, message: impl Into<String>) -> SceneError {
+        self.src.error(w.at..w.at + w.text.len(), field, message)
+    }
+
+    fn error_at_end(&self, field: &str, message: impl Into<String>) -> SceneError {
+        self.src.error(self.src.text.len()..self.src.text.len(), field, message)
+    }
+
+    fn peek(&self) -> Option<Word<'a>> {
+        self.words.get(self.pos).copied()
+    }
+
+    /// The next word as a finite number; `what` names it in the error where it is not one.
+    fn number(&mut self, field: &str, what: &dyn Fn() -> String) -> R<f64> {
+        let Some(w) = self.peek() else {
+            return Err(self.error_at_end(field, format!("the file ends where {} should be", what())));
+        };
+        let Ok(x) = w.text.parse::<f64>() else {
+            return Err(self.error(&w, field, format!("expected {}, found `{}`", what(), w.text)));
+        };
+        if !x.is_finite() {
+            return Err(self.error(&w, field, format!("{} must be a finite number, got `{}`", what(), w.text)));
+        }
+        self.pos += 1;
+        Ok(x)
+    }
+
+    /// Three numbers, named `what`'s x, y, z (or `names`).
+    fn triple(&mut self, field: &str, what: &str, names: [&str; 3]) -> R<DVec3> {
+        let mut v = [0.0; 3];
+        for (x, name) in v.iter_mut().zip(names) {
+            *x = self.number(field, &|| format!("{what} {name}"))?;
+        }
+        Ok(DVec3::from_array(v))
+    }
+
+    fn point(&mut self, field: &str, what: &str) -> R<DVec3> {
+        self.triple(field, what, ["x", "y", "z"])
+    }
+
+    /// A colour: three numbers, none negative.
+    fn color(&mut self, field: &str, what: &str) -> R<DVec3> {
+        let start = self.pos;
+        let c = self.triple(field, what, ["red", "green", "blue"])?;
+        if c.min_element() < 0.0 {
+            let w = self.words[start + (0..3).find(|&i| c[i] < 0.0).unwrap()];
+            return Err(self.error(&w, field, format!("{what} components must not be negative, got {}", w.text)));
+        }
+        Ok(c)
+    }
+
+    /// A number that must not be negative.
+    fn nonneg(&mut self, field: &str, what: &str) -> R<f64> {
+        let x = self.number(field, &|| what.to_string())?;
+        if x < 0.0 {
+            let w = self.words[self.pos - 1];
+            return Err(self.error(&w, field, format!("{what} must not be negative, got {}", w.text)));
+        }
+        Ok(x)
+    }
+
+    /// The next word as an integer in `lo..=hi`.
+    fn integer(&mut self, field: &str, what: &str, lo: i64, hi: i64) -> R<i64> {
+        let Some(w) = self.peek() else {
+            return Err(self.error_at_end(field, format!("the file ends where {what} should be")));
+        };
+        let Ok(x) = w.text.parse::<i64>() else {
+            return Err(self.error(&w, field, format!("{what} must be an integer, found `{}`", w.text)));
+        };
+        if x < lo || x > hi {
+            return Err(self.error(&w, field, format!("{what} must lie in {lo}..={hi}, got {x}")));
+        }
+        self.pos += 1;
+        Ok(x)
+    }
+
+    fn entities(&mut self) -> R<()> {
+        // The entity (or view key) read last and where, for messages about what follows it.
+        let mut last: Option<(String, Word)> = None;
+        while let Some(w) = self.peek() {
+            if !w.first {
+                let (name, at) = last.as_ref().expect("the first word of a file starts its line");
+                let takes = takes(name);
+                return Err(self.error(
+                    &w,
+                    name,
+                    format!(
+                        "unexpected `{}` after the `{name}` that starts at line {}: {takes}, and each entity starts a new line",
+                        w.text, at.line
+                    ),
+                ));
+            }
+            self.pos += 1;
+            let name = match w.text {
+                "v" => self.view(&w)?,
+                "b" => {
+                    self.background = self.color("b", "the background's")?;
+                    "b".to_string()
+                }
+                "l" => {
+                    self.light()?;
+                    "l".to_string()
+                }
+                "f" => {
+                    self.fill(&w)?;
+                    "f".to_string()
+                }
+                "s" | "p" | "pp" | "c" => {
+                    self.object(&w)?;
+                    w.text.to_string()
+                }
+                other if is_number(&w) => {
+                    let after = match &last {
+                        Some((name, at)) => {
+                            format!("; the `{name}` at line {} takes no more ({})", at.line, takes(name))
+                        }
+                        None => String::new(),
+                    };
+                    return Err(self.error(
+                        &w,
+                        "",
+                        format!("found the number `{other}` where an entity ({ENTITIES}) should start{after}"),
+                    ));
+                }
+                other => {
+                    return Err(self.error(&w, "", format!("unknown entity `{other}` (NFF has {ENTITIES})")));
+                }
+            };
+            // A view key's messages name the key's own line: the view runs over several.
+            let at = if name.starts_with("v.") { self.words[self.pos - 1] } else { w };
+            last = Some((name, at));
+        }
+        Ok(())
+    }
+
+    /// `v` and its keys, in any order, each at most once; returns the last key's field name.
+    fn view(&mut self, v: &Word<'a>) -> R<String> {
+        if let Some((_, first)) = &self.view {
+            let line = first.line;
+            return Err(self.error(v, "v", format!("a second view: the first is at line {line}, and NFF has one")));
+        }
+        let mut seen: [Option<usize>; 7] = [None; 7];
+        let (mut from, mut at, mut up, mut angle) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO, 0.0);
+        let (mut width, mut height) = (DEFAULT_RESOLUTION, DEFAULT_RESOLUTION);
+        let mut last = "v".to_string();
+        while let Some(k) = self.peek() {
+            let Some(key) = VIEW_KEYS.iter().position(|&name| name == k.text) else { break };
+            let field = format!("v.{}", k.text);
+            if let Some(line) = seen[key] {
+                return Err(self.error(
+                    &k,
+                    &field,
+                    format!("`{}` given twice in one view (first at line {line})", k.text),
+                ));
+            }
+            seen[key] = Some(k.line);
+            self.pos += 1;
+            match k.text {
+                "from" => from = self.point(&field, "from")?,
+                "at" => at = self.point(&field, "at")?,
+                "up" => up = self.point(&field, "up")?,
+                "angle" => {
+                    angle = self.number(&field, &|| "the view angle (degrees)".to_string())?;
+                    if !(angle > 0.0 && angle < 180.0) {
+                        let w = self.words[self.pos - 1];
+                        return Err(self.error(
+                            &w,
+                            &field,
+                            format!("the view angle must lie strictly between 0 and 180 degrees, got {}", w.text),
+                        ));
+                    }
+                }
+                // Neither clips anything: whitted's rays start at the eye and have no end.
+                "hither" | "yon" => {
+                    let what = k.text.to_string();
+                    self.number(&field, &|| format!("the {what} distance"))?;
+                }
+                _ => {
+                    let side = MAX_IMAGE_SIDE;
+                    width = self.integer(&field, "the x resolution", 1, side)? as u32;
+                    height = self.integer(&field, "the y resolution", 1, side)? as u32;
+                }
+            }
+            // Every key starts a line, as the entities do.
+            if let Some(next) = self.peek()
+                && !next.first
+            {
+                return Err(self.error(
+                    &next,
+                    &field,
+                    format!("unexpected `{}` after `{}`: {}", next.text, k.text, takes(&field)),
+                ));
+            }
+            last = field;
+        }
+        for (key, name) in VIEW_KEYS.iter().enumerate().take(4) {
+            if seen[key].is_none() {
+                let found = self.peek().map_or("the end of the file".to_string(), |w| format!("`{}`", w.text));
+                return Err(self.error(
+                    v,
+                    &format!("v.{name}"),
+                    format!(
+                        "the view has no `{name}`: `v` takes from, at, up and angle, and optionally hither and \
+                         resolution, each on its own line (the view ends at {found})"
+                    ),
+                ));
+            }
+        }
+        self.view = Some((View { from, at, up, angle, width, height }, *v));
+        Ok(last)
+    }
+
+    fn light(&mut self) -> R<()> {
+        let position = self.point("l", "the light's")?;
+        // The colour is optional, so it must go on in the line that ends the position.
+        let color = match self.peek() {
+            Some(w) if !w.first => Some(self.color("l.color", "the light's colour")?),
+            _ => None,
+        };
+        self.lights.push(NffLight { position, color });
+        Ok(())
+    }
+
+    fn fill(&mut self, f: &Word) -> R<()> {
+        let color = self.color("f", "the colour's")?;
+        let kd = self.nonneg("f.Kd", "Kd")?;
+        let ks = self.nonneg("f.Ks", "Ks")?;
+        let shine = self.nonneg("f.Shine", "Shine")?;
+        if ks > 0.0 && shine == 0.0 {
+            let w = self.words[self.pos - 1];
+            return Err(self.error(
+                &w,
+                "f.Shine",
+                "Shine (the highlight's exponent) must be positive where Ks > 0, got 0",
+            ));
+        }
+        let t = self.nonneg("f.T", "T (transmittance)")?;
+        // The index of refraction matters only to transmission, which whitted does not render.
+        self.number("f.index_of_refraction", &|| "the index of refraction".to_string())?;
+        let index = self.materials.len() as u32;
+        self.materials.push(nff_material(color, kd, ks, shine));
+        self.material_info.push((f.line, t > 0.0, 0));
+        self.fill = Some(index);
+        Ok(())
+    }
+
+    fn object(&mut self, o: &Word) -> R<()> {
+        let entity = o.text;
+        let Some((view, _)) = &self.view else {
+            return Err(self.error(
+                o,
+                entity,
+                format!("`{entity}` comes before the view: NFF gives `v` before any object"),
+            ));
+        };
+        // The cones' segment counts need the eye and the size of a pixel.
+        let (eye, pixel_angle) = (view.from, 2.0 * (0.5 * view.angle.to_radians()).tan() / view.height as f64);
+        let Some(material) = self.fill else {
+            return Err(self.error(
+                o,
+                entity,
+                format!("`{entity}` has no material: NFF objects take the last `f` before them, and none comes before this one"),
+            ));
+        };
+        self.material_info[material as usize].2 += 1;
+        let mut tris: Vec<shapes::TriangleData> = Vec::new();
+        match entity {
+            "s" => {
+                let center = self.point("s", "the sphere's center")?;
+                let radius = self.sphere_radius()?;
+                self.spheres.push(Sphere { center, radius, material, casts_shadows: true });
+                return Ok(());
+            }
+            "p" | "pp" => self.polygon(o, &mut tris)?,
+            _ => {
+                let base = self.point("c", "the base's")?;
+                let base_radius = self.cone_radius("c.base_radius", "base_radius")?;
+                let apex = self.point("c", "the apex's")?;
+                let apex_radius = self.cone_radius("c.apex_radius", "apex_radius")?;
+                if base == apex {
+                    return Err(self.error(o, "c", "base and apex coincide: the cone has no axis"));
+                }
+                self.cones += 1;
+                let segments = match self.options.segments {
+                    Some(n) => n.max(3),
+                    None => cone_segments(eye, pixel_angle, base, base_radius, apex, apex_radius),
+                };
+                shapes::cone(base, base_radius, apex, apex_radius, segments, &mut tris);
+            }
+        }
+        // Zero-area triangles (a straight run in a polygon, a point-like cone) cover nothing and
+        // go quietly; an object that is nothing but is counted for a warning.
+        let before = self.triangles.len();
+        for (v, normals) in tris {
+            if !shapes::is_degenerate(&v) {
+                self.triangles.push(Triangle { v, normals, material, casts_shadows: true });
+            }
+        }
+        if self.triangles.len() == before {
+            self.empty.0 += 1;
+            self.empty.1.get_or_insert(o.line);
+        }
+        Ok(())
+    }
+
+    fn sphere_radius(&mut self) -> R<f64> {
+        let r = self.number("s.radius", &|| "the sphere's radius".to_string())?;
+        if r < 0.0 {
+            let w = self.words[self.pos - 1];
+            return Err(self.error(
+                &w,
+                "s.radius",
+                format!(
+                    "a negative radius ({}) is not supported: NFF's negative radius shows only the inside, and \
+                     whitted's surfaces are two-sided; write it positive",
+                    w.text
+                ),
+            ));
+        }
+        Ok(r)
+    }
+
+    fn cone_radius(&mut self, field: &str, name: &str) -> R<f64> {
+        let r = self.number(field, &|| format!("the cone's {name}"))?;
+        if r < 0.0 {
+            let w = self.words[self.pos - 1];
+            return Err(self.error(
+                &w,
+                field,
+                format!(
+                    "a negative {name} ({}) is not supported: NFF's negative radii show only the inside, and \
+                     whitted's surfaces are two-sided; write them positive",
+                    w.text
+                ),
+            ));
+        }
+        Ok(r)
+    }
+
+    /// `p n` or `pp n` and its vertices, triangulated into `out`.
+    fn polygon(&mut self, o: &Word, out: &mut Vec<shapes::TriangleData>) -> R<()> {
+        let entity = o.text;
+        let patch = entity == "pp";
+        let Some(cw) = self.peek() else {
+            return Err(self.error_at_end(entity, format!("the file ends where `{entity}`'s vertex count should be")));
+        };
+        let Ok(n) = cw.text.parse::<i64>() else {
+            return Err(self.error(
+                &cw,
+                entity,
+                format!("expected the vertex count after `{entity}`, found `{}`", cw.text),
+            ));
+        };
+        if n < 3 {
+            return Err(self.error(&cw, entity, format!("a polygon needs at least 3 vertices, got {n}")));
+        }
+        if n > MAX_POLYGON_VERTICES as i64 {
+            return Err(self.error(
+                &cw,
+                entity,
+                format!("a polygon of {n} vertices is more than this reader takes ({MAX_POLYGON_VERTICES})"),
+            ));
+        }
+        self.pos += 1;
+        let n = n as usize;
+        let mut points = Vec::with_capacity(n);
+        let mut normals = Vec::with_capacity(if patch { n } else { 0 });
+        for k in 1..=n {
+            match self.peek() {
+                None => {
+                    return Err(self.error_at_end(
+                        entity,
+                        format!(
+                            "the file ends after {} of the {n} vertices the `{entity}` at line {} declares",
+                            k - 1,
+                            o.line
+                        ),
+                    ));
+                }
+                Some(w) if !is_number(&w) => {
+                    return Err(self.error(
+                        &w,
+                        entity,
+                        format!(
+                            "the `{entity}` at line {} declares {n} vertices, but only {} follow (found `{}`)",
+                            o.line,
+                            k - 1,
+                            w.text
+                        ),
+                    ));
+                }
+                Some(_) => {}
+            }
+            points.push(self.point(entity, &format!("vertex {k}'s"))?);
+            if patch {
+                let start = self.words[self.pos];
+                let normal = self.point(entity, &format!("vertex {k}'s normal"))?;
+                if normal == DVec3::ZERO {
+                    return Err(self.error(&start, entity, format!("vertex {k}'s normal is the zero vector")));
+                }
+                normals.push(normal.normalize());
+            }
+        }
+        let mut tris = Vec::with_capacity(n - 2);
+        if !shapes::triangulate_polygon(&points, &mut tris) {
+            self.not_simple.0 += 1;
+            self.not_simple.1.get_or_insert(o.line);
+        }
+        for [a, b, c] in tris {
+            let ns = patch.then(|| [normals[a], normals[b], normals[c]]);
+            out.push(([points[a], points[b], points[c]], ns));
+        }
+        Ok(())
+    }
+
+    /// The scene from what was read.
+    fn scene(self) -> R<Scene> {
+        let Some((view, view_word)) = self.view else {
+            return Err(self.src.error(
+                0..0,
+                "v",
+                "the file has no view: NFF needs a `v` entity (from, at, up, angle, resolution)",
+            ));
+        };
+        let half = 0.5 * view.height as f64;
+        let projection = Projection::Pinhole { view_distance: half / (0.5 * view.angle.to_radians()).tan() };
+        let camera = Camera::new(projection, view.from, view.at, view.up, 1.0).map_err(|e| {
+            let field = match e {
+                CameraError::ZeroUp | CameraError::UpParallelToView => "v.up",
+                CameraError::NoViewDirection | CameraError::NotFinite => "v.at",
+            };
+            let message = match e {
+                CameraError::NoViewDirection => "at equals from: the view has no direction".to_string(),
+                CameraError::UpParallelToView => "up is parallel to the view direction (at - from)".to_string(),
+                other => other.to_string(),
+            };
+            self.error(&view_word, field, message)
+        })?;
+        let render = RenderSettings {
+            width: view.width,
+            height: view.height,
+            max_depth: MAX_DEPTH,
+            background: self.background,
+            ..RenderSettings::default()
+        };
+        let mut scene = Scene::new(render, camera);
+        // The SPD's lights have no colour and share one intensity, 1/sqrt(lights), so that the
+        // image's brightness barely depends on how many there are.
+        let share = DVec3::splat(1.0 / (self.lights.len() as f64).sqrt());
+        for l in &self.lights {
+            scene.lights.push(Light {
+                kind: LightKind::Point { position: l.position },
+                radiance: PI * l.color.unwrap_or(share),
+                shadows: true,
+            });
+        }
+        for m in self.materials {
+            scene.add_material(m);
+        }
+        scene.spheres = self.spheres;
+        scene.triangles = self.triangles;
+        scene.curved_shapes = self.cones;
+        let path = self.src.path.display();
+        let transmitting: Vec<_> = self.material_info.iter().filter(|m| m.1).collect();
+        if let Some(first) = transmitting.first() {
+            let objects: usize = transmitting.iter().map(|m| m.2).sum();
+            scene.warnings.push(format!(
+                "{path}:{}: f: {} of the {} materials have T > 0 (transmission), used by {objects} object(s): whitted \
+                 renders no refraction, so they are opaque (their diffuse, highlight and mirror terms only)",
+                first.0,
+                transmitting.len(),
+                scene.materials.len()
+            ));
+        }
+        if let (n, Some(line)) = self.empty {
+            scene.warnings.push(format!(
+                "{path}:{line}: dropped {n} object(s) with no area (every vertex on one line, or a cone of radius 0); \
+                 the first is at line {line}"
+            ));
+        }
+        if let (n, Some(line)) = self.not_simple {
+            scene.warnings.push(format!(
+                "{path}:{line}: {n} polygon(s) cross themselves, so ear clipping could not finish them and fanned \
+                 the rest, which may cover the wrong area; the first is at line {line}"
+            ));
+        }
+        shapes::drop_degenerate(&mut scene);
+        Ok(scene)
+    }
+}
+
+/// NFF's `f` on the book's model (docs/scene-format.md, "NFF"): lights have radiance `pi * I`, so
+/// `kd = Kd` makes the book's `kd cd / pi * ls` NFF's `Kd * colour * I`, and `ks = Ks / pi` makes
+/// its highlight `Ks * I * (R.V)^Shine`, times the book's `n . wi`. `Ks` is also the mirror's
+/// weight, uncoloured, as in Haines' model; without it the material is matte. No ambient.
+fn nff_material(color: DVec3, kd: f64, ks: f64, shine: f64) -> Material {
+    if ks == 0.0 {
+        let mut m = Material::unlit(MaterialKind::Matte);
+        m.kd = kd;
+        m.cd = color;
+        return m;
+    }
+    let mut m = Material::unlit(MaterialKind::Reflective);
+    m.kd = kd;
+    m.cd = color;
+    m.ks = ks / PI;
+    m.cs = DVec3::ONE;
+    m.exp = shine;
+    m.kr = ks;
+    m.cr = DVec3::ONE;
+    m
+}
