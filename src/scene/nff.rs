@@ -162,7 +162,7 @@ struct Reader<'a> {
     cones: usize,
     /// Objects with no area at all (every triangle degenerate), and the first one's line.
     empty: (usize, Option<usize>),
-    /// Polygons ear clipping could not finish (not simple), and the first one's line.
+    /// Polygons whose outlines cross themselves, and the first one's line.
     not_simple: (usize, Option<usize>),
 }
 
@@ -329,16 +329,18 @@ impl<'a> Reader<'a> {
                     self.object(&w)?;
                     w.text.to_string()
                 }
+                // Most likely one number or vertex more than the entity before it takes.
                 other if is_number(&w) => {
-                    let after = match &last {
-                        Some((name, at)) => {
-                            format!("; the `{name}` at line {} takes no more ({})", at.line, takes(name))
-                        }
-                        None => String::new(),
+                    let (field, after) = match &last {
+                        Some((name, at)) => (
+                            name.as_str(),
+                            format!("; the `{name}` at line {} takes no more ({})", at.line, takes(name)),
+                        ),
+                        None => ("", String::new()),
                     };
                     return Err(self.error(
                         &w,
-                        "",
+                        field,
                         format!("found the number `{other}` where an entity ({ENTITIES}) should start{after}"),
                     ));
                 }
@@ -694,14 +696,14 @@ impl<'a> Reader<'a> {
         }
         if let (n, Some(line)) = self.empty {
             scene.warnings.push(format!(
-                "{path}:{line}: dropped {n} object(s) with no area (every vertex on one line, or a cone of radius 0); \
-                 the first is at line {line}"
+                "{path}:{line}: dropped {n} object(s) with no area (a polygon with every vertex on one line, or a \
+                 cone whose radii are both 0), this one the first"
             ));
         }
         if let (n, Some(line)) = self.not_simple {
             scene.warnings.push(format!(
-                "{path}:{line}: {n} polygon(s) cross themselves, so ear clipping could not finish them and fanned \
-                 the rest, which may cover the wrong area; the first is at line {line}"
+                "{path}:{line}: {n} polygon(s) cross themselves (two of their edges cross), which no triangulation \
+                 gets right: their triangles may cover the wrong area; this one is the first"
             ));
         }
         shapes::drop_degenerate(&mut scene);

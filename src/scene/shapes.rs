@@ -131,20 +131,22 @@ pub fn cone(base: DVec3, base_radius: f64, apex: DVec3, apex_radius: f64, segmen
 }
 
 /// Triangulates the planar polygon whose vertices are `p`, in order (either winding), into
-/// triangles of indices into `p`, appended to `out` in the polygon's own winding.
+/// triangles of indices into `p`, appended to `out` in the polygon's own winding. Returns
+/// whether the outline is simple (no two of its edges cross).
 ///
-/// A convex polygon (every turn the same way, as every SPD polygon is) becomes the fan from its
-/// first vertex: `[0, 1, 2], [0, 2, 3], ...`. Any other is ear-clipped in its plane (projected
-/// along the largest axis of Newell's normal): a vertex is cut off where it turns the polygon's
-/// way and no other vertex lies inside or on the triangle it makes with its neighbours, and a
-/// vertex where the outline runs straight on (or doubles back along itself) is dropped, as it
-/// encloses no area. That triangulates every simple polygon, concave ones included (SPD's gears
-/// have 144-vertex concave outlines). Returns false where the outline is not simple
-/// (it crosses itself, so at some point no vertex is an ear): what is left is then fanned from
-/// its first vertex, which may cover the wrong area. A polygon of zero area (every vertex on one
-/// line) is fanned as given; its triangles all have zero area for the caller to drop. Ear
-/// clipping tests each candidate against every remaining vertex: quadratic to cubic in the
-/// vertex count, which the NFF reader caps (`nff::MAX_POLYGON_VERTICES`).
+/// A convex polygon (every turn the same way, going round once, as every SPD polygon is)
+/// becomes the fan from its first vertex: `[0, 1, 2], [0, 2, 3], ...`. Any other is ear-clipped
+/// in its plane (projected along the largest axis of Newell's normal): a vertex is cut off where
+/// it turns the polygon's way and no other vertex lies inside or on the triangle it makes with
+/// its neighbours, and a vertex where the outline runs straight on (or doubles back along
+/// itself) is dropped, as it encloses no area. That triangulates every simple polygon, concave
+/// ones included (SPD's gears have 144-vertex concave outlines), into n - 2 triangles or fewer.
+/// An outline that crosses itself has no right triangulation: it is ear-clipped as far as that
+/// goes and the rest fanned from its first remaining vertex, and the result is false. A polygon
+/// of zero area (every vertex on one line) is fanned as given; its triangles all have zero area,
+/// for the caller to drop. Ear clipping tests each candidate against every remaining vertex,
+/// and the crossing test every pair of edges: quadratic or worse in the vertex count, which the
+/// NFF reader caps (`nff::MAX_POLYGON_VERTICES`).
 pub fn triangulate_polygon(p: &[DVec3], out: &mut Vec<[usize; 3]>) -> bool {
     let n = p.len();
     let fan = |ring: &[usize], out: &mut Vec<[usize; 3]>| {
@@ -179,10 +181,22 @@ pub fn triangulate_polygon(p: &[DVec3], out: &mut Vec<[usize; 3]>) -> bool {
         let t = e0.perp_dot(e1);
         if t.abs() <= 1e-12 * e0.length() * e1.length() { 0.0 } else { t }
     };
-    if (0..n).all(|i| turn((i + n - 1) % n, i, (i + 1) % n) >= 0.0) {
+    // Every turn to the left and the turns summing to one full turn: convex. All to the left
+    // and more than one full turn is a star polygon, which crosses itself.
+    let convex = (0..n).all(|i| turn((i + n - 1) % n, i, (i + 1) % n) >= 0.0) && {
+        let turning: f64 = (0..n)
+            .map(|i| {
+                let (e0, e1) = (q[i] - q[(i + n - 1) % n], q[(i + 1) % n] - q[i]);
+                e0.perp_dot(e1).atan2(e0.dot(e1))
+            })
+            .sum();
+        (turning - TAU).abs() < 1e-6
+    };
+    if convex {
         fan(&all, out);
         return true;
     }
+    let simple = !crosses_itself(&q);
     let inside = |a: usize, b: usize, c: usize, v: usize| {
         let side = |s: usize, e: usize| (q[e] - q[s]).perp_dot(q[v] - q[s]) >= 0.0;
         side(a, b) && side(b, c) && side(c, a)
@@ -214,7 +228,19 @@ pub fn triangulate_polygon(p: &[DVec3], out: &mut Vec<[usize; 3]>) -> bool {
         }
     }
     out.push([ring[0], ring[1], ring[2]]);
-    true
+    simple
+}
+
+/// Whether two edges of the closed outline `q` cross at a point inside both (touching at a
+/// vertex, or running along each other, as the two sides of a cut into a hole do, is not
+/// crossing).
+fn crosses_itself(q: &[DVec2]) -> bool {
+    let n = q.len();
+    let side = |a: DVec2, b: DVec2, c: DVec2| (b - a).perp_dot(c - a);
+    let cross = |p: DVec2, r: DVec2, s: DVec2, t: DVec2| {
+        side(s, t, p) * side(s, t, r) < 0.0 && side(p, r, s) * side(p, r, t) < 0.0
+    };
+    (0..n).any(|i| (i + 2..n).any(|j| !(i == 0 && j == n - 1) && cross(q[i], q[(i + 1) % n], q[j], q[(j + 1) % n])))
 }
 
 /// A Sierpinski tetrahedron: a regular tetrahedron of edge `size`, base centroid at `center`,
