@@ -45,17 +45,35 @@ fn spd_settings(s: &Scene) {
 #[test]
 fn every_committed_spd_file_loads_with_the_counts_its_file_gives() {
     const T: &str = "1 of the 2 materials have T > 0";
-    // (name, spheres, triangles at 16 segments, lights, materials, cones, warnings)
-    let expected: [(&str, usize, usize, usize, usize, usize, &[&str]); 7] = [
-        ("balls-1", 10, 2, 3, 2, 0, &[]),
+    struct Counts {
+        name: &'static str,
+        spheres: usize,
+        /// At 16 segments per cone.
+        triangles: usize,
+        lights: usize,
+        materials: usize,
+        cones: usize,
+        warnings: &'static [&'static str],
+    }
+    let c = |name, spheres, triangles, lights, materials, cones, warnings| Counts {
+        name,
+        spheres,
+        triangles,
+        lights,
+        materials,
+        cones,
+        warnings,
+    };
+    let expected = [
+        c("balls-1", 10, 2, 3, 2, 0, &[]),
         // 145 quads and two 144-vertex gear outlines; the second f (T = 0.8) serves 2 outlines
         // and the 144 quads of their teeth's sides.
-        ("gears-1", 0, 145 * 2 + 2 * 142, 5, 2, 0, &[T, "used by 146 object(s)"]),
-        ("mount-1", 4, 8, 1, 2, 0, &[T, "used by 4 object(s)"]),
-        ("rings-1", 30, 2 + 30 * 32, 3, 7, 30, &[]),
-        ("teapot-1", 0, 56 - 4 + 2, 2, 3, 0, &[":163: dropped 4 object(s) with no area"]),
-        ("tetra-1", 0, 4, 1, 1, 0, &[]),
-        ("tree-1", 3, 2 + 3 * 32, 7, 2, 3, &[]),
+        c("gears-1", 0, 145 * 2 + 2 * 142, 5, 2, 0, &[T, "used by 146 object(s)"]),
+        c("mount-1", 4, 8, 1, 2, 0, &[T, "used by 4 object(s)"]),
+        c("rings-1", 30, 2 + 30 * 32, 3, 7, 30, &[]),
+        c("teapot-1", 0, 56 - 4 + 2, 2, 3, 0, &[":163: dropped 4 object(s) with no area"]),
+        c("tetra-1", 0, 4, 1, 1, 0, &[]),
+        c("tree-1", 3, 2 + 3 * 32, 7, 2, 3, &[]),
     ];
     let dir = data("spd");
     let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
@@ -66,8 +84,8 @@ fn every_committed_spd_file_loads_with_the_counts_its_file_gives() {
         })
         .collect();
     on_disk.sort();
-    assert_eq!(on_disk, expected.iter().map(|e| e.0).collect::<Vec<_>>());
-    for (name, spheres, triangles, lights, materials, cones, warnings) in expected {
+    assert_eq!(on_disk, expected.iter().map(|e| e.name).collect::<Vec<_>>());
+    for Counts { name, spheres, triangles, lights, materials, cones, warnings } in expected {
         let s = with_segments(&dir.join(format!("{name}.nff")), 16);
         let got = (s.spheres.len(), s.triangles.len(), s.lights.len(), s.materials.len(), s.curved_shapes);
         assert_eq!(got, (spheres, triangles, lights, materials, cones), "{name}");

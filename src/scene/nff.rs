@@ -76,11 +76,11 @@ pub fn cone_segments(
     let s = ((eye - base).dot(axis) / axis.length_squared()).clamp(0.0, 1.0);
     let radius = base_radius.max(apex_radius);
     let distance = (eye - (base + s * axis)).length() - radius;
-    if !(distance > 0.0) {
+    if distance.is_nan() || distance <= 0.0 {
         return MAX_CONE_SEGMENTS;
     }
     let tolerance = 0.5 * distance * pixel_angle / radius;
-    if !(tolerance < 1.0) {
+    if tolerance.is_nan() || tolerance >= 1.0 {
         return MIN_CONE_SEGMENTS;
     }
     let n = (PI / (1.0 - tolerance).acos()).ceil();
