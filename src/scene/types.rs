@@ -15,7 +15,7 @@ pub type Rgb = DVec3;
 
 /// A scene ready to render: settings, camera, lights, materials and the primitives both back ends
 /// trace, every default applied and every value checked. `load_file` and `load_str` make one from
-/// TOML; `Scene::new` starts one in code. Objects name their material by index into `materials`.
+/// TOML or NFF; `Scene::new` starts one in code. Objects name their material by index into `materials`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
     /// Image size, sampling, reflection depth and output encoding (the `[render]` table).
@@ -35,8 +35,9 @@ pub struct Scene {
     /// Triangles in world coordinates: those the file gives and those its rectangles, disks, boxes,
     /// cylinders and Sierpinski gaskets were tessellated into, zero-area ones dropped.
     pub triangles: Vec<Triangle>,
-    /// Disks and cylinders among the objects the scene file gave: curved shapes whose
-    /// triangles are an approximation with `segments` (`LoadOptions::segments` changes it).
+    /// Disks and cylinders among the objects the scene file gave (an NFF file's cones and
+    /// cylinders): curved shapes whose triangles are an approximation with `segments`
+    /// (`LoadOptions::segments` changes it).
     pub curved_shapes: usize,
     /// Things the loader dropped or changed, for the user to read (degenerate input).
     pub warnings: Vec<String>,
