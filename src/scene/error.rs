@@ -4,7 +4,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 /// Why a scene did not load. Its `Display` is one line that names the file and, for an invalid
-/// scene, the line, column and field.
+/// scene or mesh, where in it (line and column, or byte offset) and the field.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
     /// The scene file could not be read.
@@ -30,6 +30,19 @@ pub enum SceneError {
         /// What is wrong and, where it helps, what to write instead.
         message: String,
     },
+    /// `file: byte offset: field: message`, for a binary file (a binary PLY mesh), which has no
+    /// lines to point at.
+    #[error("{}: byte {offset}: {}{message}", path.display(), field_prefix(field))]
+    AtByte {
+        /// The binary file.
+        path: PathBuf,
+        /// Offset from the start of the file, from 0, of the value (or element) that is wrong.
+        offset: u64,
+        /// What the value is (`face[12].vertex_indices`), empty when none applies.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 fn field_prefix(field: &str) -> String {
@@ -37,11 +50,20 @@ fn field_prefix(field: &str) -> String {
 }
 
 impl SceneError {
-    /// The (line, column), both from 1, that an `Invalid` error points at; `None` for `Io`.
+    /// The (line, column), both from 1, that an `Invalid` error points at; `None` for `Io` and
+    /// for `AtByte`, which points at a byte (`byte_offset`).
     pub fn line_col(&self) -> Option<(usize, usize)> {
         match self {
             SceneError::Invalid { line, col, .. } => Some((*line, *col)),
-            SceneError::Io { .. } => None,
+            SceneError::Io { .. } | SceneError::AtByte { .. } => None,
+        }
+    }
+
+    /// The byte offset an `AtByte` error points at; `None` for the others.
+    pub fn byte_offset(&self) -> Option<u64> {
+        match self {
+            SceneError::AtByte { offset, .. } => Some(*offset),
+            _ => None,
         }
     }
 }

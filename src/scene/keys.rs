@@ -29,6 +29,7 @@ pub const OBJECT_KEYS: KeyTable = KeyTable {
         ("box", &["min", "max", "transform"]),
         ("cylinder", &["y0", "y1", "radius", "solid", "segments", "transform"]),
         ("sierpinski", &["center", "size", "level", "transform"]),
+        ("mesh", &["file", "smooth", "transform"]),
     ],
 };
 
@@ -98,7 +99,7 @@ impl KeyTable {
     }
 }
 
-/// "plane and disk", "rectangle, disk, box, cylinder and sierpinski".
+/// "plane and disk", "rectangle, disk, box, cylinder, sierpinski and mesh".
 fn and_list(items: &[&str]) -> String {
     match items {
         [] => String::new(),

@@ -13,6 +13,7 @@ use toml::de::{DeTable, DeValue};
 use super::build::{CameraError, camera_basis};
 use super::error::{SceneError, SourceMap};
 use super::keys::{KeyTable, MATERIAL_KEYS, OBJECT_KEYS};
+use super::mesh;
 use super::raw::*;
 use super::shapes::{self, Transform};
 use super::types::*;
@@ -73,8 +74,9 @@ pub struct LoadOptions {
 
 /// Reads, parses and validates the scene file at `path` with the default `LoadOptions`.
 /// `SceneError::Io` when it cannot be read; `SceneError::Invalid`, naming the line, column and
-/// field, when its content is wrong. Loader warnings (dropped degenerate triangles) land in
-/// `Scene::warnings`.
+/// field, when its content is wrong (a mesh file's content: `Invalid` naming its line, or
+/// `AtByte` naming its byte for binary PLY). Loader warnings (dropped degenerate triangles)
+/// land in `Scene::warnings`.
 pub fn load_file(path: &Path) -> Result<Scene, SceneError> {
     load_file_with(path, &LoadOptions::default())
 }
@@ -85,7 +87,8 @@ pub fn load_file_with(path: &Path, options: &LoadOptions) -> Result<Scene, Scene
     load_str_with(&text, path, options)
 }
 
-/// Parses scene text; `path` is used only to name the source in errors.
+/// Parses scene text; `path` names the source in errors, and its directory is where a mesh's
+/// `file` is found (`Path::new("x.toml")`: the current directory).
 pub fn load_str(text: &str, path: &Path) -> Result<Scene, SceneError> {
     load_str_with(text, path, &LoadOptions::default())
 }
@@ -577,6 +580,8 @@ impl Validator<'_> {
                 let level = self.int(&o.level, &f("level"), 0, MAX_SIERPINSKI_LEVEL)?.unwrap_or(3) as u32;
                 shapes::sierpinski(center, size, level, &mut tris);
             }
+            // A mesh's triangles share vertices: they are placed per vertex, not per triangle.
+            "mesh" => return self.mesh(raw, field, &transform, material, casts_shadows, scene),
             _ => unreachable!("OBJECT_KEYS lists a type the loader does not build"),
         }
         let made = tris.len();
@@ -590,11 +595,57 @@ impl Validator<'_> {
             }
         }
         if dropped > 0 {
-            let (line, col) = self.src.line_col(raw.span().start);
-            scene.warnings.push(format!(
-                "{}:{line}:{col}: {field}: dropped {dropped} of its {made} triangle(s): zero area (collinear or repeated vertices)",
-                self.src.path.display()
-            ));
+            scene.warnings.push(self.dropped_warning(raw.span(), field, dropped, made));
+        }
+        Ok(())
+    }
+
+    /// The warning for an object `field` at `span` whose tessellation or mesh had `dropped` of
+    /// its `made` triangles of zero area.
+    fn dropped_warning(&self, span: Range<usize>, field: &str, dropped: usize, made: usize) -> String {
+        let (line, col) = self.src.line_col(span.start);
+        format!(
+            "{}:{line}:{col}: {field}: dropped {dropped} of its {made} triangle(s): zero area (collinear or repeated vertices)",
+            self.src.path.display()
+        )
+    }
+
+    /// `type = "mesh"`: reads the file that `file` names, relative to the scene file's directory
+    /// (errors inside it name that file), and adds its triangles.
+    fn mesh(
+        &self,
+        raw: &Spanned<RawObject>,
+        field: &str,
+        transform: &Transform,
+        material: u32,
+        casts_shadows: bool,
+        scene: &mut Scene,
+    ) -> R<()> {
+        let o = raw.get_ref();
+        let f = |k: &str| format!("{field}.{k}");
+        let Some(file) = &o.file else { return Err(self.missing(raw.span(), &f("file"))) };
+        let toml::Value::String(name) = file.get_ref() else {
+            let msg = "must be a string: the mesh file's path, relative to the scene file";
+            return Err(self.err(file.span(), &f("file"), msg));
+        };
+        let smooth = match &o.smooth {
+            None => false,
+            Some(s) => match s.get_ref() {
+                toml::Value::Boolean(b) => *b,
+                _ => return Err(self.err(s.span(), &f("smooth"), "must be true or false")),
+            },
+        };
+        let path = self.src.path.parent().unwrap_or(Path::new("")).join(name);
+        let file_err = |msg: String| self.err(file.span(), &f("file"), msg);
+        let format = mesh::Format::of(&path).map_err(file_err)?;
+        let bytes =
+            std::fs::read(&path).map_err(|e| file_err(format!("cannot read mesh {}: {e}", path.display())))?;
+        let data = mesh::parse(&bytes, &path, format)?;
+        drop(bytes);
+        let built = data.build(transform, smooth, material, casts_shadows, &mut scene.triangles);
+        if let Some(first) = built.first_dropped_in(&path) {
+            let warning = self.dropped_warning(raw.span(), field, built.dropped, built.made);
+            scene.warnings.push(format!("{warning}; the first is the face at {first}"));
         }
         Ok(())
     }

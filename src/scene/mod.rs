@@ -1,6 +1,6 @@
 //! Scenes: the resolved model (`types`), the TOML format (`raw`, `load`, and `keys`, which keys
-//! each object and material type takes), tessellation (`shapes`) and what a scene needs from a
-//! tracer (`features`).
+//! each object and material type takes), tessellation (`shapes`), meshes from OBJ and PLY files
+//! (`mesh`) and what a scene needs from a tracer (`features`).
 
 mod build;
 mod error;
@@ -11,6 +11,7 @@ pub mod features;
 #[doc(hidden)]
 pub mod keys;
 mod load;
+mod mesh;
 mod raw;
 #[doc(hidden)]
 pub mod shapes;

@@ -147,4 +147,8 @@ pub struct RawObject {
     // sierpinski
     pub level: S<i64>,
     pub size: S<f64>,
+    // mesh: values of any type, so that a wrong one is the validator's error at the field
+    // rather than serde's, which names no field
+    pub file: S<toml::Value>,
+    pub smooth: S<toml::Value>,
 }

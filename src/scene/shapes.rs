@@ -26,9 +26,17 @@ impl Default for Transform {
 }
 
 impl Transform {
-    fn rotation(&self) -> DMat3 {
+    /// The rotation part, for callers that transform many points with one transform (meshes
+    /// transform each shared vertex once rather than each triangle's corners).
+    pub fn rotation(&self) -> DMat3 {
         let r = self.rotate_deg * (std::f64::consts::PI / 180.0);
         DMat3::from_rotation_z(r.z) * DMat3::from_rotation_y(r.y) * DMat3::from_rotation_x(r.x)
+    }
+
+    /// `p` transformed, with `rot` = `self.rotation()`; the same arithmetic as `apply`, so a mesh
+    /// and a tessellated shape with the same transform land on the same coordinates.
+    pub fn point(&self, rot: &DMat3, p: DVec3) -> DVec3 {
+        *rot * (p * self.scale) + self.translate
     }
 
     pub fn apply(&self, v: [DVec3; 3], n: Option<[DVec3; 3]>) -> TriangleData {
@@ -36,7 +44,7 @@ impl Transform {
             return (v, n);
         }
         let rot = self.rotation();
-        let p = v.map(|p| rot * (p * self.scale) + self.translate);
+        let p = v.map(|p| self.point(&rot, p));
         // A uniform scale leaves normals' directions alone; rotation turns them.
         (p, n.map(|n| n.map(|n| (rot * n).normalize())))
     }
