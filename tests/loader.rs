@@ -190,7 +190,7 @@ fn transform_on_a_sphere_plane_or_triangle_is_an_error() {
             &[
                 &format!("objects[0]: a {kind} takes no transform"),
                 hint,
-                "(only rectangle, disk, box, cylinder and sierpinski objects take a transform)",
+                "(only rectangle, disk, box, cylinder, sierpinski and mesh objects take a transform)",
             ],
         );
     }
@@ -218,6 +218,10 @@ fn key_values(key: &str) -> (&'static str, &'static str) {
         "segments" => ("8", "9"),
         "level" => ("1", "2"),
         "transform" => ("{ scale = 1.0 }", "{ scale = 2.0 }"),
+        // Relative to the scene's directory: `load` names it bad.toml, so the current one, which
+        // cargo sets to the package's.
+        "file" => ("\"tests/data/mesh/pyramid.obj\"", "\"tests/data/mesh/normals.obj\""),
+        "smooth" => ("false", "true"),
         "ka" | "ks" => ("0.1", "0.2"),
         "kd" | "kr" => ("0.5", "0.6"),
         "exp" => ("10.0", "20.0"),

@@ -223,11 +223,13 @@ impl Reader<'_> {
     fn finish(self) -> Result<MeshData, SceneError> {
         for f in &self.forward {
             let (what, records, lines) = match f.normal {
-                true => ("normal", self.normals.len(), "normals (`vn` lines)"),
-                false => ("vertex", self.positions.len(), "vertices (`v` lines)"),
+                true => ("normal", self.normals.len(), ["normal", "normals", "vn"]),
+                false => ("vertex", self.positions.len(), ["vertex", "vertices", "v"]),
             };
             if f.index > records as i64 {
-                let msg = format!("{what} index {} is out of range: the file has {records} {lines}", f.index);
+                let noun = if records == 1 { lines[0] } else { lines[1] };
+                let msg =
+                    format!("{what} index {} is out of range: the file has {records} {noun} (`{}` lines)", f.index, lines[2]);
                 return Err(self.err(f.line, f.at, "f", msg));
             }
         }
