@@ -38,7 +38,8 @@ fn triangles(file: &str, keys: &str) -> Vec<Triangle> {
 
 /// The pyramid's five vertices; its faces are the base quad 0 1 2 3 and the sides 0 4 1,
 /// 1 4 2, 2 4 3, 3 4 0, so the fanned quad makes six triangles.
-const PYRAMID: [[f64; 3]; 5] = [[-1.0, 0.0, -1.0], [1.0, 0.0, -1.0], [1.0, 0.0, 1.0], [-1.0, 0.0, 1.0], [0.0, 1.5, 0.0]];
+const PYRAMID: [[f64; 3]; 5] =
+    [[-1.0, 0.0, -1.0], [1.0, 0.0, -1.0], [1.0, 0.0, 1.0], [-1.0, 0.0, 1.0], [0.0, 1.5, 0.0]];
 const PYRAMID_TRIANGLES: [[usize; 3]; 6] = [[0, 1, 2], [0, 2, 3], [0, 4, 1], [1, 4, 2], [2, 4, 3], [3, 4, 0]];
 const PYRAMIDS: [&str; 4] = ["pyramid.obj", "pyramid_ascii.ply", "pyramid_le.ply", "pyramid_be.ply"];
 
@@ -138,7 +139,8 @@ fn smooth_shading_computes_area_weighted_normals() {
     assert!((apex - DVec3::Y).length() < 1e-12, "{apex}");
     // Negative control: unweighted, the mean of the unit normals of corner 0's four faces is
     // another direction.
-    let unit_mean = (2.0 * DVec3::NEG_Y + v([0.0, 2.0, -3.0]).normalize() + v([-3.0, 2.0, 0.0]).normalize()).normalize();
+    let unit_mean =
+        (2.0 * DVec3::NEG_Y + v([0.0, 2.0, -3.0]).normalize() + v([-3.0, 2.0, 0.0]).normalize()).normalize();
     assert!((unit_mean - corner0).length() > 0.05);
 }
 
@@ -179,7 +181,11 @@ const BAD: &[(&str, At, &str)] = &[
     ("obj_nan.obj", At::Line(2, 5), "v: `nan` is not a finite number"),
     ("obj_negative_index.obj", At::Line(4, 9), "f: vertex index -5 reaches before the first vertex: 3 defined above"),
     ("obj_no_faces.obj", At::Line(5, 1), "the file ends with no faces (`f` statements)"),
-    ("obj_normal_out_of_range.obj", At::Line(5, 16), "f: normal index 2 is out of range: the file has 1 normal (`vn` lines)"),
+    (
+        "obj_normal_out_of_range.obj",
+        At::Line(5, 16),
+        "f: normal index 2 is out of range: the file has 1 normal (`vn` lines)",
+    ),
     ("obj_not_a_number.obj", At::Line(2, 5), "v: `0,5` is not a number"),
     ("obj_short_vertex.obj", At::Line(2, 1), "v: needs 3 coordinates, got 2"),
     ("obj_two_vertex_face.obj", At::Line(5, 1), "f: a face needs at least 3 vertices, got 2"),
@@ -197,7 +203,11 @@ const BAD: &[(&str, At, &str)] = &[
         "vertex: the header declares 1000000000000 `vertex` elements of at least 12 bytes each \
          (12000000000000 bytes), but only 49 bytes follow",
     ),
-    ("ply_binary_index_out_of_range.ply", At::AfterHeader(58), "face[1].vertex_indices: vertex index 3 is out of range"),
+    (
+        "ply_binary_index_out_of_range.ply",
+        At::AfterHeader(58),
+        "face[1].vertex_indices: vertex index 3 is out of range",
+    ),
     ("ply_binary_nan.ply", At::AfterHeader(16), "vertex[1].y: NaN is not a finite number"),
     ("ply_binary_negative_index.ply", At::AfterHeader(41), "face[0].vertex_indices: vertex index -1 is negative"),
     ("ply_binary_truncated.ply", At::AfterHeader(37), "face[0].vertex_indices: the file ends inside this value"),
@@ -301,6 +311,8 @@ fn file_and_smooth_are_checked_in_the_scene() {
     let e = load("pyramid.obj", "segments = 3\n").unwrap_err().to_string();
     assert!(e.contains("objects[0]: a mesh takes no segments"), "{e}");
     // `smooth` belongs to meshes only.
-    let sphere = format!("{HEAD}[[objects]]\ntype = \"sphere\"\nmaterial = \"m\"\ncenter = [0, 0, 0]\nradius = 1\nsmooth = true\n");
+    let sphere = format!(
+        "{HEAD}[[objects]]\ntype = \"sphere\"\nmaterial = \"m\"\ncenter = [0, 0, 0]\nradius = 1\nsmooth = true\n"
+    );
     assert!(err(&sphere).contains("a sphere takes no smooth (mesh objects do)"), "{}", err(&sphere));
 }

@@ -638,8 +638,7 @@ impl Validator<'_> {
         let path = self.src.path.parent().unwrap_or(Path::new("")).join(name);
         let file_err = |msg: String| self.err(file.span(), &f("file"), msg);
         let format = mesh::Format::of(&path).map_err(file_err)?;
-        let bytes =
-            std::fs::read(&path).map_err(|e| file_err(format!("cannot read mesh {}: {e}", path.display())))?;
+        let bytes = std::fs::read(&path).map_err(|e| file_err(format!("cannot read mesh {}: {e}", path.display())))?;
         let data = mesh::parse(&bytes, &path, format)?;
         drop(bytes);
         let built = data.build(transform, smooth, material, casts_shadows, &mut scene.triangles);

@@ -78,10 +78,7 @@ impl Format {
         match ext.as_deref() {
             Some("obj") => Ok(Format::Obj),
             Some("ply") => Ok(Format::Ply),
-            _ => Err(format!(
-                "{}: unknown mesh file type; a mesh file's name ends in .obj or .ply",
-                path.display()
-            )),
+            _ => Err(format!("{}: unknown mesh file type; a mesh file's name ends in .obj or .ply", path.display())),
         }
     }
 }

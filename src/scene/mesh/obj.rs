@@ -228,8 +228,10 @@ impl Reader<'_> {
             };
             if f.index > records as i64 {
                 let noun = if records == 1 { lines[0] } else { lines[1] };
-                let msg =
-                    format!("{what} index {} is out of range: the file has {records} {noun} (`{}` lines)", f.index, lines[2]);
+                let msg = format!(
+                    "{what} index {} is out of range: the file has {records} {noun} (`{}` lines)",
+                    f.index, lines[2]
+                );
                 return Err(self.err(f.line, f.at, "f", msg));
             }
         }
@@ -284,7 +286,8 @@ mod tests {
 
     #[test]
     fn corner_forms_and_negative_indices() {
-        let text = format!("{SQUARE}vt 0 0\nvn 0 0 1\nvn 0 1 0\nf 1/1 2/1 3/1\nf 1//2 2//1 3//2\nf -4/1/-1 -3/1/-2 -2\n");
+        let text =
+            format!("{SQUARE}vt 0 0\nvn 0 0 1\nvn 0 1 0\nf 1/1 2/1 3/1\nf 1//2 2//1 3//2\nf -4/1/-1 -3/1/-2 -2\n");
         let m = obj(&text).unwrap();
         assert_eq!(m.triangles, [[0, 1, 2], [0, 1, 2], [0, 1, 2]]);
         let Normals::PerCorner { normals, index } = m.normals else { panic!("no normals") };

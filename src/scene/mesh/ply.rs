@@ -219,8 +219,10 @@ fn read_header(bytes: &[u8], path: &Path) -> Result<Header, SceneError> {
             return Err(err(line, start, "header", "the header line is not text".to_string()));
         };
         // Each word with its byte offset in the file, for columns.
-        let words: Vec<(&str, usize)> =
-            text.split_ascii_whitespace().map(|w| (w, start + (w.as_ptr() as usize - text.as_ptr() as usize))).collect();
+        let words: Vec<(&str, usize)> = text
+            .split_ascii_whitespace()
+            .map(|w| (w, start + (w.as_ptr() as usize - text.as_ptr() as usize)))
+            .collect();
         let Some(&(keyword, _)) = words.first() else { continue };
         let word = |k: usize| words.get(k).copied();
         match keyword {
@@ -286,8 +288,14 @@ fn read_header(bytes: &[u8], path: &Path) -> Result<Header, SceneError> {
                 let Some(encoding) = encoding else {
                     return Err(err(line, start, "format", "the header has no `format` line".into()));
                 };
-                let mut header =
-                    Header { encoding, elements, data: pos.min(bytes.len()), lines: line, vertices: 0, has_normals: false };
+                let mut header = Header {
+                    encoding,
+                    elements,
+                    data: pos.min(bytes.len()),
+                    lines: line,
+                    vertices: 0,
+                    has_normals: false,
+                };
                 plan(&mut header, &err, (line, start))?;
                 return Ok(header);
             }
@@ -455,14 +463,22 @@ mod tests {
         fails(&file("binary_middle_endian", "", b""), ":2:8", "unsupported format `binary_middle_endian`");
         fails(b"ply\nformat ascii 1.1\nend_header\n", ":2:14", "unsupported PLY version `1.1`");
         fails(b"ply\nend_header\n", ":2:1", "no `format` line");
-        fails(&file("ascii", "element vertex 3\nproperty int64 x\n", b""), ":4:10", "unsupported property type `int64`");
+        fails(
+            &file("ascii", "element vertex 3\nproperty int64 x\n", b""),
+            ":4:10",
+            "unsupported property type `int64`",
+        );
         fails(&file("ascii", "element vertex 3\nproperty list float int x\n", b""), ":4:15", "length type");
         fails(&file("ascii", "property float x\n", b""), ":3:1", "before any `element`");
         fails(&file("ascii", "element vertex many\n", b""), ":3:16", "`many` is not an element count");
         fails(&file("ascii", "elephant\n", b""), ":3:1", "unknown header keyword `elephant`");
         fails(&file("ascii", FACE, b""), ":5:1", "no `vertex` element");
         fails(&file("ascii", &format!("element vertex 3\n{XYZ}"), b""), ":7:1", "no `face` element");
-        fails(&file("ascii", &format!("element vertex 3\nproperty float x\nproperty float y\n{FACE}"), b""), ":3:1", "no `z`");
+        fails(
+            &file("ascii", &format!("element vertex 3\nproperty float x\nproperty float y\n{FACE}"), b""),
+            ":3:1",
+            "no `z`",
+        );
         let nx = format!("element vertex 3\n{XYZ}property float nx\n{FACE}");
         fails(&file("ascii", &nx, b""), ":3:1", "all three of nx, ny, nz");
         let list = format!("element vertex 3\n{XYZ}element face 1\nproperty list uchar float vertex_indices\n");
@@ -508,7 +524,11 @@ mod tests {
         let mut index = good.clone();
         let face0 = data + 48;
         index[face0 + 9..face0 + 13].copy_from_slice(&4i32.to_le_bytes());
-        fails(&index, &format!(": byte {}", face0 + 9), "face[0].vertex_indices: vertex index 4 is out of range: the file has 4");
+        fails(
+            &index,
+            &format!(": byte {}", face0 + 9),
+            "face[0].vertex_indices: vertex index 4 is out of range: the file has 4",
+        );
         index[face0 + 9..face0 + 13].copy_from_slice(&(-2i32).to_le_bytes());
         fails(&index, &format!(": byte {}", face0 + 9), "vertex index -2 is negative");
         let mut two = good.clone();
@@ -523,7 +543,11 @@ mod tests {
         let head = format!("element vertex 1000000000000\n{XYZ}{FACE}");
         let b = file("binary_little_endian", &head, &[0; 64]);
         let data = b.len() as u64 - 64;
-        fails(&b, &format!(": byte {data}"), "vertex: the header declares 1000000000000 `vertex` elements of at least 12 bytes each (12000000000000 bytes), but only 64 bytes follow");
+        fails(
+            &b,
+            &format!(": byte {data}"),
+            "vertex: the header declares 1000000000000 `vertex` elements of at least 12 bytes each (12000000000000 bytes), but only 64 bytes follow",
+        );
         let head = format!("element vertex 3\n{XYZ}element face 4000000000\nproperty list uint int vertex_indices\n");
         let b = file("binary_big_endian", &head, &[0; 36]);
         fails(&b, &format!(": byte {}", b.len()), "4000000000 `face` elements of at least 4 bytes each");
@@ -540,7 +564,11 @@ mod tests {
 
     #[test]
     fn an_empty_face_element_is_an_error() {
-        let b = file("ascii", &format!("element vertex 1\n{XYZ}element face 0\nproperty list uchar int vertex_indices\n"), b"0 0 0\n");
+        let b = file(
+            "ascii",
+            &format!("element vertex 1\n{XYZ}element face 0\nproperty list uchar int vertex_indices\n"),
+            b"0 0 0\n",
+        );
         fails(&b, ":7:1", "face: the mesh has no faces");
     }
 }

@@ -35,10 +35,8 @@ pub(super) fn read(bytes: &[u8], path: &Path, header: &Header, out: &mut Out) ->
         for i in 0..e.count {
             let (text, start) = loop {
                 if pos >= bytes.len() {
-                    let msg = format!(
-                        "the file ends after {i} of the {} `{}` elements the header declares",
-                        e.count, e.name
-                    );
+                    let msg =
+                        format!("the file ends after {i} of the {} `{}` elements the header declares", e.count, e.name);
                     return Err(end_error(path, bytes, &e.name, msg));
                 }
                 line += 1;

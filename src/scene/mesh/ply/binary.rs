@@ -50,7 +50,10 @@ pub(super) fn read(bytes: &[u8], path: &Path, header: &Header, big: bool, out: &
         message,
     };
     let truncated = |at: usize, e: &Element, i: u64, p: &Property| {
-        let msg = format!("the file ends inside this value: truncated (the header declares {} `{}` elements)", e.count, e.name);
+        let msg = format!(
+            "the file ends inside this value: truncated (the header declares {} `{}` elements)",
+            e.count, e.name
+        );
         err(at, field(e, i, p), msg)
     };
     let mut r = Cursor { bytes, pos: header.data, big };
