@@ -1,6 +1,6 @@
 //! Scenes: the resolved model (`types`), the TOML format (`raw`, `load`, and `keys`, which keys
-//! each object and material type takes), Eric Haines' NFF (`nff`), tessellation (`shapes`) and
-//! what a scene needs from a tracer (`features`).
+//! each object and material type takes), Eric Haines' NFF (`nff`), meshes from OBJ and PLY
+//! files (`mesh`), tessellation (`shapes`) and what a scene needs from a tracer (`features`).
 
 mod build;
 mod error;
@@ -11,6 +11,7 @@ pub mod features;
 #[doc(hidden)]
 pub mod keys;
 mod load;
+mod mesh;
 #[doc(hidden)]
 pub mod nff;
 mod raw;
