@@ -35,8 +35,9 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-WHITTED = ROOT / "target" / "release" / "whitted"
-MAKE_MESH = ROOT / "target" / "release" / "examples" / "make_mesh"
+TARGET = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+WHITTED = TARGET / "release" / "whitted"
+MAKE_MESH = TARGET / "release" / "examples" / "make_mesh"
 SCENES = ["balls", "gears", "mount", "rings", "teapot", "tetra", "tree"]
 # Haines' published statistics (SPD README; ../shared/DESIGN.md): eye rays that hit, reflected
 # rays, shadow rays. gears and mount have transmitters, which whitted does not render.
