@@ -24,7 +24,7 @@ const EXPECTED: [(&str, u64, u64, u64); 7] = [
     ("rings-1", 4096, 771, 12767),
     ("teapot-1", 2417, 3432, 6250),
     ("tetra-1", 1190, 0, 1190),
-    ("tree-1", 2432, 0, 16610),
+    ("tree-1", 2432, 0, 16616),
 ];
 
 /// How far the f32 kernel's counts may lie from the f64 reference's: a ray that grazes an edge

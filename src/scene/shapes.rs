@@ -106,9 +106,22 @@ pub fn cylinder(y0: f64, y1: f64, radius: f64, solid: bool, segments: u32, out: 
     }
 }
 
+/// The longest a cone's facet may be, in chords of its rim (`cone`).
+pub const CONE_FACET_ASPECT: f64 = 8.0;
+/// At most this many stacks along a cone's axis, however thin it is.
+pub const MAX_CONE_STACKS: u32 = 64;
+
+/// How many stacks `cone` cuts a cone of this axis length and larger radius into, at
+/// `segments` around: enough that no facet is longer than `CONE_FACET_ASPECT` chords of the rim.
+pub fn cone_stacks(length: f64, radius: f64, segments: u32) -> u32 {
+    let chord = 2.0 * radius * (std::f64::consts::PI / segments as f64).sin();
+    ((length / (CONE_FACET_ASPECT * chord)).ceil() as u32).clamp(1, MAX_CONE_STACKS)
+}
+
 /// An open cone or cylinder (no end caps) about the axis from `base` to `apex`, with radius
-/// `base_radius` at the base and `apex_radius` at the apex (NFF's `c`), as `segments` quads with
-/// smooth (analytic) vertex normals. The rims are inscribed in the true circles, as
+/// `base_radius` at the base and `apex_radius` at the apex (NFF's `c`), as `segments` quads
+/// around and as many stacks along the axis as keep each facet within `CONE_FACET_ASPECT`
+/// chords long, with smooth (analytic) vertex normals. The rims are inscribed in the true circles, as
 /// `cylinder`'s are. Where a radius is zero its end is a point, and each quad there is the one
 /// triangle that has area. `base` and `apex` must differ and the radii must not be negative.
 pub fn cone(base: DVec3, base_radius: f64, apex: DVec3, apex_radius: f64, segments: u32, out: &mut Vec<TriangleData>) {
@@ -124,16 +137,28 @@ pub fn cone(base: DVec3, base_radius: f64, apex: DVec3, apex_radius: f64, segmen
     // axis + (r1 - r0) radial (along the slant); height radial + (r0 - r1) e is perpendicular to
     // both, and is the radial direction itself for a cylinder.
     let normal = |d: DVec3| (height * d + (base_radius - apex_radius) * e).normalize();
-    for i in 0..segments {
-        let (d0, d1) = (radial(i), radial(i + 1));
-        let (n0, n1) = (normal(d0), normal(d1));
-        let (b0, b1) = (base + base_radius * d0, base + base_radius * d1);
-        let (a0, a1) = (apex + apex_radius * d0, apex + apex_radius * d1);
-        if base_radius > 0.0 {
-            out.push(([b0, b1, a1], Some([n0, n1, n1])));
-        }
-        if apex_radius > 0.0 {
-            out.push(([b0, a1, a0], Some([n0, n1, n0])));
+    // A long, thin cone's facets are slivers whose bounding boxes each hold most of the cone's
+    // box, so the BVH cannot tell them apart and a ray tests them all. Cut along the axis into
+    // stacks no longer than `CONE_FACET_ASPECT` chords: each facet is planar (a cone's facet
+    // between two generators is), and the normals are constant along a generator, so the
+    // surface and its shading stay as they were. SPD's rings (4200 cylinders 15 radii long):
+    // 2.2 -> 1.4 s at 512x512 on lavapipe; aspect 4 was no faster and 2 slower (the tree grows).
+    let stacks = cone_stacks(height, base_radius.max(apex_radius), segments);
+    for j in 0..stacks {
+        let (s0, s1) = (j as f64 / stacks as f64, (j + 1) as f64 / stacks as f64);
+        let (c0, c1) = (base + s0 * axis, base + s1 * axis);
+        let (r0, r1) = (base_radius + s0 * (apex_radius - base_radius), base_radius + s1 * (apex_radius - base_radius));
+        for i in 0..segments {
+            let (d0, d1) = (radial(i), radial(i + 1));
+            let (n0, n1) = (normal(d0), normal(d1));
+            let (b0, b1) = (c0 + r0 * d0, c0 + r0 * d1);
+            let (a0, a1) = (c1 + r1 * d0, c1 + r1 * d1);
+            if r0 > 0.0 {
+                out.push(([b0, b1, a1], Some([n0, n1, n1])));
+            }
+            if r1 > 0.0 {
+                out.push(([b0, a1, a0], Some([n0, n1, n0])));
+            }
         }
     }
 }
