@@ -51,6 +51,9 @@ PUBLISHED = {
     "tree": (169836, 0, 1097419),
 }
 MESH_SIZES = [1_000, 16_000, 262_000, 1_000_000]
+# A finer tessellation of the SPD's cones for the statistics (the published ones were made with
+# analytic cylinders); rings at 48 segments is 1.6M triangles, within lavapipe's 128 MiB binding.
+TESSELLATION = 48
 
 
 def whitted(scene, out, *args):
@@ -110,12 +113,12 @@ def timing(spd, size, rounds, tmp):
     return "\n".join(t) + "\n"
 
 
-def statistics_table(spd, tmp):
+def statistics_table(spd, tmp, scenes=SCENES, extra=()):
     t = ["| scene | eye hits | published | diff | reflected | published | diff | shadow | published | diff |",
          "|---|---|---|---|---|---|---|---|---|---|"]
-    for name in SCENES:
+    for name in scenes:
         r = whitted(spd / f"{name}.nff", f"{tmp}/s.png", "--width", "513", "--height", "513", "--samples", "1",
-                    "--max-depth", "4")["rays"]
+                    "--max-depth", "4", *extra)["rays"]
         ours = (r["eye_hits"], r["reflected"], r["shadow"])
         cells = []
         for o, p in zip(ours, PUBLISHED[name]):
@@ -184,6 +187,29 @@ def whitted_info_triangles(scene):
     return m.group(1) if m else "?"
 
 
+INTRO = """# The Standard Procedural Databases
+
+Eric Haines' SPD scenes (`../shared/spd/*.nff`, read by the NFF importer: docs/scene-format.md
+says how each NFF field maps onto the book's model) rendered by whitted's GPU kernel, timed next
+to POV-Ray 3.7 on the same scenes (`../shared/spd/pov/`), with their ray counts against the
+ones Haines published, and one mesh at four sizes. The pictures are in `docs/images/spd/`.
+
+What to read into the numbers:
+- gears and mount have transmitting materials (`T > 0`), which whitted renders opaque (it warns
+  once per file): their refracted rays, and the reflected and shadow rays those would spawn, are
+  missing from whitted's counts, so only their eye hits compare.
+- rings and tree are made of cones and cylinders, which whitted tessellates (the segment count
+  keeps the outline within half a pixel; each is cut into stacks of at most 4 radii, so that the
+  BVH can separate the long facets). The published counts were made with analytic cylinders; the
+  second statistics table, at a finer tessellation, shows how much of the difference is the
+  tessellation's.
+- POV-Ray's time is its own `Trace Time` (parsing left out), 2 threads; whitted's is the kernel's
+  (timestamp queries), after a warm-up render that fills Mesa's shader cache. Load and BVH build
+  times are whitted's host side, from `render --json`.
+
+"""
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--spd", type=Path, default=ROOT.parent / "shared" / "spd")
@@ -195,14 +221,16 @@ def main():
     if not WHITTED.exists() or not MAKE_MESH.exists():
         sys.exit("error: build first: cargo build --release --examples")
     uptime = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
-    parts = [f"Command: `python3 benches/spd.py{' --skip ' + ' --skip '.join(a.skip) if a.skip else ''}`; "
-             f"uptime at the start: {uptime}.\n"]
+    parts = [INTRO, f"Command: `python3 benches/spd.py{' --skip ' + ' --skip '.join(a.skip) if a.skip else ''}"
+             f"{' --out ' + str(a.out) if a.out else ''}`; uptime at the start: {uptime}.\n"]
     with tempfile.TemporaryDirectory() as tmp:
         if "timing" not in a.skip:
             parts += ["### Timing against POV-Ray\n", timing(a.spd, a.size, a.rounds, tmp)]
         if "statistics" not in a.skip:
             parts += ["### Ray statistics at 513x513, depth 4, against the published ones\n",
                       statistics_table(a.spd, tmp)]
+            parts += [f"### The cones and cylinders of rings and tree at {TESSELLATION} segments (`--segments`)\n",
+                      statistics_table(a.spd, tmp, ["rings", "tree"], ["--segments", str(TESSELLATION)])]
         if "scaling" not in a.skip:
             parts += [f"### Scaling with the triangle count ({a.size}x{a.size}, depth 2, shadows)\n",
                       scaling(a.size, a.rounds, tmp)]

@@ -90,6 +90,11 @@ Examples:
         /// No progress bar and no summary line (warnings and errors still go to stderr).
         #[arg(short, long)]
         quiet: bool,
+        /// Tessellate every disk, cylinder and cone with this many segments around, instead of
+        /// each object's own (`segments`, or for NFF cones the count that keeps silhouettes
+        /// within half a pixel): to see what tessellation moves.
+        #[arg(long, value_parser = clap::value_parser!(u32).range(3..=4096))]
+        segments: Option<u32>,
     },
     /// Object, light and material counts, bounds, the BVH, and the effects a scene uses and why.
     #[command(after_help = "Example: whitted info scenes/*.toml")]
@@ -325,9 +330,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             explain,
             kernel,
             quiet,
+            segments,
         } => {
             let overrides = Overrides { width, height, samples, max_depth, bailout, precision };
-            cli::render::run(&scene, &output, backend, overrides, json, explain, kernel, quiet)?;
+            cli::render::run(&scene, &output, backend, overrides, json, explain, kernel, quiet, segments)?;
         }
         Command::Bench { scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps, precision, spheres } => {
             let modes = cli::bench::Modes { kernels, bailout, eps, precision, spheres };

@@ -70,14 +70,13 @@ fn every_committed_spd_file_loads_with_the_counts_its_file_gives() {
         // and the 144 quads of their teeth's sides.
         c("gears-1", 0, 145 * 2 + 2 * 142, 5, 2, 0, &[T, "used by 146 object(s)"]),
         c("mount-1", 4, 8, 1, 2, 0, &[T, "used by 4 object(s)"]),
-        // Each cylinder 1.094 long with radius 0.0741: at 16 segments a chord is 0.0289, so 5
-        // stacks keep each facet within 8 chords (`shapes::CONE_FACET_ASPECT`).
-        c("rings-1", 30, 2 + 30 * 32 * 5, 3, 7, 30, &[]),
+        // Each cylinder is 1.094 long with radius 0.0741, 14.8 radii: 4 stacks of at most 4
+        // (`shapes::CONE_STACK_RADII`).
+        c("rings-1", 30, 2 + 30 * 32 * 4, 3, 7, 30, &[]),
         c("teapot-1", 0, 56 - 4 + 2, 2, 3, 0, &[":163: dropped 4 object(s) with no area"]),
         c("tetra-1", 0, 4, 1, 1, 0, &[]),
-        // The trunk and branches are 16.6 to 17.9 chords (of their wider rim, at 16 segments)
-        // long: 3 stacks each.
-        c("tree-1", 3, 2 + 3 * 32 * 3, 7, 2, 3, &[]),
+        // The trunk and branches are 6.5 to 7 radii (of their wider end) long: 2 stacks each.
+        c("tree-1", 3, 2 + 3 * 32 * 2, 7, 2, 3, &[]),
     ];
     let dir = data("spd");
     let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
@@ -269,7 +268,7 @@ fn cones_lie_on_their_surfaces_with_their_normals() {
             r1,
         );
         // A point at the apex leaves one triangle per segment in the last stack.
-        let stacks = whitted::scene::shapes::cone_stacks(2.0, r0.max(r1), segments) as usize;
+        let stacks = whitted::scene::shapes::cone_stacks(2.0, r0.max(r1)) as usize;
         let per = if r1 == 0.0 { 2 * stacks - 1 } else { 2 * stacks };
         assert_eq!(mine.len(), per * segments as usize);
         // The slant, from the base's rim to the apex's, in the plane of the axis.
@@ -401,19 +400,18 @@ fn the_loader_uses_the_rule_and_the_override() {
         let x: Vec<f64> = line.split_whitespace().skip(1).map(|w| w.parse().unwrap()).collect();
         let (base, apex) = (DVec3::new(x[0], x[1], x[2]), DVec3::new(x[4], x[5], x[6]));
         let n = cone_segments(eye, pixel_angle, base, x[3], apex, x[7]);
-        let stacks = whitted::scene::shapes::cone_stacks((apex - base).length(), x[3].max(x[7]), n);
+        let stacks = whitted::scene::shapes::cone_stacks((apex - base).length(), x[3].max(x[7]));
         expected += 2 * (n * stacks) as usize;
-        expected_40 +=
-            2 * 40 * whitted::scene::shapes::cone_stacks((apex - base).length(), x[3].max(x[7]), 40) as usize;
+        expected_40 += 2 * 40 * stacks as usize;
     }
     let s = load(&path);
     assert_eq!(s.triangles.len(), expected);
     assert_eq!(s.curved_shapes, 30);
     assert_eq!(with_segments(&path, 40).triangles.len(), expected_40);
-    // A cylinder 16 chords long is cut in two; one 8 chords long is not.
-    let chord = 2.0 * (PI / 40.0).sin();
-    assert_eq!(whitted::scene::shapes::cone_stacks(16.0 * chord, 1.0, 40), 2);
-    assert_eq!(whitted::scene::shapes::cone_stacks(7.99 * chord, 1.0, 40), 1);
+    // A cylinder 8 radii long is cut in two; one 4 radii long is not; a needle is capped.
+    assert_eq!(whitted::scene::shapes::cone_stacks(8.0, 1.0), 2);
+    assert_eq!(whitted::scene::shapes::cone_stacks(3.99, 1.0), 1);
+    assert_eq!(whitted::scene::shapes::cone_stacks(1e9, 1.0), whitted::scene::shapes::MAX_CONE_STACKS);
 }
 
 /// Each file in tests/data/nff/bad: the line and column, the field, and words the message must

@@ -69,7 +69,12 @@ pub fn default_scenes() -> anyhow::Result<Vec<PathBuf>> {
 }
 
 pub fn load(path: &std::path::Path) -> anyhow::Result<Scene> {
-    let s = scene::load_file(path)?;
+    load_with(path, &scene::LoadOptions::default())
+}
+
+/// `load` with options that change what the loader builds (`render --segments`).
+pub fn load_with(path: &std::path::Path, options: &scene::LoadOptions) -> anyhow::Result<Scene> {
+    let s = scene::load_file_with(path, options)?;
     for w in &s.warnings {
         eprintln!("warning: {w}");
     }

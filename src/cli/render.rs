@@ -8,7 +8,7 @@ use whitted::gpu::{GpuError, Kernel, KernelVariant, Renderer};
 use whitted::scene::Scene;
 
 use super::info::{depth_note, explain_text};
-use super::{Backend, KernelArg, Overrides, apply_overrides, load};
+use super::{Backend, KernelArg, Overrides, apply_overrides, load_with};
 
 #[allow(clippy::too_many_arguments)]
 pub fn run(
@@ -20,10 +20,11 @@ pub fn run(
     explain: bool,
     kernel: KernelArg,
     quiet: bool,
+    segments: Option<u32>,
 ) -> anyhow::Result<()> {
     let kernel = kernel.kernel();
     let started = Instant::now();
-    let mut s = load(scene)?;
+    let mut s = load_with(scene, &whitted::scene::LoadOptions { segments })?;
     let load_ms = started.elapsed().as_secs_f64() * 1e3;
     apply_overrides(&mut s, overrides)?;
     whitted::film::output_format(output)?;

@@ -106,24 +106,23 @@ pub fn cylinder(y0: f64, y1: f64, radius: f64, solid: bool, segments: u32, out: 
     }
 }
 
-/// The longest a cone's facet may be, in chords of its rim (`cone`).
-pub const CONE_FACET_ASPECT: f64 = 8.0;
+/// The longest a stack of `cone` may be along its axis, in radii of its wider end.
+pub const CONE_STACK_RADII: f64 = 4.0;
 /// At most this many stacks along a cone's axis, however thin it is.
 pub const MAX_CONE_STACKS: u32 = 64;
 
-/// How many stacks `cone` cuts a cone of this axis length and larger radius into, at
-/// `segments` around: enough that no facet is longer than `CONE_FACET_ASPECT` chords of the rim.
-pub fn cone_stacks(length: f64, radius: f64, segments: u32) -> u32 {
-    let chord = 2.0 * radius * (std::f64::consts::PI / segments as f64).sin();
-    ((length / (CONE_FACET_ASPECT * chord)).ceil() as u32).clamp(1, MAX_CONE_STACKS)
+/// How many stacks `cone` cuts a cone of this axis length and wider radius into: enough that
+/// none is longer than `CONE_STACK_RADII` radii. Independent of the segment count, so a finer
+/// tessellation around (`--segments`) does not also multiply the stacks.
+pub fn cone_stacks(length: f64, radius: f64) -> u32 {
+    ((length / (CONE_STACK_RADII * radius)).ceil() as u32).clamp(1, MAX_CONE_STACKS)
 }
 
 /// An open cone or cylinder (no end caps) about the axis from `base` to `apex`, with radius
 /// `base_radius` at the base and `apex_radius` at the apex (NFF's `c`), as `segments` quads
-/// around and as many stacks along the axis as keep each facet within `CONE_FACET_ASPECT`
-/// chords long, with smooth (analytic) vertex normals. The rims are inscribed in the true circles, as
-/// `cylinder`'s are. Where a radius is zero its end is a point, and each quad there is the one
-/// triangle that has area. `base` and `apex` must differ and the radii must not be negative.
+/// around and `cone_stacks` along the axis, with smooth (analytic) vertex normals. The rims are
+/// inscribed in the true circles, as `cylinder`'s are. Where a radius is zero its end is a point,
+/// and each quad there is the one triangle that has area. `base` and `apex` must differ and the radii must not be negative.
 pub fn cone(base: DVec3, base_radius: f64, apex: DVec3, apex_radius: f64, segments: u32, out: &mut Vec<TriangleData>) {
     let axis = apex - base;
     let height = axis.length();
@@ -139,11 +138,12 @@ pub fn cone(base: DVec3, base_radius: f64, apex: DVec3, apex_radius: f64, segmen
     let normal = |d: DVec3| (height * d + (base_radius - apex_radius) * e).normalize();
     // A long, thin cone's facets are slivers whose bounding boxes each hold most of the cone's
     // box, so the BVH cannot tell them apart and a ray tests them all. Cut along the axis into
-    // stacks no longer than `CONE_FACET_ASPECT` chords: each facet is planar (a cone's facet
-    // between two generators is), and the normals are constant along a generator, so the
-    // surface and its shading stay as they were. SPD's rings (4200 cylinders 15 radii long):
-    // 2.2 -> 1.4 s at 512x512 on lavapipe; aspect 4 was no faster and 2 slower (the tree grows).
-    let stacks = cone_stacks(height, base_radius.max(apex_radius), segments);
+    // stacks of at most `CONE_STACK_RADII` radii: each facet is planar (a cone's facet between
+    // two generators is), and the normals are constant along a generator, so the surface and
+    // its shading stay as they were. SPD's rings (4200 cylinders 15 radii long) at 512x512 on
+    // lavapipe: 2.2 s in one stack, 1.4 s in stacks of about 5 radii; stacks of 2.5 radii were
+    // no faster and of 1.2 slower (the tree grows). docs/spd.md has the measured table.
+    let stacks = cone_stacks(height, base_radius.max(apex_radius));
     for j in 0..stacks {
         let (s0, s1) = (j as f64 / stacks as f64, (j + 1) as f64 / stacks as f64);
         let (c0, c1) = (base + s0 * axis, base + s1 * axis);
