@@ -94,6 +94,7 @@ pub mod cpu;
 pub mod diff;
 pub mod film;
 pub mod gpu;
+pub mod interrupt;
 pub mod parity;
 pub mod scene;
 pub mod stats;

@@ -20,7 +20,8 @@ Examples:
 
 Exit status: 0 success; 1 an error in a scene, an input or a render (one line on stderr,
 `error: ...`), or a failed comparison (parity, diff); 2 a command line that does not parse
-(and, for diff, images that cannot be compared).";
+(and, for diff, images that cannot be compared); 130 a render stopped by Ctrl-C, which writes
+nothing.";
 
 #[derive(Parser)]
 #[command(
@@ -262,8 +263,16 @@ fn main() -> std::process::ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     quiet_runtime_dir();
+    stop_on_ctrl_c();
     match run(Cli::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e)
+            if e.downcast_ref::<whitted::GpuError>().is_some_and(|g| matches!(g, whitted::GpuError::Interrupted)) =>
+        {
+            eprintln!("error: interrupted; no output written");
+            // 128 + SIGINT, as shells report a process that Ctrl-C ended.
+            std::process::ExitCode::from(130)
+        }
         Err(e) => {
             eprintln!("error: {}", one_line(&e));
             std::process::ExitCode::FAILURE
@@ -287,6 +296,26 @@ fn one_line(e: &anyhow::Error) -> String {
         line.push_str(&text);
     }
     line
+}
+
+/// Ctrl-C (SIGINT) asks the render to stop at its next tile (GPU) or row (CPU); the command
+/// then exits with status 130 without writing its output, so an existing file stays untouched.
+/// A second Ctrl-C ends the process at once.
+fn stop_on_ctrl_c() {
+    #[cfg(unix)]
+    {
+        extern "C" fn on_sigint(_: libc::c_int) {
+            if whitted::interrupt::requested() {
+                // SAFETY: _exit is async-signal-safe.
+                unsafe { libc::_exit(130) };
+            }
+            whitted::interrupt::request();
+        }
+        // SAFETY: the handler only touches an atomic and calls _exit, both async-signal-safe.
+        unsafe {
+            libc::signal(libc::SIGINT, on_sigint as *const () as libc::sighandler_t);
+        }
+    }
 }
 
 /// Mesa's Vulkan drivers print `error: XDG_RUNTIME_DIR is invalid or not set` (twice) when the

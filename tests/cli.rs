@@ -530,3 +530,34 @@ fn every_render_json_key_is_documented() {
         }
     }
 }
+
+/// A real SIGINT during a render (CPU and GPU): the render stops early, exit status 130, one
+/// line saying so, and the output file that was already there is untouched, with no temporary
+/// file left beside it. The render asked for would take minutes on the CPU.
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_the_render_and_leaves_the_output_alone() {
+    let dir = out_dir("sigint");
+    let png = dir.join("keep.png");
+    for backend in ["cpu", "gpu"] {
+        std::fs::write(&png, b"the previous image").unwrap();
+        let child = whitted()
+            .args(["render", scene("hall_of_mirrors.toml").to_str().unwrap(), "-o", png.to_str().unwrap()])
+            .args(["--backend", backend, "--width", "1500", "--samples", "16"])
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(1500));
+        let started = std::time::Instant::now();
+        // SAFETY: kill with a valid pid and signal number has no memory effects.
+        assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) }, 0);
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(130), "{backend}: {err}");
+        assert!(err.ends_with("error: interrupted; no output written\n"), "{backend}: {err}");
+        assert!(started.elapsed().as_secs() < 20, "{backend}: took {:?} to stop", started.elapsed());
+        assert_eq!(std::fs::read(&png).unwrap(), b"the previous image", "{backend}: the old output changed");
+        let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names.len(), 1, "{backend}: {names:?}");
+    }
+}

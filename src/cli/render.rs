@@ -47,6 +47,10 @@ pub fn run(
         }
     };
     // FilmError names the output file itself.
+    // Interrupted (Ctrl-C): the image is incomplete, and any existing output stays as it was.
+    if whitted::interrupt::requested() {
+        return Err(GpuError::Interrupted.into());
+    }
     out.film.save(output, &s.render)?;
     if explain {
         eprint!("{}", explain_text(&s, out.variant.as_ref()));

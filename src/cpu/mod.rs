@@ -22,7 +22,9 @@ pub fn render(scene: &Scene) -> (Film, RayCounts) {
 }
 
 /// `render`, calling `progress(rows done, rows)` as each image row finishes (from the worker
-/// threads, in no particular order of rows).
+/// threads, in no particular order of rows). Once `crate::interrupt::request` is called the rows
+/// not yet started are left black: a caller that may be interrupted checks
+/// `interrupt::requested()` afterwards and discards the image.
 pub fn render_with_progress(scene: &Scene, progress: &(dyn Fn(u32, u32) + Sync)) -> (Film, RayCounts) {
     let (film, counts, _) = render_rows(scene, &Bailout::of(scene), (0.0, 0.0), false, progress);
     (film, counts)
@@ -64,6 +66,11 @@ fn render_rows(
         .map(|py| {
             let mut counts = RayCounts::default();
             let mut row_census = Vec::new();
+            // Asked to stop (`crate::interrupt`): the rows not yet started stay black, and the
+            // caller, which checks the flag, discards the image.
+            if crate::interrupt::requested() {
+                return (vec![[0.0; 3]; w as usize], counts, vec![0; if census { w as usize } else { 0 }]);
+            }
             let row = (0..w)
                 .map(|px| {
                     let mut sum = glam::DVec3::ZERO;

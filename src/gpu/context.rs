@@ -68,6 +68,9 @@ pub enum GpuError {
         /// The adapter's name.
         adapter: String,
     },
+    /// The render was asked to stop (`crate::interrupt::request`) and stopped before a tile.
+    #[error("interrupted")]
+    Interrupted,
     /// wgpu reported an error while building the kernel, allocating buffers, rendering or reading
     /// back, or the kernel traced fewer eye rays than the image has samples (an incomplete image).
     #[error("the GPU reported an error ({stage}): {message}")]

@@ -197,6 +197,9 @@ impl Renderer {
         for ty in 0..plan.tiles_y {
             let bind_group = buffers.band_bind_group(device, &pipeline, plan.band(ty));
             for tile in plan.row(ty) {
+                if crate::interrupt::requested() {
+                    return Err(GpuError::Interrupted);
+                }
                 self.dispatch(&pipeline, &buffers, &bind_group, &packed, tile)?;
                 progress(tile.index + 1, plan.count());
             }

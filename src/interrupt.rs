@@ -1,0 +1,23 @@
+//! A request to stop rendering, from another thread or a signal handler (the binary's Ctrl-C):
+//! the GPU back end stops before its next tile with `GpuError::Interrupted`, the CPU reference
+//! skips the rows it has not started, and the caller discards the image rather than save it.
+//! A flag rather than a callback, because a signal handler may only store to an atomic.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+static REQUESTED: AtomicBool = AtomicBool::new(false);
+
+/// Asks every render under way, and every later one until `clear`, to stop. Async-signal-safe.
+pub fn request() {
+    REQUESTED.store(true, Ordering::SeqCst);
+}
+
+/// Whether a stop has been requested.
+pub fn requested() -> bool {
+    REQUESTED.load(Ordering::SeqCst)
+}
+
+/// Withdraws the request, so that later renders run to the end.
+pub fn clear() {
+    REQUESTED.store(false, Ordering::SeqCst);
+}
