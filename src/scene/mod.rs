@@ -11,7 +11,8 @@ pub mod features;
 #[doc(hidden)]
 pub mod keys;
 mod load;
-mod mesh;
+#[doc(hidden)]
+pub mod mesh;
 #[doc(hidden)]
 pub mod nff;
 mod raw;

@@ -615,9 +615,13 @@ impl<'a> Reader<'a> {
             }
             points.push(self.point(entity, &format!("vertex {k}'s"))?);
             if patch {
-                let start = self.words[self.pos];
+                // `point` reports a file that ends before the normal; found by tests/fuzz.rs,
+                // which indexed past the last word here.
+                let start = self.peek();
                 let normal = self.point(entity, &format!("vertex {k}'s normal"))?;
-                if normal == DVec3::ZERO {
+                if let Some(start) = start
+                    && normal == DVec3::ZERO
+                {
                     return Err(self.error(&start, entity, format!("vertex {k}'s normal is the zero vector")));
                 }
                 normals.push(normal.normalize());
