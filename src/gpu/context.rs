@@ -68,6 +68,17 @@ pub enum GpuError {
         /// The adapter's name.
         adapter: String,
     },
+    /// The device was lost (a driver reset, a GPU removed, or `Device::destroy`); nothing more
+    /// can run on this context, and the image is discarded.
+    #[error(
+        "the GPU device on {adapter} was lost ({message}); the render was discarded, rerun it or use --backend cpu"
+    )]
+    DeviceLost {
+        /// The adapter's name.
+        adapter: String,
+        /// wgpu's reason and message.
+        message: String,
+    },
     /// The render was asked to stop (`crate::interrupt::request`) and stopped before a tile.
     #[error("interrupted")]
     Interrupted,
@@ -115,6 +126,9 @@ pub struct GpuContext {
     /// Whether the device runs f64 shaders (`SHADER_F64`), and so the f64 kernel
     /// (`scene::Precision::F64`).
     pub shader_f64: bool,
+    /// Why the device was lost, once wgpu's device-lost callback has said so: every render
+    /// after that fails with `GpuError::DeviceLost` instead of waiting on a device that is gone.
+    lost: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
 
 impl GpuContext {
@@ -194,6 +208,12 @@ impl GpuContext {
             })
             .await
             .map_err(|e| GpuError::RequestDevice { adapter: info.name.clone(), message: e.to_string() })?;
+        let lost = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let record = std::sync::Arc::clone(&lost);
+        device.set_device_lost_callback(move |reason, message| {
+            let text = if message.is_empty() { format!("{reason:?}") } else { format!("{reason:?}: {message}") };
+            *record.lock().unwrap_or_else(|e| e.into_inner()) = Some(text);
+        });
         Ok(GpuContext {
             device,
             queue,
@@ -202,6 +222,7 @@ impl GpuContext {
             limits,
             timestamps,
             shader_f64,
+            lost,
         })
     }
 }
@@ -209,10 +230,24 @@ impl GpuContext {
 impl GpuContext {
     /// Blocks until `submission` has finished on the device.
     pub(crate) fn wait(&self, submission: wgpu::SubmissionIndex) -> Result<(), GpuError> {
-        self.device
+        self.check_lost()?;
+        let waited = self
+            .device
             .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })
             .map(|_| ())
-            .map_err(|e| GpuError::Device { stage: "waiting for the GPU", message: e.to_string() })
+            .map_err(|e| GpuError::Device { stage: "waiting for the GPU", message: e.to_string() });
+        self.check_lost()?;
+        waited
+    }
+
+    /// `GpuError::DeviceLost` once wgpu has reported the device lost. A non-blocking poll first
+    /// lets wgpu run a pending device-lost callback.
+    pub(crate) fn check_lost(&self) -> Result<(), GpuError> {
+        let _ = self.device.poll(wgpu::PollType::Poll);
+        match self.lost.lock().unwrap_or_else(|e| e.into_inner()).as_ref() {
+            Some(why) => Err(GpuError::DeviceLost { adapter: self.adapter.name.clone(), message: why.clone() }),
+            None => Ok(()),
+        }
     }
 }
 

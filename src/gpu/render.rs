@@ -173,6 +173,7 @@ impl Renderer {
         progress: &mut dyn FnMut(u32, u32),
     ) -> Result<GpuRender, GpuError> {
         let start = Instant::now();
+        self.ctx.check_lost()?;
         let precision = scene.render.precision;
         if precision == Precision::F64 && !self.ctx.shader_f64 {
             return Err(GpuError::NoF64 { adapter: self.ctx.adapter.name.clone() });

@@ -1,0 +1,26 @@
+//! A device lost during a session (forced with `Device::destroy`, which wgpu reports through the
+//! device-lost callback as a real loss would be): the next render is an error that says so,
+//! promptly, never a hang and never an image of zeros. Its own test binary, because it destroys
+//! the device of the renderer it opens.
+
+mod common;
+
+#[test]
+fn a_lost_device_is_an_error_not_a_hang() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let renderer = whitted::Renderer::new().unwrap();
+    let mut s =
+        whitted::load_file(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/four_orbs.toml")).unwrap();
+    s.resize(16, 16);
+    // Negative control: the same render on the live device succeeds.
+    renderer.render(&s, &mut |_, _| {}).unwrap();
+    renderer.context().device.destroy();
+    let started = std::time::Instant::now();
+    let e = renderer.render(&s, &mut |_, _| {}).expect_err("a render on a destroyed device succeeded");
+    assert!(started.elapsed().as_secs() < 30, "took {:?}", started.elapsed());
+    let msg = e.to_string();
+    assert!(matches!(e, whitted::GpuError::DeviceLost { .. }), "{msg}");
+    assert!(msg.contains("was lost") && msg.contains("--backend cpu"), "{msg}");
+}
