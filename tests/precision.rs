@@ -13,7 +13,7 @@ use std::sync::Arc;
 use common::*;
 use whitted::accuracy::metrics::image_error;
 use whitted::compare::{Criteria, compare};
-use whitted::gpu::{GpuContext, GpuError, Renderer};
+use whitted::gpu::{GpuError, Renderer};
 use whitted::parity;
 use whitted::scene::{self, Precision, Scene};
 
@@ -110,15 +110,7 @@ fn f64_kernel_is_closer_to_the_reference_far_from_the_eye() {
 fn f64_without_shader_f64_is_a_clear_error() {
     let Some(gpu) = gpu() else { return };
     let c = gpu.context();
-    let without = GpuContext {
-        device: c.device.clone(),
-        queue: c.queue.clone(),
-        adapter: c.adapter.clone(),
-        device_type: c.device_type,
-        limits: c.limits.clone(),
-        timestamps: c.timestamps,
-        shader_f64: false,
-    };
+    let without = c.restricted(c.limits.clone(), c.timestamps, false);
     let renderer = Renderer::with_tuning(Arc::new(without), *gpu.tuning());
     let s = in_f64(small_sphere_far_away(8));
     match renderer.render(&s, &mut |_, _| {}) {

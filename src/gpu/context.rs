@@ -240,6 +240,23 @@ impl GpuContext {
         waited
     }
 
+    /// This context's device and queue, as if the adapter had only `limits` and, where the flags
+    /// say so, no timestamp queries or f64 shaders (a flag cannot add what the device lacks):
+    /// how tests meet a smaller adapter than the one they have.
+    #[doc(hidden)]
+    pub fn restricted(&self, limits: wgpu::Limits, timestamps: bool, shader_f64: bool) -> GpuContext {
+        GpuContext {
+            device: self.device.clone(),
+            queue: self.queue.clone(),
+            adapter: self.adapter.clone(),
+            device_type: self.device_type,
+            limits,
+            timestamps: timestamps && self.timestamps,
+            shader_f64: shader_f64 && self.shader_f64,
+            lost: std::sync::Arc::clone(&self.lost),
+        }
+    }
+
     /// `GpuError::DeviceLost` once wgpu has reported the device lost. A non-blocking poll first
     /// lets wgpu run a pending device-lost callback.
     pub(crate) fn check_lost(&self) -> Result<(), GpuError> {
