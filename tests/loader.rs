@@ -642,3 +642,26 @@ fn type_errors_speak_toml_and_name_the_key() {
         assert!(!e.contains("f64") && !e.contains("i64"), "{e}");
     }
 }
+
+/// Values that load but are probably not what was meant give a warning naming the file, line and
+/// field: a mirror with `kr` above 1, and a scene with no objects at all. Negative control:
+/// `kr = 1` and a scene with an object warn of nothing.
+#[test]
+fn doubtful_values_warn() {
+    let camera = "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n";
+    let with_kr = |kr: &str| {
+        format!(
+            "{camera}[materials.m]\ntype = \"reflective\"\nkr = {kr}\n[[objects]]\ntype = \"sphere\"\n\
+             center = [0, 0, 0]\nradius = 1\nmaterial = \"m\"\n"
+        )
+    };
+    let s = whitted::scene::load_str(&with_kr("1.5"), std::path::Path::new("w.toml")).unwrap();
+    assert_eq!(
+        s.warnings,
+        ["w.toml:7:6: materials.m.kr: kr = 1.5 is above 1, so the mirror reflects more light than reaches it"]
+    );
+    let s = whitted::scene::load_str(&with_kr("1.0"), std::path::Path::new("w.toml")).unwrap();
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    let s = whitted::scene::load_str(camera, std::path::Path::new("e.toml")).unwrap();
+    assert_eq!(s.warnings, ["e.toml: the scene has no objects: the image is the background alone"]);
+}

@@ -113,7 +113,7 @@ pub fn load_str_with(text: &str, path: &Path, options: &LoadOptions) -> Result<S
     let doc = DeTable::parse(text).map_err(toml_error)?;
     let written = WrittenKeys::of(doc.get_ref());
     let raw = RawScene::deserialize(toml::de::Deserializer::from(doc)).map_err(toml_error)?;
-    Validator { src, written, options: *options }.scene(raw)
+    Validator { src, written, options: *options, warnings: Default::default() }.scene(raw)
 }
 
 /// A key as written in the file, with its span.
@@ -151,6 +151,9 @@ struct Validator<'a> {
     src: SourceMap<'a>,
     written: WrittenKeys,
     options: LoadOptions,
+    /// Warnings about values that load but are probably not what was meant (`kr` above 1),
+    /// for `Scene::warnings`.
+    warnings: std::cell::RefCell<Vec<String>>,
 }
 
 type R<T> = Result<T, SceneError>;
@@ -230,6 +233,13 @@ impl Validator<'_> {
             self.object(o, i, &material_index, &mut scene)?;
         }
         shapes::drop_degenerate(&mut scene);
+        scene.warnings.splice(0..0, self.warnings.take());
+        if scene.object_count() == 0 {
+            scene.warnings.push(format!(
+                "{}: the scene has no objects: the image is the background alone",
+                self.src.path.display()
+            ));
+        }
         Ok(scene)
     }
 
@@ -464,6 +474,15 @@ impl Validator<'_> {
         }
         if kind == MaterialKind::Reflective {
             out.kr = self.nonneg(&m.kr, &f("kr"))?.unwrap_or(0.75);
+            if let Some(kr) = m.kr.as_ref().filter(|_| out.kr > 1.0) {
+                let (line, col) = self.src.line_col(kr.span().start);
+                self.warnings.borrow_mut().push(format!(
+                    "{}:{line}:{col}: {}: kr = {} is above 1, so the mirror reflects more light than reaches it",
+                    self.src.path.display(),
+                    f("kr"),
+                    out.kr
+                ));
+            }
             out.cr = self.color(&m.cr, &f("cr"))?.unwrap_or(DVec3::ONE);
         }
         Ok(out)
