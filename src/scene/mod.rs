@@ -20,6 +20,7 @@ mod raw;
 pub mod shapes;
 mod toml_words;
 mod types;
+mod words;
 
 pub use build::CameraError;
 pub use error::SceneError;

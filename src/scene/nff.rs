@@ -101,24 +101,11 @@ fn words(text: &str) -> Vec<Word<'_>> {
     let mut out = Vec::new();
     let mut offset = 0;
     for (n, line) in text.split('\n').enumerate() {
-        let bytes = line.as_bytes();
-        let mut i = 0;
-        let mut first = true;
-        while i < bytes.len() {
-            if bytes[i].is_ascii_whitespace() {
-                i += 1;
-                continue;
-            }
-            if bytes[i] == b'#' {
-                break;
-            }
-            let start = i;
-            while i < bytes.len() && !bytes[i].is_ascii_whitespace() {
-                i += 1;
-            }
-            // ASCII whitespace never falls inside a UTF-8 sequence, so these are char boundaries.
-            out.push(Word { text: &line[start..i], at: offset + start, line: n + 1, first });
-            first = false;
+        // A word that starts with `#` comments out the rest of its line.
+        let words = crate::scene::words::words(line.as_bytes()).take_while(|(_, w)| w[0] != b'#');
+        for (k, (start, w)) in words.enumerate() {
+            let text = &line[start..start + w.len()];
+            out.push(Word { text, at: offset + start, line: n + 1, first: k == 0 });
         }
         offset += line.len() + 1;
     }

@@ -98,18 +98,7 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<MeshData, SceneError> {
 
 /// Appends the words of `text` (which starts at byte `start` of the file) to `out`.
 fn split<'a>(text: &'a [u8], start: usize, line: usize, out: &mut Vec<Token<'a>>) {
-    let mut i = 0;
-    while i < text.len() {
-        if text[i].is_ascii_whitespace() {
-            i += 1;
-            continue;
-        }
-        let begin = i;
-        while i < text.len() && !text[i].is_ascii_whitespace() {
-            i += 1;
-        }
-        out.push(Token { text: &text[begin..i], line, at: start + begin });
-    }
+    out.extend(crate::scene::words::words(text).map(|(at, text)| Token { text, line, at: start + at }));
 }
 
 fn show(text: &[u8]) -> String {

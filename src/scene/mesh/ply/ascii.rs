@@ -121,18 +121,7 @@ fn element_field(e: &Element, i: u64) -> String {
 }
 
 fn split<'a>(text: &'a [u8], start: usize, out: &mut Vec<Word<'a>>) {
-    let mut i = 0;
-    while i < text.len() {
-        if text[i].is_ascii_whitespace() {
-            i += 1;
-            continue;
-        }
-        let begin = i;
-        while i < text.len() && !text[i].is_ascii_whitespace() {
-            i += 1;
-        }
-        out.push((&text[begin..i], start + begin));
-    }
+    out.extend(crate::scene::words::words(text).map(|(at, w)| (w, start + at)));
 }
 
 fn show(t: &[u8]) -> String {
