@@ -228,9 +228,9 @@ impl GpuContext {
 }
 
 impl GpuContext {
-    /// Blocks until `submission` has finished on the device.
+    /// Blocks until `submission` has finished on the device; a device lost meanwhile is
+    /// `GpuError::DeviceLost` (renders also check it before they start).
     pub(crate) fn wait(&self, submission: wgpu::SubmissionIndex) -> Result<(), GpuError> {
-        self.check_lost()?;
         let waited = self
             .device
             .poll(wgpu::PollType::Wait { submission_index: Some(submission), timeout: None })

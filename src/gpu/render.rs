@@ -345,11 +345,10 @@ impl Renderer {
 fn triangle_path(packed: &Packed, constants: &[(&str, f64)]) -> TrianglePath {
     let triangles = packed.settings.num_triangles;
     let spheres = packed.settings.num_bvh_spheres;
-    if spheres > 0 {
-        TrianglePath::Bvh { triangles, spheres, nodes: packed.bvh.len() as u32 }
-    } else if triangles == 0 {
+    // Spheres in the tree rule out the register path (pack.rs leaves out the small-scene block).
+    if triangles + spheres == 0 {
         TrianglePath::None
-    } else if shader::triangles_in_registers(constants) {
+    } else if spheres == 0 && shader::triangles_in_registers(constants) {
         TrianglePath::Registers { triangles }
     } else {
         TrianglePath::Bvh { triangles, spheres, nodes: packed.bvh.len() as u32 }

@@ -141,8 +141,8 @@ pub fn cone(base: DVec3, base_radius: f64, apex: DVec3, apex_radius: f64, segmen
     // stacks of at most `CONE_STACK_RADII` radii: each facet is planar (a cone's facet between
     // two generators is), and the normals are constant along a generator, so the surface and
     // its shading stay as they were. SPD's rings (4200 cylinders 15 radii long) at 512x512 on
-    // lavapipe: 2.2 s in one stack, 1.4 s in stacks of about 5 radii; stacks of 2.5 radii were
-    // no faster and of 1.2 slower (the tree grows). docs/spd.md has the measured table.
+    // lavapipe: about 2.5 s in one stack, 1.3 s in stacks of 4 radii (`benches/spd.py`, whose
+    // run is docs/spd.md); much shorter stacks grow the tree more than they save.
     let stacks = cone_stacks(height, base_radius.max(apex_radius));
     for j in 0..stacks {
         let (s0, s1) = (j as f64 / stacks as f64, (j + 1) as f64 / stacks as f64);
