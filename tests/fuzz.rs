@@ -5,8 +5,8 @@
 //!
 //! `cargo test --release --test fuzz` runs a short pass (`SHORT` executions per format). The
 //! long run is the same test with more: `WHITTED_FUZZ_EXECS=1000000 cargo test --release
-//! --test fuzz -- --nocapture` (about N per format). `WHITTED_FUZZ_SEED` changes the seed. An input
-//! that panics is written to target/fuzz-failures/ and named in the failure; once fixed, it
+//! --test fuzz -- --nocapture` (that many per format). `WHITTED_FUZZ_SEED` changes the seed.
+//! An input that panics is written to target/fuzz-failures/ and named in the failure; once fixed, it
 //! belongs in the bad-input corpus of its format as a regression test.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -108,15 +108,13 @@ fn files(dir: &str, ext: &[&str]) -> Vec<PathBuf> {
     v
 }
 
-/// Runs `execs` mutated inputs from `seeds` through `parse`. Returns the slowest execution.
-fn fuzz(name: &str, seeds: &[PathBuf], execs: u64, seed: u64, parse: impl Fn(&[u8], &Path)) -> Duration {
+/// Runs `execs` mutated inputs from `seeds` through `parse`, and prints the slowest execution.
+fn fuzz(name: &str, seeds: &[PathBuf], execs: u64, seed: u64, parse: impl Fn(&[u8], &Path)) {
     assert!(!seeds.is_empty(), "{name}: no seed files");
     let seeds: Vec<(Vec<u8>, &PathBuf)> = seeds.iter().map(|p| (std::fs::read(p).unwrap(), p)).collect();
     let mut rng = Rng(seed ^ 0x9e37_79b9_7f4a_7c15);
     let mut slowest = Duration::ZERO;
-    // The seeds themselves first: they must load (a negative control for a harness that
-    // rejects everything would be that some mutated inputs load too, counted below).
-    let mut accepted = 0u64;
+    // The first few executions are unmutated seeds, so the readers' accepting paths run too.
     for i in 0..execs {
         let (bytes, path) = &seeds[rng.below(seeds.len())];
         let input = if i < seeds.len() as u64 { bytes.clone() } else { mutate(bytes, &mut rng) };
@@ -130,11 +128,8 @@ fn fuzz(name: &str, seeds: &[PathBuf], execs: u64, seed: u64, parse: impl Fn(&[u
             std::fs::write(&out, &input).unwrap();
             panic!("{name}: execution {i} (from {}) panicked; the input is {}", path.display(), out.display());
         }
-        accepted += 1;
     }
     eprintln!("{name}: {execs} executions, none panicked; slowest {slowest:?}");
-    assert_eq!(accepted, execs);
-    slowest
 }
 
 fn execs() -> u64 {
