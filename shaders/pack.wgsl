@@ -30,6 +30,10 @@ struct Settings {              // GpuSettings
     film_row: u32,             // texels per film row, padded to 256 bytes
     bailout: f32,              // certified bail-out threshold (src/bailout.rs); 0: off
     num_bvh_spheres: u32,      // spheres in the BVH (then num_spheres, the flat list's, is 0)
+    window_x0: u32,            // the rendered window of the frame (src/output Window): its
+    window_x1: u32,            // first column, the column after its last, and the row after its
+    window_y1: u32,            // last; film rows hold the window's columns from window_x0
+    _pad0: u32,
 }
 
 struct Sphere {                // GpuSphere

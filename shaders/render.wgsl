@@ -7,8 +7,9 @@
 // kernel computes the same centre through sample_unit.
 override ONE_SAMPLE: bool = false;
 
-// The film: the rows of this tile's band of the image (src/gpu/render.rs binds the band), each
-// `settings.film_row` texels long, padded to 256 bytes as a readback copy needs. A storage
+// The film: the rows of this tile's band of the window (src/gpu/render.rs reads each band back
+// before the next is rendered into the same buffer), each `settings.film_row` texels long, padded
+// to 256 bytes as a readback copy needs. A storage
 // buffer rather than a storage texture, because lavapipe's textureStore costs far more than a
 // buffer store (docs/lavapipe.md).
 @group(0) @binding(7) var<storage, read_write> film: array<vec4<f32>>;
@@ -45,7 +46,8 @@ fn add64(a: vec2<u32>, b: u32) -> vec2<u32> {
 
 // One pixel, every sample of it; the ray counts add up in `totals`.
 fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
-    if px >= settings.width || py >= settings.height {
+    // Tiles at the window's right and bottom edges cut workgroups short.
+    if px >= settings.window_x1 || py >= settings.window_y1 {
         return;
     }
     var pixel = Counts(0u, 0u, 0u, 0u, 0u);
@@ -87,7 +89,7 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
     }
     (*totals).eye += samples;
     let census = pixel_census(pixel.eye_hits, pixel.reflected, pixel.shadow);
-    film[(py - settings.tile_y) * settings.film_row + px] = vec4<f32>(sum / f32(samples), census);
+    film[(py - settings.tile_y) * settings.film_row + px - settings.window_x0] = vec4<f32>(sum / f32(samples), census);
 }
 
 // The pixel's own ray counts, in the film's alpha channel: its eye hits, reflected rays and

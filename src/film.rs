@@ -1,8 +1,8 @@
 //! The linear film both back ends fill, its tone mapping, and PNG / EXR output.
 
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
+use crate::output::{ImageWriter, RowSink, Window};
 use crate::scene::{Gamma, RenderSettings, Tonemap};
 
 /// Linear f32 RGB radiance, row-major from the top-left pixel.
@@ -27,20 +27,38 @@ pub enum FilmError {
     /// directory does not exist.
     #[error("{}: cannot write image: {source}", path.display())]
     Write {
-        /// What could not be written: the output, its directory, or the temporary file beside it.
+        /// The output that could not be written (or its directory); the temporary file beside it is removed.
         path: PathBuf,
         /// The I/O error.
         #[source]
         source: std::io::Error,
     },
     /// The image encoder failed.
-    #[error("{}: cannot encode image: {source}", path.display())]
+    #[error("{}: cannot encode image: {message}", path.display())]
     Encode {
-        /// The temporary file being encoded into, beside the output.
+        /// The output being encoded.
         path: PathBuf,
         /// The encoder's error.
-        #[source]
-        source: image::ImageError,
+        message: String,
+    },
+    /// The render stopped before its last row (an error, or Ctrl-C), so nothing was written.
+    #[error("{}: the render stopped after {rows} rows; nothing was written", path.display())]
+    Incomplete {
+        /// The output that was not written.
+        path: PathBuf,
+        /// Rows of the window that had arrived.
+        rows: u32,
+    },
+    /// A film held in memory whole (the library's `Film`, not a render to a file, which streams)
+    /// would not fit.
+    #[error("a {width}x{height} film needs {} in memory, which cannot be allocated; render to a file, which streams rows, or render a smaller size", crate::gpu::bytes_text(*bytes))]
+    TooLarge {
+        /// The film's width.
+        width: u32,
+        /// Its height.
+        height: u32,
+        /// The bytes it needs.
+        bytes: u64,
     },
 }
 
@@ -56,44 +74,13 @@ impl Film {
         self.pixels.iter().flat_map(|&c| display(c, tonemap, gamma)).collect()
     }
 
-    /// Writes `.png` (tone-mapped, 8-bit) or `.exr` (linear f32) by the extension. The image goes
-    /// to a temporary file beside `path` that is renamed into place only when complete, so an
-    /// interrupted or failed run never leaves a truncated image behind.
+    /// Writes `.png` (tone-mapped, 8-bit) or `.exr` (linear f32) by the extension, through
+    /// `output::ImageWriter`: into a temporary file beside `path` that is renamed into place only
+    /// when complete, so an interrupted or failed run never leaves a truncated image behind.
     pub fn save(&self, path: &Path, settings: &RenderSettings) -> Result<(), FilmError> {
-        let format = output_format(path)?;
-        let tmp = temp_path(path);
-        let result = self.write_to(&tmp, format, settings).and_then(|()| {
-            std::fs::rename(&tmp, path).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })
-        });
-        if result.is_err() {
-            let _ = std::fs::remove_file(&tmp);
-        }
-        result
-    }
-
-    fn write_to(&self, tmp: &Path, format: image::ImageFormat, settings: &RenderSettings) -> Result<(), FilmError> {
-        let write_err = |source| FilmError::Write { path: tmp.to_path_buf(), source };
-        let file = std::fs::File::create(tmp).map_err(write_err)?;
-        let mut out = BufWriter::new(file);
-        let encode_err = |source| FilmError::Encode { path: tmp.to_path_buf(), source };
-        match format {
-            image::ImageFormat::OpenExr => {
-                let data: Vec<f32> = self.pixels.iter().flatten().copied().collect();
-                let img =
-                    image::Rgb32FImage::from_raw(self.width, self.height, data).expect("film size matches its pixels");
-                img.write_to(&mut out, format).map_err(encode_err)?;
-            }
-            _ => {
-                let img =
-                    image::RgbImage::from_raw(self.width, self.height, self.to_rgb8(settings.tonemap, settings.gamma))
-                        .expect("film size matches its pixels");
-                img.write_to(&mut out, format).map_err(encode_err)?;
-            }
-        }
-        let file = out.into_inner().map_err(|e| write_err(e.into_error()))?;
-        file.sync_all().map_err(write_err)?;
-        drop(file);
-        Ok(())
+        let mut writer = ImageWriter::create(path, Window::full(self.width, self.height), settings)?;
+        writer.rows(0, &self.pixels, &[])?;
+        writer.finish()
     }
 }
 
@@ -113,11 +100,6 @@ pub fn output_format(path: &Path) -> Result<image::ImageFormat, FilmError> {
         return Err(FilmError::Write { path: path.to_path_buf(), source });
     }
     Ok(format)
-}
-
-fn temp_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
 }
 
 /// One pixel's tone mapping and encoding.

@@ -95,6 +95,7 @@ pub mod diff;
 pub mod film;
 pub mod gpu;
 pub mod interrupt;
+pub mod output;
 pub mod parity;
 pub mod scene;
 pub mod stats;

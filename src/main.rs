@@ -5,7 +5,7 @@ mod cli;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use cli::{Backend, Depth, KernelArg, Overrides, PrecisionArg, TonemapArg, parse_depth};
+use cli::{Backend, Depth, KernelArg, Overrides, PrecisionArg, TonemapArg, parse_crop, parse_depth, parse_tile};
 use whitted::scene;
 
 /// Examples and exit statuses, at the end of `whitted --help`.
@@ -17,6 +17,7 @@ Examples:
   whitted info scenes/*.toml
   whitted parity scenes/*.toml --height 64
   whitted bench scenes/hall_of_mirrors.toml --size 256
+  whitted render scenes/four_orbs.toml -o part-2.png --tile 2/4   (then: whitted merge part-*.png -o all.png)
 
 Exit status: 0 success; 1 an error in a scene, an input or a render (one line on stderr,
 `error: ...`), or a failed comparison (parity, diff); 2 a command line that does not parse
@@ -96,6 +97,29 @@ Examples:
         /// within half a pixel): to see what tessellation moves.
         #[arg(long, value_parser = clap::value_parser!(u32).range(3..=4096))]
         segments: Option<u32>,
+        /// Render only columns X0..X1 and rows Y0..Y1 of the frame (ends exclusive, after
+        /// --width/--height): a part that records its place in the frame (the EXR data window, a
+        /// PNG text chunk) for `whitted merge`. Its pixels are the whole render's, bit for bit.
+        #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_crop, conflicts_with = "tile")]
+        crop: Option<[u32; 4]>,
+        /// Render the I-th of N bands of whole rows (I from 1; heights differ by at most a row):
+        /// one task of a job array, joined afterwards by `whitted merge`.
+        #[arg(long, value_name = "I/N", value_parser = parse_tile)]
+        tile: Option<(u32, u32)>,
+    },
+    /// Join parts rendered with --crop or --tile into the whole image, bit for bit the image a
+    /// whole-frame render writes. The parts must cover the frame exactly once, in one format.
+    #[command(after_help = "\
+Examples:
+  whitted merge part-*.png -o frame.png
+  parallel whitted render scene.toml --tile {}/8 -o part-{}.exr ::: $(seq 8) && whitted merge part-*.exr -o frame.exr")]
+    Merge {
+        /// The parts (.png or .exr, as the output).
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// The merged image: .png for PNG parts, .exr for EXR parts.
+        #[arg(short, long)]
+        output: PathBuf,
     },
     /// Object, light and material counts, bounds, the BVH, and the effects a scene uses and why.
     #[command(after_help = "Example: whitted info scenes/*.toml")]
@@ -360,9 +384,17 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             kernel,
             quiet,
             segments,
+            crop,
+            tile,
         } => {
             let overrides = Overrides { width, height, samples, max_depth, bailout, precision };
-            cli::render::run(&scene, &output, backend, overrides, json, explain, kernel, quiet, segments)?;
+            let options =
+                cli::render::Options { output, backend, overrides, json, explain, kernel, quiet, segments, crop, tile };
+            cli::render::run(&scene, options)?;
+        }
+        Command::Merge { parts, output } => {
+            let m = whitted::output::merge::merge(&parts, &output)?;
+            eprintln!("{} parts -> {} ({}x{})", m.parts, output.display(), m.width, m.height);
         }
         Command::Bench { scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps, precision, spheres } => {
             let modes = cli::bench::Modes { kernels, bailout, eps, precision, spheres };

@@ -561,3 +561,112 @@ fn ctrl_c_stops_the_render_and_leaves_the_output_alone() {
         assert_eq!(names.len(), 1, "{backend}: {names:?}");
     }
 }
+
+/// A job array on the command line: `--tile I/N` parts merged by `whitted merge` are the
+/// whole-frame render's pixels (tests/parts.rs checks both back ends and both formats through
+/// the library), and bad `--tile` and `--crop` values are one clear error each.
+#[test]
+fn tiles_rendered_apart_merge_into_the_whole_frame() {
+    let dir = out_dir("tiles");
+    let render = |extra: &[&str], out: &std::path::Path| {
+        whitted()
+            .args(["render", scene("reflective_shapes.toml").to_str().unwrap(), "-o", out.to_str().unwrap()])
+            .args(["--backend", "cpu", "--width", "48", "--height", "32", "--quiet"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let whole = dir.join("whole.png");
+    assert!(render(&[], &whole).status.success());
+    let mut parts = Vec::new();
+    for i in 1..=4 {
+        let part = dir.join(format!("part-{i}.png"));
+        let out = render(&["--tile", &format!("{i}/4"), "--json"], &part);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let stats: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(stats["window"]["y0"], (i - 1) * 8, "{stats}");
+        assert_eq!(stats["rays"]["eye"], 48 * 8, "{stats}");
+        parts.push(part);
+    }
+    let merged = dir.join("merged.png");
+    let out = whitted().arg("merge").args(&parts).arg("-o").arg(&merged).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let pixels = |p: &std::path::Path| image::open(p).unwrap().to_rgb8().into_raw();
+    assert!(pixels(&merged) == pixels(&whole), "the merged tiles differ from the whole frame");
+    // Negative control: three of four tiles are refused, naming the first pixel missing.
+    let out = whitted().arg("merge").args(&parts[..3]).arg("-o").arg(&merged).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(
+        err,
+        "error: the parts leave pixel (0, 24) of the 48x32 frame uncovered (1152 of 1536 pixels covered)\n"
+    );
+
+    for (args, status, message) in [
+        (&["--tile", "0/4"][..], 2, "must be I/N, the I-th of N bands with I from 1 to N"),
+        (&["--tile", "5/4"][..], 2, "must be I/N"),
+        (&["--crop", "1,2,3"][..], 2, "must be four pixel coordinates X0,Y0,X1,Y1"),
+        (&["--crop", "0,0,64,8"][..], 1, "error: --crop 0,0,64,8 reaches past the 48x32 frame\n"),
+        (&["--crop", "8,8,8,9"][..], 1, "error: --crop 8,8,8,9 is empty"),
+        (&["--tile", "1/40"][..], 1, "error: --tile 1/40: the frame has only 32 rows to share among 40 bands\n"),
+        (&["--tile", "1/2", "--crop", "0,0,1,1"][..], 2, "cannot be used with"),
+    ] {
+        let out = render(args, &dir.join("bad.png"));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(status), "{args:?}: {err}");
+        assert!(err.contains(message), "{args:?}: {err}");
+        assert!(!dir.join("bad.png").exists());
+    }
+}
+
+/// A disk that fills mid-write (simulated with a file-size limit, RLIMIT_FSIZE, which fails
+/// writes past it as a full disk does) is one error naming the file; the previous output stays
+/// and no temporary file is left. Negative control: without the limit the same render succeeds.
+#[cfg(unix)]
+#[test]
+fn a_write_that_fails_midway_leaves_the_previous_output() {
+    use std::os::unix::process::CommandExt;
+    let dir = out_dir("full_disk");
+    let png = dir.join("keep.png");
+    for ext in ["png", "exr"] {
+        let out_path = png.with_extension(ext);
+        std::fs::write(&out_path, b"the previous image").unwrap();
+        let mut cmd = whitted();
+        cmd.args(["render", scene("hall_of_mirrors.toml").to_str().unwrap(), "-o", out_path.to_str().unwrap()]).args([
+            "--backend",
+            "cpu",
+            "--width",
+            "128",
+            "--quiet",
+        ]);
+        // SAFETY: between fork and exec only async-signal-safe calls: signal and setrlimit.
+        unsafe {
+            cmd.pre_exec(|| {
+                libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+                let limit = libc::rlimit { rlim_cur: 4096, rlim_max: 4096 };
+                if libc::setrlimit(libc::RLIMIT_FSIZE, &limit) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+                Ok(())
+            });
+        }
+        let out = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{ext}: {err}");
+        assert!(err.starts_with("error: ") && err.contains("cannot write image: File too large"), "{ext}: {err}");
+        assert_eq!(err.lines().count(), 1, "{ext}: {err}");
+        assert_eq!(std::fs::read(&out_path).unwrap(), b"the previous image", "{ext}: the old output changed");
+        let names: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+        assert_eq!(names.len(), 1, "{ext}: {names:?}");
+        std::fs::remove_file(&out_path).unwrap();
+        // Negative control: the image is larger than the limit, and without it is written.
+        let ok = whitted()
+            .args(["render", scene("hall_of_mirrors.toml").to_str().unwrap(), "-o", out_path.to_str().unwrap()])
+            .args(["--backend", "cpu", "--width", "128", "--quiet"])
+            .output()
+            .unwrap();
+        assert!(ok.status.success());
+        assert!(std::fs::metadata(&out_path).unwrap().len() > 4096);
+        std::fs::remove_file(&out_path).unwrap();
+    }
+}

@@ -98,6 +98,28 @@ pub fn parse_depth(arg: &str) -> Result<Depth, String> {
     }
 }
 
+/// `--crop X0,Y0,X1,Y1`: four pixel coordinates (checked against the frame once its size is
+/// known).
+pub fn parse_crop(arg: &str) -> Result<[u32; 4], String> {
+    let v: Vec<u32> = arg
+        .split(',')
+        .map(|v| v.trim().parse::<u32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| "must be four pixel coordinates X0,Y0,X1,Y1 (ends exclusive), e.g. 0,0,64,32".to_string())?;
+    v.try_into().map_err(|_| "must be four pixel coordinates X0,Y0,X1,Y1 (ends exclusive), e.g. 0,0,64,32".into())
+}
+
+/// `--tile I/N`: the I-th of N bands, I from 1.
+pub fn parse_tile(arg: &str) -> Result<(u32, u32), String> {
+    let bad = || "must be I/N, the I-th of N bands with I from 1 to N, e.g. 2/8".to_string();
+    let (i, n) = arg.split_once('/').ok_or_else(bad)?;
+    let (i, n) = (i.trim().parse::<u32>().map_err(|_| bad())?, n.trim().parse::<u32>().map_err(|_| bad())?);
+    if n == 0 || i == 0 || i > n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
 /// What the command line overrides of a scene's `[render]` settings.
 #[derive(Clone, Copy, Default)]
 pub struct Overrides {

@@ -1,67 +1,88 @@
 //! `whitted render`: one scene to a PNG or EXR, with its statistics.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use whitted::gpu::{GpuError, Kernel, KernelVariant, Renderer};
+use whitted::output::{ImageWriter, RowSink, Window};
 use whitted::scene::Scene;
 
 use super::info::{depth_note, explain_text};
 use super::{Backend, KernelArg, Overrides, apply_overrides, load_with};
 
-#[allow(clippy::too_many_arguments)]
-pub fn run(
-    scene: &Path,
-    output: &Path,
-    backend: Backend,
-    overrides: Overrides,
-    json: bool,
-    explain: bool,
-    kernel: KernelArg,
-    quiet: bool,
-    segments: Option<u32>,
-) -> anyhow::Result<()> {
-    let kernel = kernel.kernel();
+/// What `whitted render` was asked for, beyond the scene.
+pub struct Options {
+    pub output: PathBuf,
+    pub backend: Backend,
+    pub overrides: Overrides,
+    pub json: bool,
+    pub explain: bool,
+    pub kernel: KernelArg,
+    pub quiet: bool,
+    pub segments: Option<u32>,
+    /// `--crop X0,Y0,X1,Y1`.
+    pub crop: Option<[u32; 4]>,
+    /// `--tile I/N`.
+    pub tile: Option<(u32, u32)>,
+}
+
+pub fn run(scene: &Path, o: Options) -> anyhow::Result<()> {
+    let (output, backend, quiet) = (o.output.as_path(), o.backend, o.quiet);
+    let kernel = o.kernel.kernel();
     let started = Instant::now();
-    let mut s = load_with(scene, &whitted::scene::LoadOptions { segments })?;
+    let mut s = load_with(scene, &whitted::scene::LoadOptions { segments: o.segments })?;
     let load_ms = started.elapsed().as_secs_f64() * 1e3;
-    apply_overrides(&mut s, overrides)?;
-    whitted::film::output_format(output)?;
-    let out = match backend {
-        Backend::Cpu => render_cpu(&s, quiet),
-        Backend::Gpu => render_gpu(&s, &Renderer::new()?, kernel, quiet)?,
-        // The CPU reference stands in where there is no adapter, or the adapter cannot hold
-        // this render; a mistake of the user's (a bad WGPU_BACKEND) stays an error.
-        Backend::Auto => {
-            match Renderer::new().map_err(anyhow::Error::from).and_then(|gpu| render_gpu(&s, &gpu, kernel, quiet)) {
-                Ok(out) => out,
-                Err(e) => match e.downcast_ref::<GpuError>() {
-                    Some(GpuError::NoAdapter { .. } | GpuError::RequestDevice { .. } | GpuError::TooSmall { .. }) => {
-                        eprintln!("note: {e}\nnote: rendering with the CPU reference instead (--backend cpu)");
-                        render_cpu(&s, quiet)
-                    }
-                    _ => return Err(e),
-                },
-            }
+    apply_overrides(&mut s, o.overrides)?;
+    let (fw, fh) = (s.render.width, s.render.height);
+    let window = match (o.crop, o.tile) {
+        (Some([x0, y0, x1, y1]), _) => {
+            Window::crop(x0, y0, x1, y1, fw, fh).map_err(|e| anyhow::anyhow!("--crop {e}"))?
         }
+        (None, Some((i, n))) => Window::band(i, n, fw, fh).map_err(|e| anyhow::anyhow!("--tile {e}"))?,
+        (None, None) => Window::full(fw, fh),
     };
-    // FilmError names the output file itself.
-    // Interrupted (Ctrl-C): the image is incomplete, and any existing output stays as it was.
+    // Checked (and the temporary file beside the output created) before the render starts, so
+    // a typo or a directory we cannot write to costs nothing.
+    let mut writer = ImageWriter::create(output, window, &s.render)?;
+    let out = match backend {
+        Backend::Cpu => render_cpu(&s, &window, &mut writer, quiet)?,
+        Backend::Gpu => render_gpu(&s, &Renderer::new()?, kernel, &window, &mut writer, quiet)?,
+        // The CPU reference stands in where there is no adapter, or the adapter cannot hold
+        // this render; a mistake of the user's (a bad WGPU_BACKEND) stays an error. Both fail
+        // before any row reaches the writer.
+        Backend::Auto => match Renderer::new()
+            .map_err(anyhow::Error::from)
+            .and_then(|gpu| render_gpu(&s, &gpu, kernel, &window, &mut writer, quiet))
+        {
+            Ok(out) => out,
+            Err(e) => match e.downcast_ref::<GpuError>() {
+                Some(GpuError::NoAdapter { .. } | GpuError::RequestDevice { .. } | GpuError::TooSmall { .. }) => {
+                    eprintln!("note: {e}\nnote: rendering with the CPU reference instead (--backend cpu)");
+                    render_cpu(&s, &window, &mut writer, quiet)?
+                }
+                _ => return Err(e),
+            },
+        },
+    };
+    // Interrupted (Ctrl-C): the image is incomplete; dropping the writer removes its temporary
+    // file, and any existing output stays as it was.
     if whitted::interrupt::requested() {
         return Err(GpuError::Interrupted.into());
     }
-    out.film.save(output, &s.render)?;
-    if explain {
+    // FilmError names the output file itself.
+    writer.finish()?;
+    if o.explain {
         eprint!("{}", explain_text(&s, out.variant.as_ref()));
     }
     let r = &s.render;
-    if json {
+    if o.json {
         let mut stats = serde_json::json!({
             "adapter": out.adapter,
             "backend": out.backend,
             "width": r.width,
             "height": r.height,
+            "window": window,
             "samples": r.samples,
             "max_depth": r.max_depth,
             "depth_auto": r.depth_auto,
@@ -75,7 +96,7 @@ pub fn run(
             "wall_ms": out.wall_ms,
             "rays": out.counts,
         });
-        if explain {
+        if o.explain {
             stats["features"] = serde_json::json!({
                 "effects": whitted::scene::explain::explain(&s),
                 "kernel": out.variant,
@@ -92,8 +113,9 @@ pub fn run(
         } else {
             String::new()
         };
+        let part = if window.is_full() { String::new() } else { format!(" (window {})", window.text()) };
         eprintln!(
-            "{} ({}): {}x{}, {} spp, depth {}{}: {:.1} ms {}, {} rays ({:.2} M rays/s, {:.2} M primary/s), \
+            "{} ({}): {}x{}{part}, {} spp, depth {}{}: {:.1} ms {}, {} rays ({:.2} M rays/s, {:.2} M primary/s), \
                      {} non-finite samples{bailouts} -> {}",
             out.adapter,
             out.backend,
@@ -116,7 +138,6 @@ pub fn run(
 
 /// What either back end hands back, for saving and reporting.
 struct Output {
-    film: whitted::film::Film,
     counts: whitted::stats::RayCounts,
     adapter: String,
     backend: String,
@@ -128,14 +149,13 @@ struct Output {
     variant: Option<KernelVariant>,
 }
 
-fn render_cpu(s: &Scene, quiet: bool) -> Output {
+fn render_cpu(s: &Scene, window: &Window, sink: &mut dyn RowSink, quiet: bool) -> anyhow::Result<Output> {
     let start = Instant::now();
     let bar = Progress::new("cpu reference (f64)", "rows", quiet);
-    let (film, counts) = whitted::cpu::render_with_progress(s, &|done, total| bar.update(done, total));
+    let counts = whitted::cpu::render_into(s, window, sink, &|done, total| bar.update(done, total))?;
     bar.finish();
     let wall_ms = start.elapsed().as_secs_f64() * 1e3;
-    Output {
-        film,
+    Ok(Output {
         counts,
         adapter: "cpu reference (f64)".into(),
         backend: "cpu".into(),
@@ -143,7 +163,7 @@ fn render_cpu(s: &Scene, quiet: bool) -> Output {
         wall_ms,
         bvh_build_ms: None,
         variant: None,
-    }
+    })
 }
 
 /// A progress bar on stderr for renders that take more than about a second, and only where
@@ -177,13 +197,19 @@ impl Progress {
     }
 }
 
-fn render_gpu(s: &Scene, gpu: &Renderer, kernel: Kernel, quiet: bool) -> anyhow::Result<Output> {
+fn render_gpu(
+    s: &Scene,
+    gpu: &Renderer,
+    kernel: Kernel,
+    window: &Window,
+    sink: &mut dyn RowSink,
+    quiet: bool,
+) -> anyhow::Result<Output> {
     let adapter = &gpu.context().adapter;
     let bar = Progress::new(&adapter.name, "tiles", quiet);
-    let r = gpu.render_with(s, kernel, &mut |done, total| bar.update(done, total))?;
+    let r = gpu.render_into(s, kernel, window, sink, &mut |done, total| bar.update(done, total))?;
     bar.finish();
     Ok(Output {
-        film: r.film,
         counts: r.counts,
         adapter: adapter.name.clone(),
         backend: adapter.backend.clone(),

@@ -11,7 +11,8 @@ use rayon::prelude::*;
 
 use crate::bailout::Bailout;
 use crate::camera::primary_ray;
-use crate::film::Film;
+use crate::film::{Film, FilmError};
+use crate::output::{FilmSink, RowSink, Window};
 use crate::sampling::{sample_unit, sampler_code};
 use crate::scene::Scene;
 use crate::stats::RayCounts;
@@ -45,7 +46,25 @@ pub fn render_with_census(scene: &Scene) -> (Film, RayCounts, Vec<u32>) {
     render_rows(scene, &Bailout::of(scene), (0.0, 0.0), true, &|_, _| {})
 }
 
-type Row = (Vec<[f32; 3]>, RayCounts, Vec<u32>);
+/// Renders `window` of `scene`'s frame into `sink`, in bands of whole rows (about
+/// `BAND_PIXELS` each, the rows of a band in parallel), top to bottom: only one band is held at a
+/// time, however large the image. Each pixel is the one a whole-frame render gives. `progress`
+/// is called as `render_with_progress` calls it, with the window's rows. Once
+/// `crate::interrupt::request` is called no further band starts; the caller checks
+/// `interrupt::requested()` and discards the output. Fails only when the sink does. Panics if
+/// `window` is not of the scene's frame.
+pub fn render_into(
+    scene: &Scene,
+    window: &Window,
+    sink: &mut dyn RowSink,
+    progress: &(dyn Fn(u32, u32) + Sync),
+) -> Result<RayCounts, FilmError> {
+    render_bands(scene, &Bailout::of(scene), (0.0, 0.0), false, window, sink, progress)
+}
+
+/// Pixels per band of `render_into`: enough rows to keep every core busy, few enough that a band
+/// is a few MB (12 bytes a pixel).
+pub const BAND_PIXELS: u64 = 1 << 18;
 
 /// The render with every sample position moved by `offset` pixels (the sensitivity probe of
 /// `sensitivity_masks`), and each pixel's census when `census` is set.
@@ -56,57 +75,88 @@ fn render_rows(
     census: bool,
     progress: &(dyn Fn(u32, u32) + Sync),
 ) -> (Film, RayCounts, Vec<u32>) {
+    let window = Window::full(scene.render.width, scene.render.height);
+    // The reference's own films are test-sized; a film too large to hold is a caller's mistake.
+    let mut sink = FilmSink::new(&window).unwrap_or_else(|e| panic!("{e}"));
+    let counts = render_bands(scene, bailout, offset, census, &window, &mut sink, progress)
+        .expect("gathering a film in memory cannot fail");
+    // Interrupted: the rows never started stay black, as documented.
+    let n = window.pixels() as usize;
+    sink.film.pixels.resize(n, [0.0; 3]);
+    if census {
+        sink.census.resize(n, 0);
+    }
+    (sink.film, counts, sink.census)
+}
+
+type Row = (Vec<[f32; 3]>, RayCounts, Vec<u32>);
+
+fn render_bands(
+    scene: &Scene,
+    bailout: &Bailout,
+    offset: (f64, f64),
+    census: bool,
+    window: &Window,
+    sink: &mut dyn RowSink,
+    progress: &(dyn Fn(u32, u32) + Sync),
+) -> Result<RayCounts, FilmError> {
     let (w, h) = (scene.render.width, scene.render.height);
+    assert_eq!((window.frame_width, window.frame_height), (w, h), "a window of this scene's frame");
     let done = std::sync::atomic::AtomicU32::new(0);
     let spp = scene.render.samples;
     let sampler = sampler_code(scene.render.sampler);
     let tracer = shade::Tracer::with_bailout(scene, bailout.clone());
-    let rows: Vec<Row> = (0..h)
-        .into_par_iter()
-        .map(|py| {
-            let mut counts = RayCounts::default();
-            let mut row_census = Vec::new();
-            // Asked to stop (`crate::interrupt`): the rows not yet started stay black, and the
-            // caller, which checks the flag, discards the image.
-            if crate::interrupt::requested() {
-                return (vec![[0.0; 3]; w as usize], counts, vec![0; if census { w as usize } else { 0 }]);
+    let pixel = |px: u32, py: u32, counts: &mut RayCounts, row_census: &mut Vec<u32>| {
+        let mut sum = glam::DVec3::ZERO;
+        let mut pixel = RayCounts::default();
+        for s in 0..spp {
+            let (sx, sy) = sample_unit(sampler, spp, s, px, py);
+            let ray = primary_ray(&scene.camera, w, h, px, py, sx + offset.0, sy + offset.1);
+            pixel.eye += 1;
+            let l = tracer.trace(&ray, 0, glam::DVec3::ONE, &mut pixel);
+            if l.is_finite() {
+                sum += l;
+            } else {
+                pixel.nonfinite += 1;
             }
-            let row = (0..w)
-                .map(|px| {
-                    let mut sum = glam::DVec3::ZERO;
-                    let mut pixel = RayCounts::default();
-                    for s in 0..spp {
-                        let (sx, sy) = sample_unit(sampler, spp, s, px, py);
-                        let ray = primary_ray(&scene.camera, w, h, px, py, sx + offset.0, sy + offset.1);
-                        pixel.eye += 1;
-                        let l = tracer.trace(&ray, 0, glam::DVec3::ONE, &mut pixel);
-                        if l.is_finite() {
-                            sum += l;
-                        } else {
-                            pixel.nonfinite += 1;
-                        }
-                    }
-                    counts.add(&pixel);
-                    if census {
-                        row_census.push(crate::stats::pixel_census(&pixel));
-                    }
-                    let mean = sum / spp as f64;
-                    [mean.x as f32, mean.y as f32, mean.z as f32]
-                })
-                .collect();
-            progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, h);
-            (row, counts, row_census)
-        })
-        .collect();
+        }
+        counts.add(&pixel);
+        if census {
+            row_census.push(crate::stats::pixel_census(&pixel));
+        }
+        let mean = sum / spp as f64;
+        [mean.x as f32, mean.y as f32, mean.z as f32]
+    };
+    let band_rows = (BAND_PIXELS / window.width as u64).clamp(1, window.height as u64) as u32;
     let mut counts = RayCounts::default();
-    let mut pixels = Vec::with_capacity((w * h) as usize);
-    let mut all_census = Vec::with_capacity(if census { (w * h) as usize } else { 0 });
-    for (row, c, row_census) in rows {
-        pixels.extend(row);
-        counts.add(&c);
-        all_census.extend(row_census);
+    let (mut pixels, mut band_census) = (Vec::new(), Vec::new());
+    for y0 in (window.y0..window.y1()).step_by(band_rows as usize) {
+        // Asked to stop (`crate::interrupt`): no further band starts, and the caller, which
+        // checks the flag, discards the output.
+        if crate::interrupt::requested() {
+            break;
+        }
+        let y1 = (y0 + band_rows).min(window.y1());
+        let rows: Vec<Row> = (y0..y1)
+            .into_par_iter()
+            .map(|py| {
+                let mut counts = RayCounts::default();
+                let mut row_census = Vec::new();
+                let row = (window.x0..window.x1()).map(|px| pixel(px, py, &mut counts, &mut row_census)).collect();
+                progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, window.height);
+                (row, counts, row_census)
+            })
+            .collect();
+        pixels.clear();
+        band_census.clear();
+        for (row, c, row_census) in rows {
+            pixels.extend(row);
+            counts.add(&c);
+            band_census.extend(row_census);
+        }
+        sink.rows(y0, &pixels, &band_census)?;
     }
-    (Film { width: w, height: h, pixels }, counts, all_census)
+    Ok(counts)
 }
 
 /// Which pixels of the reference are not a stable function of the ray, and so may legitimately

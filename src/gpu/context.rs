@@ -91,6 +91,10 @@ pub enum GpuError {
         /// wgpu's error, or what was wrong with the render.
         message: String,
     },
+    /// The rows could not go where the render sends them: the image file, or a film too large
+    /// to hold in memory.
+    #[error(transparent)]
+    Output(#[from] crate::film::FilmError),
 }
 
 /// What the user should know about the adapter in use.

@@ -20,5 +20,5 @@ pub mod tiles;
 pub mod tuning;
 
 pub use context::{AdapterSummary, GpuContext, GpuError, bytes_text};
-pub use render::{GpuRender, Kernel, KernelVariant, Renderer, TrianglePath};
+pub use render::{GpuFrame, GpuRender, Kernel, KernelVariant, Renderer, TrianglePath};
 pub use tuning::Tuning;

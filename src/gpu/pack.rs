@@ -51,6 +51,12 @@ pub struct GpuSettings {
     /// Spheres in the BVH, in its leaf order: all of the scene's or none. `num_spheres` counts
     /// those the flat loop tests (then none are in the tree).
     pub num_bvh_spheres: u32,
+    /// The window being rendered (`output::Window`): its first column, the column after its
+    /// last, and the row after its last. Film rows start at `window_x0`.
+    pub window_x0: u32,
+    pub window_x1: u32,
+    pub window_y1: u32,
+    pub _pad0: u32,
 }
 
 /// `Sphere` in shaders/pack.wgsl.
@@ -254,6 +260,11 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         film_row: (padded_row_bytes(r.width) / 16) as u32,
         bailout: bailout.eps as f32,
         num_bvh_spheres: 0, // set below
+        // The whole frame; a render of a window sets its own (src/gpu/render.rs).
+        window_x0: 0,
+        window_x1: r.width,
+        window_y1: r.height,
+        _pad0: 0,
     };
     let spheres: Vec<GpuSphere> = scene
         .spheres

@@ -2,21 +2,25 @@
 //! 64-bit ray counters, timestamp pairs. Plain functions over bytes, tested without a GPU.
 
 use super::tiles::COUNTER_STRIDE;
-use crate::film::Film;
 use crate::stats::RayCounts;
 
-/// The film from the kernel's RGBA f32 texels in rows of `row_bytes` (padded to 256 bytes, as a
-/// buffer copy of a texture has them), keeping the first `width` texels of each row: RGB is the
-/// film, alpha each pixel's census (`stats::pixel_census`).
-pub fn unpad_film(bytes: &[u8], row_bytes: usize, width: u32, height: u32) -> (Film, Vec<u32>) {
-    let mut pixels = Vec::with_capacity((width * height) as usize);
-    let mut census = Vec::with_capacity((width * height) as usize);
-    for row in bytes.chunks_exact(row_bytes).take(height as usize) {
-        let texels: &[[f32; 4]] = bytemuck::cast_slice(&row[..width as usize * 16]);
+/// Film rows from the kernel's RGBA f32 texels in rows of `row_bytes` (padded to 256 bytes, as a
+/// buffer copy of a texture has them), keeping the first `width` texels of each of `rows` rows:
+/// RGB goes to `pixels`, alpha (each pixel's census, `stats::pixel_census`) to `census`.
+pub fn unpad_rows(
+    bytes: &[u8],
+    row_bytes: usize,
+    width: u32,
+    rows: u32,
+    pixels: &mut Vec<[f32; 3]>,
+    census: &mut Vec<u32>,
+) {
+    for row in bytes.chunks_exact(row_bytes).take(rows as usize) {
+        // Copied rather than cast: a mapped range need not be aligned for f32.
+        let texels: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&row[..width as usize * 16]);
         pixels.extend(texels.iter().map(|t| [t[0], t[1], t[2]]));
         census.extend(texels.iter().map(|t| t[3] as u32));
     }
-    (Film { width, height, pixels }, census)
 }
 
 /// The ray counts summed over every tile's slot of `COUNTER_STRIDE` words: seven 64-bit counters
@@ -55,6 +59,7 @@ pub fn sum_timestamps(bytes: &[u8], stride: usize, period_ns: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::film::Film;
 
     #[test]
     fn counters_join_their_high_words_and_add_across_tiles() {
@@ -94,7 +99,9 @@ mod tests {
             // Padding that must not leak into the film.
             bytes[y * row_bytes + 16 * width as usize] = 0xff;
         }
-        let (f, census) = unpad_film(&bytes, row_bytes, width, height);
+        let (mut pixels, mut census) = (Vec::new(), Vec::new());
+        unpad_rows(&bytes, row_bytes, width, height, &mut pixels, &mut census);
+        let f = Film { width, height, pixels };
         assert_eq!(census, vec![99; 6]);
         assert_eq!(f.pixels.len(), 6);
         assert_eq!(f.get(2, 1), [2.0, 1.0, 12.0]);

@@ -1,11 +1,12 @@
 //! A frame on the GPU, as a short sequence of named steps: pack the scene, choose the kernel,
 //! plan the tiles, check the limits, upload, dispatch tile by tile, read back.
 //!
-//! The film is a storage buffer of RGBA f32 texels in image rows padded to
-//! `COPY_BYTES_PER_ROW_ALIGNMENT` (256 bytes), the layout a texture readback has; each tile's
-//! dispatch binds the band of rows it writes, so no binding exceeds the storage binding limit
-//! however large the image. It is copied to a mappable buffer once at the end and unpadded row
-//! by row (`readback`).
+//! The film is a storage buffer of RGBA f32 texels in rows padded to
+//! `COPY_BYTES_PER_ROW_ALIGNMENT` (256 bytes), the layout a texture readback has, one band of
+//! tile rows high: once a band's tiles are done it is copied to a mappable buffer, unpadded row by
+//! row (`readback`) and handed to the caller's `RowSink`, and the next band is rendered into the
+//! same buffer. So neither the device nor the host ever holds the whole image, and no binding
+//! exceeds the storage binding limit however large it is.
 
 use std::sync::Arc;
 use std::time::Instant;
@@ -15,12 +16,13 @@ use wgpu::util::DeviceExt;
 use super::context::{GpuContext, GpuError};
 use super::pack::{Packed, pack_with, padded_row_bytes};
 use super::pipeline::{Pipeline, PipelineCache, binding};
-use super::readback::{sum_counters, sum_timestamps, unpad_film};
+use super::readback::{sum_counters, sum_timestamps, unpad_rows};
 use super::shader;
 use super::tiles::{COUNTER_STRIDE, Tile, TilePlan, check_limits};
 use super::tuning::Tuning;
 use crate::bailout::Bailout;
 use crate::film::Film;
+use crate::output::{FilmSink, RowSink, Window};
 use crate::scene::{Features, Precision, Scene};
 use crate::stats::RayCounts;
 
@@ -98,6 +100,24 @@ pub struct GpuRender {
     pub variant: KernelVariant,
 }
 
+/// A render streamed into a `RowSink` (`Renderer::render_into`): everything `GpuRender` reports
+/// but the film, which went to the sink.
+#[derive(Clone, Debug)]
+pub struct GpuFrame {
+    /// Ray counts summed over every tile.
+    pub counts: RayCounts,
+    /// Kernel time from timestamp queries, summed over tiles; `None` where the adapter has none.
+    pub gpu_ms: Option<f64>,
+    /// Upload, dispatch and readback, as the caller waits for them.
+    pub wall_ms: f64,
+    /// Tile dispatches the render took (`Renderer::tile_plan`).
+    pub tiles: u32,
+    /// Host time building the BVH, part of `wall_ms`.
+    pub bvh_build_ms: f64,
+    /// The kernel variant that rendered it.
+    pub variant: KernelVariant,
+}
+
 /// Renders scenes on one device: the context, the dispatch tuning, and the pipelines built so
 /// far (one per set of override constants).
 pub struct Renderer {
@@ -133,7 +153,11 @@ impl Renderer {
     #[doc(hidden)]
     pub fn tile_plan(&self, scene: &Scene) -> TilePlan {
         let r = &scene.render;
-        TilePlan::new(&self.ctx.limits, &self.tuning, r.width, r.height, r.samples)
+        self.window_plan(scene, &Window::full(r.width, r.height))
+    }
+
+    fn window_plan(&self, scene: &Scene, window: &Window) -> TilePlan {
+        TilePlan::new(&self.ctx.limits, &self.tuning, window, scene.render.samples)
     }
 
     /// Checks that `packed`, cut into `plan`, fits this adapter, naming the first limit it
@@ -172,15 +196,60 @@ impl Renderer {
         bailout: &Bailout,
         progress: &mut dyn FnMut(u32, u32),
     ) -> Result<GpuRender, GpuError> {
+        let window = Window::full(scene.render.width, scene.render.height);
+        let mut sink = FilmSink::new(&window)?;
+        let f = self.render_window(scene, kernel, bailout, &window, &mut sink, progress)?;
+        Ok(GpuRender {
+            film: sink.film,
+            census: sink.census,
+            counts: f.counts,
+            gpu_ms: f.gpu_ms,
+            wall_ms: f.wall_ms,
+            tiles: f.tiles,
+            bvh_build_ms: f.bvh_build_ms,
+            variant: f.variant,
+        })
+    }
+
+    /// Renders `window` of `scene`'s frame with `kernel`, handing its rows to `sink` band by
+    /// band, top to bottom, as they are read back: the device and the host hold one band of
+    /// film rows at a time (`tiles::BAND_BYTES`), however large the image. Each pixel is the
+    /// one a whole-frame render gives, bit for bit. Fails as `render_with` does, and with
+    /// `GpuError::Output` when the sink does. Panics if `window` is not of the scene's frame.
+    pub fn render_into(
+        &self,
+        scene: &Scene,
+        kernel: Kernel,
+        window: &Window,
+        sink: &mut dyn RowSink,
+        progress: &mut dyn FnMut(u32, u32),
+    ) -> Result<GpuFrame, GpuError> {
+        self.render_window(scene, kernel, &Bailout::of(scene), window, sink, progress)
+    }
+
+    fn render_window(
+        &self,
+        scene: &Scene,
+        kernel: Kernel,
+        bailout: &Bailout,
+        window: &Window,
+        sink: &mut dyn RowSink,
+        progress: &mut dyn FnMut(u32, u32),
+    ) -> Result<GpuFrame, GpuError> {
+        let r = &scene.render;
+        assert_eq!((window.frame_width, window.frame_height), (r.width, r.height), "a window of this scene's frame");
         let start = Instant::now();
         self.ctx.check_lost()?;
-        let precision = scene.render.precision;
+        let precision = r.precision;
         if precision == Precision::F64 && !self.ctx.shader_f64 {
             return Err(GpuError::NoF64 { adapter: self.ctx.adapter.name.clone() });
         }
-        let packed = pack_with(scene, bailout, self.tuning.bvh_spheres_from);
+        let mut packed = pack_with(scene, bailout, self.tuning.bvh_spheres_from);
+        let s = &mut packed.settings;
+        (s.window_x0, s.window_x1, s.window_y1) = (window.x0, window.x1(), window.y1());
+        s.film_row = (padded_row_bytes(window.width) / 16) as u32;
         let constants = self.constants(scene, &packed, kernel);
-        let plan = self.tile_plan(scene);
+        let plan = self.window_plan(scene, window);
         self.check_limits(&packed, &plan)?;
         let (pipeline, cached) = self.pipelines.get(&self.ctx, precision, &constants)?;
         let variant = KernelVariant {
@@ -195,8 +264,9 @@ impl Renderer {
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let buffers = FrameBuffers::upload(device, &packed, &plan, self.ctx.timestamps);
+        let bind_group = buffers.bind_group(device, &pipeline);
+        let (mut pixels, mut census) = (Vec::new(), Vec::new());
         for ty in 0..plan.tiles_y {
-            let bind_group = buffers.band_bind_group(device, &pipeline, plan.band(ty));
             for tile in plan.row(ty) {
                 if crate::interrupt::requested() {
                     return Err(GpuError::Interrupted);
@@ -204,8 +274,11 @@ impl Renderer {
                 self.dispatch(&pipeline, &buffers, &bind_group, &packed, tile)?;
                 progress(tile.index + 1, plan.count());
             }
+            let (y0, rows) = plan.band(ty);
+            self.read_band(&buffers, plan.width, rows, &mut pixels, &mut census)?;
+            sink.rows(y0, &pixels, &census)?;
         }
-        let (film_bytes, counter_bytes, timestamp_bytes) = self.read_back(&buffers)?;
+        let (counter_bytes, timestamp_bytes) = self.read_back(&buffers)?;
         if let Some(e) = pollster::block_on(oom.pop()) {
             return Err(GpuError::Device { stage: "allocating buffers", message: e.to_string() });
         }
@@ -215,12 +288,11 @@ impl Renderer {
 
         let period_ns = self.ctx.queue.get_timestamp_period() as f64;
         let stride = wgpu::QUERY_RESOLVE_BUFFER_ALIGNMENT as usize;
-        let (film, census) = unpad_film(&film_bytes, buffers.row_bytes as usize, plan.width, plan.height);
         let counts = sum_counters(bytemuck::cast_slice(&counter_bytes));
         // Every sample counts one eye ray, so a dispatch that skipped pixels shows here. Seen on
         // lavapipe (Mesa 22.3.6) with WHITTED_WORKGROUP=4x8 or 12x8 and four rows per
         // invocation in BVH scenes: whole rows were never rendered.
-        let expected = plan.width as u64 * plan.height as u64 * scene.render.samples as u64;
+        let expected = window.pixels() * r.samples as u64;
         if counts.eye != expected {
             return Err(GpuError::Device {
                 stage: "checking the render",
@@ -231,9 +303,7 @@ impl Renderer {
                 ),
             });
         }
-        Ok(GpuRender {
-            film,
-            census,
+        Ok(GpuFrame {
             counts,
             gpu_ms: timestamp_bytes.map(|b| sum_timestamps(&b, stride, period_ns)),
             wall_ms: start.elapsed().as_secs_f64() * 1e3,
@@ -297,10 +367,37 @@ impl Renderer {
         self.ctx.wait(submission)
     }
 
-    /// Copies the film, the counters and the timestamps to mappable buffers and returns their
-    /// bytes.
-    #[allow(clippy::type_complexity)]
-    fn read_back(&self, b: &FrameBuffers) -> Result<(Vec<u8>, Vec<u8>, Option<Vec<u8>>), GpuError> {
+    /// Copies the first `rows` rows of the film buffer (the band just rendered) to its readback
+    /// buffer and unpads them into `pixels` and `census`, replacing what they held.
+    fn read_band(
+        &self,
+        b: &FrameBuffers,
+        width: u32,
+        rows: u32,
+        pixels: &mut Vec<[f32; 3]>,
+        census: &mut Vec<u32>,
+    ) -> Result<(), GpuError> {
+        let size = rows as u64 * b.row_bytes;
+        let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(&b.film, 0, &b.film_readback, 0, size);
+        let submission = self.ctx.queue.submit([encoder.finish()]);
+        let slice = b.film_readback.slice(..size);
+        slice.map_async(wgpu::MapMode::Read, |_| {});
+        self.ctx.wait(submission)?;
+        pixels.clear();
+        census.clear();
+        {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| GpuError::Device { stage: "reading back", message: e.to_string() })?;
+            unpad_rows(&view, b.row_bytes as usize, width, rows, pixels, census);
+        }
+        b.film_readback.unmap();
+        Ok(())
+    }
+
+    /// Copies the counters and the timestamps to mappable buffers and returns their bytes.
+    fn read_back(&self, b: &FrameBuffers) -> Result<(Vec<u8>, Option<Vec<u8>>), GpuError> {
         let device = &self.ctx.device;
         let staging = |label, size| {
             device.create_buffer(&wgpu::BufferDescriptor {
@@ -310,18 +407,16 @@ impl Renderer {
                 mapped_at_creation: false,
             })
         };
-        let film = staging("film readback", b.film.size());
         let counters = staging("counters readback", b.counters.size());
         let timestamps = b.timestamps.as_ref().map(|(_, r)| (r, staging("timestamp readback", r.size())));
         let mut encoder = device.create_command_encoder(&Default::default());
-        encoder.copy_buffer_to_buffer(&b.film, 0, &film, 0, b.film.size());
         encoder.copy_buffer_to_buffer(&b.counters, 0, &counters, 0, b.counters.size());
         if let Some((src, dst)) = &timestamps {
             encoder.copy_buffer_to_buffer(src, 0, dst, 0, src.size());
         }
         let submission = self.ctx.queue.submit([encoder.finish()]);
         let mapped: Vec<&wgpu::Buffer> =
-            [Some(&film), Some(&counters), timestamps.as_ref().map(|(_, d)| d)].into_iter().flatten().collect();
+            [Some(&counters), timestamps.as_ref().map(|(_, d)| d)].into_iter().flatten().collect();
         for buffer in &mapped {
             buffer.slice(..).map_async(wgpu::MapMode::Read, |_| {});
         }
@@ -337,7 +432,7 @@ impl Renderer {
             Some((_, dst)) => Some(bytes(dst)?),
             None => None,
         };
-        Ok((bytes(&film)?, bytes(&counters)?, timestamp_bytes))
+        Ok((bytes(&counters)?, timestamp_bytes))
     }
 }
 
@@ -372,7 +467,9 @@ struct FrameBuffers {
     bvh: wgpu::Buffer,
     small: wgpu::Buffer,
     bailout: wgpu::Buffer,
+    /// One band of film rows, rendered into and read back before the next band.
     film: wgpu::Buffer,
+    film_readback: wgpu::Buffer,
     row_bytes: u64,
     counters: wgpu::Buffer,
     /// One pair of timestamps, resolved for each tile into its own 256-byte-aligned slot.
@@ -405,7 +502,12 @@ impl FrameBuffers {
             bvh: storage("bvh", bytemuck::cast_slice(&packed.bvh)),
             small: init("small scene", bytemuck::bytes_of(packed.small.as_ref()), wgpu::BufferUsages::UNIFORM),
             bailout: init("bail-out bounds", bytemuck::cast_slice(&packed.bailout_table), wgpu::BufferUsages::UNIFORM),
-            film: empty("film", row_bytes * plan.height as u64, out),
+            film: empty("film band", row_bytes * plan.band_rows() as u64, out),
+            film_readback: empty(
+                "film band readback",
+                row_bytes * plan.band_rows() as u64,
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            ),
             row_bytes,
             // Buffers start zeroed (wgpu guarantees it), so the counters need no clear.
             counters: empty("counters", plan.count() as u64 * COUNTER_STRIDE * 4, out),
@@ -422,15 +524,8 @@ impl FrameBuffers {
         }
     }
 
-    /// The bind group of one band of tile rows: the film binding starts at the band's first row
-    /// (row starts are 256-byte aligned, which every adapter accepts as a storage binding
-    /// offset) and holds its rows.
-    fn band_bind_group(&self, device: &wgpu::Device, pipeline: &Pipeline, (y0, rows): (u32, u32)) -> wgpu::BindGroup {
-        let band = wgpu::BufferBinding {
-            buffer: &self.film,
-            offset: y0 as u64 * self.row_bytes,
-            size: wgpu::BufferSize::new(rows as u64 * self.row_bytes),
-        };
+    /// The bind group every tile uses: the film binding is the one band's buffer.
+    fn bind_group(&self, device: &wgpu::Device, pipeline: &Pipeline) -> wgpu::BindGroup {
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("whitted.render"),
             layout: &pipeline.layout,
@@ -442,7 +537,7 @@ impl FrameBuffers {
                 whole(binding::TRI_NORMALS, &self.tri_normals),
                 whole(binding::MATERIALS, &self.materials),
                 whole(binding::LIGHTS, &self.lights),
-                wgpu::BindGroupEntry { binding: binding::FILM, resource: wgpu::BindingResource::Buffer(band) },
+                whole(binding::FILM, &self.film),
                 whole(binding::COUNTERS, &self.counters),
                 whole(binding::BVH, &self.bvh),
                 whole(binding::SMALL_SCENE, &self.small),

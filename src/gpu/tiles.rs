@@ -10,6 +10,7 @@
 use super::context::GpuError;
 use super::pack::{Packed, padded_row_bytes};
 use super::tuning::Tuning;
+use crate::output::Window;
 
 /// One tile: its slot in the counters and timestamps, its origin and size in pixels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -21,9 +22,13 @@ pub struct Tile {
     pub height: u32,
 }
 
-/// The tiles of one `width` x `height` render.
+/// The tiles of one render of a window of the frame, from its top-left corner.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TilePlan {
+    /// The window's first column and row in the frame.
+    pub x0: u32,
+    pub y0: u32,
+    /// The window's size.
     pub width: u32,
     pub height: u32,
     /// The side of a full tile, in pixels.
@@ -45,37 +50,57 @@ impl TilePlan {
     /// Square tiles of about `tuning.samples_per_tile` primary samples at `samples` per pixel,
     /// with a side that is a multiple of the workgroup's pixels in both directions, no larger
     /// than the dispatch limit allows and small enough that a band of that many film rows fits
-    /// one storage binding (when a band of the smallest tile does: `check_limits` says so
-    /// otherwise).
-    pub fn new(limits: &wgpu::Limits, tuning: &Tuning, width: u32, height: u32, samples: u32) -> TilePlan {
+    /// one storage binding and `BAND_BYTES` (when a band of the smallest tile does:
+    /// `check_limits` says so otherwise).
+    pub fn new(limits: &wgpu::Limits, tuning: &Tuning, window: &Window, samples: u32) -> TilePlan {
         let (px, py) = tuning.workgroup_pixels();
         let step = lcm(px, py);
         let side = ((tuning.samples_per_tile / samples.max(1) as u64) as f64).sqrt() as u32;
         let max_side = limits.max_compute_workgroups_per_dimension.saturating_mul(px.min(py));
-        let band_rows = (limits.max_storage_buffer_binding_size / padded_row_bytes(width)).min(u32::MAX as u64) as u32;
+        let band_bytes = limits.max_storage_buffer_binding_size.min(BAND_BYTES);
+        let band_rows = (band_bytes / padded_row_bytes(window.width)).min(u32::MAX as u64) as u32;
         let side = (side / step * step).min(band_rows / step * step).clamp(step, (max_side / step * step).max(step));
-        TilePlan { width, height, side, tiles_x: width.div_ceil(side), tiles_y: height.div_ceil(side) }
+        let (width, height) = (window.width, window.height);
+        TilePlan {
+            x0: window.x0,
+            y0: window.y0,
+            width,
+            height,
+            side,
+            tiles_x: width.div_ceil(side),
+            tiles_y: height.div_ceil(side),
+        }
     }
 
     pub fn count(&self) -> u32 {
         self.tiles_x * self.tiles_y
     }
 
-    /// The rows of the band that tile row `ty` covers: its first row and how many.
+    /// The rows of the band that tile row `ty` covers: its first frame row and how many.
     pub fn band(&self, ty: u32) -> (u32, u32) {
-        let y0 = ty * self.side;
-        (y0, self.side.min(self.height - y0))
+        let dy = ty * self.side;
+        (self.y0 + dy, self.side.min(self.height - dy))
     }
 
-    /// The tiles of tile row `ty`, left to right.
+    /// The most rows a band has: the film buffer's height.
+    pub fn band_rows(&self) -> u32 {
+        self.side.min(self.height)
+    }
+
+    /// The tiles of tile row `ty`, left to right, in frame pixels.
     pub fn row(&self, ty: u32) -> impl Iterator<Item = Tile> + '_ {
         let (y0, height) = self.band(ty);
         (0..self.tiles_x).map(move |tx| {
-            let x0 = tx * self.side;
-            Tile { index: ty * self.tiles_x + tx, x0, y0, width: self.side.min(self.width - x0), height }
+            let dx = tx * self.side;
+            Tile { index: ty * self.tiles_x + tx, x0: self.x0 + dx, y0, width: self.side.min(self.width - dx), height }
         })
     }
 }
+
+/// The most bytes one band of film rows takes, on the device and again in the buffer it is read
+/// back through: what keeps an 8192x8192 render's memory small (256 rows of 8192 texels). It
+/// binds no smaller tiles below 2048 pixels of width, where a band of 1024-pixel tiles fits.
+pub const BAND_BYTES: u64 = 32 << 20;
 
 /// u32 words per tile in the counters buffer (`COUNTER_STRIDE` in shaders/pack.wgsl): seven
 /// 64-bit counters, low word first, then the deepest bounce (a maximum, one word) and a pad.
@@ -94,7 +119,7 @@ pub fn check_limits(adapter: &str, limits: &wgpu::Limits, packed: &Packed, plan:
     let binding = limits.max_storage_buffer_binding_size;
     too_small(
         "one tile's band of film rows (max_storage_buffer_binding_size)",
-        plan.side.min(plan.height) as u64 * row_bytes,
+        plan.band_rows() as u64 * row_bytes,
         binding,
     )?;
     for (name, size) in packed.buffers() {
@@ -104,8 +129,7 @@ pub fn check_limits(adapter: &str, limits: &wgpu::Limits, packed: &Packed, plan:
         "the counters buffer (max_storage_buffer_binding_size)",
         plan.count() as u64 * COUNTER_STRIDE * 4,
         binding,
-    )?;
-    too_small("the film buffer (max_buffer_size)", row_bytes * plan.height as u64, limits.max_buffer_size)
+    )
 }
 
 #[cfg(test)]
@@ -129,13 +153,14 @@ mod tests {
         let mut seen = vec![0u8; (plan.width * plan.height) as usize];
         for ty in 0..plan.tiles_y {
             for tile in plan.row(ty) {
-                let right = tile.x0 + tile.width == plan.width;
-                let bottom = tile.y0 + tile.height == plan.height;
+                let (x, y) = (tile.x0 - plan.x0, tile.y0 - plan.y0);
+                let right = x + tile.width == plan.width;
+                let bottom = y + tile.height == plan.height;
                 if (!right && tile.width % px != 0) || (!bottom && tile.height % py != 0) {
                     return Err(format!("{tile:?} is not whole workgroups of {px}x{py} pixels"));
                 }
-                for y in tile.y0..tile.y0 + tile.height {
-                    for x in tile.x0..tile.x0 + tile.width {
+                for y in y..y + tile.height {
+                    for x in x..x + tile.width {
                         seen[(y * plan.width + x) as usize] += 1;
                     }
                 }
@@ -153,8 +178,10 @@ mod tests {
         for (wg, rows) in [((8, 8), 1), ((8, 8), 4), ((12, 8), 4), ((12, 8), 1), ((16, 3), 2), ((5, 7), 3)] {
             for spt in [64, 1000, 1 << 20] {
                 let t = tuning(wg, rows, spt);
-                for (w, h) in [(67, 45), (300, 280), (1, 1), (513, 17)] {
-                    let plan = TilePlan::new(&limits, &t, w, h, 2);
+                let windows = [(0, 0, 67, 45), (0, 0, 300, 280), (0, 0, 1, 1), (0, 0, 513, 17), (7, 13, 70, 41)];
+                for (x0, y0, w, h) in windows {
+                    let window = Window::crop(x0, y0, x0 + w, y0 + h, 600, 400).unwrap();
+                    let plan = TilePlan::new(&limits, &t, &window, 2);
                     assert_eq!(plan.side % t.workgroup_pixels().0, 0, "{plan:?} {t:?}");
                     assert_eq!(plan.side % t.workgroup_pixels().1, 0, "{plan:?} {t:?}");
                     assert_covers(&plan, &t).unwrap_or_else(|e| panic!("{plan:?} {t:?}: {e}"));
@@ -168,10 +195,25 @@ mod tests {
     #[test]
     fn a_side_from_the_larger_dimension_alone_is_caught() {
         let t = tuning((12, 8), 4, 64 * 64);
-        let good = TilePlan::new(&wgpu::Limits::default(), &t, 200, 100, 1);
+        let good = TilePlan::new(&wgpu::Limits::default(), &t, &Window::full(200, 100), 1);
         let bad = TilePlan { side: 32, tiles_x: 200u32.div_ceil(32), tiles_y: 100u32.div_ceil(32), ..good };
         assert!(assert_covers(&bad, &t).is_err());
         assert!(assert_covers(&good, &t).is_ok());
+    }
+
+    /// A wide image's band of film rows stays within `BAND_BYTES` (and so does the buffer it is
+    /// read back through); a narrow one keeps its large tiles. Negative control: without the
+    /// cap, an 8192-pixel-wide band of 1024-pixel tiles would take 128 MiB.
+    #[test]
+    fn a_band_of_a_wide_image_is_capped() {
+        let t = tuning((8, 8), 1, 1 << 20);
+        let limits = wgpu::Limits { max_storage_buffer_binding_size: 1 << 30, ..wgpu::Limits::default() };
+        let wide = TilePlan::new(&limits, &t, &Window::full(8192, 8192), 1);
+        assert!(wide.band_rows() as u64 * padded_row_bytes(8192) <= BAND_BYTES, "{wide:?}");
+        assert_eq!(wide.side, 256);
+        let narrow = TilePlan::new(&limits, &t, &Window::full(512, 512), 1);
+        assert_eq!(narrow.side, 1024);
+        assert!(1024 * padded_row_bytes(8192) > BAND_BYTES);
     }
 
     #[test]

@@ -1,0 +1,114 @@
+//! PNG parts: rows tone-mapped to 8-bit sRGB (or the scene's gamma) and streamed through the
+//! `png` crate's stream writer, so the encoder holds only its deflate window; a part's window in
+//! a `whitted window` text chunk; and reading a part back for `merge`.
+
+use std::io::Write;
+use std::path::Path;
+
+use super::{Output, RowsIn, Window, io_or_encode};
+use crate::film::{FilmError, display};
+use crate::scene::{Gamma, Tonemap};
+
+/// The text chunk keyword under which a part records its window (`Window::text`).
+pub const WINDOW_KEYWORD: &str = "whitted window";
+
+/// Rows per write: the stream writer filters and deflates what it is given.
+const ROWS_PER_WRITE: u32 = 16;
+
+fn png_err(path: &Path, e: png::EncodingError) -> FilmError {
+    match e {
+        png::EncodingError::IoError(io) => io_or_encode(path, Some(io), String::new()),
+        other => io_or_encode(path, None, other.to_string()),
+    }
+}
+
+/// Encodes the window's rows from `rows` into `out`, then closes it.
+pub(super) fn encode(
+    mut out: Output,
+    window: &Window,
+    tonemap: Tonemap,
+    gamma: Gamma,
+    mut rows: RowsIn,
+) -> Result<(), FilmError> {
+    let path = out.path.clone();
+    let err = |e| png_err(&path, e);
+    let mut encoder = png::Encoder::new(&mut out.file, window.width, window.height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    // What the `image` crate's PNG encoder chose by default, so files are as small as before.
+    encoder.set_compression(png::Compression::Balanced);
+    encoder.set_filter(png::Filter::Adaptive);
+    if !window.is_full() {
+        encoder.add_text_chunk(WINDOW_KEYWORD.into(), window.text()).map_err(err)?;
+    }
+    let mut writer = encoder.write_header().map_err(err)?;
+    let mut stream = writer.stream_writer().map_err(err)?;
+    let mut bytes = Vec::with_capacity(window.width as usize * 3 * ROWS_PER_WRITE as usize);
+    let mut y = window.y0;
+    while y < window.y1() {
+        let n = ROWS_PER_WRITE.min(window.y1() - y);
+        let Some(pixels) = rows.get(y, n) else { return Err(stopped(&path)) };
+        bytes.clear();
+        bytes.extend(pixels.iter().flat_map(|&c| display(c, tonemap, gamma)));
+        stream.write_all(&bytes).map_err(|source| FilmError::Write { path: path.clone(), source })?;
+        y += n;
+    }
+    stream.finish().map_err(err)?;
+    writer.finish().map_err(err)?;
+    out.close()
+}
+
+/// The render stopped before its last row; the writer removes the file.
+pub(super) fn stopped(path: &Path) -> FilmError {
+    FilmError::Incomplete { path: path.to_path_buf(), rows: 0 }
+}
+
+/// A PNG part (or a whole image) for `merge`: its window and its RGB8 rows.
+pub(super) fn read(path: &Path) -> Result<(Window, Vec<u8>), String> {
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    decoder.set_transformations(png::Transformations::EXPAND);
+    let mut reader = decoder.read_info().map_err(|e| format!("not a PNG this can read: {e}"))?;
+    let info = reader.info();
+    let (width, height) = (info.width, info.height);
+    let window = match info.uncompressed_latin1_text.iter().find(|t| t.keyword == WINDOW_KEYWORD) {
+        Some(t) => Window::parse(&t.text)?,
+        None => Window::full(width, height),
+    };
+    if (window.width, window.height) != (width, height) {
+        return Err(format!("its {width}x{height} pixels do not fill the window {} it records", window.text()));
+    }
+    let (color, depth) = reader.output_color_type();
+    if (color, depth) != (png::ColorType::Rgb, png::BitDepth::Eight) {
+        return Err(format!("{color:?} at {depth:?} bits; whitted writes 8-bit RGB"));
+    }
+    let mut pixels = vec![0; reader.output_buffer_size().ok_or("too large to decode")?];
+    reader.next_frame(&mut pixels).map_err(|e| format!("cannot decode: {e}"))?;
+    Ok((window, pixels))
+}
+
+/// Writes `rgb` (8-bit RGB rows of the whole `frame`) to `path` as `ImageWriter` writes: into a
+/// temporary file beside it, renamed into place once on disk.
+pub(super) fn write_rgb8(path: &Path, frame: Window, rgb: &[u8]) -> Result<(), FilmError> {
+    let tmp = super::temp_path(path);
+    let result = (|| {
+        let file =
+            std::fs::File::create(&tmp).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })?;
+        let mut out = Output { file: std::io::BufWriter::new(file), path: path.to_path_buf() };
+        let err = |e| png_err(path, e);
+        let mut encoder = png::Encoder::new(&mut out.file, frame.width, frame.height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_compression(png::Compression::Balanced);
+        encoder.set_filter(png::Filter::Adaptive);
+        let mut writer = encoder.write_header().map_err(err)?;
+        writer.write_image_data(rgb).map_err(err)?;
+        writer.finish().map_err(err)?;
+        out.close()?;
+        std::fs::rename(&tmp, path).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
