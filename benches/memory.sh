@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Peak resident memory and wall time of one large render on each back end and in each output
+# format, as GNU time (/usr/bin/time -v) reports them: the figure the README quotes for #13's
+# "8192x8192 below 1 GiB". Renders stream band by band into the file (src/output/), so the peak
+# is the device's and the encoder's working set, not the frame.
+#
+#   benches/memory.sh [SIZE] [SCENE]     (default 8192, scenes/four_orbs.toml; depth 0 as the
+#                                         issue measured it, so the render itself is quick)
+#
+# Needs /usr/bin/time (Debian: apt-get install time) and a release build (cargo build --release).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+size=${1:-8192}
+scene=${2:-scenes/four_orbs.toml}
+bin=${WHITTED_BIN:-target/release/whitted}
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+echo "| back end | format | peak RSS | wall |"
+echo "|---|---|---|---|"
+for backend in gpu cpu; do
+  for ext in png exr; do
+    report=$( { /usr/bin/time -v "$bin" render "$scene" --width "$size" --height "$size" --max-depth 0 \
+        --backend "$backend" --quiet -o "$out/big.$ext"; } 2>&1 )
+    rss_kb=$(sed -n 's/.*Maximum resident set size (kbytes): //p' <<<"$report")
+    wall=$(sed -n 's/.*Elapsed (wall clock) time (h:mm:ss or m:ss): //p' <<<"$report")
+    awk -v b="$backend" -v e="$ext" -v kb="$rss_kb" -v w="$wall" 'BEGIN { printf "| %s | %s | %.0f MB | %s |\n", b, e, kb * 1024 / 1e6, w }'
+    rm -f "$out/big.$ext"
+  done
+done
