@@ -59,6 +59,26 @@ pub enum GpuError {
         /// Bytes the limit allows.
         limit: u64,
     },
+    /// The kernel's workgroup (`Tuning::workgroup`, set by `WHITTED_WORKGROUP`) exceeds one of
+    /// the adapter's compute limits.
+    #[error(
+        "{adapter} cannot run a {}x{} workgroup: {what} is {limit}, it needs {needed}; choose a smaller \
+         WHITTED_WORKGROUP, or unset it for the adapter's default",
+        workgroup.0,
+        workgroup.1
+    )]
+    WorkgroupTooLarge {
+        /// The adapter's name.
+        adapter: String,
+        /// The workgroup's shape in invocations.
+        workgroup: (u32, u32),
+        /// Which limit, by its wgpu name.
+        what: String,
+        /// What the workgroup needs of it.
+        needed: u64,
+        /// What the adapter allows.
+        limit: u64,
+    },
     /// The scene asks for `Precision::F64` and the adapter has no f64 shaders (`SHADER_F64`).
     #[error(
         "{adapter} has no f64 shaders (wgpu's SHADER_F64), so it cannot run the f64 kernel; \

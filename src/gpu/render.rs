@@ -18,7 +18,7 @@ use super::pack::{Packed, pack_with, padded_row_bytes};
 use super::pipeline::{Pipeline, PipelineCache, binding};
 use super::readback::{sum_counters, sum_timestamps, unpad_rows};
 use super::shader;
-use super::tiles::{COUNTER_STRIDE, Tile, TilePlan, check_limits};
+use super::tiles::{COUNTER_STRIDE, Tile, TilePlan, check_limits, check_workgroup};
 use super::tuning::Tuning;
 use crate::bailout::Bailout;
 use crate::film::Film;
@@ -164,6 +164,7 @@ impl Renderer {
     /// exceeds.
     #[doc(hidden)]
     pub fn check_limits(&self, packed: &Packed, plan: &TilePlan) -> Result<(), GpuError> {
+        check_workgroup(&self.ctx.adapter.name, &self.ctx.limits, self.tuning.workgroup)?;
         check_limits(&self.ctx.adapter.name, &self.ctx.limits, packed, plan)
     }
 

@@ -132,6 +132,26 @@ pub fn check_limits(adapter: &str, limits: &wgpu::Limits, packed: &Packed, plan:
     )
 }
 
+/// Checks that the kernel's workgroup (`Tuning::workgroup`, which `WHITTED_WORKGROUP` can set)
+/// fits the adapter's compute limits, naming the first it exceeds.
+pub fn check_workgroup(adapter: &str, limits: &wgpu::Limits, (x, y): (u32, u32)) -> Result<(), GpuError> {
+    let checks = [
+        ("max_compute_workgroup_size_x", x as u64, limits.max_compute_workgroup_size_x),
+        ("max_compute_workgroup_size_y", y as u64, limits.max_compute_workgroup_size_y),
+        ("max_compute_invocations_per_workgroup", x as u64 * y as u64, limits.max_compute_invocations_per_workgroup),
+    ];
+    match checks.into_iter().find(|&(_, needed, limit)| needed > limit as u64) {
+        Some((what, needed, limit)) => Err(GpuError::WorkgroupTooLarge {
+            adapter: adapter.to_string(),
+            workgroup: (x, y),
+            what: what.to_string(),
+            needed,
+            limit: limit as u64,
+        }),
+        None => Ok(()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
