@@ -302,3 +302,46 @@ fn every_file_states_what_it_needs() {
     let missing = with_needs("intersect.wgsl", &["pack.wgsl", "camera.wgsl"]);
     assert!(check_needs(&missing).unwrap_err().contains("which it does not list"), "a missing need passed");
 }
+
+/// The source a pipeline compiles keeps, of each written-out loop, exactly the slots its
+/// constants let run (`shader::prune_register_fans`), and still validates; a kernel not in
+/// registers keeps none. Negative control: the unpruned source has all sixteen of each.
+#[test]
+fn pruned_fans_keep_exactly_the_slots_that_can_run() {
+    let mut constants: Vec<(&str, f64)> = vec![("SMALL_SCENE", 1.0), ("REGISTER_COPIES", 1.0)];
+    let counts = [("SPHERE_COUNT", 3.0), ("PLANE_COUNT", 2.0), ("LIGHT_COUNT", 1.0), ("MATERIAL_COUNT", 4.0)];
+    constants.extend(counts);
+    constants.push(("TRIANGLE_COUNT", 5.0));
+    let pruned = shader::kernel_source_for(whitted::scene::Precision::F32, &constants);
+    shader::validate(&pruned).unwrap();
+    let slots = fan_slots(&pruned);
+    let want = |helper: &str, from: u32, to: u32| (helper.to_string(), (from..to).collect::<Vec<u32>>());
+    let expected: std::collections::BTreeMap<String, Vec<u32>> = [
+        want("reg_copy_k", 0, 5),
+        want("reg_sphere_closest_k", 0, 3),
+        want("reg_plane_closest_k", 0, 2),
+        want("reg_triangle_closest_k", 0, 5),
+        want("reg_occludes_k", 0, 5),
+        want("reg_light_k", 0, 1),
+        want("reg_material_k", 1, 4),
+    ]
+    .into_iter()
+    .collect();
+    assert_eq!(slots, expected);
+
+    // More than UNROLL_LIMIT triangles go through the BVH: no triangle slots, the rest as before.
+    constants.retain(|(n, _)| *n != "TRIANGLE_COUNT");
+    let slots = fan_slots(&shader::kernel_source_for(whitted::scene::Precision::F32, &constants));
+    assert_eq!(slots.get("reg_triangle_closest_k"), None);
+    assert_eq!(slots["reg_occludes_k"], (0..3).collect::<Vec<u32>>());
+
+    // Not in registers (the general kernel, or a GPU adapter): every call goes.
+    for off in [vec![], vec![("SMALL_SCENE", 1.0)], vec![("SMALL_SCENE", 1.0), ("REGISTER_COPIES", 0.0)]] {
+        let source = shader::kernel_source_for(whitted::scene::Precision::F32, &off);
+        shader::validate(&source).unwrap();
+        assert!(fan_slots(&source).is_empty(), "{off:?}");
+    }
+    // Negative control.
+    let full = fan_slots(&shader::kernel_source());
+    assert!(full.values().all(|s| s.len() >= shader::UNROLL_LIMIT as usize - 1), "{full:?}");
+}

@@ -47,11 +47,11 @@ pub fn run(scene: &Path, o: Options) -> anyhow::Result<()> {
     let mut writer = ImageWriter::create(output, window, &s.render)?;
     let out = match backend {
         Backend::Cpu => render_cpu(&s, &window, &mut writer, quiet)?,
-        Backend::Gpu => render_gpu(&s, &Renderer::new()?, kernel, &window, &mut writer, quiet)?,
+        Backend::Gpu => render_gpu(&s, &open_gpu()?, kernel, &window, &mut writer, quiet)?,
         // The CPU reference stands in where there is no adapter, or the adapter cannot hold
         // this render; a mistake of the user's (a bad WGPU_BACKEND) stays an error. Both fail
         // before any row reaches the writer.
-        Backend::Auto => match Renderer::new()
+        Backend::Auto => match open_gpu()
             .map_err(anyhow::Error::from)
             .and_then(|gpu| render_gpu(&s, &gpu, kernel, &window, &mut writer, quiet))
         {
@@ -92,6 +92,7 @@ pub fn run(scene: &Path, o: Options) -> anyhow::Result<()> {
             "deepest_bounce": out.counts.deepest,
             "load_ms": load_ms,
             "bvh_build_ms": out.bvh_build_ms,
+            "startup_ms": out.startup_ms,
             "gpu_ms": out.gpu_ms,
             "wall_ms": out.wall_ms,
             "rays": out.counts,
@@ -145,6 +146,9 @@ struct Output {
     wall_ms: f64,
     /// Host time building the GPU's BVH; `None` on the CPU, which has none.
     bvh_build_ms: Option<f64>,
+    /// Opening the adapter and device and building the kernel's pipeline: the time before the
+    /// first tile. `None` on the CPU.
+    startup_ms: Option<f64>,
     /// The GPU kernel that ran; `None` on the CPU.
     variant: Option<KernelVariant>,
 }
@@ -162,6 +166,7 @@ fn render_cpu(s: &Scene, window: &Window, sink: &mut dyn RowSink, quiet: bool) -
         gpu_ms: None,
         wall_ms,
         bvh_build_ms: None,
+        startup_ms: None,
         variant: None,
     })
 }
@@ -197,9 +202,16 @@ impl Progress {
     }
 }
 
+/// A renderer on the adapter wgpu finds, and the milliseconds opening it took.
+fn open_gpu() -> Result<(Renderer, f64), GpuError> {
+    let start = Instant::now();
+    let r = Renderer::new()?;
+    Ok((r, start.elapsed().as_secs_f64() * 1e3))
+}
+
 fn render_gpu(
     s: &Scene,
-    gpu: &Renderer,
+    (gpu, open_ms): &(Renderer, f64),
     kernel: Kernel,
     window: &Window,
     sink: &mut dyn RowSink,
@@ -216,6 +228,7 @@ fn render_gpu(
         gpu_ms: r.gpu_ms,
         wall_ms: r.wall_ms,
         bvh_build_ms: Some(r.bvh_build_ms),
+        startup_ms: Some(open_ms + r.pipeline_ms),
         variant: Some(r.variant),
     })
 }

@@ -118,7 +118,7 @@ fn build(ctx: &GpuContext, precision: Precision, constants: &[(&str, f64)]) -> R
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("whitted.render"),
-        source: wgpu::ShaderSource::Wgsl(shader::kernel_source_in(precision).into()),
+        source: wgpu::ShaderSource::Wgsl(shader::kernel_source_for(precision, constants).into()),
     });
     let layout = bind_group_layout(device);
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

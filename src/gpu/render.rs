@@ -96,6 +96,8 @@ pub struct GpuRender {
     pub tiles: u32,
     /// Host time building the BVH for this frame, part of `wall_ms`.
     pub bvh_build_ms: f64,
+    /// Time building the kernel's pipeline for this frame, part of `wall_ms` (`GpuFrame`).
+    pub pipeline_ms: f64,
     /// The kernel variant that rendered it.
     pub variant: KernelVariant,
 }
@@ -114,6 +116,9 @@ pub struct GpuFrame {
     pub tiles: u32,
     /// Host time building the BVH, part of `wall_ms`.
     pub bvh_build_ms: f64,
+    /// Time building the kernel's pipeline for this render (shader translation and the driver's
+    /// compile), part of `wall_ms`; 0 when this renderer had already built it.
+    pub pipeline_ms: f64,
     /// The kernel variant that rendered it.
     pub variant: KernelVariant,
 }
@@ -208,6 +213,7 @@ impl Renderer {
             wall_ms: f.wall_ms,
             tiles: f.tiles,
             bvh_build_ms: f.bvh_build_ms,
+            pipeline_ms: f.pipeline_ms,
             variant: f.variant,
         })
     }
@@ -252,7 +258,9 @@ impl Renderer {
         let constants = self.constants(scene, &packed, kernel);
         let plan = self.window_plan(scene, window);
         self.check_limits(&packed, &plan)?;
+        let building = Instant::now();
         let (pipeline, cached) = self.pipelines.get(&self.ctx, precision, &constants)?;
+        let pipeline_ms = building.elapsed().as_secs_f64() * 1e3;
         let variant = KernelVariant {
             kernel,
             precision,
@@ -310,6 +318,7 @@ impl Renderer {
             wall_ms: start.elapsed().as_secs_f64() * 1e3,
             tiles: plan.count(),
             bvh_build_ms: packed.bvh_build_ms,
+            pipeline_ms: if cached { 0.0 } else { pipeline_ms },
             variant,
         })
     }

@@ -117,6 +117,75 @@ pub fn kernel_source_in(precision: Precision) -> String {
     module_source_in(&["render.wgsl"], precision)
 }
 
+/// The kernel in `precision` as the pipeline built with `constants` compiles it: the source with
+/// the register path's written-out loops cut to the slots those constants can reach
+/// (`prune_register_fans`).
+pub fn kernel_source_for(precision: Precision, constants: &[(&str, f64)]) -> String {
+    prune_register_fans(&kernel_source_in(precision), constants)
+}
+
+/// How many slots of each `reg_*_k` fan in shaders/registers.wgsl the kernel built with
+/// `constants` can reach: a call for slot k does nothing unless k is below its count (each
+/// helper's `if k < COUNT`), and nothing at all unless the scene is in registers.
+fn fan_counts(constants: &[(&str, f64)]) -> impl Fn(&str) -> u32 {
+    let set = |name: &str| constants.iter().find(|(n, _)| *n == name).map(|(_, v)| *v);
+    let count = |name: &str| set(name).filter(|&v| v <= UNROLL_LIMIT as f64).map(|v| v as u32);
+    let in_registers = set("SMALL_SCENE") == Some(1.0)
+        && set("REGISTER_COPIES") == Some(1.0)
+        && COUNT_NAMES[..4].iter().all(|n| count(n).is_some());
+    let n = |name: &str| if in_registers { count(name).unwrap_or(0) } else { 0 };
+    let (spheres, planes, lights, materials, triangles) =
+        (n("SPHERE_COUNT"), n("PLANE_COUNT"), n("LIGHT_COUNT"), n("MATERIAL_COUNT"), n("TRIANGLE_COUNT"));
+    move |helper: &str| match helper {
+        "reg_copy_k" => spheres.max(planes).max(lights).max(materials).max(triangles),
+        "reg_sphere_closest_k" => spheres,
+        "reg_plane_closest_k" => planes,
+        "reg_triangle_closest_k" => triangles,
+        "reg_occludes_k" => spheres.max(planes).max(triangles),
+        "reg_light_k" => lights,
+        "reg_material_k" => materials,
+        _ => UNROLL_LIMIT,
+    }
+}
+
+/// The kernel source without the register fans' calls that `constants` make no-ops.
+///
+/// Why at all: NIR inlines every function before it folds a constant, so each of the sixteen
+/// `reg_light_k` calls inlined a whole light term, shadow ray and its own sixteen-slot
+/// occlusion fan (768 intersection tests) before `k < LIGHT_COUNT` removed all but the scene's
+/// one light. That took lavapipe about 1.5 s and 400 MB per pipeline, every run, before any
+/// pixel (Mesa's shader cache keys on the optimised NIR, so it never saved this). Dropping the
+/// calls here removes only code that could not run, so the image is unchanged bit for bit
+/// (tests/parity.rs renders both kernels against each other and the CPU).
+pub fn prune_register_fans(source: &str, constants: &[(&str, f64)]) -> String {
+    let reach = fan_counts(constants);
+    let mut out = String::with_capacity(source.len());
+    for line in source.lines() {
+        let body = line.trim_start();
+        if !(body.starts_with("reg_") && body.contains("_k(")) {
+            out.push_str(line);
+            out.push('\n');
+            continue;
+        }
+        let indent = &line[..line.len() - body.len()];
+        let kept: Vec<&str> = body
+            .split_inclusive(';')
+            .map(str::trim)
+            .filter(|call| {
+                let Some((helper, args)) = call.split_once('(') else { return true };
+                let slot: String = args.chars().take_while(char::is_ascii_digit).collect();
+                slot.parse::<u32>().map_or(true, |k| k < reach(helper))
+            })
+            .collect();
+        if !kept.is_empty() {
+            out.push_str(indent);
+            out.push_str(&kept.join(" "));
+            out.push('\n');
+        }
+    }
+    out
+}
+
 /// The declarations of shaders/precision.wgsl as written (f32), and what the f64 kernel puts in
 /// their place: the type of the geometry and its unit roundoff, 2^-53.
 pub const PRECISION_DECLARATIONS: [(&str, &str); 2] = [
