@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# whitted against its peers, Mitsuba 3 (LLVM back end, a Whitted integrator with the book's
+# shading) and POV-Ray 3.7, on the book scenes and four_orbs_lit, for the current build: runs
+# the peers kit's sidebyside.py, which times the three interleaved in one run and checks that
+# they render the same picture, and prints its markdown table (the one the README quotes).
+#
+#   benches/peers.sh [sidebyside.py options...]     e.g. benches/peers.sh --reps 3 --rounds 2
+#
+# Needs the peers kit (PEERS, default ../shared/peers beside the checkout; its README says how
+# to install POV-Ray 3.7 and Mitsuba 3), `povray` on PATH, and a Python with mitsuba (PYTHON,
+# default ~/mi/bin/python, the kit's venv, else python3). Says what is missing and exits 2
+# otherwise. Builds the release binary first; times nothing while a compiler runs.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+peers=${PEERS:-../shared/peers}
+python=${PYTHON:-$HOME/mi/bin/python}
+[ -x "$python" ] || python=python3
+missing=()
+[ -f "$peers/sidebyside.py" ] || missing+=("the peers kit at $peers (set PEERS)")
+command -v povray >/dev/null || missing+=("povray (apt-get install povray)")
+"$python" -c 'import mitsuba' 2>/dev/null || missing+=("mitsuba for $python (see $peers/README.md; set PYTHON)")
+if [ ${#missing[@]} -gt 0 ]; then
+  printf 'benches/peers.sh: missing %s\n' "${missing[@]}" >&2
+  exit 2
+fi
+cargo build --release -q
+while pgrep -x rustc >/dev/null || pgrep -x cc1plus >/dev/null; do sleep 10; done
+bin=${WHITTED_BIN:-target/release/whitted}
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
+echo "whitted $(git describe --always --dirty 2>/dev/null || echo '(no git)'), mesa-vulkan-drivers $(dpkg-query -W -f '${Version}' mesa-vulkan-drivers 2>/dev/null || echo unknown)"
+"$python" "$peers/sidebyside.py" --whitted "$bin" "$@" scenes/*.toml benches/scenes/four_orbs_lit.toml
