@@ -14,8 +14,10 @@
 // counter indexed the copies, and llvmpipe kept the whole scene in memory and loaded it lane by
 // lane: over half of that kernel's instructions (docs/lavapipe.md). Each `reg_*_k(k, ...)` below
 // does slot k's work when k is below the scene's count, an override constant, so calls beyond
-// the count fold away; tests/shaders.rs checks that each fan calls its helper for exactly the
-// slots 0..UNROLL_LIMIT.
+// the count fold away (src/gpu/shader.rs `prune_register_fans` drops them from the source
+// first); tests/shaders.rs checks that each fan calls its helper for exactly the slots
+// 0..UNROLL_LIMIT. The lights are the exception: a loop that picks each light by a chain of
+// selects, since a fan of light terms was a fan of shadow rays (see `reg_lights_sum`).
 
 // Capacity of the private copies: src/gpu/shader.rs UNROLL_LIMIT.
 const UNROLL_LIMIT: u32 = 16u;
@@ -146,22 +148,45 @@ fn reg_occluded(ray: Ray, t_max: real) -> bool {
 }
 
 // ---- direct lighting: lights in index order, as shade.wgsl `direct` adds them ----
+//
+// A loop over the lights, not a fan: each light's term holds a shadow ray and its whole occlusion
+// fan, so sixteen written-out calls were sixteen inlined copies of it, which NIR built before
+// folding away the slots past LIGHT_COUNT (seconds per pipeline, docs/lavapipe.md). The loop's
+// counter picks the light by a chain of selects over the slots, like the material below, so no
+// copy is indexed by a variable.
 
-fn reg_light_k(k: u32, s: Surface, l: ptr<function, vec3<f32>>, counts: ptr<function, Counts>) {
+fn reg_light_k(k: u32, i: u32, light: ptr<function, Light>) {
     if k < LIGHT_COUNT {
-        *l += light_term(reg_lights[k], s, counts);
+        if i == k {
+            *light = reg_lights[k];
+        }
     }
 }
 
+fn reg_light(i: u32) -> Light {
+    var light = reg_lights[0];
+    reg_light_k(1u, i, &light); reg_light_k(2u, i, &light); reg_light_k(3u, i, &light);
+    reg_light_k(4u, i, &light); reg_light_k(5u, i, &light); reg_light_k(6u, i, &light);
+    reg_light_k(7u, i, &light); reg_light_k(8u, i, &light); reg_light_k(9u, i, &light);
+    reg_light_k(10u, i, &light); reg_light_k(11u, i, &light); reg_light_k(12u, i, &light);
+    reg_light_k(13u, i, &light); reg_light_k(14u, i, &light); reg_light_k(15u, i, &light);
+    return light;
+}
+
 fn reg_lights_sum(s: Surface, l: ptr<function, vec3<f32>>, counts: ptr<function, Counts>) {
-    reg_light_k(0u, s, l, counts); reg_light_k(1u, s, l, counts);
-    reg_light_k(2u, s, l, counts); reg_light_k(3u, s, l, counts);
-    reg_light_k(4u, s, l, counts); reg_light_k(5u, s, l, counts);
-    reg_light_k(6u, s, l, counts); reg_light_k(7u, s, l, counts);
-    reg_light_k(8u, s, l, counts); reg_light_k(9u, s, l, counts);
-    reg_light_k(10u, s, l, counts); reg_light_k(11u, s, l, counts);
-    reg_light_k(12u, s, l, counts); reg_light_k(13u, s, l, counts);
-    reg_light_k(14u, s, l, counts); reg_light_k(15u, s, l, counts);
+    // Tested at the end of the body (docs/lavapipe.md, item 3); LIGHT_COUNT is at least 1 here,
+    // since a scene without lights has no term to add.
+    if LIGHT_COUNT == 0u {
+        return;
+    }
+    var i = 0u;
+    loop {
+        *l += light_term(reg_light(i), s, counts);
+        i++;
+        if i >= LIGHT_COUNT {
+            break;
+        }
+    }
 }
 
 // ---- the hit's material: its index differs per lane, so a chain of selects over all slots ----

@@ -186,7 +186,8 @@ fn written_out_loops_visit_every_register_slot() {
             "reg_material_k",
         ];
         for helper in helpers {
-            let first = if helper == "reg_material_k" { 1 } else { 0 };
+            // The material and light chains start from slot 0 and pick among the rest.
+            let first = if helper == "reg_material_k" || helper == "reg_light_k" { 1 } else { 0 };
             let want: Vec<u32> = (first..shader::UNROLL_LIMIT).collect();
             match slots.get(helper) {
                 Some(got) if *got == want => {}
@@ -309,7 +310,7 @@ fn every_file_states_what_it_needs() {
 #[test]
 fn pruned_fans_keep_exactly_the_slots_that_can_run() {
     let mut constants: Vec<(&str, f64)> = vec![("SMALL_SCENE", 1.0), ("REGISTER_COPIES", 1.0)];
-    let counts = [("SPHERE_COUNT", 3.0), ("PLANE_COUNT", 2.0), ("LIGHT_COUNT", 1.0), ("MATERIAL_COUNT", 4.0)];
+    let counts = [("SPHERE_COUNT", 3.0), ("PLANE_COUNT", 2.0), ("LIGHT_COUNT", 3.0), ("MATERIAL_COUNT", 4.0)];
     constants.extend(counts);
     constants.push(("TRIANGLE_COUNT", 5.0));
     let pruned = shader::kernel_source_for(whitted::scene::Precision::F32, &constants);
@@ -322,7 +323,7 @@ fn pruned_fans_keep_exactly_the_slots_that_can_run() {
         want("reg_plane_closest_k", 0, 2),
         want("reg_triangle_closest_k", 0, 5),
         want("reg_occludes_k", 0, 5),
-        want("reg_light_k", 0, 1),
+        want("reg_light_k", 1, 3),
         want("reg_material_k", 1, 4),
     ]
     .into_iter()

@@ -150,12 +150,12 @@ fn fan_counts(constants: &[(&str, f64)]) -> impl Fn(&str) -> u32 {
 
 /// The kernel source without the register fans' calls that `constants` make no-ops.
 ///
-/// Why at all: NIR inlines every function before it folds a constant, so each of the sixteen
-/// `reg_light_k` calls inlined a whole light term, shadow ray and its own sixteen-slot
-/// occlusion fan (768 intersection tests) before `k < LIGHT_COUNT` removed all but the scene's
-/// one light. That took lavapipe about 1.5 s and 400 MB per pipeline, every run, before any
-/// pixel (Mesa's shader cache keys on the optimised NIR, so it never saved this). Dropping the
-/// calls here removes only code that could not run, so the image is unchanged bit for bit
+/// Why at all: NIR inlines every function before it folds a constant, so every call of a fan is
+/// a copy of its helper's code until `k < COUNT` removes it; when the lights were a fan too,
+/// sixteen copies of a light term with its shadow ray and occlusion fan (768 intersection tests)
+/// took lavapipe about 1.5 s and 400 MB per pipeline, every run, before any pixel (Mesa's
+/// shader cache keys on the optimised NIR, so it never saved this; docs/lavapipe.md). Dropping
+/// the calls here removes only code that could not run, so the image is unchanged bit for bit
 /// (tests/parity.rs renders both kernels against each other and the CPU).
 pub fn prune_register_fans(source: &str, constants: &[(&str, f64)]) -> String {
     let reach = fan_counts(constants);
