@@ -175,8 +175,24 @@ fn merge_refuses_parts_that_do_not_cover_the_frame_once() {
     assert!(e.to_string().contains("b2.exr") && e.to_string().contains("not a PNG part"), "{e}");
 
     std::fs::write(d.join("junk.png"), b"not a png").unwrap();
-    let e = refused(&[b1, d.join("junk.png")], &out);
+    let e = refused(&[b1.clone(), d.join("junk.png")], &out);
     assert!(e.to_string().contains("junk.png: not a PNG"), "{e}");
+
+    // Headers that pass and pixels that do not decode (cut short): found while the merged
+    // image is being written, which is then removed. In both formats.
+    for ext in ["png", "exr"] {
+        let (first, second) = (d.join(format!("c1.{ext}")), d.join(format!("c2.{ext}")));
+        render(&On::Cpu, &s, Window::band(1, 2, w, h).unwrap(), &first);
+        render(&On::Cpu, &s, Window::band(2, 2, w, h).unwrap(), &second);
+        let bytes = std::fs::read(&second).unwrap();
+        std::fs::write(&second, &bytes[..bytes.len() * 2 / 3]).unwrap();
+        let out = d.join(format!("cut.{ext}"));
+        let e = refused(&[first, second], &out);
+        assert!(matches!(e, MergeError::Part { .. }) && e.to_string().contains(&format!("c2.{ext}: ")), "{e}");
+        let names: Vec<String> =
+            std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+        assert!(!names.iter().any(|n| n.ends_with(".tmp")), "{names:?}");
+    }
 }
 
 /// A film held whole that cannot be allocated is an error with the bytes it needs, not an abort.

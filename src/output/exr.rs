@@ -68,8 +68,26 @@ pub(super) fn encode(mut out: Output, window: &Window, mut rows: RowsIn) -> Resu
     out.close()
 }
 
-/// An EXR part (or a whole image) for `merge`: its window and its linear RGB pixels.
-pub(super) fn read(path: &Path) -> Result<(Window, Vec<[f32; 3]>), String> {
+/// An EXR part's (or a whole image's) window, from its header: the data window inside the
+/// display window.
+pub(super) fn read_window(path: &Path) -> Result<Window, String> {
+    let meta =
+        exr::meta::MetaData::read_from_file(path, false).map_err(|e| format!("not an EXR this can read: {e}"))?;
+    let header = meta.headers.first().ok_or("an EXR without a part")?;
+    let display = header.shared_attributes.display_window;
+    let (position, size) = (header.own_attributes.layer_position, header.layer_size);
+    window_of(display, position, (size.width(), size.height()))
+}
+
+fn window_of(display: IntegerBounds, position: Vec2<i32>, (w, h): (usize, usize)) -> Result<Window, String> {
+    let corner = |v: i32| u32::try_from(v).map_err(|_| format!("its data window starts at {v}, before the frame"));
+    let (x0, y0) = (corner(position.x() - display.position.x())?, corner(position.y() - display.position.y())?);
+    let (fw, fh) = (display.size.width() as u32, display.size.height() as u32);
+    Window::crop(x0, y0, x0 + w as u32, y0 + h as u32, fw, fh).map_err(|e| format!("its data window {e}"))
+}
+
+/// An EXR part's (or a whole image's) linear RGB pixels, in its window's row order, for `merge`.
+pub(super) fn read(path: &Path) -> Result<Vec<[f32; 3]>, String> {
     use exr::prelude::*;
     let image = read()
         .no_deep_data()
@@ -82,23 +100,5 @@ pub(super) fn read(path: &Path) -> Result<(Window, Vec<[f32; 3]>), String> {
         .all_attributes()
         .from_file(path)
         .map_err(|e| format!("not an RGB EXR this can read: {e}"))?;
-    let display = image.attributes.display_window;
-    let layer = image.layer_data;
-    let (position, size) = (layer.attributes.layer_position, layer.size);
-    let corner =
-        |v: i32, what: &str| u32::try_from(v).map_err(|_| format!("its {what} starts at {v}, before the frame"));
-    let (x0, y0) = (
-        corner(position.x() - display.position.x(), "data window")?,
-        corner(position.y() - display.position.y(), "data window")?,
-    );
-    let window = Window::crop(
-        x0,
-        y0,
-        x0 + size.width() as u32,
-        y0 + size.height() as u32,
-        display.size.width() as u32,
-        display.size.height() as u32,
-    )
-    .map_err(|e| format!("its data window {e}"))?;
-    Ok((window, layer.channel_data.pixels.1))
+    Ok(image.layer_data.channel_data.pixels.1)
 }

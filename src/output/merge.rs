@@ -84,28 +84,29 @@ pub fn merge(parts: &[PathBuf], output: &Path) -> Result<Merged, MergeError> {
             return Err(MergeError::Part { path: part.clone(), reason });
         }
     }
-    let frame = if format == image::ImageFormat::Png {
-        let read: Vec<(Window, Vec<[u8; 3]>)> = parts
-            .iter()
-            .map(|p| super::png::read(p).map(|(w, px)| (w, bytemuck::cast_vec(px))).map_err(part_err(p)))
-            .collect::<Result<_, _>>()?;
-        let frame = check_cover(parts, &read)?;
-        let mut rgb = Vec::with_capacity(frame.pixels() as usize);
-        assemble(&read, frame, |_, row| {
-            rgb.extend_from_slice(row);
+    // The windows first, from the files' headers: a gap or an overlap costs no decoding.
+    let png = format == image::ImageFormat::Png;
+    let windows: Vec<Window> = parts
+        .iter()
+        .map(|p| if png { super::png::read_window(p) } else { super::exr::read_window(p) }.map_err(part_err(p)))
+        .collect::<Result<_, _>>()?;
+    let frame = check_cover(parts, &windows)?;
+    if png {
+        let load = |p: &Path| super::png::read(p).map(|(_, px)| bytemuck::cast_vec::<u8, [u8; 3]>(px));
+        let mut rows = Rows::new(parts, &windows, frame, load);
+        super::png::write_rgb8_rows(output, frame, |y, out| -> Result<(), MergeError> {
+            out.copy_from_slice(bytemuck::cast_slice(rows.row(y)?));
             Ok(())
         })?;
-        super::png::write_rgb8(output, frame, bytemuck::cast_slice(&rgb))?;
-        frame
     } else {
-        let read: Vec<(Window, Vec<[f32; 3]>)> =
-            parts.iter().map(|p| super::exr::read(p).map_err(part_err(p))).collect::<Result<_, _>>()?;
-        let frame = check_cover(parts, &read)?;
+        let mut rows = Rows::new(parts, &windows, frame, super::exr::read);
         let mut writer = ImageWriter::create(output, frame, &RenderSettings::default())?;
-        assemble(&read, frame, |y, row| writer.rows(y, row, &[]))?;
+        for y in 0..frame.height {
+            let row = rows.row(y)?;
+            writer.rows(y, row, &[])?;
+        }
         writer.finish()?;
-        frame
-    };
+    }
     Ok(Merged { width: frame.width, height: frame.height, parts: parts.len() })
 }
 
@@ -114,10 +115,10 @@ fn part_err(path: &Path) -> impl Fn(String) -> MergeError + '_ {
 }
 
 /// The frame every part belongs to, once they are known to cover it exactly once.
-fn check_cover<T>(paths: &[PathBuf], parts: &[(Window, Vec<T>)]) -> Result<Window, MergeError> {
-    let (w0, _) = &parts[0];
+fn check_cover(paths: &[PathBuf], parts: &[Window]) -> Result<Window, MergeError> {
+    let w0 = &parts[0];
     let frame = Window::full(w0.frame_width, w0.frame_height);
-    for (path, (w, _)) in paths.iter().zip(parts) {
+    for (path, w) in paths.iter().zip(parts) {
         if (w.frame_width, w.frame_height) != (frame.width, frame.height) {
             let reason = format!(
                 "its window {} is of a {}x{} frame, {}'s of {}x{}",
@@ -133,18 +134,18 @@ fn check_cover<T>(paths: &[PathBuf], parts: &[(Window, Vec<T>)]) -> Result<Windo
     }
     for i in 0..parts.len() {
         for j in i + 1..parts.len() {
-            let (a, b) = (&parts[i].0, &parts[j].0);
+            let (a, b) = (&parts[i], &parts[j]);
             if a.x0 < b.x1() && b.x0 < a.x1() && a.y0 < b.y1() && b.y0 < a.y1() {
                 return Err(MergeError::Overlap { a: paths[i].clone(), b: paths[j].clone(), wa: *a, wb: *b });
             }
         }
     }
-    let covered: u64 = parts.iter().map(|(w, _)| w.pixels()).sum();
+    let covered: u64 = parts.iter().map(Window::pixels).sum();
     if covered < frame.pixels() {
         // Without overlaps, some pixel is missing: the first, row by row.
         for y in 0..frame.height {
             let mut spans: Vec<(u32, u32)> =
-                parts.iter().filter(|(w, _)| w.y0 <= y && y < w.y1()).map(|(w, _)| (w.x0, w.x1())).collect();
+                parts.iter().filter(|w| w.y0 <= y && y < w.y1()).map(|w| (w.x0, w.x1())).collect();
             spans.sort_unstable();
             let mut x = 0;
             for (x0, x1) in spans {
@@ -162,20 +163,52 @@ fn check_cover<T>(paths: &[PathBuf], parts: &[(Window, Vec<T>)]) -> Result<Windo
     Ok(frame)
 }
 
-/// Hands each row of the frame, top to bottom, to `row` (frame row, pixels), copied from the
-/// parts that cover it.
-fn assemble<T: Copy + Default>(
-    parts: &[(Window, Vec<T>)],
-    frame: Window,
-    mut row: impl FnMut(u32, &[T]) -> Result<(), FilmError>,
-) -> Result<(), FilmError> {
-    let mut line = vec![T::default(); frame.width as usize];
-    for y in 0..frame.height {
-        for (w, pixels) in parts.iter().filter(|(w, _)| w.y0 <= y && y < w.y1()) {
-            let start = (y - w.y0) as usize * w.width as usize;
-            line[w.x0 as usize..w.x1() as usize].copy_from_slice(&pixels[start..start + w.width as usize]);
+/// The frame's rows, top to bottom, copied from the parts that cover them. A part is decoded when
+/// the first of its rows is asked for and dropped after its last, so a merge of bands holds one
+/// band at a time (crops side by side, the parts of the current row).
+struct Rows<'a, T, L> {
+    paths: &'a [PathBuf],
+    windows: &'a [Window],
+    /// Part indices by first row.
+    order: Vec<usize>,
+    next: usize,
+    active: Vec<(Window, Vec<T>)>,
+    line: Vec<T>,
+    load: L,
+}
+
+impl<'a, T: Copy + Default, L: Fn(&Path) -> Result<Vec<T>, String>> Rows<'a, T, L> {
+    fn new(paths: &'a [PathBuf], windows: &'a [Window], frame: Window, load: L) -> Self {
+        let mut order: Vec<usize> = (0..windows.len()).collect();
+        order.sort_by_key(|&i| windows[i].y0);
+        Rows {
+            paths,
+            windows,
+            order,
+            next: 0,
+            active: Vec::new(),
+            line: vec![T::default(); frame.width as usize],
+            load,
         }
-        row(y, &line)?;
     }
-    Ok(())
+
+    /// Row `y`; rows are asked for in order. `check_cover` has made sure every pixel of it is in
+    /// exactly one part.
+    fn row(&mut self, y: u32) -> Result<&[T], MergeError> {
+        self.active.retain(|(w, _)| w.y1() > y);
+        while let Some(&i) = self.order.get(self.next).filter(|&&i| self.windows[i].y0 == y) {
+            let (path, window) = (&self.paths[i], self.windows[i]);
+            let pixels = (self.load)(path).map_err(part_err(path))?;
+            if pixels.len() as u64 != window.pixels() {
+                return Err(part_err(path)(format!("its pixels do not fill its window {}", window.text())));
+            }
+            self.active.push((window, pixels));
+            self.next += 1;
+        }
+        for (w, pixels) in &self.active {
+            let start = (y - w.y0) as usize * w.width as usize;
+            self.line[w.x0 as usize..w.x1() as usize].copy_from_slice(&pixels[start..start + w.width as usize]);
+        }
+        Ok(&self.line)
+    }
 }

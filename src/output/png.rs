@@ -63,12 +63,16 @@ pub(super) fn stopped(path: &Path) -> FilmError {
     FilmError::Incomplete { path: path.to_path_buf(), rows: 0 }
 }
 
-/// A PNG part (or a whole image) for `merge`: its window and its RGB8 rows.
-pub(super) fn read(path: &Path) -> Result<(Window, Vec<u8>), String> {
+/// A PNG part's (or a whole image's) window, from its header and text chunks, for `merge`.
+pub(super) fn read_window(path: &Path) -> Result<Window, String> {
+    read_header(path).map(|(window, _)| window)
+}
+
+fn read_header(path: &Path) -> Result<(Window, png::Reader<std::io::BufReader<std::fs::File>>), String> {
     let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
     let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
     decoder.set_transformations(png::Transformations::EXPAND);
-    let mut reader = decoder.read_info().map_err(|e| format!("not a PNG this can read: {e}"))?;
+    let reader = decoder.read_info().map_err(|e| format!("not a PNG this can read: {e}"))?;
     let info = reader.info();
     let (width, height) = (info.width, info.height);
     let window = match info.uncompressed_latin1_text.iter().find(|t| t.keyword == WINDOW_KEYWORD) {
@@ -82,16 +86,26 @@ pub(super) fn read(path: &Path) -> Result<(Window, Vec<u8>), String> {
     if (color, depth) != (png::ColorType::Rgb, png::BitDepth::Eight) {
         return Err(format!("{color:?} at {depth:?} bits; whitted writes 8-bit RGB"));
     }
+    Ok((window, reader))
+}
+
+/// A PNG part (or a whole image) for `merge`: its window and its RGB8 rows.
+pub(super) fn read(path: &Path) -> Result<(Window, Vec<u8>), String> {
+    let (window, mut reader) = read_header(path)?;
     let mut pixels = vec![0; reader.output_buffer_size().ok_or("too large to decode")?];
     reader.next_frame(&mut pixels).map_err(|e| format!("cannot decode: {e}"))?;
     Ok((window, pixels))
 }
 
-/// Writes `rgb` (8-bit RGB rows of the whole `frame`) to `path` as `ImageWriter` writes: into a
-/// temporary file beside it, renamed into place once on disk.
-pub(super) fn write_rgb8(path: &Path, frame: Window, rgb: &[u8]) -> Result<(), FilmError> {
+/// Writes the whole `frame` to `path` row by row, `row(y, out)` filling each row's 8-bit RGB,
+/// as `ImageWriter` writes: into a temporary file beside it, renamed into place once on disk.
+pub(super) fn write_rgb8_rows<E: From<FilmError>>(
+    path: &Path,
+    frame: Window,
+    mut row: impl FnMut(u32, &mut [u8]) -> Result<(), E>,
+) -> Result<(), E> {
     let tmp = super::temp_path(path);
-    let result = (|| {
+    let mut write = || -> Result<(), E> {
         let file =
             std::fs::File::create(&tmp).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })?;
         let mut out = Output { file: std::io::BufWriter::new(file), path: path.to_path_buf() };
@@ -102,11 +116,19 @@ pub(super) fn write_rgb8(path: &Path, frame: Window, rgb: &[u8]) -> Result<(), F
         encoder.set_compression(png::Compression::Balanced);
         encoder.set_filter(png::Filter::Adaptive);
         let mut writer = encoder.write_header().map_err(err)?;
-        writer.write_image_data(rgb).map_err(err)?;
+        let mut stream = writer.stream_writer().map_err(err)?;
+        let mut line = vec![0u8; frame.width as usize * 3];
+        for y in 0..frame.height {
+            row(y, &mut line)?;
+            stream.write_all(&line).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })?;
+        }
+        stream.finish().map_err(err)?;
         writer.finish().map_err(err)?;
         out.close()?;
-        std::fs::rename(&tmp, path).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })
-    })();
+        std::fs::rename(&tmp, path).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })?;
+        Ok(())
+    };
+    let result = write();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
