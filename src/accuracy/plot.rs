@@ -1,8 +1,8 @@
 //! The report's three plots, as small PNGs: error against time with the Pareto front marked,
 //! error against depth, and error against samples per pixel with one line per sampler.
 //!
-//! Drawn with `plotters` into an RGB buffer and encoded with the `image` crate the film already
-//! uses. Text comes from the Go font embedded in the binary (`assets/fonts/`, BSD-licensed) and
+//! Drawn with `plotters` into an RGB buffer and encoded with the `image` crate (which the
+//! comparisons use to read images). Text comes from the Go font embedded in the binary (`assets/fonts/`, BSD-licensed) and
 //! rendered by `ab_glyph`, pure Rust: no fontconfig, FreeType or system font is needed, so the
 //! plots come out the same on a bare CI machine as on a desktop.
 //!
