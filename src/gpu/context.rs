@@ -156,15 +156,31 @@ pub struct GpuContext {
 }
 
 impl GpuContext {
-    /// Opens the adapter wgpu finds: `WGPU_BACKEND` picks backends (wgpu reads it), and
-    /// `WGPU_ADAPTER_NAME`, when set, must match (case-insensitive substring) an adapter's name.
+    /// Opens the adapter wgpu finds: `WGPU_BACKEND` picks backends (wgpu reads it; without it,
+    /// Vulkan, Metal and DX12 are tried before OpenGL), and `WGPU_ADAPTER_NAME`, when set, must
+    /// match (case-insensitive substring) an adapter's name.
     pub fn new() -> Result<GpuContext, GpuError> {
         pollster::block_on(Self::new_async())
     }
 
     async fn new_async() -> Result<GpuContext, GpuError> {
         check_backend_var()?;
+        // Without WGPU_BACKEND, Vulkan, Metal and DX12 first, and OpenGL only where none of them
+        // has an adapter: an instance with the GL backend loads EGL and its driver too, which on
+        // lavapipe machines cost 21 MB and about 50 ms of every run (docs/lavapipe.md).
+        if std::env::var_os("WGPU_BACKEND").is_none_or(|v| v.is_empty()) {
+            let mut primary = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+            primary.backends = wgpu::Backends::PRIMARY;
+            if let Ok(adapter) = Self::find_adapter(&wgpu::Instance::new(primary)).await {
+                return Self::open(adapter).await;
+            }
+        }
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        Self::open(Self::find_adapter(&instance).await?).await
+    }
+
+    /// The adapter of `instance` that `WGPU_ADAPTER_NAME` names, or wgpu's default one.
+    async fn find_adapter(instance: &wgpu::Instance) -> Result<wgpu::Adapter, GpuError> {
         let adapter = match std::env::var("WGPU_ADAPTER_NAME") {
             Ok(wanted) if !wanted.is_empty() => {
                 let adapters = instance.enumerate_adapters(wgpu::Backends::all()).await;
@@ -188,7 +204,7 @@ impl GpuContext {
                 .await
                 .map_err(|e| GpuError::NoAdapter { detail: format!(" ({e})") })?,
         };
-        Self::open(adapter).await
+        Ok(adapter)
     }
 
     /// A context on every adapter wgpu finds (`WGPU_BACKEND` still picks the backends), each
