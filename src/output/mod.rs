@@ -179,7 +179,8 @@ impl ImageWriter {
         // Errors name the output the user asked for, not the temporary file.
         let (name, window_, tonemap, gamma) = (path.to_path_buf(), window, settings.tonemap, settings.gamma);
         let spawned = std::thread::Builder::new().name("whitted image encoder".into()).spawn(move || {
-            let rows = RowsIn { receive, buffered: Vec::new(), first: window_.y0, width: window_.width as usize };
+            let rows =
+                RowsIn { receive, buffered: Vec::new(), start: 0, first: window_.y0, width: window_.width as usize };
             let file = Output { file: std::io::BufWriter::new(file), path: name };
             match format {
                 image::ImageFormat::OpenExr => exr::encode(file, &window_, rows),
@@ -254,7 +255,10 @@ impl Drop for ImageWriter {
 struct RowsIn {
     receive: Receiver<Rows>,
     buffered: Rows,
-    /// The frame row of `buffered`'s first pixel.
+    /// Where in `buffered` the next unread row starts: rows already handed out are dropped only
+    /// when more arrive, so a band is moved at most once however many blocks it is read in.
+    start: usize,
+    /// The frame row at `start`.
     first: u32,
     width: usize,
 }
@@ -263,14 +267,16 @@ impl RowsIn {
     /// Frame rows `y..y + n` (`y` at or after every row asked for before), or `None` when the
     /// render stopped before sending them.
     fn get(&mut self, y: u32, n: u32) -> Option<&[[f32; 3]]> {
-        let skip = ((y - self.first) as usize * self.width).min(self.buffered.len());
-        self.buffered.drain(..skip);
+        self.start = (self.start + (y - self.first) as usize * self.width).min(self.buffered.len());
         self.first = y;
-        while self.buffered.len() < n as usize * self.width {
+        let wanted = n as usize * self.width;
+        while self.buffered.len() - self.start < wanted {
             let more = self.receive.recv().ok()?;
+            self.buffered.drain(..self.start);
+            self.start = 0;
             self.buffered.extend_from_slice(&more);
         }
-        Some(&self.buffered[..n as usize * self.width])
+        Some(&self.buffered[self.start..self.start + wanted])
     }
 }
 
@@ -344,7 +350,7 @@ mod tests {
             send.send(band.flat_map(px).collect()).unwrap();
         }
         drop(send);
-        let mut rows = RowsIn { receive, buffered: Vec::new(), first: 0, width: 2 };
+        let mut rows = RowsIn { receive, buffered: Vec::new(), start: 0, first: 0, width: 2 };
         assert_eq!(rows.get(0, 2).unwrap(), &[px(0), px(1)].concat()[..]);
         assert_eq!(rows.get(2, 4).unwrap(), &[px(2), px(3), px(4), px(5)].concat()[..]);
         assert_eq!(rows.get(6, 3).unwrap(), &[px(6), px(7), px(8)].concat()[..]);
