@@ -63,7 +63,7 @@ pub(super) fn encode(mut out: Output, window: &Window, mut rows: RowsIn) -> Resu
     });
     written.map_err(|e| exr_err(&path, e))?;
     if stopped {
-        return Err(super::png::stopped(&path));
+        return Err(super::stopped(&path));
     }
     out.close()
 }

@@ -92,7 +92,7 @@ pub fn merge(parts: &[PathBuf], output: &Path) -> Result<Merged, MergeError> {
         .collect::<Result<_, _>>()?;
     let frame = check_cover(parts, &windows)?;
     if png {
-        let load = |p: &Path| super::png::read(p).map(|(_, px)| bytemuck::cast_vec::<u8, [u8; 3]>(px));
+        let load = |p: &Path| super::png::read(p).map(bytemuck::cast_vec::<u8, [u8; 3]>);
         let mut rows = Rows::new(parts, &windows, frame, load);
         super::png::write_rgb8_rows(output, frame, |y, out| -> Result<(), MergeError> {
             out.copy_from_slice(bytemuck::cast_slice(rows.row(y)?));

@@ -155,14 +155,11 @@ type Rows = Vec<[f32; 3]>;
 /// and on disk; dropped unfinished (an error, Ctrl-C) it removes the temporary file, so an
 /// existing output is never replaced by a partial one.
 pub struct ImageWriter {
-    path: PathBuf,
-    tmp: PathBuf,
+    tmp: TempFile,
     window: Window,
     next_row: u32,
     rows: Option<SyncSender<Rows>>,
     encoder: Option<JoinHandle<Result<(), FilmError>>>,
-    /// Renamed into place: nothing to remove.
-    done: bool,
 }
 
 impl ImageWriter {
@@ -170,49 +167,31 @@ impl ImageWriter {
     /// PNG) to `path`. A window short of the whole frame is recorded in the file.
     pub fn create(path: &Path, window: Window, settings: &RenderSettings) -> Result<ImageWriter, FilmError> {
         let format = output_format(path)?;
-        let tmp = temp_path(path);
         // Two bands in flight: the encoder works on one while the render fills the next.
         let (send, receive) = std::sync::mpsc::sync_channel::<Rows>(2);
         // Created here, so that a directory we cannot write to fails before the render starts.
-        let file =
-            std::fs::File::create(&tmp).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })?;
-        // Errors name the output the user asked for, not the temporary file.
-        let (name, window_, tonemap, gamma) = (path.to_path_buf(), window, settings.tonemap, settings.gamma);
+        let (tmp, out) = TempFile::create(path)?;
+        let (tonemap, gamma) = (settings.tonemap, settings.gamma);
         let spawned = std::thread::Builder::new().name("whitted image encoder".into()).spawn(move || {
             let rows =
-                RowsIn { receive, buffered: Vec::new(), start: 0, first: window_.y0, width: window_.width as usize };
-            let file = Output { file: std::io::BufWriter::new(file), path: name };
+                RowsIn { receive, buffered: Vec::new(), start: 0, first: window.y0, width: window.width as usize };
             match format {
-                image::ImageFormat::OpenExr => exr::encode(file, &window_, rows),
-                _ => png::encode(file, &window_, tonemap, gamma, rows),
+                image::ImageFormat::OpenExr => exr::encode(out, &window, rows),
+                _ => png::encode(out, &window, tonemap, gamma, rows),
             }
         });
-        let encoder = spawned.map_err(|source| {
-            let _ = std::fs::remove_file(&tmp);
-            FilmError::Write { path: tmp.clone(), source }
-        })?;
-        Ok(ImageWriter {
-            path: path.to_path_buf(),
-            tmp,
-            window,
-            next_row: window.y0,
-            rows: Some(send),
-            encoder: Some(encoder),
-            done: false,
-        })
+        let encoder = spawned.map_err(|source| FilmError::Write { path: path.to_path_buf(), source })?;
+        Ok(ImageWriter { tmp, window, next_row: window.y0, rows: Some(send), encoder: Some(encoder) })
     }
 
     /// Waits for the encoder, then renames the finished file into place. Fails (leaving no
     /// file) if the encoder failed or rows are missing.
     pub fn finish(mut self) -> Result<(), FilmError> {
         if self.next_row != self.window.y1() {
-            return Err(FilmError::Incomplete { path: self.path.clone(), rows: self.next_row - self.window.y0 });
+            return Err(FilmError::Incomplete { path: self.tmp.path.clone(), rows: self.next_row - self.window.y0 });
         }
         self.join()?;
-        std::fs::rename(&self.tmp, &self.path)
-            .map_err(|source| FilmError::Write { path: self.path.clone(), source })?;
-        self.done = true;
-        Ok(())
+        self.tmp.commit()
     }
 
     /// Closes the rows' channel and waits for the encoder's result.
@@ -235,18 +214,16 @@ impl RowSink for ImageWriter {
         if !sent {
             // The encoder stopped early: its error says why.
             self.join()?;
-            return Err(FilmError::Incomplete { path: self.path.clone(), rows: y - self.window.y0 });
+            return Err(FilmError::Incomplete { path: self.tmp.path.clone(), rows: y - self.window.y0 });
         }
         Ok(())
     }
 }
 
 impl Drop for ImageWriter {
+    /// Waits for the encoder before the temporary file (`TempFile`'s drop) goes.
     fn drop(&mut self) {
         let _ = self.join();
-        if !self.done {
-            let _ = std::fs::remove_file(&self.tmp);
-        }
     }
 }
 
@@ -280,7 +257,7 @@ impl RowsIn {
     }
 }
 
-/// The temporary file an encoder writes, buffered, and the output's name for errors.
+/// A `TempFile`'s contents, buffered, and the output's name for errors.
 struct Output {
     file: std::io::BufWriter<std::fs::File>,
     path: PathBuf,
@@ -296,9 +273,46 @@ impl Output {
     }
 }
 
-fn temp_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+/// The temporary file an image is written to, beside its output: renamed into place by
+/// `commit`, removed if dropped before, so an existing output is never replaced by a partial one.
+struct TempFile {
+    /// The output it becomes.
+    path: PathBuf,
+    tmp: PathBuf,
+    committed: bool,
+}
+
+impl TempFile {
+    /// The temporary file beside `path`, and the buffered writer into it, whose errors name `path`.
+    fn create(path: &Path) -> Result<(TempFile, Output), FilmError> {
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+        let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+        let file =
+            std::fs::File::create(&tmp).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })?;
+        let out = Output { file: std::io::BufWriter::new(file), path: path.to_path_buf() };
+        Ok((TempFile { path: path.to_path_buf(), tmp, committed: false }, out))
+    }
+
+    /// Renames the finished file (its `Output` closed) into place.
+    fn commit(&mut self) -> Result<(), FilmError> {
+        std::fs::rename(&self.tmp, &self.path)
+            .map_err(|source| FilmError::Write { path: self.path.clone(), source })?;
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// The render stopped before its last row; the writer removes the file.
+fn stopped(path: &Path) -> FilmError {
+    FilmError::Incomplete { path: path.to_path_buf(), rows: 0 }
 }
 
 /// The I/O error inside an encoder's error, as `FilmError::Write`; any other as `Encode`.

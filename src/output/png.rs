@@ -5,7 +5,7 @@
 use std::io::Write;
 use std::path::Path;
 
-use super::{Output, RowsIn, Window, io_or_encode};
+use super::{Output, RowsIn, TempFile, Window, io_or_encode};
 use crate::film::{FilmError, display};
 use crate::scene::{Gamma, Tonemap};
 
@@ -22,6 +22,25 @@ fn png_err(path: &Path, e: png::EncodingError) -> FilmError {
     }
 }
 
+/// An 8-bit RGB PNG of `window`'s size, its header written, with the window in a text chunk when
+/// it is short of the whole frame.
+fn header<'a>(
+    out: &'a mut Output,
+    window: &Window,
+) -> Result<png::Writer<&'a mut std::io::BufWriter<std::fs::File>>, FilmError> {
+    let err = |e| png_err(&out.path, e);
+    let mut encoder = png::Encoder::new(&mut out.file, window.width, window.height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
+    // What the `image` crate's PNG encoder chose by default, so files are as small as before.
+    encoder.set_compression(png::Compression::Balanced);
+    encoder.set_filter(png::Filter::Adaptive);
+    if !window.is_full() {
+        encoder.add_text_chunk(WINDOW_KEYWORD.into(), window.text()).map_err(err)?;
+    }
+    encoder.write_header().map_err(err)
+}
+
 /// Encodes the window's rows from `rows` into `out`, then closes it.
 pub(super) fn encode(
     mut out: Output,
@@ -32,22 +51,13 @@ pub(super) fn encode(
 ) -> Result<(), FilmError> {
     let path = out.path.clone();
     let err = |e| png_err(&path, e);
-    let mut encoder = png::Encoder::new(&mut out.file, window.width, window.height);
-    encoder.set_color(png::ColorType::Rgb);
-    encoder.set_depth(png::BitDepth::Eight);
-    // What the `image` crate's PNG encoder chose by default, so files are as small as before.
-    encoder.set_compression(png::Compression::Balanced);
-    encoder.set_filter(png::Filter::Adaptive);
-    if !window.is_full() {
-        encoder.add_text_chunk(WINDOW_KEYWORD.into(), window.text()).map_err(err)?;
-    }
-    let mut writer = encoder.write_header().map_err(err)?;
+    let mut writer = header(&mut out, window)?;
     let mut stream = writer.stream_writer().map_err(err)?;
     let mut bytes = Vec::with_capacity(window.width as usize * 3 * ROWS_PER_WRITE as usize);
     let mut y = window.y0;
     while y < window.y1() {
         let n = ROWS_PER_WRITE.min(window.y1() - y);
-        let Some(pixels) = rows.get(y, n) else { return Err(stopped(&path)) };
+        let Some(pixels) = rows.get(y, n) else { return Err(super::stopped(&path)) };
         bytes.clear();
         bytes.extend(pixels.iter().flat_map(|&c| display(c, tonemap, gamma)));
         stream.write_all(&bytes).map_err(|source| FilmError::Write { path: path.clone(), source })?;
@@ -56,11 +66,6 @@ pub(super) fn encode(
     stream.finish().map_err(err)?;
     writer.finish().map_err(err)?;
     out.close()
-}
-
-/// The render stopped before its last row; the writer removes the file.
-pub(super) fn stopped(path: &Path) -> FilmError {
-    FilmError::Incomplete { path: path.to_path_buf(), rows: 0 }
 }
 
 /// A PNG part's (or a whole image's) window, from its header and text chunks, for `merge`.
@@ -89,48 +94,32 @@ fn read_header(path: &Path) -> Result<(Window, png::Reader<std::io::BufReader<st
     Ok((window, reader))
 }
 
-/// A PNG part (or a whole image) for `merge`: its window and its RGB8 rows.
-pub(super) fn read(path: &Path) -> Result<(Window, Vec<u8>), String> {
-    let (window, mut reader) = read_header(path)?;
+/// A PNG part's (or a whole image's) RGB8 rows, for `merge`.
+pub(super) fn read(path: &Path) -> Result<Vec<u8>, String> {
+    let (_, mut reader) = read_header(path)?;
     let mut pixels = vec![0; reader.output_buffer_size().ok_or("too large to decode")?];
     reader.next_frame(&mut pixels).map_err(|e| format!("cannot decode: {e}"))?;
-    Ok((window, pixels))
+    Ok(pixels)
 }
 
-/// Writes the whole `frame` to `path` row by row, `row(y, out)` filling each row's 8-bit RGB,
-/// as `ImageWriter` writes: into a temporary file beside it, renamed into place once on disk.
+/// Writes the whole `frame` to `path` row by row, `row(y, out)` filling each row's 8-bit RGB, as
+/// `ImageWriter` writes: into a `TempFile` renamed into place once on disk.
 pub(super) fn write_rgb8_rows<E: From<FilmError>>(
     path: &Path,
     frame: Window,
     mut row: impl FnMut(u32, &mut [u8]) -> Result<(), E>,
 ) -> Result<(), E> {
-    let tmp = super::temp_path(path);
-    let mut write = || -> Result<(), E> {
-        let file =
-            std::fs::File::create(&tmp).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })?;
-        let mut out = Output { file: std::io::BufWriter::new(file), path: path.to_path_buf() };
-        let err = |e| png_err(path, e);
-        let mut encoder = png::Encoder::new(&mut out.file, frame.width, frame.height);
-        encoder.set_color(png::ColorType::Rgb);
-        encoder.set_depth(png::BitDepth::Eight);
-        encoder.set_compression(png::Compression::Balanced);
-        encoder.set_filter(png::Filter::Adaptive);
-        let mut writer = encoder.write_header().map_err(err)?;
-        let mut stream = writer.stream_writer().map_err(err)?;
-        let mut line = vec![0u8; frame.width as usize * 3];
-        for y in 0..frame.height {
-            row(y, &mut line)?;
-            stream.write_all(&line).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })?;
-        }
-        stream.finish().map_err(err)?;
-        writer.finish().map_err(err)?;
-        out.close()?;
-        std::fs::rename(&tmp, path).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })?;
-        Ok(())
-    };
-    let result = write();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    let (mut tmp, mut out) = TempFile::create(path)?;
+    let err = |e| png_err(path, e);
+    let mut writer = header(&mut out, &frame)?;
+    let mut stream = writer.stream_writer().map_err(err)?;
+    let mut line = vec![0u8; frame.width as usize * 3];
+    for y in 0..frame.height {
+        row(y, &mut line)?;
+        stream.write_all(&line).map_err(|source| FilmError::Write { path: path.to_path_buf(), source })?;
     }
-    result
+    stream.finish().map_err(err)?;
+    writer.finish().map_err(err)?;
+    out.close()?;
+    Ok(tmp.commit()?)
 }
