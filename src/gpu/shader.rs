@@ -128,12 +128,8 @@ pub fn kernel_source_for(precision: Precision, constants: &[(&str, f64)]) -> Str
 /// `constants` can reach: a call for slot k does nothing unless k is below its count (each
 /// helper's `if k < COUNT`), and nothing at all unless the scene is in registers.
 fn fan_counts(constants: &[(&str, f64)]) -> impl Fn(&str) -> u32 {
-    let set = |name: &str| constants.iter().find(|(n, _)| *n == name).map(|(_, v)| *v);
-    let count = |name: &str| set(name).filter(|&v| v <= UNROLL_LIMIT as f64).map(|v| v as u32);
-    let in_registers = set("SMALL_SCENE") == Some(1.0)
-        && set("REGISTER_COPIES") == Some(1.0)
-        && COUNT_NAMES[..4].iter().all(|n| count(n).is_some());
-    let n = |name: &str| if in_registers { count(name).unwrap_or(0) } else { 0 };
+    let in_registers = scene_in_registers(constants);
+    let n = |name: &str| if in_registers { baked_count(constants, name).unwrap_or(0) } else { 0 };
     let (spheres, planes, lights, materials, triangles) =
         (n("SPHERE_COUNT"), n("PLANE_COUNT"), n("LIGHT_COUNT"), n("MATERIAL_COUNT"), n("TRIANGLE_COUNT"));
     move |helper: &str| match helper {
@@ -263,14 +259,30 @@ pub fn constants(
 /// materials, packed triangles.
 pub const COUNT_NAMES: [&str; 5] = ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT", "TRIANGLE_COUNT"];
 
+/// The value `constants` give the override `name`, if any.
+fn constant(constants: &[(&str, f64)], name: &str) -> Option<f64> {
+    constants.iter().find(|(n, _)| *n == name).map(|(_, v)| *v)
+}
+
+/// The count `name` (one of `COUNT_NAMES`) where `constants` bake it in (at most `UNROLL_LIMIT`).
+fn baked_count(constants: &[(&str, f64)], name: &str) -> Option<u32> {
+    constant(constants, name).filter(|&v| v <= UNROLL_LIMIT as f64).map(|v| v as u32)
+}
+
+/// `IN_REGISTERS` in shaders/registers.wgsl for the kernel built with `constants`: the
+/// small-scene block, the register copies, and the sphere, plane, light and material counts
+/// baked in.
+fn scene_in_registers(constants: &[(&str, f64)]) -> bool {
+    constant(constants, "SMALL_SCENE") == Some(1.0)
+        && constant(constants, "REGISTER_COPIES") == Some(1.0)
+        && COUNT_NAMES[..4].iter().all(|n| baked_count(constants, n).is_some())
+}
+
 /// Whether the kernel built with `constants` tests triangles brute force from registers:
-/// `TRIS_IN_REGISTERS` in shaders/registers.wgsl, which needs the small-scene block, the
-/// register copies and every count baked in at most `UNROLL_LIMIT`.
+/// `TRIS_IN_REGISTERS` in shaders/registers.wgsl, which needs the scene in registers and the
+/// triangle count baked in too.
 pub fn triangles_in_registers(constants: &[(&str, f64)]) -> bool {
-    let set = |name: &str| constants.iter().find(|(n, _)| *n == name).map(|(_, v)| *v);
-    set("SMALL_SCENE") == Some(1.0)
-        && set("REGISTER_COPIES") == Some(1.0)
-        && COUNT_NAMES.iter().all(|n| set(n).is_some_and(|v| v <= UNROLL_LIMIT as f64))
+    scene_in_registers(constants) && baked_count(constants, "TRIANGLE_COUNT").is_some()
 }
 
 /// The largest primitive, light or material count a specialised kernel bakes in (and so
