@@ -167,7 +167,7 @@ impl GpuContext {
         check_backend_var()?;
         // Without WGPU_BACKEND, Vulkan, Metal and DX12 first, and OpenGL only where none of them
         // has an adapter: an instance with the GL backend loads EGL and its driver too, which on
-        // lavapipe machines cost 21 MB and about 50 ms of every run (docs/lavapipe.md).
+        // lavapipe machines cost 21 MB of every run (docs/lavapipe.md).
         if std::env::var_os("WGPU_BACKEND").is_none_or(|v| v.is_empty()) {
             let mut primary = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
             primary.backends = wgpu::Backends::PRIMARY;

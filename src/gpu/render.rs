@@ -323,6 +323,14 @@ impl Renderer {
         })
     }
 
+    /// The override constants of `kernel` for `scene` on this renderer (what `render_with`
+    /// builds its pipeline with; `examples/compile_time.rs` times that build).
+    #[doc(hidden)]
+    pub fn kernel_constants(&self, scene: &Scene, kernel: Kernel) -> Vec<(&'static str, f64)> {
+        let packed = pack_with(scene, &Bailout::of(scene), self.tuning.bvh_spheres_from);
+        self.constants(scene, &packed, kernel)
+    }
+
     /// The override constants of the kernel this render needs.
     fn constants(&self, scene: &Scene, packed: &Packed, kernel: Kernel) -> Vec<(&'static str, f64)> {
         let features = Features::of(scene);
