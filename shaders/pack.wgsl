@@ -33,7 +33,7 @@ struct Settings {              // GpuSettings
     window_x0: u32,            // the rendered window of the frame (src/output Window): its
     window_x1: u32,            // first column, the column after its last, and the row after its
     window_y1: u32,            // last; film rows hold the window's columns from window_x0
-    _pad0: u32,
+    bvh_refs: u32,             // with BVH_SPHERES: the word of `bvh_words` where slot references start
 }
 
 struct Sphere {                // GpuSphere
@@ -69,16 +69,19 @@ struct TriNormals {            // GpuTriNormals
     n2: vec4<f32>,
 }
 
-struct BvhNode {               // GpuBvhNode (src/gpu/bvh.rs), in depth-first preorder
-    lo: vec3<f32>,             // bounds, eye-relative, rounded outward from f64
-    skip: u32,                 // the first node after this one's subtree
-    hi: vec3<f32>,
-    leaf: u32,                 // 0: interior (first child next); else kind | count << 28 | first
+struct BvhNode {               // GpuBvhNode (src/gpu/bvh.rs): one node of the 8-wide tree
+    origin: vec3<f32>,         // the grid's corner, eye-relative
+    exp_imask: u32,            // f32 exponent bytes of the x, y, z grid steps; inner-child slots
+    child_base: u32,           // the first inner child's node
+    prim_base: u32,            // the first leaf child's primitive slot
+    child_meta: vec2<u32>,     // per child slot, a byte: kind, and offset or priority
+    lo_x: vec2<u32>,           // per child slot, a byte: its box in grid steps
+    hi_x: vec2<u32>,
+    lo_y: vec2<u32>,
+    hi_y: vec2<u32>,
+    lo_z: vec2<u32>,
+    hi_z: vec2<u32>,
 }
-const LEAF_COUNT_SHIFT: u32 = 28u;  // bvh::LEAF_COUNT_SHIFT
-const LEAF_COUNT_MASK: u32 = 7u;
-const LEAF_FIRST_MASK: u32 = 0x0fffffffu;
-const SPHERE_LEAF: u32 = 0x80000000u;  // bvh::SPHERE_LEAF: the leaf's primitives are spheres
 
 struct Material {              // GpuMaterial: the book's coefficients, pre-multiplied in f64
     ambient: vec3<f32>,        // ka * cd * ambient radiance

@@ -25,8 +25,9 @@ override IN_REGISTERS: bool = SMALL_SCENE && REGISTER_COPIES
     && SPHERE_COUNT <= UNROLL_LIMIT && PLANE_COUNT <= UNROLL_LIMIT
     && LIGHT_COUNT <= UNROLL_LIMIT && MATERIAL_COUNT <= UNROLL_LIMIT;
 // A few triangles are tested brute force from registers too, instead of through the BVH, whose
-// per-lane node and triangle loads lavapipe makes one lane at a time. The copies are in BVH leaf
-// order, which is the traversal's order, so a tie between two triangles goes the same way.
+// per-lane node and triangle loads lavapipe makes one lane at a time. The copies are in BVH slot
+// order, so a copy's index is its slot, which is what settles a tie between two triangles on
+// either path (`triangle_wins`).
 override TRIS_IN_REGISTERS: bool = IN_REGISTERS && TRIANGLE_COUNT <= UNROLL_LIMIT;
 
 var<private> reg_spheres: array<Sphere, UNROLL_LIMIT>;
@@ -79,7 +80,7 @@ fn reg_plane_closest_k(k: u32, ray: Ray, best: ptr<function, Closest>) {
 
 fn reg_triangle_closest_k(k: u32, ray: Ray, sh: RayShear, best: ptr<function, Closest>) {
     if TRIS_IN_REGISTERS && k < TRIANGLE_COUNT {
-        closest_triangle(reg_triangles[k], ray, sh, best);
+        closest_triangle(reg_triangles[k], k, ray, sh, best);
     }
 }
 

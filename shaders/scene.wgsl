@@ -148,11 +148,27 @@ fn closest_plane(p: Plane, ray: Ray, best: ptr<function, Closest>) {
     }
 }
 
-fn closest_triangle(tri: Triangle, ray: Ray, sh: RayShear, best: ptr<function, Closest>) {
-    let t = triangle_tb(tri, ray, sh, (*best).t).x;
+// t where `tri`, the triangle of index (BVH slot) `index`, is nearer than the closest hit so
+// far, else -1. At exactly the distance of the closest triangle so far the lower index wins, so
+// the winner does not depend on the order triangles are met in: the BVH meets them in an order
+// that depends on the ray's octant, the register path in index order, and the two must give
+// the same image (tests/parity.rs). `triangle_tb` is asked for hits up to a hair beyond the
+// closest (TIE_SLACK, some 17 ulps of f32, above the rounding between its scaled comparison and
+// the t it returns), and t itself decides.
+const TIE_SLACK: real = 1.000001;
+
+fn triangle_wins(tri: Triangle, index: u32, ray: Ray, sh: RayShear, best: Closest) -> real {
+    let t = triangle_tb(tri, ray, sh, best.t * TIE_SLACK).x;
+    let tie = t == best.t && best.kind == KIND_TRIANGLE && index < best.index;
+    return select(real(-1.0), t, t > 0.0 && (t < best.t || tie));
+}
+
+fn closest_triangle(tri: Triangle, index: u32, ray: Ray, sh: RayShear, best: ptr<function, Closest>) {
+    let t = triangle_wins(tri, index, ray, sh, *best);
     if t > 0.0 {
         (*best).t = t;
         (*best).kind = KIND_TRIANGLE;
+        (*best).index = index;
         (*best).tri = tri;
     }
 }

@@ -49,7 +49,7 @@ fn rust_structs_match_wgsl_layouts() {
             fields!(GpuSettings: cam_u, pixel_size, cam_v, view_distance, cam_w, projection, background,
             max_depth, width, height, samples, sampler, grid_m, grid_n, num_spheres, num_planes, num_triangles,
             num_lights, tile_x, tile_y, tile_index, film_row, bailout, num_bvh_spheres, window_x0, window_x1,
-            window_y1, _pad0),
+            window_y1, bvh_refs),
         ),
         ("Sphere", fields!(GpuSphere: center, radius, material, casts_shadows, _pad0, _pad1)),
         ("Plane", fields!(GpuPlane: point, material, normal, casts_shadows)),
@@ -61,7 +61,10 @@ fn rust_structs_match_wgsl_layouts() {
             reflects, emission, _pad0),
         ),
         ("Light", fields!(GpuLight: position, kind, radiance, shadows)),
-        ("BvhNode", fields!(whitted::gpu::bvh::GpuBvhNode: lo, skip, hi, leaf)),
+        (
+            "BvhNode",
+            fields!(whitted::gpu::bvh::GpuBvhNode: origin, exp_imask, child_base, prim_base, child_meta, lo_x, hi_x, lo_y, hi_y, lo_z, hi_z),
+        ),
         ("SmallScene", fields!(GpuSmallScene: spheres, planes, lights, materials, triangles)),
     ];
     for (name, rust) in cases {
@@ -107,7 +110,20 @@ fn word_loads_match_the_struct_layouts() {
             assert_eq!(got, Some(*offset), "{name}.{member}");
         }
     };
-    expect("BvhNode", &[("lo", 0), ("skip", 12), ("hi", 16), ("leaf", 28)], 2);
+    let node = [
+        ("origin", 0),
+        ("exp_imask", 12),
+        ("child_base", 16),
+        ("prim_base", 20),
+        ("child_meta", 24),
+        ("lo_x", 32),
+        ("hi_x", 40),
+        ("lo_y", 48),
+        ("hi_y", 56),
+        ("lo_z", 64),
+        ("hi_z", 72),
+    ];
+    expect("BvhNode", &node, 5);
     let tri = [("v0", 0), ("material", 12), ("v1", 16), ("casts_shadows", 28), ("v2", 32), ("normals", 44), ("ng", 48)];
     expect("Triangle", &tri, 4);
 }

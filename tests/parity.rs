@@ -150,6 +150,29 @@ fn cpu_and_gpu_adapter_kernels_render_the_same_image() {
     }
 }
 
+/// Ties between triangles are settled by their index, not by the order a path meets them in:
+/// the register path meets triangles in index order, the BVH walk in an order set by the ray's
+/// octant (and, within a leaf, from the last slot down). In tests/data/tie_on_a_shared_edge.toml
+/// two triangles of different colours share an edge that 64 eye rays pass through exactly; both
+/// paths give the same image. Negative control: the same scene with the two triangles listed the
+/// other way round differs on that edge, so those pixels are real ties, which a path that kept
+/// the first triangle it met would give to the other colour (40 of them did, before the rule).
+#[test]
+fn a_tie_on_a_shared_edge_goes_the_same_way_on_both_paths() {
+    let Some(registers) = common::gpu_with(|t| t.register_copies = true) else { return };
+    let walk = common::gpu_with(|t| t.register_copies = false).unwrap();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tie_on_a_shared_edge.toml");
+    let s = scene::load_file(&path).unwrap();
+    let a = registers.render(&s, &mut |_, _| {}).unwrap();
+    let b = walk.render(&s, &mut |_, _| {}).unwrap();
+    assert!(bits(&a) == bits(&b), "the register path and the BVH walk settle the ties differently");
+    let mut swapped = s.clone();
+    swapped.triangles.reverse();
+    let c = walk.render(&swapped, &mut |_, _| {}).unwrap();
+    let moved = bits(&b).iter().zip(bits(&c)).filter(|(x, y)| **x != *y).count();
+    assert!(moved >= 32, "only {moved} pixels changed with the triangles' order: no ties to settle");
+}
+
 /// Tiles and film bands change nothing: a render cut into many small tiles (each dispatch binding
 /// its own band of film rows, partial tiles at the right and bottom) equals the one-tile render
 /// bit for bit, with the same counts, also with an 8x12 workgroup of one row per invocation,

@@ -1,99 +1,187 @@
 //! A bounding volume hierarchy over the triangles, and over the spheres when a scene has many,
-//! built on the host in f64 and flattened for the kernel (`BvhNode` in shaders/pack.wgsl,
-//! traversed in shaders/bvh.wgsl). Planes are unbounded and stay in a flat list; so do the
-//! spheres of a scene with few of them (`Tuning::bvh_spheres_from`), which the kernel tests
-//! from registers or a uniform block faster than it walks a tree.
+//! built on the host and flattened for the kernel (`BvhNode` in shaders/pack.wgsl, walked in
+//! shaders/bvh.wgsl). Planes are unbounded and stay in a flat list; so do the spheres of a scene
+//! with few of them (`Tuning::bvh_spheres_from`), which the kernel tests from registers or a
+//! uniform block faster than it walks a tree.
 //!
-//! Leaves hold one kind of primitive: triangles, or spheres (`SPHERE_LEAF`), so each leaf is
-//! one loop over one buffer. Where a leaf-sized set mixes the two, the builder splits it by kind.
+//! It is built in two steps:
+//! - **A binary tree**, split by the surface area heuristic (MacDonald and Booth 1990; binned as
+//!   in Wald 2007, pbrt-v4 `BVHAggregate::buildRecursive`) down to one primitive per leaf: of the
+//!   planes between `SAH_BINS` bins of the centroids along each axis, the one that minimises
+//!   `area(left) * count(left) + area(right) * count(right)`, proportional to the expected number
+//!   of primitive tests below the node for rays that hit it. Where the centroids coincide, and
+//!   below level `SAH_LEVELS` (which bounds the depth), the split is the median along the widest
+//!   axis instead.
+//! - **An 8-wide compressed tree** (CWBVH: Ylitie, Karras and Laine 2017), which `obvhs`
+//!   collapses the binary one into by the paper's cost model. A node holds its up to eight
+//!   children's boxes as 8-bit offsets on a grid anchored at its own lower corner, one power of
+//!   two per axis: 80 bytes, five of the 16-byte words lavapipe loads lane by lane, for eight box
+//!   tests. A leaf child holds up to `LEAF_SIZE` consecutive primitive slots. The children sit in
+//!   slots chosen so that the ray's octant gives a near-to-far order for free (the hit mask's
+//!   bit order, see `traversal order` in shaders/bvh.wgsl). docs/lavapipe.md has what this saved
+//!   over the threaded binary tree it replaced.
 //!
-//! Each node is split by the surface area heuristic (MacDonald and Booth 1990; binned as in
-//! Wald 2007, pbrt-v4 `BVHAggregate::buildRecursive`): of the planes between `SAH_BINS` bins of
-//! the centroids along each axis, the one that minimises `area(left) * count(left) +
-//! area(right) * count(right)`, proportional to the expected number of triangle tests below
-//! the node for rays that hit it. Leaves hold at most `LEAF_SIZE` triangles. Where the centroids coincide,
-//! and below level `SAH_LEVELS` (which bounds the depth), the split is the median along the
-//! widest axis instead (docs/lavapipe.md has what this saved).
+//! **Boxes are conservative in f32.** obvhs's own quantisation works in rounded f32 and can
+//! pull a box in by an ulp, so this module recomputes every child box (`quantise`). A bound
+//! decodes in the kernel as `origin + scale * q` with `scale` a power of two and `q` a byte: the
+//! product is exact, so the sum rounds once, and identically on host and GPU (with or without a
+//! fused multiply-add). The host picks each `q` by evaluating that very expression, so a decoded
+//! box contains the f32 bounds of everything below it: for triangles, the f32 vertices the
+//! kernel tests (the f64 bounds rounded outward contain them); for spheres, the f64 bounds of
+//! the f32 centre and radius, rounded outward. The kernel then runs its widened slab test on the
+//! decoded box (`box_hit4`), so the watertight triangle test decides every hit and the hierarchy
+//! only skips primitives that cannot be hit.
 //!
-//! The kernel walks the tree without a stack (a "threaded" BVH, Smits 1998): nodes are stored in
-//! depth-first preorder, so a node's first child is the next node, and each node links to the
-//! node after its subtree, where the walk goes when the node's box is missed or its leaf is done.
-//! That visits nodes in the same order as a stack-based depth-first walk, first child first.
-//! lavapipe keeps a per-lane stack in memory and loads and stores it one lane at a time.
-//!
-//! Bounds are rounded outward when converted to f32 (and the kernel widens its slab test by
-//! a few ulps), so a box never excludes a point of a triangle it holds: the watertight triangle
-//! test decides every hit, and the hierarchy only skips triangles that cannot be hit.
+//! **Slots and kinds.** The kernel reads a leaf's primitives by slot. Triangles (and spheres)
+//! are packed in slot order, so in a tree of one kind a slot is the buffer index. A tree that
+//! holds spheres too carries `refs`, one word per slot: the index in its kind's buffer, with
+//! `SPHERE_REF` set for spheres.
 
 use bytemuck::{Pod, Zeroable};
-use glam::DVec3;
+use glam::{DVec3, Vec3A};
+use obvhs::{
+    aabb::Aabb,
+    bvh2::{Bvh2, node::Bvh2Node},
+    cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh,
+};
 
 use crate::scene::Triangle;
 
-pub const LEAF_SIZE: usize = 4;
-/// A bound on the tree's depth (the builder recurses that deep). SAH splits stop at level
-/// `SAH_LEVELS`; median splits below it add at most log2(n / LEAF_SIZE) + 1 levels, which stays
-/// under this for any triangle count a storage binding can hold.
+/// Primitives per leaf child: the most a child's 8-bit metadata can count (three bits, unary).
+pub const LEAF_SIZE: u32 = 3;
+/// A bound on the binary tree's depth, and so on the wide tree's (each wide level takes at least
+/// one binary level), which is the kernel's stack of node groups (`BVH_STACK` in
+/// shaders/bvh.wgsl). SAH splits stop at level `SAH_LEVELS`; median splits below it add at most
+/// log2(n) + 1 levels, which stays under this for any primitive count a storage binding holds.
 pub const MAX_DEPTH: usize = 64;
 const SAH_LEVELS: usize = 32;
 const SAH_BINS: usize = 16;
 
-/// `BvhNode` in shaders/pack.wgsl, in depth-first preorder. `skip`: the index of the first node
-/// after this one's subtree (the node count at the end). `leaf`: 0 for interior nodes (whose
-/// first child is the next node); for leaves, primitives `first .. first + count` of the
-/// reordered triangle list, or of the sphere list with `SPHERE_LEAF` set, as
-/// `kind | count << LEAF_COUNT_SHIFT | first`.
+/// `BvhNode` in shaders/pack.wgsl: one node of the 8-wide tree, `obvhs::cwbvh::node::CwBvhNode`
+/// with the exponents and the inner-child mask in one word. Child `c`'s box is
+/// `origin + scale * q` per axis for its bytes `q = lo_x[c] ..= hi_x[c]` (and y, z), `scale` the
+/// power of two whose f32 exponent byte is `exp_imask`'s byte for that axis.
+///
+/// `child_meta[c]`: 0 for an empty slot; for an inner child `0b001` in the top three bits and
+/// `24 + c` below (its node is `child_base` plus the inner children in lower slots, the
+/// `imask` bits below `c`); for a leaf child, its primitive count in unary in the top three bits
+/// and its first slot's offset from `prim_base` below.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
 pub struct GpuBvhNode {
-    pub lo: [f32; 3],
-    pub skip: u32,
-    pub hi: [f32; 3],
-    pub leaf: u32,
+    pub origin: [f32; 3],
+    /// Exponent bytes of the x, y and z scales, then `imask`: which slots hold inner children.
+    pub exp_imask: u32,
+    pub child_base: u32,
+    pub prim_base: u32,
+    pub child_meta: [u8; 8],
+    pub lo_x: [u8; 8],
+    pub hi_x: [u8; 8],
+    pub lo_y: [u8; 8],
+    pub hi_y: [u8; 8],
+    pub lo_z: [u8; 8],
+    pub hi_z: [u8; 8],
 }
 
-/// `LEAF_COUNT_SHIFT` in shaders/pack.wgsl: leaves index at most 2^28 primitives of each kind
-/// (far beyond any storage binding) and hold at most 7 (`LEAF_SIZE` is 4).
-pub const LEAF_COUNT_SHIFT: u32 = 28;
-/// `SPHERE_LEAF` in shaders/pack.wgsl: the leaf's primitives are spheres.
-pub const SPHERE_LEAF: u32 = 1 << 31;
-const LEAF_COUNT_MASK: u32 = 0x7;
-const _: () = assert!(LEAF_SIZE <= LEAF_COUNT_MASK as usize);
+/// `SPHERE_REF` in shaders/bvh.wgsl: a `refs` word naming a sphere.
+pub const SPHERE_REF: u32 = 1 << 31;
+
+/// What a child slot of a node holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Child {
+    Empty,
+    /// An inner node, by index.
+    Node(u32),
+    /// Primitive slots `first .. first + count`.
+    Leaf {
+        first: u32,
+        count: u32,
+    },
+}
 
 impl GpuBvhNode {
-    /// The leaf's triangle range (empty for interior nodes and sphere leaves).
-    pub fn triangles(&self) -> std::ops::Range<u32> {
-        if self.leaf & SPHERE_LEAF != 0 { 0..0 } else { self.prims() }
+    /// Slots holding inner children.
+    pub fn imask(&self) -> u8 {
+        (self.exp_imask >> 24) as u8
     }
 
-    /// The leaf's sphere range (empty for interior nodes and triangle leaves).
-    pub fn spheres(&self) -> std::ops::Range<u32> {
-        if self.leaf & SPHERE_LEAF != 0 { self.prims() } else { 0..0 }
+    /// The grid step along `axis`.
+    pub fn scale(&self, axis: usize) -> f32 {
+        f32::from_bits((self.exp_imask >> (8 * axis) & 0xff) << 23)
     }
 
-    fn prims(&self) -> std::ops::Range<u32> {
-        let first = self.leaf & ((1 << LEAF_COUNT_SHIFT) - 1);
-        first..first + (self.leaf >> LEAF_COUNT_SHIFT & LEAF_COUNT_MASK)
+    pub fn child(&self, c: usize) -> Child {
+        let meta = self.child_meta[c] as u32;
+        if meta == 0 {
+            Child::Empty
+        } else if self.imask() & (1 << c) != 0 {
+            Child::Node(self.child_base + (self.imask() as u32 & ((1 << c) - 1)).count_ones())
+        } else {
+            Child::Leaf { first: self.prim_base + (meta & 0x1f), count: (meta >> 5).count_ones() }
+        }
+    }
+
+    /// Child `c`'s box as the kernel decodes it.
+    pub fn child_box(&self, c: usize) -> ([f32; 3], [f32; 3]) {
+        let q = [(self.lo_x[c], self.hi_x[c]), (self.lo_y[c], self.hi_y[c]), (self.lo_z[c], self.hi_z[c])];
+        let lo = std::array::from_fn(|a| decode(self.origin[a], self.scale(a), q[a].0));
+        let hi = std::array::from_fn(|a| decode(self.origin[a], self.scale(a), q[a].1));
+        (lo, hi)
     }
 }
 
-/// The tree as built: interior nodes have `count = 0` and children at `first`, `first + 1`.
-#[derive(Clone, Copy, Default)]
-struct BuildNode {
-    lo: [f32; 3],
-    hi: [f32; 3],
-    first: u32,
-    count: u32,
+/// A grid bound, as shaders/bvh.wgsl computes it: the product is exact (a byte times a power of
+/// two), so only the sum rounds.
+fn decode(origin: f32, scale: f32, q: u8) -> f32 {
+    origin + scale * q as f32
+}
+
+/// 2^k as an f32, for k in -126..=127.
+fn pow2(k: i32) -> f32 {
+    f32::from_bits(((k + 127) as u32) << 23)
+}
+
+/// The smallest power-of-two exponent whose 255 steps from `lo` reach `hi` in f32.
+fn grid_exponent(lo: f32, hi: f32) -> i32 {
+    let step = (hi as f64 - lo as f64) / 255.0;
+    let mut k = if step > 0.0 { (step.log2().ceil() as i32 - 1).clamp(-126, 127) } else { -126 };
+    while k < 127 && decode(lo, pow2(k), 255) < hi {
+        k += 1;
+    }
+    k
 }
 
 /// The flattened tree and the order in which triangles and spheres must be packed.
 pub struct Bvh {
+    /// Node 0 is the root.
     pub nodes: Vec<GpuBvhNode>,
-    /// Indices into the builder's triangles, in leaf order.
+    /// Indices into the builder's triangles, in slot order.
     pub order: Vec<usize>,
-    /// Indices into the builder's sphere bounds, in leaf order.
+    /// Indices into the builder's sphere bounds, in slot order.
     pub sphere_order: Vec<usize>,
+    /// With spheres in the tree: per slot, the primitive's index in `order` or (with
+    /// `SPHERE_REF`) in `sphere_order`. Empty otherwise.
+    pub refs: Vec<u32>,
+    /// Levels of the wide tree, the root counting 1 (0 when it is empty).
     pub depth: usize,
+}
+
+/// An f32 box.
+#[derive(Clone, Copy)]
+struct Bounds {
+    lo: [f32; 3],
+    hi: [f32; 3],
+}
+
+impl Bounds {
+    const EMPTY: Bounds = Bounds { lo: [f32::INFINITY; 3], hi: [f32::NEG_INFINITY; 3] };
+
+    fn union(self, o: Bounds) -> Bounds {
+        Bounds {
+            lo: std::array::from_fn(|a| self.lo[a].min(o.lo[a])),
+            hi: std::array::from_fn(|a| self.hi[a].max(o.hi[a])),
+        }
+    }
 }
 
 /// f64 to f32, rounded toward -inf (`down`) or +inf.
@@ -104,6 +192,16 @@ fn round_f32(x: f64, down: bool) -> f32 {
         (false, Some(std::cmp::Ordering::Less)) => f.next_up(),
         _ => f,
     }
+}
+
+/// The binary tree as built: interior nodes have `count = 0` and children at `first`,
+/// `first + 1` (the layout obvhs's `Bvh2` has); leaves one item, `first`.
+#[derive(Clone, Copy, Default)]
+struct BuildNode {
+    lo: [f32; 3],
+    hi: [f32; 3],
+    first: u32,
+    count: u32,
 }
 
 struct Item {
@@ -137,46 +235,133 @@ pub fn build_with_spheres(triangles: &[Triangle], spheres: &[(DVec3, DVec3)], or
         sphere: true,
     });
     let mut items: Vec<Item> = tris.chain(balls).collect();
-    let mut nodes = vec![BuildNode::default()];
-    let mut depth = 0;
     if items.is_empty() {
         // Never walked (the kernel checks the primitive counts); one node keeps the buffer valid.
-        let empty = GpuBvhNode { skip: 1, ..GpuBvhNode::zeroed() };
-        return Bvh { nodes: vec![empty], order: Vec::new(), sphere_order: Vec::new(), depth };
+        let empty = GpuBvhNode::zeroed();
+        return Bvh { nodes: vec![empty], order: Vec::new(), sphere_order: Vec::new(), refs: Vec::new(), depth: 0 };
     }
     let n = items.len();
-    split(&mut items, 0, n, 0, 1, &mut nodes, &mut depth);
-    // Each primitive's index in its own kind's packed buffer: the triangles and the spheres are
-    // each packed in the order the leaves hold them.
-    let (mut t, mut s) = (0u32, 0u32);
-    let local: Vec<u32> = items
+    let mut nodes = vec![BuildNode::default()];
+    let mut binary_depth = 0;
+    split(&mut items, 0, n, 0, 1, &mut nodes, &mut binary_depth);
+
+    // The collapse only reads the boxes for its cost model and the child order; they are
+    // clamped to where f32 arithmetic on them stays finite (a box beyond is still quantised
+    // from its own bounds below).
+    let limit = 2f32.powi(125);
+    let clamp = |b: [f32; 3]| Vec3A::from_array(b.map(|x| x.clamp(-limit, limit)));
+    let bvh2 = Bvh2 {
+        nodes: nodes
+            .iter()
+            .map(|b| Bvh2Node {
+                aabb: Aabb { min: clamp(b.lo), max: clamp(b.hi) },
+                prim_count: b.count,
+                first_index: b.first,
+                meta1: 0,
+                meta2: 0,
+            })
+            .collect(),
+        primitive_indices: (0..n as u32).collect(),
+        ..Bvh2::default()
+    };
+    let wide = bvh2_to_cwbvh(&bvh2, LEAF_SIZE, true, false);
+    // Item (position in `items`) of each primitive slot.
+    let slots: Vec<usize> = wide.primitive_indices.iter().map(|&i| i as usize).collect();
+    let bounds: Vec<Bounds> = items
         .iter()
-        .map(|it| {
-            let k = if it.sphere { &mut s } else { &mut t };
-            *k += 1;
-            *k - 1
+        .map(|it| Bounds {
+            lo: it.lo.to_array().map(|x| round_f32(x, true).max(f32::MIN)),
+            hi: it.hi.to_array().map(|x| round_f32(x, false).min(f32::MAX)),
         })
         .collect();
-    let mut threaded = Vec::with_capacity(nodes.len());
-    thread(&nodes, &items, &local, 0, &mut threaded);
-    let order_of = |sphere: bool| items.iter().filter(|i| i.sphere == sphere).map(|i| i.index).collect();
-    Bvh { nodes: threaded, order: order_of(false), sphere_order: order_of(true), depth }
+    let mut out: Vec<GpuBvhNode> = wide
+        .nodes
+        .iter()
+        .map(|w| GpuBvhNode {
+            origin: [0.0; 3],
+            exp_imask: (w.imask as u32) << 24,
+            child_base: w.child_base_idx,
+            prim_base: w.primitive_base_idx,
+            child_meta: w.child_meta,
+            ..GpuBvhNode::zeroed()
+        })
+        .collect();
+    let (_, depth) = quantise(&mut out, 0, &slots, &bounds);
+
+    let of_kind = |sphere: bool| -> Vec<usize> {
+        slots.iter().filter(|&&i| items[i].sphere == sphere).map(|&i| items[i].index).collect()
+    };
+    let (order, sphere_order) = (of_kind(false), of_kind(true));
+    let refs = if sphere_order.is_empty() {
+        Vec::new()
+    } else {
+        let (mut t, mut s) = (0u32, 0u32);
+        slots
+            .iter()
+            .map(|&i| {
+                let (k, tag) = if items[i].sphere { (&mut s, SPHERE_REF) } else { (&mut t, 0) };
+                *k += 1;
+                (*k - 1) | tag
+            })
+            .collect()
+    };
+    Bvh { nodes: out, order, sphere_order, refs, depth }
 }
 
-/// Appends node `i`'s subtree to `out` in preorder, with skip links; `local[k]` is item `k`'s
-/// index among the items of its kind.
-fn thread(nodes: &[BuildNode], items: &[Item], local: &[u32], i: usize, out: &mut Vec<GpuBvhNode>) {
-    let n = nodes[i];
-    let at = out.len();
-    out.push(GpuBvhNode { lo: n.lo, skip: 0, hi: n.hi, leaf: 0 });
-    if n.count == 0 {
-        thread(nodes, items, local, n.first as usize, out);
-        thread(nodes, items, local, n.first as usize + 1, out);
-    } else {
-        let kind = if items[n.first as usize].sphere { SPHERE_LEAF } else { 0 };
-        out[at].leaf = kind | n.count << LEAF_COUNT_SHIFT | local[n.first as usize];
+/// Sets node `i`'s grid and child boxes from the f32 bounds of the primitives below each child
+/// (`bounds` by item, `slots` the item of each slot); returns the node's bounds and the levels of
+/// its subtree.
+fn quantise(nodes: &mut [GpuBvhNode], i: usize, slots: &[usize], bounds: &[Bounds]) -> (Bounds, usize) {
+    let mut node = nodes[i];
+    let mut children = [None; 8];
+    let mut below = 0;
+    for (c, child) in children.iter_mut().enumerate() {
+        *child = match node.child(c) {
+            Child::Empty => None,
+            Child::Node(j) => {
+                let (b, d) = quantise(nodes, j as usize, slots, bounds);
+                below = below.max(d);
+                Some(b)
+            }
+            Child::Leaf { first, count } => {
+                Some((first..first + count).fold(Bounds::EMPTY, |b, s| b.union(bounds[slots[s as usize]])))
+            }
+        };
     }
-    out[at].skip = out.len() as u32;
+    let all = children.iter().flatten().fold(Bounds::EMPTY, |a, &b| a.union(b));
+    node.origin = all.lo;
+    let mut exp_imask = node.exp_imask & 0xff00_0000;
+    for axis in 0..3 {
+        let k = grid_exponent(all.lo[axis], all.hi[axis]);
+        exp_imask |= ((k + 127) as u32) << (8 * axis);
+        let (o, s) = (all.lo[axis], pow2(k));
+        let steps = |x: f32| (x as f64 - o as f64) / s as f64;
+        let (lo, hi) = match axis {
+            0 => (&mut node.lo_x, &mut node.hi_x),
+            1 => (&mut node.lo_y, &mut node.hi_y),
+            _ => (&mut node.lo_z, &mut node.hi_z),
+        };
+        for (c, b) in children.iter().enumerate() {
+            let Some(b) = b else {
+                (lo[c], hi[c]) = (0, 0);
+                continue;
+            };
+            let (clo, chi) = (b.lo[axis], b.hi[axis]);
+            let mut qlo = steps(clo).floor().clamp(0.0, 255.0) as u8;
+            while qlo > 0 && decode(o, s, qlo) > clo {
+                qlo -= 1;
+            }
+            let mut qhi = (steps(chi).ceil().clamp(0.0, 255.0) as u8).max(qlo);
+            // Ends by 255, which `grid_exponent` made reach the node's upper bound.
+            while decode(o, s, qhi) < chi {
+                qhi += 1;
+            }
+            (lo[c], hi[c]) = (qlo, qhi);
+        }
+    }
+    node.exp_imask = exp_imask;
+    nodes[i] = node;
+    (all, below + 1)
 }
 
 fn split(
@@ -200,15 +385,12 @@ fn split(
     }
     nodes[node].lo = [round_f32(lo.x, true), round_f32(lo.y, true), round_f32(lo.z, true)];
     nodes[node].hi = [round_f32(hi.x, false), round_f32(hi.y, false), round_f32(hi.z, false)];
-    let mixed = slice.iter().any(|it| it.sphere != slice[0].sphere);
-    if slice.len() <= LEAF_SIZE && !mixed {
+    if slice.len() == 1 {
         nodes[node].first = start as u32;
-        nodes[node].count = slice.len() as u32;
+        nodes[node].count = 1;
         return;
     }
     let mid = match sah_split(slice, clo, chi).filter(|_| level < SAH_LEVELS) {
-        // A leaf-sized mix of triangles and spheres: one leaf of each.
-        _ if slice.len() <= LEAF_SIZE => partition(slice, |it| !it.sphere),
         Some((axis, bin)) => partition(slice, |it| centroid_bin(it, axis, clo, chi) < bin),
         None => {
             let extent = chi - clo;
@@ -318,69 +500,81 @@ mod tests {
             let p = [rnd(), rnd(), rnd()];
             tris.push(tri(p, [p[0] + rnd() * 0.01, p[1], p[2]], [p[0], p[1] + rnd() * 0.01, p[2] + 0.3]));
         }
-        check_tree(&tris, DVec3::new(1e5, -3.0, 7.0));
+        let bvh = check_tree(&tris, DVec3::new(1e5, -3.0, 7.0));
+        assert!(bvh.nodes.len() > 1 && bvh.refs.is_empty());
     }
 
-    /// Builds the tree and walks every node as the kernel would if every box were hit
-    /// (interior: next node; leaf: its skip link), keeping the path of open ancestors: a node is
-    /// inside every ancestor whose skip link lies beyond it. Checks each leaf's triangles lie
-    /// inside every box on the way down, that every triangle is in exactly one leaf, that the
-    /// walk ends exactly at the node count, and the depth bound.
     fn check_tree(tris: &[Triangle], origin: DVec3) -> Bvh {
         check_mixed_tree(tris, &[], origin)
     }
 
-    /// `check_tree` over triangles and sphere boxes: each sphere's box must lie inside its
-    /// ancestors' too, and every sphere be in exactly one sphere leaf.
+    /// Builds the tree and walks every child of every node, keeping the decoded boxes of the
+    /// path down: each primitive's f32 bounds (the kernel's vertices for triangles) must lie
+    /// inside every one of them, every primitive be in exactly one leaf, every node be reached
+    /// exactly once, leaves hold at most `LEAF_SIZE`, and the depth stay within `MAX_DEPTH`.
     fn check_mixed_tree(tris: &[Triangle], spheres: &[(DVec3, DVec3)], origin: DVec3) -> Bvh {
         let bvh = build_with_spheres(tris, spheres, origin);
         assert!(bvh.depth <= MAX_DEPTH, "depth {}", bvh.depth);
         assert_eq!((bvh.order.len(), bvh.sphere_order.len()), (tris.len(), spheres.len()));
-        let inside = |path: &[usize], p: DVec3| {
-            path.iter().all(|&a| {
-                let (lo, hi) = (bvh.nodes[a].lo, bvh.nodes[a].hi);
-                (0..3).all(|k| lo[k] as f64 <= p[k] && p[k] <= hi[k] as f64)
-            })
-        };
-        let mut seen = vec![0; tris.len()];
-        let mut seen_spheres = vec![0; spheres.len()];
-        let mut path: Vec<usize> = Vec::new();
-        let mut n = 0usize;
-        while n < bvh.nodes.len() {
-            while path.last().is_some_and(|&a| bvh.nodes[a].skip as usize <= n) {
-                path.pop();
+        let slots = tris.len() + spheres.len();
+        assert_eq!(bvh.refs.len(), if spheres.is_empty() { 0 } else { slots });
+        // The primitive in slot `s`: (sphere, index into the caller's list).
+        let prim = |s: usize| -> (bool, usize) {
+            match bvh.refs.get(s) {
+                Some(&r) if r & SPHERE_REF != 0 => (true, bvh.sphere_order[(r & !SPHERE_REF) as usize]),
+                Some(&r) => (false, bvh.order[r as usize]),
+                None => (false, bvh.order[s]),
             }
-            path.push(n);
-            let node = bvh.nodes[n];
-            assert!(node.skip as usize > n && node.skip as usize <= bvh.nodes.len());
-            if node.leaf != 0 {
-                assert!(node.triangles().is_empty() != node.spheres().is_empty(), "a leaf holds one kind");
-                for slot in node.triangles() {
-                    let i = bvh.order[slot as usize];
-                    seen[i] += 1;
-                    assert!(tris[i].v.iter().all(|&v| inside(&path, v - origin)), "vertex outside node");
-                }
-                for slot in node.spheres() {
-                    let i = bvh.sphere_order[slot as usize];
-                    seen_spheres[i] += 1;
-                    let (lo, hi) = spheres[i];
-                    assert!(inside(&path, lo) && inside(&path, hi), "sphere {i} outside its ancestors");
-                }
-                n = node.skip as usize;
+        };
+        let points = |(sphere, i): (bool, usize)| -> Vec<[f32; 3]> {
+            if sphere {
+                let (lo, hi) = spheres[i];
+                vec![lo.to_array().map(|x| x as f32), hi.to_array().map(|x| x as f32)]
             } else {
-                n += 1;
+                tris[i].v.iter().map(|&v| (v - origin).to_array().map(|x| x as f32)).collect()
+            }
+        };
+        let mut seen_slots = vec![0; slots];
+        let mut seen_nodes = vec![0; bvh.nodes.len()];
+        let mut stack = vec![(0u32, Vec::<([f32; 3], [f32; 3])>::new())];
+        while let Some((n, path)) = stack.pop() {
+            seen_nodes[n as usize] += 1;
+            assert!(path.len() < MAX_DEPTH);
+            let node = bvh.nodes[n as usize];
+            for c in 0..8 {
+                let mut down = path.clone();
+                down.push(node.child_box(c));
+                match node.child(c) {
+                    Child::Empty => {}
+                    Child::Node(j) => stack.push((j, down)),
+                    Child::Leaf { first, count } => {
+                        assert!((1..=LEAF_SIZE).contains(&count));
+                        for s in first..first + count {
+                            seen_slots[s as usize] += 1;
+                            for p in points(prim(s as usize)) {
+                                let inside = down.iter().all(|(lo, hi)| (0..3).all(|a| lo[a] <= p[a] && p[a] <= hi[a]));
+                                assert!(inside, "slot {s} outside a box on its path: {p:?} {down:?}");
+                            }
+                        }
+                    }
+                }
             }
         }
-        assert_eq!(n, bvh.nodes.len());
-        assert!(seen.iter().all(|&c| c == 1));
-        assert!(seen_spheres.iter().all(|&c| c == 1));
+        assert!(seen_slots.iter().all(|&c| c == 1), "a slot in no leaf or in two");
+        assert!(seen_nodes.iter().all(|&c| c == 1), "a node unreached or reached twice");
+        let mut sorted = bvh.order.clone();
+        sorted.sort();
+        assert!(sorted.iter().copied().eq(0..tris.len()));
+        let mut sorted = bvh.sphere_order.clone();
+        sorted.sort();
+        assert!(sorted.iter().copied().eq(0..spheres.len()));
         bvh
     }
 
-    /// Spheres among the triangles, some of them sharing a leaf-sized region with triangles:
-    /// every leaf still holds one kind, and every primitive is in one leaf inside its ancestors.
+    /// Spheres among the triangles, some sharing a leaf-sized region with triangles: every slot
+    /// names its kind and index, and every primitive lies inside its ancestors.
     #[test]
-    fn spheres_and_triangles_share_one_tree_in_separate_leaves() {
+    fn spheres_and_triangles_share_one_tree_through_refs() {
         let tris: Vec<Triangle> = (0..50).map(|i| tiny_tri_at([i as f64, 0.0, 0.0])).collect();
         let spheres: Vec<(DVec3, DVec3)> = (0..70)
             .map(|i| {
@@ -389,7 +583,7 @@ mod tests {
             })
             .collect();
         let bvh = check_mixed_tree(&tris, &spheres, DVec3::ZERO);
-        assert!(bvh.nodes.iter().any(|n| !n.spheres().is_empty()));
+        assert_eq!(bvh.refs.iter().filter(|&&r| r & SPHERE_REF != 0).count(), 70);
     }
 
     fn tiny_tri_at(p: [f64; 3]) -> Triangle {
@@ -398,26 +592,43 @@ mod tests {
 
     /// A dense cluster and three outliers far along x: the median split would cut the cluster in
     /// two and give both halves the outliers' huge box; the area heuristic splits off the
-    /// outliers instead.
+    /// outliers instead, so no child of the root spans the gap.
     #[test]
     fn area_heuristic_splits_off_outliers() {
         let mut tris: Vec<Triangle> = (0..100).map(|i| tiny_tri_at([i as f64 * 0.02, 0.0, 0.0])).collect();
         tris.extend((0..3).map(|i| tiny_tri_at([1000.0 + i as f64, 0.0, 0.0])));
         let bvh = check_tree(&tris, DVec3::ZERO);
-        // The root's second child starts where the first child's subtree ends.
-        let second = bvh.nodes[1].skip as usize;
-        let count =
-            |from: usize, to: usize| -> u32 { bvh.nodes[from..to].iter().map(|n| n.triangles().len() as u32).sum() };
-        assert_eq!((count(1, second), count(second, bvh.nodes.len())), (100, 3));
+        let root = bvh.nodes[0];
+        let (mut near, mut far) = (0, 0);
+        for c in (0..8).filter(|&c| root.child(c) != Child::Empty) {
+            let (lo, hi) = root.child_box(c);
+            assert!(hi[0] < 10.0 || lo[0] > 990.0, "child {c} spans the gap: {root:?}");
+            if hi[0] < 10.0 { near += 1 } else { far += 1 }
+        }
+        assert!(near > 0 && far > 0);
     }
 
     /// Centroids at powers of two make the area heuristic peel off a few triangles per level
     /// (depth 205 here without the median fallback below `SAH_LEVELS`). The f32 bounds of the
-    /// far ones overflow to infinity, which still contains them.
+    /// far ones overflow to infinity; their boxes stop at f32::MAX.
     #[test]
     fn depth_stays_bounded_for_geometric_spacing() {
         let tris: Vec<Triangle> = (0..1000).map(|i| tiny_tri_at([2f64.powi(i), 0.0, 0.0])).collect();
-        check_tree(&tris, DVec3::ZERO);
+        let bvh = build(&tris, DVec3::ZERO);
+        assert!(bvh.depth <= MAX_DEPTH, "depth {}", bvh.depth);
+        // The near ones, within f32 range, are checked as any tree's.
+        check_tree(&tris[..120], DVec3::ZERO);
+    }
+
+    /// Boxes are exact where the grid allows: a unit cube's corners land on grid points.
+    #[test]
+    fn quantised_boxes_are_tight_on_the_grid_and_never_inward() {
+        for (lo, hi) in [(0.0f32, 1.0f32), (-3.1, 7.3), (1e-30, 2e-30), (5.0, 5.0), (-1e30, 1e30), (f32::MIN, f32::MAX)]
+        {
+            let k = grid_exponent(lo, hi);
+            assert!(decode(lo, pow2(k), 255) >= hi, "{lo} {hi} {k}");
+            assert!(k == -126 || decode(lo, pow2(k - 1), 255) < hi, "not the smallest: {lo} {hi} {k}");
+        }
     }
 
     #[test]

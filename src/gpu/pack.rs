@@ -48,7 +48,7 @@ pub struct GpuSettings {
     pub film_row: u32,
     /// The certified bail-out threshold (`crate::bailout`); 0 when off.
     pub bailout: f32,
-    /// Spheres in the BVH, in its leaf order: all of the scene's or none. `num_spheres` counts
+    /// Spheres in the BVH, in its slot order: all of the scene's or none. `num_spheres` counts
     /// those the flat loop tests (then none are in the tree).
     pub num_bvh_spheres: u32,
     /// The window being rendered (`output::Window`): its first column, the column after its
@@ -56,7 +56,7 @@ pub struct GpuSettings {
     pub window_x0: u32,
     pub window_x1: u32,
     pub window_y1: u32,
-    pub _pad0: u32,
+    pub bvh_refs: u32,
 }
 
 /// `Sphere` in shaders/pack.wgsl.
@@ -175,8 +175,11 @@ pub struct Packed {
     pub materials: Vec<GpuMaterial>,
     pub lights: Vec<GpuLight>,
     /// The hierarchy over the triangles and, when there are many, the spheres; `triangles`, and
-    /// `spheres` when `settings.num_bvh_spheres` is not 0, are in its leaf order.
+    /// `spheres` when `settings.num_bvh_spheres` is not 0, are in its slot order.
     pub bvh: Vec<GpuBvhNode>,
+    /// With spheres in the hierarchy, its slots' primitives (`bvh::Bvh::refs`), padded to
+    /// whole words; bound after the nodes, from word `settings.bvh_refs`.
+    pub bvh_refs: Vec<u32>,
     /// The same spheres, planes, lights and materials (and triangles, when at most
     /// `SMALL_TRIANGLES`) as one uniform block, when they fit
     /// (all zero otherwise).
@@ -202,8 +205,13 @@ impl Packed {
             ("vertex-normal", size_of_val(&self.tri_normals[..])),
             ("material", size_of_val(&self.materials[..])),
             ("light", size_of_val(&self.lights[..])),
-            ("BVH", size_of_val(&self.bvh[..])),
+            ("BVH", size_of_val(&self.bvh[..]) + size_of_val(&self.bvh_refs[..])),
         ]
+    }
+
+    /// The BVH buffer's contents: the nodes, then the slot references.
+    pub fn bvh_bytes(&self) -> Vec<u8> {
+        [bytemuck::cast_slice(&self.bvh[..]), bytemuck::cast_slice(&self.bvh_refs[..])].concat()
     }
 }
 
@@ -264,7 +272,7 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         window_x0: 0,
         window_x1: r.width,
         window_y1: r.height,
-        _pad0: 0,
+        bvh_refs: 0, // set below
     };
     let spheres: Vec<GpuSphere> = scene
         .spheres
@@ -317,7 +325,7 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
     } else {
         Vec::new()
     };
-    // Packed in the BVH's leaf order, so a leaf's triangles (or spheres) are contiguous.
+    // Packed in the BVH's slot order, so a leaf's triangles (or spheres) are contiguous.
     let started = std::time::Instant::now();
     let hierarchy = bvh::build_with_spheres(&packable, &sphere_bounds, eye);
     let bvh_build_ms = started.elapsed().as_secs_f64() * 1e3;
@@ -379,10 +387,13 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
             GpuLight { position, kind, radiance: v3(l.radiance), shadows: (l.shadows && casters) as u32 }
         })
         .collect();
+    let mut bvh_refs = hierarchy.refs;
+    bvh_refs.resize(bvh_refs.len().next_multiple_of(4), 0);
     let settings = GpuSettings {
         num_triangles: triangles.len() as u32,
         num_spheres: spheres.len() as u32 - num_bvh_spheres,
         num_bvh_spheres,
+        bvh_refs: (size_of_val(&hierarchy.nodes[..]) / 16) as u32,
         ..settings
     };
     // Spheres in the tree are read from storage as the walk meets them, so the small-scene
@@ -399,8 +410,8 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         small.lights[..lights.len()].copy_from_slice(&lights);
         small.materials[..materials.len()].copy_from_slice(&materials);
         if triangles.len() <= SMALL_TRIANGLES {
-            // In BVH leaf order, like `triangles`: the kernel's brute-force loop then meets
-            // them in the order its traversal would, so ties go the same way.
+            // In BVH slot order, like `triangles`: a triangle's slot is its index on both
+            // paths, which is what breaks ties between equal distances (`closest_triangle`).
             small.triangles[..triangles.len()].copy_from_slice(&triangles);
         }
     }
@@ -416,6 +427,7 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         materials: non_empty(materials),
         lights: non_empty(lights),
         bvh: hierarchy.nodes,
+        bvh_refs,
         bvh_depth: hierarchy.depth,
         bvh_build_ms,
     }

@@ -517,7 +517,7 @@ impl FrameBuffers {
             tri_normals: storage("tri_normals", bytemuck::cast_slice(&packed.tri_normals)),
             materials: storage("materials", bytemuck::cast_slice(&packed.materials)),
             lights: storage("lights", bytemuck::cast_slice(&packed.lights)),
-            bvh: storage("bvh", bytemuck::cast_slice(&packed.bvh)),
+            bvh: storage("bvh", &packed.bvh_bytes()),
             small: init("small scene", bytemuck::bytes_of(packed.small.as_ref()), wgpu::BufferUsages::UNIFORM),
             bailout: init("bail-out bounds", bytemuck::cast_slice(&packed.bailout_table), wgpu::BufferUsages::UNIFORM),
             film: empty("film band", row_bytes * plan.band_rows() as u64, out),

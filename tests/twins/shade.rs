@@ -290,6 +290,7 @@ fn check_direct(scene: &Scene, hits: &[(cpu::Hit, DVec3, DVec3)], out: &[ShadeOu
 /// ones, and the harness's cases and output.
 fn shade_bindings<'a>(
     packed: &'a whitted::gpu::pack::Packed,
+    bvh: &'a [u8],
     materials: &'a [u8],
     cases: &'a [u8],
     out: &'a [u8],
@@ -302,7 +303,7 @@ fn shade_bindings<'a>(
         (4, Data::Read(bytemuck::cast_slice(&packed.tri_normals))),
         (5, Data::Read(materials)),
         (6, Data::Read(bytemuck::cast_slice(&packed.lights))),
-        (9, Data::Read(bytemuck::cast_slice(&packed.bvh))),
+        (9, Data::Read(bvh)),
         (10, Data::Uniform(bytemuck::bytes_of(packed.small.as_ref()))),
         (20, Data::Read(cases)),
         (21, Data::ReadWrite(out)),
@@ -354,6 +355,7 @@ fn direct_and_light_term_against_cpu_direct() {
 
     let cases: Vec<ShadeCase> = hits.iter().map(|(h, wo, n)| shade_case(h, *wo, *n)).collect();
     let packed = whitted::gpu::pack::pack(&scene);
+    let bvh = packed.bvh_bytes();
     assert_eq!(scene.camera.eye, DVec3::ZERO);
     let source = module(&["shade.wgsl"], SHADE);
     let out = vec![0u8; cases.len() * std::mem::size_of::<ShadeOut>()];
@@ -362,10 +364,10 @@ fn direct_and_light_term_against_cpu_direct() {
         &source,
         "twin_direct",
         &[],
-        &shade_bindings(&packed, materials, bytemuck::cast_slice(&cases), &out),
+        &shade_bindings(&packed, &bvh, materials, bytemuck::cast_slice(&cases), &out),
     );
     let gpu = |materials: &[u8], cases: &[ShadeCase]| {
-        let bindings = shade_bindings(&packed, materials, bytemuck::cast_slice(cases), &out);
+        let bindings = shade_bindings(&packed, &bvh, materials, bytemuck::cast_slice(cases), &out);
         bytemuck::pod_collect_to_vec::<u8, ShadeOut>(&kernel.dispatch(&bindings, cases.len())[0])
     };
     match check_direct(&scene, &hits, &gpu(materials, &cases)) {
