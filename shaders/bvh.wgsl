@@ -4,12 +4,11 @@
 // CWBVH walk of Ylitie, Karras and Laine 2017), written for one lane.
 // Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl.
 
-// The BVH nodes and the triangles are bound as arrays of 16-byte words, not of their structs,
-// because lavapipe loads a storage buffer lane by lane in one loop per load instruction, and a
-// struct load is one instruction per member: eleven loops for a node and six for the part of a
-// triangle the traversal reads, against five and three as words (docs/lavapipe.md, item 5). The
-// words follow the structs' layouts in pack.wgsl, member by member (tests/layout.rs checks
-// those against the host's).
+// The BVH nodes (and the triangles, `load_triangle` in scene.wgsl) are bound as arrays of
+// 16-byte words, not of their structs, because lavapipe loads a storage buffer lane by lane in
+// one loop per load instruction, and a struct load is one instruction per member: eleven loops
+// for a node against five as words (docs/lavapipe.md, item 5). The words follow the structs'
+// layouts in pack.wgsl, member by member (tests/layout.rs checks those against the host's).
 fn load_node(i: u32) -> BvhNode {
     let a = bvh_words[5u * i];
     let b = bvh_words[5u * i + 1u];
@@ -17,21 +16,6 @@ fn load_node(i: u32) -> BvhNode {
     let d = bvh_words[5u * i + 3u];
     let e = bvh_words[5u * i + 4u];
     return BvhNode(bitcast<vec3<f32>>(a.xyz), a.w, b.x, b.y, b.zw, c.xy, c.zw, d.xy, d.zw, e.xy, e.zw);
-}
-
-// Every member but the geometric normal `ng`, which only the hit record needs.
-fn load_triangle(i: u32) -> Triangle {
-    var tri: Triangle;
-    let a = triangle_words[4u * i];
-    let b = triangle_words[4u * i + 1u];
-    let c = triangle_words[4u * i + 2u];
-    tri.v0 = bitcast<vec3<f32>>(a.xyz);
-    tri.material = a.w;
-    tri.v1 = bitcast<vec3<f32>>(b.xyz);
-    tri.casts_shadows = b.w;
-    tri.v2 = bitcast<vec3<f32>>(c.xyz);
-    tri.normals = c.w;
-    return tri;
 }
 
 // bvh::SPHERE_REF. Where the tree holds spheres, a slot names its primitive through a reference

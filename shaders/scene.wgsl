@@ -242,6 +242,23 @@ fn occluded(ray: Ray, t_max: real) -> bool {
     return hit;
 }
 
+// A triangle as the intersection tests read it: every member but the geometric normal `ng`,
+// which only the hit record needs, from the 16-byte words of `triangle_words` (three loads
+// instead of six; see load_node in bvh.wgsl).
+fn load_triangle(i: u32) -> Triangle {
+    var tri: Triangle;
+    let a = triangle_words[4u * i];
+    let b = triangle_words[4u * i + 1u];
+    let c = triangle_words[4u * i + 2u];
+    tri.v0 = bitcast<vec3<f32>>(a.xyz);
+    tri.material = a.w;
+    tri.v1 = bitcast<vec3<f32>>(b.xyz);
+    tri.casts_shadows = b.w;
+    tri.v2 = bitcast<vec3<f32>>(c.xyz);
+    tri.normals = c.w;
+    return tri;
+}
+
 // The full record for the winning primitive: re-projected point, normals, error bound.
 fn hit_record(c: Closest, ray: Ray) -> Hit {
     if c.kind == KIND_SPHERE {

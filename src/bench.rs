@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+pub mod accels;
 pub mod bailout;
 pub mod kernels;
 pub mod precision;

@@ -5,7 +5,9 @@ mod cli;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use cli::{Backend, Depth, KernelArg, Overrides, PrecisionArg, TonemapArg, parse_crop, parse_depth, parse_tile};
+use cli::{
+    AccelArg, Backend, Depth, KernelArg, Overrides, PrecisionArg, TonemapArg, parse_crop, parse_depth, parse_tile,
+};
 use whitted::scene;
 
 /// Examples and exit statuses, at the end of `whitted --help`.
@@ -89,6 +91,13 @@ Examples:
         /// compiled in, no counts baked in). Both render the same image bit for bit.
         #[arg(long, value_enum, default_value = "specialised")]
         kernel: KernelArg,
+        /// How the GPU kernel finds triangle hits: our BVH, or the driver's acceleration
+        /// structures through ray queries (Vulkan ray query; lavapipe has them from Mesa 25).
+        /// auto takes the driver's on GPUs that have them and our BVH on CPU adapters, where it
+        /// measured faster (docs/lavapipe.md). The driver path agrees with the BVH path within
+        /// the parity tolerance, not bit for bit.
+        #[arg(long, value_enum, default_value = "auto")]
+        accel: AccelArg,
         /// No progress bar and no summary line (warnings and errors still go to stderr).
         #[arg(short, long)]
         quiet: bool,
@@ -253,6 +262,12 @@ Examples:
         /// (--runs of each), with the effects the specialised one leaves out.
         #[arg(long)]
         kernels: bool,
+        /// Time triangle hits through our BVH against the driver's acceleration structures
+        /// instead (`render --accel bvh` and `--accel driver`), in interleaved runs, with
+        /// whether the images are the same bit for bit; scenes whose triangles never reach the
+        /// driver's structures are left out. Needs ray queries.
+        #[arg(long, conflicts_with_all = ["kernels", "bailout"])]
+        accels: bool,
         /// Time the certified bail-out instead: each scene at its own depth, at depth 1000
         /// exact, and at depth 1000 with the bail-out (--max-depth auto), in interleaved rounds
         /// (--runs of each), with the rays saved and each image's distance from the exact
@@ -265,12 +280,12 @@ Examples:
         /// Time the f64 kernel against the f32 one instead, in interleaved rounds (--runs of
         /// each), with each image's RMSE and largest difference against the CPU reference.
         /// Default scenes: scenes/ and benches/scenes/far_from_the_eye.toml.
-        #[arg(long, conflicts_with_all = ["bailout", "kernels"])]
+        #[arg(long, conflicts_with_all = ["bailout", "kernels", "accels"])]
         precision: bool,
         /// Time the spheres in the flat list against the spheres in the BVH instead, on
         /// generated grids of 4 to 4096 spheres (--runs interleaved rounds), to see from how many
         /// the BVH is faster on this adapter (WHITTED_BVH_SPHERES sets the count a render uses).
-        #[arg(long, conflicts_with_all = ["bailout", "kernels", "precision", "scenes"])]
+        #[arg(long, conflicts_with_all = ["bailout", "kernels", "accels", "precision", "scenes"])]
         spheres: bool,
     },
 }
@@ -382,22 +397,47 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             json,
             explain,
             kernel,
+            accel,
             quiet,
             segments,
             crop,
             tile,
         } => {
             let overrides = Overrides { width, height, samples, max_depth, bailout, precision };
-            let options =
-                cli::render::Options { output, backend, overrides, json, explain, kernel, quiet, segments, crop, tile };
+            let options = cli::render::Options {
+                output,
+                backend,
+                overrides,
+                json,
+                explain,
+                kernel,
+                accel: accel.choice(),
+                quiet,
+                segments,
+                crop,
+                tile,
+            };
             cli::render::run(&scene, options)?;
         }
         Command::Merge { parts, output } => {
             let m = whitted::output::merge::merge(&parts, &output)?;
             eprintln!("{} parts -> {} ({}x{})", m.parts, output.display(), m.width, m.height);
         }
-        Command::Bench { scenes, size, runs, cpu_runs, json, kernel, kernels, bailout, eps, precision, spheres } => {
-            let modes = cli::bench::Modes { kernels, bailout, eps, precision, spheres };
+        Command::Bench {
+            scenes,
+            size,
+            runs,
+            cpu_runs,
+            json,
+            kernel,
+            kernels,
+            accels,
+            bailout,
+            eps,
+            precision,
+            spheres,
+        } => {
+            let modes = cli::bench::Modes { kernels, accels, bailout, eps, precision, spheres };
             cli::bench::run(scenes, size, runs, cpu_runs, json, kernel, modes)?;
         }
         Command::Accuracy { scenes, width, height, out, reps, summary } => {

@@ -24,8 +24,9 @@ const EPS: f64 = 1.0 / 255.0;
 fn render_with(backend: Backend, s: &Scene, bailout: &Bailout) -> (Film, RayCounts) {
     let (film, counts) = match backend {
         Backend::Cpu => whitted::cpu::render_with_bailout(s, bailout),
-        Backend::Gpu => {
-            let gpu = common::gpu().expect("GPU backend without a renderer");
+        Backend::Gpu | Backend::Driver => {
+            let gpu = if backend == Backend::Gpu { common::gpu() } else { common::driver() };
+            let gpu = gpu.expect("GPU backend without a renderer");
             let r = gpu.render_with_bailout(s, whitted::gpu::Kernel::Specialised, bailout, &mut |_, _| {}).unwrap();
             (r.film, r.counts)
         }

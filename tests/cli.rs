@@ -212,6 +212,50 @@ fn explain_names_every_effect_and_the_kernel_variant() {
     assert_eq!(special["rays"], general["rays"]);
 }
 
+/// `--accel`: `bvh` reports the BVH path; `driver` reports the driver's structures and writes
+/// the BVH path's image where the adapter has ray queries (our test decides every hit on both
+/// paths), and is otherwise one error line naming `--accel`; `driver` with f64 geometry is always
+/// that error (ray queries are f32), which is the negative control: the option is read.
+#[test]
+fn accel_picks_the_way_triangles_are_found() {
+    if std::env::var("WHITTED_SKIP_GPU").is_ok_and(|v| v == "1") && whitted::gpu::GpuContext::new().is_err() {
+        eprintln!("WHITTED_SKIP_GPU=1: skipping this test");
+        return;
+    }
+    let dir = out_dir("accel");
+    let run = |accel: &str, extra: &[&str], out: &str| {
+        let file = dir.join(out);
+        let o = whitted()
+            .args(["render", scene("sierpinski.toml").to_str().unwrap(), "-o", file.to_str().unwrap()])
+            .args(["--backend", "gpu", "--width", "32", "--height", "24", "--accel", accel, "--json", "--explain"])
+            .args(extra)
+            .output()
+            .unwrap();
+        (o, file)
+    };
+    let (bvh, bvh_file) = run("bvh", &[], "bvh.exr");
+    assert!(bvh.status.success(), "{}", String::from_utf8_lossy(&bvh.stderr));
+    let stats: serde_json::Value = serde_json::from_slice(&bvh.stdout).unwrap();
+    assert_eq!(stats["features"]["kernel"]["accel"], "bvh");
+    assert_eq!(stats["features"]["kernel"]["triangles"]["path"], "bvh");
+    let (driver, driver_file) = run("driver", &[], "driver.exr");
+    if whitted::gpu::GpuContext::new().is_ok_and(|c| c.ray_query) {
+        assert!(driver.status.success(), "{}", String::from_utf8_lossy(&driver.stderr));
+        let stats: serde_json::Value = serde_json::from_slice(&driver.stdout).unwrap();
+        assert_eq!(stats["features"]["kernel"]["accel"], "driver");
+        assert!(String::from_utf8_lossy(&driver.stderr).contains("the driver's acceleration structures"));
+        assert!(std::fs::read(&driver_file).unwrap() == std::fs::read(&bvh_file).unwrap(), "the two paths differ");
+    } else {
+        assert_eq!(driver.status.code(), Some(1));
+        assert!(String::from_utf8_lossy(&driver.stderr).contains("--accel bvh"));
+    }
+    let (f64_driver, f64_file) = run("driver", &["--precision", "f64"], "f64.exr");
+    assert_eq!(f64_driver.status.code(), Some(1), "{}", String::from_utf8_lossy(&f64_driver.stderr));
+    let err = String::from_utf8_lossy(&f64_driver.stderr);
+    assert!(err.contains("ray queries") && err.lines().filter(|l| l.starts_with("error")).count() == 1, "{err}");
+    assert!(!f64_file.exists(), "a failed render left an output");
+}
+
 /// `--max-depth auto` on the bail-out's benchmark (facing kr = 0.9 mirrors): depth 1000 with the
 /// 1/255 bail-out, which stops every path that misses the ball long before 1000 and says so in
 /// `--json`; without it every such path reaches depth 1000.

@@ -96,7 +96,7 @@ fn a_mismatched_layout_is_caught() {
     assert!(check_layout(&module, "Sphere", &renamed).is_err(), "a renamed member passed");
 }
 
-/// `load_node` and `load_triangle` in shaders/bvh.wgsl read nodes and triangles as 16-byte
+/// `load_node` in shaders/bvh.wgsl and `load_triangle` in shaders/scene.wgsl read nodes and triangles as 16-byte
 /// words (x, y, z, w) and take the members from fixed places: a vec3 from a word's xyz, a u32
 /// from its w. These are the places they assume.
 #[test]

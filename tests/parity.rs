@@ -43,6 +43,10 @@ fn check(ctx: &Renderer, stem: &str, name: &str, s: &Scene) -> Result<String, St
 
 fn parity(samples: u32) {
     let Some(ctx) = common::gpu() else { return };
+    parity_on(ctx, samples);
+}
+
+fn parity_on(ctx: &Renderer, samples: u32) {
     let mut failures = Vec::new();
     for path in scene_files() {
         match check_scene(ctx, &path, samples) {
@@ -64,6 +68,19 @@ fn parity_one_sample() {
 #[test]
 fn parity_four_samples() {
     parity(4);
+}
+
+/// The same parity check with triangle hits found through the driver's acceleration structures
+/// (`--accel driver`, register copies off so every triangle scene uses them), where the adapter
+/// has ray queries. The scenes with triangles must report that path, so the check cannot pass
+/// by running the BVH.
+#[test]
+fn parity_through_the_drivers_structures() {
+    let Some(driver) = common::driver() else { return };
+    let s = test_scene(Path::new("scenes/sierpinski.toml"), 1);
+    let r = driver.render(&s, &mut |_, _| {}).unwrap();
+    assert_eq!(r.variant.accel, whitted::gpu::Accel::Driver, "{:?}", r.variant.triangles);
+    parity_on(driver, 1);
 }
 
 /// With the certified bail-out on, both back ends stop the same paths: parity holds, census and

@@ -36,6 +36,29 @@ fn f64_kernel_validates_and_is_f64() {
     validate_in(&kernel_source(), Precision::F32).unwrap();
 }
 
+/// The kernel built for the driver's acceleration structures (`Accel::Driver`): driver.wgsl in
+/// bvh.wgsl's place, so exactly one `bvh_closest`, none of the BVH walk, and ray queries
+/// enabled; it validates with naga's RAY_QUERY capability and (the negative control) not
+/// without it. driver.wgsl also says what it needs, as every file in `SOURCES` does.
+#[test]
+fn driver_kernel_validates_with_ray_queries() {
+    let src = shader::kernel_source_with(Precision::F32, &[], whitted::gpu::Accel::Driver);
+    assert!(src.starts_with("enable wgpu_ray_query;"));
+    assert_eq!(src.matches("fn bvh_closest(").count(), 1);
+    assert!(!src.contains("fn load_node(") && src.contains("rayQueryProceed"));
+    if let Err(e) = shader::validate_with_ray_queries(&src) {
+        panic!("{e}");
+    }
+    assert!(validate(&src).is_err(), "the driver kernel validated without ray queries");
+    let bvh = shader::kernel_source_with(Precision::F32, &[], whitted::gpu::Accel::Bvh);
+    assert_eq!(bvh, shader::kernel_source_for(Precision::F32, &[]));
+    let needs = shader::DRIVER_WALK.needs;
+    for name in needs {
+        assert!(shader::file(name).is_some(), "driver.wgsl needs {name}, which is not a kernel file");
+    }
+    assert!(shader::DRIVER_WALK.text.contains(&format!("// Needs: {}.", needs.join(", "))));
+}
+
 #[test]
 fn every_specialisation_validates() {
     for precision in [Precision::F32, Precision::F64] {

@@ -1,5 +1,6 @@
-//! `whitted bench`: GPU time against the CPU reference, the kernels against each other, the
-//! certified bail-out against the exact render, or the f64 kernel against the f32 one.
+//! `whitted bench`: GPU time against the CPU reference, the kernels against each other, our BVH
+//! against the driver's structures, the certified bail-out against the exact render, or the
+//! f64 kernel against the f32 one.
 
 use std::path::PathBuf;
 
@@ -11,6 +12,7 @@ use super::{KernelArg, default_scenes};
 /// What `whitted bench` times instead of the GPU against the CPU (at most one is set).
 pub struct Modes {
     pub kernels: bool,
+    pub accels: bool,
     pub bailout: bool,
     /// The bail-out threshold for `bailout`.
     pub eps: f64,
@@ -27,7 +29,7 @@ pub fn run(
     kernel: KernelArg,
     modes: Modes,
 ) -> anyhow::Result<()> {
-    let Modes { kernels, bailout, eps, precision, spheres } = modes;
+    let Modes { kernels, accels, bailout, eps, precision, spheres } = modes;
     let explicit = !scenes.is_empty();
     let mut scenes = if explicit { scenes } else { default_scenes()? };
     // Every scene loads before anything is timed, so a bad last file costs no minutes of runs.
@@ -71,6 +73,15 @@ pub fn run(
             json,
             |p| precision::run(&gpu, &one(p), size, runs),
             |rows| precision::markdown(&adapter, runs, rows),
+        );
+    }
+    if accels {
+        use whitted::bench::accels;
+        return table(
+            &scenes,
+            json,
+            |p| accels::run(&gpu, &one(p), size, runs),
+            |rows| accels::markdown(&adapter, runs, rows),
         );
     }
     if kernels {

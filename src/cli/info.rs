@@ -104,6 +104,9 @@ pub fn explain_text(s: &Scene, variant: Option<&KernelVariant>) -> String {
             whitted::gpu::TrianglePath::Bvh { triangles, spheres, nodes } => {
                 format!("{triangles}, BVH of {nodes} nodes with the {spheres} spheres")
             }
+            whitted::gpu::TrianglePath::Driver { triangles } => {
+                format!("{triangles}, the driver's acceleration structures (ray queries)")
+            }
         };
         let constants: Vec<String> = v.constants.iter().map(|(n, x)| format!("{n}={x}")).collect();
         let _ = writeln!(t, "triangles:            {triangles}");

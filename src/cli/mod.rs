@@ -54,6 +54,28 @@ pub enum KernelArg {
     General,
 }
 
+/// `--accel`: how the GPU kernel finds triangle hits (`gpu::AccelChoice`).
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum AccelArg {
+    /// The driver's structures on a GPU that has ray queries, our BVH on lavapipe (measured
+    /// faster there) and elsewhere.
+    Auto,
+    /// Our BVH.
+    Bvh,
+    /// The driver's acceleration structures through ray queries (an error without them).
+    Driver,
+}
+
+impl AccelArg {
+    pub fn choice(self) -> whitted::gpu::AccelChoice {
+        match self {
+            AccelArg::Auto => whitted::gpu::AccelChoice::Auto,
+            AccelArg::Bvh => whitted::gpu::AccelChoice::Bvh,
+            AccelArg::Driver => whitted::gpu::AccelChoice::Driver,
+        }
+    }
+}
+
 impl KernelArg {
     pub fn kernel(self) -> Kernel {
         match self {

@@ -19,6 +19,7 @@ pub struct Options {
     pub json: bool,
     pub explain: bool,
     pub kernel: KernelArg,
+    pub accel: whitted::gpu::AccelChoice,
     pub quiet: bool,
     pub segments: Option<u32>,
     /// `--crop X0,Y0,X1,Y1`.
@@ -47,11 +48,11 @@ pub fn run(scene: &Path, o: Options) -> anyhow::Result<()> {
     let mut writer = ImageWriter::create(output, window, &s.render)?;
     let out = match backend {
         Backend::Cpu => render_cpu(&s, &window, &mut writer, quiet)?,
-        Backend::Gpu => render_gpu(&s, &open_gpu()?, kernel, &window, &mut writer, quiet)?,
+        Backend::Gpu => render_gpu(&s, &open_gpu(o.accel)?, kernel, &window, &mut writer, quiet)?,
         // The CPU reference stands in where there is no adapter, or the adapter cannot hold
         // this render; a mistake of the user's (a bad WGPU_BACKEND) stays an error. Both fail
         // before any row reaches the writer.
-        Backend::Auto => match open_gpu()
+        Backend::Auto => match open_gpu(o.accel)
             .map_err(anyhow::Error::from)
             .and_then(|gpu| render_gpu(&s, &gpu, kernel, &window, &mut writer, quiet))
         {
@@ -203,9 +204,9 @@ impl Progress {
 }
 
 /// A renderer on the adapter wgpu finds, and the milliseconds opening it took.
-fn open_gpu() -> Result<(Renderer, f64), GpuError> {
+fn open_gpu(accel: whitted::gpu::AccelChoice) -> Result<(Renderer, f64), GpuError> {
     let start = Instant::now();
-    let r = Renderer::new()?;
+    let r = Renderer::new()?.with_accel(accel);
     Ok((r, start.elapsed().as_secs_f64() * 1e3))
 }
 

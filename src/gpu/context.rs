@@ -88,6 +88,16 @@ pub enum GpuError {
         /// The adapter's name.
         adapter: String,
     },
+    /// `--accel driver` where the device has no ray queries (or the render is in f64).
+    #[error(
+        "adapter {adapter} has no ray queries over driver acceleration structures \
+         (EXPERIMENTAL_RAY_QUERY; on lavapipe Mesa 25 has them, Mesa 22 does not): \
+         render with --accel bvh or auto"
+    )]
+    NoRayQuery {
+        /// The adapter's name.
+        adapter: String,
+    },
     /// The device was lost (a driver reset, a GPU removed, or `Device::destroy`); nothing more
     /// can run on this context, and the image is discarded.
     #[error(
@@ -150,6 +160,9 @@ pub struct GpuContext {
     /// Whether the device runs f64 shaders (`SHADER_F64`), and so the f64 kernel
     /// (`scene::Precision::F64`).
     pub shader_f64: bool,
+    /// Whether the device has ray queries over driver acceleration structures
+    /// (`EXPERIMENTAL_RAY_QUERY`), and so `--accel driver` (src/gpu/accel.rs).
+    pub ray_query: bool,
     /// Why the device was lost, once wgpu's device-lost callback has said so: every render
     /// after that fails with `GpuError::DeviceLost` instead of waiting on a device that is gone.
     lost: std::sync::Arc<std::sync::Mutex<Option<String>>>,
@@ -224,8 +237,8 @@ impl GpuContext {
         })
     }
 
-    /// Opens a device on `adapter` with all its limits and, where it has them, timestamp queries
-    /// and f64 shaders.
+    /// Opens a device on `adapter` with all its limits and, where it has them, timestamp queries,
+    /// f64 shaders and ray queries.
     async fn open(adapter: wgpu::Adapter) -> Result<GpuContext, GpuError> {
         let info = adapter.get_info();
         let summary = AdapterSummary {
@@ -234,16 +247,26 @@ impl GpuContext {
             driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
             device_type: format!("{:?}", info.device_type),
         };
-        let wanted = wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SHADER_F64;
+        let wanted =
+            wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SHADER_F64 | wgpu::Features::EXPERIMENTAL_RAY_QUERY;
         let required_features = adapter.features() & wanted;
         let timestamps = required_features.contains(wgpu::Features::TIMESTAMP_QUERY);
         let shader_f64 = required_features.contains(wgpu::Features::SHADER_F64);
+        let ray_query = required_features.contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
         let limits = adapter.limits();
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
                 label: Some("whitted"),
                 required_features,
                 required_limits: limits.clone(),
+                // SAFETY: the one experimental feature requested is ray queries, used only as
+                // wgpu 30 documents them (src/gpu/accel.rs, shaders/driver.wgsl), and only where
+                // the adapter offers them.
+                experimental_features: if ray_query {
+                    unsafe { wgpu::ExperimentalFeatures::enabled() }
+                } else {
+                    wgpu::ExperimentalFeatures::disabled()
+                },
                 ..Default::default()
             })
             .await
@@ -262,6 +285,7 @@ impl GpuContext {
             limits,
             timestamps,
             shader_f64,
+            ray_query,
             lost,
         })
     }
@@ -285,6 +309,18 @@ impl GpuContext {
     /// how tests meet a smaller adapter than the one they have.
     #[doc(hidden)]
     pub fn restricted(&self, limits: wgpu::Limits, timestamps: bool, shader_f64: bool) -> GpuContext {
+        self.restricted_to(limits, timestamps, shader_f64, self.ray_query)
+    }
+
+    /// `restricted`, and without ray queries unless `ray_query` (and the device has them).
+    #[doc(hidden)]
+    pub fn restricted_to(
+        &self,
+        limits: wgpu::Limits,
+        timestamps: bool,
+        shader_f64: bool,
+        ray_query: bool,
+    ) -> GpuContext {
         GpuContext {
             device: self.device.clone(),
             queue: self.queue.clone(),
@@ -293,6 +329,7 @@ impl GpuContext {
             limits,
             timestamps: timestamps && self.timestamps,
             shader_f64: shader_f64 && self.shader_f64,
+            ray_query: ray_query && self.ray_query,
             lost: std::sync::Arc::clone(&self.lost),
         }
     }

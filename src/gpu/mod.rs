@@ -4,6 +4,7 @@
 //! pipelines it has built, and renders a frame as the steps in `render`: `pack` the scene,
 //! choose the kernel (`shader`), plan the `tiles`, upload, dispatch, `readback`.
 
+pub mod accel;
 #[doc(hidden)]
 pub mod bvh;
 mod context;
@@ -19,6 +20,7 @@ pub mod shader;
 pub mod tiles;
 pub mod tuning;
 
+pub use accel::{Accel, AccelChoice};
 pub use context::{AdapterSummary, GpuContext, GpuError, bytes_text};
 pub use render::{GpuFrame, GpuRender, Kernel, KernelVariant, Renderer, TrianglePath};
 pub use tuning::Tuning;

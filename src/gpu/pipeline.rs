@@ -4,6 +4,7 @@
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
+use super::accel::Accel;
 use super::context::{GpuContext, GpuError};
 use super::pack::{BAILOUT_ENTRIES, GpuSettings, GpuSmallScene};
 use super::shader;
@@ -31,6 +32,8 @@ pub(crate) mod binding {
     pub const SMALL_SCENE: u32 = 10;
     /// The bail-out's bound table (`pack::BAILOUT_ENTRIES` vec4s).
     pub const BAILOUT: u32 = 11;
+    /// The driver's TLAS over the triangles (`Accel::Driver` only; shaders/driver.wgsl).
+    pub const TLAS: u32 = 12;
 }
 
 fn uniform_entry<T>(binding: u32) -> wgpu::BindGroupLayoutEntry {
@@ -63,30 +66,37 @@ fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
-fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+fn bind_group_layout(device: &wgpu::Device, accel: Accel) -> wgpu::BindGroupLayout {
     use binding::*;
-    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("whitted.render"),
-        entries: &[
-            uniform_entry::<GpuSettings>(SETTINGS),
-            storage_entry(SPHERES, true),
-            storage_entry(PLANES, true),
-            storage_entry(TRIANGLES, true),
-            storage_entry(TRI_NORMALS, true),
-            storage_entry(MATERIALS, true),
-            storage_entry(LIGHTS, true),
-            storage_entry(FILM, false),
-            storage_entry(COUNTERS, false),
-            storage_entry(BVH, true),
-            uniform_entry::<GpuSmallScene>(SMALL_SCENE),
-            uniform_entry_of(BAILOUT, (BAILOUT_ENTRIES * 16) as u64),
-        ],
-    })
+    let tlas = wgpu::BindGroupLayoutEntry {
+        binding: TLAS,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::AccelerationStructure { vertex_return: false },
+        count: None,
+    };
+    let entries = [
+        uniform_entry::<GpuSettings>(SETTINGS),
+        storage_entry(SPHERES, true),
+        storage_entry(PLANES, true),
+        storage_entry(TRIANGLES, true),
+        storage_entry(TRI_NORMALS, true),
+        storage_entry(MATERIALS, true),
+        storage_entry(LIGHTS, true),
+        storage_entry(FILM, false),
+        storage_entry(COUNTERS, false),
+        storage_entry(BVH, true),
+        uniform_entry::<GpuSmallScene>(SMALL_SCENE),
+        uniform_entry_of(BAILOUT, (BAILOUT_ENTRIES * 16) as u64),
+        tlas,
+    ];
+    let used = if accel == Accel::Driver { &entries[..] } else { &entries[..entries.len() - 1] };
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("whitted.render"), entries: used })
 }
 
-/// Pipelines keyed by their precision and override constants, names and values: the list's
-/// length varies (counts are baked in only when small), so values alone could alias two kernels.
-type PipelineKey = (Precision, Vec<(String, u64)>);
+/// Pipelines keyed by their precision, way of finding triangles, and override constants, names
+/// and values: the list's length varies (counts are baked in only when small), so values alone
+/// could alias two kernels.
+type PipelineKey = (Precision, Accel, Vec<(String, u64)>);
 
 #[derive(Default)]
 pub(crate) struct PipelineCache {
@@ -100,27 +110,34 @@ impl PipelineCache {
         &self,
         ctx: &GpuContext,
         precision: Precision,
+        accel: Accel,
         constants: &[(&str, f64)],
     ) -> Result<(Arc<Pipeline>, bool), GpuError> {
-        let key: PipelineKey = (precision, constants.iter().map(|(n, v)| (n.to_string(), v.to_bits())).collect());
+        let key: PipelineKey =
+            (precision, accel, constants.iter().map(|(n, v)| (n.to_string(), v.to_bits())).collect());
         let mut map = self.map.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(p) = map.get(&key) {
             return Ok((p.clone(), true));
         }
-        let p = Arc::new(build(ctx, precision, constants)?);
+        let p = Arc::new(build(ctx, precision, accel, constants)?);
         map.insert(key, p.clone());
         Ok((p, false))
     }
 }
 
-fn build(ctx: &GpuContext, precision: Precision, constants: &[(&str, f64)]) -> Result<Pipeline, GpuError> {
+fn build(
+    ctx: &GpuContext,
+    precision: Precision,
+    accel: Accel,
+    constants: &[(&str, f64)],
+) -> Result<Pipeline, GpuError> {
     let device = &ctx.device;
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("whitted.render"),
-        source: wgpu::ShaderSource::Wgsl(shader::kernel_source_for(precision, constants).into()),
+        source: wgpu::ShaderSource::Wgsl(shader::kernel_source_with(precision, constants, accel).into()),
     });
-    let layout = bind_group_layout(device);
+    let layout = bind_group_layout(device, accel);
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("whitted.render"),
         bind_group_layouts: &[Some(&layout)],

@@ -13,6 +13,7 @@ use std::time::Instant;
 
 use wgpu::util::DeviceExt;
 
+use super::accel::{Accel, AccelChoice, DriverScene};
 use super::context::{GpuContext, GpuError};
 use super::pack::{Packed, pack_with, padded_row_bytes};
 use super::pipeline::{Pipeline, PipelineCache, binding};
@@ -38,6 +39,9 @@ pub enum Kernel {
     Specialised,
 }
 
+/// A pipeline's override constants, by name.
+type Constants = Vec<(&'static str, f64)>;
+
 /// How the kernel finds triangle hits for a render (and sphere hits, where the BVH holds them).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case", tag = "path")]
@@ -60,6 +64,12 @@ pub enum TrianglePath {
         /// Nodes of the BVH over them.
         nodes: u32,
     },
+    /// Through the driver's acceleration structures (`accel.rs`, `driver.wgsl`); the spheres
+    /// are in the flat list.
+    Driver {
+        /// Triangles the kernel tests: the scene's, less any of zero area.
+        triangles: u32,
+    },
 }
 
 /// The kernel variant a render ran: which kernel, the precision of its geometry, its override
@@ -76,6 +86,8 @@ pub struct KernelVariant {
     pub cached: bool,
     /// How the kernel found triangle hits.
     pub triangles: TrianglePath,
+    /// Our BVH or the driver's structures (`--accel`), as resolved for this render.
+    pub accel: Accel,
 }
 
 /// One frame rendered on the GPU: the film and ray counts, and what only the GPU back end reports
@@ -128,6 +140,7 @@ pub struct GpuFrame {
 pub struct Renderer {
     ctx: Arc<GpuContext>,
     tuning: Tuning,
+    accel: AccelChoice,
     pipelines: PipelineCache,
 }
 
@@ -141,7 +154,13 @@ impl Renderer {
 
     /// A renderer on an open context, with a tuning of the caller's.
     pub fn with_tuning(ctx: Arc<GpuContext>, tuning: Tuning) -> Renderer {
-        Renderer { ctx, tuning, pipelines: PipelineCache::default() }
+        Renderer { ctx, tuning, accel: AccelChoice::Auto, pipelines: PipelineCache::default() }
+    }
+
+    /// This renderer with triangle hits found as `accel` asks (`--accel`; `Auto` by default).
+    pub fn with_accel(mut self, accel: AccelChoice) -> Renderer {
+        self.accel = accel;
+        self
     }
 
     /// The adapter and device this renderer runs on.
@@ -251,29 +270,30 @@ impl Renderer {
         if precision == Precision::F64 && !self.ctx.shader_f64 {
             return Err(GpuError::NoF64 { adapter: self.ctx.adapter.name.clone() });
         }
-        let mut packed = pack_with(scene, bailout, self.tuning.bvh_spheres_from);
+        let (mut packed, constants, accel) = self.pack_for(scene, bailout, kernel)?;
         let s = &mut packed.settings;
         (s.window_x0, s.window_x1, s.window_y1) = (window.x0, window.x1(), window.y1());
         s.film_row = (padded_row_bytes(window.width) / 16) as u32;
-        let constants = self.constants(scene, &packed, kernel);
         let plan = self.window_plan(scene, window);
         self.check_limits(&packed, &plan)?;
         let building = Instant::now();
-        let (pipeline, cached) = self.pipelines.get(&self.ctx, precision, &constants)?;
+        let (pipeline, cached) = self.pipelines.get(&self.ctx, precision, accel, &constants)?;
         let pipeline_ms = building.elapsed().as_secs_f64() * 1e3;
         let variant = KernelVariant {
             kernel,
             precision,
             constants: constants.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
             cached,
-            triangles: triangle_path(&packed, &constants),
+            triangles: triangle_path(&packed, &constants, accel),
+            accel,
         };
 
         let device = &self.ctx.device;
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let buffers = FrameBuffers::upload(device, &packed, &plan, self.ctx.timestamps);
-        let bind_group = buffers.bind_group(device, &pipeline);
+        let driver = (accel == Accel::Driver).then(|| DriverScene::build(&self.ctx, &packed.triangles));
+        let bind_group = buffers.bind_group(device, &pipeline, driver.as_ref());
         let (mut pixels, mut census) = (Vec::new(), Vec::new());
         for ty in 0..plan.tiles_y {
             for tile in plan.row(ty) {
@@ -329,6 +349,27 @@ impl Renderer {
     pub fn kernel_constants(&self, scene: &Scene, kernel: Kernel) -> Vec<(&'static str, f64)> {
         let packed = pack_with(scene, &Bailout::of(scene), self.tuning.bvh_spheres_from);
         self.constants(scene, &packed, kernel)
+    }
+
+    /// The scene packed for this renderer's way of finding triangles, the kernel's constants,
+    /// and that way as resolved. The driver's structures hold triangles only, so for them the
+    /// spheres stay in the flat list; triangles the kernel tests from registers (at most 16, CPU
+    /// adapters) are tested there whatever `--accel` says, and the render reports the BVH path.
+    fn pack_for(
+        &self,
+        scene: &Scene,
+        bailout: &Bailout,
+        kernel: Kernel,
+    ) -> Result<(Packed, Constants, Accel), GpuError> {
+        let triangles = scene.triangles.len() as u32;
+        let mut accel = self.accel.resolve(&self.ctx, scene.render.precision, triangles)?;
+        let spheres_from = if accel == Accel::Driver { usize::MAX } else { self.tuning.bvh_spheres_from };
+        let packed = pack_with(scene, bailout, spheres_from);
+        let constants = self.constants(scene, &packed, kernel);
+        if packed.settings.num_triangles == 0 || shader::triangles_in_registers(&constants) {
+            accel = Accel::Bvh;
+        }
+        Ok((packed, constants, accel))
     }
 
     /// The override constants of the kernel this render needs.
@@ -455,12 +496,14 @@ impl Renderer {
 }
 
 /// The triangle path the kernel built with `constants` takes.
-fn triangle_path(packed: &Packed, constants: &[(&str, f64)]) -> TrianglePath {
+fn triangle_path(packed: &Packed, constants: &[(&str, f64)], accel: Accel) -> TrianglePath {
     let triangles = packed.settings.num_triangles;
     let spheres = packed.settings.num_bvh_spheres;
     // Spheres in the tree rule out the register path (pack.rs leaves out the small-scene block).
     if triangles + spheres == 0 {
         TrianglePath::None
+    } else if accel == Accel::Driver {
+        TrianglePath::Driver { triangles }
     } else if spheres == 0 && shader::triangles_in_registers(constants) {
         TrianglePath::Registers { triangles }
     } else {
@@ -543,24 +586,31 @@ impl FrameBuffers {
     }
 
     /// The bind group every tile uses: the film binding is the one band's buffer.
-    fn bind_group(&self, device: &wgpu::Device, pipeline: &Pipeline) -> wgpu::BindGroup {
+    fn bind_group(&self, device: &wgpu::Device, pipeline: &Pipeline, driver: Option<&DriverScene>) -> wgpu::BindGroup {
+        let mut entries = vec![
+            whole(binding::SETTINGS, &self.settings),
+            whole(binding::SPHERES, &self.spheres),
+            whole(binding::PLANES, &self.planes),
+            whole(binding::TRIANGLES, &self.triangles),
+            whole(binding::TRI_NORMALS, &self.tri_normals),
+            whole(binding::MATERIALS, &self.materials),
+            whole(binding::LIGHTS, &self.lights),
+            whole(binding::FILM, &self.film),
+            whole(binding::COUNTERS, &self.counters),
+            whole(binding::BVH, &self.bvh),
+            whole(binding::SMALL_SCENE, &self.small),
+            whole(binding::BAILOUT, &self.bailout),
+        ];
+        if let Some(d) = driver {
+            entries.push(wgpu::BindGroupEntry {
+                binding: binding::TLAS,
+                resource: wgpu::BindingResource::AccelerationStructure(&d.tlas),
+            });
+        }
         device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("whitted.render"),
             layout: &pipeline.layout,
-            entries: &[
-                whole(binding::SETTINGS, &self.settings),
-                whole(binding::SPHERES, &self.spheres),
-                whole(binding::PLANES, &self.planes),
-                whole(binding::TRIANGLES, &self.triangles),
-                whole(binding::TRI_NORMALS, &self.tri_normals),
-                whole(binding::MATERIALS, &self.materials),
-                whole(binding::LIGHTS, &self.lights),
-                whole(binding::FILM, &self.film),
-                whole(binding::COUNTERS, &self.counters),
-                whole(binding::BVH, &self.bvh),
-                whole(binding::SMALL_SCENE, &self.small),
-                whole(binding::BAILOUT, &self.bailout),
-            ],
+            entries: &entries,
         })
     }
 }

@@ -1,5 +1,6 @@
 //! The kernel's WGSL source, its specialisation constants, and naga validation (no GPU needed).
 
+use super::accel::Accel;
 use super::tuning::Tuning;
 use crate::scene::{Features, Precision, RayOffset};
 
@@ -67,6 +68,16 @@ pub const SOURCES: [ShaderFile; 10] = [
     },
 ];
 
+/// The other way of finding triangle hits (src/gpu/accel.rs): `bvh_closest` through the
+/// driver's acceleration structures, which takes bvh.wgsl's place in the kernel built for
+/// `Accel::Driver` (`kernel_source_with`). Not in `SOURCES`: it validates only with naga's ray
+/// query capability and `enable wgpu_ray_query;` at the top (tests/shaders.rs checks it so).
+pub const DRIVER_WALK: ShaderFile = ShaderFile {
+    name: "driver.wgsl",
+    text: include_str!("../../shaders/driver.wgsl"),
+    needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl"],
+};
+
 /// The file called `name`.
 pub fn file(name: &str) -> Option<&'static ShaderFile> {
     SOURCES.iter().find(|f| f.name == name)
@@ -122,6 +133,27 @@ pub fn kernel_source_in(precision: Precision) -> String {
 /// (`prune_register_fans`).
 pub fn kernel_source_for(precision: Precision, constants: &[(&str, f64)]) -> String {
     prune_register_fans(&kernel_source_in(precision), constants)
+}
+
+/// `kernel_source_for` with the triangle hits found as `accel` says: for `Accel::Driver`,
+/// driver.wgsl in bvh.wgsl's place, and ray queries enabled.
+pub fn kernel_source_with(precision: Precision, constants: &[(&str, f64)], accel: Accel) -> String {
+    let source = kernel_source_for(precision, constants);
+    match accel {
+        Accel::Bvh => source,
+        Accel::Driver => {
+            let header = "// ---- bvh.wgsl ----\n";
+            let start = source.find(header).expect("the kernel holds bvh.wgsl");
+            let end =
+                source[start + header.len()..].find("// ---- ").map_or(source.len(), |i| start + header.len() + i);
+            format!(
+                "enable wgpu_ray_query;\n{}// ---- driver.wgsl ----\n{}\n{}",
+                &source[..start],
+                DRIVER_WALK.text,
+                &source[end..]
+            )
+        }
+    }
 }
 
 /// How many slots of each `reg_*_k` fan in shaders/registers.wgsl the kernel built with
@@ -303,6 +335,18 @@ pub struct ShaderError {
 /// layouts from it).
 pub fn validate(source: &str) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
     validate_in(source, Precision::F32)
+}
+
+/// `validate` for the kernel built for `Accel::Driver` (`kernel_source_with`): with naga's
+/// ray-query capability, which wgpu grants a device opened with `EXPERIMENTAL_RAY_QUERY`.
+pub fn validate_with_ray_queries(source: &str) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
+    let module = naga::front::wgsl::parse_str(source)
+        .map_err(|e| ShaderError { stage: "parse", message: e.emit_to_string(source) })?;
+    let capabilities = naga::valid::Capabilities::default() | naga::valid::Capabilities::RAY_QUERY;
+    let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
+        .validate(&module)
+        .map_err(|e| ShaderError { stage: "validation", message: e.emit_to_string(source) })?;
+    Ok((module, info))
 }
 
 /// `validate` for a kernel in `precision`: f64 only with the `FLOAT64` capability, which wgpu

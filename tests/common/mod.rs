@@ -23,16 +23,50 @@ pub enum Backend {
     Cpu,
     /// The WGSL kernel on the adapter wgpu finds (`whitted::gpu`), lavapipe in CI.
     Gpu,
+    /// The same kernel finding triangle hits through the driver's acceleration structures
+    /// (`--accel driver`), where the adapter has ray queries (Mesa 25 lavapipe in CI).
+    Driver,
 }
 
 /// The back ends every multi-back-end test runs on: the CPU always, the GPU where `gpu()` has
-/// one (it fails the test when there is none, unless `WHITTED_SKIP_GPU=1`).
+/// one (it fails the test when there is none, unless `WHITTED_SKIP_GPU=1`), and the driver's
+/// structures where `driver()` has them.
 pub fn backends() -> Vec<Backend> {
     let mut v = vec![Backend::Cpu];
     if gpu().is_some() {
         v.push(Backend::Gpu);
     }
+    if driver().is_some() {
+        v.push(Backend::Driver);
+    }
     v
+}
+
+static DRIVER: std::sync::OnceLock<Option<whitted::gpu::Renderer>> = std::sync::OnceLock::new();
+
+/// A renderer on the shared device that finds triangle hits through the driver's acceleration
+/// structures, with the register copies off so that a mesh of a few triangles goes through them
+/// too; `None` (said once on stderr) where the adapter has no ray queries, as Mesa 22's
+/// lavapipe has none.
+pub fn driver() -> Option<&'static whitted::gpu::Renderer> {
+    DRIVER
+        .get_or_init(|| {
+            let shared = gpu()?;
+            if !shared.context().ray_query {
+                eprintln!(
+                    "no ray queries on {}: the driver-structure halves of the tests are skipped",
+                    shared.context().adapter.name
+                );
+                return None;
+            }
+            let mut t = *shared.tuning();
+            t.register_copies = false;
+            Some(
+                whitted::gpu::Renderer::with_tuning(shared.context().clone(), t)
+                    .with_accel(whitted::gpu::AccelChoice::Driver),
+            )
+        })
+        .as_ref()
 }
 
 static GPU: std::sync::OnceLock<Result<whitted::gpu::Renderer, String>> = std::sync::OnceLock::new();
@@ -99,6 +133,7 @@ impl Backend {
         match self {
             Backend::Cpu => "cpu",
             Backend::Gpu => "gpu",
+            Backend::Driver => "gpu, driver structures",
         }
     }
 
@@ -106,7 +141,7 @@ impl Backend {
     pub fn rel_tol(self) -> f64 {
         match self {
             Backend::Cpu => CPU_REL_TOL,
-            Backend::Gpu => GPU_REL_TOL,
+            Backend::Gpu | Backend::Driver => GPU_REL_TOL,
         }
     }
 
@@ -118,7 +153,7 @@ impl Backend {
     pub fn invariance_tol(self) -> (f64, f64) {
         match self {
             Backend::Cpu => (CPU_REL_TOL, 0.0),
-            Backend::Gpu => (GPU_INVARIANCE_REL_TOL, GPU_INVARIANCE_OUTLIER_FRACTION),
+            Backend::Gpu | Backend::Driver => (GPU_INVARIANCE_REL_TOL, GPU_INVARIANCE_OUTLIER_FRACTION),
         }
     }
 }
@@ -130,6 +165,10 @@ pub fn render(backend: Backend, scene: &Scene) -> (Film, RayCounts) {
         Backend::Cpu => whitted::cpu::render(scene),
         Backend::Gpu => {
             let r = gpu().expect("GPU backend without a renderer").render(scene, &mut |_, _| {}).unwrap();
+            (r.film, r.counts)
+        }
+        Backend::Driver => {
+            let r = driver().expect("driver backend without a renderer").render(scene, &mut |_, _| {}).unwrap();
             (r.film, r.counts)
         }
     };
