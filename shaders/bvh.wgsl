@@ -142,12 +142,7 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
                             return best;
                         }
                     } else {
-                        let t = triangle_wins(tri, i, ray, sh, best);
-                        if t > 0.0 {
-                            best.t = t;
-                            best.kind = KIND_TRIANGLE;
-                            best.index = i;
-                        }
+                        take_triangle(tri, i, ray, sh, &best);
                     }
                 }
                 if prims.y == 0u {

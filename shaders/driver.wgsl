@@ -34,14 +34,8 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
                     best.kind = KIND_TRIANGLE;
                     rayQueryTerminate(&rq);
                 }
-            } else {
-                let t = triangle_wins(tri, i, ray, sh, best);
-                if t > 0.0 {
-                    best.t = t;
-                    best.kind = KIND_TRIANGLE;
-                    best.index = i;
-                    rayQueryConfirmIntersection(&rq);
-                }
+            } else if take_triangle(tri, i, ray, sh, &best) {
+                rayQueryConfirmIntersection(&rq);
             }
         }
     }

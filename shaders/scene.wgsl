@@ -163,12 +163,21 @@ fn triangle_wins(tri: Triangle, index: u32, ray: Ray, sh: RayShear, best: Closes
     return select(real(-1.0), t, t > 0.0 && (t < best.t || tie));
 }
 
-fn closest_triangle(tri: Triangle, index: u32, ray: Ray, sh: RayShear, best: ptr<function, Closest>) {
+// Makes `tri` the closest hit if it wins; whether it did. The BVH walk and the driver's
+// candidates (bvh.wgsl, driver.wgsl) keep its index, which the hit record reads it back by.
+fn take_triangle(tri: Triangle, index: u32, ray: Ray, sh: RayShear, best: ptr<function, Closest>) -> bool {
     let t = triangle_wins(tri, index, ray, sh, *best);
     if t > 0.0 {
         (*best).t = t;
         (*best).kind = KIND_TRIANGLE;
         (*best).index = index;
+    }
+    return t > 0.0;
+}
+
+// The register path also carries the triangle itself (see `Closest`).
+fn closest_triangle(tri: Triangle, index: u32, ray: Ray, sh: RayShear, best: ptr<function, Closest>) {
+    if take_triangle(tri, index, ray, sh, best) {
         (*best).tri = tri;
     }
 }

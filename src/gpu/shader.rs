@@ -340,24 +340,25 @@ pub fn validate(source: &str) -> Result<(naga::Module, naga::valid::ModuleInfo),
 /// `validate` for the kernel built for `Accel::Driver` (`kernel_source_with`): with naga's
 /// ray-query capability, which wgpu grants a device opened with `EXPERIMENTAL_RAY_QUERY`.
 pub fn validate_with_ray_queries(source: &str) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
-    let module = naga::front::wgsl::parse_str(source)
-        .map_err(|e| ShaderError { stage: "parse", message: e.emit_to_string(source) })?;
-    let capabilities = naga::valid::Capabilities::default() | naga::valid::Capabilities::RAY_QUERY;
-    let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
-        .validate(&module)
-        .map_err(|e| ShaderError { stage: "validation", message: e.emit_to_string(source) })?;
-    Ok((module, info))
+    validate_with(source, naga::valid::Capabilities::default() | naga::valid::Capabilities::RAY_QUERY)
 }
 
 /// `validate` for a kernel in `precision`: f64 only with the `FLOAT64` capability, which wgpu
 /// grants a device opened with `SHADER_F64`, and an f32 kernel without it, so no f64 slips in.
 pub fn validate_in(source: &str, precision: Precision) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
-    let module = naga::front::wgsl::parse_str(source)
-        .map_err(|e| ShaderError { stage: "parse", message: e.emit_to_string(source) })?;
     let capabilities = match precision {
         Precision::F32 => naga::valid::Capabilities::default(),
         Precision::F64 => naga::valid::Capabilities::default() | naga::valid::Capabilities::FLOAT64,
     };
+    validate_with(source, capabilities)
+}
+
+fn validate_with(
+    source: &str,
+    capabilities: naga::valid::Capabilities,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
+    let module = naga::front::wgsl::parse_str(source)
+        .map_err(|e| ShaderError { stage: "parse", message: e.emit_to_string(source) })?;
     let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
         .validate(&module)
         .map_err(|e| ShaderError { stage: "validation", message: e.emit_to_string(source) })?;
