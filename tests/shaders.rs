@@ -59,6 +59,21 @@ fn driver_kernel_validates_with_ray_queries() {
     assert!(shader::DRIVER_WALK.text.contains(&format!("// Needs: {}.", needs.join(", "))));
 }
 
+/// A kernel that cannot walk the BVH (no triangles and no spheres in a tree) is built without
+/// the walk, which NIR would otherwise inline before removing it; one that can keeps it. Both
+/// validate.
+#[test]
+fn kernels_that_cannot_walk_leave_the_walk_out() {
+    let none = [("HAS_TRIANGLES", 0.0), ("BVH_SPHERES", 0.0)];
+    let src = shader::kernel_source_for(Precision::F32, &none);
+    assert!(!src.contains("fn load_node(") && src.matches("fn bvh_closest(").count() == 1);
+    validate(&src).unwrap();
+    let spheres = [("HAS_TRIANGLES", 0.0), ("BVH_SPHERES", 1.0)];
+    let src = shader::kernel_source_for(Precision::F32, &spheres);
+    assert!(src.contains("fn load_node("), "a tree of spheres lost its walk");
+    validate(&src).unwrap();
+}
+
 #[test]
 fn every_specialisation_validates() {
     for precision in [Precision::F32, Precision::F64] {

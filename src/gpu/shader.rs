@@ -132,7 +132,38 @@ pub fn kernel_source_in(precision: Precision) -> String {
 /// the register path's written-out loops cut to the slots those constants can reach
 /// (`prune_register_fans`).
 pub fn kernel_source_for(precision: Precision, constants: &[(&str, f64)]) -> String {
-    prune_register_fans(&kernel_source_in(precision), constants)
+    let source = prune_register_fans(&kernel_source_in(precision), constants);
+    if walks_bvh(constants) { source } else { replace_section(&source, "bvh.wgsl", "bvh.wgsl, no walk", NO_WALK) }
+}
+
+/// `bvh_closest` for a kernel that never calls it (`BVH_WALK` false in shaders/scene.wgsl): NIR
+/// inlines the walk, its stack and its primitive loops at both call sites before the constants
+/// remove them. With the 8-wide walk that took hall_of_mirrors at 64x64 from 146 to 152 MB peak
+/// (benches/startup.sh); with this stub it is 139 MB, four_orbs 116 instead of 128.
+const NO_WALK: &str = "fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
+    var best: Closest;
+    best.t = t_max;
+    best.kind = KIND_MISS;
+    return best;
+}
+";
+
+/// `BVH_WALK` in shaders/scene.wgsl for the kernel built with `constants`: false where the
+/// triangles are tested from registers, or where there are neither triangles nor spheres in a
+/// tree. The general kernel (no constants) walks.
+fn walks_bvh(constants: &[(&str, f64)]) -> bool {
+    let off = |name| constant(constants, name) == Some(0.0);
+    !(triangles_in_registers(constants) || off("HAS_TRIANGLES") && off("BVH_SPHERES"))
+}
+
+/// `source` with the section of file `name` (`module_source_in` heads each with its name)
+/// replaced by `text`, under the heading `as_name`.
+fn replace_section(source: &str, name: &str, as_name: &str, text: &str) -> String {
+    let header = format!("// ---- {name} ----\n");
+    let start = source.find(&header).unwrap_or_else(|| panic!("the kernel holds {name}"));
+    let body = start + header.len();
+    let end = source[body..].find("// ---- ").map_or(source.len(), |i| body + i);
+    format!("{}// ---- {as_name} ----\n{text}\n{}", &source[..start], &source[end..])
 }
 
 /// `kernel_source_for` with the triangle hits found as `accel` says: for `Accel::Driver`,
@@ -141,17 +172,9 @@ pub fn kernel_source_with(precision: Precision, constants: &[(&str, f64)], accel
     let source = kernel_source_for(precision, constants);
     match accel {
         Accel::Bvh => source,
+        // Only kernels that walk (render.rs resolves the others to `Accel::Bvh`).
         Accel::Driver => {
-            let header = "// ---- bvh.wgsl ----\n";
-            let start = source.find(header).expect("the kernel holds bvh.wgsl");
-            let end =
-                source[start + header.len()..].find("// ---- ").map_or(source.len(), |i| start + header.len() + i);
-            format!(
-                "enable wgpu_ray_query;\n{}// ---- driver.wgsl ----\n{}\n{}",
-                &source[..start],
-                DRIVER_WALK.text,
-                &source[end..]
-            )
+            format!("enable wgpu_ray_query;\n{}", replace_section(&source, "bvh.wgsl", "driver.wgsl", DRIVER_WALK.text))
         }
     }
 }
