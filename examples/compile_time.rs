@@ -44,8 +44,12 @@ fn main() {
         peak_rss_mb()
     );
     let ctx = renderer.context();
-    let mut constants: Vec<(String, f64)> =
-        renderer.kernel_constants(&scene, Kernel::Specialised).into_iter().map(|(n, v)| (n.to_string(), v)).collect();
+    let mut constants: Vec<(String, f64)> = renderer
+        .kernel_constants(&scene, Kernel::Specialised)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .into_iter()
+        .map(|(n, v)| (n.to_string(), v))
+        .collect();
     let mut source = None;
     for arg in &args[1..] {
         if arg == "--unpruned" {

@@ -61,9 +61,7 @@ impl AccelChoice {
                 })
             }
             AccelChoice::Driver if !ctx.ray_query => Err(GpuError::NoRayQuery { adapter: ctx.adapter.name.clone() }),
-            AccelChoice::Driver if precision == Precision::F64 => Err(GpuError::NoRayQuery {
-                adapter: format!("{} (ray queries are f32; this render asks for f64 geometry)", ctx.adapter.name),
-            }),
+            AccelChoice::Driver if precision == Precision::F64 => Err(GpuError::NoRayQueryF64),
             AccelChoice::Driver => Ok(Accel::Driver),
         }
     }

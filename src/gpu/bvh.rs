@@ -242,8 +242,7 @@ pub fn build_with_spheres(triangles: &[Triangle], spheres: &[(DVec3, DVec3)], or
     }
     let n = items.len();
     let mut nodes = vec![BuildNode::default()];
-    let mut binary_depth = 0;
-    split(&mut items, 0, n, 0, 1, &mut nodes, &mut binary_depth);
+    split(&mut items, 0, n, 0, 1, &mut nodes);
 
     // The collapse only reads the boxes for its cost model and the child order; they are
     // clamped to where f32 arithmetic on them stays finite (a box beyond is still quantised
@@ -364,16 +363,7 @@ fn quantise(nodes: &mut [GpuBvhNode], i: usize, slots: &[usize], bounds: &[Bound
     (all, below + 1)
 }
 
-fn split(
-    items: &mut [Item],
-    start: usize,
-    end: usize,
-    node: usize,
-    level: usize,
-    nodes: &mut Vec<BuildNode>,
-    depth: &mut usize,
-) {
-    *depth = (*depth).max(level);
+fn split(items: &mut [Item], start: usize, end: usize, node: usize, level: usize, nodes: &mut Vec<BuildNode>) {
     let slice = &mut items[start..end];
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
     let (mut clo, mut chi) = (lo, hi);
@@ -411,8 +401,8 @@ fn split(
     nodes.push(BuildNode::default());
     nodes[node].first = left as u32;
     nodes[node].count = 0;
-    split(items, start, start + mid, left, level + 1, nodes, depth);
-    split(items, start + mid, end, left + 1, level + 1, nodes, depth);
+    split(items, start, start + mid, left, level + 1, nodes);
+    split(items, start + mid, end, left + 1, level + 1, nodes);
 }
 
 /// The bin of `it`'s centroid along `axis`, of `SAH_BINS` equal bins spanning [clo, chi].

@@ -98,6 +98,12 @@ pub enum GpuError {
         /// The adapter's name.
         adapter: String,
     },
+    /// `--accel driver` for a render in f64: ray queries are f32.
+    #[error(
+        "ray queries over driver acceleration structures are f32, and this render asks for f64 \
+         geometry: render with --accel bvh or auto, or with precision f32"
+    )]
+    NoRayQueryF64,
     /// The device was lost (a driver reset, a GPU removed, or `Device::destroy`); nothing more
     /// can run on this context, and the image is discarded.
     #[error(
@@ -309,18 +315,6 @@ impl GpuContext {
     /// how tests meet a smaller adapter than the one they have.
     #[doc(hidden)]
     pub fn restricted(&self, limits: wgpu::Limits, timestamps: bool, shader_f64: bool) -> GpuContext {
-        self.restricted_to(limits, timestamps, shader_f64, self.ray_query)
-    }
-
-    /// `restricted`, and without ray queries unless `ray_query` (and the device has them).
-    #[doc(hidden)]
-    pub fn restricted_to(
-        &self,
-        limits: wgpu::Limits,
-        timestamps: bool,
-        shader_f64: bool,
-        ray_query: bool,
-    ) -> GpuContext {
         GpuContext {
             device: self.device.clone(),
             queue: self.queue.clone(),
@@ -329,7 +323,7 @@ impl GpuContext {
             limits,
             timestamps: timestamps && self.timestamps,
             shader_f64: shader_f64 && self.shader_f64,
-            ray_query: ray_query && self.ray_query,
+            ray_query: self.ray_query,
             lost: std::sync::Arc::clone(&self.lost),
         }
     }

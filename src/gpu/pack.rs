@@ -56,6 +56,8 @@ pub struct GpuSettings {
     pub window_x0: u32,
     pub window_x1: u32,
     pub window_y1: u32,
+    /// With spheres in the BVH: the 16-byte word of the BVH buffer where its slot references
+    /// (`Packed::bvh_refs`) start, after the nodes.
     pub bvh_refs: u32,
 }
 
@@ -411,7 +413,7 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         small.materials[..materials.len()].copy_from_slice(&materials);
         if triangles.len() <= SMALL_TRIANGLES {
             // In BVH slot order, like `triangles`: a triangle's slot is its index on both
-            // paths, which is what breaks ties between equal distances (`closest_triangle`).
+            // paths, which is what breaks ties between equal distances (`triangle_wins` in scene.wgsl).
             small.triangles[..triangles.len()].copy_from_slice(&triangles);
         }
     }

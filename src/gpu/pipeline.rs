@@ -68,13 +68,7 @@ fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
 
 fn bind_group_layout(device: &wgpu::Device, accel: Accel) -> wgpu::BindGroupLayout {
     use binding::*;
-    let tlas = wgpu::BindGroupLayoutEntry {
-        binding: TLAS,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::AccelerationStructure { vertex_return: false },
-        count: None,
-    };
-    let entries = [
+    let mut entries = vec![
         uniform_entry::<GpuSettings>(SETTINGS),
         storage_entry(SPHERES, true),
         storage_entry(PLANES, true),
@@ -87,10 +81,17 @@ fn bind_group_layout(device: &wgpu::Device, accel: Accel) -> wgpu::BindGroupLayo
         storage_entry(BVH, true),
         uniform_entry::<GpuSmallScene>(SMALL_SCENE),
         uniform_entry_of(BAILOUT, (BAILOUT_ENTRIES * 16) as u64),
-        tlas,
     ];
-    let used = if accel == Accel::Driver { &entries[..] } else { &entries[..entries.len() - 1] };
-    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("whitted.render"), entries: used })
+    if accel == Accel::Driver {
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: TLAS,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::AccelerationStructure { vertex_return: false },
+            count: None,
+        });
+    }
+    device
+        .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("whitted.render"), entries: &entries })
 }
 
 /// Pipelines keyed by their precision, way of finding triangles, and override constants, names

@@ -346,9 +346,8 @@ impl Renderer {
     /// The override constants of `kernel` for `scene` on this renderer (what `render_with`
     /// builds its pipeline with; `examples/compile_time.rs` times that build).
     #[doc(hidden)]
-    pub fn kernel_constants(&self, scene: &Scene, kernel: Kernel) -> Vec<(&'static str, f64)> {
-        let packed = pack_with(scene, &Bailout::of(scene), self.tuning.bvh_spheres_from);
-        self.constants(scene, &packed, kernel)
+    pub fn kernel_constants(&self, scene: &Scene, kernel: Kernel) -> Result<Constants, GpuError> {
+        self.pack_for(scene, &Bailout::of(scene), kernel).map(|(_, constants, _)| constants)
     }
 
     /// The scene packed for this renderer's way of finding triangles, the kernel's constants,
@@ -373,7 +372,7 @@ impl Renderer {
     }
 
     /// The override constants of the kernel this render needs.
-    fn constants(&self, scene: &Scene, packed: &Packed, kernel: Kernel) -> Vec<(&'static str, f64)> {
+    fn constants(&self, scene: &Scene, packed: &Packed, kernel: Kernel) -> Constants {
         let features = Features::of(scene);
         let s = &packed.settings;
         let counts = [s.num_spheres, s.num_planes, s.num_lights, scene.materials.len() as u32, s.num_triangles];
