@@ -7,9 +7,11 @@ use whitted::camera::Ray;
 use whitted::cpu::intersect::{self as cpu, T_MAX, occluded, spawn_origin};
 use whitted::scene::{Light, LightKind, RayOffset, Scene, Sphere};
 
-use crate::bounds::{E, V, ZERO, and, bounds, dot, gt, normalize, pow, rounded3, vadd, values, vneg, vscale, vsub};
 use crate::common::{self, Rng};
-use crate::harness::{Data, Kernel, f3, module, must_fail};
+use crate::twins::bounds::{
+    E, V, ZERO, and, bounds, dot, gt, normalize, pow, rounded3, vadd, values, vneg, vscale, vsub,
+};
+use crate::twins::harness::{Data, Kernel, f3, module, must_fail};
 
 pub(crate) const SHADE: &str = include_str!("shade.wgsl");
 

@@ -7,9 +7,9 @@ use whitted::gpu::pack::GpuSettings;
 use whitted::sampling;
 use whitted::scene::{Camera, Projection};
 
-use crate::bounds::{E, V, ZERO, bounds, exact3, normalize, vadd, values, vneg, vscale, vsub};
 use crate::common::{self, Rng};
-use crate::harness::{Data, d3, f3, module, must_fail, run, variant};
+use crate::twins::bounds::{E, V, ZERO, bounds, exact3, normalize, vadd, values, vneg, vscale, vsub};
+use crate::twins::harness::{Data, d3, f3, module, must_fail, run, variant};
 
 pub(crate) const CAMERA: &str = include_str!("camera.wgsl");
 

@@ -5,7 +5,7 @@
 //!
 //! naga validates the f64 kernel without a GPU in tests/shaders.rs.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::sync::Arc;

@@ -1,9 +1,9 @@
 //! A device lost during a session (forced with `Device::destroy`, which wgpu reports through the
 //! device-lost callback as a real loss would be): the next render is an error that says so,
-//! promptly, never a hang and never an image of zeros. Its own test binary, because it destroys
-//! the device of the renderer it opens.
+//! promptly, never a hang and never an image of zeros. It destroys the device of a renderer
+//! of its own, not the one the other tests share (`common::gpu()`).
 
-mod common;
+use crate::common;
 
 #[test]
 fn a_lost_device_is_an_error_not_a_hang() {

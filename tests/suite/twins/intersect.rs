@@ -11,9 +11,9 @@ use whitted::cpu::intersect as cpu;
 use whitted::gpu::pack::{GpuSphere, GpuTriangle, NO_NORMALS};
 use whitted::scene::{Plane, Sphere, Triangle};
 
-use crate::bounds::within;
 use crate::common::{self, Rng};
-use crate::harness::{Data, d3, f3, module, must_fail, round_dir, run, variant};
+use crate::twins::bounds::within;
+use crate::twins::harness::{Data, d3, f3, module, must_fail, round_dir, run, variant};
 use expect::{Tally, check_hit, plane_expect, sphere_expect, t_min, triangle_expect};
 
 pub(crate) const INTERSECT: &str = include_str!("intersect.wgsl");

@@ -4,7 +4,7 @@
 //! prints how many pixels it masked. Also here: the specialised kernel against the general one,
 //! and the CPU-adapter kernel against the GPU-adapter one, bit for bit.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

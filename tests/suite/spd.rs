@@ -10,7 +10,7 @@
 //! so their counts are whitted's, not the SPD's. The full-size scenes at 513x513 against the
 //! published table are in docs/spd.md (`python3 benches/spd.py`).
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -7,7 +7,7 @@
 //! checked is EPS plus 4 ulps of the largest radiance in the image. The check is one-sided: the
 //! certified render can only lack radiance, never add any.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

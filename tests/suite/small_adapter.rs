@@ -3,7 +3,7 @@
 //! bit for bit, or fails with one error naming the limit. Storage bindings too small for the
 //! scene are in tests/gpu_errors.rs, an adapter without f64 in tests/precision.rs.
 
-mod common;
+use crate::common;
 
 use std::sync::Arc;
 

@@ -2,7 +2,7 @@
 //! arithmetic, through tests/twins/counters.wgsl.
 
 use crate::common::{self, Rng};
-use crate::harness::{Data, module, must_fail, run, run_cases, variant};
+use crate::twins::harness::{Data, module, must_fail, run, run_cases, variant};
 
 pub(crate) const COUNTERS: &str = include_str!("counters.wgsl");
 

@@ -3,7 +3,7 @@
 //! not cover the frame exactly once. The GPU renders in tiles of 8 pixels here, so a part's
 //! window starts inside tiles, bands and workgroups alike.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

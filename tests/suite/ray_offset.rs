@@ -2,7 +2,7 @@
 //! error-bound offset is right at every scale; the book's fixed kEpsilon is not, which is why
 //! it is kept only as a named strategy for comparison.
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 

@@ -6,8 +6,8 @@ use whitted::cpu::intersect::TMin;
 use whitted::scene::RayOffset;
 
 use super::{PlaneCase, SphereCase, TriangleCase};
-use crate::bounds::{E, ZERO, and, dot, eq, exact3, ge, gt, le, lt, or_all, order, vscale, vsub, within};
-use crate::harness::d3;
+use crate::twins::bounds::{E, ZERO, and, dot, eq, exact3, ge, gt, le, lt, or_all, order, vscale, vsub, within};
+use crate::twins::harness::d3;
 
 /// What the shader must return for one case, by the bounds.
 #[derive(Clone, Copy, Debug)]

@@ -1,9 +1,10 @@
-//! What the GPU back end says when it cannot run: an adapter that is too small for a render,
-//! and a WGPU_ADAPTER_NAME that matches nothing. One test, because it changes the environment.
+//! What the GPU back end says when it cannot run: an adapter that is too small for a render.
+//! (A WGPU_ADAPTER_NAME that matches nothing changes the environment, so `cli::render` runs it
+//! in a child process.)
 
-mod common;
+use crate::common;
 
-use whitted::gpu::{GpuContext, GpuError, pack::pack, tiles::TilePlan};
+use whitted::gpu::{GpuError, pack::pack, tiles::TilePlan};
 
 #[test]
 fn gpu_errors_name_the_limit_or_the_adapter() {
@@ -49,16 +50,4 @@ fn gpu_errors_name_the_limit_or_the_adapter() {
     );
     // Negative control: the same scene fits the real adapter's binding.
     gpu.check_limits(&big_packed, &big_plan).unwrap();
-
-    // SAFETY: this test binary runs this one test, so no other thread reads the environment.
-    unsafe { std::env::set_var("WGPU_ADAPTER_NAME", "no-such-adapter-anywhere") };
-    match GpuContext::new() {
-        Err(e @ GpuError::NoMatchingAdapter { .. }) => {
-            let msg = e.to_string();
-            assert!(msg.contains("no-such-adapter-anywhere") && msg.contains("found:"), "{msg}");
-        }
-        Err(other) => panic!("expected NoMatchingAdapter, got {other}"),
-        Ok(_) => panic!("an adapter matched a name that none has"),
-    }
-    unsafe { std::env::remove_var("WGPU_ADAPTER_NAME") };
 }

@@ -5,7 +5,7 @@
 //! Images are small and odd-sized with one sample per pixel: the centre pixel's ray then goes
 //! exactly along the view axis (`xv = s (px + 0.5 - W/2) = 0`), so "head-on" is exact.
 
-mod common;
+use crate::common;
 
 use std::f64::consts::PI;
 

@@ -4,7 +4,7 @@
 use whitted::sampling;
 
 use crate::common::{self, Rng};
-use crate::harness::{module, must_fail, run_cases, variant};
+use crate::twins::harness::{module, must_fail, run_cases, variant};
 
 pub(crate) const SAMPLING: &str = include_str!("sampling.wgsl");
 

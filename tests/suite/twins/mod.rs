@@ -21,9 +21,6 @@
 //! twin has its own module next to its harness file (`sampling`, `intersect`, `camera`, `shade`,
 //! `counters`). The test here needs no GPU.
 
-#[path = "../common/mod.rs"]
-mod common;
-
 mod bounds;
 mod camera;
 mod counters;
