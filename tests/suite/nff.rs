@@ -1,7 +1,7 @@
 //! The NFF reader (`scene::nff`): the SPD's size-1 scenes load with the counts their files give,
 //! a small hand-written file resolves to the scene built in code, cones get the segment count
 //! the half-pixel rule asks for, and every kind of bad input is one error that names the file,
-//! line, column and what is wrong. The last test loads all 28 SPD files in ../shared/spd.
+//! line, column and what is wrong. The last test loads every SPD file in tests/data/spd.
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -517,19 +517,18 @@ fn the_extension_picks_the_format() {
     }
 }
 
-/// Every SPD file in ../shared/spd (the seven scenes at sizes 1-3 and their defaults), where
-/// that directory exists, with the load time of each.
+/// Every SPD file the repository carries (tests/data/spd: the seven scenes at size 1, and at
+/// sizes 2 and 3 in `larger/`, but for gears-3, 623 KB), with the load time of each.
 #[test]
-fn every_spd_file_in_shared_loads() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/spd");
-    let Ok(entries) = std::fs::read_dir(&dir) else {
-        eprintln!("skipped: no {}", dir.display());
-        return;
-    };
-    let mut files: Vec<PathBuf> =
-        entries.map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "nff")).collect();
+fn every_spd_file_in_the_repository_loads() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/spd");
+    let mut files: Vec<PathBuf> = Vec::new();
+    for dir in [data.clone(), data.join("larger")] {
+        let entries = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        files.extend(entries.map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "nff")));
+    }
     files.sort();
-    assert_eq!(files.len(), 28, "{files:?}");
+    assert_eq!(files.len(), 20, "{files:?}");
     for path in &files {
         let start = Instant::now();
         let s = load(path);
@@ -554,8 +553,9 @@ fn every_spd_file_in_shared_loads() {
             assert!(w.contains(expected), "{name}: {w}");
         }
     }
-    // The SPD's published sizes of the default databases.
-    let at = |name: &str| load(&dir.join(format!("{name}.nff")));
-    assert_eq!(at("balls").spheres.len(), 7381);
-    assert_eq!(at("tetra").triangles.len(), 4096);
+    // The SPD's sizes: a sphereflake of size n has sum_{k=0..n} 9^k spheres, a Sierpinski
+    // tetrahedron of size n has 4^(n-1) tetrahedra of 4 faces.
+    let at = |name: &str| load(&data.join("larger").join(format!("{name}.nff")));
+    assert_eq!(at("balls-3").spheres.len(), 1 + 9 + 81 + 729);
+    assert_eq!(at("tetra-3").triangles.len(), 4 * 4usize.pow(3 - 1));
 }

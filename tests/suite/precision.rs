@@ -18,16 +18,14 @@ use whitted::parity;
 use whitted::scene::{self, Precision, Scene};
 
 /// The shared renderer when its adapter runs f64 shaders. An adapter without them skips these
-/// tests, saying so, except under CI=true: CI runs on lavapipe, which has them.
+/// tests (`common::skip`: under CI=true only where .ci/run declared it; lavapipe has them).
 fn f64_gpu() -> Option<&'static Renderer> {
     let gpu = gpu()?;
     if gpu.context().shader_f64 {
         return Some(gpu);
     }
     let adapter = &gpu.context().adapter.name;
-    let ci = std::env::var("CI").is_ok_and(|v| v == "true");
-    assert!(!ci, "CI=true, and {adapter} has no f64 shaders");
-    eprintln!("{adapter} has no f64 shaders (SHADER_F64): skipping the f64 kernel's GPU test");
+    common::skip(common::Reason::NoF64, "the f64 kernel's GPU half", &format!("{adapter} has no SHADER_F64"));
     None
 }
 

@@ -21,3 +21,16 @@ pub(crate) fn out_dir(test: &str) -> PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// Whether this machine has no GPU adapter and the suite was told to run without one
+/// (`WHITTED_SKIP_GPU=1`): then the calling test's GPU half is a `common::skip` (which fails
+/// under CI=true unless .ci/run declared it) and the caller returns.
+pub(crate) fn no_gpu(half: &str) -> bool {
+    if std::env::var(crate::common::SKIP_GPU_VAR).is_ok_and(|v| v == "1")
+        && let Err(e) = whitted::gpu::GpuContext::new()
+    {
+        crate::common::skip(crate::common::Reason::NoAdapter, half, &e.to_string());
+        return true;
+    }
+    false
+}

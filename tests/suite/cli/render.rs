@@ -143,8 +143,7 @@ fn an_unknown_output_format_is_refused_before_anything_is_written() {
 /// that error (ray queries are f32), which is the negative control: the option is read.
 #[test]
 fn accel_picks_the_way_triangles_are_found() {
-    if std::env::var("WHITTED_SKIP_GPU").is_ok_and(|v| v == "1") && whitted::gpu::GpuContext::new().is_err() {
-        eprintln!("WHITTED_SKIP_GPU=1: skipping this test");
+    if super::no_gpu("the whole test (--accel needs an adapter)") {
         return;
     }
     let dir = out_dir("accel");
@@ -173,6 +172,8 @@ fn accel_picks_the_way_triangles_are_found() {
     } else {
         assert_eq!(driver.status.code(), Some(1));
         assert!(String::from_utf8_lossy(&driver.stderr).contains("--accel bvh"));
+        let why = "this adapter has no ray queries (the refusal was checked instead)";
+        crate::common::skip(crate::common::Reason::NoRayQueries, "the driver path's image", why);
     }
     let (f64_driver, f64_file) = run("driver", &["--precision", "f64"], "f64.exr");
     assert_eq!(f64_driver.status.code(), Some(1), "{}", String::from_utf8_lossy(&f64_driver.stderr));

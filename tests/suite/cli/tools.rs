@@ -43,8 +43,7 @@ fn explain_names_every_effect_and_the_kernel_variant() {
 
     // The GPU half, where there is an adapter (see tests/common: without one this test fails
     // unless WHITTED_SKIP_GPU=1).
-    if std::env::var("WHITTED_SKIP_GPU").is_ok_and(|v| v == "1") && whitted::gpu::GpuContext::new().is_err() {
-        eprintln!("WHITTED_SKIP_GPU=1: skipping the GPU half of this test");
+    if super::no_gpu("the GPU half") {
         return;
     }
     let (special, special_exr) = run("gpu", "specialised", "special.exr");
@@ -151,8 +150,7 @@ fn diff_passes_equal_images_fails_different_ones_and_refuses_mixed_kinds() {
 /// FAIL line) when the mask may cover no pixel at all, which four orbs' silhouettes need.
 #[test]
 fn parity_passes_a_book_scene_and_fails_it_under_an_impossible_mask() {
-    if std::env::var("WHITTED_SKIP_GPU").is_ok_and(|v| v == "1") {
-        eprintln!("skipped: WHITTED_SKIP_GPU=1");
+    if super::no_gpu("the whole test (parity needs an adapter)") {
         return;
     }
     let dir = out_dir("parity");

@@ -17,6 +17,9 @@ use whitted::scene::{
 };
 use whitted::stats::RayCounts;
 
+mod skip;
+pub use skip::{Reason, skip};
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Backend {
     /// The f64 reference tracer (`whitted::cpu::render`).
@@ -46,17 +49,13 @@ static DRIVER: std::sync::OnceLock<Option<whitted::gpu::Renderer>> = std::sync::
 
 /// A renderer on the shared device that finds triangle hits through the driver's acceleration
 /// structures, with the register copies off so that a mesh of a few triangles goes through them
-/// too; `None` (said once on stderr) where the adapter has no ray queries, as Mesa 22's
-/// lavapipe has none.
+/// too; `None` where the adapter has no ray queries, as Mesa 22's lavapipe has none (a `skip`
+/// for each test that asks, which fails under CI=true unless .ci/run declared it).
 pub fn driver() -> Option<&'static whitted::gpu::Renderer> {
     DRIVER
         .get_or_init(|| {
             let shared = gpu()?;
             if !shared.context().ray_query {
-                eprintln!(
-                    "no ray queries on {}: the driver-structure halves of the tests are skipped",
-                    shared.context().adapter.name
-                );
                 return None;
             }
             let mut t = *shared.tuning();
@@ -67,18 +66,30 @@ pub fn driver() -> Option<&'static whitted::gpu::Renderer> {
             )
         })
         .as_ref()
+        .or_else(|| {
+            if let Some(g) = gpu() {
+                let a = &g.context().adapter;
+                skip(
+                    Reason::NoRayQueries,
+                    "the driver-structure half",
+                    &format!("{} ({}) has no ray queries", a.name, a.driver),
+                );
+            }
+            None
+        })
 }
 
 static GPU: std::sync::OnceLock<Result<whitted::gpu::Renderer, String>> = std::sync::OnceLock::new();
 
 /// Set to 1 to run the suite without a GPU adapter: the GPU halves of the tests are then
-/// skipped, each saying so on stderr. Without it, a missing adapter fails every GPU test, so a
-/// machine without Vulkan cannot pass the suite by testing nothing.
+/// skipped, each saying so (`skip`; under CI=true only where .ci/run declared `no-adapter`).
+/// Without it, a missing adapter fails every GPU test, so a machine without Vulkan cannot pass
+/// the suite by testing nothing.
 pub const SKIP_GPU_VAR: &str = "WHITTED_SKIP_GPU";
 
 /// The renderer this test binary shares, on the adapter wgpu finds (lavapipe in CI). `None` only
-/// when there is no adapter and `WHITTED_SKIP_GPU=1` is set; with no adapter otherwise (and
-/// always with `CI=true`) the calling test fails with the reason and what to install.
+/// when there is no adapter and `WHITTED_SKIP_GPU=1` is set (a `skip`, which fails under CI=true
+/// unless declared); with no adapter otherwise the calling test fails with the reason.
 pub fn gpu() -> Option<&'static whitted::gpu::Renderer> {
     let r = GPU.get_or_init(|| {
         whitted::gpu::Renderer::new()
@@ -91,16 +102,11 @@ pub fn gpu() -> Option<&'static whitted::gpu::Renderer> {
     match r {
         Ok(r) => Some(r),
         Err(e) => {
-            let ci = std::env::var("CI").is_ok_and(|v| v == "true");
-            let skip = std::env::var(SKIP_GPU_VAR).is_ok_and(|v| v == "1");
-            if skip && !ci {
-                eprintln!("{SKIP_GPU_VAR}=1: skipping the GPU half of this test: {e}");
+            if std::env::var(SKIP_GPU_VAR).is_ok_and(|v| v == "1") {
+                skip(Reason::NoAdapter, "the GPU half", &format!("{SKIP_GPU_VAR}=1 and no adapter: {e}"));
                 return None;
             }
-            panic!(
-                "no GPU adapter for the GPU tests: {e}{}. To run only the CPU tests, set {SKIP_GPU_VAR}=1.",
-                if ci { " (CI=true: a missing adapter is a failure)" } else { "" }
-            )
+            panic!("no GPU adapter for the GPU tests: {e}. To run only the CPU tests, set {SKIP_GPU_VAR}=1.")
         }
     }
 }
