@@ -17,7 +17,9 @@
 //! Negative controls: the same comparator must fail against the reference shifted by one pixel
 //! and against a reference in which the material seen at the image centre has its colours
 //! changed; the count check must fail against the census shifted by a pixel and against the
-//! counts of the scene at depth 0 without shadows.
+//! counts of the scene at depth 0 without shadows. A control that cannot differ from the real
+//! check for a scene (the scene is already at depth 0 without shadows, or its image is uniform)
+//! is skipped and named in the report; a scene that fails any check writes its images.
 
 use std::path::Path;
 
@@ -149,8 +151,22 @@ pub fn check(
     let masked = mask.iter().filter(|m| **m).count();
     let c = compare(&reference, &gpu.film, Some(&mask), s.render.tonemap, &criteria.tolerance);
     let report = format!("{name}: {c}; rays gpu {:?} cpu {:?}", gpu.counts, ref_counts);
+    // Every failure of a rendered scene writes its expected, actual and diff images, whichever
+    // check failed.
+    let fail = |why: String| -> Result<String, String> {
+        match failures {
+            Some(dir) => {
+                let _ = write_diff_images(dir, name, &reference, &gpu.film, &s.render);
+                Err(format!("{report}: {why} (images in {})", dir.display()))
+            }
+            None => Err(format!("{report}: {why}")),
+        }
+    };
+    if !c.passes(&criteria) {
+        return fail("FAILED".into());
+    }
     if masked as f64 > max_masked * mask.len() as f64 {
-        return Err(format!("{report}: the sensitivity mask covers {masked} pixels, over {max_masked}"));
+        return fail(format!("the sensitivity mask covers {masked} pixels, over {max_masked}"));
     }
     // The counts are compared where the images agree closely (outside the image's mask, within
     // 1/255 displayed and 1e-3 linear, the stability suite's agreement on tame paths: the
@@ -163,37 +179,61 @@ pub fn check(
             mask[i] || masks.counts[i] || close.check(e, a, s.render.tonemap).is_err()
         })
         .collect();
-    let counts = check_counts(&gpu, &ref_counts, &ref_census, &count_mask).map_err(|e| format!("{report}: {e}"))?;
-    // Negative controls of the count check: the reference's census moved by one pixel, and the
-    // census of the scene at depth 0 with every light's shadows off.
+    let counts = match check_counts(&gpu, &ref_counts, &ref_census, &count_mask) {
+        Ok(counts) => counts,
+        Err(e) => return fail(e),
+    };
+    // Negative controls: each must fail where the real check passed. A control whose input is
+    // the real input for this scene (a uniform census or image, a scene already at depth 0
+    // without shadows) cannot differ from the real check, so it is skipped and the report says
+    // so, rather than failing a scene that passed.
+    let mut skipped = Vec::new();
     let moved = shifted_census(&ref_census, s.render.width);
-    if check_counts(&gpu, &ref_counts, &moved, &count_mask).is_ok() {
-        return Err(format!("{report}: negative control passed: census shifted by one pixel"));
+    if moved == ref_census {
+        skipped.push("census shifted by one pixel (the census is uniform)");
+    } else if check_counts(&gpu, &ref_counts, &moved, &count_mask).is_ok() {
+        return fail("negative control passed: census shifted by one pixel".into());
     }
     let mut bare = s.clone();
     bare.render.max_depth = 0;
     bare.lights.iter_mut().for_each(|l| l.shadows = false);
     let (_, bare_counts, bare_census) = cpu::render_with_census(&bare);
-    if check_counts(&gpu, &bare_counts, &bare_census, &count_mask).is_ok() {
-        return Err(format!("{report}: negative control passed: counts of depth 0 without shadows"));
+    if bare_census == ref_census {
+        skipped.push("counts of depth 0 without shadows (the scene traces no other rays)");
+    } else if check_counts(&gpu, &bare_counts, &bare_census, &count_mask).is_ok() {
+        return fail("negative control passed: counts of depth 0 without shadows".into());
     }
-    let report = format!("{report}; {counts}");
-    if !c.passes(&criteria) {
-        let Some(dir) = failures else { return Err(format!("{report}: FAILED")) };
-        let _ = write_diff_images(dir, name, &reference, &gpu.film, &s.render);
-        return Err(format!("{report}: FAILED (images in {})", dir.display()));
+    // Through the very same comparator and mask.
+    let moved_film = shifted_by_one_pixel(&reference);
+    if moved_film.pixels == reference.pixels {
+        skipped.push("reference shifted by one pixel (the image is uniform)");
+    } else {
+        let shifted = compare(&moved_film, &gpu.film, Some(&mask), s.render.tonemap, &criteria.tolerance);
+        if shifted.passes(&criteria) {
+            return fail(format!("negative control passed: reference shifted by one pixel: {shifted}"));
+        }
     }
-    // Negative controls through the very same comparator and mask.
-    let shifted =
-        compare(&shifted_by_one_pixel(&reference), &gpu.film, Some(&mask), s.render.tonemap, &criteria.tolerance);
-    if shifted.passes(&criteria) {
-        return Err(format!("{report}: negative control passed: reference shifted by one pixel: {shifted}"));
+    let other = match recoloured(&s) {
+        Ok(other) => Some(other),
+        Err(_) => {
+            skipped.push("a seen material recoloured (no primary ray hits anything)");
+            None
+        }
+    };
+    if let Some(other) = other {
+        let (wrong, _) = cpu::render(&other);
+        if wrong.pixels == reference.pixels {
+            skipped.push("a seen material recoloured (the recolouring changes no pixel)");
+        } else {
+            let recol = compare(&wrong, &gpu.film, Some(&mask), s.render.tonemap, &criteria.tolerance);
+            if recol.passes(&criteria) {
+                return fail(format!("negative control passed: a seen material recoloured: {recol}"));
+            }
+        }
     }
-    let other = recoloured(&s).map_err(|e| format!("{report}: {e}"))?;
-    let (wrong, _) = cpu::render(&other);
-    let recol = compare(&wrong, &gpu.film, Some(&mask), s.render.tonemap, &criteria.tolerance);
-    if recol.passes(&criteria) {
-        return Err(format!("{report}: negative control passed: a seen material recoloured: {recol}"));
+    let mut report = format!("{report}; {counts}");
+    if !skipped.is_empty() {
+        report += &format!("; negative controls that cannot differ here, skipped: {}", skipped.join(", "));
     }
     Ok(report)
 }

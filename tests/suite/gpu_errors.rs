@@ -4,7 +4,8 @@
 
 use crate::common;
 
-use whitted::gpu::{GpuError, pack::pack, tiles::TilePlan};
+use whitted::gpu::tiles::{COUNTER_STRIDE, TilePlan};
+use whitted::gpu::{GpuError, pack::pack};
 
 #[test]
 fn gpu_errors_name_the_limit_or_the_adapter() {
@@ -16,13 +17,19 @@ fn gpu_errors_name_the_limit_or_the_adapter() {
     let packed = pack(&s);
     let plan = gpu.tile_plan(&s);
     gpu.check_limits(&packed, &plan).unwrap();
-    // More tiles than the counters buffer may hold: the error names the limit and both numbers.
-    let rows = (ctx.limits.max_storage_buffer_binding_size / 40 + 1) as u32;
-    let many = TilePlan { height: rows, tiles_x: 1, tiles_y: rows, side: 1, ..plan };
-    match gpu.check_limits(&packed, &many) {
+    // One tile more than the counters buffer may hold (COUNTER_STRIDE words of 4 bytes a tile):
+    // the error names the buffer, the limit and the adapter. Control: exactly as many as fit pass.
+    let fit = (ctx.limits.max_storage_buffer_binding_size as u64 / (COUNTER_STRIDE * 4)) as u32;
+    let tiles = |n: u32| TilePlan { height: n, tiles_x: 1, tiles_y: n, side: 1, ..plan };
+    gpu.check_limits(&packed, &tiles(fit)).unwrap();
+    match gpu.check_limits(&packed, &tiles(fit + 1)) {
         Err(e @ GpuError::TooSmall { .. }) => {
             let msg = e.to_string();
-            assert!(msg.contains("max_storage_buffer_binding_size") && msg.contains(&ctx.adapter.name), "{msg}");
+            assert!(
+                msg.contains("the counters buffer (max_storage_buffer_binding_size)")
+                    && msg.contains(&ctx.adapter.name),
+                "{msg}"
+            );
         }
         other => panic!("expected TooSmall, got {other:?}"),
     }

@@ -173,14 +173,35 @@ fn parity_passes_a_book_scene_and_fails_it_under_an_impossible_mask() {
     assert!(String::from_utf8_lossy(&ok.stdout).contains("pass four_orbs"));
     // Every adapter wgpu finds (here lavapipe through Vulkan, and through GL where the GL
     // backend finds it): each that opens passes. One this machine cannot open says so in a
-    // `FAIL adapter:` line, which is the machine's, not the kernel's.
+    // `FAIL adapter:` line, which is the machine's, not the kernel's, and makes the exit status 1.
     let every = run(&["--all-adapters"]);
     let text = String::from_utf8_lossy(&every.stdout);
     assert!(text.matches("pass four_orbs").count() >= 1, "{text}");
-    assert!(text.lines().filter(|l| l.starts_with("FAIL")).all(|l| l.starts_with("FAIL adapter:")), "{text}");
+    let fails: Vec<&str> = text.lines().filter(|l| l.starts_with("FAIL")).collect();
+    assert!(fails.iter().all(|l| l.starts_with("FAIL adapter:")), "{text}");
+    assert_eq!(every.status.code(), Some(if fails.is_empty() { 0 } else { 1 }), "{text}");
+    // A failing scene writes its expected, actual and diff images, whichever check failed.
     let strict = run(&["--max-masked", "0"]);
     assert_eq!(strict.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&strict.stdout).contains("FAIL four_orbs"));
+    let written = std::fs::read_dir(&dir).unwrap().count();
+    assert!(written >= 3, "{written} images written for the failing scene");
+
+    // A scene at depth 0 without shadows passes: the count check's negative control ("counts
+    // of depth 0 without shadows") is the scene itself there, so it is skipped and said so.
+    // four_orbs casts no shadows; the control still runs at its own depth 12 (above).
+    let text = std::fs::read_to_string(scene("four_orbs.toml")).unwrap();
+    assert!(text.contains("max_depth = 12") && !text.contains("shadows = true"), "four_orbs.toml changed");
+    let flat = dir.join("four_orbs_flat.toml");
+    std::fs::write(&flat, text.replace("max_depth = 12", "max_depth = 0")).unwrap();
+    let out = whitted()
+        .args(["parity", flat.to_str().unwrap(), "--height", "32", "--out", dir.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("skipped: counts of depth 0 without shadows"), "{stdout}");
+    assert!(!String::from_utf8_lossy(&ok.stdout).contains("skipped"), "at depth 12 every control runs");
 }
 
 /// `info` describes several scenes in one run, each with its load time and BVH.

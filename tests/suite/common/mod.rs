@@ -128,10 +128,19 @@ pub const CPU_REL_TOL: f64 = 1e-6;
 /// 1e-5 leaves room for adapters with less accurate division and pow.
 pub const GPU_REL_TOL: f64 = 1e-5;
 
-/// Scale/translation invariance on the GPU. The host subtracts the eye in f64 before packing
-/// f32, so a translated scene packs to (nearly) the same f32 values and no pixel may flip; a
-/// scaled one differs only by f32 rounding of the scaled coordinates (~6e-8 relative).
-pub const GPU_INVARIANCE_REL_TOL: f64 = 1e-4;
+/// f32's unit roundoff, 2^-24.
+pub const F32_U: f64 = f32::EPSILON as f64 / 2.0;
+
+/// Scale/translation invariance on the GPU, for a scene whose largest Phong exponent is
+/// `max_exp`. The host subtracts the eye in f64 before packing f32, so a translated scene packs
+/// to the same f32 values (measured: 0 difference); a scaled one differs by the f32 rounding of
+/// the scaled coordinates, which moves each unit direction and normal by a few ulps and so a
+/// cosine by up to about 4 U. A highlight (r.wo)^exp multiplies that relative error by exp, so
+/// the expected relative error is exp * 4 U (exp 50: 1.2e-5, as measured: 1.02e-5 scaled by
+/// 1e-3, 1.22e-5 by 1e3); the tolerance is twice that. No pixel may be outside it.
+pub fn gpu_invariance_rel_tol(max_exp: f64) -> f64 {
+    2.0 * max_exp.max(1.0) * 4.0 * F32_U
+}
 pub const GPU_INVARIANCE_OUTLIER_FRACTION: f64 = 0.0;
 
 impl Backend {
@@ -156,10 +165,11 @@ impl Backend {
     /// scene of size ~10 by 1e5 perturbs positions by ~1e-11 relative, far below the f32 film's
     /// rounding, and no pixel centre of a 64x64 image lies that close to an edge, so every pixel
     /// must match to the closed-form tolerance.
-    pub fn invariance_tol(self) -> (f64, f64) {
+    /// `max_exp` is the scene's largest Phong exponent (`gpu_invariance_rel_tol`).
+    pub fn invariance_tol(self, max_exp: f64) -> (f64, f64) {
         match self {
             Backend::Cpu => (CPU_REL_TOL, 0.0),
-            Backend::Gpu | Backend::Driver => (GPU_INVARIANCE_REL_TOL, GPU_INVARIANCE_OUTLIER_FRACTION),
+            Backend::Gpu | Backend::Driver => (gpu_invariance_rel_tol(max_exp), GPU_INVARIANCE_OUTLIER_FRACTION),
         }
     }
 }
@@ -305,6 +315,20 @@ pub fn compare_images(actual: &Film, expected: &Film, rel: f64, max_outlier_frac
         ));
     }
     Ok(())
+}
+
+/// The largest relative difference of any channel, relative as `Tolerance::relative` measures
+/// it (to the expected value, floored at `compare::REL_FLOOR`).
+pub fn max_relative_error(actual: &Film, expected: &Film) -> f64 {
+    actual
+        .pixels
+        .iter()
+        .zip(&expected.pixels)
+        .flat_map(|(a, e)| {
+            (0..3)
+                .map(move |k| (a[k] as f64 - e[k] as f64).abs() / (e[k] as f64).abs().max(whitted::compare::REL_FLOOR))
+        })
+        .fold(0.0, f64::max)
 }
 
 /// Where failed comparisons leave their images.

@@ -188,10 +188,17 @@ fn four_orbs_stay_bounded_deterministic_and_tame_paths_agree() {
         for (b, film) in &films {
             let (again, _) = render(*b, &s);
             assert!(bits(&again) == bits(film), "{} D={depth}: two runs differ", b.name());
-            let mut nudged = again.clone();
-            let i = w as usize * 48 + 48;
-            nudged.pixels[i][1] = f32::from_bits(nudged.pixels[i][1].to_bits() ^ 1);
-            assert!(bits(&nudged) != bits(film), "negative control: a one-ulp change");
+            // Negative control: the eye moved by an f32 ulp of its distance (2^-24 |eye|) is a
+            // different render on each back end, so bitwise equality above is a claim about the
+            // render, not a comparison that cannot fail.
+            let mut nudged = s.clone();
+            nudged.camera.eye.x += nudged.camera.eye.length() * f32::EPSILON as f64 / 2.0;
+            let (moved, _) = render(*b, &nudged);
+            assert!(
+                bits(&moved) != bits(film),
+                "{} D={depth}: negative control: the eye moved by an f32 ulp",
+                b.name()
+            );
         }
 
         // (c) needs the GPU; without one (WHITTED_SKIP_GPU=1 only) common::gpu said so.

@@ -56,13 +56,20 @@ fn scale_and_translation_invariance() {
         ("moved 1e5", 1.0, 1e5 * dir),
     ];
     for b in backends() {
-        let (rel, outliers) = b.invariance_tol();
         let base = invariance_scene(1.0, DVec3::ZERO, red);
+        let max_exp = base.materials.iter().map(|m| m.exp).fold(0.0, f64::max);
+        let (rel, outliers) = b.invariance_tol(max_exp);
         let (original, counts) = render(b, &base);
         // The scene exercises what it claims: reflections and shadow rays.
         assert!(counts.reflected > 0 && counts.shadow > 0, "{counts:?}");
 
-        // Negative control: the matte sphere's colour changed by 5% in one channel must fail.
+        // Negative controls: the matte sphere's colour (every term of its radiance, and of its
+        // reflections, is proportional to it) made 1.5 times the tolerance brighter must fail,
+        // and so must 5% in one channel.
+        let (just_above, _) = render(b, &invariance_scene(1.0, DVec3::ZERO, red * (1.0 + 1.5 * rel)));
+        let moved = max_relative_error(&just_above, &original);
+        assert!(moved > rel, "{}: the control moved pixels by {moved:e} only (tolerance {rel:e})", b.name());
+        assert!(compare_images(&just_above, &original, rel, outliers).is_err(), "negative control: 1.5x the tolerance");
         let (recoloured, _) = render(b, &invariance_scene(1.0, DVec3::ZERO, DVec3::new(0.855, 0.2, 0.1)));
         assert!(compare_images(&recoloured, &original, rel, outliers).is_err(), "negative control: recoloured sphere");
 

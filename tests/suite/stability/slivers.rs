@@ -137,13 +137,30 @@ fn interior_row_hits(s: &Scene) -> u64 {
     row.windows(3).filter(|n| n.iter().all(|&x| x)).count() as u64
 }
 
+/// `s` with its triangle moved in its own plane, perpendicular to its longest edge, by twice its
+/// height (away from the opposite vertex): the medial row then passes 1.5 heights beside it.
+fn moved_off_its_medial_row(s: &Scene) -> Scene {
+    let v = s.triangles[0].v;
+    let (a, b) = [(0, 1), (1, 2), (2, 0)]
+        .into_iter()
+        .max_by(|x, y| (v[x.1] - v[x.0]).length().total_cmp(&(v[y.1] - v[y.0]).length()))
+        .unwrap();
+    let apex = v[3 - a - b];
+    let along = (v[b] - v[a]).normalize();
+    let to_apex = apex - v[a];
+    let across = to_apex - to_apex.dot(along) * along;
+    let mut out = s.clone();
+    out.triangles[0].v = v.map(|p| p - 2.0 * across);
+    out
+}
+
 /// Slivers (long and thin, needles, nearly collinear off every axis; heights 1e-4 down to
 /// 1e-20, at the origin and 1e4 away), each alone, reflective and glossy, lit by a point and a
 /// directional light with shadows, depth 2, hit by the rays of `cameras_at` (rows across the
 /// longest edge and halfway inside the sliver, and along the edge's line): every pixel finite
 /// (`render` checks samples and pixels), on both back ends, and where the medial row is robust
-/// (`medial_row_is_robust`) it hits the sliver. Negative control: with the sliver gone, that
-/// check fails.
+/// (`medial_row_is_robust`) it hits the sliver. Negative control: with the sliver moved off the
+/// row by twice its height, that check fails.
 #[test]
 fn sliver_triangles_render_finite() {
     for b in backends() {
@@ -181,9 +198,14 @@ fn sliver_triangles_render_finite() {
                             let interior = interior_row_hits(&s);
                             thickest.push((counts.eye_hits, interior));
                             if thickest.len() == 1 {
-                                let mut gone = s.clone();
-                                gone.triangles.clear();
-                                assert!(render(b, &gone).1.eye_hits < interior, "negative control: no sliver");
+                                // Negative control: the sliver moved in its plane, across its
+                                // longest edge, by twice its height, so that the row passes
+                                // beside it: a triangle test fatter than the sliver would still
+                                // count the row's hits.
+                                let moved = moved_off_its_medial_row(&s);
+                                assert_eq!(interior_row_hits(&moved), 0, "the moved sliver still meets the row in f64");
+                                let got = render(b, &moved).1.eye_hits;
+                                assert!(got < interior, "negative control: {got} hits on a sliver moved off the row");
                             }
                         }
                     }

@@ -10,7 +10,28 @@ use glam::DVec3;
 /// formula in f64 (or one with as many operations), with an error 2^29 times smaller than the
 /// shader's; adding its roundoff to every step makes each bound below cover both, so the bound
 /// is on |shader - twin| rather than on |shader - exact|.
-const U: f64 = f32::EPSILON as f64 / 2.0 + f64::EPSILON / 2.0;
+const U_BOTH: f64 = f32::EPSILON as f64 / 2.0 + f64::EPSILON / 2.0;
+
+thread_local! {
+    /// The factor `widened` multiplies every bound's unit by (1 outside it): per thread, so a
+    /// test's negative control does not widen the bounds of another test running beside it.
+    static WIDEN: std::cell::Cell<f64> = const { std::cell::Cell::new(1.0) };
+}
+
+/// The unit roundoff the bounds are made of (`U_BOTH`, times `widened`'s factor).
+#[allow(non_snake_case)]
+fn U() -> f64 {
+    U_BOTH * WIDEN.with(|w| w.get())
+}
+
+/// Runs `f` with every bound `factor` times wider, as a bound analysis that is too loose would
+/// be: the negative control of the caps on undecided cases (a wider bound decides less).
+pub(crate) fn widened<R>(factor: f64, f: impl FnOnce() -> R) -> R {
+    WIDEN.with(|w| w.set(factor));
+    let r = f();
+    WIDEN.with(|w| w.set(1.0));
+    r
+}
 /// WGSL's accuracy for f32 (WGSL spec, "Floating Point Accuracy"), in units of U of the result;
 /// one ULP of x is at most 2 U |x|. `+`, `-`, `*`: correctly rounded, 1 (a fused multiply-add
 /// rounds once, within the same bound). `x / y`: 2.5 ULP, so 5. `sqrt`: 1 / inverseSqrt(x), 2 ULP
@@ -37,12 +58,12 @@ impl E {
     }
     /// An input the twin has as `v` and the shader as f32(v).
     pub(crate) fn rounded(v: f64) -> E {
-        E { v, e: U * v.abs() }
+        E { v, e: U() * v.abs() }
     }
     /// The result `v` of an operation whose inputs' errors propagate to at most `prop`, rounded
     /// with `k` units of roundoff of its (perturbed) result.
     fn op(v: f64, prop: f64, k: f64) -> E {
-        E { v, e: prop + k * U * (v.abs() + prop) }
+        E { v, e: prop + k * U() * (v.abs() + prop) }
     }
     pub(crate) fn neg(self) -> E {
         E { v: -self.v, e: self.e }
@@ -171,7 +192,7 @@ pub(crate) fn dot(a: V, b: V) -> E {
         prop += p;
         mag += (a[i].v * b[i].v).abs() + p;
     }
-    E { v, e: prop + 3.0 * U / (1.0 - 3.0 * U) * mag }
+    E { v, e: prop + 3.0 * U() / (1.0 - 3.0 * U()) * mag }
 }
 pub(crate) fn normalize(a: V) -> V {
     let len = dot(a, a).sqrt();
@@ -196,9 +217,9 @@ pub(crate) fn pow(x: E, y: E) -> E {
     let rel = if lo > 0.0 {
         let lg = lo.log2().abs().max(hi.log2().abs());
         let z = (y.v.abs() + y.e) * lg;
-        let e_log = 2f64.powi(-21).max(6.0 * U * lg);
-        let e_z = (y.v.abs() + y.e) * e_log + U * z;
-        let ulps = (6.0 + 4.0 * z) * U;
+        let e_log = 2f64.powi(-21).max(6.0 * U() * lg);
+        let e_z = (y.v.abs() + y.e) * e_log + U() * z;
+        let ulps = (6.0 + 4.0 * z) * U();
         (2f64.powf(e_z) - 1.0) * (1.0 + ulps) + ulps
     } else {
         // x may be 0 or tiny: the result lies in [0, top], up to exp2's error, which for any

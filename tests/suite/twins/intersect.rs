@@ -12,7 +12,7 @@ use whitted::gpu::pack::{GpuSphere, GpuTriangle, NO_NORMALS};
 use whitted::scene::{Plane, Sphere, Triangle};
 
 use crate::common::{self, Rng};
-use crate::twins::bounds::within;
+use crate::twins::bounds::{self, within};
 use crate::twins::harness::{Data, d3, f3, module, must_fail, round_dir, run, variant};
 use expect::{Tally, check_hit, plane_expect, sphere_expect, t_min, triangle_expect};
 
@@ -138,7 +138,36 @@ fn book_constants(book: bool) -> Vec<(&'static str, f64)> {
 /// A comparator of shader results (one vec4 per case) with the twin, under BOOK_EPSILON or not.
 type Check<T> = fn(&[T], &[[f32; 4]], bool) -> Result<Tally, String>;
 
-/// Runs `entry` over `cases` at `binding` under both ray-offset strategies and checks each.
+// The caps on undecided cases: what the bounds leave undecided today (spheres 11.2%, planes
+// 7.2%, triangles 33.5%: the case generators aim many rays at silhouettes, edges and t's
+// limits on purpose, and the cases are seeded, so these are exact) with a quarter more as
+// margin, a tenth for triangles, where bounds 10 times wider leave 40.7% undecided. Bounds 10
+// times wider exceed every cap (the tests' negative controls).
+const MAX_UNDECIDED_SPHERES: f64 = 0.14;
+const MAX_UNDECIDED_PLANES: f64 = 0.09;
+const MAX_UNDECIDED_TRIANGLES: f64 = 0.37;
+
+/// Negative control of the cap: the same check with every bound `factor` times wider must fail
+/// on the cap.
+fn wider_bounds_exceed_the_cap<T: Pod + std::fmt::Debug>(
+    name: &str,
+    source: &str,
+    entry: &str,
+    binding: u32,
+    cases: &[T],
+    check: Check<T>,
+) {
+    let r = bounds::widened(10.0, || intersect_twin(name, source, entry, binding, cases, check));
+    match r {
+        Err(e) if e.contains("over the cap") => {}
+        other => panic!("{name}: negative control: bounds 10x wider stayed within the cap: {other:?}"),
+    }
+}
+
+/// Runs `entry` over `cases` at `binding` under both ray-offset strategies and checks each. At
+/// most `max_undecided` of the cases may be left undecided by the bounds (near a silhouette,
+/// an edge or t's limits, where the two sides may legitimately differ): a bound that grew wider
+/// would decide less and so test less, and fails here instead.
 fn intersect_twin<T: Pod + std::fmt::Debug>(
     name: &str,
     source: &str,
@@ -147,6 +176,11 @@ fn intersect_twin<T: Pod + std::fmt::Debug>(
     cases: &[T],
     check: Check<T>,
 ) -> Result<String, String> {
+    let max_undecided = match name {
+        "sphere_t" => MAX_UNDECIDED_SPHERES,
+        "plane_t" => MAX_UNDECIDED_PLANES,
+        _ => MAX_UNDECIDED_TRIANGLES,
+    };
     let mut report = Vec::new();
     for book in [false, true] {
         let out = vec![0u8; cases.len() * 16];
@@ -160,6 +194,14 @@ fn intersect_twin<T: Pod + std::fmt::Debug>(
         );
         let tally = check(cases, &bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(&bufs[0]), book)
             .map_err(|e| format!("{name} (BOOK_EPSILON = {book}): {e}"))?;
+        if tally.undecided_fraction() > max_undecided {
+            return Err(format!(
+                "{name} (BOOK_EPSILON = {book}): {:.1}% of the cases undecided, over the cap of {:.1}%: {}",
+                100.0 * tally.undecided_fraction(),
+                100.0 * max_undecided,
+                tally.summary()
+            ));
+        }
         report.push(format!("BOOK_EPSILON = {book}: {}", tally.summary()));
     }
     Ok(report.join("\n  "))
@@ -185,6 +227,7 @@ fn sphere_t_against_cpu_sphere() {
     }
     let cases = sphere_cases();
     let source = module(&["intersect.wgsl"], INTERSECT);
+    wider_bounds_exceed_the_cap("sphere_t", &source, "twin_sphere", 20, &cases, check_spheres);
     match intersect_twin("sphere_t", &source, "twin_sphere", 20, &cases, check_spheres) {
         Ok(report) => eprintln!("sphere_t:\n  {report}"),
         Err(e) => panic!("sphere_t (shaders/intersect.wgsl) drifted from cpu::intersect::sphere: {e}"),
@@ -256,6 +299,7 @@ fn plane_t_against_cpu_plane() {
     }
     let cases = plane_cases();
     let source = module(&["intersect.wgsl"], INTERSECT);
+    wider_bounds_exceed_the_cap("plane_t", &source, "twin_plane", 22, &cases, check_planes);
     match intersect_twin("plane_t", &source, "twin_plane", 22, &cases, check_planes) {
         Ok(report) => eprintln!("plane_t:\n  {report}"),
         Err(e) => panic!("plane_t (shaders/intersect.wgsl) drifted from cpu::intersect::plane: {e}"),
@@ -381,6 +425,7 @@ fn triangle_tb_against_cpu_triangle() {
     }
     let cases = triangle_cases();
     let source = module(&["intersect.wgsl"], INTERSECT);
+    wider_bounds_exceed_the_cap("triangle_tb", &source, "twin_triangle", 23, &cases, check_triangles);
     match intersect_twin("triangle_tb", &source, "twin_triangle", 23, &cases, check_triangles) {
         Ok(report) => eprintln!("triangle_tb:\n  {report}"),
         Err(e) => panic!("triangle_tb (shaders/intersect.wgsl) drifted from cpu::intersect::triangle: {e}"),

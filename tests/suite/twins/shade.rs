@@ -230,6 +230,12 @@ pub(crate) struct ShadeOut {
     shadow_rays: u32,
 }
 
+/// How close to its bound the largest error must come where the lights are decided: 0.797 today
+/// (seeded cases, so exact); bounds 10 times wider give 0.080 and fail (the negative control).
+/// The shadow decisions' undecided band is `SHADOW_BAND`, not the bounds, so a cap on undecided
+/// hits would not notice a wider bound here.
+const MIN_WORST: f64 = 0.25;
+
 fn check_direct(scene: &Scene, hits: &[(cpu::Hit, DVec3, DVec3)], out: &[ShadeOut]) -> Result<String, String> {
     let shadow_rays = scene.has_shadow_casters();
     let mut undecided = std::collections::BTreeMap::<&str, usize>::new();
@@ -281,11 +287,19 @@ fn check_direct(scene: &Scene, hits: &[(cpu::Hit, DVec3, DVec3)], out: &[ShadeOu
             }
         }
     }
-    Ok(format!(
+    let summary = format!(
         "{} hits within bounds; undecided: {undecided:?} (of those hits, {flipped} differ by over 1e-4 relative); \
          worst |error| / bound where decided {worst:.3}",
         hits.len()
-    ))
+    );
+    // A bound that grew wider would test less: the largest error seen where decided must come
+    // within MIN_WORST of its bound.
+    if worst < MIN_WORST {
+        return Err(format!(
+            "the bound is loose: the worst |error| / bound {worst:.3} is under {MIN_WORST}: {summary}"
+        ));
+    }
+    Ok(summary)
 }
 
 /// The scene as the kernel binds it (scene.wgsl), with `materials` in place of the packed
@@ -384,6 +398,11 @@ fn direct_and_light_term_against_cpu_direct() {
     let mut brighter = packed.materials.clone();
     for m in &mut brighter {
         m.diffuse = m.diffuse.map(|c| c * 1.0001);
+    }
+    let out = gpu(materials, &cases);
+    match crate::twins::bounds::widened(10.0, || check_direct(&scene, &hits, &out)) {
+        Err(e) if e.contains("the bound is loose") => {}
+        other => panic!("negative control: bounds 10x wider passed as tight: {other:?}"),
     }
     let out = gpu(bytemuck::cast_slice(&brighter), &cases);
     must_fail(check_direct(&scene, &hits, &out), "every diffuse coefficient 1e-4 too large");

@@ -238,6 +238,11 @@ pub(super) struct Tally {
 }
 
 impl Tally {
+    /// The share of cases the bounds left undecided (those that may flip).
+    pub(super) fn undecided_fraction(&self) -> f64 {
+        self.undecided.values().sum::<usize>() as f64 / self.cases.max(1) as f64
+    }
+
     pub(super) fn summary(&self) -> String {
         format!(
             "{} cases, {} hits; undecided (may flip): {:?}; flipped: {:?}; silhouette/edge band up to {:.1e}, \
