@@ -19,7 +19,7 @@ fn gpu_errors_name_the_limit_or_the_adapter() {
     gpu.check_limits(&packed, &plan).unwrap();
     // One tile more than the counters buffer may hold (COUNTER_STRIDE words of 4 bytes a tile):
     // the error names the buffer, the limit and the adapter. Control: exactly as many as fit pass.
-    let fit = (ctx.limits.max_storage_buffer_binding_size as u64 / (COUNTER_STRIDE * 4)) as u32;
+    let fit = (ctx.limits.max_storage_buffer_binding_size / (COUNTER_STRIDE * 4)) as u32;
     let tiles = |n: u32| TilePlan { height: n, tiles_x: 1, tiles_y: n, side: 1, ..plan };
     gpu.check_limits(&packed, &tiles(fit)).unwrap();
     match gpu.check_limits(&packed, &tiles(fit + 1)) {
