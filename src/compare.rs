@@ -7,7 +7,8 @@
 
 use std::path::Path;
 
-use crate::film::{Film, FilmError, tone_map};
+use crate::film::Film;
+use crate::output::{FilmError, tone_map};
 use crate::scene::{Gamma, RenderSettings, Tonemap};
 
 /// Below this radiance a relative tolerance becomes absolute (`rel * REL_FLOOR`), so that zero

@@ -89,6 +89,7 @@
 // The API: what a user loads, renders, compares and reads, re-exported here, and the modules
 // that define it.
 pub mod backend;
+mod bytes;
 pub mod compare;
 pub mod cpu;
 pub mod diff;

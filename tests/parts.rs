@@ -200,9 +200,9 @@ fn merge_refuses_parts_that_do_not_cover_the_frame_once() {
 fn a_film_too_large_to_hold_says_how_much_it_needs() {
     let side = 1 << 30;
     let huge = Window::full(side, side);
-    let e = whitted::output::FilmSink::new(&huge).err().expect("no allocator holds 2^60 pixels");
+    let e = whitted::film::FilmSink::new(&huge).err().expect("no allocator holds 2^60 pixels");
     let text = e.to_string();
     assert!(text.contains("1073741824x1073741824 film needs 12884901888.0 GiB"), "{text}");
     // Negative control: a film that fits is reserved.
-    assert!(whitted::output::FilmSink::new(&Window::full(64, 64)).is_ok());
+    assert!(whitted::film::FilmSink::new(&Window::full(64, 64)).is_ok());
 }

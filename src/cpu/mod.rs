@@ -11,8 +11,8 @@ use rayon::prelude::*;
 
 use crate::bailout::Bailout;
 use crate::camera::primary_ray;
-use crate::film::{Film, FilmError};
-use crate::output::{FilmSink, RowSink, Window};
+use crate::film::{Film, FilmError, FilmSink};
+use crate::output::{RowSink, Window};
 use crate::sampling::{sample_unit, sampler_code};
 use crate::scene::Scene;
 use crate::stats::RayCounts;

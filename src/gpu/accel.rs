@@ -14,7 +14,8 @@
 
 use wgpu::util::DeviceExt;
 
-use super::context::{GpuContext, GpuError};
+use super::context::GpuContext;
+use super::error::GpuError;
 use super::pack::GpuTriangle;
 use crate::scene::Precision;
 

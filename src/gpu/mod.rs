@@ -8,6 +8,7 @@ pub mod accel;
 #[doc(hidden)]
 pub mod bvh;
 mod context;
+mod error;
 #[doc(hidden)]
 pub mod pack;
 mod pipeline;
@@ -21,6 +22,9 @@ pub mod tiles;
 pub mod tuning;
 
 pub use accel::{Accel, AccelChoice};
-pub use context::{AdapterSummary, GpuContext, GpuError, bytes_text};
+pub use context::{AdapterSummary, GpuContext};
+pub use error::GpuError;
+// `whitted info` prints sizes through this name.
+pub use crate::bytes::bytes_text;
 pub use render::{GpuFrame, GpuRender, Kernel, KernelVariant, Renderer, TrianglePath};
 pub use tuning::Tuning;

@@ -5,7 +5,8 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
 use super::accel::Accel;
-use super::context::{GpuContext, GpuError};
+use super::context::GpuContext;
+use super::error::GpuError;
 use super::pack::{BAILOUT_ENTRIES, GpuSettings, GpuSmallScene};
 use super::shader;
 use crate::scene::Precision;

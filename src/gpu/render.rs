@@ -14,7 +14,8 @@ use std::time::Instant;
 use wgpu::util::DeviceExt;
 
 use super::accel::{Accel, AccelChoice, DriverScene};
-use super::context::{GpuContext, GpuError};
+use super::context::GpuContext;
+use super::error::GpuError;
 use super::pack::{Packed, pack_with, padded_row_bytes};
 use super::pipeline::{Pipeline, PipelineCache, binding};
 use super::readback::{sum_counters, sum_timestamps, unpad_rows};
@@ -22,8 +23,8 @@ use super::shader;
 use super::tiles::{COUNTER_STRIDE, Tile, TilePlan, check_limits, check_workgroup};
 use super::tuning::Tuning;
 use crate::bailout::Bailout;
-use crate::film::Film;
-use crate::output::{FilmSink, RowSink, Window};
+use crate::film::{Film, FilmSink};
+use crate::output::{RowSink, Window};
 use crate::scene::{Features, Precision, Scene};
 use crate::stats::RayCounts;
 

@@ -7,7 +7,7 @@
 //! inside it: only the image's right and bottom edges cut workgroups short, and there the kernel
 //! skips pixels outside the image.
 
-use super::context::GpuError;
+use super::error::GpuError;
 use super::pack::{Packed, padded_row_bytes};
 use super::tuning::Tuning;
 use crate::output::Window;

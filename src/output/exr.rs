@@ -10,8 +10,8 @@ use exr::meta::attribute::{ChannelDescription, IntegerBounds, SampleType};
 use exr::meta::header::Header;
 use exr::prelude::{Compression, LineOrder};
 
-use super::{Output, RowsIn, Window, io_or_encode};
-use crate::film::FilmError;
+use super::encoder::{Output, RowsIn, io_or_encode};
+use super::{FilmError, Window};
 
 fn exr_err(path: &Path, e: exr::error::Error) -> FilmError {
     match e {
@@ -63,7 +63,7 @@ pub(super) fn encode(mut out: Output, window: &Window, mut rows: RowsIn) -> Resu
     });
     written.map_err(|e| exr_err(&path, e))?;
     if stopped {
-        return Err(super::stopped(&path));
+        return Err(super::encoder::stopped(&path));
     }
     out.close()
 }

@@ -5,8 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{ImageWriter, RowSink, Window};
-use crate::film::{FilmError, output_format};
+use super::{FilmError, ImageWriter, RowSink, Window, output_format};
 use crate::scene::RenderSettings;
 
 /// Why parts could not be merged. Each names the file it is about.

@@ -5,8 +5,8 @@
 use std::io::Write;
 use std::path::Path;
 
-use super::{Output, RowsIn, TempFile, Window, io_or_encode};
-use crate::film::{FilmError, display};
+use super::encoder::{Output, RowsIn, TempFile, io_or_encode, stopped};
+use super::{FilmError, Window, display};
 use crate::scene::{Gamma, Tonemap};
 
 /// The text chunk keyword under which a part records its window (`Window::text`).
@@ -57,7 +57,7 @@ pub(super) fn encode(
     let mut y = window.y0;
     while y < window.y1() {
         let n = ROWS_PER_WRITE.min(window.y1() - y);
-        let Some(pixels) = rows.get(y, n) else { return Err(super::stopped(&path)) };
+        let Some(pixels) = rows.get(y, n) else { return Err(stopped(&path)) };
         bytes.clear();
         bytes.extend(pixels.iter().flat_map(|&c| display(c, tonemap, gamma)));
         stream.write_all(&bytes).map_err(|source| FilmError::Write { path: path.clone(), source })?;
