@@ -325,4 +325,22 @@ impl Scene {
         }
         (lo.x <= hi.x).then_some((lo, hi))
     }
+
+    /// Per material, whether some object uses it: only those can change the image.
+    pub fn materials_in_use(&self) -> Vec<bool> {
+        let mut used = vec![false; self.materials.len()];
+        let ids = self.spheres.iter().map(|s| s.material).chain(self.planes.iter().map(|p| p.material));
+        for m in ids.chain(self.triangles.iter().map(|t| t.material)) {
+            used[m as usize] = true;
+        }
+        used
+    }
+
+    /// Whether some object casts shadows. Without one, no shadow ray can be blocked, so neither
+    /// back end casts (or counts) any: the rule in `crate::stats`.
+    pub fn has_shadow_casters(&self) -> bool {
+        self.spheres.iter().any(|s| s.casts_shadows)
+            || self.planes.iter().any(|p| p.casts_shadows)
+            || self.triangles.iter().any(|t| t.casts_shadows)
+    }
 }
