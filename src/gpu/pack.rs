@@ -140,7 +140,6 @@ pub const SMALL_MATERIALS: usize = 64;
 /// Triangles are copied only when there are at most this many (the kernel then tests them all,
 /// from registers, instead of walking the BVH); equal to `shader::UNROLL_LIMIT`.
 pub const SMALL_TRIANGLES: usize = 16;
-const _: () = assert!(SMALL_TRIANGLES == super::shader::UNROLL_LIMIT as usize);
 
 /// `SmallScene` in shaders/pack.wgsl: the spheres, planes, lights and materials of a scene that
 /// fits, and its triangles when there are at most `SMALL_TRIANGLES`, as one uniform buffer

@@ -345,6 +345,8 @@ pub fn triangles_in_registers(constants: &[(&str, f64)]) -> bool {
 /// shaders/registers.wgsl). Larger scenes loop over the count in `Settings`, as the general kernel
 /// always does.
 pub const UNROLL_LIMIT: u32 = 16;
+// A small scene's triangles are copied into registers only when the uniform copy holds them all.
+const _: () = assert!(super::pack::SMALL_TRIANGLES == UNROLL_LIMIT as usize);
 
 #[derive(Debug, thiserror::Error)]
 #[error("shader {stage} failed: {message}")]
