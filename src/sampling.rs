@@ -10,7 +10,7 @@
 //! row and column of the fine N = m*n grid holds one sample, with per-pixel permutations from a
 //! hash instead of a stored shuffle table (Suffern's MultiJittered needs one per sample set).
 
-use crate::scene::SamplerKind;
+use crate::scene::{MAX_SAMPLES, SamplerKind};
 
 /// One in fixed point: positions are `fixed / 2^24` in [0, 1).
 pub const FIXED_ONE: u32 = 1 << 24;
@@ -80,6 +80,39 @@ pub fn grid(samples: u32) -> (u32, u32) {
         m += 1;
     }
     (m, samples.div_ceil(m))
+}
+
+/// `Ok` if `samples` lies in 1..=`MAX_SAMPLES` and fills its sampling grid; else a message that
+/// names the two nearest counts that do, for the loader (`render.samples`) and the command line
+/// (`--samples`) to report.
+///
+/// The regular, jittered and multi-jittered samplers place sample `s` in cell `(s % m, s / m)` of
+/// the `m x n` grid of `grid` (m = floor(sqrt N) columns, n = ceil(N / m) rows). Where
+/// `m * n > N` the last cells stay empty, so part of every pixel is never sampled and the pixel's
+/// mean is biased toward the rest. The grid is full exactly when m divides N: N = m^2, m (m + 1)
+/// or m (m + 2), that is 1, 2, 3, 4, 6, 8, 9, 12, 15, 16, 20, 24, 25, ...
+pub fn check_samples(samples: u32) -> Result<(), String> {
+    if samples == 0 || i64::from(samples) > MAX_SAMPLES {
+        return Err(format!("samples = {samples} must lie in 1..={MAX_SAMPLES}"));
+    }
+    if fills_grid(samples) {
+        return Ok(());
+    }
+    let (m, n) = grid(samples);
+    let empty = m * n - samples;
+    let cells = if empty == 1 { "a cell".to_string() } else { format!("{empty} cells") };
+    // 1 and MAX_SAMPLES (a square) fill their grids, so both searches end inside the range.
+    let below = (1..samples).rev().find(|&k| fills_grid(k)).expect("1 fills its grid");
+    let above = (samples + 1..).find(|&k| fills_grid(k)).expect("a square fills its grid");
+    Err(format!(
+        "samples = {samples} leaves {cells} of the {m}x{n} sampling grid empty, which biases every sampler; \
+         use {below} or {above}"
+    ))
+}
+
+fn fills_grid(samples: u32) -> bool {
+    let (m, n) = grid(samples);
+    m * n == samples
 }
 
 /// Sampler kind as the integer the kernel sees (`Settings.sampler` in `shaders/pack.wgsl`).

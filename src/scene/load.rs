@@ -17,61 +17,10 @@ use super::mesh;
 use super::raw::*;
 use super::shapes::{self, Transform};
 use super::types::*;
+use super::{AUTO_BAILOUT, LoadOptions, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SAMPLES};
+use crate::sampling::check_samples;
 
-/// Largest image side we accept; beyond this a film would not fit common memory anyway.
-pub const MAX_IMAGE_SIDE: i64 = 16384;
-/// Samples per pixel: at most this many, and a count whose sampling grid is full
-/// (`check_samples`). 4096 is 64^2.
-pub const MAX_SAMPLES: i64 = 4096;
-/// Largest `max_depth` a scene may give, and the depth `max_depth = "auto"` renders to (where the
-/// bail-out, not the depth, decides where each path stops).
-pub const MAX_DEPTH: i64 = 1000;
-/// The bail-out `max_depth = "auto"` uses unless the scene gives one: one step of an 8-bit
-/// display for radiance in 0..1.
-pub const AUTO_BAILOUT: f64 = 1.0 / 255.0;
 pub const MAX_SIERPINSKI_LEVEL: i64 = 7;
-
-/// `Ok` if `samples` lies in 1..=`MAX_SAMPLES` and fills its sampling grid; else a message that
-/// names the two nearest counts that do, for the loader (`render.samples`) and the command line
-/// (`--samples`) to report.
-///
-/// The regular, jittered and multi-jittered samplers place sample `s` in cell `(s % m, s / m)` of
-/// the `m x n` grid of `sampling::grid` (m = floor(sqrt N) columns, n = ceil(N / m) rows). Where
-/// `m * n > N` the last cells stay empty, so part of every pixel is never sampled and the pixel's
-/// mean is biased toward the rest. The grid is full exactly when m divides N: N = m^2, m (m + 1)
-/// or m (m + 2), that is 1, 2, 3, 4, 6, 8, 9, 12, 15, 16, 20, 24, 25, ...
-pub fn check_samples(samples: u32) -> Result<(), String> {
-    if samples == 0 || i64::from(samples) > MAX_SAMPLES {
-        return Err(format!("samples = {samples} must lie in 1..={MAX_SAMPLES}"));
-    }
-    if fills_grid(samples) {
-        return Ok(());
-    }
-    let (m, n) = crate::sampling::grid(samples);
-    let empty = m * n - samples;
-    let cells = if empty == 1 { "a cell".to_string() } else { format!("{empty} cells") };
-    // 1 and MAX_SAMPLES (a square) fill their grids, so both searches end inside the range.
-    let below = (1..samples).rev().find(|&k| fills_grid(k)).expect("1 fills its grid");
-    let above = (samples + 1..).find(|&k| fills_grid(k)).expect("a square fills its grid");
-    Err(format!(
-        "samples = {samples} leaves {cells} of the {m}x{n} sampling grid empty, which biases every sampler; \
-         use {below} or {above}"
-    ))
-}
-
-fn fills_grid(samples: u32) -> bool {
-    let (m, n) = crate::sampling::grid(samples);
-    m * n == samples
-}
-
-/// Changes a scene the loader makes as it loads: what a study of one setting varies.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct LoadOptions {
-    /// Tessellate every disk and cylinder with this many segments instead of its own `segments`
-    /// (which is still checked), and every NFF cone and cylinder instead of the count derived
-    /// from the file's view (`nff::cone_segments`; at least 3). `whitted accuracy` varies it.
-    pub segments: Option<u32>,
-}
 
 /// Reads, parses and validates the scene file at `path` with the default `LoadOptions`: TOML, or
 /// Eric Haines' NFF where the name ends in `.nff` (any case; see `load_str_with`).

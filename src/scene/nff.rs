@@ -28,9 +28,9 @@ use glam::DVec3;
 
 use super::build::CameraError;
 use super::error::{SceneError, SourceMap};
-use super::load::{LoadOptions, MAX_IMAGE_SIDE};
 use super::shapes;
 use super::types::*;
+use super::{LoadOptions, MAX_IMAGE_SIDE};
 
 /// The reflection depth an NFF scene renders to: the SPD counts the eye ray as depth 1 of its
 /// "maximum tree depth 5", and whitted's eye ray is depth 0, so rays of depth 0..=4 are traced.
