@@ -95,3 +95,25 @@ impl SourceMap<'_> {
         }
     }
 }
+
+/// `SceneError::Invalid` at byte `offset` of the text `bytes` (on line `line`), the column
+/// counted in characters as the scene loader counts them.
+pub(super) fn text_error(
+    path: &Path,
+    bytes: &[u8],
+    line: usize,
+    offset: usize,
+    field: &str,
+    message: impl Into<String>,
+) -> SceneError {
+    let offset = offset.min(bytes.len());
+    let line_start = bytes[..offset].iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    let col = String::from_utf8_lossy(&bytes[line_start..offset]).chars().count() + 1;
+    SceneError::Invalid { path: path.to_path_buf(), line, col, field: field.to_string(), message: message.into() }
+}
+
+/// `SceneError::Invalid` at the end of the text `bytes`, where a reader found it ended early.
+pub(super) fn end_error(path: &Path, bytes: &[u8], field: &str, message: impl Into<String>) -> SceneError {
+    let line = bytes.iter().filter(|&&b| b == b'\n').count() + 1;
+    text_error(path, bytes, line, bytes.len(), field, message)
+}

@@ -9,8 +9,8 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::{Located, MeshData, NO_NORMAL, Normals, end_error, text_error};
-use crate::scene::error::SceneError;
+use super::{Located, MeshData, NO_NORMAL, Normals};
+use crate::scene::error::{SceneError, end_error, text_error};
 
 /// One whitespace-separated word of a statement, where it is in the file.
 #[derive(Clone, Copy)]

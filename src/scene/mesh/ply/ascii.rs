@@ -2,9 +2,9 @@
 
 use std::path::Path;
 
-use super::super::{end_error, text_error};
-use super::{Element, Header, Kind, Out, Property, Ty, Use, field};
-use crate::scene::error::SceneError;
+use super::header::{Element, Header, Kind, Property, Ty, Use, field};
+use super::out::Out;
+use crate::scene::error::{SceneError, end_error, text_error};
 
 /// One value as written, and its byte offset in the file.
 type Word<'a> = (&'a [u8], usize);

@@ -3,7 +3,8 @@
 
 use std::path::Path;
 
-use super::{Element, Header, Kind, Out, Property, Ty, Use, field};
+use super::header::{Element, Header, Kind, Property, Ty, Use, field};
+use super::out::Out;
 use crate::scene::error::SceneError;
 
 struct Cursor<'a> {
