@@ -122,3 +122,7 @@ pub mod camera;
 pub mod fixtures;
 #[doc(hidden)]
 pub mod sampling;
+
+// The test that no file of src/ imports from a file that imports it back.
+#[cfg(test)]
+mod import_graph;
