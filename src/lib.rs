@@ -89,6 +89,7 @@
 // The API: what a user loads, renders, compares and reads, re-exported here, and the modules
 // that define it.
 pub mod backend;
+mod bytes;
 pub mod compare;
 pub mod cpu;
 pub mod diff;
@@ -121,3 +122,7 @@ pub mod camera;
 pub mod fixtures;
 #[doc(hidden)]
 pub mod sampling;
+
+// The test that no file of src/ imports from a file that imports it back.
+#[cfg(test)]
+mod import_graph;
