@@ -10,8 +10,8 @@ pub mod kernels;
 pub mod precision;
 pub mod spheres;
 
-use crate::gpu::{GpuError, GpuRender, Kernel, Renderer};
-use crate::scene::{self, Scene, SceneError};
+use whitted::gpu::{GpuError, GpuRender, Kernel, Renderer};
+use whitted::scene::{self, Scene, SceneError};
 
 #[derive(Debug, thiserror::Error)]
 pub enum BenchError {
@@ -86,7 +86,7 @@ pub fn run(
     for path in scenes {
         let s = bench_scene(path, size)?;
         renderer.render_with(&s, kernel, &mut |_, _| {})?; // warm-up: pipeline build and shader JIT
-        let _ = crate::cpu::render(&s); // warm-up: rayon's thread pool
+        let _ = whitted::cpu::render(&s); // warm-up: rayon's thread pool
         // GPU and CPU runs alternate, so that a slow spell of a shared machine slows both.
         let (mut gpu, mut wall, mut cpu) = (Vec::new(), Vec::new(), Vec::new());
         let mut counts = Default::default();
@@ -99,12 +99,12 @@ pub fn run(
             }
             if i < cpu_runs.max(1) {
                 let t = Instant::now();
-                let _ = crate::cpu::render(&s);
+                let _ = whitted::cpu::render(&s);
                 cpu.push(t.elapsed().as_secs_f64() * 1e3);
             }
         }
         let (gpu_ms, cpu_ms) = (median(gpu), median(cpu));
-        let c: crate::stats::RayCounts = counts;
+        let c: whitted::stats::RayCounts = counts;
         rows.push(BenchRow {
             scene: path.file_stem().unwrap_or_default().to_string_lossy().into_owned(),
             width: s.render.width,

@@ -252,6 +252,54 @@ fn compare_with(
     c
 }
 
+/// How far `test` lies from `reference` in linear radiance, in the numbers the accuracy report
+/// and the benchmarks quote beside a `Comparison`'s verdict (`linear_error`). Every field is 0
+/// for identical films.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearError {
+    /// Root mean square of the difference, averaged over every pixel and each of its three
+    /// channels alike: `sqrt(sum over pixels and channels of d^2 / (3 * w * h))`. Summed in f64
+    /// from the f32 films, so the sum of up to millions of squares loses nothing an f32
+    /// difference could carry.
+    pub rmse: f64,
+    /// The largest |difference| over all pixels and channels.
+    pub max_abs: f64,
+    /// Pixels with some channel more than 1/255 apart (in linear radiance, not displayed).
+    pub pixels_over_1_255: usize,
+}
+
+/// The RMSE, largest difference and pixels over 1/255 of `test` against `reference`, both
+/// linear and of one size (it panics otherwise, as `compare` does).
+///
+/// A non-finite test channel counts as an infinite difference (unless the reference holds the
+/// same infinity), so RMSE and max are infinite rather than silently skipping the pixel. Each
+/// f32 channel is exact in f64 and so is its difference (two f32 values differ by at most 2^24
+/// ulps of the larger, which fits f64's 53 bits), so the only rounding is in the sum.
+pub fn linear_error(reference: &Film, test: &Film) -> LinearError {
+    assert_eq!((reference.width, reference.height), (test.width, test.height), "films of different sizes");
+    let (mut sum_sq, mut max_abs, mut pixels_over_1_255) = (0.0f64, 0.0f64, 0);
+    for (r, t) in reference.pixels.iter().zip(&test.pixels) {
+        let mut over = false;
+        for k in 0..3 {
+            let (r, t) = (f64::from(r[k]), f64::from(t[k]));
+            // `r == t` first, so equal infinities are no error; any other non-finite value
+            // (NaN included, which `f64::max` would drop) is an infinite one.
+            let d = if r == t {
+                0.0
+            } else {
+                let d = (t - r).abs();
+                if d.is_finite() { d } else { f64::INFINITY }
+            };
+            sum_sq += d * d;
+            max_abs = max_abs.max(d);
+            over |= d > 1.0 / 255.0;
+        }
+        pixels_over_1_255 += usize::from(over);
+    }
+    let rmse = (sum_sq / (3 * reference.pixels.len()).max(1) as f64).sqrt();
+    LinearError { rmse, max_abs, pixels_over_1_255 }
+}
+
 /// Writes what a failed comparison needs for a look: `NAME.expected`, `NAME.actual` and
 /// `NAME.diff` (|difference|), each as a PNG (the scene's tone mapping; the diff scaled so the
 /// largest is white) and as a linear EXR, into `dir`.
@@ -370,6 +418,23 @@ mod tests {
         assert!(rel.check(e, [f32::NAN, 0.5, 0.5], t).is_err());
         // No bound at all still refuses a non-finite value.
         assert!(Tolerance::default().check(e, [f32::INFINITY, 0.5, 0.5], t).is_err());
+    }
+
+    /// Two 2x1 films, differences chosen exactly representable: (0.5, 0, 0) in the first pixel
+    /// and (0.25, 0.25, 0) in the second, so the sum of squares is 0.25 + 0.0625 + 0.0625 =
+    /// 0.375 over 6 channels, RMSE sqrt(0.0625) = 0.25, max 0.5. A NaN is an infinite error, not
+    /// a skipped pixel.
+    #[test]
+    fn linear_error_matches_hand_computed_values() {
+        let reference = film(2, 1, |_, _| [0.25, 0.5, 0.75]);
+        let test = Film { pixels: vec![[0.75, 0.5, 0.75], [0.5, 0.75, 0.75]], ..reference.clone() };
+        assert_eq!(linear_error(&reference, &test), LinearError { rmse: 0.25, max_abs: 0.5, pixels_over_1_255: 2 });
+        let same = linear_error(&reference, &reference);
+        assert_eq!(same, LinearError { rmse: 0.0, max_abs: 0.0, pixels_over_1_255: 0 });
+        let mut nan = reference.clone();
+        nan.pixels[1] = [f32::NAN, 0.5, 0.75];
+        let e = linear_error(&reference, &nan);
+        assert_eq!((e.rmse, e.max_abs, e.pixels_over_1_255), (f64::INFINITY, f64::INFINITY, 1));
     }
 
     #[test]

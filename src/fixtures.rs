@@ -5,6 +5,10 @@
 
 use glam::DVec3;
 
+use crate::scene::{
+    Camera, Light, LightKind, Material, MaterialKind, Plane, Projection, RenderSettings, Scene, Sphere,
+};
+
 /// SplitMix64 (Steele, Lea, Flood 2014): tiny, deterministic, good enough for test inputs.
 pub struct Rng(pub u64);
 
@@ -93,4 +97,54 @@ pub fn sliver_triangles(height: f64) -> [[DVec3; 3]; 3] {
         [DVec3::ZERO, DVec3::new(height, 0.0, 0.0), DVec3::new(0.3, 1.0, 0.2)],
         [DVec3::new(1.0, 2.0, 3.0), DVec3::new(2.0, 3.0, 5.0), DVec3::new(1.5, 2.5, 4.0 + height)],
     ]
+}
+
+/// `n` unit-spaced spheres of radius 0.4 in a square grid on a matte floor, every third one a
+/// mirror, under one shadow-casting point light, seen from above at an angle so that the far
+/// rows reflect the near ones: a scene whose cost is the sphere tests.
+pub fn grid_scene(n: usize, size: u32) -> Scene {
+    let side = (n as f64).sqrt().ceil() as usize;
+    let half = side as f64 / 2.0;
+    let eye = DVec3::new(0.0, 0.8 * side as f64 + 2.0, 1.1 * side as f64 + 3.0);
+    let render = RenderSettings { width: size, height: size, max_depth: 3, ..RenderSettings::default() };
+    let view_distance = 0.5 * size as f64 / (0.5 * 50f64.to_radians()).tan();
+    let camera = Camera::new(Projection::Pinhole { view_distance }, eye, DVec3::ZERO, DVec3::Y, 1.0)
+        .expect("the eye is above the grid");
+    let mut s = Scene::new(render, camera);
+    s.ambient = DVec3::splat(0.3);
+    s.lights.push(Light {
+        kind: LightKind::Point { position: DVec3::new(side as f64, 3.0 * side as f64, side as f64) },
+        radiance: DVec3::splat(3.0),
+        shadows: true,
+    });
+    let matte = s.add_material(Material {
+        ka: 0.25,
+        kd: 0.75,
+        cd: DVec3::new(0.8, 0.7, 0.5),
+        ..Material::unlit(MaterialKind::Matte)
+    });
+    let phong = s.add_material(Material {
+        ka: 0.25,
+        kd: 0.6,
+        cd: DVec3::new(0.2, 0.4, 0.9),
+        ks: 0.3,
+        exp: 20.0,
+        ..Material::unlit(MaterialKind::Phong)
+    });
+    let mirror = s.add_material(Material {
+        ka: 0.1,
+        kd: 0.2,
+        cd: DVec3::ONE,
+        ks: 0.2,
+        exp: 50.0,
+        kr: 0.7,
+        ..Material::unlit(MaterialKind::Reflective)
+    });
+    s.planes.push(Plane { point: DVec3::ZERO, normal: DVec3::Y, material: matte, casts_shadows: true });
+    for i in 0..n {
+        let (x, z) = ((i % side) as f64 - half + 0.5, (i / side) as f64 - half + 0.5);
+        let material = if i % 3 == 2 { mirror } else { phong };
+        s.spheres.push(Sphere { center: DVec3::new(x, 0.4, z), radius: 0.4, material, casts_shadows: true });
+    }
+    s
 }

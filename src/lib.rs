@@ -110,11 +110,7 @@ pub use scene::{Scene, SceneError, load_file, load_str};
 // The command line's and the test suite's: public so that `whitted` (the binary) and tests/ can
 // reach them, hidden from the docs because they are not the API and may change.
 #[doc(hidden)]
-pub mod accuracy;
-#[doc(hidden)]
 pub mod bailout;
-#[doc(hidden)]
-pub mod bench;
 #[doc(hidden)]
 pub mod camera;
 #[doc(hidden)]

@@ -1,5 +1,7 @@
 //! The `whitted` command line: render a scene, describe it, time it, measure its accuracy.
 
+mod accuracy;
+mod bench;
 mod cli;
 
 use std::path::PathBuf;

@@ -303,54 +303,6 @@ fn bad_depth_and_bailout_arguments_are_refused() {
     }
 }
 
-/// `whitted accuracy` on a scene with a curved shape, tiny: every configuration the sweep
-/// promises has its row in accuracy.csv (which reads back), the plots and the report are
-/// written, and a second run takes the reference from the cache.
-#[test]
-fn accuracy_writes_a_row_per_configuration_and_caches_its_reference() {
-    use whitted::accuracy::{csv, sweep};
-    let dir = out_dir("accuracy");
-    let path = scene("concave_mirror.toml");
-    let run = || {
-        let out = whitted()
-            .args(["accuracy", path.to_str().unwrap(), "--height", "12", "--reps", "1", "--out", dir.to_str().unwrap()])
-            .output()
-            .unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        std::fs::read_to_string(dir.join("concave_mirror/accuracy.md")).unwrap()
-    };
-    let report = run();
-    assert!(report.contains("rendered for this report"), "{report}");
-    let rows = csv::read_file(&dir.join("concave_mirror/accuracy.csv")).unwrap();
-    let mut s = whitted::scene::load_file(&path).unwrap();
-    let (w, h) = whitted::accuracy::run::report_size(&s, None, 12);
-    s.resize(w, h);
-    // The sweep ran on the adapter wgpu finds, with an f64 row where it has f64 shaders (and on
-    // the CPU reference, with no precision knob, where there is no adapter).
-    use whitted::scene::Precision;
-    let precisions = match whitted::gpu::Renderer::new() {
-        Ok(r) if r.context().shader_f64 => vec![Precision::F32, Precision::F64],
-        Ok(_) => vec![Precision::F32],
-        Err(_) => vec![],
-    };
-    let configs = sweep::configurations(&s, &precisions);
-    assert!(configs.iter().any(|c| c.segments.is_some()), "the cylinder is tessellated: a segments sweep");
-    assert_eq!(rows.len(), configs.len());
-    for c in &configs {
-        let found = rows.iter().any(|r| {
-            let precision = if r.adapter.starts_with("cpu") { c.precision } else { r.precision };
-            (r.knob, r.samples, r.max_depth, r.sampler, r.ray_offset, precision, r.segments)
-                == (c.knob, c.samples, c.max_depth, c.sampler, c.ray_offset, c.precision, c.segments)
-        });
-        assert!(found, "no row for {c:?}");
-    }
-    assert!(rows.iter().all(|r| r.error.rmse.is_finite() && r.gpu_ms > 0.0));
-    for f in ["time.png", "depth.png", "samples.png", "contact.png", "depths.png"] {
-        assert!(image::open(dir.join("concave_mirror").join(f)).is_ok(), "{f}");
-    }
-    assert!(run().contains("from the cache"));
-}
-
 /// `whitted diff` on renders of a scene: an image against itself is within the bounds (exit 0);
 /// against the same scene at depth 0 it is beyond them (exit 1) and the difference image is
 /// written; an EXR against a PNG cannot be compared (exit 2, saying why).

@@ -278,7 +278,7 @@ fn spheres_in_the_bvh_match_the_flat_list_bit_for_bit() {
     let flat = common::gpu_with(|t| t.bvh_spheres_from = usize::MAX).unwrap();
     let in_bvh = common::gpu_with(|t| t.bvh_spheres_from = 1).unwrap();
     for n in [5, 40, 100] {
-        let s = whitted::bench::spheres::grid_scene(n, 64);
+        let s = whitted::fixtures::grid_scene(n, 64);
         let name = format!("grid of {n} spheres");
         for kernel in [Kernel::General, Kernel::Specialised] {
             let a = flat.render_with(&s, kernel, &mut |_, _| {}).unwrap();

@@ -11,8 +11,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use common::*;
-use whitted::accuracy::metrics::image_error;
-use whitted::compare::{Criteria, compare};
+use whitted::compare::{Criteria, compare, linear_error};
 use whitted::gpu::{GpuError, Renderer};
 use whitted::parity;
 use whitted::scene::{self, Precision, Scene};
@@ -47,8 +46,7 @@ fn f64_kernel_passes_parity_and_agrees_with_f32_on_every_scene() {
     for path in scene::scene_files(&dir).unwrap() {
         let stem = path.file_stem().unwrap().to_string_lossy().into_owned();
         let mut s = scene::load_file(&path).unwrap();
-        let (w, h) = whitted::accuracy::run::report_size(&s, None, 64);
-        s.resize(w, h);
+        s.resize(s.width_for_height(64), 64);
         s.render.samples = 1;
         let f32_film = gpu.render(&s, &mut |_, _| {}).unwrap().film;
         let s = in_f64(s);
@@ -90,8 +88,8 @@ fn f64_kernel_is_closer_to_the_reference_far_from_the_eye() {
     let (reference, _) = whitted::cpu::render(&s32);
     let f32_film = gpu.render(&s32, &mut |_, _| {}).unwrap().film;
     let f64_film = gpu.render(&s64, &mut |_, _| {}).unwrap().film;
-    let e32 = image_error(&reference, &f32_film, &s32.render).unwrap();
-    let e64 = image_error(&reference, &f64_film, &s32.render).unwrap();
+    let e32 = linear_error(&reference, &f32_film);
+    let e64 = linear_error(&reference, &f64_film);
     eprintln!("far from the eye, against the CPU reference: f32 {e32:?}\nf64 {e64:?}");
 
     assert!(e64.rmse <= e32.rmse && e64.max_abs <= e32.max_abs, "f64 {e64:?} is no closer than f32 {e32:?}");

@@ -7,11 +7,14 @@
 //! sight: numbers printed so they parse back to the same bits, and errors that name the line
 //! and column of a bad field.
 
+// Only the tests read the table back.
+#![cfg_attr(not(test), allow(dead_code))]
+
 use std::io::{BufRead, Write};
 use std::path::Path;
 
 use super::metrics::ImageError;
-use crate::scene::{RayOffset, SamplerKind};
+use whitted::scene::{RayOffset, SamplerKind};
 
 /// The header line, in order.
 pub const COLUMNS: [&str; 15] = [
@@ -47,7 +50,7 @@ pub enum Knob {
     Grid,
 }
 
-pub use crate::scene::Precision;
+pub use whitted::scene::Precision;
 
 /// One configuration and what it cost and missed.
 #[derive(Clone, Debug, PartialEq)]

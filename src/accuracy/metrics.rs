@@ -5,9 +5,9 @@
 //! change below 1/255 is invisible but shows in the RMSE, and a one-pixel silhouette shift is
 //! small in RMSE but obvious to an eye, which FLIP models.
 
-use crate::compare::Tolerance;
-use crate::film::Film;
-use crate::scene::RenderSettings;
+use whitted::compare::{LinearError, Tolerance, linear_error};
+use whitted::film::Film;
+use whitted::scene::RenderSettings;
 
 /// The display tolerance of the repository's comparator (`compare::Criteria::default`): one
 /// 8-bit step.
@@ -16,10 +16,7 @@ pub const ONE_STEP: f32 = 1.0 / 255.0;
 /// The error of one film against a reference. Every field is 0 for identical films.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImageError {
-    /// Root mean square of the linear radiance difference, averaged over every pixel and each
-    /// of its three channels alike: `sqrt(sum over pixels and channels of d^2 / (3 * w * h))`,
-    /// in radiance units. Summed in f64 from the f32 films, so the sum of up to millions of
-    /// squares loses nothing an f32 difference could carry.
+    /// Root mean square of the linear radiance difference (`whitted::compare::LinearError`).
     pub rmse: f64,
     /// The largest |difference| of linear radiance over all pixels and channels.
     pub max_abs: f64,
@@ -32,6 +29,7 @@ pub struct ImageError {
 }
 
 /// Which of the four numbers a Pareto front, a selection or a plot is about.
+#[allow(dead_code, reason = "the report plots RMSE and the FLIP mean; the tests plot the others too")]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Metric {
     Rmse,
@@ -41,8 +39,6 @@ pub enum Metric {
 }
 
 impl Metric {
-    pub const ALL: [Metric; 4] = [Metric::Rmse, Metric::MaxAbs, Metric::FlipMean, Metric::FracOver1_255];
-
     /// The `accuracy.csv` column name.
     pub fn column(self) -> &'static str {
         match self {
@@ -97,18 +93,6 @@ pub struct FlipMap {
 }
 
 impl FlipMap {
-    pub fn width(&self) -> u32 {
-        self.width
-    }
-
-    pub fn height(&self) -> u32 {
-        self.height
-    }
-
-    pub fn values(&self) -> &[f32] {
-        &self.values
-    }
-
     /// The map through FLIP's magma colour scale (black: no error, pale yellow: 1), the way the
     /// FLIP tool shows it, for the contact sheet.
     pub fn to_rgb_image(&self) -> image::RgbImage {
@@ -126,18 +110,15 @@ pub fn image_error(reference: &Film, test: &Film, settings: &RenderSettings) -> 
 
 /// `image_error`, and the FLIP error map it averaged.
 ///
-/// A non-finite test channel counts as an infinite difference (unless the reference holds the
-/// same infinity), so RMSE and max are infinite rather than silently skipping the pixel; on the
-/// displayed side it is what the tone mapping shows, black.
+/// RMSE and max are `whitted::compare::linear_error`'s, so a non-finite test channel is an
+/// infinite difference; on the displayed side it is what the tone mapping shows, black.
 pub fn image_error_with_map(
     reference: &Film,
     test: &Film,
     settings: &RenderSettings,
 ) -> Result<(ImageError, FlipMap), MetricsError> {
     check_sizes(reference, test)?;
-    let (sum_sq, max_abs) = linear_differences(reference, test);
-    let channels = 3 * reference.pixels.len();
-    let rmse = (sum_sq / channels as f64).sqrt();
+    let LinearError { rmse, max_abs, .. } = linear_error(reference, test);
 
     let one_step = Tolerance::display(ONE_STEP);
     let over = reference
@@ -175,30 +156,6 @@ fn check_sizes(reference: &Film, test: &Film) -> Result<(), MetricsError> {
     Ok(())
 }
 
-/// The sum of squared channel differences and the largest one, in f64. Each f32 channel is
-/// exact in f64 and so is its difference (two f32 values differ by at most 2^24 ulps of the
-/// larger, which fits f64's 53 bits), so the only rounding is in the sum.
-fn linear_differences(reference: &Film, test: &Film) -> (f64, f64) {
-    let mut sum_sq = 0.0f64;
-    let mut max_abs = 0.0f64;
-    for (r, t) in reference.pixels.iter().zip(&test.pixels) {
-        for k in 0..3 {
-            let (r, t) = (f64::from(r[k]), f64::from(t[k]));
-            // `r == t` first, so equal infinities are no error; any other non-finite value
-            // (NaN included, which `f64::max` would drop) is an infinite one.
-            let d = if r == t {
-                0.0
-            } else {
-                let d = (t - r).abs();
-                if d.is_finite() { d } else { f64::INFINITY }
-            };
-            sum_sq += d * d;
-            max_abs = max_abs.max(d);
-        }
-    }
-    (sum_sq, max_abs)
-}
-
 /// FLIP (Andersson et al. 2020, LDR variant) of the two films as displayed: tone mapped and
 /// encoded with the scene's gamma into the 8-bit values a PNG of the render holds. FLIP takes
 /// its input as sRGB-encoded, which is how a monitor shows those bytes whatever gamma the scene
@@ -214,8 +171,8 @@ fn flip_map(reference: &Film, test: &Film, settings: &RenderSettings) -> FlipMap
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compare::shifted_by_one_pixel;
-    use crate::scene::{Gamma, RayOffset, SamplerKind, Tonemap};
+    use whitted::compare::shifted_by_one_pixel;
+    use whitted::scene::{Gamma, RayOffset, SamplerKind, Tonemap};
 
     fn settings(tonemap: Tonemap) -> RenderSettings {
         RenderSettings {
@@ -230,7 +187,7 @@ mod tests {
             tonemap,
             gamma: Gamma::Power(1.0),
             ray_offset: RayOffset::ErrorBound,
-            precision: crate::scene::Precision::F32,
+            precision: whitted::scene::Precision::F32,
         }
     }
 

@@ -77,7 +77,7 @@ mod tests {
     use super::*;
     use crate::accuracy::csv::{Knob, Precision};
     use crate::accuracy::metrics::ImageError;
-    use crate::scene::{RayOffset, SamplerKind};
+    use whitted::scene::{RayOffset, SamplerKind};
 
     /// Point 2 is dominated by 1 (slower and worse); 4 repeats 3 exactly and both stay; 5 has
     /// 0's time but more error, 6 has 3's error but more time, 7 is NaN: all off the front.

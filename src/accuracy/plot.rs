@@ -100,7 +100,7 @@ pub fn error_vs_depth(rows: &[Row], metric: Metric, title: &str, path: &Path) ->
 /// (`samples`, `metric`), one line per sampler. Pass the rows of the samples sweep and the
 /// sampler sweep.
 pub fn error_vs_samples(rows: &[Row], metric: Metric, title: &str, path: &Path) -> Result<(), PlotError> {
-    let groups: Vec<Group> = <crate::scene::SamplerKind as Named>::ALL
+    let groups: Vec<Group> = <whitted::scene::SamplerKind as Named>::ALL
         .iter()
         .map(|&s| Group {
             label: s.name().to_string(),
@@ -303,7 +303,7 @@ mod tests {
     use super::*;
     use crate::accuracy::csv::Precision;
     use crate::accuracy::metrics::ImageError;
-    use crate::scene::{RayOffset, SamplerKind};
+    use whitted::scene::{RayOffset, SamplerKind};
 
     fn row(knob: Knob, samples: u32, max_depth: u32, sampler: SamplerKind, gpu_ms: f64, err: f64) -> Row {
         Row {

@@ -5,7 +5,7 @@
 //! The depth bound. A ray at depth `D + 1` carries at most `kr_max^(D + 1)` per channel (the
 //! largest `kr cr` of a material in use, once per reflection) and returns at most `X`, where
 //! `X = max(background, emission, D_m / (1 - kr_m cr_m))` over the materials in use (`D_m` the
-//! largest direct term, as in `crate::bailout`): `X` bounds every `R(k)` of the bail-out's
+//! largest direct term, as in `whitted::bailout`): `X` bounds every `R(k)` of the bail-out's
 //! recursion, since `D_m + kr_m cr_m X <= X` exactly when `X >= D_m / (1 - kr_m cr_m)`. So
 //! the bounces beyond `D` add at most `max_c kr_max_c^(D + 1) X_c`. Where that never falls below
 //! `TAIL` within `CAP_FACTOR` times the scene's depth (a lossless mirror keeps `kr_max = 1`),
@@ -15,9 +15,9 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
-use crate::bailout::direct_bounds;
-use crate::film::Film;
-use crate::scene::{MAX_DEPTH, SamplerKind, Scene};
+use whitted::bailout::direct_bounds;
+use whitted::film::Film;
+use whitted::scene::{MAX_DEPTH, SamplerKind, Scene};
 
 /// Samples per pixel of the reference.
 pub const REFERENCE_SAMPLES: u32 = 256;
@@ -97,9 +97,9 @@ pub enum ReferenceError {
         source: image::ImageError,
     },
     #[error(transparent)]
-    Write(#[from] crate::film::FilmError),
+    Write(#[from] whitted::film::FilmError),
     #[error(transparent)]
-    Render(#[from] crate::gpu::GpuError),
+    Render(#[from] whitted::gpu::GpuError),
     #[error("{}: the cached reference is {got:?}, not {want:?} pixels; delete it", path.display())]
     Size { path: PathBuf, got: (u32, u32), want: (u32, u32) },
 }
@@ -109,7 +109,7 @@ pub enum ReferenceError {
 pub fn cached(
     path: &Path,
     reference: &Scene,
-    render: impl FnOnce(&Scene) -> Result<Film, crate::gpu::GpuError>,
+    render: impl FnOnce(&Scene) -> Result<Film, whitted::gpu::GpuError>,
 ) -> Result<(Film, bool), ReferenceError> {
     let want = (reference.render.width, reference.render.height);
     if path.is_file() {
@@ -161,7 +161,7 @@ mod tests {
              [[objects]]\ntype = \"plane\"\npoint = [0, 0, -1]\nnormal = [0, 0, 1]\nmaterial = \"m\"\n\
              [[objects]]\ntype = \"plane\"\npoint = [0, 0, 1]\nnormal = [0, 0, -1]\nmaterial = \"m\"\n"
         );
-        crate::scene::load_str(&text, Path::new("m.toml")).unwrap()
+        whitted::scene::load_str(&text, Path::new("m.toml")).unwrap()
     }
 
     #[test]

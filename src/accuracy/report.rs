@@ -11,7 +11,7 @@ use super::pareto::{FLIP_TARGET, FRAC_OVER_TARGET, recommend};
 use super::plot::{self, PlotError};
 use super::sheet::{Tile, contact_sheet};
 use super::sweep::Point;
-use crate::scene::{Precision, RayOffset, RenderSettings, SamplerKind};
+use whitted::scene::{Precision, RayOffset, RenderSettings, SamplerKind};
 
 /// Whether the sweep has an f64 row, and why not where it has none.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -7,9 +7,9 @@ use std::time::Instant;
 use super::reference::{self, REFERENCE_SEGMENTS, ReferenceError};
 use super::report::{F64Kernel, SceneReport};
 use super::sweep::{SweepError, configurations, measure};
-use crate::backend::Backend;
-use crate::film::Film;
-use crate::scene::{self, LoadOptions, Precision, Scene, SceneError};
+use whitted::backend::Backend;
+use whitted::film::Film;
+use whitted::scene::{self, LoadOptions, Precision, Scene, SceneError};
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -20,7 +20,7 @@ pub enum RunError {
     #[error(transparent)]
     Sweep(#[from] SweepError),
     #[error(transparent)]
-    Gpu(#[from] crate::gpu::GpuError),
+    Gpu(#[from] whitted::gpu::GpuError),
     #[error("{}: cannot read: {source}", path.display())]
     Read {
         path: PathBuf,
@@ -32,8 +32,7 @@ pub enum RunError {
 /// The size a scene is measured at: `height` rows, and `width` columns or as many as keep the
 /// scene's aspect ratio.
 pub fn report_size(s: &Scene, width: Option<u32>, height: u32) -> (u32, u32) {
-    let aspect = s.render.width as f64 / s.render.height as f64;
-    (width.unwrap_or(((height as f64 * aspect).round() as u32).max(1)), height)
+    (width.unwrap_or_else(|| s.width_for_height(height)), height)
 }
 
 /// Measures the scene at `path`; `progress(done, total)` after each configuration. The
@@ -60,7 +59,7 @@ pub fn run_scene(
     let ref_scene = reference::reference_scene(&base);
     let (reference, reference_cached) =
         reference::cached(&reference::cache_path(cache, &text, &ref_scene), &ref_scene, |s| {
-            Ok(crate::cpu::render(s).0)
+            Ok(whitted::cpu::render(s).0)
         })?;
     let mut done = 1;
 

@@ -7,10 +7,10 @@ use std::path::Path;
 use super::csv::{Knob, Named, Precision, Row};
 use super::metrics::{ImageError, MetricsError, image_error_with_map};
 use super::sheet::Tile;
-use crate::backend::{Backend, Render};
-use crate::film::Film;
-use crate::gpu::GpuError;
-use crate::scene::{LoadOptions, RayOffset, SamplerKind, Scene, SceneError};
+use whitted::backend::{Backend, Render};
+use whitted::film::Film;
+use whitted::gpu::GpuError;
+use whitted::scene::{LoadOptions, RayOffset, SamplerKind, Scene, SceneError};
 
 /// Samples per pixel of the samples sweep (every sampler) and of the grid.
 pub const SAMPLES: [u32; 4] = [1, 4, 16, 64];
@@ -183,7 +183,7 @@ pub fn measure(
 ) -> Result<Point, SweepError> {
     let loaded = match config.segments {
         Some(n) => {
-            let mut s = crate::scene::load_file_with(path, &LoadOptions { segments: Some(n) })?;
+            let mut s = whitted::scene::load_file_with(path, &LoadOptions { segments: Some(n) })?;
             s.resize(size.0, size.1);
             s
         }
@@ -218,7 +218,7 @@ mod tests {
     use super::*;
 
     fn scene(depth: u32, curved: bool) -> Scene {
-        let mut s = crate::scene::load_str(
+        let mut s = whitted::scene::load_str(
             &format!("[render]\nmax_depth = {depth}\n[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n"),
             Path::new("t.toml"),
         )

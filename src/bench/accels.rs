@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use super::{BenchError, bench_scene, median};
-use crate::gpu::{Accel, AccelChoice, GpuError, Renderer};
+use whitted::gpu::{Accel, AccelChoice, GpuError, Renderer};
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct AccelsRow {

@@ -9,9 +9,9 @@
 use std::path::PathBuf;
 
 use super::{BenchError, bench_scene, interleaved};
-use crate::film::Film;
-use crate::gpu::Renderer;
-use crate::scene::MAX_DEPTH;
+use whitted::compare::linear_error;
+use whitted::gpu::Renderer;
+use whitted::scene::MAX_DEPTH;
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct BailoutRow {
@@ -38,11 +38,6 @@ pub struct BailoutRow {
     /// of the bailed-out one (at most `eps`), and of the scene's own depth.
     pub bailout_max_diff: f64,
     pub own_max_diff: f64,
-}
-
-fn max_diff(a: &Film, b: &Film) -> f64 {
-    let channels = a.pixels.iter().zip(&b.pixels).flat_map(|(p, q)| (0..3).map(move |k| (p[k] - q[k]).abs()));
-    channels.fold(0f32, f32::max) as f64
 }
 
 /// Median GPU ms of `runs` rounds of the three renders, after one warm-up round that builds the
@@ -78,8 +73,8 @@ pub fn run(
             bailout_reflected: a.counts.reflected,
             bailouts: a.counts.bailouts,
             deepest: a.counts.deepest,
-            bailout_max_diff: max_diff(&a.film, &e.film),
-            own_max_diff: max_diff(&o.film, &e.film),
+            bailout_max_diff: linear_error(&e.film, &a.film).max_abs,
+            own_max_diff: linear_error(&e.film, &o.film).max_abs,
         });
     }
     Ok(rows)

@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 
 use super::{BenchError, bench_scene, median};
-use crate::gpu::{Kernel, Renderer};
-use crate::scene::explain::explain;
+use whitted::gpu::{Kernel, Renderer};
+use whitted::scene::explain::explain;
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct KernelsRow {

@@ -6,9 +6,9 @@
 use std::path::PathBuf;
 
 use super::{BenchError, bench_scene, interleaved};
-use crate::film::Film;
-use crate::gpu::{GpuError, Renderer};
-use crate::scene::Precision;
+use whitted::compare::linear_error;
+use whitted::gpu::{GpuError, Renderer};
+use whitted::scene::Precision;
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct PrecisionRow {
@@ -31,18 +31,6 @@ pub struct PrecisionRow {
     pub f64_pixels_off: usize,
 }
 
-/// (RMSE, max |difference|, pixels with a channel more than 1/255 off) of `a` against `b`.
-fn errors(a: &Film, b: &Film) -> (f64, f64, usize) {
-    let (mut sum, mut max, mut off) = (0.0f64, 0.0f64, 0usize);
-    for (p, q) in a.pixels.iter().zip(&b.pixels) {
-        let d = [0, 1, 2].map(|k| (p[k] as f64 - q[k] as f64).abs());
-        sum += d.iter().map(|x| x * x).sum::<f64>();
-        max = d.into_iter().fold(max, f64::max);
-        off += d.iter().any(|&x| x > 1.0 / 255.0) as usize;
-    }
-    ((sum / (3 * a.pixels.len()).max(1) as f64).sqrt(), max, off)
-}
-
 /// Median GPU ms of `runs` rounds of the two renders, after one warm-up round that builds the
 /// pipelines. An adapter without f64 shaders is an error before anything renders.
 pub fn run(renderer: &Renderer, scenes: &[PathBuf], size: u32, runs: usize) -> Result<Vec<PrecisionRow>, BenchError> {
@@ -56,21 +44,20 @@ pub fn run(renderer: &Renderer, scenes: &[PathBuf], size: u32, runs: usize) -> R
         let mut double = single.clone();
         double.render.precision = Precision::F64;
         let ([f32_ms, f64_ms], last) = interleaved(renderer, [&single, &double], runs)?;
-        let (reference, _) = crate::cpu::render(&single);
-        let (f32_rmse, f32_max_diff, f32_pixels_off) = errors(&last[0].film, &reference);
-        let (f64_rmse, f64_max_diff, f64_pixels_off) = errors(&last[1].film, &reference);
+        let (reference, _) = whitted::cpu::render(&single);
+        let [e32, e64] = [&last[0].film, &last[1].film].map(|film| linear_error(&reference, film));
         rows.push(PrecisionRow {
             scene: path.file_stem().unwrap_or_default().to_string_lossy().into_owned(),
             width: single.render.width,
             height: single.render.height,
             f32_ms,
             f64_ms,
-            f32_rmse,
-            f64_rmse,
-            f32_max_diff,
-            f64_max_diff,
-            f32_pixels_off,
-            f64_pixels_off,
+            f32_rmse: e32.rmse,
+            f64_rmse: e64.rmse,
+            f32_max_diff: e32.max_abs,
+            f64_max_diff: e64.max_abs,
+            f32_pixels_off: e32.pixels_over_1_255,
+            f64_pixels_off: e64.pixels_over_1_255,
         });
     }
     Ok(rows)

@@ -1,4 +1,4 @@
-//! `whitted accuracy`: each scene's sweep, report and the summary (`whitted::accuracy`).
+//! `whitted accuracy`: each scene's sweep, report and the summary (`crate::accuracy`).
 
 use std::path::{Path, PathBuf};
 
@@ -15,8 +15,8 @@ pub fn run(
     reps: usize,
     summary: Option<&Path>,
 ) -> anyhow::Result<()> {
+    use crate::accuracy::{report, run};
     use whitted::Backend;
-    use whitted::accuracy::{report, run};
     let side = 1..=scene::MAX_IMAGE_SIDE as u32;
     if !side.contains(&height) || width.is_some_and(|w| !side.contains(&w)) {
         bail!("--width/--height: must lie in 1..={}", scene::MAX_IMAGE_SIDE);
@@ -66,4 +66,56 @@ note: no GPU adapter, so the sweep runs on the CPU reference: its times are the 
         eprintln!("summary -> {}", path.display());
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::PathBuf;
+
+    use crate::accuracy::{csv, run::report_size, sweep};
+    use whitted::scene::Precision;
+
+    /// `whitted accuracy` on a scene with a curved shape, tiny: every configuration the sweep
+    /// promises has its row in accuracy.csv (which reads back), the plots and the report are
+    /// written, and a second run takes the reference from the cache.
+    #[test]
+    fn accuracy_writes_a_row_per_configuration_and_caches_its_reference() {
+        let dir = std::env::temp_dir().join(format!("whitted-accuracy-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/concave_mirror.toml");
+        let run = || {
+            super::run(std::slice::from_ref(&path), None, 12, &dir, 1, None).unwrap();
+            std::fs::read_to_string(dir.join("concave_mirror/accuracy.md")).unwrap()
+        };
+        let report = run();
+        assert!(report.contains("rendered for this report"), "{report}");
+        let rows = csv::read_file(&dir.join("concave_mirror/accuracy.csv")).unwrap();
+        let mut s = whitted::scene::load_file(&path).unwrap();
+        let (w, h) = report_size(&s, None, 12);
+        s.resize(w, h);
+        // The sweep ran on the adapter wgpu finds, with an f64 row where it has f64 shaders (and
+        // on the CPU reference, with no precision knob, where there is no adapter).
+        let precisions = match whitted::gpu::Renderer::new() {
+            Ok(r) if r.context().shader_f64 => vec![Precision::F32, Precision::F64],
+            Ok(_) => vec![Precision::F32],
+            Err(_) => vec![],
+        };
+        let configs = sweep::configurations(&s, &precisions);
+        assert!(configs.iter().any(|c| c.segments.is_some()), "the cylinder is tessellated: a segments sweep");
+        assert_eq!(rows.len(), configs.len());
+        for c in &configs {
+            let found = rows.iter().any(|r| {
+                let precision = if r.adapter.starts_with("cpu") { c.precision } else { r.precision };
+                (r.knob, r.samples, r.max_depth, r.sampler, r.ray_offset, precision, r.segments)
+                    == (c.knob, c.samples, c.max_depth, c.sampler, c.ray_offset, c.precision, c.segments)
+            });
+            assert!(found, "no row for {c:?}");
+        }
+        assert!(rows.iter().all(|r| r.error.rmse.is_finite() && r.gpu_ms > 0.0));
+        for f in ["time.png", "depth.png", "samples.png", "contact.png", "depths.png"] {
+            assert!(image::open(dir.join("concave_mirror").join(f)).is_ok(), "{f}");
+        }
+        assert!(run().contains("from the cache"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

@@ -40,7 +40,7 @@ pub fn run(
     let adapter = gpu.context().adapter.name.clone();
     let one = |p: &PathBuf| std::slice::from_ref(p).to_vec();
     if spheres {
-        use whitted::bench::spheres;
+        use crate::bench::spheres;
         return table(
             &spheres::DEFAULT_COUNTS,
             json,
@@ -55,7 +55,7 @@ pub fn run(
         if !explicit {
             scenes.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/parallel_mirrors.toml"));
         }
-        use whitted::bench::bailout;
+        use crate::bench::bailout;
         return table(
             &scenes,
             json,
@@ -67,7 +67,7 @@ pub fn run(
         if !explicit {
             scenes.push(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("benches/scenes/far_from_the_eye.toml"));
         }
-        use whitted::bench::precision;
+        use crate::bench::precision;
         return table(
             &scenes,
             json,
@@ -76,7 +76,7 @@ pub fn run(
         );
     }
     if accels {
-        use whitted::bench::accels;
+        use crate::bench::accels;
         return table(
             &scenes,
             json,
@@ -85,7 +85,7 @@ pub fn run(
         );
     }
     if kernels {
-        use whitted::bench::kernels;
+        use crate::bench::kernels;
         return table(
             &scenes,
             json,
@@ -97,8 +97,8 @@ pub fn run(
     table(
         &scenes,
         json,
-        |p| whitted::bench::run(&gpu, kernel, &one(p), size, runs, cpu_runs),
-        |rows| whitted::bench::markdown(&adapter, rows),
+        |p| crate::bench::run(&gpu, kernel, &one(p), size, runs, cpu_runs),
+        |rows| crate::bench::markdown(&adapter, rows),
     )
 }
 
@@ -109,7 +109,7 @@ pub fn run(
 fn table<I, R: serde::Serialize>(
     items: &[I],
     json: bool,
-    mut time: impl FnMut(&I) -> Result<Vec<R>, whitted::bench::BenchError>,
+    mut time: impl FnMut(&I) -> Result<Vec<R>, crate::bench::BenchError>,
     markdown: impl Fn(&[R]) -> String,
 ) -> anyhow::Result<()> {
     use std::io::Write as _;

@@ -30,7 +30,7 @@ pub fn run(
     let c = diff::diff(&pair, &criteria, tonemap);
     let settings = diff::display_settings(pair.encoding, tonemap, pair.a.width, pair.a.height);
     let flip_map =
-        if flip { Some(whitted::accuracy::image_error_with_map(&pair.a, &pair.b, &settings)?) } else { None };
+        if flip { Some(crate::accuracy::metrics::image_error_with_map(&pair.a, &pair.b, &settings)?) } else { None };
     let pass = c.passes(&criteria);
     if let Some(o) = output {
         match &flip_map {

@@ -172,7 +172,7 @@ pub fn apply_overrides(s: &mut Scene, o: Overrides) -> anyhow::Result<()> {
     let size = match (width, height) {
         (Some(w), Some(h)) => Some((w, h)),
         (Some(w), None) => Some((w, ((w as f64 / aspect).round() as u32).clamp(1, scene::MAX_IMAGE_SIDE as u32))),
-        (None, Some(h)) => Some((((h as f64 * aspect).round() as u32).clamp(1, scene::MAX_IMAGE_SIDE as u32), h)),
+        (None, Some(h)) => Some((s.width_for_height(h).min(scene::MAX_IMAGE_SIDE as u32), h)),
         (None, None) => None,
     };
     if let Some((w, h)) = size {

@@ -67,7 +67,7 @@ fn run_on(gpu: &Renderer, scenes: &[PathBuf], o: &Options) -> anyhow::Result<boo
     let mut all = true;
     for path in scenes {
         let mut s = load(path)?;
-        let (w, h) = whitted::accuracy::run::report_size(&s, o.width, o.height);
+        let (w, h) = crate::accuracy::run::report_size(&s, o.width, o.height);
         let overrides = Overrides {
             width: Some(w),
             height: Some(h),

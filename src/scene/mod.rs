@@ -40,6 +40,13 @@ impl Scene {
         self.render.width = width;
         self.render.height = height;
     }
+
+    /// The width that keeps the scene's aspect ratio at `height` rows (rounded, at least one
+    /// pixel): with `resize`, the same picture at another height.
+    pub fn width_for_height(&self, height: u32) -> u32 {
+        let aspect = self.render.width as f64 / self.render.height as f64;
+        ((height as f64 * aspect).round() as u32).max(1)
+    }
 }
 
 /// The `.toml` scene files in `dir`, sorted by name.
