@@ -86,6 +86,22 @@
 
 #![warn(missing_docs)]
 
+/// An enum that a scene file, the command line, `accuracy.csv` or JSON spells, in its one
+/// spelling: the variant's name in snake_case (`MaxToOne` is `max_to_one`), the same for strum's
+/// `FromStr`, `Display`, `&'static str` and `VARIANTS` (what the loader, the CSV and the command
+/// line read and list) and for serde (JSON). `EnumMessage` gives a variant's `message`, where it
+/// has one, to the command line's help.
+macro_rules! spelled {
+    ($(#[$meta:meta])* pub enum $name:ident $body:tt) => {
+        $(#[$meta])*
+        #[derive(strum::EnumString, strum::Display, strum::IntoStaticStr, strum::VariantNames, strum::VariantArray)]
+        #[derive(strum::EnumMessage, serde::Serialize, serde::Deserialize)]
+        #[strum(serialize_all = "snake_case")]
+        #[serde(rename_all = "snake_case")]
+        pub enum $name $body
+    };
+}
+
 // The API: what a user loads, renders, compares and reads, re-exported here, and the modules
 // that define it.
 pub mod backend;
@@ -117,3 +133,53 @@ pub mod camera;
 pub mod fixtures;
 #[doc(hidden)]
 pub mod sampling;
+
+#[cfg(test)]
+mod tests {
+    use std::fmt::{Debug, Display};
+    use std::str::FromStr;
+
+    use strum::{VariantArray, VariantNames};
+
+    /// Each variant's `Display` is its name in `VARIANTS` and its `&'static str`, and reads back
+    /// through `FromStr` and through serde (JSON) alike; no two variants share a name.
+    fn one_spelling<T>()
+    where
+        T: Copy + PartialEq + Debug + Display + FromStr + Into<&'static str> + VariantNames + VariantArray,
+        T: serde::Serialize + serde::de::DeserializeOwned,
+    {
+        let names = <T as VariantNames>::VARIANTS;
+        assert_eq!(names.len(), <T as VariantArray>::VARIANTS.len());
+        for (i, &v) in <T as VariantArray>::VARIANTS.iter().enumerate() {
+            let name = v.to_string();
+            assert_eq!((name.as_str(), v.into()), (names[i], names[i]), "{v:?}");
+            assert!(name.parse::<T>().is_ok_and(|p| p == v), "{name} does not parse back to {v:?}");
+            assert_eq!(serde_json::to_string(&v).unwrap(), format!("\"{name}\""), "{v:?}");
+            assert_eq!(serde_json::from_str::<T>(&format!("\"{name}\"")).unwrap(), v, "{name}");
+            assert!(!names[..i].contains(&names[i]), "{name} names two variants");
+        }
+        assert!("No_Such_Value".parse::<T>().is_err());
+    }
+
+    #[test]
+    fn every_enum_a_user_spells_has_one_spelling() {
+        use crate::gpu::{Accel, AccelChoice, Kernel};
+        use crate::scene::keys::ObjectKind;
+        use crate::scene::{LightType, MaterialKind, Precision, ProjectionType, RayOffset, SamplerKind, Tonemap};
+        one_spelling::<SamplerKind>();
+        one_spelling::<Tonemap>();
+        one_spelling::<RayOffset>();
+        one_spelling::<Precision>();
+        one_spelling::<ProjectionType>();
+        one_spelling::<LightType>();
+        one_spelling::<MaterialKind>();
+        one_spelling::<ObjectKind>();
+        one_spelling::<Kernel>();
+        one_spelling::<AccelChoice>();
+        one_spelling::<Accel>();
+        // The scene file's spellings, as docs/scene-format.md gives them.
+        assert_eq!(<SamplerKind as VariantNames>::VARIANTS, ["regular", "jittered", "multi_jittered"]);
+        assert_eq!(<Tonemap as VariantNames>::VARIANTS, ["max_to_one", "clamp"]);
+        assert_eq!(<RayOffset as VariantNames>::VARIANTS, ["error_bound", "book_epsilon"]);
+    }
+}

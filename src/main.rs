@@ -7,10 +7,9 @@ mod cli;
 use std::path::PathBuf;
 
 use clap::{Parser, Subcommand};
-use cli::{
-    AccelArg, Backend, Depth, KernelArg, Overrides, PrecisionArg, TonemapArg, parse_crop, parse_depth, parse_tile,
-};
-use whitted::scene;
+use cli::{Backend, Depth, Overrides, parse_crop, parse_depth, parse_tile, spelled};
+use whitted::gpu::{AccelChoice, Kernel};
+use whitted::scene::{self, Precision, Tonemap};
 
 /// Examples and exit statuses, at the end of `whitted --help`.
 const AFTER_HELP: &str = "\
@@ -80,8 +79,8 @@ Examples:
         /// Precision of the GPU kernel's geometry (rays, intersections, hit points, offsets);
         /// shading stays f32. f64 needs an adapter with f64 shaders. The CPU reference is f64
         /// throughout either way.
-        #[arg(long, value_enum)]
-        precision: Option<PrecisionArg>,
+        #[arg(long, value_parser = spelled::<Precision>())]
+        precision: Option<Precision>,
         /// Print the render statistics as one JSON object on stdout.
         #[arg(long)]
         json: bool,
@@ -91,15 +90,15 @@ Examples:
         explain: bool,
         /// The GPU kernel to run: specialised to the scene's effects, or general (every effect
         /// compiled in, no counts baked in). Both render the same image bit for bit.
-        #[arg(long, value_enum, default_value = "specialised")]
-        kernel: KernelArg,
+        #[arg(long, value_parser = spelled::<Kernel>(), default_value = "specialised")]
+        kernel: Kernel,
         /// How the GPU kernel finds triangle hits: our BVH, or the driver's acceleration
         /// structures through ray queries (Vulkan ray query; lavapipe has them from Mesa 25).
         /// auto takes the driver's on GPUs that have them and our BVH on CPU adapters, where it
         /// measured faster (docs/lavapipe.md). The driver path agrees with the BVH path within
         /// the parity tolerance, not bit for bit.
-        #[arg(long, value_enum, default_value = "auto")]
-        accel: AccelArg,
+        #[arg(long, value_parser = spelled::<AccelChoice>(), default_value = "auto")]
+        accel: AccelChoice,
         /// No progress bar and no summary line (warnings and errors still go to stderr).
         #[arg(short, long)]
         quiet: bool,
@@ -160,8 +159,8 @@ Examples:
         #[arg(long)]
         samples: Option<u32>,
         /// Precision of the GPU kernel's geometry (default: the scene's).
-        #[arg(long, value_enum)]
-        precision: Option<PrecisionArg>,
+        #[arg(long, value_parser = spelled::<Precision>())]
+        precision: Option<Precision>,
         /// Where the images of a failing scene go.
         #[arg(long, default_value = "parity-failures")]
         out: PathBuf,
@@ -199,8 +198,8 @@ Examples:
         #[arg(long, default_value = "1e-3", value_parser = whitted::diff::parse_amount)]
         mean: f64,
         /// Tone mapping of EXR images for the display bound (PNGs are already display values).
-        #[arg(long, value_enum, default_value = "max-to-one")]
-        tonemap: TonemapArg,
+        #[arg(long, value_parser = spelled::<Tonemap>(), default_value = "max_to_one")]
+        tonemap: Tonemap,
         /// Also print the FLIP mean (and write FLIP's error map with -o).
         #[arg(long)]
         flip: bool,
@@ -258,8 +257,8 @@ Examples:
         #[arg(long)]
         json: bool,
         /// The GPU kernel to time (see `render --kernel`).
-        #[arg(long, value_enum, default_value = "specialised")]
-        kernel: KernelArg,
+        #[arg(long, value_parser = spelled::<Kernel>(), default_value = "specialised")]
+        kernel: Kernel,
         /// Time the general kernel against the specialised one instead, in interleaved runs
         /// (--runs of each), with the effects the specialised one leaves out.
         #[arg(long)]
@@ -413,7 +412,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 json,
                 explain,
                 kernel,
-                accel: accel.choice(),
+                accel,
                 quiet,
                 segments,
                 crop,
@@ -453,10 +452,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             }
         }
         Command::Diff { a, b, within, frac, mean, tonemap, flip, output, json } => {
-            let tonemap = match tonemap {
-                TonemapArg::MaxToOne => whitted::scene::Tonemap::MaxToOne,
-                TonemapArg::Clamp => whitted::scene::Tonemap::Clamp,
-            };
             match cli::diff::run(&a, &b, within, frac, mean, tonemap, flip, output.as_deref(), json) {
                 Ok(true) => {}
                 Ok(false) => std::process::exit(1),

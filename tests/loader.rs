@@ -4,7 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-use whitted::scene::keys::{KeyTable, MATERIAL_KEYS, OBJECT_KEYS};
+use whitted::scene::MaterialKind;
+use whitted::scene::keys::{KeyTable, MATERIAL_KEYS, OBJECT_KEYS, ObjectKind, TableType};
 use whitted::scene::{Scene, SceneError, check_samples, load_file, load_str};
 
 fn scene_files() -> Vec<PathBuf> {
@@ -233,14 +234,14 @@ fn key_values(key: &str) -> (&'static str, &'static str) {
 
 /// A scene with one table of type `kind` from `table` (an object, or the material of a sphere)
 /// with every key its type takes set to its first value, then `key` set to `value`.
-fn table_scene(
-    table: &KeyTable,
-    kind: &str,
+fn table_scene<T: TableType + std::fmt::Display>(
+    table: &KeyTable<T>,
+    kind: T,
     key: &str,
     value: &str,
     values: fn(&str) -> (&'static str, &'static str),
 ) -> String {
-    let mut keys = table.keys_of(kind).unwrap_or_else(|| panic!("no {} type {kind}", table.noun));
+    let mut keys = table.keys_of(kind);
     if !keys.contains(&key) {
         keys.push(key);
     }
@@ -261,9 +262,9 @@ fn table_scene(
 /// Whether the loader takes `key` for a table of type `kind` and reads it: the table with every
 /// key of its type loads, so does the table with `key` changed to its second value, and the two
 /// scenes differ.
-fn key_is_read(
-    table: &KeyTable,
-    kind: &str,
+fn key_is_read<T: TableType + std::fmt::Display>(
+    table: &KeyTable<T>,
+    kind: T,
     key: &str,
     values: fn(&str) -> (&'static str, &'static str),
 ) -> Result<(), String> {
@@ -283,18 +284,20 @@ fn key_is_read(
 /// the loaded scene, so the table lists no key the loader ignores; and every type it lists loads.
 #[test]
 fn every_key_in_the_table_is_read_for_its_type() {
-    let mut failures = Vec::new();
-    let mut probed = 0;
-    for table in [&OBJECT_KEYS, &MATERIAL_KEYS] {
-        for (kind, _) in table.types {
-            for key in table.keys_of(kind).unwrap().into_iter().filter(|k| *k != "type") {
+    fn probe<T: TableType + std::fmt::Display>(table: &KeyTable<T>, failures: &mut Vec<String>) -> usize {
+        let mut probed = 0;
+        for &kind in table.types() {
+            for key in table.keys_of(kind).into_iter().filter(|k| *k != "type") {
                 probed += 1;
                 if let Err(e) = key_is_read(table, kind, key, key_values) {
                     failures.push(e);
                 }
             }
         }
+        probed
     }
+    let mut failures = Vec::new();
+    let probed = probe(&OBJECT_KEYS, &mut failures) + probe(&MATERIAL_KEYS, &mut failures);
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     assert!(probed >= 50, "only {probed} keys probed");
 }
@@ -303,12 +306,12 @@ fn every_key_in_the_table_is_read_for_its_type() {
 /// rejected, and a change that cannot show (the same value twice) is reported as no effect.
 #[test]
 fn the_key_table_check_can_fail() {
-    let e = key_is_read(&OBJECT_KEYS, "box", "radius", key_values).unwrap_err();
+    let e = key_is_read(&OBJECT_KEYS, ObjectKind::Box, "radius", key_values).unwrap_err();
     assert!(e.contains("a box takes no radius"), "{e}");
-    let e = key_is_read(&MATERIAL_KEYS, "matte", "kr", key_values).unwrap_err();
+    let e = key_is_read(&MATERIAL_KEYS, MaterialKind::Matte, "kr", key_values).unwrap_err();
     assert!(e.contains("a matte material takes no kr"), "{e}");
     let unchanged = |k: &str| (key_values(k).0, key_values(k).0);
-    let e = key_is_read(&OBJECT_KEYS, "cylinder", "segments", unchanged).unwrap_err();
+    let e = key_is_read(&OBJECT_KEYS, ObjectKind::Cylinder, "segments", unchanged).unwrap_err();
     assert!(e.contains("changing segments from 8 to 8 has no effect"), "{e}");
 }
 
@@ -324,15 +327,19 @@ fn documented_keys(doc: &str, kind: &str) -> Option<Vec<String>> {
 /// that `scene::keys` gives it (the keys every type takes are listed apart).
 #[test]
 fn the_format_doc_lists_the_table_of_keys() {
-    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scene-format.md")).unwrap();
-    for table in [&OBJECT_KEYS, &MATERIAL_KEYS] {
-        for (kind, own) in table.types {
-            let listed = documented_keys(&doc, kind).unwrap_or_else(|| panic!("no row for {} type {kind}", table.noun));
-            assert_eq!(listed, *own, "docs/scene-format.md, {} type {kind}", table.noun);
+    fn rows<T: TableType + std::fmt::Display>(doc: &str, table: &KeyTable<T>) {
+        for &kind in table.types() {
+            let name: &str = kind.into();
+            let listed = documented_keys(doc, name).unwrap_or_else(|| panic!("no row for {} type {kind}", table.noun));
+            assert_eq!(listed, kind.own_keys(), "docs/scene-format.md, {} type {kind}", table.noun);
         }
     }
+    let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/scene-format.md")).unwrap();
+    rows(&doc, &OBJECT_KEYS);
+    rows(&doc, &MATERIAL_KEYS);
     // Negative control: another type's row does not match.
-    assert_ne!(documented_keys(&doc, "plane").unwrap(), OBJECT_KEYS.types[0].1, "sphere's keys against plane's row");
+    let sphere = ObjectKind::Sphere.own_keys();
+    assert_ne!(documented_keys(&doc, "plane").unwrap(), sphere, "sphere's keys against plane's row");
 }
 
 // ---- unknown names and types ----

@@ -12,6 +12,9 @@
 
 use std::io::{BufRead, Write};
 use std::path::Path;
+use std::str::FromStr;
+
+use strum::VariantNames;
 
 use super::metrics::ImageError;
 use whitted::scene::{RayOffset, SamplerKind};
@@ -35,8 +38,12 @@ pub const COLUMNS: [&str; 15] = [
     "adapter",
 ];
 
-/// Which knob a row moves away from the scene's own settings.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// Which knob a row moves away from the scene's own settings, spelt as the scene file's key
+/// that it moves (strum, as the library's enums are).
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, Hash, strum::EnumString, strum::Display, strum::VariantNames, strum::VariantArray,
+)]
+#[strum(serialize_all = "snake_case")]
 pub enum Knob {
     /// The scene's own settings, unchanged.
     Base,
@@ -108,12 +115,12 @@ pub fn write(mut out: impl Write, rows: &[Row]) -> std::io::Result<()> {
     for r in rows {
         let fields = [
             quote(&r.scene),
-            r.knob.name().into(),
+            r.knob.to_string(),
             r.samples.to_string(),
             r.max_depth.to_string(),
-            r.sampler.name().into(),
-            r.ray_offset.name().into(),
-            r.precision.name().into(),
+            r.sampler.to_string(),
+            r.ray_offset.to_string(),
+            r.precision.to_string(),
             r.segments.map(|s| s.to_string()).unwrap_or_default(),
             number(r.gpu_ms),
             number(r.mrays_per_s),
@@ -246,8 +253,12 @@ fn parse_row(line: usize, f: &[String]) -> Result<Row, CsvError> {
     let bad = |i: usize, expected: String| CsvError::Field { line, column: COLUMNS[i], expected, found: f[i].clone() };
     let int = |i: usize| f[i].parse::<u32>().map_err(|_| bad(i, "a whole number".into()));
     let real = |i: usize| f[i].parse::<f64>().map_err(|_| bad(i, "a number".into()));
-    fn name<T: Named>(f: &[String], i: usize, bad: impl Fn(usize, String) -> CsvError) -> Result<T, CsvError> {
-        parse_name(&f[i]).ok_or_else(|| bad(i, expected_names::<T>()))
+    fn name<T: FromStr + VariantNames>(
+        f: &[String],
+        i: usize,
+        bad: impl Fn(usize, String) -> CsvError,
+    ) -> Result<T, CsvError> {
+        f[i].parse().map_err(|_| bad(i, format!("one of {}", T::VARIANTS.join(", "))))
     }
     Ok(Row {
         scene: f[0].clone(),
@@ -263,77 +274,6 @@ fn parse_row(line: usize, f: &[String]) -> Result<Row, CsvError> {
         error: ImageError { rmse: real(10)?, max_abs: real(11)?, flip_mean: real(12)?, frac_over_1_255: real(13)? },
         adapter: f[14].clone(),
     })
-}
-
-/// The names a row's enums are written with: the scene file's spellings where the scene has the
-/// setting, so a user can paste a value from the table into `[render]`.
-pub trait Named: Copy + PartialEq + 'static {
-    const ALL: &'static [Self];
-    fn name(self) -> &'static str;
-}
-
-fn parse_name<T: Named>(s: &str) -> Option<T> {
-    T::ALL.iter().copied().find(|v| v.name() == s)
-}
-
-fn expected_names<T: Named>() -> String {
-    format!("one of {}", T::ALL.iter().map(|v| v.name()).collect::<Vec<_>>().join(", "))
-}
-
-impl Named for Knob {
-    const ALL: &'static [Knob] = &[
-        Knob::Base,
-        Knob::Samples,
-        Knob::MaxDepth,
-        Knob::Sampler,
-        Knob::RayOffset,
-        Knob::Precision,
-        Knob::Segments,
-        Knob::Grid,
-    ];
-    fn name(self) -> &'static str {
-        match self {
-            Knob::Base => "base",
-            Knob::Samples => "samples",
-            Knob::MaxDepth => "max_depth",
-            Knob::Sampler => "sampler",
-            Knob::RayOffset => "ray_offset",
-            Knob::Precision => "precision",
-            Knob::Segments => "segments",
-            Knob::Grid => "grid",
-        }
-    }
-}
-
-impl Named for SamplerKind {
-    const ALL: &'static [SamplerKind] = &[SamplerKind::Regular, SamplerKind::Jittered, SamplerKind::MultiJittered];
-    fn name(self) -> &'static str {
-        match self {
-            SamplerKind::Regular => "regular",
-            SamplerKind::Jittered => "jittered",
-            SamplerKind::MultiJittered => "multi_jittered",
-        }
-    }
-}
-
-impl Named for RayOffset {
-    const ALL: &'static [RayOffset] = &[RayOffset::ErrorBound, RayOffset::BookEpsilon];
-    fn name(self) -> &'static str {
-        match self {
-            RayOffset::ErrorBound => "error_bound",
-            RayOffset::BookEpsilon => "book_epsilon",
-        }
-    }
-}
-
-impl Named for Precision {
-    const ALL: &'static [Precision] = &[Precision::F32, Precision::F64];
-    fn name(self) -> &'static str {
-        match self {
-            Precision::F32 => "f32",
-            Precision::F64 => "f64",
-        }
-    }
 }
 
 #[cfg(test)]
@@ -414,23 +354,6 @@ mod tests {
         let crlf = text.replace('\n', "\r\n").replace("two\r\nlines", "two\nlines");
         let again = read(crlf.as_bytes()).unwrap();
         assert!(again.iter().zip(&rows).all(|(a, b)| same_bits(a, b) && a.scene == b.scene && a.adapter == b.adapter));
-    }
-
-    fn names_parse_back<T: Named + std::fmt::Debug>() {
-        let names: Vec<&str> = T::ALL.iter().map(|v| v.name()).collect();
-        for (v, n) in T::ALL.iter().zip(&names) {
-            assert_eq!(parse_name::<T>(n), Some(*v));
-            assert_eq!(names.iter().filter(|m| *m == n).count(), 1, "{n} is used twice");
-        }
-    }
-
-    #[test]
-    fn every_name_is_distinct_and_parses_back() {
-        names_parse_back::<Knob>();
-        names_parse_back::<SamplerKind>();
-        names_parse_back::<RayOffset>();
-        names_parse_back::<Precision>();
-        assert_eq!(parse_name::<Precision>("f16"), None);
     }
 
     #[test]

@@ -17,9 +17,10 @@ use std::sync::OnceLock;
 
 use plotters::prelude::*;
 
-use super::csv::{Knob, Named, Row};
+use super::csv::{Knob, Row};
 use super::metrics::Metric;
 use super::pareto::row_front;
+use strum::VariantArray;
 
 /// Width and height of every plot, in pixels.
 pub const SIZE: (u32, u32) = (640, 400);
@@ -66,7 +67,7 @@ pub fn error_vs_time(rows: &[Row], metric: Metric, title: &str, path: &Path) -> 
     let groups: Vec<Group> = knobs
         .iter()
         .map(|&k| Group {
-            label: k.name().to_string(),
+            label: k.to_string(),
             points: rows.iter().filter(|r| r.knob == k).map(|r| (r.gpu_ms, r.error.get(metric))).collect(),
         })
         .collect();
@@ -100,10 +101,10 @@ pub fn error_vs_depth(rows: &[Row], metric: Metric, title: &str, path: &Path) ->
 /// (`samples`, `metric`), one line per sampler. Pass the rows of the samples sweep and the
 /// sampler sweep.
 pub fn error_vs_samples(rows: &[Row], metric: Metric, title: &str, path: &Path) -> Result<(), PlotError> {
-    let groups: Vec<Group> = <whitted::scene::SamplerKind as Named>::ALL
+    let groups: Vec<Group> = <whitted::scene::SamplerKind as VariantArray>::VARIANTS
         .iter()
         .map(|&s| Group {
-            label: s.name().to_string(),
+            label: s.to_string(),
             points: rows
                 .iter()
                 .filter(|r| r.sampler == s)

@@ -5,12 +5,13 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::csv::{self, CsvError, Knob, Named, Row};
+use super::csv::{self, CsvError, Knob, Row};
 use super::metrics::{Metric, MetricsError, image_error};
 use super::pareto::{FLIP_TARGET, FRAC_OVER_TARGET, recommend};
 use super::plot::{self, PlotError};
 use super::sheet::{Tile, contact_sheet};
 use super::sweep::Point;
+use strum::VariantArray;
 use whitted::scene::{Precision, RayOffset, RenderSettings, SamplerKind};
 
 /// Whether the sweep has an f64 row, and why not where it has none.
@@ -112,7 +113,7 @@ pub fn findings(r: &SceneReport) -> Result<Findings, ReportError> {
     let precision = in_precision(Precision::F32).zip(in_precision(Precision::F64));
     let base = r.points.first().map(|p| p.config);
     let mut sample_slopes = Vec::new();
-    for &sampler in <SamplerKind as Named>::ALL {
+    for &sampler in <SamplerKind as VariantArray>::VARIANTS {
         let pts: Vec<(f64, f64)> = r
             .points
             .iter()
@@ -173,7 +174,7 @@ fn depth_strip(r: &SceneReport, path: &Path) -> Result<(), ReportError> {
 }
 
 fn describe_row(r: &Row) -> String {
-    let mut s = format!("{} spp, {}, depth {}", r.samples, r.sampler.name(), r.max_depth);
+    let mut s = format!("{} spp, {}, depth {}", r.samples, r.sampler, r.max_depth);
     if r.ray_offset == RayOffset::BookEpsilon {
         s.push_str(", the book's epsilon");
     }
@@ -220,7 +221,7 @@ pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
     }
     if !f.sample_slopes.is_empty() {
         let slopes: Vec<String> =
-            f.sample_slopes.iter().map(|(s, slope)| format!("{} as samples^{slope:.2}", s.name())).collect();
+            f.sample_slopes.iter().map(|(s, slope)| format!("{s} as samples^{slope:.2}")).collect();
         let _ = writeln!(
             t,
             "- At the scene's own depth, RMSE against the reference falls {} (-0.5 is plain Monte Carlo's rate; a flatter slope means the error that is left is the depth's, not the sampling's).",
@@ -317,12 +318,12 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.1} | {:.3e} | {:.3e} | {:.4} | {:.3}% |",
-            x.knob.name(),
+            x.knob,
             x.samples,
-            x.sampler.name(),
+            x.sampler,
             x.max_depth,
-            x.ray_offset.name(),
-            x.precision.name(),
+            x.ray_offset,
+            x.precision,
             x.segments.map_or("own".into(), |n| n.to_string()),
             x.gpu_ms,
             x.mrays_per_s,

@@ -4,9 +4,10 @@
 
 use std::path::Path;
 
-use super::csv::{Knob, Named, Precision, Row};
+use super::csv::{Knob, Precision, Row};
 use super::metrics::{ImageError, MetricsError, image_error_with_map};
 use super::sheet::Tile;
+use strum::VariantArray;
 use whitted::backend::{Backend, Render};
 use whitted::film::Film;
 use whitted::gpu::GpuError;
@@ -99,7 +100,7 @@ pub fn configurations(scene: &Scene, precisions: &[Precision]) -> Vec<Config> {
         v.push(Config { knob: Knob::Samples, samples: n, ..base });
     }
     // One sample is the pixel centre for every sampler, so the others start at 4.
-    for sampler in <SamplerKind as Named>::ALL.iter().copied().filter(|&k| k != r.sampler) {
+    for sampler in <SamplerKind as VariantArray>::VARIANTS.iter().copied().filter(|&k| k != r.sampler) {
         for n in SAMPLES.into_iter().filter(|&n| n > 1) {
             v.push(Config { knob: Knob::Sampler, samples: n, sampler, ..base });
         }
@@ -234,7 +235,9 @@ mod tests {
         assert_eq!(c[0].knob, Knob::Base);
         for n in SAMPLES {
             // At 1 spp every sampler takes the pixel centre: only the scene's own is rendered.
-            for k in <SamplerKind as Named>::ALL.iter().filter(|&&k| n > 1 || k == SamplerKind::MultiJittered) {
+            for k in
+                <SamplerKind as VariantArray>::VARIANTS.iter().filter(|&&k| n > 1 || k == SamplerKind::MultiJittered)
+            {
                 assert!(has(&|x| x.samples == n && x.sampler == *k && x.max_depth == 10), "{n} spp {k:?}");
             }
         }

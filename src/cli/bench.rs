@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::bail;
 use whitted::gpu::Renderer;
 
-use super::{KernelArg, default_scenes};
+use super::default_scenes;
 
 /// What `whitted bench` times instead of the GPU against the CPU (at most one is set).
 pub struct Modes {
@@ -26,7 +26,7 @@ pub fn run(
     runs: usize,
     cpu_runs: usize,
     json: bool,
-    kernel: KernelArg,
+    kernel: whitted::gpu::Kernel,
     modes: Modes,
 ) -> anyhow::Result<()> {
     let Modes { kernels, accels, bailout, eps, precision, spheres } = modes;
@@ -93,7 +93,6 @@ pub fn run(
             |rows| kernels::markdown(&adapter, runs, rows),
         );
     }
-    let kernel = kernel.kernel();
     table(
         &scenes,
         json,

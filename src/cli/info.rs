@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use whitted::gpu::{Kernel, KernelVariant};
+use whitted::gpu::KernelVariant;
 use whitted::scene::{Features, Scene};
 
 /// Prints what `path` resolved to, how long it took to load (`load_ms`), and what the GPU back
@@ -13,7 +13,7 @@ pub fn print_info(path: &Path, s: &Scene, load_ms: f64) {
     println!("scene:      {}", path.display());
     println!("loaded in:  {load_ms:.1} ms");
     println!(
-        "image:      {}x{}, {} spp ({:?}), max depth {}{}",
+        "image:      {}x{}, {} spp ({}), max depth {}{}",
         s.render.width,
         s.render.height,
         s.render.samples,
@@ -113,8 +113,8 @@ pub fn explain_text(s: &Scene, variant: Option<&KernelVariant>) -> String {
         let _ = writeln!(
             t,
             "kernel:               {}, {} geometry ({}), {}",
-            if v.kernel == Kernel::General { "general" } else { "specialised" },
-            if v.precision == whitted::scene::Precision::F64 { "f64" } else { "f32" },
+            v.kernel,
+            v.precision,
             if v.cached { "from the pipeline cache" } else { "built for this render" },
             constants.join(" ")
         );

@@ -11,10 +11,13 @@ pub mod render;
 
 use std::path::PathBuf;
 
+use std::str::FromStr;
+
 use anyhow::{Context, bail};
 use clap::ValueEnum;
-use whitted::gpu::Kernel;
-use whitted::scene::{self, Scene};
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+use strum::{EnumMessage, VariantArray};
+use whitted::scene::{self, Precision, Scene};
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Backend {
@@ -26,63 +29,15 @@ pub enum Backend {
     Gpu,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum TonemapArg {
-    MaxToOne,
-    Clamp,
-}
-
-/// `--precision`: of the GPU kernel's geometry (`scene::Precision`).
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum PrecisionArg {
-    F32,
-    F64,
-}
-
-impl PrecisionArg {
-    pub fn precision(self) -> scene::Precision {
-        match self {
-            PrecisionArg::F32 => scene::Precision::F32,
-            PrecisionArg::F64 => scene::Precision::F64,
-        }
-    }
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum KernelArg {
-    Specialised,
-    General,
-}
-
-/// `--accel`: how the GPU kernel finds triangle hits (`gpu::AccelChoice`).
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum AccelArg {
-    /// The driver's structures on a GPU that has ray queries, our BVH on lavapipe (measured
-    /// faster there) and elsewhere.
-    Auto,
-    /// Our BVH.
-    Bvh,
-    /// The driver's acceleration structures through ray queries (an error without them).
-    Driver,
-}
-
-impl AccelArg {
-    pub fn choice(self) -> whitted::gpu::AccelChoice {
-        match self {
-            AccelArg::Auto => whitted::gpu::AccelChoice::Auto,
-            AccelArg::Bvh => whitted::gpu::AccelChoice::Bvh,
-            AccelArg::Driver => whitted::gpu::AccelChoice::Driver,
-        }
-    }
-}
-
-impl KernelArg {
-    pub fn kernel(self) -> Kernel {
-        match self {
-            KernelArg::Specialised => Kernel::Specialised,
-            KernelArg::General => Kernel::General,
-        }
-    }
+/// The value parser of one of the library's enums by its one spelling (strum's, as the scene
+/// file writes it): the possible values are its `VARIANTS`, each with its `message`, where it has
+/// one, as its help.
+pub fn spelled<T>() -> impl TypedValueParser<Value = T>
+where
+    T: Copy + Send + Sync + 'static + FromStr + Into<&'static str> + VariantArray + EnumMessage,
+{
+    let values = T::VARIANTS.iter().map(|&v| PossibleValue::new(v.into()).help(v.get_message()));
+    PossibleValuesParser::new(values).map(|name| name.parse().unwrap_or_else(|_| unreachable!("{name} is a variant")))
 }
 
 pub fn default_scenes() -> anyhow::Result<Vec<PathBuf>> {
@@ -150,13 +105,13 @@ pub struct Overrides {
     pub samples: Option<u32>,
     pub max_depth: Option<Depth>,
     pub bailout: Option<f64>,
-    pub precision: Option<PrecisionArg>,
+    pub precision: Option<Precision>,
 }
 
 pub fn apply_overrides(s: &mut Scene, o: Overrides) -> anyhow::Result<()> {
     let Overrides { width, height, samples, max_depth, bailout, precision } = o;
     if let Some(p) = precision {
-        s.render.precision = p.precision();
+        s.render.precision = p;
     }
     let side = 1..=scene::MAX_IMAGE_SIDE as u32;
     for (name, v) in [("--width", width), ("--height", height)] {

@@ -8,13 +8,13 @@ use std::time::Instant;
 use anyhow::bail;
 use whitted::gpu::{GpuContext, Renderer, Tuning};
 
-use super::{Overrides, PrecisionArg, apply_overrides, load};
+use super::{Overrides, apply_overrides, load};
 
 pub struct Options {
     pub width: Option<u32>,
     pub height: u32,
     pub samples: Option<u32>,
-    pub precision: Option<PrecisionArg>,
+    pub precision: Option<whitted::scene::Precision>,
     pub out: PathBuf,
     pub max_masked: Option<f64>,
     pub json: bool,
@@ -57,11 +57,7 @@ pub fn run(scenes: &[PathBuf], o: &Options) -> anyhow::Result<bool> {
 fn run_on(gpu: &Renderer, scenes: &[PathBuf], o: &Options) -> anyhow::Result<bool> {
     let adapter = gpu.context().adapter.clone();
     if !o.json {
-        let precision = match o.precision {
-            Some(PrecisionArg::F64) => ", f64 kernel",
-            Some(PrecisionArg::F32) => ", f32 kernel",
-            None => "",
-        };
+        let precision = o.precision.map_or(String::new(), |p| format!(", {p} kernel"));
         println!("{} ({}, {}){precision}", adapter.name, adapter.backend, adapter.driver);
     }
     let mut all = true;

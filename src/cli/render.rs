@@ -9,7 +9,7 @@ use whitted::output::{ImageWriter, RowSink, Window};
 use whitted::scene::Scene;
 
 use super::info::{depth_note, explain_text};
-use super::{Backend, KernelArg, Overrides, apply_overrides, load_with};
+use super::{Backend, Overrides, apply_overrides, load_with};
 
 /// What `whitted render` was asked for, beyond the scene.
 pub struct Options {
@@ -18,7 +18,7 @@ pub struct Options {
     pub overrides: Overrides,
     pub json: bool,
     pub explain: bool,
-    pub kernel: KernelArg,
+    pub kernel: Kernel,
     pub accel: whitted::gpu::AccelChoice,
     pub quiet: bool,
     pub segments: Option<u32>,
@@ -30,7 +30,7 @@ pub struct Options {
 
 pub fn run(scene: &Path, o: Options) -> anyhow::Result<()> {
     let (output, backend, quiet) = (o.output.as_path(), o.backend, o.quiet);
-    let kernel = o.kernel.kernel();
+    let kernel = o.kernel;
     let started = Instant::now();
     let mut s = load_with(scene, &whitted::scene::LoadOptions { segments: o.segments })?;
     let load_ms = started.elapsed().as_secs_f64() * 1e3;

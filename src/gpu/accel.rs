@@ -18,30 +18,37 @@ use super::context::{GpuContext, GpuError};
 use super::pack::GpuTriangle;
 use crate::scene::Precision;
 
-/// What a render asks for (`--accel`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum AccelChoice {
-    /// The driver's structures on an adapter that offers them and is not a CPU; our BVH
-    /// otherwise. On lavapipe (a CPU adapter) our BVH measured faster (docs/lavapipe.md,
-    /// "Driver ray queries"); no GPU with ray-tracing hardware has been measured yet, so there
-    /// auto takes the driver's, on the expectation that its hardware traversal wins.
-    #[default]
-    Auto,
-    /// Our BVH (src/gpu/bvh.rs, shaders/bvh.wgsl).
-    Bvh,
-    /// The driver's structures; an error where the adapter has no ray queries.
-    Driver,
+spelled! {
+    /// What a render asks for (`--accel`; each `message` is its line in the command line's help).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum AccelChoice {
+        /// The driver's structures on an adapter that offers them and is not a CPU; our BVH
+        /// otherwise. On lavapipe (a CPU adapter) our BVH measured faster (docs/lavapipe.md,
+        /// "Driver ray queries"); no GPU with ray-tracing hardware has been measured yet, so there
+        /// auto takes the driver's, on the expectation that its hardware traversal wins.
+        #[default]
+        #[strum(
+            message = "The driver's structures on a GPU that has ray queries, our BVH on lavapipe (measured faster there) and elsewhere"
+        )]
+        Auto,
+        /// Our BVH (src/gpu/bvh.rs, shaders/bvh.wgsl).
+        #[strum(message = "Our BVH")]
+        Bvh,
+        /// The driver's structures; an error where the adapter has no ray queries.
+        #[strum(message = "The driver's acceleration structures through ray queries (an error without them)")]
+        Driver,
+    }
 }
 
-/// What a render used.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Accel {
-    /// Our BVH (or, for at most 16 triangles on a CPU adapter, registers).
-    Bvh,
-    /// The driver's acceleration structures through ray queries.
-    Driver,
+spelled! {
+    /// What a render used.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+    pub enum Accel {
+        /// Our BVH (or, for at most 16 triangles on a CPU adapter, registers).
+        Bvh,
+        /// The driver's acceleration structures through ray queries.
+        Driver,
+    }
 }
 
 impl AccelChoice {

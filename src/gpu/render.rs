@@ -27,16 +27,17 @@ use crate::output::{FilmSink, RowSink, Window};
 use crate::scene::{Features, Precision, Scene};
 use crate::stats::RayCounts;
 
-/// Which kernel to run: the general one (every feature compiled in, no counts baked in) or the
-/// one specialised to the scene's `Features`. Both must render the same image bit for bit.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Kernel {
-    /// Every feature compiled in and every count read at run time, so it fits any scene.
-    General,
-    /// Override constants leave out the features the scene lacks and bake in its small counts; what
-    /// `Renderer::render` runs.
-    Specialised,
+spelled! {
+    /// Which kernel to run: the one specialised to the scene's `Features` or the general one
+    /// (every feature compiled in, no counts baked in). Both must render the same image bit for bit.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Kernel {
+        /// Override constants leave out the features the scene lacks and bake in its small counts;
+        /// what `Renderer::render` runs.
+        Specialised,
+        /// Every feature compiled in and every count read at run time, so it fits any scene.
+        General,
+    }
 }
 
 /// A pipeline's override constants, by name.

@@ -217,12 +217,7 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
         "antialiasing",
         r.samples > 1,
         if r.samples > 1 {
-            let sampler = match r.sampler {
-                SamplerKind::Regular => "regular",
-                SamplerKind::Jittered => "jittered",
-                SamplerKind::MultiJittered => "multi-jittered",
-            };
-            format!("{} samples per pixel, {sampler} sampler", r.samples)
+            format!("{} samples per pixel, {} sampler", r.samples, r.sampler)
         } else {
             "1 sample per pixel, at its centre".into()
         },

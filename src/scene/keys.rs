@@ -1,74 +1,120 @@
-//! Which keys each type of object and material takes: the one table that the loader checks the
-//! keys of every `[[objects]]` and `[materials.NAME]` table against (`scene::load`), whose
-//! lists its errors print, and which docs/scene-format.md transcribes.
+//! Which types of object and material there are and which keys each takes: the one table that
+//! the loader builds from and checks the keys of every `[[objects]]` and `[materials.NAME]` table
+//! against (`scene::load`), whose lists its errors print, and which docs/scene-format.md
+//! transcribes.
 //!
 //! `tests/loader.rs` checks that the loader reads every key listed here for its type (giving it
 //! another value changes the loaded scene), so the table cannot list a key the loader ignores;
 //! and a key not listed for a type is an error, so the loader cannot read one the table lacks.
 
-/// The keys of one kind of table: those every type takes, and per type the others.
-pub struct KeyTable {
+use std::marker::PhantomData;
+
+use super::types::MaterialKind;
+
+/// What the `type` of a table names, and the keys each type takes beyond the common ones: the
+/// one list of types (the enum, spelt by strum as the scene file writes it) and of their keys
+/// (`own_keys`, a `match` the compiler holds to every type).
+pub trait TableType: Copy + Eq + std::str::FromStr + Into<&'static str> + strum::VariantArray + 'static {
+    /// This type's own keys, in the order messages and docs list them.
+    fn own_keys(self) -> &'static [&'static str];
+}
+
+spelled! {
+    /// The `type` of an `[[objects]]` table: what the loader builds, and which keys it takes.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum ObjectKind {
+        /// `Sphere`.
+        Sphere,
+        /// `Plane`.
+        Plane,
+        /// One `Triangle`, with or without vertex normals.
+        Triangle,
+        /// The book's rectangle: corner `p0` and edges `a`, `b`; two triangles.
+        Rectangle,
+        /// A tessellated disk.
+        Disk,
+        /// An axis-aligned box; twelve triangles.
+        Box,
+        /// A tessellated open or solid cylinder along y.
+        Cylinder,
+        /// A Sierpinski tetrahedron (gasket) of `level` subdivisions.
+        Sierpinski,
+        /// A triangle mesh from an OBJ or PLY file (`scene::mesh`).
+        Mesh,
+    }
+}
+
+impl TableType for ObjectKind {
+    fn own_keys(self) -> &'static [&'static str] {
+        match self {
+            ObjectKind::Sphere => &["center", "radius"],
+            ObjectKind::Plane => &["point", "normal"],
+            ObjectKind::Triangle => &["v0", "v1", "v2", "n0", "n1", "n2"],
+            ObjectKind::Rectangle => &["p0", "a", "b", "transform"],
+            ObjectKind::Disk => &["center", "normal", "radius", "segments", "transform"],
+            ObjectKind::Box => &["min", "max", "transform"],
+            ObjectKind::Cylinder => &["y0", "y1", "radius", "solid", "segments", "transform"],
+            ObjectKind::Sierpinski => &["center", "size", "level", "transform"],
+            ObjectKind::Mesh => &["file", "smooth", "transform"],
+        }
+    }
+}
+
+impl TableType for MaterialKind {
+    fn own_keys(self) -> &'static [&'static str] {
+        match self {
+            MaterialKind::Matte => &["ka", "kd", "cd"],
+            MaterialKind::Phong => &["ka", "kd", "cd", "ks", "cs", "exp"],
+            MaterialKind::Reflective => &["ka", "kd", "cd", "ks", "cs", "exp", "kr", "cr"],
+            MaterialKind::Emissive => &["ls", "ce"],
+        }
+    }
+}
+
+/// The keys of one kind of table: those every type takes, and per type (`T`) the others.
+pub struct KeyTable<T> {
     /// What the tables are called in messages: `"object"`, `"material"`.
     pub noun: &'static str,
     /// Keys of every type (`type` among them).
     pub common: &'static [&'static str],
-    /// Each type's name and its own keys, in the order messages and docs list them.
-    pub types: &'static [(&'static str, &'static [&'static str])],
+    types: PhantomData<T>,
 }
 
 /// `[[objects]]`.
-pub const OBJECT_KEYS: KeyTable = KeyTable {
-    noun: "object",
-    common: &["type", "material", "shadows"],
-    types: &[
-        ("sphere", &["center", "radius"]),
-        ("plane", &["point", "normal"]),
-        ("triangle", &["v0", "v1", "v2", "n0", "n1", "n2"]),
-        ("rectangle", &["p0", "a", "b", "transform"]),
-        ("disk", &["center", "normal", "radius", "segments", "transform"]),
-        ("box", &["min", "max", "transform"]),
-        ("cylinder", &["y0", "y1", "radius", "solid", "segments", "transform"]),
-        ("sierpinski", &["center", "size", "level", "transform"]),
-        ("mesh", &["file", "smooth", "transform"]),
-    ],
-};
+pub const OBJECT_KEYS: KeyTable<ObjectKind> =
+    KeyTable { noun: "object", common: &["type", "material", "shadows"], types: PhantomData };
 
 /// `[materials.NAME]`.
-pub const MATERIAL_KEYS: KeyTable = KeyTable {
-    noun: "material",
-    common: &["type"],
-    types: &[
-        ("matte", &["ka", "kd", "cd"]),
-        ("phong", &["ka", "kd", "cd", "ks", "cs", "exp"]),
-        ("reflective", &["ka", "kd", "cd", "ks", "cs", "exp", "kr", "cr"]),
-        ("emissive", &["ls", "ce"]),
-    ],
-};
+pub const MATERIAL_KEYS: KeyTable<MaterialKind> = KeyTable { noun: "material", common: &["type"], types: PhantomData };
 
-impl KeyTable {
+impl<T: TableType> KeyTable<T> {
+    /// Every type, in the order messages and docs list them.
+    pub fn types(&self) -> &'static [T] {
+        T::VARIANTS
+    }
+
     /// The type names, in table order.
     pub fn type_names(&self) -> Vec<&'static str> {
-        self.types.iter().map(|(t, _)| *t).collect()
+        self.types().iter().map(|&t| t.into()).collect()
     }
 
-    /// Every key a table of type `kind` takes (the common keys first), or `None` for a type the
-    /// table does not know.
-    pub fn keys_of(&self, kind: &str) -> Option<Vec<&'static str>> {
-        let (_, own) = self.types.iter().find(|(t, _)| *t == kind)?;
-        Some(self.common.iter().chain(own.iter()).copied().collect())
+    /// Every key a table of type `kind` takes, the common keys first.
+    pub fn keys_of(&self, kind: T) -> Vec<&'static str> {
+        self.common.iter().chain(kind.own_keys()).copied().collect()
     }
 
-    /// `Ok` if a table of type `kind` (a type the table knows) takes `key`; else the message for
-    /// the error, which lists the keys it does take and suggests the nearest one to a misspelt
-    /// key. The loader prefixes the file, line, column and the table's path (`objects[2]`).
-    pub fn check(&self, kind: &str, key: &str) -> Result<(), String> {
-        let valid = self.keys_of(kind).unwrap_or_else(|| panic!("unknown {} type {kind}", self.noun));
+    /// `Ok` if a table of type `kind` takes `key`; else the message for the error, which lists
+    /// the keys it does take and suggests the nearest one to a misspelt key. The loader prefixes
+    /// the file, line, column and the table's path (`objects[2]`).
+    pub fn check(&self, kind: T, key: &str) -> Result<(), String> {
+        let valid = self.keys_of(kind);
         if valid.contains(&key) {
             return Ok(());
         }
-        let own: Vec<_> = valid.iter().copied().filter(|k| !self.common.contains(k)).collect();
+        let own = kind.own_keys();
         let this = self.describe(kind);
-        let others: Vec<_> = self.types.iter().filter(|(_, ks)| ks.contains(&key)).map(|(t, _)| *t).collect();
+        let others: Vec<&str> =
+            self.types().iter().filter(|t| t.own_keys().contains(&key)).map(|&t| t.into()).collect();
         let of_others = !others.is_empty();
         let others = format!("{} {}s", and_list(&others), self.noun);
         if of_others && key == "transform" {
@@ -76,7 +122,7 @@ impl KeyTable {
             // the shapes the loader tessellates from a canonical position.
             return Err(format!(
                 "{this} takes no transform: give its {} in world coordinates (only {others} take a transform)",
-                and_list(&own),
+                and_list(own),
             ));
         }
         if of_others {
@@ -90,7 +136,8 @@ impl KeyTable {
     }
 
     /// "a sphere", "an emissive material".
-    fn describe(&self, kind: &str) -> String {
+    fn describe(&self, kind: T) -> String {
+        let kind: &str = kind.into();
         let article = if kind.starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" };
         match self.noun {
             "object" => format!("{article} {kind}"),
@@ -164,27 +211,26 @@ mod tests {
 
     #[test]
     fn suggestions_are_near_misses_only() {
-        let keys = OBJECT_KEYS.keys_of("sphere").unwrap();
+        let keys = OBJECT_KEYS.keys_of(ObjectKind::Sphere);
         assert_eq!(suggestion("raduis", &keys), Some("radius"));
         assert_eq!(suggestion("Center", &keys), Some("center"));
         assert_eq!(suggestion("colour", &keys), None);
         assert_eq!(suggestion("spin", &keys), None);
     }
 
-    /// No type lists a key twice or repeats a common key, and every type name is distinct.
-    #[test]
-    fn tables_have_no_duplicates() {
-        for t in [&OBJECT_KEYS, &MATERIAL_KEYS] {
-            let names = t.type_names();
-            for (i, n) in names.iter().enumerate() {
-                assert!(!names[..i].contains(n), "{} type {n} listed twice", t.noun);
-            }
-            for (kind, _) in t.types {
-                let keys = t.keys_of(kind).unwrap();
-                for (i, k) in keys.iter().enumerate() {
-                    assert!(!keys[..i].contains(k), "{kind}: key {k} listed twice");
-                }
+    /// No type lists a key twice or repeats a common key.
+    fn no_key_twice<T: TableType + std::fmt::Debug>(t: &KeyTable<T>) {
+        for &kind in t.types() {
+            let keys = t.keys_of(kind);
+            for (i, k) in keys.iter().enumerate() {
+                assert!(!keys[..i].contains(k), "{kind:?}: key {k} listed twice");
             }
         }
+    }
+
+    #[test]
+    fn tables_have_no_duplicates() {
+        no_key_twice(&OBJECT_KEYS);
+        no_key_twice(&MATERIAL_KEYS);
     }
 }

@@ -12,7 +12,7 @@ use toml::de::{DeTable, DeValue};
 
 use super::build::{CameraError, camera_basis};
 use super::error::{SceneError, SourceMap};
-use super::keys::{KeyTable, MATERIAL_KEYS, OBJECT_KEYS};
+use super::keys::{KeyTable, MATERIAL_KEYS, OBJECT_KEYS, ObjectKind, TableType};
 use super::mesh;
 use super::raw::*;
 use super::shapes::{self, Transform};
@@ -164,16 +164,22 @@ impl Validator<'_> {
     }
 
     /// Rejects the first key in `written` that `table` does not list for `kind`, at the key.
-    fn check_keys(&self, table: &KeyTable, kind: &str, written: Option<&Vec<Key>>, field: &str) -> R<()> {
+    fn check_keys<T: TableType>(&self, table: &KeyTable<T>, kind: T, written: Option<&Vec<Key>>, field: &str) -> R<()> {
         for (key, span) in written.into_iter().flatten() {
             table.check(kind, key).map_err(|msg| self.err(span.clone(), field, msg))?;
         }
         Ok(())
     }
 
-    /// The unknown-type error for `table`, listing its types.
-    fn unknown_type(&self, table: &KeyTable, span: Range<usize>, field: &str, got: &str) -> SceneError {
-        self.one_of(span, field, got, &table.type_names())
+    /// The `type` of a table of `table` (`field`, `{field}.type` in messages): missing, or
+    /// unknown, is an error listing its types.
+    fn table_type<T: TableType>(&self, table: &KeyTable<T>, kind: &S<String>, span: Range<usize>, field: &str) -> R<T> {
+        let Some(kind) = kind else {
+            let types = table.type_names().join(" | ");
+            return Err(self.err(span, &format!("{field}.type"), format!("missing `type` ({types})")));
+        };
+        let name = kind.get_ref();
+        name.parse().map_err(|_| self.one_of(kind.span(), &format!("{field}.type"), name, &table.type_names()))
     }
 
     fn scene(&self, raw: RawScene) -> R<Scene> {
@@ -282,45 +288,19 @@ impl Validator<'_> {
             s.bailout = b;
         }
         if let Some(k) = &r.sampler {
-            s.sampler = match k.get_ref().as_str() {
-                "regular" => SamplerKind::Regular,
-                "jittered" => SamplerKind::Jittered,
-                "multi_jittered" => SamplerKind::MultiJittered,
-                other => {
-                    return Err(self.one_of(
-                        k.span(),
-                        "render.sampler",
-                        other,
-                        &["regular", "jittered", "multi_jittered"],
-                    ));
-                }
-            };
+            s.sampler = self.spelled(k, "render.sampler")?;
         }
         if let Some(b) = self.color(&r.background, "render.background")? {
             s.background = b;
         }
         if let Some(t) = &r.tonemap {
-            s.tonemap = match t.get_ref().as_str() {
-                "max_to_one" => Tonemap::MaxToOne,
-                "clamp" => Tonemap::Clamp,
-                other => return Err(self.one_of(t.span(), "render.tonemap", other, &["max_to_one", "clamp"])),
-            };
+            s.tonemap = self.spelled(t, "render.tonemap")?;
         }
         if let Some(o) = &r.ray_offset {
-            s.ray_offset = match o.get_ref().as_str() {
-                "error_bound" => RayOffset::ErrorBound,
-                "book_epsilon" => RayOffset::BookEpsilon,
-                other => {
-                    return Err(self.one_of(o.span(), "render.ray_offset", other, &["error_bound", "book_epsilon"]));
-                }
-            };
+            s.ray_offset = self.spelled(o, "render.ray_offset")?;
         }
         if let Some(p) = &r.precision {
-            s.precision = match p.get_ref().as_str() {
-                "f32" => Precision::F32,
-                "f64" => Precision::F64,
-                other => return Err(self.one_of(p.span(), "render.precision", other, &["f32", "f64"])),
-            };
+            s.precision = self.spelled(p, "render.precision")?;
         }
         if let Some(g) = &r.gamma {
             s.gamma = match g.get_ref() {
@@ -338,7 +318,10 @@ impl Validator<'_> {
     fn camera(&self, raw: Spanned<RawCamera>, height: u32) -> R<Camera> {
         let span = raw.span();
         let c = raw.into_inner();
-        let kind = c.kind.as_ref().map_or("pinhole", |k| k.get_ref().as_str());
+        let kind = match &c.kind {
+            Some(k) => self.spelled(k, "camera.type")?,
+            None => ProjectionType::Pinhole,
+        };
         let eye = self.req_vec3(&c.eye, "camera.eye", span.clone())?;
         let look_at = self.req_vec3(&c.look_at, "camera.look_at", span.clone())?;
         let up = self.vec3(&c.up, "camera.up")?.unwrap_or(DVec3::Y);
@@ -355,7 +338,7 @@ impl Validator<'_> {
         })?;
 
         let projection = match kind {
-            "pinhole" => {
+            ProjectionType::Pinhole => {
                 match (&c.view_distance, &c.fov) {
                     (Some(_), Some(f)) => {
                         return Err(self.err(f.span(), "camera.fov", "give either view_distance or fov, not both"));
@@ -385,7 +368,7 @@ impl Validator<'_> {
                     }
                 }
             }
-            "orthographic" => {
+            ProjectionType::Orthographic => {
                 for (k, n) in [(&c.view_distance, "view_distance"), (&c.fov, "fov")] {
                     if let Some(x) = k {
                         return Err(self.err(
@@ -397,28 +380,25 @@ impl Validator<'_> {
                 }
                 Projection::Orthographic
             }
-            other => {
-                let s = c.kind.as_ref().unwrap().span();
-                return Err(self.one_of(s, "camera.type", other, &["pinhole", "orthographic"]));
-            }
         };
         Ok(Camera { projection, eye, u, v, w, pixel_size })
     }
 
     fn light(&self, raw: &Spanned<RawLight>, field: &str) -> R<Light> {
         let l = raw.get_ref();
-        let Some(kind_s) = &l.kind else {
-            return Err(self.err(raw.span(), &format!("{field}.type"), "missing `type` (point | directional)"));
+        let Some(kind) = &l.kind else {
+            let types = <LightType as strum::VariantNames>::VARIANTS.join(" | ");
+            return Err(self.err(raw.span(), &format!("{field}.type"), format!("missing `type` ({types})")));
         };
         let f = |k: &str| format!("{field}.{k}");
-        let kind = match kind_s.get_ref().as_str() {
-            "point" => {
+        let kind = match self.spelled(kind, &f("type"))? {
+            LightType::Point => {
                 if let Some(d) = &l.direction {
                     return Err(self.err(d.span(), &f("direction"), "a point light takes `position`, not `direction`"));
                 }
                 LightKind::Point { position: self.req_vec3(&l.position, &f("position"), raw.span())? }
             }
-            "directional" => {
+            LightType::Directional => {
                 if let Some(p) = &l.position {
                     return Err(self.err(
                         p.span(),
@@ -428,7 +408,6 @@ impl Validator<'_> {
                 }
                 LightKind::Directional { direction: self.req_unit(&l.direction, &f("direction"), raw.span())? }
             }
-            other => return Err(self.one_of(kind_s.span(), &f("type"), other, &["point", "directional"])),
         };
         let ls = self.nonneg(&l.ls, &f("ls"))?.unwrap_or(1.0);
         let color = self.color(&l.color, &f("color"))?.unwrap_or(DVec3::ONE);
@@ -441,22 +420,8 @@ impl Validator<'_> {
     fn material(&self, raw: &Spanned<RawMaterial>, name: &str, field: &str) -> R<Material> {
         let m = raw.get_ref();
         let f = |k: &str| format!("{field}.{k}");
-        let Some(kind_s) = &m.kind else {
-            let types = MATERIAL_KEYS.type_names().join(" | ");
-            return Err(self.err(raw.span(), &f("type"), format!("missing `type` ({types})")));
-        };
-        let kind = kind_s.get_ref().as_str();
-        if MATERIAL_KEYS.keys_of(kind).is_none() {
-            return Err(self.unknown_type(&MATERIAL_KEYS, kind_s.span(), &f("type"), kind));
-        }
+        let kind = self.table_type(&MATERIAL_KEYS, &m.kind, raw.span(), field)?;
         self.check_keys(&MATERIAL_KEYS, kind, self.written.materials.get(name), field)?;
-        let kind = match kind {
-            "matte" => MaterialKind::Matte,
-            "phong" => MaterialKind::Phong,
-            "reflective" => MaterialKind::Reflective,
-            "emissive" => MaterialKind::Emissive,
-            _ => unreachable!("MATERIAL_KEYS lists a type the loader does not build"),
-        };
         let mut out = Material::unlit(kind);
         if kind == MaterialKind::Emissive {
             let ls = self.nonneg(&m.ls, &f("ls"))?.unwrap_or(1.0);
@@ -500,14 +465,7 @@ impl Validator<'_> {
         let o = raw.get_ref();
         let span = raw.span();
         let f = |k: &str| format!("{field}.{k}");
-        let Some(kind_s) = &o.kind else {
-            let types = OBJECT_KEYS.type_names().join(" | ");
-            return Err(self.err(span, &f("type"), format!("missing `type` ({types})")));
-        };
-        let kind = kind_s.get_ref().as_str();
-        if OBJECT_KEYS.keys_of(kind).is_none() {
-            return Err(self.unknown_type(&OBJECT_KEYS, kind_s.span(), &f("type"), kind));
-        }
+        let kind = self.table_type(&OBJECT_KEYS, &o.kind, span.clone(), field)?;
         self.check_keys(&OBJECT_KEYS, kind, self.written.objects.get(index), field)?;
         let Some(mat_s) = &o.material else {
             return Err(self.err(span, &f("material"), "missing `material`"));
@@ -529,23 +487,23 @@ impl Validator<'_> {
         let transform = self.transform(&o.transform, &f("transform"))?;
         let segments = self.int(&o.segments, &f("segments"), 3, 4096)?.unwrap_or(96) as u32;
         let segments = self.options.segments.unwrap_or(segments);
-        if matches!(kind, "disk" | "cylinder") {
+        if matches!(kind, ObjectKind::Disk | ObjectKind::Cylinder) {
             scene.curved_shapes += 1;
         }
         let tri = |v: [DVec3; 3], normals| Triangle { v, normals, material, casts_shadows };
         let mut tris = Vec::new();
         match kind {
-            "sphere" => {
+            ObjectKind::Sphere => {
                 let center = self.req_vec3(&o.center, &f("center"), span.clone())?;
                 let radius = self.req_positive(&o.radius, &f("radius"), span)?;
                 scene.spheres.push(Sphere { center, radius, material, casts_shadows });
             }
-            "plane" => {
+            ObjectKind::Plane => {
                 let point = self.req_vec3(&o.point, &f("point"), span.clone())?;
                 let normal = self.req_unit(&o.normal, &f("normal"), span)?;
                 scene.planes.push(Plane { point, normal, material, casts_shadows });
             }
-            "triangle" => {
+            ObjectKind::Triangle => {
                 let v = [
                     self.req_vec3(&o.v0, &f("v0"), span.clone())?,
                     self.req_vec3(&o.v1, &f("v1"), span.clone())?,
@@ -562,7 +520,7 @@ impl Validator<'_> {
                 };
                 tris.push((v, normals));
             }
-            "rectangle" => {
+            ObjectKind::Rectangle => {
                 let p0 = self.req_vec3(&o.p0, &f("p0"), span.clone())?;
                 let a = self.req_vec3(&o.a, &f("a"), span.clone())?;
                 let b = self.req_vec3(&o.b, &f("b"), span.clone())?;
@@ -575,13 +533,13 @@ impl Validator<'_> {
                 }
                 shapes::rectangle(p0, a, b, &mut tris);
             }
-            "disk" => {
+            ObjectKind::Disk => {
                 let center = self.req_vec3(&o.center, &f("center"), span.clone())?;
                 let normal = self.req_unit(&o.normal, &f("normal"), span.clone())?;
                 let radius = self.req_positive(&o.radius, &f("radius"), span)?;
                 shapes::disk(center, normal, radius, segments, &mut tris);
             }
-            "box" => {
+            ObjectKind::Box => {
                 let lo = self.req_vec3(&o.min, &f("min"), span.clone())?;
                 let hi = self.req_vec3(&o.max, &f("max"), span.clone())?;
                 if !(lo.cmplt(hi).all()) {
@@ -593,7 +551,7 @@ impl Validator<'_> {
                 }
                 shapes::aabox(lo, hi, &mut tris);
             }
-            "cylinder" => {
+            ObjectKind::Cylinder => {
                 let y0 = self.req_num(&o.y0, &f("y0"), span.clone())?;
                 let y1 = self.req_num(&o.y1, &f("y1"), span.clone())?;
                 if y1 <= y0 {
@@ -603,15 +561,14 @@ impl Validator<'_> {
                 let solid = o.solid.as_ref().is_some_and(|s| *s.get_ref());
                 shapes::cylinder(y0, y1, radius, solid, segments, &mut tris);
             }
-            "sierpinski" => {
+            ObjectKind::Sierpinski => {
                 let center = self.vec3(&o.center, &f("center"))?.unwrap_or(DVec3::ZERO);
                 let size = self.positive(&o.size, &f("size"))?.unwrap_or(1.0);
                 let level = self.int(&o.level, &f("level"), 0, MAX_SIERPINSKI_LEVEL)?.unwrap_or(3) as u32;
                 shapes::sierpinski(center, size, level, &mut tris);
             }
             // A mesh's triangles share vertices: they are placed per vertex, not per triangle.
-            "mesh" => return self.mesh(raw, field, &transform, material, casts_shadows, scene),
-            _ => unreachable!("OBJECT_KEYS lists a type the loader does not build"),
+            ObjectKind::Mesh => return self.mesh(raw, field, &transform, material, casts_shadows, scene),
         }
         let made = tris.len();
         let mut dropped = 0;
@@ -697,6 +654,12 @@ impl Validator<'_> {
 
     fn one_of(&self, span: Range<usize>, field: &str, got: &str, options: &[&str]) -> SceneError {
         self.err(span, field, format!("unknown value \"{got}\" (expected one of: {})", options.join(", ")))
+    }
+
+    /// A value of one of the scene's enums, by its one spelling; an unknown one is an error at
+    /// the value listing the spellings.
+    fn spelled<T: std::str::FromStr + strum::VariantNames>(&self, v: &Spanned<String>, field: &str) -> R<T> {
+        v.get_ref().parse().map_err(|_| self.one_of(v.span(), field, v.get_ref(), T::VARIANTS))
     }
 
     fn int(&self, v: &S<i64>, field: &str, lo: i64, hi: i64) -> R<Option<i64>> {

@@ -108,7 +108,7 @@ pub struct RawTransform {
 }
 
 /// Any key parses; the loader rejects those `scene::keys::OBJECT_KEYS` does not list for the
-/// object's type. One field per key of any type.
+/// object's type. One field per key of any type (which type takes which: `scene::keys`).
 #[derive(Deserialize)]
 pub struct RawObject {
     #[serde(rename = "type")]
@@ -116,39 +116,29 @@ pub struct RawObject {
     pub material: S<String>,
     pub shadows: S<bool>,
     pub transform: S<RawTransform>,
-    // sphere, disk, sierpinski
     pub center: S<Vec<f64>>,
-    // sphere, disk, cylinder
     pub radius: S<f64>,
-    // plane
     pub point: S<Vec<f64>>,
-    // plane, disk
     pub normal: S<Vec<f64>>,
-    // triangle
     pub v0: S<Vec<f64>>,
     pub v1: S<Vec<f64>>,
     pub v2: S<Vec<f64>>,
     pub n0: S<Vec<f64>>,
     pub n1: S<Vec<f64>>,
     pub n2: S<Vec<f64>>,
-    // rectangle: corner p0 and edge vectors a, b (the book's Rectangle)
     pub p0: S<Vec<f64>>,
     pub a: S<Vec<f64>>,
     pub b: S<Vec<f64>>,
-    // box
     pub min: S<Vec<f64>>,
     pub max: S<Vec<f64>>,
-    // cylinder
     pub y0: S<f64>,
     pub y1: S<f64>,
     pub solid: S<bool>,
-    // disk, cylinder: tessellation
     pub segments: S<i64>,
-    // sierpinski
     pub level: S<i64>,
     pub size: S<f64>,
-    // mesh: values of any type, so that a wrong one is the validator's error at the field
-    // rather than serde's, which names no field
+    // Values of any type, so that a wrong one is the validator's error at the field rather than
+    // serde's, which names no field.
     pub file: S<toml::Value>,
     pub smooth: S<toml::Value>,
 }

@@ -43,28 +43,32 @@ pub struct Scene {
     pub warnings: Vec<String>,
 }
 
-/// Where a pixel's samples lie (`render.sampler`). Each kind puts sample `s` of N in cell
-/// `(s % m, s / m)` of an m x n grid (see `check_samples`); with one sample, all three trace the
-/// pixel centre. Positions depend only on pixel and sample index, so both back ends use the same.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SamplerKind {
-    /// The centre of each cell.
-    Regular,
-    /// One hashed random point in each cell.
-    Jittered,
-    /// Kensler's correlated multi-jittering: jittered, and each of the N fine rows and N fine columns
-    /// holds one sample (the default).
-    MultiJittered,
+spelled! {
+    /// Where a pixel's samples lie (`render.sampler`). Each kind puts sample `s` of N in cell
+    /// `(s % m, s / m)` of an m x n grid (see `check_samples`); with one sample, all three trace the
+    /// pixel centre. Positions depend only on pixel and sample index, so both back ends use the same.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum SamplerKind {
+        /// The centre of each cell.
+        Regular,
+        /// One hashed random point in each cell.
+        Jittered,
+        /// Kensler's correlated multi-jittering: jittered, and each of the N fine rows and N fine columns
+        /// holds one sample (the default).
+        MultiJittered,
+    }
 }
 
-/// How out-of-gamut linear colours are brought into [0, 1] (`render.tonemap`): for PNG output and
-/// for the comparator's display bound. EXR output is not tone mapped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Tonemap {
-    /// Divide by the largest channel when it exceeds 1 (Suffern's default).
-    MaxToOne,
-    /// Clamp each channel to [0, 1].
-    Clamp,
+spelled! {
+    /// How out-of-gamut linear colours are brought into [0, 1] (`render.tonemap`): for PNG output and
+    /// for the comparator's display bound. EXR output is not tone mapped.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Tonemap {
+        /// Divide by the largest channel when it exceeds 1 (Suffern's default).
+        MaxToOne,
+        /// Clamp each channel to [0, 1].
+        Clamp,
+    }
 }
 
 /// The encoding PNG output applies after tone mapping (`render.gamma`); EXR output stays linear.
@@ -76,31 +80,35 @@ pub enum Gamma {
     Srgb,
 }
 
-/// How secondary (reflected and shadow) rays avoid re-hitting the surface they leave.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum RayOffset {
-    /// Start the ray off the surface by the hit point's floating-point error bound, along the
-    /// geometric normal (pbrt-v4's approach): correct at every scale and offset.
-    ErrorBound,
-    /// The book's fixed `kEpsilon`: start at the hit point and ignore hits with t below 1e-3
-    /// (spheres, planes) or 1e-4 (triangles). Kept to show what it costs: too large near the
-    /// origin, below one f32 ulp beyond |x| = 2048.
-    BookEpsilon,
+spelled! {
+    /// How secondary (reflected and shadow) rays avoid re-hitting the surface they leave
+    /// (`render.ray_offset`).
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum RayOffset {
+        /// Start the ray off the surface by the hit point's floating-point error bound, along the
+        /// geometric normal (pbrt-v4's approach): correct at every scale and offset.
+        ErrorBound,
+        /// The book's fixed `kEpsilon`: start at the hit point and ignore hits with t below 1e-3
+        /// (spheres, planes) or 1e-4 (triangles). Kept to show what it costs: too large near the
+        /// origin, below one f32 ulp beyond |x| = 2048.
+        BookEpsilon,
+    }
 }
 
-/// The floating-point width of the GPU kernel's geometry: ray origins and directions, the
-/// intersection tests, hit points, normals, error bounds and ray offsets (shaders/precision.wgsl).
-/// Shading, the scene's buffers and the film are f32 in both. The CPU reference is f64
-/// throughout whatever this says.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Precision {
-    /// f32 geometry (the default); runs on every adapter.
-    #[default]
-    F32,
-    /// Needs an adapter with `SHADER_F64` (lavapipe has it; many GPUs run f64 at 1/32 or 1/64
-    /// of the f32 rate).
-    F64,
+spelled! {
+    /// The floating-point width of the GPU kernel's geometry: ray origins and directions, the
+    /// intersection tests, hit points, normals, error bounds and ray offsets (shaders/precision.wgsl).
+    /// Shading, the scene's buffers and the film are f32 in both. The CPU reference is f64
+    /// throughout whatever this says (`render.precision`).
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+    pub enum Precision {
+        /// f32 geometry (the default); runs on every adapter.
+        #[default]
+        F32,
+        /// Needs an adapter with `SHADER_F64` (lavapipe has it; many GPUs run f64 at 1/32 or 1/64
+        /// of the f32 rate).
+        F64,
+    }
 }
 
 /// The `[render]` table resolved. `RenderSettings::default()` is what a file that leaves every key
@@ -136,7 +144,7 @@ pub struct RenderSettings {
     pub precision: Precision,
 }
 
-/// How the camera turns a point on the view plane into a ray (`camera.type`).
+/// How the camera turns a point on the view plane into a ray (`camera.type`, `ProjectionType`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
     /// Suffern's pinhole: rays through the view plane at distance `view_distance`.
@@ -147,6 +155,17 @@ pub enum Projection {
     },
     /// Parallel rays along `-w` from the view plane through the eye.
     Orthographic,
+}
+
+spelled! {
+    /// The `camera.type` of a `Projection`, as the scene file spells it.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum ProjectionType {
+        /// `Projection::Pinhole`.
+        Pinhole,
+        /// `Projection::Orthographic`.
+        Orthographic,
+    }
 }
 
 /// The book's camera with its orthonormal basis already computed.
@@ -166,7 +185,7 @@ pub struct Camera {
     pub pixel_size: f64,
 }
 
-/// Where a light shines from.
+/// Where a light shines from (`type` of a `[[lights]]` table, `LightType`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LightKind {
     /// A point light, without distance attenuation as in the book.
@@ -181,6 +200,17 @@ pub enum LightKind {
     },
 }
 
+spelled! {
+    /// The `type` of a `LightKind`, as the scene file spells it.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum LightType {
+        /// `LightKind::Point`.
+        Point,
+        /// `LightKind::Directional`.
+        Directional,
+    }
+}
+
 /// One light of the `[[lights]]` array.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
@@ -192,17 +222,20 @@ pub struct Light {
     pub shadows: bool,
 }
 
-/// The book's material class, which decides which coefficients of a `Material` take part.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum MaterialKind {
-    /// Ambient plus Lambertian diffuse (`ka`, `kd`, `cd`).
-    Matte,
-    /// Matte plus a glossy highlight (`ks`, `cs`, `exp`).
-    Phong,
-    /// Phong plus a perfect mirror (`kr`, `cr`), as the book's Reflective extends Phong.
-    Reflective,
-    /// Emits `emission` on both sides and nothing else: no lighting, no reflection.
-    Emissive,
+spelled! {
+    /// The book's material class, which decides which coefficients of a `Material` take part
+    /// (`type` of a `[materials.NAME]` table).
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum MaterialKind {
+        /// Ambient plus Lambertian diffuse (`ka`, `kd`, `cd`).
+        Matte,
+        /// Matte plus a glossy highlight (`ks`, `cs`, `exp`).
+        Phong,
+        /// Phong plus a perfect mirror (`kr`, `cr`), as the book's Reflective extends Phong.
+        Reflective,
+        /// Emits `emission` on both sides and nothing else: no lighting, no reflection.
+        Emissive,
+    }
 }
 
 /// One flat material record. Matte has `ks = kr = 0`, Phong has `kr = 0`; Emissive uses only
