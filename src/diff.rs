@@ -138,34 +138,9 @@ pub fn diff(pair: &Pair, criteria: &Criteria, tonemap: Tonemap) -> Comparison {
     compare(&pair.a, &pair.b, None, s.tonemap, &criteria.tolerance)
 }
 
-/// "1/255", "0.004" or "4e-3" as a number.
-pub fn parse_amount(s: &str) -> Result<f64, String> {
-    let v = match s.split_once('/') {
-        Some((n, d)) => {
-            let (n, d): (f64, f64) = (n.trim().parse().map_err(|_| bad(s))?, d.trim().parse().map_err(|_| bad(s))?);
-            n / d
-        }
-        None => s.trim().parse().map_err(|_| bad(s))?,
-    };
-    if v.is_finite() && v >= 0.0 { Ok(v) } else { Err(bad(s)) }
-}
-
-fn bad(s: &str) -> String {
-    format!("\"{s}\" is not a number >= 0 (write 1/255, 0.004 or 4e-3)")
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn amounts_parse_as_fractions_or_decimals() {
-        assert_eq!(parse_amount("1/255"), Ok(1.0 / 255.0));
-        assert_eq!(parse_amount("4e-3"), Ok(0.004));
-        assert!(parse_amount("1/0").is_err());
-        assert!(parse_amount("-1").is_err());
-        assert!(parse_amount("one").is_err());
-    }
 
     #[test]
     fn a_png_compares_in_stored_steps_and_an_exr_in_radiance() {

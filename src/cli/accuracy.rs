@@ -1,22 +1,47 @@
 //! `whitted accuracy`: each scene's sweep, report and the summary (`crate::accuracy`).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use whitted::Backend;
 use whitted::gpu::Renderer;
 use whitted::scene;
 
-pub fn run(
-    scenes: &[PathBuf],
+use crate::accuracy::report;
+use crate::accuracy::run::run_scene;
+
+/// What accuracy costs in time: error against a converged reference, per configuration.
+///
+/// Each scene rendered in many configurations (samples, depth, sampler, ray offset,
+/// tessellation, a samples x depth grid), timed, and compared with a converged CPU f64
+/// reference; writes accuracy.csv, plots, a contact sheet and accuracy.md per scene.
+///
+/// Example: whitted accuracy scenes/hall_of_mirrors.toml --out accuracy
+#[derive(clap::Args)]
+#[command(verbatim_doc_comment)]
+pub struct Args {
+    #[arg(required = true)]
+    scenes: Vec<PathBuf>,
+    /// Image width (default: from the height and the scene's aspect ratio).
+    #[arg(long)]
     width: Option<u32>,
+    /// Image height; the scene's camera keeps its field of view.
+    #[arg(long, default_value_t = 128, value_parser = clap::value_parser!(u32).range(1..=16384))]
     height: u32,
-    out: &Path,
+    /// Each scene's report goes to OUT/<scene>/; the references are cached in OUT/cache/.
+    #[arg(long, default_value = "accuracy")]
+    out: PathBuf,
+    /// Timed renders per configuration, after a warm-up; the median is reported.
+    #[arg(long, default_value_t = 5)]
     reps: usize,
-    summary: Option<&Path>,
-) -> anyhow::Result<()> {
-    use crate::accuracy::{report, run};
-    use whitted::Backend;
+    /// Also write a summary over every scene to this markdown file.
+    #[arg(long)]
+    summary: Option<PathBuf>,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let Args { scenes, width, height, out, reps, summary } = a;
     let side = 1..=scene::MAX_IMAGE_SIDE as u32;
     if !side.contains(&height) || width.is_some_and(|w| !side.contains(&w)) {
         bail!("--width/--height: must lie in 1..={}", scene::MAX_IMAGE_SIDE);
@@ -36,13 +61,13 @@ note: no GPU adapter, so the sweep runs on the CPU reference: its times are the 
         None => Backend::Cpu,
     };
     let mut reports = Vec::new();
-    for path in scenes {
+    for path in &scenes {
         let name = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
         let bar = ProgressBar::new(1);
         bar.set_draw_target(ProgressDrawTarget::stderr());
         bar.set_style(ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg} ({elapsed})").unwrap());
         bar.set_prefix(name.clone());
-        let r = run::run_scene(&engine, path, width, height, reps, &out.join("cache"), &mut |done, total, what| {
+        let r = run_scene(&engine, path, width, height, reps, &out.join("cache"), &mut |done, total, what| {
             bar.set_length(total as u64);
             bar.set_position(done as u64);
             bar.set_message(what.to_string());
@@ -61,7 +86,7 @@ note: no GPU adapter, so the sweep runs on the CPU reference: its times are the 
     }
     if let Some(path) = summary {
         let args: Vec<String> = std::env::args().skip(1).collect();
-        report::write_summary(path, &format!("whitted {}", args.join(" ")), &reports)
+        report::write_summary(&path, &format!("whitted {}", args.join(" ")), &reports)
             .with_context(|| format!("writing {}", path.display()))?;
         eprintln!("summary -> {}", path.display());
     }
@@ -84,7 +109,15 @@ mod tests {
         let _ = std::fs::remove_dir_all(&dir);
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/concave_mirror.toml");
         let run = || {
-            super::run(std::slice::from_ref(&path), None, 12, &dir, 1, None).unwrap();
+            let args = super::Args {
+                scenes: vec![path.clone()],
+                width: None,
+                height: 12,
+                out: dir.clone(),
+                reps: 1,
+                summary: None,
+            };
+            super::run(args).unwrap();
             std::fs::read_to_string(dir.join("concave_mirror/accuracy.md")).unwrap()
         };
         let report = run();

@@ -7,29 +7,65 @@ use std::path::PathBuf;
 use anyhow::bail;
 use whitted::gpu::Renderer;
 
-use super::default_scenes;
+use whitted::gpu::Kernel;
 
-/// What `whitted bench` times instead of the GPU against the CPU (at most one is set).
-pub struct Modes {
-    pub kernels: bool,
-    pub accels: bool,
-    pub bailout: bool,
-    /// The bail-out threshold for `bailout`.
-    pub eps: f64,
-    pub precision: bool,
-    pub spheres: bool,
+use super::{default_scenes, spelled};
+
+/// GPU ms per frame (median) and rays per second against the CPU reference, as markdown.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Scenes to time (default: every scene in scenes/).
+    scenes: Vec<PathBuf>,
+    /// Image height; the width follows each scene's aspect ratio.
+    #[arg(long, default_value_t = 512, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    size: u32,
+    /// Timed GPU runs per scene (after one warm-up, alternating with the CPU runs); the
+    /// median is reported.
+    #[arg(long, default_value_t = 7)]
+    runs: usize,
+    /// Timed CPU reference runs per scene (after one warm-up, alternating with the GPU runs);
+    /// the median is reported.
+    #[arg(long, default_value_t = 3)]
+    cpu_runs: usize,
+    /// Print the rows as JSON instead of a markdown table.
+    #[arg(long)]
+    json: bool,
+    /// The GPU kernel to time (see `render --kernel`).
+    #[arg(long, value_parser = spelled::<Kernel>(), default_value = "specialised")]
+    kernel: Kernel,
+    /// Time the general kernel against the specialised one instead, in interleaved runs
+    /// (--runs of each), with the effects the specialised one leaves out.
+    #[arg(long)]
+    kernels: bool,
+    /// Time triangle hits through our BVH against the driver's acceleration structures
+    /// instead (`render --accel bvh` and `--accel driver`), in interleaved runs, with
+    /// whether the images are the same bit for bit; scenes whose triangles never reach the
+    /// driver's structures are left out. Needs ray queries.
+    #[arg(long, conflicts_with_all = ["kernels", "bailout"])]
+    accels: bool,
+    /// Time the certified bail-out instead: each scene at its own depth, at depth 1000
+    /// exact, and at depth 1000 with the bail-out (--max-depth auto), in interleaved rounds
+    /// (--runs of each), with the rays saved and each image's distance from the exact
+    /// depth-1000 one. Default scenes: scenes/ and benches/scenes/parallel_mirrors.toml.
+    #[arg(long)]
+    bailout: bool,
+    /// The bail-out threshold for --bailout.
+    #[arg(long, default_value_t = whitted::scene::AUTO_BAILOUT)]
+    eps: f64,
+    /// Time the f64 kernel against the f32 one instead, in interleaved rounds (--runs of
+    /// each), with each image's RMSE and largest difference against the CPU reference.
+    /// Default scenes: scenes/ and benches/scenes/far_from_the_eye.toml.
+    #[arg(long, conflicts_with_all = ["bailout", "kernels", "accels"])]
+    precision: bool,
+    /// Time the spheres in the flat list against the spheres in the BVH instead, on
+    /// generated grids of 4 to 4096 spheres (--runs interleaved rounds), to see from how many
+    /// the BVH is faster on this adapter (WHITTED_BVH_SPHERES sets the count a render uses).
+    #[arg(long, conflicts_with_all = ["bailout", "kernels", "accels", "precision", "scenes"])]
+    spheres: bool,
 }
 
-pub fn run(
-    scenes: Vec<PathBuf>,
-    size: u32,
-    runs: usize,
-    cpu_runs: usize,
-    json: bool,
-    kernel: whitted::gpu::Kernel,
-    modes: Modes,
-) -> anyhow::Result<()> {
-    let Modes { kernels, accels, bailout, eps, precision, spheres } = modes;
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let Args { scenes, size, runs, cpu_runs, json, kernel, kernels, accels, bailout, eps, precision, spheres } = a;
     let explicit = !scenes.is_empty();
     let mut scenes = if explicit { scenes } else { default_scenes()? };
     // Every scene loads before anything is timed, so a bad last file costs no minutes of runs.

@@ -1,10 +1,31 @@
 //! `whitted info`: what a scene holds and which effects it uses, and why (also `render
 //! --explain`).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use whitted::gpu::KernelVariant;
 use whitted::scene::{Features, Scene};
+
+/// Object, light and material counts, bounds, the BVH, and the effects a scene uses and why.
+#[derive(clap::Args)]
+#[command(after_help = "Example: whitted info scenes/*.toml")]
+pub struct Args {
+    /// Scene files (.toml or .nff), described one after another.
+    #[arg(required = true)]
+    scenes: Vec<PathBuf>,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    for (i, scene) in a.scenes.iter().enumerate() {
+        if i > 0 {
+            println!();
+        }
+        let started = std::time::Instant::now();
+        let s = super::load(scene)?;
+        print_info(scene, &s, started.elapsed().as_secs_f64() * 1e3);
+    }
+    Ok(())
+}
 
 /// Prints what `path` resolved to, how long it took to load (`load_ms`), and what the GPU back
 /// end would build from it, without opening a device.

@@ -1,11 +1,13 @@
-//! The subcommands' code, one module each; `main.rs` holds the command line itself. What several
-//! share is here: loading a scene (its warnings on stderr) and applying the size, samples,
-//! depth and precision overrides.
+//! The subcommands, one module each (as cargo's `commands/*.rs`): its arguments
+//! (`#[derive(clap::Args)] struct Args`, with their help) and its `run`; `main.rs` holds the
+//! command line around them. What several share is here: loading a scene (its warnings on
+//! stderr), the size, samples, depth and precision overrides, and the value parsers.
 
 pub mod accuracy;
 pub mod bench;
 pub mod diff;
 pub mod info;
+pub mod merge;
 pub mod parity;
 pub mod render;
 
@@ -97,14 +99,34 @@ pub fn parse_tile(arg: &str) -> Result<(u32, u32), String> {
     Ok((i, n))
 }
 
-/// What the command line overrides of a scene's `[render]` settings.
-#[derive(Clone, Copy, Default)]
+/// What the command line overrides of a scene's `[render]` settings: `render`'s options, which
+/// `parity` fills in from its own.
+#[derive(Clone, Copy, Default, clap::Args)]
 pub struct Overrides {
+    /// Image width; alone, the height follows the scene's aspect ratio. The camera keeps
+    /// its field of view.
+    #[arg(long)]
     pub width: Option<u32>,
+    /// Image height; alone, the width follows the scene's aspect ratio.
+    #[arg(long)]
     pub height: Option<u32>,
+    /// Samples per pixel.
+    #[arg(long)]
     pub samples: Option<u32>,
+    /// Reflection depth, or `auto`: depth 1000 with the certified bail-out (1/255 unless
+    /// --bailout or the scene gives another), so each path stops where it can no longer
+    /// change its pixel by more than that.
+    #[arg(long, value_parser = parse_depth)]
     pub max_depth: Option<Depth>,
+    /// Certified bail-out threshold in linear radiance: a path stops where the most its
+    /// remaining bounces could add is below it, so every pixel stays within it of the exact
+    /// render (0: off, the exact render).
+    #[arg(long, allow_negative_numbers = true)]
     pub bailout: Option<f64>,
+    /// Precision of the GPU kernel's geometry (rays, intersections, hit points, offsets);
+    /// shading stays f32. f64 needs an adapter with f64 shaders. The CPU reference is f64
+    /// throughout either way.
+    #[arg(long, value_parser = spelled::<Precision>())]
     pub precision: Option<Precision>,
 }
 

@@ -8,22 +8,60 @@ use std::time::Instant;
 use anyhow::bail;
 use whitted::gpu::{GpuContext, Renderer, Tuning};
 
-use super::{Overrides, apply_overrides, load};
+use super::{Overrides, apply_overrides, load, spelled};
+use whitted::scene::Precision;
 
-pub struct Options {
-    pub width: Option<u32>,
-    pub height: u32,
-    pub samples: Option<u32>,
-    pub precision: Option<whitted::scene::Precision>,
-    pub out: PathBuf,
-    pub max_masked: Option<f64>,
-    pub json: bool,
-    pub all_adapters: bool,
+/// Each scene on the GPU adapter against the f64 CPU reference, as the parity tests do.
+///
+/// The sensitivity mask, 1/255 after tone mapping on 99.5% of pixels, a mean below 1e-3,
+/// every ray count pixel by pixel, and negative controls. One line per scene; exit status
+/// 1 if any scene fails, with expected, actual and diff images under --out.
+///
+/// Example: whitted parity scenes/*.toml --height 64
+#[derive(clap::Args)]
+#[command(verbatim_doc_comment)]
+pub struct Args {
+    #[arg(required = true)]
+    scenes: Vec<PathBuf>,
+    /// Image width (default: from the height and the scene's aspect ratio).
+    #[arg(long)]
+    width: Option<u32>,
+    /// Image height; the scene's camera keeps its field of view.
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    height: u32,
+    /// Samples per pixel (default: the scene's).
+    #[arg(long)]
+    samples: Option<u32>,
+    /// Precision of the GPU kernel's geometry (default: the scene's).
+    #[arg(long, value_parser = spelled::<Precision>())]
+    precision: Option<Precision>,
+    /// Where the images of a failing scene go.
+    #[arg(long, default_value = "parity-failures")]
+    out: PathBuf,
+    /// The largest share of the image the sensitivity mask may cover (default 0.05, and
+    /// 0.20 for the chaotic four_orbs_inside: `whitted::parity::CHAOTIC`).
+    #[arg(long)]
+    max_masked: Option<f64>,
+    /// Print one JSON object per scene on stdout instead.
+    #[arg(long)]
+    json: bool,
+    /// Run on every adapter wgpu finds, one after another (a GPU and lavapipe side by
+    /// side), each named with its driver.
+    #[arg(long)]
+    all_adapters: bool,
+}
+
+/// Exit status 1 when a scene fails on an adapter.
+pub fn run(a: Args) -> anyhow::Result<()> {
+    if !run_all(&a)? {
+        std::process::exit(1);
+    }
+    Ok(())
 }
 
 /// One line per scene and adapter; whether every scene passed on every adapter. An adapter that
 /// cannot be opened fails the run, with its error.
-pub fn run(scenes: &[PathBuf], o: &Options) -> anyhow::Result<bool> {
+fn run_all(o: &Args) -> anyhow::Result<bool> {
     let renderers: Vec<anyhow::Result<Renderer>> = if o.all_adapters {
         let all = GpuContext::all();
         if all.is_empty() {
@@ -49,19 +87,19 @@ pub fn run(scenes: &[PathBuf], o: &Options) -> anyhow::Result<bool> {
                 continue;
             }
         };
-        all &= run_on(&gpu, scenes, o)?;
+        all &= run_on(&gpu, o)?;
     }
     Ok(all)
 }
 
-fn run_on(gpu: &Renderer, scenes: &[PathBuf], o: &Options) -> anyhow::Result<bool> {
+fn run_on(gpu: &Renderer, o: &Args) -> anyhow::Result<bool> {
     let adapter = gpu.context().adapter.clone();
     if !o.json {
         let precision = o.precision.map_or(String::new(), |p| format!(", {p} kernel"));
         println!("{} ({}, {}){precision}", adapter.name, adapter.backend, adapter.driver);
     }
     let mut all = true;
-    for path in scenes {
+    for path in &o.scenes {
         let mut s = load(path)?;
         let (w, h) = crate::accuracy::run::report_size(&s, o.width, o.height);
         let overrides = Overrides {

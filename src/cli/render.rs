@@ -1,38 +1,75 @@
 //! `whitted render`: one scene to a PNG or EXR, with its statistics.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use whitted::gpu::{GpuError, Kernel, KernelVariant, Renderer};
+use whitted::gpu::{AccelChoice, GpuError, Kernel, KernelVariant, Renderer};
 use whitted::output::{ImageWriter, RowSink, Window};
 use whitted::scene::Scene;
 
 use super::info::{depth_note, explain_text};
-use super::{Backend, Overrides, apply_overrides, load_with};
+use super::{Backend, Overrides, apply_overrides, load_with, parse_crop, parse_tile, spelled};
 
-/// What `whitted render` was asked for, beyond the scene.
-pub struct Options {
-    pub output: PathBuf,
-    pub backend: Backend,
-    pub overrides: Overrides,
-    pub json: bool,
-    pub explain: bool,
-    pub kernel: Kernel,
-    pub accel: whitted::gpu::AccelChoice,
-    pub quiet: bool,
-    pub segments: Option<u32>,
-    /// `--crop X0,Y0,X1,Y1`.
-    pub crop: Option<[u32; 4]>,
-    /// `--tile I/N`.
-    pub tile: Option<(u32, u32)>,
+/// Render a scene to a PNG (tone-mapped, 8-bit) or EXR (linear radiance).
+#[derive(clap::Args)]
+#[command(after_help = "\
+Examples:
+  whitted render scenes/four_orbs.toml -o four_orbs.png
+  whitted render scenes/hall_of_mirrors.toml -o h.exr --max-depth auto --json
+  whitted render scene.nff -o scene.png --backend cpu --width 128")]
+pub struct Args {
+    /// The scene: a whitted .toml file (docs/scene-format.md) or an NFF file (.nff).
+    scene: PathBuf,
+    /// Output image: .png or .exr.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Which back end renders.
+    #[arg(long, value_enum, default_value = "auto")]
+    backend: Backend,
+    #[command(flatten)]
+    overrides: Overrides,
+    /// Print the render statistics as one JSON object on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Say which effects the kernel simulates and why, and which kernel variant ran (on
+    /// stderr; with --json also as a `features` object).
+    #[arg(long)]
+    explain: bool,
+    /// The GPU kernel to run: specialised to the scene's effects, or general (every effect
+    /// compiled in, no counts baked in). Both render the same image bit for bit.
+    #[arg(long, value_parser = spelled::<Kernel>(), default_value = "specialised")]
+    kernel: Kernel,
+    /// How the GPU kernel finds triangle hits: our BVH, or the driver's acceleration
+    /// structures through ray queries (Vulkan ray query; lavapipe has them from Mesa 25).
+    /// auto takes the driver's on GPUs that have them and our BVH on CPU adapters, where it
+    /// measured faster (docs/lavapipe.md). The driver path agrees with the BVH path within
+    /// the parity tolerance, not bit for bit.
+    #[arg(long, value_parser = spelled::<AccelChoice>(), default_value = "auto")]
+    accel: AccelChoice,
+    /// No progress bar and no summary line (warnings and errors still go to stderr).
+    #[arg(short, long)]
+    quiet: bool,
+    /// Tessellate every disk, cylinder and cone with this many segments around, instead of
+    /// each object's own (`segments`, or for NFF cones the count that keeps silhouettes
+    /// within half a pixel): to see what tessellation moves.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(3..=4096))]
+    segments: Option<u32>,
+    /// Render only columns X0..X1 and rows Y0..Y1 of the frame (ends exclusive, after
+    /// --width/--height): a part that records its place in the frame (the EXR data window, a
+    /// PNG text chunk) for `whitted merge`. Its pixels are the whole render's, bit for bit.
+    #[arg(long, value_name = "X0,Y0,X1,Y1", value_parser = parse_crop, conflicts_with = "tile")]
+    crop: Option<[u32; 4]>,
+    /// Render the I-th of N bands of whole rows (I from 1; heights differ by at most a row):
+    /// one task of a job array, joined afterwards by `whitted merge`.
+    #[arg(long, value_name = "I/N", value_parser = parse_tile)]
+    tile: Option<(u32, u32)>,
 }
 
-pub fn run(scene: &Path, o: Options) -> anyhow::Result<()> {
-    let (output, backend, quiet) = (o.output.as_path(), o.backend, o.quiet);
-    let kernel = o.kernel;
+pub fn run(o: Args) -> anyhow::Result<()> {
+    let (output, backend, quiet, kernel) = (o.output.as_path(), o.backend, o.quiet, o.kernel);
     let started = Instant::now();
-    let mut s = load_with(scene, &whitted::scene::LoadOptions { segments: o.segments })?;
+    let mut s = load_with(&o.scene, &whitted::scene::LoadOptions { segments: o.segments })?;
     let load_ms = started.elapsed().as_secs_f64() * 1e3;
     apply_overrides(&mut s, o.overrides)?;
     let (fw, fh) = (s.render.width, s.render.height);
