@@ -58,7 +58,6 @@ impl Bailout {
     /// single hit returns (`T' * B`), as if no bounce followed it. Wrong wherever mirrors face
     /// each other; tests/bailout.rs uses it as the negative control that shows the series is
     /// needed.
-    #[doc(hidden)]
     pub fn without_series(scene: &Scene) -> Bailout {
         let one_hit = one_hit_bound(scene);
         let depth = scene.render.max_depth as usize;

@@ -4,8 +4,10 @@ use glam::DVec3;
 
 use crate::scene::{Camera, Projection};
 
+/// A ray `o + t d` in world coordinates.
 #[derive(Clone, Copy, Debug)]
 pub struct Ray {
+    /// Origin.
     pub o: DVec3,
     /// Unit length.
     pub d: DVec3,

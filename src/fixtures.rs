@@ -1,7 +1,7 @@
-//! Test inputs shared by the unit tests in src/ and the integration tests in tests/: a small
-//! deterministic random source, the zero-area triangles both back ends must never hit, and the
-//! slivers they must survive. Part
-//! of the library (hidden from its documentation) so that neither kind of test keeps a copy.
+//! Test inputs shared by the unit tests in src/, the integration tests in tests/ and the
+//! benchmarks: a small deterministic random source, the zero-area triangles both back ends must
+//! never hit, the slivers they must survive, and a generated grid of spheres. Part of the
+//! library so that none of them keeps a copy.
 
 use glam::DVec3;
 
@@ -13,6 +13,7 @@ use crate::scene::{
 pub struct Rng(pub u64);
 
 impl Rng {
+    /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
         let mut z = self.0;
@@ -24,6 +25,7 @@ impl Rng {
     pub fn f64(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
     }
+    /// Uniform in [lo, hi).
     pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
         lo + (hi - lo) * self.f64()
     }
@@ -31,6 +33,7 @@ impl Rng {
     pub fn log_uniform(&mut self, lo: f64, hi: f64) -> f64 {
         10f64.powf(self.range(lo, hi))
     }
+    /// A uniformly random point of the unit ball, not too near its centre.
     pub fn in_ball(&mut self) -> DVec3 {
         loop {
             let v = DVec3::new(self.range(-1.0, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0));
@@ -39,6 +42,7 @@ impl Rng {
             }
         }
     }
+    /// A uniformly random unit vector.
     pub fn unit_vector(&mut self) -> DVec3 {
         self.in_ball().normalize()
     }

@@ -5,8 +5,11 @@
 //! The API is small: load a scene ([`load_file`], [`load_str`]) or build one in code
 //! ([`Scene::new`]), render it on a [`Backend`] (a GPU [`Renderer`] or the CPU reference), and
 //! compare two films ([`compare()`] under [`Criteria`], or [`parity::check`] for the whole
-//! parity check with its sensitivity mask and ray counts). Modules hidden from these docs belong
-//! to the command line and the test suite and may change.
+//! parity check with its sensitivity mask and ray counts). The modules below them (the kernel's
+//! buffers and sources, the CPU reference's intersection tests, the bail-out, the camera, the
+//! samplers, the test fixtures) are public for the test suite and the command line, and
+//! documented as the rest is; the command line itself, `whitted bench` and `whitted accuracy`
+//! are the binary's (the `cli` feature), not the library's.
 //!
 //! A scene from TOML text, rendered by the CPU reference, and compared with the project's
 //! comparator, as a golden-image test would (`examples/golden.rs` does it with the GPU kernel and
@@ -123,15 +126,10 @@ pub use glam;
 pub use gpu::{GpuError, Renderer};
 pub use scene::{Scene, SceneError, load_file, load_str};
 
-// The command line's and the test suite's: public so that `whitted` (the binary) and tests/ can
-// reach them, hidden from the docs because they are not the API and may change.
-#[doc(hidden)]
+// What the test suite and the binary reach below the API.
 pub mod bailout;
-#[doc(hidden)]
 pub mod camera;
-#[doc(hidden)]
 pub mod fixtures;
-#[doc(hidden)]
 pub mod sampling;
 
 #[cfg(test)]

@@ -28,8 +28,10 @@ const EPS: f64 = f64::EPSILON * 0.5;
 /// offset origin is certainly on the intended side of the surface.
 const ERR_K: f64 = 64.0;
 
+/// Where a ray meets a primitive, with what the shading and the next ray's offset need.
 #[derive(Clone, Copy, Debug)]
 pub struct Hit {
+    /// Distance along the ray (its direction is unit length).
     pub t: f64,
     /// Re-projected onto the surface.
     pub p: DVec3,
@@ -39,6 +41,7 @@ pub struct Hit {
     pub ns: DVec3,
     /// Absolute error bound on each component of `p`.
     pub err: f64,
+    /// Index into `Scene::materials`.
     pub material: u32,
 }
 
@@ -50,12 +53,16 @@ fn max_abs(v: DVec3) -> f64 {
 /// already off the surface), the book's `kEpsilon` otherwise.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TMin {
+    /// For spheres.
     pub sphere: f64,
+    /// For planes.
     pub plane: f64,
+    /// For triangles.
     pub triangle: f64,
 }
 
 impl TMin {
+    /// The smallest t under `offset`.
     pub fn of(offset: RayOffset) -> TMin {
         match offset {
             RayOffset::ErrorBound => TMin { sphere: 0.0, plane: 0.0, triangle: 0.0 },
@@ -82,6 +89,7 @@ pub fn offset_origin(h: &Hit, dir: DVec3) -> DVec3 {
     h.p + side * d * h.ng
 }
 
+/// The first hit with `0 < t < t_max`.
 pub fn sphere(s: &Sphere, ray: &Ray, t_max: f64) -> Option<Hit> {
     sphere_beyond(s, ray, 0.0, t_max)
 }
@@ -117,10 +125,12 @@ pub fn sphere_beyond(s: &Sphere, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hi
     Some(Hit { t, p, ng: n, ns: n, err, material: s.material })
 }
 
+/// The hit with `0 < t < t_max`.
 pub fn plane(pl: &Plane, ray: &Ray, t_max: f64) -> Option<Hit> {
     plane_beyond(pl, ray, 0.0, t_max)
 }
 
+/// The hit with `t_min < t < t_max`.
 pub fn plane_beyond(pl: &Plane, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
     let denom = ray.d.dot(pl.normal);
     let num = (pl.point - ray.o).dot(pl.normal);
@@ -149,10 +159,12 @@ pub fn max_dim(d: DVec3) -> usize {
     }
 }
 
+/// The hit with `0 < t < t_max`; none for a triangle of zero area.
 pub fn triangle(tri: &Triangle, ray: &Ray, t_max: f64) -> Option<Hit> {
     triangle_beyond(tri, ray, 0.0, t_max)
 }
 
+/// The hit with `t_min < t < t_max`.
 pub fn triangle_beyond(tri: &Triangle, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
     // Watertight ray/triangle (Woop, Benthin, Wald 2013; pbrt-v4 Triangle::Intersect).
     let kz = max_dim(ray.d);

@@ -2,9 +2,7 @@
 //! Deliberately unlike the kernel (recursion instead of a throughput loop, f64 instead of f32,
 //! world coordinates instead of eye-relative ones), so agreement between them means something.
 
-#[doc(hidden)]
 pub mod intersect;
-#[doc(hidden)]
 pub mod shade;
 
 use rayon::prelude::*;
@@ -33,7 +31,6 @@ pub fn render_with_progress(scene: &Scene, progress: &(dyn Fn(u32, u32) + Sync))
 
 /// `render` under the bail-out rule `bailout` instead of the scene's own (tests run a
 /// deliberately wrong rule as a negative control).
-#[doc(hidden)]
 pub fn render_with_bailout(scene: &Scene, bailout: &Bailout) -> (Film, RayCounts) {
     let (film, counts, _) = render_rows(scene, bailout, (0.0, 0.0), false, &|_, _| {});
     (film, counts)

@@ -69,17 +69,27 @@ const SAH_BINS: usize = 16;
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
 pub struct GpuBvhNode {
+    /// The corner of the node's quantisation grid.
     pub origin: [f32; 3],
     /// Exponent bytes of the x, y and z scales, then `imask`: which slots hold inner children.
     pub exp_imask: u32,
+    /// The node of its first inner child.
     pub child_base: u32,
+    /// The slot of its first leaf child's first primitive.
     pub prim_base: u32,
+    /// Each child slot's kind and place (above).
     pub child_meta: [u8; 8],
+    /// Each child's box in grid steps from `origin`: low x,
     pub lo_x: [u8; 8],
+    /// high x,
     pub hi_x: [u8; 8],
+    /// low y,
     pub lo_y: [u8; 8],
+    /// high y,
     pub hi_y: [u8; 8],
+    /// low z
     pub lo_z: [u8; 8],
+    /// and high z.
     pub hi_z: [u8; 8],
 }
 
@@ -88,7 +98,7 @@ pub const SPHERE_REF: u32 = 1 << 31;
 
 /// What a child slot of a node holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Child {
+pub(crate) enum Child {
     Empty,
     /// An inner node, by index.
     Node(u32),
@@ -110,7 +120,7 @@ impl GpuBvhNode {
         f32::from_bits((self.exp_imask >> (8 * axis) & 0xff) << 23)
     }
 
-    pub fn child(&self, c: usize) -> Child {
+    pub(crate) fn child(&self, c: usize) -> Child {
         let meta = self.child_meta[c] as u32;
         if meta == 0 {
             Child::Empty

@@ -313,7 +313,6 @@ impl GpuContext {
     /// This context's device and queue, as if the adapter had only `limits` and, where the flags
     /// say so, no timestamp queries or f64 shaders (a flag cannot add what the device lacks):
     /// how tests meet a smaller adapter than the one they have.
-    #[doc(hidden)]
     pub fn restricted(&self, limits: wgpu::Limits, timestamps: bool, shader_f64: bool) -> GpuContext {
         GpuContext {
             device: self.device.clone(),

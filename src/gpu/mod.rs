@@ -5,18 +5,13 @@
 //! choose the kernel (`shader`), plan the `tiles`, upload, dispatch, `readback`.
 
 pub mod accel;
-#[doc(hidden)]
 pub mod bvh;
 mod context;
-#[doc(hidden)]
 pub mod pack;
 mod pipeline;
-#[doc(hidden)]
-pub mod readback;
+mod readback;
 mod render;
-#[doc(hidden)]
 pub mod shader;
-#[doc(hidden)]
 pub mod tiles;
 pub mod tuning;
 

@@ -23,26 +23,47 @@ fn v3(v: DVec3) -> [f32; 3] {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuSettings {
+    /// The camera basis (`scene::Camera::u`, `v`, `w`), in f32.
     pub cam_u: [f32; 3],
+    /// Size of one pixel on the view plane.
     pub pixel_size: f32,
+    /// `scene::Camera::v`.
     pub cam_v: [f32; 3],
+    /// The pinhole's eye to view plane distance (0 for orthographic).
     pub view_distance: f32,
+    /// `scene::Camera::w`.
     pub cam_w: [f32; 3],
+    /// 0: pinhole, 1: orthographic.
     pub projection: u32,
+    /// Radiance of a ray that hits nothing.
     pub background: [f32; 3],
+    /// Reflection depth.
     pub max_depth: u32,
+    /// Frame width in pixels.
     pub width: u32,
+    /// Frame height in pixels.
     pub height: u32,
+    /// Samples per pixel.
     pub samples: u32,
+    /// The sampler (`sampling::sampler_code`).
     pub sampler: u32,
+    /// Columns of the sampling grid (`sampling::grid`).
     pub grid_m: u32,
+    /// Rows of the sampling grid.
     pub grid_n: u32,
+    /// Spheres the flat loop tests.
     pub num_spheres: u32,
+    /// Planes.
     pub num_planes: u32,
+    /// Triangles packed (zero-area ones left out).
     pub num_triangles: u32,
+    /// Lights.
     pub num_lights: u32,
+    /// The current tile's first column.
     pub tile_x: u32,
+    /// The current tile's first row.
     pub tile_y: u32,
+    /// The current tile's index in the render's plan.
     pub tile_index: u32,
     /// Texels per row of the film buffer: the width, padded to 256 bytes (16 texels).
     pub film_row: u32,
@@ -54,7 +75,9 @@ pub struct GpuSettings {
     /// The window being rendered (`output::Window`): its first column, the column after its
     /// last, and the row after its last. Film rows start at `window_x0`.
     pub window_x0: u32,
+    /// The column after the window's last.
     pub window_x1: u32,
+    /// The row after the window's last.
     pub window_y1: u32,
     /// With spheres in the BVH: the 16-byte word of the BVH buffer where its slot references
     /// (`Packed::bvh_refs`) start, after the nodes.
@@ -65,11 +88,17 @@ pub struct GpuSettings {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuSphere {
+    /// Centre, relative to the eye.
     pub center: [f32; 3],
+    /// Radius.
     pub radius: f32,
+    /// Index into the material buffer.
     pub material: u32,
+    /// 1 when it blocks shadow rays.
     pub casts_shadows: u32,
+    /// Padding to WGSL's 16-byte struct alignment.
     pub _pad0: u32,
+    /// Padding.
     pub _pad1: u32,
 }
 
@@ -77,9 +106,13 @@ pub struct GpuSphere {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuPlane {
+    /// The plane's point nearest the eye, relative to the eye.
     pub point: [f32; 3],
+    /// Index into the material buffer.
     pub material: u32,
+    /// Unit normal.
     pub normal: [f32; 3],
+    /// 1 when it blocks shadow rays.
     pub casts_shadows: u32,
 }
 
@@ -87,13 +120,21 @@ pub struct GpuPlane {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuTriangle {
+    /// First vertex, relative to the eye.
     pub v0: [f32; 3],
+    /// Index into the material buffer.
     pub material: u32,
+    /// Second vertex, relative to the eye.
     pub v1: [f32; 3],
+    /// 1 when it blocks shadow rays.
     pub casts_shadows: u32,
+    /// Third vertex, relative to the eye.
     pub v2: [f32; 3],
+    /// Index of its vertex normals in the normal buffer, or `NO_NORMALS`.
     pub normals: u32,
+    /// Unit geometric normal, from the f64 vertices.
     pub ng: [f32; 3],
+    /// Padding.
     pub _pad0: u32,
 }
 
@@ -101,8 +142,11 @@ pub struct GpuTriangle {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuTriNormals {
+    /// Unit normal at `v0` (w unused).
     pub n0: [f32; 4],
+    /// Unit normal at `v1`.
     pub n1: [f32; 4],
+    /// Unit normal at `v2`.
     pub n2: [f32; 4],
 }
 
@@ -110,15 +154,25 @@ pub struct GpuTriNormals {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuMaterial {
+    /// `ka cd` times the ambient radiance.
     pub ambient: [f32; 3],
+    /// Phong exponent.
     pub exp: f32,
+    /// `kd cd / pi`.
     pub diffuse: [f32; 3],
+    /// 1 for an emissive material.
     pub emissive: u32,
+    /// `ks cs`.
     pub specular: [f32; 3],
+    /// 1 when `ks > 0`.
     pub has_specular: u32,
+    /// `kr cr`.
     pub reflect: [f32; 3],
+    /// 1 when a hit spawns a reflected ray (`scene::Material::is_reflective`).
     pub reflects: u32,
+    /// Emitted radiance.
     pub emission: [f32; 3],
+    /// Padding.
     pub _pad0: u32,
 }
 
@@ -126,16 +180,23 @@ pub struct GpuMaterial {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuLight {
+    /// Point light: position relative to the eye; directional: unit direction toward the light.
     pub position: [f32; 3],
+    /// 0: point, 1: directional.
     pub kind: u32,
+    /// Radiance.
     pub radiance: [f32; 3],
+    /// 1 when its direct light is tested with shadow rays (and something can block them).
     pub shadows: u32,
 }
 
-/// Capacities of `SmallScene` in shaders/pack.wgsl.
+/// Capacities of `SmallScene` in shaders/pack.wgsl: spheres,
 pub const SMALL_SPHERES: usize = 64;
+/// planes,
 pub const SMALL_PLANES: usize = 32;
+/// lights
 pub const SMALL_LIGHTS: usize = 16;
+/// and materials.
 pub const SMALL_MATERIALS: usize = 64;
 /// Triangles are copied only when there are at most this many (the kernel then tests them all,
 /// from registers, instead of walking the BVH); equal to `shader::UNROLL_LIMIT`.
@@ -148,10 +209,15 @@ const _: () = assert!(SMALL_TRIANGLES == super::shader::UNROLL_LIMIT as usize);
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuSmallScene {
+    /// The first `num_spheres` are the scene's.
     pub spheres: [GpuSphere; SMALL_SPHERES],
+    /// The first `num_planes` are the scene's.
     pub planes: [GpuPlane; SMALL_PLANES],
+    /// The first `num_lights` are the scene's.
     pub lights: [GpuLight; SMALL_LIGHTS],
+    /// The scene's materials, zero-filled after them.
     pub materials: [GpuMaterial; SMALL_MATERIALS],
+    /// The scene's triangles, when there are at most `SMALL_TRIANGLES`.
     pub triangles: [GpuTriangle; SMALL_TRIANGLES],
 }
 
@@ -169,12 +235,19 @@ pub const NO_NORMALS: u32 = u32::MAX;
 /// bindings cannot be empty); the counts in `settings` say how many are real.
 #[derive(Clone, Debug)]
 pub struct Packed {
+    /// The uniform settings.
     pub settings: GpuSettings,
+    /// Spheres (in the BVH's slot order when it holds them).
     pub spheres: Vec<GpuSphere>,
+    /// Planes.
     pub planes: Vec<GpuPlane>,
+    /// Triangles, in the BVH's slot order.
     pub triangles: Vec<GpuTriangle>,
+    /// Vertex normals of the smooth triangles.
     pub tri_normals: Vec<GpuTriNormals>,
+    /// Materials, by the scene's index.
     pub materials: Vec<GpuMaterial>,
+    /// Lights.
     pub lights: Vec<GpuLight>,
     /// The hierarchy over the triangles and, when there are many, the spheres; `triangles`, and
     /// `spheres` when `settings.num_bvh_spheres` is not 0, are in its slot order.
@@ -186,6 +259,7 @@ pub struct Packed {
     /// `SMALL_TRIANGLES`) as one uniform block, when they fit
     /// (all zero otherwise).
     pub small: Box<GpuSmallScene>,
+    /// Whether `small` holds the scene (the kernel then reads it instead of storage).
     pub fits_small: bool,
     /// The bail-out's bound table, `BAILOUT_ENTRIES` entries (`bailout::kernel_table`).
     pub bailout_table: Vec<[f32; 4]>,

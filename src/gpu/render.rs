@@ -175,7 +175,6 @@ impl Renderer {
     }
 
     /// The tiles a render of `scene` is cut into.
-    #[doc(hidden)]
     pub fn tile_plan(&self, scene: &Scene) -> TilePlan {
         let r = &scene.render;
         self.window_plan(scene, &Window::full(r.width, r.height))
@@ -187,7 +186,6 @@ impl Renderer {
 
     /// Checks that `packed`, cut into `plan`, fits this adapter, naming the first limit it
     /// exceeds.
-    #[doc(hidden)]
     pub fn check_limits(&self, packed: &Packed, plan: &TilePlan) -> Result<(), GpuError> {
         check_workgroup(&self.ctx.adapter.name, &self.ctx.limits, self.tuning.workgroup)?;
         check_limits(&self.ctx.adapter.name, &self.ctx.limits, packed, plan)
@@ -214,7 +212,6 @@ impl Renderer {
 
     /// `render_with` under the bail-out rule `bailout` instead of the scene's own (tests run a
     /// deliberately wrong rule as a negative control).
-    #[doc(hidden)]
     pub fn render_with_bailout(
         &self,
         scene: &Scene,
@@ -346,7 +343,6 @@ impl Renderer {
 
     /// The override constants of `kernel` for `scene` on this renderer (what `render_with`
     /// builds its pipeline with; `examples/compile_time.rs` times that build).
-    #[doc(hidden)]
     pub fn kernel_constants(&self, scene: &Scene, kernel: Kernel) -> Result<Constants, GpuError> {
         self.pack_for(scene, &Bailout::of(scene), kernel).map(|(_, constants, _)| constants)
     }

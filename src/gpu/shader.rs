@@ -10,7 +10,9 @@ use crate::scene::{Features, Precision, RayOffset};
 /// depends on, and `tests/shaders.rs` checks that every file validates with exactly its `needs`.
 #[derive(Clone, Copy, Debug)]
 pub struct ShaderFile {
+    /// The file's name in shaders/.
     pub name: &'static str,
+    /// Its text.
     pub text: &'static str,
     /// The files whose declarations this one uses (not transitively).
     pub needs: &'static [&'static str],
@@ -117,6 +119,7 @@ pub fn module_source_in(roots: &[&str], precision: Precision) -> String {
     s
 }
 
+/// The kernel's compute entry point.
 pub const ENTRY_POINT: &str = "render";
 /// The whole kernel as one WGSL module, in f32.
 pub fn kernel_source() -> String {
@@ -346,10 +349,13 @@ pub fn triangles_in_registers(constants: &[(&str, f64)]) -> bool {
 /// always does.
 pub const UNROLL_LIMIT: u32 = 16;
 
+/// naga's verdict on a kernel source.
 #[derive(Debug, thiserror::Error)]
 #[error("shader {stage} failed: {message}")]
 pub struct ShaderError {
+    /// What failed: parsing or validation.
     pub stage: &'static str,
+    /// naga's message.
     pub message: String,
 }
 

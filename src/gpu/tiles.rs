@@ -15,25 +15,34 @@ use crate::output::Window;
 /// One tile: its slot in the counters and timestamps, its origin and size in pixels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Tile {
+    /// Its slot.
     pub index: u32,
+    /// Its first column in the frame.
     pub x0: u32,
+    /// Its first row in the frame.
     pub y0: u32,
+    /// Its width in pixels.
     pub width: u32,
+    /// Its height in pixels.
     pub height: u32,
 }
 
 /// The tiles of one render of a window of the frame, from its top-left corner.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct TilePlan {
-    /// The window's first column and row in the frame.
+    /// The window's first column in the frame.
     pub x0: u32,
+    /// The window's first row in the frame.
     pub y0: u32,
-    /// The window's size.
+    /// The window's width.
     pub width: u32,
+    /// The window's height.
     pub height: u32,
     /// The side of a full tile, in pixels.
     pub side: u32,
+    /// Tiles across.
     pub tiles_x: u32,
+    /// Tiles down.
     pub tiles_y: u32,
 }
 
@@ -72,6 +81,7 @@ impl TilePlan {
         }
     }
 
+    /// Tiles in all.
     pub fn count(&self) -> u32 {
         self.tiles_x * self.tiles_y
     }

@@ -10,8 +10,11 @@ use super::types::*;
 /// One effect, on or off, and why.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct Effect {
+    /// The effect, as `Features` names it.
     pub name: &'static str,
+    /// Whether the kernel simulates it for this scene.
     pub on: bool,
+    /// Why, in a sentence that names the scene's keys.
     pub reason: String,
     /// The kernel's override constant for it (shaders/scene.wgsl, shade.wgsl, render.wgsl),
     /// or `None` for what the kernel handles either way (the kinds of light).

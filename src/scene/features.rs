@@ -3,10 +3,14 @@
 
 use super::types::*;
 
+/// The effects a scene calls for, each on only where it can change the image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Features {
+    /// The scene has spheres.
     pub spheres: bool,
+    /// The scene has planes.
     pub planes: bool,
+    /// The scene has triangles.
     pub triangles: bool,
     /// Some triangle carries vertex normals.
     pub smooth_triangles: bool,
@@ -16,14 +20,18 @@ pub struct Features {
     pub specular: bool,
     /// Some material in use reflects (`kr > 0`, non-black `cr`) and `max_depth > 0`.
     pub reflection: bool,
+    /// Some material in use is emissive.
     pub emission: bool,
     /// The certified bail-out can stop a path: `render.bailout > 0`, reflection is on, and some
     /// path's throughput can fall (`bailout::may_stop_a_path`).
     pub bailout: bool,
+    /// The scene has directional lights.
     pub directional_lights: bool,
+    /// The scene has point lights.
     pub point_lights: bool,
     /// The reflection depth that can change the image: 0 without reflective materials.
     pub effective_depth: u32,
+    /// Samples per pixel.
     pub samples: u32,
 }
 
@@ -48,6 +56,7 @@ impl Scene {
 }
 
 impl Features {
+    /// What `scene` calls for.
     pub fn of(scene: &Scene) -> Features {
         let used = scene.materials_in_use();
         let in_use = || scene.materials.iter().zip(&used).filter(|(_, u)| **u).map(|(m, _)| m);

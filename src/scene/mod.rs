@@ -4,19 +4,13 @@
 
 mod build;
 mod error;
-#[doc(hidden)]
 pub mod explain;
-#[doc(hidden)]
-pub mod features;
-#[doc(hidden)]
+mod features;
 pub mod keys;
 mod load;
-#[doc(hidden)]
 pub mod mesh;
-#[doc(hidden)]
 pub mod nff;
 mod raw;
-#[doc(hidden)]
 pub mod shapes;
 mod toml_words;
 mod types;

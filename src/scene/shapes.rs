@@ -15,8 +15,11 @@ pub type TriangleData = ([DVec3; 3], Option<[DVec3; 3]>);
 /// Uniform scale, then rotation about x, y, z (degrees), then translation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Transform {
+    /// Uniform scale, > 0.
     pub scale: f64,
+    /// Rotations about x, y and z, in degrees.
     pub rotate_deg: DVec3,
+    /// Translation.
     pub translate: DVec3,
 }
 
@@ -40,6 +43,7 @@ impl Transform {
         *rot * (p * self.scale) + self.translate
     }
 
+    /// A triangle's vertices and normals transformed.
     pub fn apply(&self, v: [DVec3; 3], n: Option<[DVec3; 3]>) -> TriangleData {
         if *self == Transform::default() {
             return (v, n);
