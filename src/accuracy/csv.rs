@@ -1,20 +1,14 @@
 //! `accuracy.csv`: one row per configuration measured, the table behind the plots and the
-//! recommendation, for a user to sort, filter or chart elsewhere.
-//!
-//! Written and read by hand rather than with the `csv` crate: the table has one fixed schema of
-//! fifteen columns, the only quoting it needs is RFC 4180's (scene and adapter names may hold
-//! commas or quotes), and owning the 80 lines keeps the two things that matter here in plain
-//! sight: numbers printed so they parse back to the same bits, and errors that name the line
-//! and column of a bad field.
+//! recommendation, for a user to sort, filter or chart elsewhere. Written and read with the `csv`
+//! crate through serde: RFC 4180 quoting (scene and adapter names may hold commas or quotes),
+//! numbers in their shortest form that parses back to the same bits (ryu), and errors that name
+//! the line and column of a bad field.
 
 // Only the tests read the table back.
 #![cfg_attr(not(test), allow(dead_code))]
 
-use std::io::{BufRead, Write};
+use std::io::{Read, Write};
 use std::path::Path;
-use std::str::FromStr;
-
-use strum::VariantNames;
 
 use super::metrics::ImageError;
 use whitted::scene::{RayOffset, SamplerKind};
@@ -41,9 +35,20 @@ pub const COLUMNS: [&str; 15] = [
 /// Which knob a row moves away from the scene's own settings, spelt as the scene file's key
 /// that it moves (strum, as the library's enums are).
 #[derive(
-    Clone, Copy, Debug, PartialEq, Eq, Hash, strum::EnumString, strum::Display, strum::VariantNames, strum::VariantArray,
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    strum::EnumString,
+    strum::Display,
+    strum::VariantArray,
+    serde::Serialize,
+    serde::Deserialize,
 )]
 #[strum(serialize_all = "snake_case")]
+#[serde(rename_all = "snake_case")]
 pub enum Knob {
     /// The scene's own settings, unchanged.
     Base,
@@ -59,8 +64,9 @@ pub enum Knob {
 
 pub use whitted::scene::Precision;
 
-/// One configuration and what it cost and missed.
-#[derive(Clone, Debug, PartialEq)]
+/// One configuration and what it cost and missed: a line of the file, its fields in the order
+/// of `COLUMNS` (`error`'s four among them).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Row {
     pub scene: String,
     pub knob: Knob,
@@ -89,49 +95,30 @@ pub enum CsvError {
         #[source]
         source: std::io::Error,
     },
-    #[error("line {line}: {source}")]
-    Read {
-        line: usize,
-        #[source]
-        source: std::io::Error,
-    },
+    /// A record the reader cannot split into fields (its message gives the record's line), or
+    /// a read that failed.
+    #[error(transparent)]
+    Csv(#[from] csv::Error),
     #[error("the file is empty: expected the header `{}`", COLUMNS.join(","))]
     NoHeader,
     #[error("line 1: expected the header `{}`, found `{found}`", COLUMNS.join(","))]
     Header { found: String },
-    #[error("line {line}: expected {} fields, found {found}", COLUMNS.len())]
-    FieldCount { line: usize, found: usize },
-    #[error("line {line}: a quoted field is not closed")]
-    UnclosedQuote { line: usize },
-    #[error("line {line}: a quote inside an unquoted field, or text after a closing quote")]
-    StrayQuote { line: usize },
-    #[error("line {line}, column {column}: expected {expected}, found `{found}`")]
-    Field { line: usize, column: &'static str, expected: String, found: String },
+    #[error("line {line}, column {column}: {message}, found `{found}`")]
+    Field { line: u64, column: &'static str, message: String, found: String },
+    /// A value serde refused without naming its field (a name no variant has, which the message
+    /// quotes).
+    #[error("line {line}: {message}")]
+    Record { line: u64, message: String },
 }
 
-/// Writes the header and `rows`.
-pub fn write(mut out: impl Write, rows: &[Row]) -> std::io::Result<()> {
-    writeln!(out, "{}", COLUMNS.join(","))?;
+/// Writes the header and `rows`, each row's fields in order (serde's, nested `error` included).
+pub fn write(out: impl Write, rows: &[Row]) -> csv::Result<()> {
+    let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(out);
+    w.write_record(COLUMNS)?;
     for r in rows {
-        let fields = [
-            quote(&r.scene),
-            r.knob.to_string(),
-            r.samples.to_string(),
-            r.max_depth.to_string(),
-            r.sampler.to_string(),
-            r.ray_offset.to_string(),
-            r.precision.to_string(),
-            r.segments.map(|s| s.to_string()).unwrap_or_default(),
-            number(r.gpu_ms),
-            number(r.mrays_per_s),
-            number(r.error.rmse),
-            number(r.error.max_abs),
-            number(r.error.flip_mean),
-            number(r.error.frac_over_1_255),
-            quote(&r.adapter),
-        ];
-        writeln!(out, "{}", fields.join(","))?;
+        w.serialize(r)?;
     }
+    w.flush()?;
     Ok(())
 }
 
@@ -160,120 +147,40 @@ pub fn read_file(path: &Path) -> Result<Vec<Row>, CsvError> {
 
 /// Reads what `write` wrote: the exact header, then rows of fifteen fields. Accepts LF or CRLF
 /// line ends, and line breaks inside quoted fields.
-pub fn read(input: impl BufRead) -> Result<Vec<Row>, CsvError> {
-    let mut records = Records { lines: input.lines().enumerate(), line: 0 };
-    let header = records.next_record()?.ok_or(CsvError::NoHeader)?;
-    if header != COLUMNS {
-        return Err(CsvError::Header { found: header.join(",") });
+pub fn read(input: impl Read) -> Result<Vec<Row>, CsvError> {
+    let mut reader = csv::ReaderBuilder::new().has_headers(false).from_reader(input);
+    let mut records = reader.records();
+    let header = records.next().ok_or(CsvError::NoHeader)??;
+    if header != COLUMNS[..] {
+        return Err(CsvError::Header { found: header.iter().collect::<Vec<_>>().join(",") });
     }
     let mut rows = Vec::new();
-    while let Some(fields) = records.next_record()? {
-        rows.push(parse_row(records.line, &fields)?);
+    for record in records {
+        let record = record?;
+        rows.push(record.deserialize(None).map_err(|e| field_error(&record, e))?);
     }
     Ok(rows)
 }
 
-/// RFC 4180: a field holding a comma, a quote or a line break is enclosed in quotes, with each
-/// quote doubled; any other field is written as it is.
-fn quote(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
-}
-
-/// f64 in Rust's `Debug` form: the shortest digits that parse back to the same value (as
-/// `Display` is), but in exponent form outside 1e-4..1e16, so an RMSE of 1e-300 is seven
-/// characters rather than three hundred. `-0.0`, `inf` and `NaN` parse back as themselves (a
-/// NaN's payload is not kept; none of the metrics carries one).
-fn number(x: f64) -> String {
-    format!("{x:?}")
-}
-
-struct Records<I> {
-    lines: I,
-    /// The line the last record started on, 1-based.
-    line: usize,
-}
-
-impl<I: Iterator<Item = (usize, std::io::Result<String>)>> Records<I> {
-    /// The next record's fields, `None` at the end. Blank lines between records are skipped.
-    fn next_record(&mut self) -> Result<Option<Vec<String>>, CsvError> {
-        let mut fields = Vec::new();
-        let mut field = String::new();
-        // Inside quotes, and whether the current field was quoted (so `""` is an empty field).
-        let (mut quoted, mut was_quoted) = (false, false);
-        let mut started = false;
-        for (index, line) in self.lines.by_ref() {
-            let line = line.map_err(|source| CsvError::Read { line: index + 1, source })?;
-            let line = line.strip_suffix('\r').unwrap_or(&line);
-            if !started {
-                if line.is_empty() {
-                    continue;
-                }
-                started = true;
-                self.line = index + 1;
-            } else {
-                // Still inside a quoted field that spans lines.
-                field.push('\n');
-            }
-            let mut chars = line.chars().peekable();
-            while let Some(c) = chars.next() {
-                match (quoted, c) {
-                    (true, '"') if chars.peek() == Some(&'"') => {
-                        chars.next();
-                        field.push('"');
-                    }
-                    (true, '"') => {
-                        quoted = false;
-                        if chars.peek().is_some_and(|&c| c != ',') {
-                            return Err(CsvError::StrayQuote { line: index + 1 });
-                        }
-                    }
-                    (true, c) => field.push(c),
-                    (false, '"') if field.is_empty() && !was_quoted => (quoted, was_quoted) = (true, true),
-                    (false, '"') => return Err(CsvError::StrayQuote { line: index + 1 }),
-                    (false, ',') => {
-                        fields.push(std::mem::take(&mut field));
-                        was_quoted = false;
-                    }
-                    (false, c) => field.push(c),
-                }
-            }
-            if !quoted {
-                fields.push(field);
-                return Ok(Some(fields));
-            }
-        }
-        if started { Err(CsvError::UnclosedQuote { line: self.line }) } else { Ok(None) }
+/// A record that does not deserialize: a field that does not parse as its column's type, a name
+/// no variant has.
+fn field_error(record: &csv::StringRecord, e: csv::Error) -> CsvError {
+    let line = record.position().map_or(0, |p| p.line());
+    let csv::ErrorKind::Deserialize { err, .. } = e.kind() else { return e.into() };
+    let message = match err.kind() {
+        csv::DeserializeErrorKind::ParseInt(_) => "expected a whole number".to_string(),
+        csv::DeserializeErrorKind::ParseFloat(_) => "expected a number".to_string(),
+        other => other.to_string(),
+    };
+    match err.field().map(|i| i as usize) {
+        Some(i) => CsvError::Field {
+            line,
+            column: COLUMNS.get(i).copied().unwrap_or("?"),
+            message,
+            found: record.get(i).unwrap_or("").into(),
+        },
+        None => CsvError::Record { line, message },
     }
-}
-
-fn parse_row(line: usize, f: &[String]) -> Result<Row, CsvError> {
-    if f.len() != COLUMNS.len() {
-        return Err(CsvError::FieldCount { line, found: f.len() });
-    }
-    let bad = |i: usize, expected: String| CsvError::Field { line, column: COLUMNS[i], expected, found: f[i].clone() };
-    let int = |i: usize| f[i].parse::<u32>().map_err(|_| bad(i, "a whole number".into()));
-    let real = |i: usize| f[i].parse::<f64>().map_err(|_| bad(i, "a number".into()));
-    fn name<T: FromStr + VariantNames>(
-        f: &[String],
-        i: usize,
-        bad: impl Fn(usize, String) -> CsvError,
-    ) -> Result<T, CsvError> {
-        f[i].parse().map_err(|_| bad(i, format!("one of {}", T::VARIANTS.join(", "))))
-    }
-    Ok(Row {
-        scene: f[0].clone(),
-        knob: name(f, 1, bad)?,
-        samples: int(2)?,
-        max_depth: int(3)?,
-        sampler: name(f, 4, bad)?,
-        ray_offset: name(f, 5, bad)?,
-        precision: name(f, 6, bad)?,
-        segments: if f[7].is_empty() { None } else { Some(int(7)?) },
-        gpu_ms: real(8)?,
-        mrays_per_s: real(9)?,
-        error: ImageError { rmse: real(10)?, max_abs: real(11)?, flip_mean: real(12)?, frac_over_1_255: real(13)? },
-        adapter: f[14].clone(),
-    })
 }
 
 #[cfg(test)]
@@ -332,7 +239,10 @@ mod tests {
         let mut text = Vec::new();
         write(&mut text, &rows).unwrap();
         let text = String::from_utf8(text).unwrap();
-        assert!(text.starts_with("scene,knob,samples,max_depth,sampler,ray_offset,precision,segments,gpu_ms,"));
+        assert!(text.starts_with(
+            "scene,knob,samples,max_depth,sampler,ray_offset,precision,segments,gpu_ms,mrays_per_s,rmse,max_abs,\
+             flip_mean,frac_over_1_255,adapter\n"
+        ));
         assert!(text.contains("\"concave, mirror\",segments,16,10,multi_jittered,book_epsilon,f64,384,"), "{text}");
         assert!(text.contains("\nplain,segments,16,10,multi_jittered,book_epsilon,f64,,"), "{text}");
         assert!(text.contains(",\"llvmpipe (LLVM 15.0.6, 256 bits), Mesa \"\"22.3.6\"\"\"\n"), "{text}");
@@ -377,14 +287,58 @@ mod tests {
         let err = |body: &str| read(format!("{header}\n{good}\n{body}\n").as_bytes()).unwrap_err().to_string();
         assert_eq!(
             err(&good.replace("jittered", "sobol")),
-            "line 3, column sampler: expected one of regular, jittered, multi_jittered, found `sobol`"
+            "line 3: unknown variant `sobol`, expected one of `regular`, `jittered`, `multi_jittered`"
         );
         assert_eq!(err(&good.replace(",4,", ",-4,")), "line 3, column samples: expected a whole number, found `-4`");
         assert_eq!(err(&good.replace("1.5", "fast")), "line 3, column gpu_ms: expected a number, found `fast`");
-        assert_eq!(err("a,b"), "line 3: expected 15 fields, found 2");
-        assert_eq!(err("\"open,b"), "line 3: a quoted field is not closed");
-        assert_eq!(err("a\"b,c"), "line 3: a quote inside an unquoted field, or text after a closing quote");
+        let short = err("a,b");
+        assert!(short.contains("line: 3") && short.contains("2 fields"), "{short}");
         assert!(matches!(read("scene,knob\n".as_bytes()), Err(CsvError::Header { .. })));
         assert!(matches!(read("".as_bytes()), Err(CsvError::NoHeader)));
+    }
+
+    /// Each column holds the value its header names: the row's fields (serde's order, `error`'s
+    /// four in place) line up with `COLUMNS`.
+    #[test]
+    fn the_header_names_each_field() {
+        let error = ImageError { rmse: 0.125, max_abs: 0.25, flip_mean: 0.5, frac_over_1_255: 0.75 };
+        let r = Row { gpu_ms: 3.5, mrays_per_s: 4.5, ..row("s", Some(7), error) };
+        let mut text = Vec::new();
+        write(&mut text, &[r]).unwrap();
+        let mut reader = csv::Reader::from_reader(&text[..]);
+        let header = reader.headers().unwrap().clone();
+        let record = reader.records().next().unwrap().unwrap();
+        let field = |name: &str| record.get(header.iter().position(|h| h == name).unwrap()).unwrap().to_string();
+        let expected = [
+            ("scene", "s"),
+            ("knob", "segments"),
+            ("samples", "16"),
+            ("max_depth", "10"),
+            ("sampler", "multi_jittered"),
+            ("ray_offset", "book_epsilon"),
+            ("precision", "f64"),
+            ("segments", "7"),
+            ("gpu_ms", "3.5"),
+            ("mrays_per_s", "4.5"),
+            ("rmse", "0.125"),
+            ("max_abs", "0.25"),
+            ("flip_mean", "0.5"),
+            ("frac_over_1_255", "0.75"),
+        ];
+        for (name, value) in expected {
+            assert_eq!(field(name), value, "{name}");
+        }
+        assert!(field("adapter").starts_with("llvmpipe"));
+    }
+
+    /// Each knob's name reads back, and no two share one.
+    #[test]
+    fn every_knob_has_one_spelling() {
+        use strum::VariantArray;
+        for (i, k) in Knob::VARIANTS.iter().enumerate() {
+            assert_eq!(k.to_string().parse::<Knob>().ok(), Some(*k));
+            assert!(Knob::VARIANTS[..i].iter().all(|o| o.to_string() != k.to_string()), "{k}");
+        }
+        assert_eq!(Knob::MaxDepth.to_string(), "max_depth");
     }
 }

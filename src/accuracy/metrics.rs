@@ -14,7 +14,7 @@ use whitted::scene::RenderSettings;
 pub const ONE_STEP: f32 = 1.0 / 255.0;
 
 /// The error of one film against a reference. Every field is 0 for identical films.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ImageError {
     /// Root mean square of the linear radiance difference (`whitted::compare::LinearError`).
     pub rmse: f64,
