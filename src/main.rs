@@ -96,21 +96,16 @@ fn one_line(e: &anyhow::Error) -> String {
 
 /// Ctrl-C (SIGINT) asks the render to stop at its next tile (GPU) or row (CPU); the command
 /// then exits with status 130 without writing its output, so an existing file stays untouched.
-/// A second Ctrl-C ends the process at once.
+/// A second Ctrl-C ends the process at once, with status 130.
 fn stop_on_ctrl_c() {
-    #[cfg(unix)]
-    {
-        extern "C" fn on_sigint(_: libc::c_int) {
-            if whitted::interrupt::requested() {
-                // SAFETY: _exit is async-signal-safe.
-                unsafe { libc::_exit(130) };
-            }
-            whitted::interrupt::request();
-        }
-        // SAFETY: the handler only touches an atomic and calls _exit, both async-signal-safe.
-        unsafe {
-            libc::signal(libc::SIGINT, on_sigint as *const () as libc::sighandler_t);
-        }
+    use signal_hook::consts::SIGINT;
+    let flag = whitted::interrupt::flag();
+    // In this order: the first Ctrl-C finds the flag clear and does not exit, then sets it; the
+    // second finds it set and exits.
+    let registered = signal_hook::flag::register_conditional_shutdown(SIGINT, 130, std::sync::Arc::clone(&flag))
+        .and_then(|_| signal_hook::flag::register(SIGINT, flag));
+    if let Err(e) = registered {
+        eprintln!("warning: Ctrl-C will end the process without stopping the render: {e}");
     }
 }
 
