@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use indicatif::BinaryBytes;
 use whitted::gpu::KernelVariant;
 use whitted::scene::{Features, Scene};
 
@@ -82,7 +83,7 @@ pub fn gpu_scene_text(s: &Scene) -> String {
             "BVH:        {} nodes over {over}, depth {}, {}, built in {:.1} ms\n",
             p.bvh.len(),
             p.bvh_depth,
-            whitted::gpu::bytes_text(bytes),
+            BinaryBytes(bytes),
             p.bvh_build_ms
         ));
     }
@@ -90,9 +91,9 @@ pub fn gpu_scene_text(s: &Scene) -> String {
     let largest = p.buffers().into_iter().max_by_key(|(_, b)| *b).expect("seven buffers");
     t.push_str(&format!(
         "GPU scene:  {} in all, the largest the {} buffer ({}); packed in {pack_ms:.1} ms\n",
-        whitted::gpu::bytes_text(total as u64),
+        BinaryBytes(total as u64),
         largest.0,
-        whitted::gpu::bytes_text(largest.1 as u64)
+        BinaryBytes(largest.1 as u64)
     ));
     t
 }
