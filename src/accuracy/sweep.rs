@@ -4,13 +4,14 @@
 
 use std::path::Path;
 
-use super::csv::{Knob, Named, Precision, Row};
+use super::csv::{Knob, Precision, Row};
 use super::metrics::{ImageError, MetricsError, image_error_with_map};
 use super::sheet::Tile;
-use crate::backend::{Backend, Render};
-use crate::film::Film;
-use crate::gpu::GpuError;
-use crate::scene::{LoadOptions, RayOffset, SamplerKind, Scene, SceneError};
+use strum::VariantArray;
+use whitted::backend::{Backend, Render};
+use whitted::film::Film;
+use whitted::gpu::GpuError;
+use whitted::scene::{LoadOptions, RayOffset, SamplerKind, Scene, SceneError};
 
 /// Samples per pixel of the samples sweep (every sampler) and of the grid.
 pub const SAMPLES: [u32; 4] = [1, 4, 16, 64];
@@ -99,7 +100,7 @@ pub fn configurations(scene: &Scene, precisions: &[Precision]) -> Vec<Config> {
         v.push(Config { knob: Knob::Samples, samples: n, ..base });
     }
     // One sample is the pixel centre for every sampler, so the others start at 4.
-    for sampler in <SamplerKind as Named>::ALL.iter().copied().filter(|&k| k != r.sampler) {
+    for sampler in <SamplerKind as VariantArray>::VARIANTS.iter().copied().filter(|&k| k != r.sampler) {
         for n in SAMPLES.into_iter().filter(|&n| n > 1) {
             v.push(Config { knob: Knob::Sampler, samples: n, sampler, ..base });
         }
@@ -183,7 +184,7 @@ pub fn measure(
 ) -> Result<Point, SweepError> {
     let loaded = match config.segments {
         Some(n) => {
-            let mut s = crate::scene::load_file_with(path, &LoadOptions { segments: Some(n) })?;
+            let mut s = whitted::scene::load_file_with(path, &LoadOptions { segments: Some(n) })?;
             s.resize(size.0, size.1);
             s
         }
@@ -218,7 +219,7 @@ mod tests {
     use super::*;
 
     fn scene(depth: u32, curved: bool) -> Scene {
-        let mut s = crate::scene::load_str(
+        let mut s = whitted::scene::load_str(
             &format!("[render]\nmax_depth = {depth}\n[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n"),
             Path::new("t.toml"),
         )
@@ -234,7 +235,9 @@ mod tests {
         assert_eq!(c[0].knob, Knob::Base);
         for n in SAMPLES {
             // At 1 spp every sampler takes the pixel centre: only the scene's own is rendered.
-            for k in <SamplerKind as Named>::ALL.iter().filter(|&&k| n > 1 || k == SamplerKind::MultiJittered) {
+            for k in
+                <SamplerKind as VariantArray>::VARIANTS.iter().filter(|&&k| n > 1 || k == SamplerKind::MultiJittered)
+            {
                 assert!(has(&|x| x.samples == n && x.sampler == *k && x.max_depth == 10), "{n} spp {k:?}");
             }
         }

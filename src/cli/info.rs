@@ -1,10 +1,32 @@
 //! `whitted info`: what a scene holds and which effects it uses, and why (also `render
 //! --explain`).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use whitted::gpu::{Kernel, KernelVariant};
+use indicatif::BinaryBytes;
+use whitted::gpu::KernelVariant;
 use whitted::scene::{Features, Scene};
+
+/// Object, light and material counts, bounds, the BVH, and the effects a scene uses and why.
+#[derive(clap::Args)]
+#[command(after_help = "Example: whitted info scenes/*.toml")]
+pub struct Args {
+    /// Scene files (.toml or .nff), described one after another.
+    #[arg(required = true)]
+    scenes: Vec<PathBuf>,
+}
+
+pub fn run(a: Args) -> anyhow::Result<()> {
+    for (i, scene) in a.scenes.iter().enumerate() {
+        if i > 0 {
+            println!();
+        }
+        let started = std::time::Instant::now();
+        let s = super::load(scene)?;
+        print_info(scene, &s, started.elapsed().as_secs_f64() * 1e3);
+    }
+    Ok(())
+}
 
 /// Prints what `path` resolved to, how long it took to load (`load_ms`), and what the GPU back
 /// end would build from it, without opening a device.
@@ -13,7 +35,7 @@ pub fn print_info(path: &Path, s: &Scene, load_ms: f64) {
     println!("scene:      {}", path.display());
     println!("loaded in:  {load_ms:.1} ms");
     println!(
-        "image:      {}x{}, {} spp ({:?}), max depth {}{}",
+        "image:      {}x{}, {} spp ({}), max depth {}{}",
         s.render.width,
         s.render.height,
         s.render.samples,
@@ -61,7 +83,7 @@ pub fn gpu_scene_text(s: &Scene) -> String {
             "BVH:        {} nodes over {over}, depth {}, {}, built in {:.1} ms\n",
             p.bvh.len(),
             p.bvh_depth,
-            whitted::gpu::bytes_text(bytes),
+            BinaryBytes(bytes),
             p.bvh_build_ms
         ));
     }
@@ -69,9 +91,9 @@ pub fn gpu_scene_text(s: &Scene) -> String {
     let largest = p.buffers().into_iter().max_by_key(|(_, b)| *b).expect("seven buffers");
     t.push_str(&format!(
         "GPU scene:  {} in all, the largest the {} buffer ({}); packed in {pack_ms:.1} ms\n",
-        whitted::gpu::bytes_text(total as u64),
+        BinaryBytes(total as u64),
         largest.0,
-        whitted::gpu::bytes_text(largest.1 as u64)
+        BinaryBytes(largest.1 as u64)
     ));
     t
 }
@@ -113,8 +135,8 @@ pub fn explain_text(s: &Scene, variant: Option<&KernelVariant>) -> String {
         let _ = writeln!(
             t,
             "kernel:               {}, {} geometry ({}), {}",
-            if v.kernel == Kernel::General { "general" } else { "specialised" },
-            if v.precision == whitted::scene::Precision::F64 { "f64" } else { "f32" },
+            v.kernel,
+            v.precision,
             if v.cached { "from the pipeline cache" } else { "built for this render" },
             constants.join(" ")
         );

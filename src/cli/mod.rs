@@ -1,20 +1,25 @@
-//! The subcommands' code, one module each; `main.rs` holds the command line itself. What several
-//! share is here: loading a scene (its warnings on stderr) and applying the size, samples,
-//! depth and precision overrides.
+//! The subcommands, one module each (as cargo's `commands/*.rs`): its arguments
+//! (`#[derive(clap::Args)] struct Args`, with their help) and its `run`; `main.rs` holds the
+//! command line around them. What several share is here: loading a scene (its warnings on
+//! stderr), the size, samples, depth and precision overrides, and the value parsers.
 
 pub mod accuracy;
 pub mod bench;
 pub mod diff;
 pub mod info;
+pub mod merge;
 pub mod parity;
 pub mod render;
 
 use std::path::PathBuf;
 
+use std::str::FromStr;
+
 use anyhow::{Context, bail};
 use clap::ValueEnum;
-use whitted::gpu::Kernel;
-use whitted::scene::{self, Scene};
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+use strum::{EnumMessage, VariantArray};
+use whitted::scene::{self, Precision, Scene};
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Backend {
@@ -26,63 +31,15 @@ pub enum Backend {
     Gpu,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum TonemapArg {
-    MaxToOne,
-    Clamp,
-}
-
-/// `--precision`: of the GPU kernel's geometry (`scene::Precision`).
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum PrecisionArg {
-    F32,
-    F64,
-}
-
-impl PrecisionArg {
-    pub fn precision(self) -> scene::Precision {
-        match self {
-            PrecisionArg::F32 => scene::Precision::F32,
-            PrecisionArg::F64 => scene::Precision::F64,
-        }
-    }
-}
-
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum KernelArg {
-    Specialised,
-    General,
-}
-
-/// `--accel`: how the GPU kernel finds triangle hits (`gpu::AccelChoice`).
-#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum AccelArg {
-    /// The driver's structures on a GPU that has ray queries, our BVH on lavapipe (measured
-    /// faster there) and elsewhere.
-    Auto,
-    /// Our BVH.
-    Bvh,
-    /// The driver's acceleration structures through ray queries (an error without them).
-    Driver,
-}
-
-impl AccelArg {
-    pub fn choice(self) -> whitted::gpu::AccelChoice {
-        match self {
-            AccelArg::Auto => whitted::gpu::AccelChoice::Auto,
-            AccelArg::Bvh => whitted::gpu::AccelChoice::Bvh,
-            AccelArg::Driver => whitted::gpu::AccelChoice::Driver,
-        }
-    }
-}
-
-impl KernelArg {
-    pub fn kernel(self) -> Kernel {
-        match self {
-            KernelArg::Specialised => Kernel::Specialised,
-            KernelArg::General => Kernel::General,
-        }
-    }
+/// The value parser of one of the library's enums by its one spelling (strum's, as the scene
+/// file writes it): the possible values are its `VARIANTS`, each with its `message`, where it has
+/// one, as its help.
+pub fn spelled<T>() -> impl TypedValueParser<Value = T>
+where
+    T: Copy + Send + Sync + 'static + FromStr + Into<&'static str> + VariantArray + EnumMessage,
+{
+    let values = T::VARIANTS.iter().map(|&v| PossibleValue::new(v.into()).help(v.get_message()));
+    PossibleValuesParser::new(values).map(|name| name.parse().unwrap_or_else(|_| unreachable!("{name} is a variant")))
 }
 
 pub fn default_scenes() -> anyhow::Result<Vec<PathBuf>> {
@@ -142,21 +99,41 @@ pub fn parse_tile(arg: &str) -> Result<(u32, u32), String> {
     Ok((i, n))
 }
 
-/// What the command line overrides of a scene's `[render]` settings.
-#[derive(Clone, Copy, Default)]
+/// What the command line overrides of a scene's `[render]` settings: `render`'s options, which
+/// `parity` fills in from its own.
+#[derive(Clone, Copy, Default, clap::Args)]
 pub struct Overrides {
+    /// Image width; alone, the height follows the scene's aspect ratio. The camera keeps
+    /// its field of view.
+    #[arg(long)]
     pub width: Option<u32>,
+    /// Image height; alone, the width follows the scene's aspect ratio.
+    #[arg(long)]
     pub height: Option<u32>,
+    /// Samples per pixel.
+    #[arg(long)]
     pub samples: Option<u32>,
+    /// Reflection depth, or `auto`: depth 1000 with the certified bail-out (1/255 unless
+    /// --bailout or the scene gives another), so each path stops where it can no longer
+    /// change its pixel by more than that.
+    #[arg(long, value_parser = parse_depth)]
     pub max_depth: Option<Depth>,
+    /// Certified bail-out threshold in linear radiance: a path stops where the most its
+    /// remaining bounces could add is below it, so every pixel stays within it of the exact
+    /// render (0: off, the exact render).
+    #[arg(long, allow_negative_numbers = true)]
     pub bailout: Option<f64>,
-    pub precision: Option<PrecisionArg>,
+    /// Precision of the GPU kernel's geometry (rays, intersections, hit points, offsets);
+    /// shading stays f32. f64 needs an adapter with f64 shaders. The CPU reference is f64
+    /// throughout either way.
+    #[arg(long, value_parser = spelled::<Precision>())]
+    pub precision: Option<Precision>,
 }
 
 pub fn apply_overrides(s: &mut Scene, o: Overrides) -> anyhow::Result<()> {
     let Overrides { width, height, samples, max_depth, bailout, precision } = o;
     if let Some(p) = precision {
-        s.render.precision = p.precision();
+        s.render.precision = p;
     }
     let side = 1..=scene::MAX_IMAGE_SIDE as u32;
     for (name, v) in [("--width", width), ("--height", height)] {
@@ -172,7 +149,7 @@ pub fn apply_overrides(s: &mut Scene, o: Overrides) -> anyhow::Result<()> {
     let size = match (width, height) {
         (Some(w), Some(h)) => Some((w, h)),
         (Some(w), None) => Some((w, ((w as f64 / aspect).round() as u32).clamp(1, scene::MAX_IMAGE_SIDE as u32))),
-        (None, Some(h)) => Some((((h as f64 * aspect).round() as u32).clamp(1, scene::MAX_IMAGE_SIDE as u32), h)),
+        (None, Some(h)) => Some((s.width_for_height(h).min(scene::MAX_IMAGE_SIDE as u32), h)),
         (None, None) => None,
     };
     if let Some((w, h)) = size {

@@ -28,16 +28,17 @@ use crate::output::{RowSink, Window};
 use crate::scene::{Features, Precision, Scene};
 use crate::stats::RayCounts;
 
-/// Which kernel to run: the general one (every feature compiled in, no counts baked in) or the
-/// one specialised to the scene's `Features`. Both must render the same image bit for bit.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Kernel {
-    /// Every feature compiled in and every count read at run time, so it fits any scene.
-    General,
-    /// Override constants leave out the features the scene lacks and bake in its small counts; what
-    /// `Renderer::render` runs.
-    Specialised,
+spelled! {
+    /// Which kernel to run: the one specialised to the scene's `Features` or the general one
+    /// (every feature compiled in, no counts baked in). Both must render the same image bit for bit.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Kernel {
+        /// Override constants leave out the features the scene lacks and bake in its small counts;
+        /// what `Renderer::render` runs.
+        Specialised,
+        /// Every feature compiled in and every count read at run time, so it fits any scene.
+        General,
+    }
 }
 
 /// A pipeline's override constants, by name.
@@ -175,7 +176,6 @@ impl Renderer {
     }
 
     /// The tiles a render of `scene` is cut into.
-    #[doc(hidden)]
     pub fn tile_plan(&self, scene: &Scene) -> TilePlan {
         let r = &scene.render;
         self.window_plan(scene, &Window::full(r.width, r.height))
@@ -187,7 +187,6 @@ impl Renderer {
 
     /// Checks that `packed`, cut into `plan`, fits this adapter, naming the first limit it
     /// exceeds.
-    #[doc(hidden)]
     pub fn check_limits(&self, packed: &Packed, plan: &TilePlan) -> Result<(), GpuError> {
         check_workgroup(&self.ctx.adapter.name, &self.ctx.limits, self.tuning.workgroup)?;
         check_limits(&self.ctx.adapter.name, &self.ctx.limits, packed, plan)
@@ -214,7 +213,6 @@ impl Renderer {
 
     /// `render_with` under the bail-out rule `bailout` instead of the scene's own (tests run a
     /// deliberately wrong rule as a negative control).
-    #[doc(hidden)]
     pub fn render_with_bailout(
         &self,
         scene: &Scene,
@@ -346,7 +344,6 @@ impl Renderer {
 
     /// The override constants of `kernel` for `scene` on this renderer (what `render_with`
     /// builds its pipeline with; `examples/compile_time.rs` times that build).
-    #[doc(hidden)]
     pub fn kernel_constants(&self, scene: &Scene, kernel: Kernel) -> Result<Constants, GpuError> {
         self.pack_for(scene, &Bailout::of(scene), kernel).map(|(_, constants, _)| constants)
     }

@@ -4,19 +4,13 @@
 
 mod build;
 mod error;
-#[doc(hidden)]
 pub mod explain;
-#[doc(hidden)]
-pub mod features;
-#[doc(hidden)]
+mod features;
 pub mod keys;
 mod load;
-#[doc(hidden)]
 pub mod mesh;
-#[doc(hidden)]
 pub mod nff;
 mod raw;
-#[doc(hidden)]
 pub mod shapes;
 mod toml_words;
 mod types;
@@ -60,6 +54,13 @@ impl Scene {
         self.camera.pixel_size *= scale;
         self.render.width = width;
         self.render.height = height;
+    }
+
+    /// The width that keeps the scene's aspect ratio at `height` rows (rounded, at least one
+    /// pixel): with `resize`, the same picture at another height.
+    pub fn width_for_height(&self, height: u32) -> u32 {
+        let aspect = self.render.width as f64 / self.render.height as f64;
+        ((height as f64 * aspect).round() as u32).max(1)
     }
 }
 
