@@ -4,7 +4,10 @@
 # the peers kit's sidebyside.py, which times the three interleaved in one run and checks that
 # they render the same picture, and prints its markdown table (the one the README quotes).
 #
-#   benches/peers.sh [sidebyside.py options...]     e.g. benches/peers.sh --reps 3 --rounds 2
+#   benches/peers.sh [sidebyside.py options...] [-- SCENE...]
+#   e.g. benches/peers.sh --reps 3 --rounds 2 --csv peers.csv
+#   (default scenes: scenes/*.toml and benches/scenes/four_orbs_lit.toml; benches/tables.sh
+#   makes the tables of docs/performance.md and the README from its --csv)
 #
 # Needs the peers kit (PEERS, default ../shared/peers beside the checkout; its README says how
 # to install POV-Ray 3.7 and Mitsuba 3), `povray` on PATH, and a Python with mitsuba (PYTHON,
@@ -24,8 +27,14 @@ if [ ${#missing[@]} -gt 0 ]; then
   exit 2
 fi
 cargo build --release -q
-while pgrep -x rustc >/dev/null || pgrep -x cc1plus >/dev/null; do sleep 10; done
+while pgrep -x rustc >/dev/null || pgrep -x cc1 >/dev/null || pgrep -x cc1plus >/dev/null; do sleep 10; done
+opts=() scenes=()
+while [ $# -gt 0 ]; do
+  if [ "$1" = -- ]; then shift; scenes=("$@"); break; fi
+  opts+=("$1"); shift
+done
+[ ${#scenes[@]} -gt 0 ] || scenes=(scenes/*.toml benches/scenes/four_orbs_lit.toml)
 bin=${WHITTED_BIN:-target/release/whitted}
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 echo "whitted $(git describe --always --dirty 2>/dev/null || echo '(no git)'), mesa-vulkan-drivers $(dpkg-query -W -f '${Version}' mesa-vulkan-drivers 2>/dev/null || echo unknown)"
-"$python" "$peers/sidebyside.py" --whitted "$bin" "$@" scenes/*.toml benches/scenes/four_orbs_lit.toml
+"$python" "$peers/sidebyside.py" --whitted "$bin" "${opts[@]}" "${scenes[@]}"

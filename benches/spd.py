@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
 """The Standard Procedural Databases on whitted, next to POV-Ray 3.7, and a mesh-size scaling run.
 
-    python3 benches/spd.py [--spd ../shared/spd] [--rounds 3] [--size 512] [--out docs/spd.md]
+    python3 benches/spd.py [--spd ../shared/spd] [--rounds 3] [--size 512] [--table NAME]
+                           [--scenes balls,tetra] [--max-triangles N] [--out FILE]
 
-Three tables, written as markdown to --out (and printed):
+Its tables, printed as markdown (and written to --out); --table prints one of them (timing,
+statistics, segments, scaling). docs/spd.md shows them, put there with a stamp by
+`benches/tables.sh spd-timing spd-stats spd-segments spd-scaling`:
 
 1. Timing. Each SPD scene (balls, gears, mount, rings, teapot, tetra, tree) at SIZE x SIZE,
    1 sample, depth 4 (SPD's maximum tree depth 5 counts the eye ray as depth 1), shadows on:
@@ -14,9 +17,13 @@ Three tables, written as markdown to --out (and printed):
 2. Ray statistics. Each scene at 513x513 (SPD counts 513x513 eye rays through the pixel corners
    of a 512x512 image; whitted traces 513x513 pixel centres, a fraction of a pixel away), 1
    sample, depth 4: eye rays that hit, reflected rays and shadow rays from `--json`, against the
-   published numbers (Haines, SPD README), and the difference in percent.
-3. Scaling. One mesh (a displaced icosphere written as binary PLY by `examples/make_mesh.rs`)
-   at about 1k, 16k, 262k and 1M triangles, rendered at SIZE x SIZE: load, BVH build, GPU time.
+   published numbers (Haines, SPD README), and the difference in percent. "segments" is the same
+   for rings and tree with their cones and cylinders at 48 segments (`--segments`).
+3. Scaling. One mesh (a displaced grid written as binary PLY by `examples/make_mesh.rs`)
+   at about 1k, 16k, 262k and 1M triangles (those up to --max-triangles), rendered at SIZE x
+   SIZE: load, BVH build, GPU time.
+
+--scenes keeps only the SPD scenes named (for a quick run).
 
 Needs a release build (`cargo build --release --examples`), `povray` for the first table
 (Debian package povray; without it that column says n/a), and a Vulkan adapter (lavapipe).
@@ -54,6 +61,7 @@ MESH_SIZES = [1_000, 16_000, 262_000, 1_000_000]
 # A finer tessellation of the SPD's cones for the statistics (the published ones were made with
 # analytic cylinders); rings at 48 segments is 1.6M triangles, within lavapipe's 128 MiB binding.
 TESSELLATION = 48
+TABLES = ["timing", "statistics", "segments", "scaling"]
 
 
 def whitted(scene, out, *args):
@@ -83,9 +91,9 @@ def fmt(x, spec=".1f"):
     return "n/a" if x is None else format(x, spec)
 
 
-def timing(spd, size, rounds, tmp):
+def timing(spd, size, rounds, tmp, scenes=SCENES):
     rows = []
-    for name in SCENES:
+    for name in scenes:
         nff, pov = spd / f"{name}.nff", spd / "pov" / f"{name}.pov"
         runs, pov_ms = [], []
         whitted(nff, f"{tmp}/w.png", "--width", str(size), "--height", str(size), "--samples", "1",
@@ -163,9 +171,10 @@ material = "floor"
 """
 
 
-def scaling(size, rounds, tmp):
-    t = ["| triangles | PLY MB | load ms | BVH build ms | GPU ms |", "|---|---|---|---|---|"]
-    for n in MESH_SIZES:
+def scaling(size, rounds, tmp, max_triangles=MESH_SIZES[-1]):
+    t = [f"{size}x{size}, 1 sample, depth 2, shadows; median of {rounds} runs each after a warm-up, each a fresh "
+         "process.\n", "| triangles | PLY MB | load ms | BVH build ms | GPU ms |", "|---|---|---|---|---|"]
+    for n in [m for m in MESH_SIZES if m <= max_triangles] or MESH_SIZES[:1]:
         ply = Path(tmp) / f"mesh{n}.ply"
         subprocess.run([str(MAKE_MESH), "--triangles", str(n), str(ply)], check=True, capture_output=True)
         scene = Path(tmp) / f"mesh{n}.toml"
@@ -187,53 +196,39 @@ def whitted_info_triangles(scene):
     return m.group(1) if m else "?"
 
 
-INTRO = """# The Standard Procedural Databases
-
-Eric Haines' SPD scenes (`../shared/spd/*.nff`, read by the NFF importer: docs/scene-format.md
-says how each NFF field maps onto the book's model) rendered by whitted's GPU kernel, timed next
-to POV-Ray 3.7 on the same scenes (`../shared/spd/pov/`), with their ray counts against the
-ones Haines published, and one mesh at four sizes. The pictures are in `docs/images/spd/`.
-
-What to read into the numbers:
-- gears and mount have transmitting materials (`T > 0`), which whitted renders opaque (it warns
-  once per file): their refracted rays, and the reflected and shadow rays those would spawn, are
-  missing from whitted's counts, so only their eye hits compare.
-- rings and tree are made of cones and cylinders, which whitted tessellates (the segment count
-  keeps the outline within half a pixel; each is cut into stacks of at most 4 radii, so that the
-  BVH can separate the long facets). The published counts were made with analytic cylinders; the
-  second statistics table, at a finer tessellation, shows how much of the difference is the
-  tessellation's.
-- POV-Ray's time is its own `Trace Time` (parsing left out), 2 threads; whitted's is the kernel's
-  (timestamp queries), after a warm-up render that fills Mesa's shader cache. Load and BVH build
-  times are whitted's host side, from `render --json`.
-
-"""
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--spd", type=Path, default=ROOT.parent / "shared" / "spd")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--size", type=int, default=512)
     ap.add_argument("--out", type=Path)
-    ap.add_argument("--skip", choices=["timing", "statistics", "scaling"], action="append", default=[])
+    ap.add_argument("--table", choices=TABLES, action="append", default=[],
+                    help="print only this table (repeatable; default: all)")
+    ap.add_argument("--skip", choices=TABLES, action="append", default=[])
+    ap.add_argument("--scenes", help="comma-separated SPD scenes to keep (default: all seven)")
+    ap.add_argument("--max-triangles", type=int, default=MESH_SIZES[-1])
     a = ap.parse_args()
     if not WHITTED.exists() or not MAKE_MESH.exists():
         sys.exit("error: build first: cargo build --release --examples")
-    uptime = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
-    parts = [INTRO, f"Command: `python3 benches/spd.py{' --skip ' + ' --skip '.join(a.skip) if a.skip else ''}"
-             f"{' --out ' + str(a.out) if a.out else ''}`; uptime at the start: {uptime}.\n"]
+    scenes = SCENES if a.scenes is None else [n for n in SCENES if n in a.scenes.split(",")]
+    wanted = [t for t in (a.table or TABLES) if t not in a.skip]
+    parts = []
     with tempfile.TemporaryDirectory() as tmp:
-        if "timing" not in a.skip:
-            parts += ["### Timing against POV-Ray\n", timing(a.spd, a.size, a.rounds, tmp)]
-        if "statistics" not in a.skip:
+        if "timing" in wanted:
+            parts += ["### Timing against POV-Ray\n", timing(a.spd, a.size, a.rounds, tmp, scenes)]
+        if "statistics" in wanted:
             parts += ["### Ray statistics at 513x513, depth 4, against the published ones\n",
-                      statistics_table(a.spd, tmp)]
+                      statistics_table(a.spd, tmp, scenes)]
+        segmented = [n for n in ("rings", "tree") if n in scenes]
+        if "segments" in wanted and segmented:
             parts += [f"### The cones and cylinders of rings and tree at {TESSELLATION} segments (`--segments`)\n",
-                      statistics_table(a.spd, tmp, ["rings", "tree"], ["--segments", str(TESSELLATION)])]
-        if "scaling" not in a.skip:
-            parts += [f"### Scaling with the triangle count ({a.size}x{a.size}, depth 2, shadows)\n",
-                      scaling(a.size, a.rounds, tmp)]
+                      statistics_table(a.spd, tmp, segmented, ["--segments", str(TESSELLATION)])]
+        if "scaling" in wanted:
+            parts += ["### Scaling with the triangle count\n",
+                      scaling(a.size, a.rounds, tmp, a.max_triangles)]
+    # With one table asked for, its body alone (the page has the heading).
+    if len(a.table) == 1 and len(parts) == 2:
+        parts = parts[1:]
     text = "\n".join(parts)
     print(text)
     if a.out:
