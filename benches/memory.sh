@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Peak resident memory and wall time of one large render on each back end and in each output
-# format, and of merging it from 16 parts, as GNU time (/usr/bin/time -v) reports them: the figure the README quotes for #13's
-# "8192x8192 below 1 GiB". Renders stream band by band into the file (src/output/), so the peak
-# is the device's and the encoder's working set, not the frame.
+# format, and of merging it from 16 parts, as GNU time (/usr/bin/time -v) reports them: the memory
+# table of docs/performance.md (benches/tables.sh memory), for #13's "8192x8192 below 1 GiB".
+# Renders stream band by band into the file (src/output/), so the peak is the device's and the
+# encoder's working set, not the frame.
 #
 #   benches/memory.sh [SIZE] [SCENE]     (default 8192, scenes/four_orbs.toml; depth 0 as the
 #                                         issue measured it, so the render itself is quick)

@@ -2,7 +2,8 @@
 # whitted against its peers, Mitsuba 3 (LLVM back end, a Whitted integrator with the book's
 # shading) and POV-Ray 3.7, on the book scenes and four_orbs_lit, for the current build: runs
 # the peers kit's sidebyside.py, which times the three interleaved in one run and checks that
-# they render the same picture, and prints its markdown table (the one the README quotes).
+# they render the same picture, and prints its markdown table (the README and docs/performance.md
+# show it, made from its --csv by benches/tables.sh peers).
 #
 #   benches/peers.sh [sidebyside.py options...] [-- SCENE...]
 #   e.g. benches/peers.sh --reps 3 --rounds 2 --csv peers.csv
