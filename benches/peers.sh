@@ -28,7 +28,9 @@ if [ ${#missing[@]} -gt 0 ]; then
   exit 2
 fi
 cargo build --release -q
-while pgrep -x rustc >/dev/null || pgrep -x cc1 >/dev/null || pgrep -x cc1plus >/dev/null; do sleep 10; done
+# PEERS_NO_WAIT=1 (benches/tables.sh --quick, whose numbers measure nothing) skips the wait.
+[ -n "${PEERS_NO_WAIT:-}" ] ||
+  while pgrep -x rustc >/dev/null || pgrep -x cc1 >/dev/null || pgrep -x cc1plus >/dev/null; do sleep 10; done
 opts=() scenes=()
 while [ $# -gt 0 ]; do
   if [ "$1" = -- ]; then shift; scenes=("$@"); break; fi

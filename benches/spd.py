@@ -210,6 +210,7 @@ def main():
     a = ap.parse_args()
     if not WHITTED.exists() or not MAKE_MESH.exists():
         sys.exit("error: build first: cargo build --release --examples")
+    a.spd = a.spd.resolve()  # POV-Ray runs in a scratch folder
     scenes = SCENES if a.scenes is None else [n for n in SCENES if n in a.scenes.split(",")]
     wanted = [t for t in (a.table or TABLES) if t not in a.skip]
     parts = []
