@@ -22,8 +22,8 @@
 # which .ci/run unpacks (benches/compare_drivers.sh's header says how to unpack it by hand).
 # Without it those tables have the system driver's columns only, and say so.
 #
-# A full run takes about an hour on 2 cores (jit, under valgrind, a third of it; accuracy and peers
-# some minutes each); name the tables to remake fewer.
+# A full run takes about an hour on 2 cores (jit, under valgrind, a third to a half of it; accuracy
+# and peers some minutes each; --quick about five minutes); name the tables to remake fewer.
 #
 # Needs a Vulkan adapter, python3, /usr/bin/time, valgrind (jit), povray and a Python with
 # mitsuba (peers: benches/peers.sh says what it needs), the SPD files in ../shared/spd (SPD=...)
