@@ -34,6 +34,10 @@ struct Settings {              // GpuSettings
     window_x1: u32,            // first column, the column after its last, and the row after its
     window_y1: u32,            // last; film rows hold the window's columns from window_x0
     bvh_refs: u32,             // with BVH_SPHERES: the word of `bvh_words` where slot references start
+    sample_begin: u32,         // this dispatch's samples of each pixel: sample_begin..sample_end
+    sample_end: u32,           // of `samples` (a pass after the first continues the film's sums)
+    _pad0: u32,
+    _pad1: u32,
 }
 
 struct Sphere {                // GpuSphere

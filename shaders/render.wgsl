@@ -44,7 +44,7 @@ fn add64(a: vec2<u32>, b: u32) -> vec2<u32> {
     return vec2<u32>(lo, a.y + select(0u, 1u, lo < b));
 }
 
-// One pixel, every sample of it; the ray counts add up in `totals`.
+// One pixel, this dispatch's samples of it; the ray counts add up in `totals`.
 fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
     // Tiles at the window's right and bottom edges cut workgroups short.
     if px >= settings.window_x1 || py >= settings.window_y1 {
@@ -53,7 +53,23 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
     var pixel = Counts(0u, 0u, 0u, 0u, 0u);
     var sum = vec3<f32>(0.0);
     let samples = select(settings.samples, 1u, ONE_SAMPLE);
-    var s = 0u;
+    // Samples begin..end of `samples`: a render with more than an invocation may trace in one
+    // dispatch (src/gpu/tuning.rs `Tuning::samples_per_invocation`) takes several passes. A pass
+    // after the first picks up the f32 sum and the census the last one stored, and adds its
+    // samples to them in the same order, so the sum is the one-pass sum bit for bit; the
+    // census' fields are counts modulo 2^6, 2^8 and 2^10, which the wrapping sums continue.
+    let begin = select(settings.sample_begin, 0u, ONE_SAMPLE);
+    let end = select(settings.sample_end, 1u, ONE_SAMPLE);
+    let texel = (py - settings.tile_y) * settings.film_row + px - settings.window_x0;
+    if begin != 0u {
+        let carried = film[texel];
+        sum = carried.xyz;
+        let census = u32(carried.w);
+        pixel.eye_hits = census & 63u;
+        pixel.reflected = (census >> 6u) & 255u;
+        pixel.shadow = census >> 14u;
+    }
+    var s = begin;
     loop {
         // One sample is the pixel centre, exactly what sample_unit returns for it.
         var uv = vec2<f32>(0.5);
@@ -83,13 +99,14 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
         pixel.shadow += counts.shadow;
         // At the end of the body, as for the row loop in `render`.
         s++;
-        if s >= samples {
+        if s >= end {
             break;
         }
     }
-    (*totals).eye += samples;
+    (*totals).eye += end - begin;
     let census = pixel_census(pixel.eye_hits, pixel.reflected, pixel.shadow);
-    film[(py - settings.tile_y) * settings.film_row + px - settings.window_x0] = vec4<f32>(sum / f32(samples), census);
+    // The mean once the last pass is in; until then the running sum.
+    film[texel] = vec4<f32>(select(sum, sum / f32(samples), end == samples), census);
 }
 
 // The pixel's own ray counts, in the film's alpha channel: its eye hits, reflected rays and

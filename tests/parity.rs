@@ -231,6 +231,49 @@ fn tiled_renders_match_the_one_tile_render() {
     }
 }
 
+/// Passes of samples change nothing: a render whose tiles take several dispatches, each tracing
+/// some of every pixel's samples and continuing the sums the last left in the film
+/// (`Tuning::samples_per_invocation`), equals the render of every sample in one dispatch bit
+/// for bit, census and counts included: passes of one sample, of three (the last one short) and
+/// of the adapter's own tuning, also in a window that cuts tiles short. Negative control: the
+/// same comparison tells a depth-0 render from the full one.
+#[test]
+fn renders_in_passes_match_the_one_pass_render() {
+    use whitted::gpu::Kernel;
+    use whitted::output::{FilmSink, Window};
+    let Some(ctx) = common::gpu() else { return };
+    let one_pass = common::gpu_with(|t| (t.rows_per_invocation, t.samples_per_invocation) = (1, u32::MAX)).unwrap();
+    let of = |n| common::gpu_with(|t| (t.rows_per_invocation, t.samples_per_invocation) = (1, n)).unwrap();
+    let (ones, threes) = (of(1), of(3));
+    for name in ["four_orbs.toml", "sierpinski.toml"] {
+        let mut s = scene::load_file(&Path::new("scenes").join(name)).unwrap();
+        s.resize(67, 45);
+        s.render.samples = 8;
+        let whole = one_pass.render(&s, &mut |_, _| {}).unwrap();
+        assert_eq!(whole.counts.eye, 67 * 45 * 8, "{name}");
+        for (what, r) in [("passes of 1", &ones), ("passes of 3", &threes), ("the adapter's tuning", ctx)] {
+            let passes = r.render(&s, &mut |_, _| {}).unwrap();
+            assert!(bits(&passes) == bits(&whole), "{name}, {what}: the render in passes differs");
+            assert_eq!(passes.counts, whole.counts, "{name}, {what}");
+            let window = Window::crop(5, 3, 50, 41, 67, 45).unwrap();
+            let mut sink = FilmSink::new(&window).unwrap();
+            let part = r.render_into(&s, Kernel::Specialised, &window, &mut sink, &mut |_, _| {}).unwrap();
+            assert_eq!(part.counts.eye, 45 * 38 * 8, "{name}, {what}: the window");
+            for y in 0..38 {
+                for x in 0..45 {
+                    let (i, j) = ((y * 45 + x) as usize, ((y + 3) * 67 + x + 5) as usize);
+                    assert!(
+                        sink.film.pixels[i].map(f32::to_bits) == whole.film.pixels[j].map(f32::to_bits)
+                            && sink.census[i] == whole.census[j],
+                        "{name}, {what}: the window's pixel ({x}, {y}) differs"
+                    );
+                }
+            }
+        }
+        assert_depth_zero_differs(ctx, &s, &bits(&whole), name);
+    }
+}
+
 /// Two scenes whose baked-in counts have the same values under different names (3 spheres and
 /// 20 planes; 20 spheres and 3 planes) get different kernels from one context's pipeline cache:
 /// the second renders as it does on a fresh context.

@@ -59,6 +59,12 @@ pub struct GpuSettings {
     /// With spheres in the BVH: the 16-byte word of the BVH buffer where its slot references
     /// (`Packed::bvh_refs`) start, after the nodes.
     pub bvh_refs: u32,
+    /// This dispatch's samples of each pixel, `sample_begin..sample_end` of `samples`
+    /// (`Tuning::pass_samples`): a pass after the first continues the sums in the film.
+    pub sample_begin: u32,
+    pub sample_end: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
 }
 
 /// `Sphere` in shaders/pack.wgsl.
@@ -275,6 +281,11 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         window_x1: r.width,
         window_y1: r.height,
         bvh_refs: 0, // set below
+        // Every sample in one pass; a render in passes sets each dispatch's (src/gpu/render.rs).
+        sample_begin: 0,
+        sample_end: r.samples,
+        _pad0: 0,
+        _pad1: 0,
     };
     let spheres: Vec<GpuSphere> = scene
         .spheres

@@ -104,7 +104,7 @@ pub struct GpuRender {
     pub gpu_ms: Option<f64>,
     /// Upload, dispatch and readback, as the caller waits for them.
     pub wall_ms: f64,
-    /// Tile dispatches the frame took (`Renderer::tile_plan`).
+    /// Tiles the frame was cut into (`Renderer::tile_plan`), each one dispatch per pass of samples.
     pub tiles: u32,
     /// Host time building the BVH for this frame, part of `wall_ms`.
     pub bvh_build_ms: f64,
@@ -124,7 +124,7 @@ pub struct GpuFrame {
     pub gpu_ms: Option<f64>,
     /// Upload, dispatch and readback, as the caller waits for them.
     pub wall_ms: f64,
-    /// Tile dispatches the render took (`Renderer::tile_plan`).
+    /// Tiles the render was cut into (`Renderer::tile_plan`), each one dispatch per pass of samples.
     pub tiles: u32,
     /// Host time building the BVH, part of `wall_ms`.
     pub bvh_build_ms: f64,
@@ -180,8 +180,9 @@ impl Renderer {
         self.window_plan(scene, &Window::full(r.width, r.height))
     }
 
+    /// Tiles sized for the samples one dispatch traces: one pass's (`Tuning::pass_samples`).
     fn window_plan(&self, scene: &Scene, window: &Window) -> TilePlan {
-        TilePlan::new(&self.ctx.limits, &self.tuning, window, scene.render.samples)
+        TilePlan::new(&self.ctx.limits, &self.tuning, window, self.tuning.pass_samples(scene.render.samples))
     }
 
     /// Checks that `packed`, cut into `plan`, fits this adapter, naming the first limit it
@@ -291,16 +292,22 @@ impl Renderer {
         let device = &self.ctx.device;
         let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let buffers = FrameBuffers::upload(device, &packed, &plan, self.ctx.timestamps);
+        // Each tile in passes of `pass` samples per pixel, one dispatch each (`Tuning::pass_samples`).
+        let pass = self.tuning.pass_samples(r.samples);
+        let passes = r.samples.div_ceil(pass);
+        let buffers = FrameBuffers::upload(device, &packed, &plan, passes, self.ctx.timestamps);
         let driver = (accel == Accel::Driver).then(|| DriverScene::build(&self.ctx, &packed.triangles));
         let bind_group = buffers.bind_group(device, &pipeline, driver.as_ref());
         let (mut pixels, mut census) = (Vec::new(), Vec::new());
         for ty in 0..plan.tiles_y {
             for tile in plan.row(ty) {
-                if crate::interrupt::requested() {
-                    return Err(GpuError::Interrupted);
+                for p in 0..passes {
+                    if crate::interrupt::requested() {
+                        return Err(GpuError::Interrupted);
+                    }
+                    let samples = p * pass..((p + 1) * pass).min(r.samples);
+                    self.dispatch(&pipeline, &buffers, &bind_group, &packed, tile, samples, tile.index * passes + p)?;
                 }
-                self.dispatch(&pipeline, &buffers, &bind_group, &packed, tile)?;
                 progress(tile.index + 1, plan.count());
             }
             let (y0, rows) = plan.band(ty);
@@ -386,8 +393,10 @@ impl Renderer {
         )
     }
 
-    /// One tile: its origin into the settings, one compute pass with a timestamp pair, one
-    /// submit, waited on (the next tile's settings write must not overtake it).
+    /// One pass over a tile, `samples` of each pixel: its origin and samples into the settings,
+    /// one compute pass with a timestamp pair (resolved into slot `slot`), one submit, waited on
+    /// (the next dispatch's settings write must not overtake it).
+    #[allow(clippy::too_many_arguments)]
     fn dispatch(
         &self,
         pipeline: &Pipeline,
@@ -395,11 +404,14 @@ impl Renderer {
         bind_group: &wgpu::BindGroup,
         packed: &Packed,
         tile: Tile,
+        samples: std::ops::Range<u32>,
+        slot: u32,
     ) -> Result<(), GpuError> {
         let mut s = packed.settings;
         s.tile_x = tile.x0;
         s.tile_y = tile.y0;
         s.tile_index = tile.index;
+        (s.sample_begin, s.sample_end) = (samples.start, samples.end);
         // Ordered before this tile's submit, after the previous one's: queue writes take effect
         // at the next submit.
         self.ctx.queue.write_buffer(&buffers.settings, 0, bytemuck::bytes_of(&s));
@@ -418,8 +430,7 @@ impl Renderer {
             pass.dispatch_workgroups(tile.width.div_ceil(px), tile.height.div_ceil(py), 1);
         }
         if let Some((set, resolve)) = &buffers.timestamps {
-            let slot = tile.index as u64 * wgpu::QUERY_RESOLVE_BUFFER_ALIGNMENT;
-            encoder.resolve_query_set(set, 0..2, resolve, slot);
+            encoder.resolve_query_set(set, 0..2, resolve, slot as u64 * wgpu::QUERY_RESOLVE_BUFFER_ALIGNMENT);
         }
         let submission = self.ctx.queue.submit([encoder.finish()]);
         self.ctx.wait(submission)
@@ -514,7 +525,7 @@ fn whole(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
     wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() }
 }
 
-/// The buffers of one frame: the scene (as packed), the settings (rewritten per tile), the film,
+/// The buffers of one frame: the scene (as packed), the settings (rewritten per dispatch), the film,
 /// the counters, and the timestamp queries where the adapter has them.
 struct FrameBuffers {
     settings: wgpu::Buffer,
@@ -532,12 +543,12 @@ struct FrameBuffers {
     film_readback: wgpu::Buffer,
     row_bytes: u64,
     counters: wgpu::Buffer,
-    /// One pair of timestamps, resolved for each tile into its own 256-byte-aligned slot.
+    /// One pair of timestamps, resolved for each dispatch into its own 256-byte-aligned slot.
     timestamps: Option<(wgpu::QuerySet, wgpu::Buffer)>,
 }
 
 impl FrameBuffers {
-    fn upload(device: &wgpu::Device, packed: &Packed, plan: &TilePlan, timestamps: bool) -> FrameBuffers {
+    fn upload(device: &wgpu::Device, packed: &Packed, plan: &TilePlan, passes: u32, timestamps: bool) -> FrameBuffers {
         let init = |label, contents: &[u8], usage| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
         };
@@ -577,7 +588,8 @@ impl FrameBuffers {
                     ty: wgpu::QueryType::Timestamp,
                     count: 2,
                 });
-                let size = plan.count() as u64 * wgpu::QUERY_RESOLVE_BUFFER_ALIGNMENT;
+                // One slot per dispatch: each pass of each tile.
+                let size = plan.count() as u64 * passes as u64 * wgpu::QUERY_RESOLVE_BUFFER_ALIGNMENT;
                 let usage = wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC;
                 (set, empty("timestamp resolve", size, usage))
             }),

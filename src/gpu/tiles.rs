@@ -162,6 +162,7 @@ mod tests {
             rows_per_invocation: rows,
             register_copies: false,
             samples_per_tile,
+            samples_per_invocation: u32::MAX,
             bvh_spheres_from: super::super::tuning::BVH_SPHERES_FROM,
         }
     }

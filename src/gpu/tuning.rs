@@ -20,6 +20,11 @@ pub struct Tuning {
     pub register_copies: bool,
     /// Primary samples per tile dispatch the tile size aims at (`tiles::TilePlan`).
     pub samples_per_tile: u64,
+    /// The most samples one invocation traces in one dispatch, over all its rows: a render
+    /// with more samples per pixel takes each tile in passes of `pass_samples` (`render.rs`),
+    /// each continuing the running sums the last left in the film, so the image is the
+    /// one-pass image bit for bit. Unbounded (one pass) by default.
+    pub samples_per_invocation: u32,
     /// A scene with at least this many spheres has them in the BVH with its triangles; with
     /// fewer they stay in the flat list, tested by every ray (from registers or the small-scene
     /// block where they fit), which is faster for a handful. The sphere test is the same either
@@ -39,9 +44,10 @@ pub const SAMPLES_PER_TILE: u64 = 1 << 20;
 pub const CPU_ROWS_PER_INVOCATION: u32 = 4;
 
 impl Tuning {
-    /// The defaults for an adapter of this type, with three overrides for tuning experiments:
-    /// `WHITTED_WORKGROUP=16x8` (the workgroup shape), `WHITTED_ROWS=N` (rows per invocation)
-    /// and `WHITTED_BVH_SPHERES=N` (`bvh_spheres_from`). Values that do not parse are ignored.
+    /// The defaults for an adapter of this type, with four overrides for tuning experiments:
+    /// `WHITTED_WORKGROUP=16x8` (the workgroup shape), `WHITTED_ROWS=N` (rows per invocation),
+    /// `WHITTED_INVOCATION_SAMPLES=N` (`samples_per_invocation`) and `WHITTED_BVH_SPHERES=N`
+    /// (`bvh_spheres_from`). Values that do not parse are ignored.
     pub fn for_adapter(device_type: wgpu::DeviceType) -> Tuning {
         let cpu = device_type == wgpu::DeviceType::Cpu;
         let mut t = Tuning {
@@ -49,6 +55,7 @@ impl Tuning {
             rows_per_invocation: if cpu { CPU_ROWS_PER_INVOCATION } else { 1 },
             register_copies: cpu,
             samples_per_tile: SAMPLES_PER_TILE,
+            samples_per_invocation: u32::MAX,
             bvh_spheres_from: BVH_SPHERES_FROM,
         };
         if let Ok(v) = std::env::var("WHITTED_WORKGROUP")
@@ -65,12 +72,24 @@ impl Tuning {
         {
             t.rows_per_invocation = n;
         }
+        if let Ok(v) = std::env::var("WHITTED_INVOCATION_SAMPLES")
+            && let Ok(n) = v.parse::<u32>()
+            && n > 0
+        {
+            t.samples_per_invocation = n;
+        }
         if let Ok(v) = std::env::var("WHITTED_BVH_SPHERES")
             && let Ok(n) = v.parse::<usize>()
         {
             t.bvh_spheres_from = n.max(1);
         }
         t
+    }
+
+    /// Samples of each pixel one dispatch traces in a render of `samples` per pixel: as many as
+    /// keep an invocation's rows within `samples_per_invocation`, at least one.
+    pub fn pass_samples(&self, samples: u32) -> u32 {
+        (self.samples_per_invocation / self.rows_per_invocation).clamp(1, samples.max(1))
     }
 
     /// The pixels one workgroup covers in x and in y.
