@@ -235,8 +235,8 @@ fn tiled_renders_match_the_one_tile_render() {
 /// some of every pixel's samples and continuing the sums the last left in the film
 /// (`Tuning::samples_per_invocation`), equals the render of every sample in one dispatch bit
 /// for bit, census and counts included: passes of one sample, of three (the last one short) and
-/// of the adapter's own tuning, also in a window that cuts tiles short. Negative control: the
-/// same comparison tells a depth-0 render from the full one.
+/// of the adapter's own tuning (on CPU adapters four over four rows), also in a window that cuts
+/// tiles short. Negative control: the same comparison tells a depth-0 render from the full one.
 #[test]
 fn renders_in_passes_match_the_one_pass_render() {
     use whitted::gpu::Kernel;

@@ -23,7 +23,8 @@ pub struct Tuning {
     /// The most samples one invocation traces in one dispatch, over all its rows: a render
     /// with more samples per pixel takes each tile in passes of `pass_samples` (`render.rs`),
     /// each continuing the running sums the last left in the film, so the image is the
-    /// one-pass image bit for bit. Unbounded (one pass) by default.
+    /// one-pass image bit for bit. `CPU_SAMPLES_PER_INVOCATION` on CPU adapters, unbounded
+    /// (one pass) on GPUs.
     pub samples_per_invocation: u32,
     /// A scene with at least this many spheres has them in the BVH with its triangles; with
     /// fewer they stay in the flat list, tested by every ray (from registers or the small-scene
@@ -43,6 +44,20 @@ pub const SAMPLES_PER_TILE: u64 = 1 << 20;
 /// Rows per invocation on CPU adapters (see `Tuning::rows_per_invocation`).
 pub const CPU_ROWS_PER_INVOCATION: u32 = 4;
 
+/// Samples per invocation and dispatch on CPU adapters (`Tuning::samples_per_invocation`).
+///
+/// Mesa 22.3.6's gallivm (llvmpipe, lavapipe) gives each group of eight lanes one loop counter
+/// for the whole kernel, 65535 (`LP_MAX_TGSI_LOOP_ITERATIONS`, "shared between every loop"),
+/// takes one off at the end of every turn of every loop (rows, samples, bounces, each BVH walk
+/// and its primitive loop), and once it is spent ends each loop at its next turn, silently: the
+/// invocation's later rows are never rendered, and the pixel it was on keeps the samples it had
+/// (in an invocation's last row the eye ray count cannot see that). Mesa 25.0.7 has no counter.
+/// Bounding the samples an invocation traces per dispatch bounds its turns: the 4096-segment,
+/// 256-sample, depth-12 tessellation reference `whitted accuracy` renders of
+/// tests/data/cylinder_drops.toml's scene stays whole on Mesa 22.3.6 at 48 samples per
+/// invocation and is cut at 64 (some 1000-1300 turns per sample), so 16 leave a factor of three.
+pub const CPU_SAMPLES_PER_INVOCATION: u32 = 16;
+
 impl Tuning {
     /// The defaults for an adapter of this type, with four overrides for tuning experiments:
     /// `WHITTED_WORKGROUP=16x8` (the workgroup shape), `WHITTED_ROWS=N` (rows per invocation),
@@ -55,7 +70,7 @@ impl Tuning {
             rows_per_invocation: if cpu { CPU_ROWS_PER_INVOCATION } else { 1 },
             register_copies: cpu,
             samples_per_tile: SAMPLES_PER_TILE,
-            samples_per_invocation: u32::MAX,
+            samples_per_invocation: if cpu { CPU_SAMPLES_PER_INVOCATION } else { u32::MAX },
             bvh_spheres_from: BVH_SPHERES_FROM,
         };
         if let Ok(v) = std::env::var("WHITTED_WORKGROUP")
