@@ -196,7 +196,8 @@ fn a_tie_on_a_shared_edge_goes_the_same_way_on_both_paths() {
 /// which makes the tile side a multiple of 24 (as a multiple of the larger dimension alone, the
 /// 36 these tiles aim at, each tile's last column of workgroups rendered 4 columns of the next
 /// tile over again). An x side that is not a multiple of lavapipe's 8 lanes would show the
-/// rule as well, but Mesa 22.3.6 drops pixels with those in BVH scenes (docs/lavapipe.md).
+/// rule as well, but made the BVH walk of the time run to Mesa 22.3.6's loop limit and drop
+/// pixels (docs/lavapipe.md).
 /// Run to run, too: the same render again on the same renderer (its pipeline from the cache) and
 /// on a fresh one (a new device, a pipeline built anew) is the same bits.
 /// Negative control: the same comparison tells a depth-0 render from the full one.

@@ -325,9 +325,11 @@ impl Renderer {
         let period_ns = self.ctx.queue.get_timestamp_period() as f64;
         let stride = wgpu::QUERY_RESOLVE_BUFFER_ALIGNMENT as usize;
         let counts = sum_counters(bytemuck::cast_slice(&counter_bytes));
-        // Every sample counts one eye ray, so a dispatch that skipped pixels shows here. Seen on
-        // lavapipe (Mesa 22.3.6) with WHITTED_WORKGROUP=4x8 or 12x8 and four rows per
-        // invocation in BVH scenes: whole rows were never rendered.
+        // Every sample counts one eye ray, so a dispatch that skipped pixels shows here. Mesa
+        // 22.3.6's llvmpipe skipped an invocation's remaining rows once its loops had taken
+        // 65535 turns together, which `Tuning::samples_per_invocation` now keeps renders clear
+        // of (tuning::CPU_SAMPLES_PER_INVOCATION); a cut in an invocation's last row, which
+        // leaves that pixel short of samples, does not show here.
         let expected = window.pixels() * r.samples as u64;
         if counts.eye != expected {
             return Err(GpuError::Device {
