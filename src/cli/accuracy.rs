@@ -8,6 +8,7 @@ use whitted::Backend;
 use whitted::gpu::Renderer;
 use whitted::scene;
 
+use super::ScenesAt;
 use crate::accuracy::report;
 use crate::accuracy::run::run_scene;
 
@@ -19,16 +20,10 @@ use crate::accuracy::run::run_scene;
 ///
 /// Example: whitted accuracy scenes/hall_of_mirrors.toml --out accuracy
 #[derive(clap::Args)]
-#[command(verbatim_doc_comment)]
+#[command(verbatim_doc_comment, mut_arg("height", |a| a.default_value("128")))]
 pub struct Args {
-    #[arg(required = true)]
-    scenes: Vec<PathBuf>,
-    /// Image width (default: from the height and the scene's aspect ratio).
-    #[arg(long)]
-    width: Option<u32>,
-    /// Image height; the scene's camera keeps its field of view.
-    #[arg(long, default_value_t = 128, value_parser = clap::value_parser!(u32).range(1..=16384))]
-    height: u32,
+    #[command(flatten)]
+    pub(super) at: ScenesAt,
     /// Each scene's report goes to OUT/<scene>/; the references are cached in OUT/cache/.
     #[arg(long, default_value = "accuracy")]
     out: PathBuf,
@@ -41,7 +36,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let Args { scenes, width, height, out, reps, summary } = a;
+    let Args { at: ScenesAt { scenes, width, height }, out, reps, summary } = a;
     let side = 1..=scene::MAX_IMAGE_SIDE as u32;
     if !side.contains(&height) || width.is_some_and(|w| !side.contains(&w)) {
         bail!("--width/--height: must lie in 1..={}", scene::MAX_IMAGE_SIDE);
@@ -97,6 +92,7 @@ note: no GPU adapter, so the sweep runs on the CPU reference: its times are the 
 mod tests {
     use std::path::PathBuf;
 
+    use super::ScenesAt;
     use crate::accuracy::{csv, run::report_size, sweep};
     use whitted::scene::Precision;
 
@@ -110,9 +106,7 @@ mod tests {
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/concave_mirror.toml");
         let run = || {
             let args = super::Args {
-                scenes: vec![path.clone()],
-                width: None,
-                height: 12,
+                at: ScenesAt { scenes: vec![path.clone()], width: None, height: 12 },
                 out: dir.clone(),
                 reps: 1,
                 summary: None,

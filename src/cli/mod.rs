@@ -99,6 +99,20 @@ pub fn parse_tile(arg: &str) -> Result<(u32, u32), String> {
     Ok((i, n))
 }
 
+/// The scenes `parity` and `accuracy` take, and the size they render them at (64 rows unless
+/// told; `accuracy` changes the default to 128).
+#[derive(clap::Args)]
+pub struct ScenesAt {
+    #[arg(required = true)]
+    pub scenes: Vec<PathBuf>,
+    /// Image width (default: from the height and the scene's aspect ratio).
+    #[arg(long)]
+    pub width: Option<u32>,
+    /// Image height; the scene's camera keeps its field of view.
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    pub height: u32,
+}
+
 /// What the command line overrides of a scene's `[render]` settings: `render`'s options, which
 /// `parity` fills in from its own.
 #[derive(Clone, Copy, Default, clap::Args)]
@@ -184,4 +198,22 @@ pub fn apply_overrides(s: &mut Scene, o: Overrides) -> anyhow::Result<()> {
         s.render.bailout = b;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::{Args, FromArgMatches};
+
+    fn parse<A: Args + FromArgMatches>(args: &[&str]) -> A {
+        let m = A::augment_args(clap::Command::new("whitted")).try_get_matches_from(args).unwrap();
+        A::from_arg_matches(&m).unwrap()
+    }
+
+    /// `ScenesAt`'s height defaults to 64 rows for `parity` and, changed, to 128 for `accuracy`.
+    #[test]
+    fn each_command_has_its_default_height() {
+        assert_eq!(parse::<super::parity::Args>(&["parity", "a.toml"]).at.height, 64);
+        assert_eq!(parse::<super::accuracy::Args>(&["accuracy", "a.toml"]).at.height, 128);
+        assert_eq!(parse::<super::accuracy::Args>(&["accuracy", "a.toml", "--height", "9"]).at.height, 9);
+    }
 }

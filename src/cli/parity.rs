@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::bail;
 use whitted::gpu::{GpuContext, Renderer, Tuning};
 
-use super::{Overrides, apply_overrides, load, spelled};
+use super::{Overrides, ScenesAt, apply_overrides, load, spelled};
 use whitted::scene::Precision;
 
 /// Each scene on the GPU adapter against the f64 CPU reference, as the parity tests do.
@@ -21,14 +21,8 @@ use whitted::scene::Precision;
 #[derive(clap::Args)]
 #[command(verbatim_doc_comment)]
 pub struct Args {
-    #[arg(required = true)]
-    scenes: Vec<PathBuf>,
-    /// Image width (default: from the height and the scene's aspect ratio).
-    #[arg(long)]
-    width: Option<u32>,
-    /// Image height; the scene's camera keeps its field of view.
-    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=16384))]
-    height: u32,
+    #[command(flatten)]
+    pub(super) at: ScenesAt,
     /// Samples per pixel (default: the scene's).
     #[arg(long)]
     samples: Option<u32>,
@@ -99,9 +93,9 @@ fn run_on(gpu: &Renderer, o: &Args) -> anyhow::Result<bool> {
         println!("{} ({}, {}){precision}", adapter.name, adapter.backend, adapter.driver);
     }
     let mut all = true;
-    for path in &o.scenes {
+    for path in &o.at.scenes {
         let mut s = load(path)?;
-        let (w, h) = crate::accuracy::run::report_size(&s, o.width, o.height);
+        let (w, h) = crate::accuracy::run::report_size(&s, o.at.width, o.at.height);
         let overrides = Overrides {
             width: Some(w),
             height: Some(h),
