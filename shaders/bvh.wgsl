@@ -8,7 +8,7 @@
 // 16-byte words, not of their structs, because lavapipe loads a storage buffer lane by lane in
 // one loop per load instruction, and a struct load is one instruction per member: eleven loops
 // for a node against five as words (docs/lavapipe.md, item 5). The words follow the structs'
-// layouts in pack.wgsl, member by member (tests/layout.rs checks those against the host's).
+// layouts in pack.wgsl, member by member (tests/suite/layout.rs checks those against the host's).
 fn load_node(i: u32) -> BvhNode {
     let a = bvh_words[5u * i];
     let b = bvh_words[5u * i + 1u];

@@ -6,7 +6,7 @@
 // in the f64 kernel.
 //
 // The driver only proposes. Its own triangle test need not be watertight (lavapipe's let a ray
-// through a shared vertex of a closed mesh slip through, tests/stability.rs), so the structures
+// through a shared vertex of a closed mesh slip through, tests/suite/stability/), so the structures
 // hold each triangle slightly enlarged (accel.rs), every triangle is a candidate
 // (FORCE_NO_OPAQUE), and each candidate is decided by our watertight test, which gives t, the
 // tie rule and, in `hit_record`, the hit point, its error bound and the spawn offset, as on the

@@ -1,5 +1,5 @@
 // Buffer layouts. Each struct's Rust twin is in src/gpu/pack.rs (same name with a `Gpu` prefix);
-// tests/layout.rs checks sizes and member offsets against naga's layouter, so they cannot drift.
+// tests/suite/layout.rs checks sizes and member offsets against naga's layouter, so they cannot drift.
 // Needs: nothing.
 
 // All positions are relative to the camera's eye (the host subtracts it in f64 before packing

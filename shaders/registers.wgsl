@@ -2,7 +2,7 @@
 // kernel's top, and every access to those arrays at a constant index, so that the data stay in
 // registers. No CPU twin: it is the GPU's way of reading the same data. Used by scene.wgsl and
 // shade.wgsl where IN_REGISTERS (and TRIS_IN_REGISTERS) hold; the general path there reads the
-// same data from buffers, and tests/parity.rs holds the two to the same image bit for bit.
+// same data from buffers, and tests/suite/parity.rs holds the two to the same image bit for bit.
 // Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl, shade.wgsl.
 //
 // Why each loop over the copies is written out below, sixteen calls at constant indices, rather
@@ -15,7 +15,7 @@
 // lane: over half of that kernel's instructions (docs/lavapipe.md). Each `reg_*_k(k, ...)` below
 // does slot k's work when k is below the scene's count, an override constant, so calls beyond
 // the count fold away (src/gpu/shader.rs `prune_register_fans` drops them from the source
-// first); tests/shaders.rs checks that each fan calls its helper for exactly the slots
+// first); tests/suite/shaders.rs checks that each fan calls its helper for exactly the slots
 // 0..UNROLL_LIMIT. The lights are the exception: a loop that picks each light by a chain of
 // selects, since a fan of light terms was a fan of shadow rays (see `reg_lights_sum`).
 

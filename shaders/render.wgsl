@@ -111,7 +111,7 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
 
 // The pixel's own ray counts, in the film's alpha channel: its eye hits, reflected rays and
 // shadow rays modulo 2^6, 2^8 and 2^10, packed into an integer below 2^24, which f32 holds
-// exactly. Twin: `pixel_census` in src/stats.rs. tests/parity.rs compares them pixel by pixel
+// exactly. Twin: `pixel_census` in src/stats.rs. tests/suite/parity.rs compares them pixel by pixel
 // with the CPU reference's, so a count that differs is found where it differs, and the totals' difference
 // is accounted for by the pixels whose paths legitimately part ways.
 fn pixel_census(eye_hits: u32, reflected: u32, shadow: u32) -> f32 {

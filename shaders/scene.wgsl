@@ -8,7 +8,7 @@
 // Specialisation ("simulate only the effects a scene calls for"): the host sets the HAS_*
 // constants here and in shade.wgsl from `scene::Features`, so a scene without triangles never
 // runs the triangle loop. Every default is `true`, the general kernel; a specialised kernel
-// renders the same image bit for bit (tests/parity.rs).
+// renders the same image bit for bit (tests/suite/parity.rs).
 override HAS_SPHERES: bool = true;
 override HAS_PLANES: bool = true;
 override HAS_TRIANGLES: bool = true;
@@ -48,7 +48,7 @@ var<private> settings: Settings;
 // SMALL_SCENE for them. When every count is also baked in (SPHERE_COUNT and the rest, at most
 // UNROLL_LIMIT each), the kernel copies the scene into private arrays at its top and reads them
 // at constant indices only (registers.wgsl): the data stay in registers, with no per-lane loads
-// at all. The data are the same either way, so the image is too (tests/parity.rs
+// at all. The data are the same either way, so the image is too (tests/suite/parity.rs
 // checks it bit for bit against the general kernel, which reads storage).
 override SMALL_SCENE: bool = false;
 // Set on CPU adapters only (src/gpu/context.rs `register_copies`): a GPU reads uniforms cheaply
@@ -152,7 +152,7 @@ fn closest_plane(p: Plane, ray: Ray, best: ptr<function, Closest>) {
 // far, else -1. At exactly the distance of the closest triangle so far the lower index wins, so
 // the winner does not depend on the order triangles are met in: the BVH meets them in an order
 // that depends on the ray's octant, the register path in index order, and the two must give
-// the same image (tests/parity.rs). `triangle_tb` is asked for hits up to a hair beyond the
+// the same image (tests/suite/parity.rs). `triangle_tb` is asked for hits up to a hair beyond the
 // closest (TIE_SLACK, some 17 ulps of f32, above the rounding between its scaled comparison and
 // the t it returns), and t itself decides.
 const TIE_SLACK: real = 1.000001;

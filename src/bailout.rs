@@ -28,7 +28,7 @@
 //! reference applies the same table in f64, so both back ends run one rule. What remains
 //! uncounted is the rounding of the pixel sum itself: adding the skipped terms in f32 moves a
 //! pixel by at most twice their sum and in practice by their sum and an ulp of the pixel
-//! (tests/bailout.rs allows that ulp).
+//! (tests/suite/bailout.rs allows that ulp).
 
 use glam::DVec3;
 
@@ -56,7 +56,7 @@ impl Bailout {
 
     /// A rule without the geometric series: it bounds what the reflected ray adds by the most a
     /// single hit returns (`T' * B`), as if no bounce followed it. Wrong wherever mirrors face
-    /// each other; tests/bailout.rs uses it as the negative control that shows the series is
+    /// each other; tests/suite/bailout.rs uses it as the negative control that shows the series is
     /// needed.
     pub fn without_series(scene: &Scene) -> Bailout {
         let one_hit = one_hit_bound(scene);

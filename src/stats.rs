@@ -4,14 +4,14 @@
 //! scene has casters, so this agrees with the published tables); a reflected ray is one spawned
 //! at a reflective hit below max_depth. Both back ends count the same events, by the same rule
 //! (`Scene::has_shadow_casters`; the GPU packs each light's `shadows` flag with it), and
-//! tests/parity.rs holds all four counts equal on every scene. The GPU's counters are 64-bit
+//! tests/suite/parity.rs holds all four counts equal on every scene. The GPU's counters are 64-bit
 //! sums (two u32 words with a carry, shaders/render.wgsl), since a tile of 2^20 samples at depth
 //! 1000 with several lights passes 2^32 shadow rays.
 
 use serde::Serialize;
 
 /// Ray counts of one render (or one pixel, or one tile), by kind, with the bail-out's tallies. Both
-/// back ends count by the rules in the module docs; tests/parity.rs holds their four ray counts equal.
+/// back ends count by the rules in the module docs; tests/suite/parity.rs holds their four ray counts equal.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 pub struct RayCounts {
     /// Eye (primary) rays: one per sample, `width * height * samples` for a whole render.

@@ -1,7 +1,7 @@
 //! Robust ray/primitive intersection in f64 for the reference tracer.
 //!
 //! Same algorithms as the kernel (`shaders/intersect.wgsl`), chosen for stability rather than
-//! speed, so that the reference is trustworthy on the hard cases of `tests/stability.rs`:
+//! speed, so that the reference is trustworthy on the hard cases of `tests/suite/stability/`:
 //! - spheres: Ray Tracing Gems ch. 7 ("Precision Improvements for Ray/Sphere Intersection"):
 //!   the discriminant as `r^2 - |f - (f.d) d|^2` and the root pair `q`, `c/q`;
 //! - triangles: watertight (Woop, Benthin, Wald 2013, as in pbrt-v4): no ray slips between two

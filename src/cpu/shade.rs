@@ -114,7 +114,7 @@ pub fn light_direction(light: &Light, p: DVec3) -> DVec3 {
 /// One hit's local (direct) term: ambient plus, per light, diffuse and glossy specular, each
 /// light tested for shadow (Matte / Phong `shade` in the book). `wo` points back along the ray
 /// and `n` is the shading normal turned toward it. GPU twin: `direct` and `light_term` in
-/// shaders/shade.wgsl (tests/twins/shade.rs compares them hit by hit).
+/// shaders/shade.wgsl (tests/suite/twins/shade.rs compares them hit by hit).
 pub fn direct(
     scene: &Scene,
     shadow_rays: bool,

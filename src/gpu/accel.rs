@@ -6,7 +6,7 @@
 //! On the driver path only the triangles are in the driver's structures (one BLAS, one
 //! instance, each triangle slightly enlarged); spheres stay in the flat list. The driver
 //! proposes candidate triangles and our watertight test decides each one, so t, the hit point,
-//! its error bound and the spawn offset are ours as on the BVH path, and `tests/stability.rs`
+//! its error bound and the spawn offset are ours as on the BVH path, and `tests/suite/stability/`
 //! holds there too (the driver's own test let rays slip through a closed mesh's vertices on
 //! lavapipe). Images agree with the BVH path within the parity tolerance rather than bit for
 //! bit: the driver prunes by its own t of the best candidate so far, so two triangles within a

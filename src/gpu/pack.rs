@@ -1,5 +1,5 @@
 //! The scene as flat `#[repr(C)]` Pod buffers for the kernel. Each struct's WGSL twin is in
-//! `shaders/pack.wgsl` (same name without the `Gpu` prefix); `tests/layout.rs` checks sizes and
+//! `shaders/pack.wgsl` (same name without the `Gpu` prefix); `tests/suite/layout.rs` checks sizes and
 //! member offsets against naga's layouter, which is what makes the explicit `_pad` fields safe.
 //!
 //! Precision: the host works in f64 and makes the eye the origin before converting to f32, so a

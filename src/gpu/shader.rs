@@ -6,8 +6,8 @@ use crate::scene::{Features, Precision, RayOffset};
 
 /// One WGSL file of the kernel and the files it uses. WGSL declarations at module scope may come
 /// in any order, so a module is just the files concatenated; what this list pins down is which
-/// files a piece needs, so that a test module (tests/twins/) can take one function and what it
-/// depends on, and `tests/shaders.rs` checks that every file validates with exactly its `needs`.
+/// files a piece needs, so that a test module (tests/suite/twins/) can take one function and what it
+/// depends on, and `tests/suite/shaders.rs` checks that every file validates with exactly its `needs`.
 #[derive(Clone, Copy, Debug)]
 pub struct ShaderFile {
     /// The file's name in shaders/.
@@ -73,7 +73,7 @@ pub const SOURCES: [ShaderFile; 10] = [
 /// The other way of finding triangle hits (src/gpu/accel.rs): `bvh_closest` through the
 /// driver's acceleration structures, which takes bvh.wgsl's place in the kernel built for
 /// `Accel::Driver` (`kernel_source_with`). Not in `SOURCES`: it validates only with naga's ray
-/// query capability and `enable wgpu_ray_query;` at the top (tests/shaders.rs checks it so).
+/// query capability and `enable wgpu_ray_query;` at the top (tests/suite/shaders.rs checks it so).
 pub const DRIVER_WALK: ShaderFile = ShaderFile {
     name: "driver.wgsl",
     text: include_str!("../../shaders/driver.wgsl"),
@@ -210,7 +210,7 @@ fn fan_counts(constants: &[(&str, f64)]) -> impl Fn(&str) -> u32 {
 /// took lavapipe about 1.5 s and 400 MB per pipeline, every run, before any pixel (Mesa's
 /// shader cache keys on the optimised NIR, so it never saved this; docs/lavapipe.md). Dropping
 /// the calls here removes only code that could not run, so the image is unchanged bit for bit
-/// (tests/parity.rs renders both kernels against each other and the CPU).
+/// (tests/suite/parity.rs renders both kernels against each other and the CPU).
 pub fn prune_register_fans(source: &str, constants: &[(&str, f64)]) -> String {
     let reach = fan_counts(constants);
     let mut out = String::with_capacity(source.len());
@@ -249,7 +249,7 @@ pub const PRECISION_DECLARATIONS: [(&str, &str); 2] = [
 
 /// shaders/precision.wgsl for a kernel in `precision`. Override constants cannot change a type,
 /// so the f64 kernel is the same source with the two declarations replaced; each must appear
-/// exactly once (tests/shaders.rs checks it, so an edit to the file cannot leave the f64 kernel
+/// exactly once (tests/suite/shaders.rs checks it, so an edit to the file cannot leave the f64 kernel
 /// silently f32).
 pub fn precision_source(precision: Precision) -> String {
     let text = file("precision.wgsl").expect("precision.wgsl").text;

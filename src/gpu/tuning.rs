@@ -1,7 +1,7 @@
 //! The knobs that change how the kernel is dispatched but never what it renders: workgroup
 //! shape, image rows per invocation, the register copies of small scenes, the tile size, and
 //! from how many spheres on they go into the BVH.
-//! tests/parity.rs renders the same scenes under different tunings and compares them bit for bit.
+//! tests/suite/parity.rs renders the same scenes under different tunings and compares them bit for bit.
 
 /// How a `Renderer` dispatches the kernel. `Tuning::for_adapter` picks the defaults for an
 /// adapter; tests and benchmarks build their own.
@@ -29,7 +29,7 @@ pub struct Tuning {
     /// A scene with at least this many spheres has them in the BVH with its triangles; with
     /// fewer they stay in the flat list, tested by every ray (from registers or the small-scene
     /// block where they fit), which is faster for a handful. The sphere test is the same either
-    /// way, so the image is too (tests/parity.rs).
+    /// way, so the image is too (tests/suite/parity.rs).
     pub bvh_spheres_from: usize,
 }
 

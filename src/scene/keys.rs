@@ -3,7 +3,7 @@
 //! against (`scene::load`), whose lists its errors print, and which docs/scene-format.md
 //! transcribes.
 //!
-//! `tests/loader.rs` checks that the loader reads every key listed here for its type (giving it
+//! `tests/suite/loader.rs` checks that the loader reads every key listed here for its type (giving it
 //! another value changes the loaded scene), so the table cannot list a key the loader ignores;
 //! and a key not listed for a type is an error, so the loader cannot read one the table lacks.
 

@@ -602,7 +602,7 @@ impl<'a> Reader<'a> {
             }
             points.push(self.point(entity, &format!("vertex {k}'s"))?);
             if patch {
-                // `point` reports a file that ends before the normal; found by tests/fuzz.rs,
+                // `point` reports a file that ends before the normal; found by tests/suite/fuzz.rs,
                 // which indexed past the last word here.
                 let start = self.peek();
                 let normal = self.point(entity, &format!("vertex {k}'s normal"))?;

@@ -228,7 +228,7 @@ fn key_values(key: &str) -> (&'static str, &'static str) {
         "exp" => ("10.0", "20.0"),
         "ls" => ("1.0", "2.0"),
         "cd" | "cs" | "cr" | "ce" => ("[1.0, 1.0, 1.0]", "[0.5, 0.25, 1.0]"),
-        other => panic!("tests/loader.rs: no test values for the key `{other}`"),
+        other => panic!("tests/suite/loader.rs: no test values for the key `{other}`"),
     }
 }
 

@@ -435,7 +435,7 @@ fn bad_input_is_one_error_that_names_file_line_and_what_is_wrong() {
         ("no_material", 6, 1, "s", &["no material", "`f`"]),
         ("not_a_number", 10, 7, "s", &["center z", "`zero`"]),
         ("object_before_view", 3, 1, "s", &["before the view"]),
-        // Found by tests/fuzz.rs: the reader indexed past the last word looking for the normal.
+        // Found by tests/suite/fuzz.rs: the reader indexed past the last word looking for the normal.
         ("patch_ends_before_normal", 13, 6, "pp", &["the file ends where vertex 3's normal x should be"]),
         ("polygon_two_vertices", 10, 3, "p", &["at least 3 vertices", "got 2"]),
         ("second_view", 10, 1, "v", &["second view", "line 1"]),

@@ -3,7 +3,7 @@
 //! than the f32 kernel where f32 runs out of digits (a small object far from the eye), and the
 //! error an adapter without f64 shaders gives.
 //!
-//! naga validates the f64 kernel without a GPU in tests/shaders.rs.
+//! naga validates the f64 kernel without a GPU in tests/suite/shaders.rs.
 
 use crate::common;
 

@@ -1,7 +1,7 @@
 //! Adapters smaller than the one the tests run on (`GpuContext::restricted`: the same device,
 //! held to smaller limits and fewer features): a render either adapts and gives the same image
 //! bit for bit, or fails with one error naming the limit. Storage bindings too small for the
-//! scene are in tests/gpu_errors.rs, an adapter without f64 in tests/precision.rs.
+//! scene are in tests/suite/gpu_errors.rs, an adapter without f64 in tests/suite/precision.rs.
 
 use crate::common;
 

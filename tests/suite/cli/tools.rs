@@ -170,7 +170,7 @@ fn info_takes_several_scenes() {
 }
 
 /// A job array on the command line: `--tile I/N` parts merged by `whitted merge` are the
-/// whole-frame render's pixels (tests/parts.rs checks both back ends and both formats through
+/// whole-frame render's pixels (tests/suite/parts.rs checks both back ends and both formats through
 /// the library), and bad `--tile` and `--crop` values are one clear error each.
 #[test]
 fn tiles_rendered_apart_merge_into_the_whole_frame() {

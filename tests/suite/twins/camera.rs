@@ -1,5 +1,5 @@
 //! Primary rays: `primary_ray` of shaders/camera.wgsl against src/camera.rs, through
-//! tests/twins/camera.wgsl.
+//! tests/suite/twins/camera.wgsl.
 
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;

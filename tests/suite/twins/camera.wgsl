@@ -1,5 +1,5 @@
 // Test entry point for primary_ray in shaders/camera.wgsl (twin: src/camera.rs), run by
-// tests/twins/camera.rs. Appended to shader::module_source(&["camera.wgsl"]).
+// tests/suite/twins/camera.rs. Appended to shader::module_source(&["camera.wgsl"]).
 
 struct CameraCase {
     cam: Settings,

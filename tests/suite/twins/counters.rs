@@ -1,5 +1,5 @@
 //! The 64-bit ray counters: `add_count` and `add64` of shaders/render.wgsl against u64
-//! arithmetic, through tests/twins/counters.wgsl.
+//! arithmetic, through tests/suite/twins/counters.wgsl.
 
 use crate::common::{self, Rng};
 use crate::twins::harness::{Data, module, must_fail, run, run_cases, variant};

@@ -1,6 +1,6 @@
 // Test entry points for the 64-bit ray counts: `add_count` and `add64` in shaders/render.wgsl
 // (twin: u64 arithmetic, crate::stats::RayCounts), run by
-// tests/twins/counters.rs. Appended to shader::module_source(&["render.wgsl"]); `counters` is
+// tests/suite/twins/counters.rs. Appended to shader::module_source(&["render.wgsl"]); `counters` is
 // the kernel's binding 8.
 
 @group(0) @binding(20) var<storage, read> twin_in: array<vec4<u32>>;

@@ -1,5 +1,5 @@
 //! Ray/primitive intersection: the sphere, plane and triangle tests of shaders/intersect.wgsl
-//! against src/cpu/intersect.rs, through tests/twins/intersect.wgsl. What the bounds expect of
+//! against src/cpu/intersect.rs, through tests/suite/twins/intersect.wgsl. What the bounds expect of
 //! each case, and the check of one case against it, are in `expect`.
 
 mod expect;
@@ -18,7 +18,7 @@ use expect::{Tally, check_hit, plane_expect, sphere_expect, t_min, triangle_expe
 
 pub(crate) const INTERSECT: &str = include_str!("intersect.wgsl");
 
-/// One ray with its t_max, in the harness's layout (tests/twins/intersect.wgsl).
+/// One ray with its t_max, in the harness's layout (tests/suite/twins/intersect.wgsl).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 struct RayIn {

@@ -1,5 +1,5 @@
 // Test entry points for sphere_t, plane_t and triangle_tb in shaders/intersect.wgsl (twin:
-// src/cpu/intersect.rs), run by tests/twins/intersect.rs. Appended to
+// src/cpu/intersect.rs), run by tests/suite/twins/intersect.rs. Appended to
 // shader::module_source(&["intersect.wgsl"]). Each case is a ray, its t_max and one primitive.
 
 struct SphereCase {

@@ -3,7 +3,7 @@
 //! function fails the test named after it instead of moving a few pixels of a whole image.
 //!
 //! A test module is `shader::module_source(&[the files it needs])` plus one small file of
-//! test-only entry points from tests/twins/, which read cases from a storage buffer and write
+//! test-only entry points from tests/suite/twins/, which read cases from a storage buffer and write
 //! results to another (`Kernel`). Every comparator also runs on a deliberately changed shader (a
 //! `variant`, made by string replacement) or input, and must reject it (`must_fail`).
 //!

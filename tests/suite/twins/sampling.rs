@@ -1,5 +1,5 @@
 //! Sample positions, bit for bit: shaders/sampling.wgsl against src/sampling.rs, through
-//! tests/twins/sampling.wgsl.
+//! tests/suite/twins/sampling.wgsl.
 
 use whitted::sampling;
 

@@ -1,5 +1,5 @@
 // Test entry points for shaders/sampling.wgsl (twin: src/sampling.rs), run by
-// tests/twins/sampling.rs. Appended to shader::module_source(&["sampling.wgsl"]). Every case is
+// tests/suite/twins/sampling.rs. Appended to shader::module_source(&["sampling.wgsl"]). Every case is
 // one invocation.
 
 @group(0) @binding(20) var<storage, read> twin_in: array<vec4<u32>>;

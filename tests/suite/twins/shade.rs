@@ -1,5 +1,5 @@
 //! The local (direct) term of one hit: `direct` and `light_term` of shaders/shade.wgsl against
-//! src/cpu/shade.rs, through tests/twins/shade.wgsl.
+//! src/cpu/shade.rs, through tests/suite/twins/shade.wgsl.
 
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;

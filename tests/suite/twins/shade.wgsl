@@ -1,5 +1,5 @@
 // Test entry point for `direct` (and through it `light_term`) in shaders/shade.wgsl (twin:
-// `direct` in src/cpu/shade.rs), run by tests/twins/shade.rs. Appended to
+// `direct` in src/cpu/shade.rs), run by tests/suite/twins/shade.rs. Appended to
 // shader::module_source(&["shade.wgsl"]); the scene is bound where the kernel binds it
 // (scene.wgsl), as src/gpu/pack.rs packs it, every override at its default (the general kernel).
 
