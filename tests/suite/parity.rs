@@ -240,8 +240,8 @@ fn tiled_renders_match_the_one_tile_render() {
 /// tiles short. Negative control: the same comparison tells a depth-0 render from the full one.
 #[test]
 fn renders_in_passes_match_the_one_pass_render() {
-    use whitted::gpu::Kernel;
     use whitted::film::FilmSink;
+    use whitted::gpu::Kernel;
     use whitted::output::Window;
     let Some(ctx) = common::gpu() else { return };
     let one_pass = common::gpu_with(|t| (t.rows_per_invocation, t.samples_per_invocation) = (1, u32::MAX)).unwrap();
