@@ -82,7 +82,10 @@ def render(binary, scene, icd, out):
 
 for name, icd in drivers:
     _, _, adapter = render(bin_a, scenes[0], icd, os.path.join(tmp, "probe.exr"))
-    print(f"driver {name}: {adapter}", file=sys.stderr)
+    # The adapter name is the same for both lavapipes; vulkaninfo says which Mesa it is.
+    info = subprocess.run(["vulkaninfo", "--summary"], env=env_for(icd), capture_output=True, text=True).stdout
+    driver = next((l.split("=", 1)[1].strip() for l in info.splitlines() if "driverInfo" in l), "driver unknown")
+    print(f"driver {name}: {adapter}, {driver}")
 
 rows = []
 for scene in scenes:
