@@ -91,22 +91,24 @@ rows = []
 for scene in scenes:
     stem = os.path.splitext(os.path.basename(scene))[0]
     for name, icd in drivers:
-        times = {a: [], b: []}
+        # Keyed by side, not commit, so that `regress.sh X X` (a build against itself, the
+        # noise floor) keeps its two series apart.
+        times = {"A": [], "B": []}
         timer = "timestamps"
-        outs = {c: os.path.join(tmp, f"{stem}.{name}.{c}.exr") for c in (a, b)}
-        for c, binary in ((a, bin_a), (b, bin_b)):  # one warm-up each
+        outs = {c: os.path.join(tmp, f"{stem}.{name}.{c}.exr") for c in ("A", "B")}
+        for c, binary in (("A", bin_a), ("B", bin_b)):  # one warm-up each
             render(binary, scene, icd, outs[c])
         for r in range(rounds):
             # ABBA: each build goes first in every other round.
-            order = [(a, bin_a), (b, bin_b)] if r % 2 == 0 else [(b, bin_b), (a, bin_a)]
+            order = [("A", bin_a), ("B", bin_b)] if r % 2 == 0 else [("B", bin_b), ("A", bin_a)]
             for c, binary in order:
                 ms, stamped, _ = render(binary, scene, icd, outs[c])
                 times[c].append(ms)
                 if not stamped:
                     timer = "wall"
-        same = filecmp.cmp(outs[a], outs[b], shallow=False)
-        ma, mb = statistics.median(times[a]), statistics.median(times[b])
-        lo_a, hi_a, lo_b, hi_b = min(times[a]), max(times[a]), min(times[b]), max(times[b])
+        same = filecmp.cmp(outs["A"], outs["B"], shallow=False)
+        ma, mb = statistics.median(times["A"]), statistics.median(times["B"])
+        lo_a, hi_a, lo_b, hi_b = min(times["A"]), max(times["A"]), min(times["B"]), max(times["B"])
         overlap = not (hi_b < lo_a or hi_a < lo_b)
         rows.append((stem, name, ma, lo_a, hi_a, mb, lo_b, hi_b, mb / ma, overlap, same, timer))
 
