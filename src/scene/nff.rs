@@ -20,14 +20,23 @@
 //!   keeps their outline within half a pixel (`cone_segments`).
 //!
 //! The scene renders to depth 4 (`MAX_DEPTH`) with one sample per pixel and no ambient light.
+//!
+//! Here: the entities, read into the `Reader`, and the scene made from them; the reader's state
+//! and its reads of single words are in `reader`, the cones' segment counts in `cone`.
+
+mod cone;
+mod reader;
 
 use std::f64::consts::PI;
 use std::path::Path;
 
 use glam::DVec3;
 
+pub use cone::{MAX_CONE_SEGMENTS, MIN_CONE_SEGMENTS, cone_segments};
+use reader::{NffLight, R, Reader, View, Word, is_number, words};
+
 use super::build::CameraError;
-use super::error::{SceneError, SourceMap};
+use super::error::SourceMap;
 use super::shapes;
 use super::types::*;
 use super::{LoadOptions, MAX_IMAGE_SIDE};
@@ -39,119 +48,8 @@ pub const MAX_DEPTH: u32 = 4;
 /// allocated for it. Ear clipping a concave polygon is quadratic or worse in its vertex count,
 /// and the SPD's largest polygon has 144.
 pub const MAX_POLYGON_VERTICES: usize = 4096;
-/// Fewest segments a cone or cylinder gets, however far or thin it is.
-pub const MIN_CONE_SEGMENTS: u32 = 8;
-/// Most segments a cone or cylinder gets: one the eye is inside of or touches would otherwise
-/// ask for unbounded many.
-pub const MAX_CONE_SEGMENTS: u32 = 512;
 /// The image side where `v` gives no `resolution` (the SPD's own size).
 pub const DEFAULT_RESOLUTION: u32 = 512;
-
-type R<T> = Result<T, SceneError>;
-
-/// The number of segments that keeps an open cone's (or cylinder's) outline within half a pixel
-/// of the true circle, seen from `eye` through pixels that span `pixel_angle` on a view plane at
-/// distance 1 (`2 tan(fov/2) / height`, the file's view angle and resolution).
-///
-/// A rim of radius `r` cut into `n` chords strays from the circle by at most the sagitta
-/// `r (1 - cos(pi/n))`, at the chords' middles. At distance `D` from the eye one pixel spans
-/// `D * pixel_angle`, so the outline stays within half a pixel when
-/// `r (1 - cos(pi/n)) <= D * pixel_angle / 2`, that is for
-/// `n >= pi / acos(1 - D * pixel_angle / (2 r))`. `D` is taken as the distance from the eye to
-/// the nearest point of the cone's bounding capsule (its axis segment widened by the larger
-/// radius), which no point of its outline is nearer than, so the rule errs toward more
-/// segments. The count is clamped to `MIN_CONE_SEGMENTS..=MAX_CONE_SEGMENTS`: an eye inside the
-/// capsule gets the most. Smooth vertex normals already shade the facets as round; the rule is
-/// for the outline, which is all that shows the facets. Reflections seen in the SPD's flat and
-/// convex mirrors are farther or smaller, so they need no more.
-pub fn cone_segments(
-    eye: DVec3,
-    pixel_angle: f64,
-    base: DVec3,
-    base_radius: f64,
-    apex: DVec3,
-    apex_radius: f64,
-) -> u32 {
-    let axis = apex - base;
-    let s = ((eye - base).dot(axis) / axis.length_squared()).clamp(0.0, 1.0);
-    let radius = base_radius.max(apex_radius);
-    let distance = (eye - (base + s * axis)).length() - radius;
-    if distance.is_nan() || distance <= 0.0 {
-        return MAX_CONE_SEGMENTS;
-    }
-    let tolerance = 0.5 * distance * pixel_angle / radius;
-    if tolerance.is_nan() || tolerance >= 1.0 {
-        return MIN_CONE_SEGMENTS;
-    }
-    let n = (PI / (1.0 - tolerance).acos()).ceil();
-    if n.is_finite() { (n as u32).clamp(MIN_CONE_SEGMENTS, MAX_CONE_SEGMENTS) } else { MAX_CONE_SEGMENTS }
-}
-
-/// One word of the file: its text, byte offset, line (from 1), and whether it starts its line.
-#[derive(Clone, Copy)]
-struct Word<'a> {
-    text: &'a str,
-    at: usize,
-    line: usize,
-    first: bool,
-}
-
-/// The words of `text`, comments left out.
-fn words(text: &str) -> Vec<Word<'_>> {
-    let mut out = Vec::new();
-    let mut offset = 0;
-    for (n, line) in text.split('\n').enumerate() {
-        // A word that starts with `#` comments out the rest of its line.
-        let words = crate::scene::words::words(line.as_bytes()).take_while(|(_, w)| w[0] != b'#');
-        for (k, (start, w)) in words.enumerate() {
-            let text = &line[start..start + w.len()];
-            out.push(Word { text, at: offset + start, line: n + 1, first: k == 0 });
-        }
-        offset += line.len() + 1;
-    }
-    out
-}
-
-/// What the `v` entity gave.
-#[derive(Clone, Copy)]
-struct View {
-    from: DVec3,
-    at: DVec3,
-    up: DVec3,
-    angle: f64,
-    width: u32,
-    height: u32,
-}
-
-/// One `l`: position, and colour if the file gives one.
-struct NffLight {
-    position: DVec3,
-    color: Option<DVec3>,
-}
-
-/// The reader's state: the words, where it is, and what it has built so far.
-struct Reader<'a> {
-    src: SourceMap<'a>,
-    words: Vec<Word<'a>>,
-    pos: usize,
-    options: LoadOptions,
-    background: DVec3,
-    /// The view and its `v` word.
-    view: Option<(View, Word<'a>)>,
-    lights: Vec<NffLight>,
-    materials: Vec<Material>,
-    /// Per material: the line of its `f`, whether T > 0, and how many objects use it.
-    material_info: Vec<(usize, bool, usize)>,
-    /// The material of the last `f`, which the objects after it take.
-    fill: Option<u32>,
-    spheres: Vec<Sphere>,
-    triangles: Vec<Triangle>,
-    cones: usize,
-    /// Objects with no area at all (every triangle degenerate), and the first one's line.
-    empty: (usize, Option<usize>),
-    /// Polygons whose outlines cross themselves, and the first one's line.
-    not_simple: (usize, Option<usize>),
-}
 
 /// Reads NFF `text`; `path` names it in errors.
 pub(crate) fn load(text: &str, path: &Path, options: &LoadOptions) -> R<Scene> {
@@ -200,87 +98,7 @@ fn takes(entity: &str) -> &'static str {
 const ENTITIES: &str = "v, b, l, f, s, p, pp, c, and # comments";
 const VIEW_KEYS: [&str; 7] = ["from", "at", "up", "angle", "hither", "yon", "resolution"];
 
-fn is_number(w: &Word) -> bool {
-    w.text.parse::<f64>().is_ok()
-}
-
 impl<'a> Reader<'a> {
-    fn error(&self, w: &Word, field: &str, message: impl Into<String>) -> SceneError {
-        self.src.error(w.at..w.at + w.text.len(), field, message)
-    }
-
-    fn error_at_end(&self, field: &str, message: impl Into<String>) -> SceneError {
-        self.src.error(self.src.text.len()..self.src.text.len(), field, message)
-    }
-
-    fn peek(&self) -> Option<Word<'a>> {
-        self.words.get(self.pos).copied()
-    }
-
-    /// The next word as a finite number; `what` names it in the error where it is not one.
-    fn number(&mut self, field: &str, what: &dyn Fn() -> String) -> R<f64> {
-        let Some(w) = self.peek() else {
-            return Err(self.error_at_end(field, format!("the file ends where {} should be", what())));
-        };
-        let Ok(x) = w.text.parse::<f64>() else {
-            return Err(self.error(&w, field, format!("expected {}, found `{}`", what(), w.text)));
-        };
-        if !x.is_finite() {
-            return Err(self.error(&w, field, format!("{} must be a finite number, got `{}`", what(), w.text)));
-        }
-        self.pos += 1;
-        Ok(x)
-    }
-
-    /// Three numbers, named `what`'s x, y, z (or `names`).
-    fn triple(&mut self, field: &str, what: &str, names: [&str; 3]) -> R<DVec3> {
-        let mut v = [0.0; 3];
-        for (x, name) in v.iter_mut().zip(names) {
-            *x = self.number(field, &|| format!("{what} {name}"))?;
-        }
-        Ok(DVec3::from_array(v))
-    }
-
-    fn point(&mut self, field: &str, what: &str) -> R<DVec3> {
-        self.triple(field, what, ["x", "y", "z"])
-    }
-
-    /// A colour: three numbers, none negative.
-    fn color(&mut self, field: &str, what: &str) -> R<DVec3> {
-        let start = self.pos;
-        let c = self.triple(field, what, ["red", "green", "blue"])?;
-        if c.min_element() < 0.0 {
-            let w = self.words[start + (0..3).find(|&i| c[i] < 0.0).unwrap()];
-            return Err(self.error(&w, field, format!("{what} components must not be negative, got {}", w.text)));
-        }
-        Ok(c)
-    }
-
-    /// A number that must not be negative.
-    fn nonneg(&mut self, field: &str, what: &str) -> R<f64> {
-        let x = self.number(field, &|| what.to_string())?;
-        if x < 0.0 {
-            let w = self.words[self.pos - 1];
-            return Err(self.error(&w, field, format!("{what} must not be negative, got {}", w.text)));
-        }
-        Ok(x)
-    }
-
-    /// The next word as an integer in `lo..=hi`.
-    fn integer(&mut self, field: &str, what: &str, lo: i64, hi: i64) -> R<i64> {
-        let Some(w) = self.peek() else {
-            return Err(self.error_at_end(field, format!("the file ends where {what} should be")));
-        };
-        let Ok(x) = w.text.parse::<i64>() else {
-            return Err(self.error(&w, field, format!("{what} must be an integer, found `{}`", w.text)));
-        };
-        if x < lo || x > hi {
-            return Err(self.error(&w, field, format!("{what} must lie in {lo}..={hi}, got {x}")));
-        }
-        self.pos += 1;
-        Ok(x)
-    }
-
     fn entities(&mut self) -> R<()> {
         // The entity (or view key) read last and where, for messages about what follows it.
         let mut last: Option<(String, Word)> = None;
