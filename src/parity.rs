@@ -58,9 +58,7 @@ fn recoloured(s: &Scene) -> Result<Scene, String> {
     pixels.sort_by_key(d2);
     let hit = pixels
         .iter()
-        .find_map(|&(x, y)| {
-            cpu::intersect::closest_hit(s, &crate::camera::primary_ray(&s.camera, w, h, x, y, 0.5, 0.5))
-        })
+        .find_map(|&(x, y)| cpu::scene::closest_hit(s, &crate::camera::primary_ray(&s.camera, w, h, x, y, 0.5, 0.5)))
         .ok_or("no pixel's primary ray hits anything: the recoloured control cannot run")?;
     let mut out = s.clone();
     let m = &mut out.materials[hit.material as usize];

@@ -3,6 +3,7 @@
 //! world coordinates instead of eye-relative ones), so agreement between them means something.
 
 pub mod intersect;
+pub mod scene;
 pub mod shade;
 
 use rayon::prelude::*;
@@ -209,7 +210,7 @@ pub fn count_margin_mask(scene: &Scene, margin: f64) -> Vec<bool> {
             let (sx, sy) = sample_unit(sampler, spp, s, px, py);
             let mut ray = primary_ray(&scene.camera, w, h, px, py, sx, sy);
             for depth in 0..=scene.render.max_depth {
-                let Some(hit) = intersect::closest_hit(scene, &ray) else { return false };
+                let Some(hit) = scene::closest_hit(scene, &ray) else { return false };
                 let m = &scene.materials[hit.material as usize];
                 if m.kind == MaterialKind::Emissive {
                     return false;

@@ -5,7 +5,8 @@ use std::f64::consts::FRAC_1_PI;
 
 use glam::DVec3;
 
-use super::intersect::{Hit, T_MAX, closest_hit, occluded, spawn_origin};
+use super::intersect::{Hit, T_MAX, spawn_origin};
+use super::scene::{closest_hit, occluded};
 use crate::bailout::Bailout;
 use crate::camera::Ray;
 use crate::scene::{Light, LightKind, Material, MaterialKind, Rgb, Scene};

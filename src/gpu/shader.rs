@@ -38,7 +38,7 @@ pub const SOURCES: [ShaderFile; 10] = [
         text: include_str!("../../shaders/intersect.wgsl"),
         needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl"],
     },
-    // [closest_hit, occluded in src/cpu/intersect.rs] the scene's bindings and queries over it
+    // [src/cpu/scene.rs] the scene's bindings and queries over it
     ShaderFile {
         name: "scene.wgsl",
         text: include_str!("../../shaders/scene.wgsl"),

@@ -77,7 +77,8 @@ const PROBE_CHANGE: f64 = 1e-3;
 /// for sensitivity (`PathKind::Sensitive`) with the f64 tracer.
 fn classify_path(s: &Scene, px: u32, py: u32) -> PathKind {
     use whitted::camera::{Ray, primary_ray};
-    use whitted::cpu::intersect::{closest_hit, offset_origin};
+    use whitted::cpu::intersect::offset_origin;
+    use whitted::cpu::scene::closest_hit;
     let (lo, hi) = s.bounds().unwrap();
     let min_t = 1e-3 * (hi - lo).length();
     let (w, h) = (s.render.width, s.render.height);

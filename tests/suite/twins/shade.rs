@@ -4,7 +4,8 @@
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
 use whitted::camera::Ray;
-use whitted::cpu::intersect::{self as cpu, T_MAX, occluded, spawn_origin};
+use whitted::cpu::intersect::{self as cpu, T_MAX, spawn_origin};
+use whitted::cpu::scene::{closest_hit, occluded};
 use whitted::scene::{Light, LightKind, RayOffset, Scene, Sphere};
 
 use crate::common::{self, Rng};
@@ -95,7 +96,7 @@ fn shade_hits(scene: &Scene) -> Vec<(cpu::Hit, DVec3, DVec3)> {
             Ray { o: DVec3::ZERO, d: DVec3::new(rng.range(-0.7, 0.7), rng.range(-0.5, 0.6), -1.0).normalize() }
         };
         // Near enough that the shader's offsets stay well inside SHADOW_BAND (asserted).
-        if let Some(h) = cpu::closest_hit(scene, &ray).filter(|h| h.p.abs().max_element() < 12.0) {
+        if let Some(h) = closest_hit(scene, &ray).filter(|h| h.p.abs().max_element() < 12.0) {
             let wo = -ray.d;
             let n = if h.ns.dot(wo) < 0.0 { -h.ns } else { h.ns };
             hits.push((h, wo, n));
