@@ -2,9 +2,10 @@
 //!
 //! `GpuContext` is the adapter and device; a `Renderer` holds one with its `Tuning` and the
 //! pipelines it has built, and renders a frame as the steps in `render`: `pack` the scene,
-//! choose the kernel (`shader`), plan the `tiles`, upload, dispatch, `readback`.
+//! choose the kernel (`shader`), plan the `tiles`, upload (`buffers`), dispatch, `readback`.
 
 pub mod accel;
+mod buffers;
 pub mod bvh;
 mod context;
 mod error;
