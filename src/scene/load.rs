@@ -1,26 +1,29 @@
 //! TOML scene loading: parse (`scene::raw`), then validate every value and resolve every default
-//! into a `Scene`. Errors name the file, line, column and field.
+//! into a `Scene`. Errors name the file, line, column and field. The entry points (which hand
+//! `.nff` files to `scene::nff`) and the `[render]`, `[camera]`, light and material tables are
+//! here; the objects are in `objects`, the loader's state and its checks of single values in
+//! `validator`.
 
-use std::collections::{BTreeMap, HashMap};
-use std::ops::Range;
+mod objects;
+mod validator;
+
+use std::collections::HashMap;
 use std::path::Path;
 
 use glam::DVec3;
 use serde::Deserialize;
 use toml::Spanned;
-use toml::de::{DeTable, DeValue};
+use toml::de::DeTable;
 
 use super::build::{CameraError, camera_basis};
 use super::error::{SceneError, SourceMap};
-use super::keys::{KeyTable, MATERIAL_KEYS, OBJECT_KEYS, ObjectKind, TableType};
-use super::mesh;
+use super::keys::MATERIAL_KEYS;
 use super::raw::*;
-use super::shapes::{self, Transform};
+use super::shapes;
 use super::types::*;
 use super::{AUTO_BAILOUT, LoadOptions, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SAMPLES};
 use crate::sampling::check_samples;
-
-pub const MAX_SIERPINSKI_LEVEL: i64 = 7;
+use validator::{R, Validator, WrittenKeys, field_span};
 
 /// Reads, parses and validates the scene file at `path` with the default `LoadOptions`: TOML, or
 /// Eric Haines' NFF where the name ends in `.nff` (any case; see `load_str_with`).
@@ -65,72 +68,7 @@ pub fn load_str_with(text: &str, path: &Path, options: &LoadOptions) -> Result<S
     Validator { src, written, options: *options, warnings: Default::default() }.scene(raw)
 }
 
-/// A key as written in the file, with its span.
-type Key = (String, Range<usize>);
-
-/// The keys written in each object and material table, in the order they appear. The typed
-/// tables (`RawObject`, `RawMaterial`) cannot report keys they do not know, and which keys are
-/// valid depends on the table's `type`, so the loader checks these against `scene::keys`.
-#[derive(Default)]
-struct WrittenKeys {
-    objects: Vec<Vec<Key>>,
-    materials: BTreeMap<String, Vec<Key>>,
-}
-
-impl WrittenKeys {
-    fn of(doc: &DeTable) -> WrittenKeys {
-        fn keys(v: &DeValue) -> Vec<Key> {
-            let DeValue::Table(t) = v else { return Vec::new() };
-            let mut out: Vec<Key> = t.iter().map(|(k, _)| (k.get_ref().to_string(), k.span())).collect();
-            out.sort_by_key(|(_, span)| span.start);
-            out
-        }
-        let mut w = WrittenKeys::default();
-        if let Some(DeValue::Array(a)) = doc.get("objects").map(|v| v.get_ref()) {
-            w.objects = a.iter().map(|o| keys(o.get_ref())).collect();
-        }
-        if let Some(DeValue::Table(t)) = doc.get("materials").map(|v| v.get_ref()) {
-            w.materials = t.iter().map(|(name, m)| (name.get_ref().to_string(), keys(m.get_ref()))).collect();
-        }
-        w
-    }
-}
-
-struct Validator<'a> {
-    src: SourceMap<'a>,
-    written: WrittenKeys,
-    options: LoadOptions,
-    /// Warnings about values that load but are probably not what was meant (`kr` above 1),
-    /// for `Scene::warnings`.
-    warnings: std::cell::RefCell<Vec<String>>,
-}
-
-type R<T> = Result<T, SceneError>;
-
 impl Validator<'_> {
-    fn err(&self, span: Range<usize>, field: &str, msg: impl Into<String>) -> SceneError {
-        self.src.error(span, field, msg)
-    }
-
-    /// Rejects the first key in `written` that `table` does not list for `kind`, at the key.
-    fn check_keys<T: TableType>(&self, table: &KeyTable<T>, kind: T, written: Option<&Vec<Key>>, field: &str) -> R<()> {
-        for (key, span) in written.into_iter().flatten() {
-            table.check(kind, key).map_err(|msg| self.err(span.clone(), field, msg))?;
-        }
-        Ok(())
-    }
-
-    /// The `type` of a table of `table` (`field`, `{field}.type` in messages): missing, or
-    /// unknown, is an error listing its types.
-    fn table_type<T: TableType>(&self, table: &KeyTable<T>, kind: &S<String>, span: Range<usize>, field: &str) -> R<T> {
-        let Some(kind) = kind else {
-            let types = table.type_names().join(" | ");
-            return Err(self.err(span, &format!("{field}.type"), format!("missing `type` ({types})")));
-        };
-        let name = kind.get_ref();
-        name.parse().map_err(|_| self.one_of(kind.span(), &format!("{field}.type"), name, &table.type_names()))
-    }
-
     fn scene(&self, raw: RawScene) -> R<Scene> {
         let render = self.render(raw.render)?;
         let Some(camera) = raw.camera else {
@@ -401,307 +339,4 @@ impl Validator<'_> {
         }
         Ok(out)
     }
-
-    /// `objects[index]`.
-    fn object(
-        &self,
-        raw: &Spanned<RawObject>,
-        index: usize,
-        materials: &HashMap<String, u32>,
-        scene: &mut Scene,
-    ) -> R<()> {
-        let field = &format!("objects[{index}]");
-        let o = raw.get_ref();
-        let span = raw.span();
-        let f = |k: &str| format!("{field}.{k}");
-        let kind = self.table_type(&OBJECT_KEYS, &o.kind, span.clone(), field)?;
-        self.check_keys(&OBJECT_KEYS, kind, self.written.objects.get(index), field)?;
-        let Some(mat_s) = &o.material else {
-            return Err(self.err(span, &f("material"), "missing `material`"));
-        };
-        let Some(&material) = materials.get(mat_s.get_ref()) else {
-            let mut known: Vec<_> = materials.keys().map(String::as_str).collect();
-            known.sort();
-            return Err(self.err(
-                mat_s.span(),
-                &f("material"),
-                format!(
-                    "unknown material \"{}\" (defined: {})",
-                    mat_s.get_ref(),
-                    if known.is_empty() { "none".to_string() } else { known.join(", ") }
-                ),
-            ));
-        };
-        let casts_shadows = o.shadows.as_ref().is_none_or(|s| *s.get_ref());
-        let transform = self.transform(&o.transform, &f("transform"))?;
-        let segments = self.int(&o.segments, &f("segments"), 3, 4096)?.unwrap_or(96) as u32;
-        let segments = self.options.segments.unwrap_or(segments);
-        if matches!(kind, ObjectKind::Disk | ObjectKind::Cylinder) {
-            scene.curved_shapes += 1;
-        }
-        let tri = |v: [DVec3; 3], normals| Triangle { v, normals, material, casts_shadows };
-        let mut tris = Vec::new();
-        match kind {
-            ObjectKind::Sphere => {
-                let center = self.req_vec3(&o.center, &f("center"), span.clone())?;
-                let radius = self.req_positive(&o.radius, &f("radius"), span)?;
-                scene.spheres.push(Sphere { center, radius, material, casts_shadows });
-            }
-            ObjectKind::Plane => {
-                let point = self.req_vec3(&o.point, &f("point"), span.clone())?;
-                let normal = self.req_unit(&o.normal, &f("normal"), span)?;
-                scene.planes.push(Plane { point, normal, material, casts_shadows });
-            }
-            ObjectKind::Triangle => {
-                let v = [
-                    self.req_vec3(&o.v0, &f("v0"), span.clone())?,
-                    self.req_vec3(&o.v1, &f("v1"), span.clone())?,
-                    self.req_vec3(&o.v2, &f("v2"), span.clone())?,
-                ];
-                let normals = match (&o.n0, &o.n1, &o.n2) {
-                    (None, None, None) => None,
-                    (Some(_), Some(_), Some(_)) => Some([
-                        self.req_unit(&o.n0, &f("n0"), span.clone())?,
-                        self.req_unit(&o.n1, &f("n1"), span.clone())?,
-                        self.req_unit(&o.n2, &f("n2"), span.clone())?,
-                    ]),
-                    _ => return Err(self.err(span, &f("n0"), "give all three vertex normals n0, n1, n2 or none")),
-                };
-                tris.push((v, normals));
-            }
-            ObjectKind::Rectangle => {
-                let p0 = self.req_vec3(&o.p0, &f("p0"), span.clone())?;
-                let a = self.req_vec3(&o.a, &f("a"), span.clone())?;
-                let b = self.req_vec3(&o.b, &f("b"), span.clone())?;
-                if a.cross(b).length() == 0.0 {
-                    return Err(self.err(
-                        field_span(&o.b, &span),
-                        &f("b"),
-                        "the edges a and b are parallel or zero: the rectangle has no area",
-                    ));
-                }
-                shapes::rectangle(p0, a, b, &mut tris);
-            }
-            ObjectKind::Disk => {
-                let center = self.req_vec3(&o.center, &f("center"), span.clone())?;
-                let normal = self.req_unit(&o.normal, &f("normal"), span.clone())?;
-                let radius = self.req_positive(&o.radius, &f("radius"), span)?;
-                shapes::disk(center, normal, radius, segments, &mut tris);
-            }
-            ObjectKind::Box => {
-                let lo = self.req_vec3(&o.min, &f("min"), span.clone())?;
-                let hi = self.req_vec3(&o.max, &f("max"), span.clone())?;
-                if !(lo.cmplt(hi).all()) {
-                    return Err(self.err(
-                        field_span(&o.max, &span),
-                        &f("max"),
-                        "every component of max must exceed min",
-                    ));
-                }
-                shapes::aabox(lo, hi, &mut tris);
-            }
-            ObjectKind::Cylinder => {
-                let y0 = self.req_num(&o.y0, &f("y0"), span.clone())?;
-                let y1 = self.req_num(&o.y1, &f("y1"), span.clone())?;
-                if y1 <= y0 {
-                    return Err(self.err(field_span(&o.y1, &span), &f("y1"), "y1 must exceed y0"));
-                }
-                let radius = self.req_positive(&o.radius, &f("radius"), span)?;
-                let solid = o.solid.as_ref().is_some_and(|s| *s.get_ref());
-                shapes::cylinder(y0, y1, radius, solid, segments, &mut tris);
-            }
-            ObjectKind::Sierpinski => {
-                let center = self.vec3(&o.center, &f("center"))?.unwrap_or(DVec3::ZERO);
-                let size = self.positive(&o.size, &f("size"))?.unwrap_or(1.0);
-                let level = self.int(&o.level, &f("level"), 0, MAX_SIERPINSKI_LEVEL)?.unwrap_or(3) as u32;
-                shapes::sierpinski(center, size, level, &mut tris);
-            }
-            // A mesh's triangles share vertices: they are placed per vertex, not per triangle.
-            ObjectKind::Mesh => return self.mesh(raw, field, &transform, material, casts_shadows, scene),
-        }
-        let made = tris.len();
-        let mut dropped = 0;
-        for (v, n) in tris {
-            let (v, n) = transform.apply(v, n);
-            if shapes::is_degenerate(&v) {
-                dropped += 1;
-            } else {
-                scene.triangles.push(tri(v, n));
-            }
-        }
-        if dropped > 0 {
-            scene.warnings.push(self.dropped_warning(raw.span(), field, dropped, made));
-        }
-        Ok(())
-    }
-
-    /// The warning for an object `field` at `span` whose tessellation or mesh had `dropped` of
-    /// its `made` triangles of zero area.
-    fn dropped_warning(&self, span: Range<usize>, field: &str, dropped: usize, made: usize) -> String {
-        let (line, col) = self.src.line_col(span.start);
-        format!(
-            "{}:{line}:{col}: {field}: dropped {dropped} of its {made} triangle(s): zero area (collinear or repeated vertices)",
-            self.src.path.display()
-        )
-    }
-
-    /// `type = "mesh"`: reads the file that `file` names, relative to the scene file's directory
-    /// (errors inside it name that file), and adds its triangles.
-    fn mesh(
-        &self,
-        raw: &Spanned<RawObject>,
-        field: &str,
-        transform: &Transform,
-        material: u32,
-        casts_shadows: bool,
-        scene: &mut Scene,
-    ) -> R<()> {
-        let o = raw.get_ref();
-        let f = |k: &str| format!("{field}.{k}");
-        let Some(file) = &o.file else { return Err(self.missing(raw.span(), &f("file"))) };
-        let toml::Value::String(name) = file.get_ref() else {
-            let msg = "must be a string: the mesh file's path, relative to the scene file";
-            return Err(self.err(file.span(), &f("file"), msg));
-        };
-        let smooth = match &o.smooth {
-            None => false,
-            Some(s) => match s.get_ref() {
-                toml::Value::Boolean(b) => *b,
-                _ => return Err(self.err(s.span(), &f("smooth"), "must be true or false")),
-            },
-        };
-        let path = self.src.path.parent().unwrap_or(Path::new("")).join(name);
-        let file_err = |msg: String| self.err(file.span(), &f("file"), msg);
-        let format = mesh::Format::of(&path).map_err(file_err)?;
-        let bytes = std::fs::read(&path).map_err(|e| file_err(format!("cannot read mesh {}: {e}", path.display())))?;
-        let data = mesh::parse(&bytes, &path, format)?;
-        drop(bytes);
-        let built = data.build(transform, smooth, material, casts_shadows, &mut scene.triangles);
-        if let Some(first) = built.first_dropped_in(&path) {
-            let warning = self.dropped_warning(raw.span(), field, built.dropped, built.made);
-            scene.warnings.push(format!("{warning}; the first is the face at {first}"));
-        }
-        Ok(())
-    }
-
-    fn transform(&self, raw: &S<RawTransform>, field: &str) -> R<Transform> {
-        let Some(t) = raw else { return Ok(Transform::default()) };
-        let t = t.get_ref();
-        let f = |k: &str| format!("{field}.{k}");
-        Ok(Transform {
-            scale: self.positive(&t.scale, &f("scale"))?.unwrap_or(1.0),
-            rotate_deg: DVec3::new(
-                self.num(&t.rotate_x, &f("rotate_x"))?.unwrap_or(0.0),
-                self.num(&t.rotate_y, &f("rotate_y"))?.unwrap_or(0.0),
-                self.num(&t.rotate_z, &f("rotate_z"))?.unwrap_or(0.0),
-            ),
-            translate: self.vec3(&t.translate, &f("translate"))?.unwrap_or(DVec3::ZERO),
-        })
-    }
-
-    // ---- value helpers: each checks one kind of value and names the field on failure ----
-
-    fn one_of(&self, span: Range<usize>, field: &str, got: &str, options: &[&str]) -> SceneError {
-        self.err(span, field, format!("unknown value \"{got}\" (expected one of: {})", options.join(", ")))
-    }
-
-    /// A value of one of the scene's enums, by its one spelling; an unknown one is an error at
-    /// the value listing the spellings.
-    fn spelled<T: std::str::FromStr + strum::VariantNames>(&self, v: &Spanned<String>, field: &str) -> R<T> {
-        v.get_ref().parse().map_err(|_| self.one_of(v.span(), field, v.get_ref(), T::VARIANTS))
-    }
-
-    fn int(&self, v: &S<i64>, field: &str, lo: i64, hi: i64) -> R<Option<i64>> {
-        let Some(s) = v else { return Ok(None) };
-        let x = *s.get_ref();
-        if x < lo || x > hi {
-            let what = if lo == 1 && x <= 0 {
-                format!("must be at least 1, got {x}")
-            } else {
-                format!("must lie in {lo}..={hi}, got {x}")
-            };
-            return Err(self.err(s.span(), field, what));
-        }
-        Ok(Some(x))
-    }
-
-    fn num(&self, v: &S<f64>, field: &str) -> R<Option<f64>> {
-        let Some(s) = v else { return Ok(None) };
-        let x = *s.get_ref();
-        if !x.is_finite() {
-            return Err(self.err(s.span(), field, format!("must be a finite number, got {x}")));
-        }
-        Ok(Some(x))
-    }
-
-    fn nonneg(&self, v: &S<f64>, field: &str) -> R<Option<f64>> {
-        let x = self.num(v, field)?;
-        if let (Some(x), Some(s)) = (x, v)
-            && x < 0.0
-        {
-            return Err(self.err(s.span(), field, format!("must not be negative, got {x}")));
-        }
-        Ok(x)
-    }
-
-    fn positive(&self, v: &S<f64>, field: &str) -> R<Option<f64>> {
-        let x = self.num(v, field)?;
-        if let (Some(x), Some(s)) = (x, v)
-            && x <= 0.0
-        {
-            return Err(self.err(s.span(), field, format!("must be positive, got {x}")));
-        }
-        Ok(x)
-    }
-
-    fn vec3(&self, v: &S<Vec<f64>>, field: &str) -> R<Option<DVec3>> {
-        let Some(s) = v else { return Ok(None) };
-        let a = s.get_ref();
-        if a.len() != 3 {
-            return Err(self.err(s.span(), field, format!("must be a list of 3 numbers, got {}", a.len())));
-        }
-        if a.iter().any(|x| !x.is_finite()) {
-            return Err(self.err(s.span(), field, "components must be finite numbers"));
-        }
-        Ok(Some(DVec3::new(a[0], a[1], a[2])))
-    }
-
-    fn color(&self, v: &S<Vec<f64>>, field: &str) -> R<Option<DVec3>> {
-        let c = self.vec3(v, field)?;
-        if let (Some(c), Some(s)) = (c, v)
-            && c.min_element() < 0.0
-        {
-            return Err(self.err(s.span(), field, "colour components must not be negative"));
-        }
-        Ok(c)
-    }
-
-    fn req_vec3(&self, v: &S<Vec<f64>>, field: &str, table: Range<usize>) -> R<DVec3> {
-        self.vec3(v, field)?.ok_or_else(|| self.missing(table, field))
-    }
-
-    fn req_unit(&self, v: &S<Vec<f64>>, field: &str, table: Range<usize>) -> R<DVec3> {
-        let x = self.req_vec3(v, field, table)?;
-        if x.length() == 0.0 {
-            return Err(self.err(v.as_ref().unwrap().span(), field, "is the zero vector: it has no direction"));
-        }
-        Ok(x.normalize())
-    }
-
-    fn req_num(&self, v: &S<f64>, field: &str, table: Range<usize>) -> R<f64> {
-        self.num(v, field)?.ok_or_else(|| self.missing(table, field))
-    }
-
-    fn req_positive(&self, v: &S<f64>, field: &str, table: Range<usize>) -> R<f64> {
-        self.positive(v, field)?.ok_or_else(|| self.missing(table, field))
-    }
-
-    fn missing(&self, table: Range<usize>, field: &str) -> SceneError {
-        let key = field.rsplit('.').next().unwrap_or(field);
-        self.err(table, field, format!("missing `{key}`"))
-    }
-}
-
-fn field_span<T>(v: &S<T>, table: &Range<usize>) -> Range<usize> {
-    v.as_ref().map_or(table.clone(), |s| s.span())
 }
