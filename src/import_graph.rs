@@ -451,15 +451,19 @@ fn no_file_of_the_library_imports_from_a_file_that_imports_it_back() {
     );
 }
 
+/// The import graph of an in-memory crate of (path under src/, text) files.
+fn imports_of(files: &[(&str, &str)]) -> Graph {
+    Crate::parse(files.iter().copied()).imports()
+}
+
 #[test]
 fn two_files_that_import_each_other_are_a_cycle() {
-    let krate = Crate::parse([
+    let graph = imports_of(&[
         ("lib.rs", "mod a;\nmod b;\nmod c;"),
         ("a.rs", "use crate::b::B;\npub struct A(B);"),
         ("b.rs", "pub struct B;\npub fn make() -> super::a::A { todo!() }"),
         ("c.rs", "// use crate::a::A;\nconst S: &str = \"crate::b::B\";\nfn f<'a>(c: &'a char) -> char { 'x' }"),
     ]);
-    let graph = krate.imports();
     assert_eq!(cycles(&graph), ["a.rs -> b.rs -> a.rs\n    a.rs -> b.rs: crate::b::B\n    b.rs -> a.rs: super::a::A"]);
     assert!(graph["c.rs"].is_empty(), "comments and strings are no imports: {:?}", graph["c.rs"]);
 }
@@ -468,13 +472,12 @@ fn two_files_that_import_each_other_are_a_cycle() {
 fn a_reexport_resolves_to_the_file_that_defines_the_item() {
     // `m/mod.rs` re-exports `d`'s item and defines one that `d` uses: no cycle, since the
     // re-export is not used in `m/mod.rs` itself.
-    let krate = Crate::parse([
+    let graph = imports_of(&[
         ("lib.rs", "mod m;\nmod c;\npub use m::Thing;"),
         ("m/mod.rs", "mod d;\npub use d::*;\npub use self::d::Other as Renamed;\npub const LIMIT: u32 = 3;"),
         ("m/d.rs", "use super::LIMIT;\npub struct Thing([u8; LIMIT as usize]);\npub struct Other;"),
         ("c.rs", "use crate::Thing;\nuse crate::m::{self, Renamed};\nfn f() { let _ = m::LIMIT; }"),
     ]);
-    let graph = krate.imports();
     assert!(cycles(&graph).is_empty(), "{:?}", cycles(&graph));
     let to = |f: &str| graph[f].keys().map(String::as_str).collect::<Vec<_>>();
     assert_eq!(to("c.rs"), ["m/d.rs", "m/mod.rs"]);
@@ -486,7 +489,7 @@ fn a_reexport_resolves_to_the_file_that_defines_the_item() {
 #[test]
 fn a_method_of_an_impl_in_another_file_is_defined_there() {
     // `b.rs` adds a method to `a`'s type and names the type; `a.rs` calls the method.
-    let krate = Crate::parse([
+    let graph = imports_of(&[
         ("lib.rs", "mod a;\nmod b;\nmod c;"),
         (
             "a.rs",
@@ -499,14 +502,13 @@ fn a_method_of_an_impl_in_another_file_is_defined_there() {
             "struct S;\nimpl S {\n    fn added(&self) -> bool {\n        false\n    }\n}\nfn g(s: &S) -> bool {\n    s.added()\n}",
         ),
     ]);
-    let graph = krate.imports();
     assert_eq!(cycles(&graph), ["a.rs -> b.rs -> a.rs\n    a.rs -> b.rs: S::added\n    b.rs -> a.rs: crate::a::S"]);
     assert!(graph["c.rs"].is_empty(), "{:?}", graph["c.rs"]);
 }
 
 #[test]
 fn a_glob_import_counts_the_names_the_code_uses() {
-    let krate = Crate::parse([
+    let graph = imports_of(&[
         ("lib.rs", "mod a;\nmod b;"),
         ("a.rs", "pub struct Used;\npub struct Unused;"),
         (
@@ -514,7 +516,6 @@ fn a_glob_import_counts_the_names_the_code_uses() {
             "use super::a::*;\nfn f(_: Used) {}\n#[cfg(test)]\nmod tests {\n    use super::*;\n    fn g(_: Used) {}\n}",
         ),
     ]);
-    let graph = krate.imports();
     assert_eq!(graph["b.rs"]["a.rs"], BTreeSet::from(["Used".to_string()]));
     assert!(graph["a.rs"].is_empty());
 }
