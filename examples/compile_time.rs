@@ -20,7 +20,8 @@
 
 use std::time::Instant;
 
-use whitted::gpu::{Kernel, Renderer, shader};
+use whitted::Kernel;
+use whitted::gpu::{Renderer, shader};
 
 fn peak_rss_mb() -> f64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();

@@ -14,7 +14,7 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use whitted::compare::write_diff_images;
-use whitted::{Backend, Criteria, Film, Renderer, Scene, compare};
+use whitted::{Backend, Criteria, Film, Renderer, Request, Scene, compare};
 
 type Error = Box<dyn std::error::Error>;
 
@@ -28,7 +28,7 @@ fn render(scene: &Scene) -> Result<Film, Error> {
             Backend::Cpu
         }
     };
-    Ok(backend.render(scene)?.film)
+    Ok(backend.render(&Request::new(scene))?.film)
 }
 
 fn run(scene_path: &Path, golden: &Path) -> Result<bool, Error> {

@@ -10,8 +10,9 @@ pub mod kernels;
 pub mod precision;
 pub mod spheres;
 
-use whitted::gpu::{GpuError, GpuRender, Kernel, Renderer};
+use whitted::gpu::{GpuError, Renderer};
 use whitted::scene::{self, Scene, SceneError};
+use whitted::{Backend, Frame, Kernel, Request};
 
 #[derive(Debug, thiserror::Error)]
 pub enum BenchError {
@@ -19,6 +20,18 @@ pub enum BenchError {
     Scene(#[from] SceneError),
     #[error(transparent)]
     Gpu(#[from] GpuError),
+    #[error(transparent)]
+    Render(#[from] whitted::Error),
+}
+
+/// `s` rendered whole on `renderer` with `kernel`.
+pub fn gpu_frame(renderer: &Renderer, s: &Scene, kernel: Kernel) -> Result<Frame, whitted::Error> {
+    Backend::Gpu(renderer).render(&Request::new(s).kernel(kernel))
+}
+
+/// `s` rendered whole by the CPU reference.
+pub fn cpu_frame(s: &Scene) -> Result<Frame, whitted::Error> {
+    Backend::Cpu.render(&Request::new(s))
 }
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -48,15 +61,15 @@ fn interleaved<const N: usize>(
     renderer: &Renderer,
     scenes: [&Scene; N],
     runs: usize,
-) -> Result<([f64; N], Vec<GpuRender>), BenchError> {
+) -> Result<([f64; N], Vec<Frame>), BenchError> {
     let mut times: [Vec<f64>; N] = std::array::from_fn(|_| Vec::new());
     let mut last = Vec::new();
     for round in 0..=runs.max(1) {
         last.clear();
         for (k, s) in scenes.iter().enumerate() {
-            let r = renderer.render_with(s, Kernel::Specialised, &mut |_, _| {})?;
+            let r = gpu_frame(renderer, s, Kernel::Specialised)?;
             if round > 0 {
-                times[k].push(r.gpu_ms.unwrap_or(r.wall_ms));
+                times[k].push(r.stats.ms);
             }
             last.push(r);
         }
@@ -85,21 +98,21 @@ pub fn run(
     let mut rows = Vec::new();
     for path in scenes {
         let s = bench_scene(path, size)?;
-        renderer.render_with(&s, kernel, &mut |_, _| {})?; // warm-up: pipeline build and shader JIT
-        let _ = whitted::cpu::render(&s); // warm-up: rayon's thread pool
+        gpu_frame(renderer, &s, kernel)?; // warm-up: pipeline build and shader JIT
+        cpu_frame(&s)?; // warm-up: rayon's thread pool
         // GPU and CPU runs alternate, so that a slow spell of a shared machine slows both.
         let (mut gpu, mut wall, mut cpu) = (Vec::new(), Vec::new(), Vec::new());
         let mut counts = Default::default();
         for i in 0..runs.max(cpu_runs).max(1) {
             if i < runs.max(1) {
-                let r = renderer.render_with(&s, kernel, &mut |_, _| {})?;
-                gpu.push(r.gpu_ms.unwrap_or(r.wall_ms));
-                wall.push(r.wall_ms);
-                counts = r.counts;
+                let r = gpu_frame(renderer, &s, kernel)?;
+                gpu.push(r.stats.ms);
+                wall.push(r.stats.wall_ms);
+                counts = r.stats.counts;
             }
             if i < cpu_runs.max(1) {
                 let t = Instant::now();
-                let _ = whitted::cpu::render(&s);
+                cpu_frame(&s)?;
                 cpu.push(t.elapsed().as_secs_f64() * 1e3);
             }
         }

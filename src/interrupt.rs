@@ -1,6 +1,7 @@
 //! A request to stop rendering, from another thread or a signal handler (the binary's Ctrl-C):
-//! the GPU back end stops before its next tile with `GpuError::Interrupted`, the CPU reference
-//! skips the rows it has not started, and the caller discards the image rather than save it.
+//! the GPU back end stops before its next dispatch and the CPU reference before its next band
+//! of rows, both with `Error::Interrupted`, and the caller discards the image rather than save
+//! it.
 //! A flag rather than a callback, because a signal handler may only store to an atomic: the
 //! binary has signal-hook set it on Ctrl-C (`flag`).
 

@@ -3,7 +3,8 @@
 //! [`Film`]; and the comparator the project's own parity tests hold the GPU to.
 //!
 //! The API is small: load a scene ([`load_file`], [`load_str`]) or build one in code
-//! ([`Scene::new`]), render it on a [`Backend`] (a GPU [`Renderer`] or the CPU reference), and
+//! ([`Scene::new`]), render a [`Request`] for it on a [`Backend`] (a GPU [`Renderer`] or the CPU
+//! reference) into a [`Frame`] in memory or row by row into a sink (`Backend::render_into`), and
 //! compare two films ([`compare()`] under [`Criteria`], or [`parity::check`] for the whole
 //! parity check with its sensitivity mask and ray counts). The modules below them (the kernel's
 //! buffers and sources, the CPU reference's intersection tests, the bail-out, the camera, the
@@ -17,7 +18,7 @@
 //!
 //! ```
 //! use std::path::Path;
-//! use whitted::{Backend, Criteria, compare};
+//! use whitted::{Backend, Criteria, Request, compare};
 //!
 //! let text = r#"
 //!     [render]
@@ -39,10 +40,10 @@
 //!     material = "red"
 //! "#;
 //! let scene = whitted::load_str(text, Path::new("red.toml")).unwrap();
-//! let r = Backend::Cpu.render(&scene).unwrap();
-//! assert_eq!(r.counts.eye, 16 * 16);
+//! let frame = Backend::Cpu.render(&Request::new(&scene)).unwrap();
+//! assert_eq!(frame.stats.counts.eye, 16 * 16);
 //! // The sphere covers the centre: red there, background black at the corner.
-//! let film = r.film;
+//! let film = frame.film;
 //! assert!(film.get(8, 8)[0] > 0.0 && film.get(8, 8)[1] == 0.0);
 //! assert_eq!(film.get(0, 0), [0.0; 3]);
 //!
@@ -60,7 +61,7 @@
 //! ```
 //! use whitted::glam::DVec3;
 //! use whitted::scene::{Camera, Material, MaterialKind, Projection, RenderSettings, Sphere};
-//! use whitted::{Backend, Criteria, Renderer, Scene, compare};
+//! use whitted::{Backend, Criteria, Renderer, Request, Scene, compare};
 //!
 //! let camera = Camera::new(Projection::Pinhole { view_distance: 40.0 }, DVec3::new(0.0, 0.0, 5.0), DVec3::ZERO, DVec3::Y, 1.0)
 //!     .unwrap();
@@ -75,8 +76,8 @@
 //!     Ok(r) => Backend::Gpu(r),
 //!     Err(_) => Backend::Cpu,
 //! };
-//! let image = backend.render(&scene).unwrap().film;
-//! let reference = Backend::Cpu.render(&scene).unwrap().film;
+//! let image = backend.render(&Request::new(&scene)).unwrap().film;
+//! let reference = Backend::Cpu.render(&Request::new(&scene)).unwrap().film;
 //! let criteria = Criteria::default();
 //! let c = compare(&reference, &image, None, scene.render.tonemap, &criteria.tolerance);
 //! assert!(c.passes(&criteria), "{} against the CPU reference: {c}", backend.name());
@@ -107,7 +108,6 @@ macro_rules! spelled {
 
 // The API: what a user loads, renders, compares and reads, re-exported here, and the modules
 // that define it.
-pub mod backend;
 mod bytes;
 pub mod compare;
 pub mod cpu;
@@ -117,14 +117,15 @@ pub mod gpu;
 pub mod interrupt;
 pub mod output;
 pub mod parity;
+pub mod render;
 pub mod scene;
 pub mod stats;
 
-pub use backend::{Backend, Render};
 pub use compare::{Comparison, Criteria, Tolerance, compare};
 pub use film::Film;
 pub use glam;
 pub use gpu::{GpuError, Renderer};
+pub use render::{Backend, Error, Frame, FrameStats, Kernel, Request, Timer};
 pub use scene::{Scene, SceneError, load_file, load_str};
 
 // What the test suite and the binary reach below the API.
@@ -132,6 +133,11 @@ pub mod bailout;
 pub mod camera;
 pub mod fixtures;
 pub mod sampling;
+
+// README's Rust code compiles (rustdoc builds it as a doctest).
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExample;
 
 // The test that no file of src/ imports from a file that imports it back.
 #[cfg(test)]
@@ -166,7 +172,8 @@ mod tests {
 
     #[test]
     fn every_enum_a_user_spells_has_one_spelling() {
-        use crate::gpu::{Accel, AccelChoice, Kernel};
+        use crate::Kernel;
+        use crate::gpu::{Accel, AccelChoice};
         use crate::scene::keys::ObjectKind;
         use crate::scene::{LightType, MaterialKind, Precision, ProjectionType, RayOffset, SamplerKind, Tonemap};
         one_spelling::<SamplerKind>();

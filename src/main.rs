@@ -62,9 +62,7 @@ fn main() -> std::process::ExitCode {
     stop_on_ctrl_c();
     match run(Cli::parse()) {
         Ok(()) => std::process::ExitCode::SUCCESS,
-        Err(e)
-            if e.downcast_ref::<whitted::GpuError>().is_some_and(|g| matches!(g, whitted::GpuError::Interrupted)) =>
-        {
+        Err(e) if e.downcast_ref::<whitted::Error>().is_some_and(|g| matches!(g, whitted::Error::Interrupted)) => {
             eprintln!("error: interrupted; no output written");
             // 128 + SIGINT, as shells report a process that Ctrl-C ended.
             std::process::ExitCode::from(130)

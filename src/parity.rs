@@ -25,7 +25,8 @@ use std::path::Path;
 
 use crate::compare::{Criteria, Tolerance, compare, shifted_by_one_pixel, write_diff_images};
 use crate::cpu;
-use crate::gpu::{GpuRender, Renderer};
+use crate::gpu::Renderer;
+use crate::render::{Backend, Frame, Request};
 use crate::scene::Scene;
 use crate::stats::{RayCounts, census_counts};
 
@@ -76,11 +77,12 @@ fn recoloured(s: &Scene) -> Result<Scene, String> {
 /// that no pixel's counts wrapped a census field; so the totals differ exactly by what the
 /// masked pixels, whose paths legitimately part ways between f32 and f64, differ by. Returns a
 /// summary of that difference.
-fn check_counts(gpu: &GpuRender, cpu_counts: &RayCounts, cpu_census: &[u32], mask: &[bool]) -> Result<String, String> {
-    if gpu.counts.eye != cpu_counts.eye || gpu.counts.nonfinite != 0 {
+fn check_counts(gpu: &Frame, cpu_counts: &RayCounts, cpu_census: &[u32], mask: &[bool]) -> Result<String, String> {
+    let gpu_counts = &gpu.stats.counts;
+    if gpu_counts.eye != cpu_counts.eye || gpu_counts.nonfinite != 0 {
         return Err(format!(
             "eye rays {} against {}, {} non-finite",
-            gpu.counts.eye, cpu_counts.eye, gpu.counts.nonfinite
+            gpu_counts.eye, cpu_counts.eye, gpu_counts.nonfinite
         ));
     }
     let kinds = |c: &RayCounts| (c.eye_hits, c.reflected, c.shadow);
@@ -90,7 +92,7 @@ fn check_counts(gpu: &GpuRender, cpu_counts: &RayCounts, cpu_census: &[u32], mas
             acc
         })
     };
-    for (side, census, totals) in [("gpu", &gpu.census[..], &gpu.counts), ("cpu", cpu_census, cpu_counts)] {
+    for (side, census, totals) in [("gpu", &gpu.census[..], gpu_counts), ("cpu", cpu_census, cpu_counts)] {
         if kinds(&sum(census)) != kinds(totals) {
             return Err(format!(
                 "the {side} census adds up to {:?}, its totals are {:?}",
@@ -141,14 +143,15 @@ pub fn check(
     failures: Option<&Path>,
 ) -> Result<String, String> {
     let s = s.clone();
-    let gpu = ctx.render(&s, &mut |_, _| {}).map_err(|e| format!("{name}: {e}"))?;
-    let (reference, ref_counts, ref_census) = cpu::render_with_census(&s);
+    let gpu = Backend::Gpu(ctx).render(&Request::new(&s)).map_err(|e| format!("{name}: {e}"))?;
+    let Frame { film: reference, census: ref_census, stats } = cpu_render(&s)?;
+    let ref_counts = stats.counts;
     let criteria = Criteria::default();
     let masks = cpu::sensitivity_masks(&s, MASK_DELTA, 1.0 / 255.0, COUNT_MARGIN);
     let mask = masks.image;
     let masked = mask.iter().filter(|m| **m).count();
     let c = compare(&reference, &gpu.film, Some(&mask), s.render.tonemap, &criteria.tolerance);
-    let report = format!("{name}: {c}; rays gpu {:?} cpu {:?}", gpu.counts, ref_counts);
+    let report = format!("{name}: {c}; rays gpu {:?} cpu {:?}", gpu.stats.counts, ref_counts);
     // Every failure of a rendered scene writes its expected, actual and diff images, whichever
     // check failed.
     let fail = |why: String| -> Result<String, String> {
@@ -195,7 +198,8 @@ pub fn check(
     let mut bare = s.clone();
     bare.render.max_depth = 0;
     bare.lights.iter_mut().for_each(|l| l.shadows = false);
-    let (_, bare_counts, bare_census) = cpu::render_with_census(&bare);
+    let Frame { census: bare_census, stats: bare_stats, .. } = cpu_render(&bare)?;
+    let bare_counts = bare_stats.counts;
     if bare_census == ref_census {
         skipped.push("counts of depth 0 without shadows (the scene traces no other rays)");
     } else if check_counts(&gpu, &bare_counts, &bare_census, &count_mask).is_ok() {
@@ -219,7 +223,7 @@ pub fn check(
         }
     };
     if let Some(other) = other {
-        let (wrong, _) = cpu::render(&other);
+        let wrong = cpu_render(&other)?.film;
         if wrong.pixels == reference.pixels {
             skipped.push("a seen material recoloured (the recolouring changes no pixel)");
         } else {
@@ -234,4 +238,9 @@ pub fn check(
         report += &format!("; negative controls that cannot differ here, skipped: {}", skipped.join(", "));
     }
     Ok(report)
+}
+
+/// `s` rendered whole by the CPU reference (which fails only where the film cannot be held).
+fn cpu_render(s: &Scene) -> Result<Frame, String> {
+    Backend::Cpu.render(&Request::new(s)).map_err(|e| format!("the CPU reference: {e}"))
 }

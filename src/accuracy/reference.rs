@@ -99,7 +99,7 @@ pub enum ReferenceError {
     #[error(transparent)]
     Write(#[from] whitted::film::FilmError),
     #[error(transparent)]
-    Render(#[from] whitted::gpu::GpuError),
+    Render(#[from] whitted::Error),
     #[error("{}: the cached reference is {got:?}, not {want:?} pixels; delete it", path.display())]
     Size { path: PathBuf, got: (u32, u32), want: (u32, u32) },
 }
@@ -109,7 +109,7 @@ pub enum ReferenceError {
 pub fn cached(
     path: &Path,
     reference: &Scene,
-    render: impl FnOnce(&Scene) -> Result<Film, whitted::gpu::GpuError>,
+    render: impl FnOnce(&Scene) -> Result<Film, whitted::Error>,
 ) -> Result<(Film, bool), ReferenceError> {
     let want = (reference.render.width, reference.render.height);
     if path.is_file() {

@@ -7,9 +7,9 @@ use std::time::Instant;
 use super::reference::{self, REFERENCE_SEGMENTS, ReferenceError};
 use super::report::{F64Kernel, SceneReport};
 use super::sweep::{SweepError, configurations, measure};
-use whitted::backend::Backend;
 use whitted::film::Film;
 use whitted::scene::{self, LoadOptions, Precision, Scene, SceneError};
+use whitted::{Backend, Request};
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -59,7 +59,7 @@ pub fn run_scene(
     let ref_scene = reference::reference_scene(&base);
     let (reference, reference_cached) =
         reference::cached(&reference::cache_path(cache, &text, &ref_scene), &ref_scene, |s| {
-            Ok(whitted::cpu::render(s).0)
+            Backend::Cpu.render(&Request::new(s)).map(|f| f.film)
         })?;
     let mut done = 1;
 
@@ -74,7 +74,7 @@ pub fn run_scene(
         let fine_ref = reference::reference_scene(&fine);
         let key = format!("{text}\nsegments {REFERENCE_SEGMENTS}\n{}", engine.name());
         let (film, _) = reference::cached(&reference::cache_path(cache, &key, &fine_ref), &fine_ref, |s| {
-            engine.render(s).map(|m| m.film)
+            engine.render(&Request::new(s)).map(|f| f.film)
         })?;
         let how = format!(
             "the same engine ({}) at {REFERENCE_SEGMENTS} segments, {} samples per pixel, depth {}",

@@ -8,10 +8,9 @@ use super::csv::{Knob, Precision, Row};
 use super::metrics::{ImageError, MetricsError, image_error_with_map};
 use super::sheet::Tile;
 use strum::VariantArray;
-use whitted::backend::{Backend, Render};
 use whitted::film::Film;
-use whitted::gpu::GpuError;
 use whitted::scene::{LoadOptions, RayOffset, SamplerKind, Scene, SceneError};
+use whitted::{Backend, Frame, Request};
 
 /// Samples per pixel of the samples sweep (every sampler) and of the grid.
 pub const SAMPLES: [u32; 4] = [1, 4, 16, 64];
@@ -137,18 +136,20 @@ pub fn configurations(scene: &Scene, precisions: &[Precision]) -> Vec<Config> {
 
 /// A warm-up render on `backend` (which builds the pipeline), then the median time of `reps`
 /// more; the film and counts are the last render's.
-pub fn measure_median(backend: &Backend, s: &Scene, reps: usize) -> Result<Render, GpuError> {
-    backend.render(s)?;
+pub fn measure_median(backend: &Backend, s: &Scene, reps: usize) -> Result<Frame, whitted::Error> {
+    let request = Request::new(s);
+    backend.render(&request)?;
     let mut times = Vec::new();
     let mut last = None;
     for _ in 0..reps.max(1) {
-        let m = backend.render(s)?;
-        times.push(m.ms);
+        let m = backend.render(&request)?;
+        times.push(m.stats.ms);
         last = Some(m);
     }
     times.sort_by(f64::total_cmp);
-    let last = last.expect("at least one render");
-    Ok(Render { ms: times[times.len() / 2], ..last })
+    let mut last = last.expect("at least one render");
+    last.stats.ms = times[times.len() / 2];
+    Ok(last)
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -156,7 +157,7 @@ pub enum SweepError {
     #[error(transparent)]
     Scene(#[from] SceneError),
     #[error(transparent)]
-    Gpu(#[from] GpuError),
+    Render(#[from] whitted::Error),
     #[error(transparent)]
     Metrics(#[from] MetricsError),
 }
@@ -205,8 +206,8 @@ pub fn measure(
         // The CPU reference computes everything in f64, whatever the configuration says.
         precision: if matches!(engine, Backend::Cpu) { Precision::F64 } else { config.precision },
         segments: config.segments,
-        gpu_ms: m.ms,
-        mrays_per_s: m.counts.total() as f64 / m.ms / 1e3,
+        gpu_ms: m.stats.ms,
+        mrays_per_s: m.stats.counts.total() as f64 / m.stats.ms / 1e3,
         error,
         adapter: engine.name(),
     };

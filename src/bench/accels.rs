@@ -5,7 +5,8 @@
 
 use std::path::PathBuf;
 
-use super::{BenchError, bench_scene, median};
+use super::{BenchError, bench_scene, gpu_frame, median};
+use whitted::Kernel;
 use whitted::gpu::{Accel, AccelChoice, GpuError, Renderer};
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -36,21 +37,18 @@ pub fn run(renderer: &Renderer, scenes: &[PathBuf], size: u32, runs: usize) -> R
     let mut rows = Vec::new();
     for path in scenes {
         let s = bench_scene(path, size)?;
-        let first = driver.render(&s, &mut |_, _| {})?;
-        if first.variant.accel != Accel::Driver {
+        let first = gpu_frame(&driver, &s, Kernel::Specialised)?;
+        if first.stats.gpu.as_ref().is_none_or(|g| g.variant.accel != Accel::Driver) {
             continue;
         }
-        let reference = bvh.render(&s, &mut |_, _| {})?;
+        let reference = gpu_frame(&bvh, &s, Kernel::Specialised)?;
         let same = first
             .film
             .pixels
             .iter()
             .zip(&reference.film.pixels)
             .all(|(a, b)| a.map(f32::to_bits) == b.map(f32::to_bits));
-        let time = |r: &Renderer| -> Result<f64, BenchError> {
-            let f = r.render(&s, &mut |_, _| {})?;
-            Ok(f.gpu_ms.unwrap_or(f.wall_ms))
-        };
+        let time = |r: &Renderer| -> Result<f64, BenchError> { Ok(gpu_frame(r, &s, Kernel::Specialised)?.stats.ms) };
         let (mut b, mut d) = (Vec::new(), Vec::new());
         for _ in 0..runs.max(1) {
             b.push(time(&bvh)?);

@@ -4,8 +4,9 @@
 
 use std::path::PathBuf;
 
-use super::{BenchError, bench_scene, median};
-use whitted::gpu::{Kernel, Renderer};
+use super::{BenchError, bench_scene, gpu_frame, median};
+use whitted::Kernel;
+use whitted::gpu::Renderer;
 use whitted::scene::explain::explain;
 
 #[derive(Clone, Debug, serde::Serialize)]
@@ -28,10 +29,7 @@ pub fn run(renderer: &Renderer, scenes: &[PathBuf], size: u32, runs: usize) -> R
     let mut rows = Vec::new();
     for path in scenes {
         let s = bench_scene(path, size)?;
-        let time = |kernel| -> Result<f64, BenchError> {
-            let r = renderer.render_with(&s, kernel, &mut |_, _| {})?;
-            Ok(r.gpu_ms.unwrap_or(r.wall_ms))
-        };
+        let time = |kernel| -> Result<f64, BenchError> { Ok(gpu_frame(renderer, &s, kernel)?.stats.ms) };
         time(Kernel::General)?;
         time(Kernel::Specialised)?;
         let (mut general, mut special) = (Vec::new(), Vec::new());

@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use super::{BenchError, bench_scene, interleaved};
+use super::{BenchError, bench_scene, cpu_frame, interleaved};
 use whitted::compare::linear_error;
 use whitted::gpu::{GpuError, Renderer};
 use whitted::scene::Precision;
@@ -44,7 +44,7 @@ pub fn run(renderer: &Renderer, scenes: &[PathBuf], size: u32, runs: usize) -> R
         let mut double = single.clone();
         double.render.precision = Precision::F64;
         let ([f32_ms, f64_ms], last) = interleaved(renderer, [&single, &double], runs)?;
-        let (reference, _) = whitted::cpu::render(&single);
+        let reference = cpu_frame(&single)?.film;
         let [e32, e64] = [&last[0].film, &last[1].film].map(|film| linear_error(&reference, film));
         rows.push(PrecisionRow {
             scene: path.file_stem().unwrap_or_default().to_string_lossy().into_owned(),

@@ -6,10 +6,11 @@
 
 use std::sync::Arc;
 
+use whitted::Kernel;
 use whitted::fixtures::grid_scene;
-use whitted::gpu::{Kernel, Renderer, Tuning};
+use whitted::gpu::{Renderer, Tuning};
 
-use super::{BenchError, median};
+use super::{BenchError, gpu_frame, median};
 
 /// The sphere counts timed by default: around the register path's limit (16) and the
 /// small-scene block's (64), and on to the sizes of real scenes.
@@ -39,12 +40,12 @@ pub fn run(renderer: &Renderer, counts: &[usize], size: u32, runs: usize) -> Res
         let (mut flat_ms, mut bvh_ms) = (Vec::new(), Vec::new());
         let mut identical = true;
         for round in 0..=runs.max(1) {
-            let a = flat.render_with(&s, Kernel::Specialised, &mut |_, _| {})?;
-            let b = bvh.render_with(&s, Kernel::Specialised, &mut |_, _| {})?;
+            let a = gpu_frame(&flat, &s, Kernel::Specialised)?;
+            let b = gpu_frame(&bvh, &s, Kernel::Specialised)?;
             identical &= a.film.pixels == b.film.pixels;
             if round > 0 {
-                flat_ms.push(a.gpu_ms.unwrap_or(a.wall_ms));
-                bvh_ms.push(b.gpu_ms.unwrap_or(b.wall_ms));
+                flat_ms.push(a.stats.ms);
+                bvh_ms.push(b.stats.ms);
             }
         }
         rows.push(SpheresRow {

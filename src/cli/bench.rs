@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::bail;
 use whitted::gpu::Renderer;
 
-use whitted::gpu::Kernel;
+use whitted::Kernel;
 
 use super::{default_scenes, spelled};
 

@@ -4,9 +4,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use whitted::gpu::{AccelChoice, GpuError, Kernel, KernelVariant, Renderer};
+use whitted::gpu::{AccelChoice, GpuError, Renderer};
 use whitted::output::{ImageWriter, RowSink, Window};
-use whitted::scene::Scene;
+use whitted::{FrameStats, Kernel, Request, Timer};
 
 use super::info::{depth_note, explain_text};
 use super::{Backend, Overrides, apply_overrides, load_with, parse_crop, parse_tile, spelled};
@@ -83,37 +83,45 @@ pub fn run(o: Args) -> anyhow::Result<()> {
     // Checked (and the temporary file beside the output created) before the render starts, so
     // a typo or a directory we cannot write to costs nothing.
     let mut writer = ImageWriter::create(output, window, &s.render)?;
+    let request = Request::new(&s).window(window).kernel(kernel);
     let out = match backend {
-        Backend::Cpu => render_cpu(&s, &window, &mut writer, quiet)?,
-        Backend::Gpu => render_gpu(&s, &open_gpu(o.accel)?, kernel, &window, &mut writer, quiet)?,
+        Backend::Cpu => render_on(&whitted::Backend::Cpu, None, &request, &mut writer, quiet)?,
+        Backend::Gpu => {
+            let (gpu, open_ms) = open_gpu(o.accel)?;
+            render_on(&whitted::Backend::Gpu(&gpu), Some(open_ms), &request, &mut writer, quiet)?
+        }
         // The CPU reference stands in where there is no adapter, or the adapter cannot hold
         // this render; a mistake of the user's (a bad WGPU_BACKEND) stays an error. Both fail
         // before any row reaches the writer.
-        Backend::Auto => match open_gpu(o.accel)
-            .map_err(anyhow::Error::from)
-            .and_then(|gpu| render_gpu(&s, &gpu, kernel, &window, &mut writer, quiet))
-        {
+        Backend::Auto => match open_gpu(o.accel).and_then(|(gpu, open_ms)| {
+            render_on(&whitted::Backend::Gpu(&gpu), Some(open_ms), &request, &mut writer, quiet)
+        }) {
             Ok(out) => out,
-            Err(e) => match e.downcast_ref::<GpuError>() {
-                Some(GpuError::NoAdapter { .. } | GpuError::RequestDevice { .. } | GpuError::TooSmall { .. }) => {
-                    eprintln!("note: {e}\nnote: rendering with the CPU reference instead (--backend cpu)");
-                    render_cpu(&s, &window, &mut writer, quiet)?
-                }
-                _ => return Err(e),
-            },
+            Err(
+                e @ whitted::Error::Gpu(
+                    GpuError::NoAdapter { .. } | GpuError::RequestDevice { .. } | GpuError::TooSmall { .. },
+                ),
+            ) => {
+                eprintln!("note: {e}\nnote: rendering with the CPU reference instead (--backend cpu)");
+                render_on(&whitted::Backend::Cpu, None, &request, &mut writer, quiet)?
+            }
+            Err(e) => return Err(e.into()),
         },
     };
-    // Interrupted (Ctrl-C): the image is incomplete; dropping the writer removes its temporary
-    // file, and any existing output stays as it was.
+    // Interrupted (Ctrl-C) after the last row: the image may be whole, but the user asked for
+    // nothing to be written; dropping the writer removes its temporary file, and any existing
+    // output stays as it was.
     if whitted::interrupt::requested() {
-        return Err(GpuError::Interrupted.into());
+        return Err(whitted::Error::Interrupted.into());
     }
     // FilmError names the output file itself.
     writer.finish()?;
+    let variant = out.stats.gpu.as_ref().map(|g| &g.variant);
     if o.explain {
-        eprint!("{}", explain_text(&s, out.variant.as_ref()));
+        eprint!("{}", explain_text(&s, variant));
     }
     let r = &s.render;
+    let counts = &out.stats.counts;
     if o.json {
         let mut stats = serde_json::json!({
             "adapter": out.adapter,
@@ -125,29 +133,30 @@ pub fn run(o: Args) -> anyhow::Result<()> {
             "max_depth": r.max_depth,
             "depth_auto": r.depth_auto,
             "bailout": r.bailout,
-            "precision": if out.variant.is_some() { r.precision } else { whitted::scene::Precision::F64 },
-            "bounces_saved": out.counts.bounces_saved,
-            "deepest_bounce": out.counts.deepest,
+            "precision": if variant.is_some() { r.precision } else { whitted::scene::Precision::F64 },
+            "bounces_saved": counts.bounces_saved,
+            "deepest_bounce": counts.deepest,
             "load_ms": load_ms,
-            "bvh_build_ms": out.bvh_build_ms,
-            "startup_ms": out.startup_ms,
-            "gpu_ms": out.gpu_ms,
-            "wall_ms": out.wall_ms,
-            "rays": out.counts,
+            "bvh_build_ms": out.stats.gpu.as_ref().map(|g| g.bvh_build_ms),
+            "startup_ms": out.startup_ms(),
+            "gpu_ms": (out.stats.timer == Timer::Timestamps).then_some(out.stats.ms),
+            "wall_ms": out.stats.wall_ms,
+            "timer": out.stats.timer,
+            "rays": counts,
         });
         if o.explain {
             stats["features"] = serde_json::json!({
                 "effects": whitted::scene::explain::explain(&s),
-                "kernel": out.variant,
+                "kernel": variant,
             });
         }
         println!("{stats}");
     } else if !quiet {
-        let ms = out.gpu_ms.unwrap_or(out.wall_ms);
+        let ms = out.stats.ms;
         let bailouts = if r.bailout > 0.0 {
             format!(
                 ", {} paths bailed out (deepest bounce {}, at most {} bounces saved)",
-                out.counts.bailouts, out.counts.deepest, out.counts.bounces_saved
+                counts.bailouts, counts.deepest, counts.bounces_saved
             )
         } else {
             String::new()
@@ -164,49 +173,58 @@ pub fn run(o: Args) -> anyhow::Result<()> {
             r.max_depth,
             depth_note(r),
             ms,
-            if out.gpu_ms.is_some() { "GPU" } else { "wall" },
-            out.counts.total(),
-            out.counts.total() as f64 / ms / 1e3,
-            out.counts.eye as f64 / ms / 1e3,
-            out.counts.nonfinite,
+            match out.stats.timer {
+                Timer::Timestamps => "GPU",
+                Timer::Wall => "wall",
+            },
+            counts.total(),
+            counts.total() as f64 / ms / 1e3,
+            counts.eye as f64 / ms / 1e3,
+            counts.nonfinite,
             output.display()
         );
     }
     Ok(())
 }
 
-/// What either back end hands back, for saving and reporting.
+/// What either back end hands back, for reporting.
 struct Output {
-    counts: whitted::stats::RayCounts,
+    stats: FrameStats,
     adapter: String,
     backend: String,
-    gpu_ms: Option<f64>,
-    wall_ms: f64,
-    /// Host time building the GPU's BVH; `None` on the CPU, which has none.
-    bvh_build_ms: Option<f64>,
-    /// Opening the adapter and device and building the kernel's pipeline: the time before the
-    /// first tile. `None` on the CPU.
-    startup_ms: Option<f64>,
-    /// The GPU kernel that ran; `None` on the CPU.
-    variant: Option<KernelVariant>,
+    /// Milliseconds opening the adapter and device; `None` on the CPU.
+    open_ms: Option<f64>,
 }
 
-fn render_cpu(s: &Scene, window: &Window, sink: &mut dyn RowSink, quiet: bool) -> anyhow::Result<Output> {
-    let start = Instant::now();
-    let bar = Progress::new("cpu reference (f64)", "rows", quiet);
-    let counts = whitted::cpu::render_into(s, window, sink, &|done, total| bar.update(done, total))?;
+impl Output {
+    /// Opening the adapter and device and building the kernel's pipeline: the time before the
+    /// first tile. `None` on the CPU.
+    fn startup_ms(&self) -> Option<f64> {
+        Some(self.open_ms? + self.stats.gpu.as_ref()?.pipeline_ms)
+    }
+}
+
+/// Renders `request` on `backend` into `sink`, with a progress bar; `open_ms` is the time the
+/// GPU took to open.
+fn render_on(
+    backend: &whitted::Backend,
+    open_ms: Option<f64>,
+    request: &Request,
+    sink: &mut dyn RowSink,
+    quiet: bool,
+) -> Result<Output, whitted::Error> {
+    let (adapter, api, unit) = match backend {
+        whitted::Backend::Gpu(gpu) => {
+            let a = &gpu.context().adapter;
+            (a.name.clone(), a.backend.clone(), "tiles")
+        }
+        whitted::Backend::Cpu => (backend.name(), "cpu".to_string(), "rows"),
+    };
+    let bar = Progress::new(&adapter, unit, quiet);
+    let update = |done, total| bar.update(done, total);
+    let stats = backend.render_into(&request.clone().progress(&update), sink)?;
     bar.finish();
-    let wall_ms = start.elapsed().as_secs_f64() * 1e3;
-    Ok(Output {
-        counts,
-        adapter: "cpu reference (f64)".into(),
-        backend: "cpu".into(),
-        gpu_ms: None,
-        wall_ms,
-        bvh_build_ms: None,
-        startup_ms: None,
-        variant: None,
-    })
+    Ok(Output { stats, adapter, backend: api, open_ms })
 }
 
 /// A progress bar on stderr for renders that take more than about a second, and only where
@@ -241,32 +259,8 @@ impl Progress {
 }
 
 /// A renderer on the adapter wgpu finds, and the milliseconds opening it took.
-fn open_gpu(accel: whitted::gpu::AccelChoice) -> Result<(Renderer, f64), GpuError> {
+fn open_gpu(accel: AccelChoice) -> Result<(Renderer, f64), whitted::Error> {
     let start = Instant::now();
     let r = Renderer::new()?.with_accel(accel);
     Ok((r, start.elapsed().as_secs_f64() * 1e3))
-}
-
-fn render_gpu(
-    s: &Scene,
-    (gpu, open_ms): &(Renderer, f64),
-    kernel: Kernel,
-    window: &Window,
-    sink: &mut dyn RowSink,
-    quiet: bool,
-) -> anyhow::Result<Output> {
-    let adapter = &gpu.context().adapter;
-    let bar = Progress::new(&adapter.name, "tiles", quiet);
-    let r = gpu.render_into(s, kernel, window, sink, &mut |done, total| bar.update(done, total))?;
-    bar.finish();
-    Ok(Output {
-        counts: r.counts,
-        adapter: adapter.name.clone(),
-        backend: adapter.backend.clone(),
-        gpu_ms: r.gpu_ms,
-        wall_ms: r.wall_ms,
-        bvh_build_ms: Some(r.bvh_build_ms),
-        startup_ms: Some(open_ms + r.pipeline_ms),
-        variant: Some(r.variant),
-    })
 }

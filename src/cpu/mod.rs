@@ -10,54 +10,21 @@ use rayon::prelude::*;
 
 use crate::bailout::Bailout;
 use crate::camera::primary_ray;
-use crate::film::{Film, FilmError, FilmSink};
+use crate::film::{Film, FilmSink};
 use crate::output::{RowSink, Window};
+use crate::render::{Error, Progress, Request};
 use crate::sampling::{sample_unit, sampler_code};
 use crate::scene::Scene;
 use crate::stats::RayCounts;
 
-/// Renders `scene`; the film holds the mean linear radiance of each pixel's samples.
-pub fn render(scene: &Scene) -> (Film, RayCounts) {
-    render_with_progress(scene, &|_, _| {})
-}
-
-/// `render`, calling `progress(rows done, rows)` as each image row finishes (from the worker
-/// threads, in no particular order of rows). Once `crate::interrupt::request` is called the rows
-/// not yet started are left black: a caller that may be interrupted checks
-/// `interrupt::requested()` afterwards and discards the image.
-pub fn render_with_progress(scene: &Scene, progress: &(dyn Fn(u32, u32) + Sync)) -> (Film, RayCounts) {
-    let (film, counts, _) = render_rows(scene, &Bailout::of(scene), (0.0, 0.0), false, progress);
-    (film, counts)
-}
-
-/// `render` under the bail-out rule `bailout` instead of the scene's own (tests run a
-/// deliberately wrong rule as a negative control).
-pub fn render_with_bailout(scene: &Scene, bailout: &Bailout) -> (Film, RayCounts) {
-    let (film, counts, _) = render_rows(scene, bailout, (0.0, 0.0), false, &|_, _| {});
-    (film, counts)
-}
-
-/// `render`, and each pixel's own ray counts packed as the kernel packs them into its film's
-/// alpha channel (`stats::pixel_census`), so that the two can be compared pixel by
-/// pixel.
-pub fn render_with_census(scene: &Scene) -> (Film, RayCounts, Vec<u32>) {
-    render_rows(scene, &Bailout::of(scene), (0.0, 0.0), true, &|_, _| {})
-}
-
-/// Renders `window` of `scene`'s frame into `sink`, in bands of whole rows (about
-/// `BAND_PIXELS` each, the rows of a band in parallel), top to bottom: only one band is held at a
-/// time, however large the image. Each pixel is the one a whole-frame render gives. `progress`
-/// is called as `render_with_progress` calls it, with the window's rows. Once
-/// `crate::interrupt::request` is called no further band starts; the caller checks
-/// `interrupt::requested()` and discards the output. Fails only when the sink does. Panics if
-/// `window` is not of the scene's frame.
-pub fn render_into(
-    scene: &Scene,
-    window: &Window,
-    sink: &mut dyn RowSink,
-    progress: &(dyn Fn(u32, u32) + Sync),
-) -> Result<RayCounts, FilmError> {
-    render_bands(scene, &Bailout::of(scene), (0.0, 0.0), false, window, sink, progress)
+/// Renders `request` into `sink`, in bands of whole rows (about `BAND_PIXELS` each, the rows of
+/// a band in parallel), top to bottom: only one band is held at a time, however large the
+/// image. `request.progress` is told (rows done, rows), from the worker threads in no
+/// particular order of rows. Every pixel's census goes to the sink with it. Once
+/// `crate::interrupt::request` is called no further band starts, and the render fails with
+/// `Error::Interrupted`; otherwise it fails only when the sink does. `Backend::Cpu` is this.
+pub(crate) fn render_into(request: &Request, sink: &mut dyn RowSink) -> Result<RayCounts, Error> {
+    render_bands(request.scene, &request.bailout, (0.0, 0.0), &request.window, sink, request.progress)
 }
 
 /// Pixels per band of `render_into`: enough rows to keep every core busy, few enough that a band
@@ -65,26 +32,15 @@ pub fn render_into(
 pub const BAND_PIXELS: u64 = 1 << 18;
 
 /// The render with every sample position moved by `offset` pixels (the sensitivity probe of
-/// `sensitivity_masks`), and each pixel's census when `census` is set.
-fn render_rows(
-    scene: &Scene,
-    bailout: &Bailout,
-    offset: (f64, f64),
-    census: bool,
-    progress: &(dyn Fn(u32, u32) + Sync),
-) -> (Film, RayCounts, Vec<u32>) {
+/// `sensitivity_masks`), and each pixel's census.
+fn render_rows(scene: &Scene, bailout: &Bailout, offset: (f64, f64)) -> (Film, Vec<u32>) {
     let window = Window::full(scene.render.width, scene.render.height);
     // The reference's own films are test-sized; a film too large to hold is a caller's mistake.
     let mut sink = FilmSink::new(&window).unwrap_or_else(|e| panic!("{e}"));
-    let counts = render_bands(scene, bailout, offset, census, &window, &mut sink, progress)
-        .expect("gathering a film in memory cannot fail");
-    // Interrupted: the rows never started stay black, as documented.
-    let n = window.pixels() as usize;
-    sink.film.pixels.resize(n, [0.0; 3]);
-    if census {
-        sink.census.resize(n, 0);
+    match render_bands(scene, bailout, offset, &window, &mut sink, &|_, _| {}) {
+        Ok(_) => (sink.film, sink.census),
+        Err(e) => panic!("the sensitivity probe's render: {e}"),
     }
-    (sink.film, counts, sink.census)
 }
 
 type Row = (Vec<[f32; 3]>, RayCounts, Vec<u32>);
@@ -93,11 +49,10 @@ fn render_bands(
     scene: &Scene,
     bailout: &Bailout,
     offset: (f64, f64),
-    census: bool,
     window: &Window,
     sink: &mut dyn RowSink,
-    progress: &(dyn Fn(u32, u32) + Sync),
-) -> Result<RayCounts, FilmError> {
+    progress: Progress,
+) -> Result<RayCounts, Error> {
     let (w, h) = (scene.render.width, scene.render.height);
     assert_eq!((window.frame_width, window.frame_height), (w, h), "a window of this scene's frame");
     let done = std::sync::atomic::AtomicU32::new(0);
@@ -119,9 +74,7 @@ fn render_bands(
             }
         }
         counts.add(&pixel);
-        if census {
-            row_census.push(crate::stats::pixel_census(&pixel));
-        }
+        row_census.push(crate::stats::pixel_census(&pixel));
         let mean = sum / spp as f64;
         [mean.x as f32, mean.y as f32, mean.z as f32]
     };
@@ -129,10 +82,9 @@ fn render_bands(
     let mut counts = RayCounts::default();
     let (mut pixels, mut band_census) = (Vec::new(), Vec::new());
     for y0 in (window.y0..window.y1()).step_by(band_rows as usize) {
-        // Asked to stop (`crate::interrupt`): no further band starts, and the caller, which
-        // checks the flag, discards the output.
+        // Asked to stop (`crate::interrupt`): no further band starts.
         if crate::interrupt::requested() {
-            break;
+            return Err(Error::Interrupted);
         }
         let y1 = (y0 + band_rows).min(window.y1());
         let rows: Vec<Row> = (y0..y1)
@@ -177,12 +129,12 @@ pub struct SensitivityMasks {
 /// `count_margin_mask`.
 pub fn sensitivity_masks(scene: &Scene, delta: f64, tolerance: f32, margin: f64) -> SensitivityMasks {
     let bailout = Bailout::of(scene);
-    let (base, _, base_census) = render_rows(scene, &bailout, (0.0, 0.0), true, &|_, _| {});
+    let (base, base_census) = render_rows(scene, &bailout, (0.0, 0.0));
     let same = crate::compare::Tolerance { display: Some(tolerance), linear: Some(tolerance as f64), relative: None };
     let mut image = vec![false; base.pixels.len()];
     let mut counts = count_margin_mask(scene, margin);
     for (dx, dy) in [(delta, delta), (-delta, delta), (delta, -delta), (-delta, -delta)] {
-        let (moved, _, moved_census) = render_rows(scene, &bailout, (dx, dy), true, &|_, _| {});
+        let (moved, moved_census) = render_rows(scene, &bailout, (dx, dy));
         for (i, (a, b)) in base.pixels.iter().zip(&moved.pixels).enumerate() {
             image[i] |= same.check(a.map(f64::from), *b, scene.render.tonemap).is_err();
             counts[i] |= base_census[i] != moved_census[i];

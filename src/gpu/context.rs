@@ -32,7 +32,7 @@ pub struct GpuContext {
     /// The adapter's own limits, all requested: renders check their needs against them
     /// (`tiles::check_limits`) and say which one a too-large scene exceeds.
     pub limits: wgpu::Limits,
-    /// Whether the device has timestamp queries (`GpuRender::gpu_ms`).
+    /// Whether the device has timestamp queries (`Timer::Timestamps` in a render's `FrameStats`).
     pub timestamps: bool,
     /// Whether the device runs f64 shaders (`SHADER_F64`), and so the f64 kernel
     /// (`scene::Precision::F64`).

@@ -115,9 +115,6 @@ pub enum GpuError {
         /// wgpu's reason and message.
         message: String,
     },
-    /// The render was asked to stop (`crate::interrupt::request`) and stopped before a tile.
-    #[error("interrupted")]
-    Interrupted,
     /// wgpu reported an error while building the kernel, allocating buffers, rendering or reading
     /// back, or the kernel traced fewer eye rays than the image has samples (an incomplete image).
     #[error("the GPU reported an error ({stage}): {message}")]
@@ -127,8 +124,4 @@ pub enum GpuError {
         /// wgpu's error, or what was wrong with the render.
         message: String,
     },
-    /// The rows could not go where the render sends them: the image file, or a film too large
-    /// to hold in memory.
-    #[error(transparent)]
-    Output(#[from] crate::output::FilmError),
 }

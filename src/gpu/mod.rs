@@ -16,11 +16,13 @@ mod render;
 pub mod shader;
 pub mod tiles;
 pub mod tuning;
+mod variant;
 
 pub use accel::{Accel, AccelChoice};
 pub use context::{AdapterSummary, GpuContext};
 pub use error::GpuError;
 // `whitted info` prints sizes through this name.
 pub use crate::bytes::bytes_text;
-pub use render::{GpuFrame, GpuRender, Kernel, KernelVariant, Renderer, TrianglePath};
+pub use render::Renderer;
 pub use tuning::Tuning;
+pub use variant::{KernelVariant, TrianglePath};

@@ -21,120 +21,14 @@ use super::readback::{sum_counters, sum_timestamps, unpad_rows};
 use super::shader;
 use super::tiles::{Tile, TilePlan, check_limits, check_workgroup};
 use super::tuning::Tuning;
+use super::variant::{KernelVariant, TrianglePath};
 use crate::bailout::Bailout;
-use crate::film::{Film, FilmSink};
 use crate::output::{RowSink, Window};
+use crate::render::{Error, FrameStats, GpuStats, Kernel, Progress, Request, Timer};
 use crate::scene::{Features, Precision, Scene};
-use crate::stats::RayCounts;
-
-spelled! {
-    /// Which kernel to run: the one specialised to the scene's `Features` or the general one
-    /// (every feature compiled in, no counts baked in). Both must render the same image bit for bit.
-    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-    pub enum Kernel {
-        /// Override constants leave out the features the scene lacks and bake in its small counts;
-        /// what `Renderer::render` runs.
-        Specialised,
-        /// Every feature compiled in and every count read at run time, so it fits any scene.
-        General,
-    }
-}
 
 /// A pipeline's override constants, by name.
 type Constants = Vec<(&'static str, f64)>;
-
-/// How the kernel finds triangle hits for a render (and sphere hits, where the BVH holds them).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case", tag = "path")]
-pub enum TrianglePath {
-    /// The scene has none.
-    None,
-    /// At most `shader::UNROLL_LIMIT`, tested brute force from registers (CPU adapters,
-    /// specialised kernel, small scene).
-    Registers {
-        /// Triangles the kernel tests: the scene's, less any of zero area.
-        triangles: u32,
-    },
-    /// Through the BVH (`bvh.wgsl`), with the spheres when the scene has many
-    /// (`Tuning::bvh_spheres_from`).
-    Bvh {
-        /// Triangles the kernel tests: the scene's, less any of zero area.
-        triangles: u32,
-        /// Spheres in the BVH with them (0: the spheres, if any, are in the flat list).
-        spheres: u32,
-        /// Nodes of the BVH over them.
-        nodes: u32,
-    },
-    /// Through the driver's acceleration structures (`accel.rs`, `driver.wgsl`); the spheres
-    /// are in the flat list.
-    Driver {
-        /// Triangles the kernel tests: the scene's, less any of zero area.
-        triangles: u32,
-    },
-}
-
-/// The kernel variant a render ran: which kernel, the precision of its geometry, its override
-/// constants, whether the pipeline came from this renderer's cache, and its triangle path.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct KernelVariant {
-    /// General or specialised.
-    pub kernel: Kernel,
-    /// Floating-point width of the kernel's geometry (`RenderSettings::precision`).
-    pub precision: Precision,
-    /// The WGSL override constants the pipeline was built with, by name (flags as 0 or 1).
-    pub constants: Vec<(String, f64)>,
-    /// Whether this renderer had already built the pipeline (else it was built for this render).
-    pub cached: bool,
-    /// How the kernel found triangle hits.
-    pub triangles: TrianglePath,
-    /// Our BVH or the driver's structures (`--accel`), as resolved for this render.
-    pub accel: Accel,
-}
-
-/// One frame rendered on the GPU: the film and ray counts, and what only the GPU back end reports
-/// (per-pixel counts, timings, tiles, the kernel variant).
-#[derive(Clone, Debug)]
-pub struct GpuRender {
-    /// Linear radiance, laid out as the CPU reference's film.
-    pub film: Film,
-    /// Ray counts summed over every tile.
-    pub counts: RayCounts,
-    /// Each pixel's own ray counts, packed (`stats::pixel_census`).
-    pub census: Vec<u32>,
-    /// Kernel time from timestamp queries, summed over tiles; `None` where the adapter has none.
-    pub gpu_ms: Option<f64>,
-    /// Upload, dispatch and readback, as the caller waits for them.
-    pub wall_ms: f64,
-    /// Tiles the frame was cut into (`Renderer::tile_plan`), each one dispatch per pass of samples.
-    pub tiles: u32,
-    /// Host time building the BVH for this frame, part of `wall_ms`.
-    pub bvh_build_ms: f64,
-    /// Time building the kernel's pipeline for this frame, part of `wall_ms` (`GpuFrame`).
-    pub pipeline_ms: f64,
-    /// The kernel variant that rendered it.
-    pub variant: KernelVariant,
-}
-
-/// A render streamed into a `RowSink` (`Renderer::render_into`): everything `GpuRender` reports
-/// but the film, which went to the sink.
-#[derive(Clone, Debug)]
-pub struct GpuFrame {
-    /// Ray counts summed over every tile.
-    pub counts: RayCounts,
-    /// Kernel time from timestamp queries, summed over tiles; `None` where the adapter has none.
-    pub gpu_ms: Option<f64>,
-    /// Upload, dispatch and readback, as the caller waits for them.
-    pub wall_ms: f64,
-    /// Tiles the render was cut into (`Renderer::tile_plan`), each one dispatch per pass of samples.
-    pub tiles: u32,
-    /// Host time building the BVH, part of `wall_ms`.
-    pub bvh_build_ms: f64,
-    /// Time building the kernel's pipeline for this render (shader translation and the driver's
-    /// compile), part of `wall_ms`; 0 when this renderer had already built it.
-    pub pipeline_ms: f64,
-    /// The kernel variant that rendered it.
-    pub variant: KernelVariant,
-}
 
 /// Renders scenes on one device: the context, the dispatch tuning, and the pipelines built so
 /// far (one per set of override constants).
@@ -192,64 +86,14 @@ impl Renderer {
         check_limits(&self.ctx.adapter.name, &self.ctx.limits, packed, plan)
     }
 
-    /// Renders with the kernel specialised to the scene.
-    pub fn render(&self, scene: &Scene, progress: &mut dyn FnMut(u32, u32)) -> Result<GpuRender, GpuError> {
-        self.render_with(scene, Kernel::Specialised, progress)
-    }
-
-    /// Renders `scene` with `kernel` under the scene's own bail-out; the two kernels must give the same
-    /// image bit for bit. `progress` is called after each tile with (tiles done, tiles in all). Fails
-    /// with `GpuError::NoF64` for an f64 scene on an adapter without f64 shaders, `GpuError::TooSmall`
-    /// when a buffer exceeds the adapter's limits, and `GpuError::Device` for a wgpu error or a
-    /// dispatch that left samples untraced.
-    pub fn render_with(
-        &self,
-        scene: &Scene,
-        kernel: Kernel,
-        progress: &mut dyn FnMut(u32, u32),
-    ) -> Result<GpuRender, GpuError> {
-        self.render_with_bailout(scene, kernel, &Bailout::of(scene), progress)
-    }
-
-    /// `render_with` under the bail-out rule `bailout` instead of the scene's own (tests run a
-    /// deliberately wrong rule as a negative control).
-    pub fn render_with_bailout(
-        &self,
-        scene: &Scene,
-        kernel: Kernel,
-        bailout: &Bailout,
-        progress: &mut dyn FnMut(u32, u32),
-    ) -> Result<GpuRender, GpuError> {
-        let window = Window::full(scene.render.width, scene.render.height);
-        let mut sink = FilmSink::new(&window)?;
-        let f = self.render_window(scene, kernel, bailout, &window, &mut sink, progress)?;
-        Ok(GpuRender {
-            film: sink.film,
-            census: sink.census,
-            counts: f.counts,
-            gpu_ms: f.gpu_ms,
-            wall_ms: f.wall_ms,
-            tiles: f.tiles,
-            bvh_build_ms: f.bvh_build_ms,
-            pipeline_ms: f.pipeline_ms,
-            variant: f.variant,
-        })
-    }
-
-    /// Renders `window` of `scene`'s frame with `kernel`, handing its rows to `sink` band by
-    /// band, top to bottom, as they are read back: the device and the host hold one band of
-    /// film rows at a time (`tiles::BAND_BYTES`), however large the image. Each pixel is the
-    /// one a whole-frame render gives, bit for bit. Fails as `render_with` does, and with
-    /// `GpuError::Output` when the sink does. Panics if `window` is not of the scene's frame.
-    pub fn render_into(
-        &self,
-        scene: &Scene,
-        kernel: Kernel,
-        window: &Window,
-        sink: &mut dyn RowSink,
-        progress: &mut dyn FnMut(u32, u32),
-    ) -> Result<GpuFrame, GpuError> {
-        self.render_window(scene, kernel, &Bailout::of(scene), window, sink, progress)
+    /// Renders `request` on this renderer's adapter, handing its rows to `sink` band by band,
+    /// top to bottom, as they are read back: the device and the host hold one band of film
+    /// rows at a time (`tiles::BAND_BYTES`), however large the image. Each pixel is the one a
+    /// whole-frame render gives, bit for bit, with either kernel. `Backend::Gpu` is this; it
+    /// fails as `Backend::render_into` says.
+    pub(crate) fn render_into(&self, request: &Request, sink: &mut dyn RowSink) -> Result<FrameStats, Error> {
+        let Request { scene, window, bailout, kernel, progress } = request;
+        self.render_window(scene, *kernel, bailout, window, sink, *progress)
     }
 
     fn render_window(
@@ -259,15 +103,15 @@ impl Renderer {
         bailout: &Bailout,
         window: &Window,
         sink: &mut dyn RowSink,
-        progress: &mut dyn FnMut(u32, u32),
-    ) -> Result<GpuFrame, GpuError> {
+        progress: Progress,
+    ) -> Result<FrameStats, Error> {
         let r = &scene.render;
         assert_eq!((window.frame_width, window.frame_height), (r.width, r.height), "a window of this scene's frame");
         let start = Instant::now();
         self.ctx.check_lost()?;
         let precision = r.precision;
         if precision == Precision::F64 && !self.ctx.shader_f64 {
-            return Err(GpuError::NoF64 { adapter: self.ctx.adapter.name.clone() });
+            return Err(GpuError::NoF64 { adapter: self.ctx.adapter.name.clone() }.into());
         }
         let (mut packed, constants, accel) = self.pack_for(scene, bailout, kernel)?;
         let s = &mut packed.settings;
@@ -301,7 +145,7 @@ impl Renderer {
             for tile in plan.row(ty) {
                 for p in 0..passes {
                     if crate::interrupt::requested() {
-                        return Err(GpuError::Interrupted);
+                        return Err(Error::Interrupted);
                     }
                     let samples = p * pass..((p + 1) * pass).min(r.samples);
                     self.dispatch(&pipeline, &buffers, &bind_group, &packed, tile, samples, tile.index * passes + p)?;
@@ -314,10 +158,10 @@ impl Renderer {
         }
         let (counter_bytes, timestamp_bytes) = self.read_back(&buffers)?;
         if let Some(e) = pollster::block_on(oom.pop()) {
-            return Err(GpuError::Device { stage: "allocating buffers", message: e.to_string() });
+            return Err(GpuError::Device { stage: "allocating buffers", message: e.to_string() }.into());
         }
         if let Some(e) = pollster::block_on(validation.pop()) {
-            return Err(GpuError::Device { stage: "rendering", message: e.to_string() });
+            return Err(GpuError::Device { stage: "rendering", message: e.to_string() }.into());
         }
 
         let period_ns = self.ctx.queue.get_timestamp_period() as f64;
@@ -330,27 +174,30 @@ impl Renderer {
         // leaves that pixel short of samples, does not show here.
         let expected = window.pixels() * r.samples as u64;
         if counts.eye != expected {
-            return Err(GpuError::Device {
+            return Err(Error::Gpu(GpuError::Device {
                 stage: "checking the render",
                 message: format!(
                     "the kernel traced {} of the {expected} primary rays (workgroup {:?}, {} rows per invocation); \
                      the image would be incomplete",
                     counts.eye, self.tuning.workgroup, self.tuning.rows_per_invocation
                 ),
-            });
+            }));
         }
-        Ok(GpuFrame {
-            counts,
-            gpu_ms: timestamp_bytes.map(|b| sum_timestamps(&b, stride, period_ns)),
-            wall_ms: start.elapsed().as_secs_f64() * 1e3,
+        let wall_ms = start.elapsed().as_secs_f64() * 1e3;
+        let (ms, timer) = match timestamp_bytes {
+            Some(b) => (sum_timestamps(&b, stride, period_ns), Timer::Timestamps),
+            None => (wall_ms, Timer::Wall),
+        };
+        let gpu = GpuStats {
             tiles: plan.count(),
             bvh_build_ms: packed.bvh_build_ms,
             pipeline_ms: if cached { 0.0 } else { pipeline_ms },
             variant,
-        })
+        };
+        Ok(FrameStats { counts, ms, timer, wall_ms, gpu: Some(gpu) })
     }
 
-    /// The override constants of `kernel` for `scene` on this renderer (what `render_with`
+    /// The override constants of `kernel` for `scene` on this renderer (what a render with it
     /// builds its pipeline with; `examples/compile_time.rs` times that build).
     pub fn kernel_constants(&self, scene: &Scene, kernel: Kernel) -> Result<Constants, GpuError> {
         self.pack_for(scene, &Bailout::of(scene), kernel).map(|(_, constants, _)| constants)

@@ -13,6 +13,7 @@ use std::path::Path;
 
 use common::{Backend, backends, parallel_mirrors, reflective};
 use glam::DVec3;
+use whitted::Request;
 use whitted::bailout::Bailout;
 use whitted::compare::{Tolerance, compare};
 use whitted::film::Film;
@@ -22,17 +23,7 @@ use whitted::stats::RayCounts;
 const EPS: f64 = 1.0 / 255.0;
 
 fn render_with(backend: Backend, s: &Scene, bailout: &Bailout) -> (Film, RayCounts) {
-    let (film, counts) = match backend {
-        Backend::Cpu => whitted::cpu::render_with_bailout(s, bailout),
-        Backend::Gpu | Backend::Driver => {
-            let gpu = if backend == Backend::Gpu { common::gpu() } else { common::driver() };
-            let gpu = gpu.expect("GPU backend without a renderer");
-            let r = gpu.render_with_bailout(s, whitted::gpu::Kernel::Specialised, bailout, &mut |_, _| {}).unwrap();
-            (r.film, r.counts)
-        }
-    };
-    assert_eq!(counts.nonfinite, 0);
-    (film, counts)
+    common::render_request(backend, &Request::new(s).bailout(bailout.clone()))
 }
 
 /// How far below `exact` the certified film lies: `Ok(max)` when every pixel of `certified` is

@@ -144,7 +144,7 @@ fn every_scene_renders_finite_at_64x64() {
         let mut scene = load_file(path).unwrap_or_else(|e| panic!("{e}"));
         scene.resize(SIZE, SIZE);
         scene.render.samples = 1;
-        let (film, counts) = whitted::cpu::render(&scene);
+        let (film, counts) = crate::common::cpu(&scene);
         assert_eq!((film.width, film.height, film.pixels.len()), (SIZE, SIZE, (SIZE * SIZE) as usize), "{name}");
         if counts.eye != (SIZE * SIZE) as u64 {
             failures.push(format!("{name}: {} eye rays, expected {}", counts.eye, SIZE * SIZE));
@@ -168,7 +168,7 @@ fn every_scene_shows_its_objects_where_they_are() {
     for path in scene_files() {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let s = coded(load_file(&path).unwrap_or_else(|e| panic!("{e}")));
-        let (film, _) = whitted::cpu::render(&s);
+        let (film, _) = crate::common::cpu(&s);
         let (wrong, checked, distinct) = wrong_pixels(&s, &film);
         assert!(
             wrong.is_empty(),

@@ -15,12 +15,12 @@ fn a_lost_device_is_an_error_not_a_hang() {
         whitted::load_file(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/four_orbs.toml")).unwrap();
     s.resize(16, 16);
     // Negative control: the same render on the live device succeeds.
-    renderer.render(&s, &mut |_, _| {}).unwrap();
+    common::on(&renderer, &s).unwrap();
     renderer.context().device.destroy();
     let started = std::time::Instant::now();
-    let e = renderer.render(&s, &mut |_, _| {}).expect_err("a render on a destroyed device succeeded");
+    let e = common::on(&renderer, &s).expect_err("a render on a destroyed device succeeded");
     assert!(started.elapsed().as_secs() < 30, "took {:?}", started.elapsed());
     let msg = e.to_string();
-    assert!(matches!(e, whitted::GpuError::DeviceLost { .. }), "{msg}");
+    assert!(matches!(e, whitted::Error::Gpu(whitted::GpuError::DeviceLost { .. })), "{msg}");
     assert!(msg.contains("was lost") && msg.contains("--backend cpu"), "{msg}");
 }

@@ -12,11 +12,12 @@ use crate::common;
 
 use std::path::Path;
 
-use whitted::gpu::{GpuRender, Renderer, Tuning};
+use whitted::Frame;
+use whitted::gpu::{Renderer, Tuning};
 
 const SCENE: &str = "tests/data/cylinder_drops.toml";
 
-fn bits(r: &GpuRender) -> Vec<u32> {
+fn bits(r: &Frame) -> Vec<u32> {
     r.film.pixels.iter().flatten().map(|v| v.to_bits()).collect()
 }
 
@@ -32,18 +33,18 @@ fn a_render_past_the_drivers_loop_budget_traces_every_eye_ray() {
     let adapter = &gpu.context().adapter;
     let t = gpu.tuning();
     eprintln!("{} ({}): {:?}", adapter.name, adapter.driver, t);
-    let default = gpu.render(&s, &mut |_, _| {}).unwrap_or_else(|e| {
+    let default = common::on(gpu, &s).unwrap_or_else(|e| {
         panic!(
             "{} ({}), {:?} with {} rows per invocation: {e}",
             adapter.name, adapter.driver, t.workgroup, t.rows_per_invocation
         )
     });
-    assert_eq!(default.counts.eye, expected, "{} ({})", adapter.name, adapter.driver);
+    assert_eq!(default.stats.counts.eye, expected, "{} ({})", adapter.name, adapter.driver);
 
     let one_row = Renderer::with_tuning(gpu.context().clone(), Tuning { rows_per_invocation: 1, ..*t });
-    let worked = one_row.render(&s, &mut |_, _| {}).unwrap();
-    assert_eq!(worked.counts.eye, expected);
+    let worked = common::on(&one_row, &s).unwrap();
+    assert_eq!(worked.stats.counts.eye, expected);
     assert!(bits(&default) == bits(&worked), "the image differs from the one-row render's");
     assert!(default.census == worked.census, "the per-pixel ray counts differ from the one-row render's");
-    assert_eq!(default.counts, worked.counts);
+    assert_eq!(default.stats.counts, worked.stats.counts);
 }

@@ -8,10 +8,10 @@ use crate::common;
 
 use std::path::{Path, PathBuf};
 
-use whitted::cpu;
-use whitted::gpu::{GpuRender, Renderer};
+use whitted::gpu::Renderer;
 use whitted::parity;
 use whitted::scene::{self, Scene};
+use whitted::{Frame, Kernel, Request};
 
 const SIZE: u32 = 96;
 
@@ -78,8 +78,13 @@ fn parity_four_samples() {
 fn parity_through_the_drivers_structures() {
     let Some(driver) = common::driver() else { return };
     let s = test_scene(Path::new("scenes/sierpinski.toml"), 1);
-    let r = driver.render(&s, &mut |_, _| {}).unwrap();
-    assert_eq!(r.variant.accel, whitted::gpu::Accel::Driver, "{:?}", r.variant.triangles);
+    let r = common::on(driver, &s).unwrap();
+    assert_eq!(
+        common::gpu_stats(&r).variant.accel,
+        whitted::gpu::Accel::Driver,
+        "{:?}",
+        common::gpu_stats(&r).variant.triangles
+    );
     parity_on(driver, 1);
 }
 
@@ -98,7 +103,7 @@ fn parity_with_the_bail_out_on() {
     for (stem, s) in [("parallel_mirrors", mirrors), ("fractal_reflections", fractal)] {
         let report = check(ctx, stem, &format!("{stem}-bailout"), &s).unwrap_or_else(|e| panic!("{e}"));
         eprintln!("{report}");
-        let (_, counts) = cpu::render(&s);
+        let (_, counts) = common::cpu(&s);
         assert!(counts.bailouts > 0, "{stem}: the rule never fired, so parity did not test it");
     }
 }
@@ -115,8 +120,8 @@ fn specialised_kernels_match_the_general_kernel_bit_for_bit() {
     mirrors.render.bailout = 1.0 / 255.0;
     let scenes = scene_files().into_iter().map(|p| (test_scene(&p, 1), p));
     for (s, path) in scenes.chain([(mirrors, bench.clone())]) {
-        let special = ctx.render_with(&s, whitted::gpu::Kernel::Specialised, &mut |_, _| {}).unwrap();
-        let general = ctx.render_with(&s, whitted::gpu::Kernel::General, &mut |_, _| {}).unwrap();
+        let special = common::on_with(ctx, &s, Kernel::Specialised).unwrap();
+        let general = common::on_with(ctx, &s, Kernel::General).unwrap();
         let differing = special
             .film
             .pixels
@@ -125,13 +130,13 @@ fn specialised_kernels_match_the_general_kernel_bit_for_bit() {
             .filter(|(a, b)| a.map(f32::to_bits) != b.map(f32::to_bits))
             .count();
         assert_eq!(differing, 0, "{}: {differing} pixels differ between the kernels", path.display());
-        assert_eq!(special.counts, general.counts, "{}", path.display());
+        assert_eq!(special.stats.counts, general.stats.counts, "{}", path.display());
         assert!(special.census == general.census, "{}: the pixel censuses differ", path.display());
     }
 }
 
 /// A render's pixels as bits, each with its census, for exact comparisons.
-fn bits(r: &GpuRender) -> Vec<[u32; 4]> {
+fn bits(r: &Frame) -> Vec<[u32; 4]> {
     r.film.pixels.iter().zip(&r.census).map(|(p, &c)| [p[0].to_bits(), p[1].to_bits(), p[2].to_bits(), c]).collect()
 }
 
@@ -140,7 +145,7 @@ fn bits(r: &GpuRender) -> Vec<[u32; 4]> {
 fn assert_depth_zero_differs(ctx: &Renderer, s: &Scene, full: &[[u32; 4]], name: &str) {
     let mut shallow = s.clone();
     shallow.render.max_depth = 0;
-    let c = ctx.render(&shallow, &mut |_, _| {}).unwrap();
+    let c = common::on(ctx, &shallow).unwrap();
     assert!(bits(&c) != full, "{name}: the comparison cannot tell depth 0 from depth {}", s.render.max_depth);
 }
 
@@ -158,10 +163,10 @@ fn cpu_and_gpu_adapter_kernels_render_the_same_image() {
             let mut s = scene::load_file(&Path::new("scenes").join(name)).unwrap();
             s.resize(67, 45);
             s.render.samples = samples;
-            let a = several.render(&s, &mut |_, _| {}).unwrap();
-            let b = single.render(&s, &mut |_, _| {}).unwrap();
+            let a = common::on(&several, &s).unwrap();
+            let b = common::on(&single, &s).unwrap();
             assert!(bits(&a) == bits(&b), "{name}, {samples} spp: the CPU- and GPU-adapter kernels differ");
-            assert_eq!(a.counts, b.counts, "{name}, {samples} spp");
+            assert_eq!(a.stats.counts, b.stats.counts, "{name}, {samples} spp");
             assert_depth_zero_differs(ctx, &s, &bits(&a), name);
         }
     }
@@ -180,12 +185,12 @@ fn a_tie_on_a_shared_edge_goes_the_same_way_on_both_paths() {
     let walk = common::gpu_with(|t| t.register_copies = false).unwrap();
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tie_on_a_shared_edge.toml");
     let s = scene::load_file(&path).unwrap();
-    let a = registers.render(&s, &mut |_, _| {}).unwrap();
-    let b = walk.render(&s, &mut |_, _| {}).unwrap();
+    let a = common::on(&registers, &s).unwrap();
+    let b = common::on(&walk, &s).unwrap();
     assert!(bits(&a) == bits(&b), "the register path and the BVH walk settle the ties differently");
     let mut swapped = s.clone();
     swapped.triangles.reverse();
-    let c = walk.render(&swapped, &mut |_, _| {}).unwrap();
+    let c = common::on(&walk, &swapped).unwrap();
     let moved = bits(&b).iter().zip(bits(&c)).filter(|(x, y)| **x != *y).count();
     assert!(moved >= 32, "only {moved} pixels changed with the triangles' order: no ties to settle");
 }
@@ -213,20 +218,25 @@ fn tiled_renders_match_the_one_tile_render() {
         let mut s = scene::load_file(&Path::new("scenes").join(name)).unwrap();
         s.resize(203, 101);
         s.render.samples = 2;
-        let whole = ctx.render(&s, &mut |_, _| {}).unwrap();
-        assert_eq!(whole.counts.eye, 203 * 101 * 2, "{name}");
+        let whole = common::on(ctx, &s).unwrap();
+        assert_eq!(whole.stats.counts.eye, 203 * 101 * 2, "{name}");
         for (what, r) in [("again", ctx), ("on a fresh renderer", &fresh)] {
-            let again = r.render(&s, &mut |_, _| {}).unwrap();
+            let again = common::on(r, &s).unwrap();
             assert!(
-                bits(&again) == bits(&whole) && again.counts == whole.counts,
+                bits(&again) == bits(&whole) && again.stats.counts == whole.stats.counts,
                 "{name}: rendered {what}, it differs"
             );
         }
         for (what, r) in [("small tiles", &tiny_tiles), ("8x12 workgroups", &odd_groups)] {
-            let tiled = r.render(&s, &mut |_, _| {}).unwrap();
-            assert!(tiled.tiles >= 4 && whole.tiles == 1, "{name}, {what}: {} and {} tiles", tiled.tiles, whole.tiles);
+            let tiled = common::on(r, &s).unwrap();
+            assert!(
+                common::gpu_stats(&tiled).tiles >= 4 && common::gpu_stats(&whole).tiles == 1,
+                "{name}, {what}: {} and {} tiles",
+                common::gpu_stats(&tiled).tiles,
+                common::gpu_stats(&whole).tiles
+            );
             assert!(bits(&tiled) == bits(&whole), "{name}, {what}: the tiled render differs");
-            assert_eq!(tiled.counts, whole.counts, "{name}, {what}");
+            assert_eq!(tiled.stats.counts, whole.stats.counts, "{name}, {what}");
         }
         assert_depth_zero_differs(ctx, &s, &bits(&whole), name);
     }
@@ -240,8 +250,6 @@ fn tiled_renders_match_the_one_tile_render() {
 /// tiles short. Negative control: the same comparison tells a depth-0 render from the full one.
 #[test]
 fn renders_in_passes_match_the_one_pass_render() {
-    use whitted::film::FilmSink;
-    use whitted::gpu::Kernel;
     use whitted::output::Window;
     let Some(ctx) = common::gpu() else { return };
     let one_pass = common::gpu_with(|t| (t.rows_per_invocation, t.samples_per_invocation) = (1, u32::MAX)).unwrap();
@@ -251,22 +259,21 @@ fn renders_in_passes_match_the_one_pass_render() {
         let mut s = scene::load_file(&Path::new("scenes").join(name)).unwrap();
         s.resize(67, 45);
         s.render.samples = 8;
-        let whole = one_pass.render(&s, &mut |_, _| {}).unwrap();
-        assert_eq!(whole.counts.eye, 67 * 45 * 8, "{name}");
+        let whole = common::on(&one_pass, &s).unwrap();
+        assert_eq!(whole.stats.counts.eye, 67 * 45 * 8, "{name}");
         for (what, r) in [("passes of 1", &ones), ("passes of 3", &threes), ("the adapter's tuning", ctx)] {
-            let passes = r.render(&s, &mut |_, _| {}).unwrap();
+            let passes = common::on(r, &s).unwrap();
             assert!(bits(&passes) == bits(&whole), "{name}, {what}: the render in passes differs");
-            assert_eq!(passes.counts, whole.counts, "{name}, {what}");
+            assert_eq!(passes.stats.counts, whole.stats.counts, "{name}, {what}");
             let window = Window::crop(5, 3, 50, 41, 67, 45).unwrap();
-            let mut sink = FilmSink::new(&window).unwrap();
-            let part = r.render_into(&s, Kernel::Specialised, &window, &mut sink, &mut |_, _| {}).unwrap();
-            assert_eq!(part.counts.eye, 45 * 38 * 8, "{name}, {what}: the window");
+            let part = whitted::Backend::Gpu(r).render(&Request::new(&s).window(window)).unwrap();
+            assert_eq!(part.stats.counts.eye, 45 * 38 * 8, "{name}, {what}: the window");
             for y in 0..38 {
                 for x in 0..45 {
                     let (i, j) = ((y * 45 + x) as usize, ((y + 3) * 67 + x + 5) as usize);
                     assert!(
-                        sink.film.pixels[i].map(f32::to_bits) == whole.film.pixels[j].map(f32::to_bits)
-                            && sink.census[i] == whole.census[j],
+                        part.film.pixels[i].map(f32::to_bits) == whole.film.pixels[j].map(f32::to_bits)
+                            && part.census[i] == whole.census[j],
                         "{name}, {what}: the window's pixel ({x}, {y}) differs"
                     );
                 }
@@ -302,12 +309,12 @@ fn pipeline_cache_keeps_kernels_with_equal_counts_apart() {
     let (a, b) = (make(3, 20), make(20, 3));
     let fresh_renderer = || common::gpu_with(|_| {}).unwrap();
     let shared = fresh_renderer();
-    shared.render(&a, &mut |_, _| {}).unwrap();
-    let after_a = shared.render(&b, &mut |_, _| {}).unwrap();
-    let fresh = fresh_renderer().render(&b, &mut |_, _| {}).unwrap();
+    common::on(&shared, &a).unwrap();
+    let after_a = common::on(&shared, &b).unwrap();
+    let fresh = common::on(&fresh_renderer(), &b).unwrap();
     assert!(bits(&after_a) == bits(&fresh), "the second scene reused the first one's kernel");
     // Negative control: the two scenes' images differ, so a reused kernel would show.
-    let a_alone = fresh_renderer().render(&a, &mut |_, _| {}).unwrap();
+    let a_alone = common::on(&fresh_renderer(), &a).unwrap();
     assert!(bits(&a_alone) != bits(&fresh), "the two test scenes render alike");
 }
 
@@ -318,7 +325,7 @@ fn pipeline_cache_keeps_kernels_with_equal_counts_apart() {
 /// against the CPU reference with the default tuning. Negative control: depth 0 differs.
 #[test]
 fn spheres_in_the_bvh_match_the_flat_list_bit_for_bit() {
-    use whitted::gpu::{Kernel, TrianglePath};
+    use whitted::gpu::TrianglePath;
     let Some(ctx) = common::gpu() else { return };
     let flat = common::gpu_with(|t| t.bvh_spheres_from = usize::MAX).unwrap();
     let in_bvh = common::gpu_with(|t| t.bvh_spheres_from = 1).unwrap();
@@ -326,17 +333,21 @@ fn spheres_in_the_bvh_match_the_flat_list_bit_for_bit() {
         let s = whitted::fixtures::grid_scene(n, 64);
         let name = format!("grid of {n} spheres");
         for kernel in [Kernel::General, Kernel::Specialised] {
-            let a = flat.render_with(&s, kernel, &mut |_, _| {}).unwrap();
-            let b = in_bvh.render_with(&s, kernel, &mut |_, _| {}).unwrap();
-            assert!(matches!(a.variant.triangles, TrianglePath::None), "{name}: {:?}", a.variant.triangles);
+            let a = common::on_with(&flat, &s, kernel).unwrap();
+            let b = common::on_with(&in_bvh, &s, kernel).unwrap();
             assert!(
-                matches!(b.variant.triangles, TrianglePath::Bvh { spheres, .. } if spheres as usize == n),
+                matches!(common::gpu_stats(&a).variant.triangles, TrianglePath::None),
                 "{name}: {:?}",
-                b.variant.triangles
+                common::gpu_stats(&a).variant.triangles
             );
-            assert!(b.counts.shadow > 0 && b.counts.reflected > 0, "{name}: {:?}", b.counts);
+            assert!(
+                matches!(common::gpu_stats(&b).variant.triangles, TrianglePath::Bvh { spheres, .. } if spheres as usize == n),
+                "{name}: {:?}",
+                common::gpu_stats(&b).variant.triangles
+            );
+            assert!(b.stats.counts.shadow > 0 && b.stats.counts.reflected > 0, "{name}: {:?}", b.stats.counts);
             assert!(bits(&a) == bits(&b), "{name}, {kernel:?} kernel: the BVH render differs from the flat one");
-            assert_eq!(a.counts, b.counts, "{name}");
+            assert_eq!(a.stats.counts, b.stats.counts, "{name}");
             if kernel == Kernel::Specialised {
                 assert_depth_zero_differs(&in_bvh, &s, &bits(&b), &name);
             }

@@ -7,10 +7,10 @@ use crate::common;
 
 use std::path::{Path, PathBuf};
 
-use whitted::gpu::{Kernel, Renderer};
 use whitted::output::merge::{MergeError, merge};
 use whitted::output::{ImageWriter, Window};
 use whitted::scene::Scene;
+use whitted::{Backend, Request};
 
 fn dir(test: &str) -> PathBuf {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("parts").join(test);
@@ -28,22 +28,11 @@ fn scene() -> Scene {
     s
 }
 
-/// Where a test renders: the CPU reference, or the GPU with small tiles.
-enum On<'a> {
-    Cpu,
-    Gpu(&'a Renderer),
-}
-
-fn render(on: &On, scene: &Scene, window: Window, path: &Path) {
+/// Renders `window` of `scene` on `on` (the CPU reference, or the GPU with small tiles)
+/// straight into the image file at `path`, as `whitted render --crop` and `--tile` do.
+fn render(on: &Backend, scene: &Scene, window: Window, path: &Path) {
     let mut writer = ImageWriter::create(path, window, &scene.render).unwrap();
-    match on {
-        On::Cpu => {
-            whitted::cpu::render_into(scene, &window, &mut writer, &|_, _| {}).unwrap();
-        }
-        On::Gpu(r) => {
-            r.render_into(scene, Kernel::Specialised, &window, &mut writer, &mut |_, _| {}).unwrap();
-        }
-    }
+    on.render_into(&Request::new(scene).window(window), &mut writer).unwrap();
     writer.finish().unwrap();
 }
 
@@ -58,11 +47,11 @@ fn pixels(path: &Path) -> (u32, u32, Vec<u32>) {
     (w, h, bits)
 }
 
-fn backends() -> Vec<(&'static str, On<'static>)> {
-    let mut v = vec![("cpu", On::Cpu)];
+fn backends() -> Vec<(&'static str, Backend<'static>)> {
+    let mut v = vec![("cpu", Backend::Cpu)];
     if common::gpu().is_some() {
         let small_tiles = common::gpu_with(|t| t.samples_per_tile = 64 * 4).unwrap();
-        v.push(("gpu", On::Gpu(Box::leak(Box::new(small_tiles)))));
+        v.push(("gpu", Backend::Gpu(Box::leak(Box::new(small_tiles)))));
     }
     v
 }
@@ -141,7 +130,7 @@ fn merge_refuses_parts_that_do_not_cover_the_frame_once() {
     let d = dir("refused");
     let part = |name: &str, window: Window, scene: &Scene| {
         let p = d.join(name);
-        render(&On::Cpu, scene, window, &p);
+        render(&Backend::Cpu, scene, window, &p);
         p
     };
     let b1 = part("b1.png", Window::band(1, 2, w, h).unwrap(), &s);
@@ -182,8 +171,8 @@ fn merge_refuses_parts_that_do_not_cover_the_frame_once() {
     // image is being written, which is then removed. In both formats.
     for ext in ["png", "exr"] {
         let (first, second) = (d.join(format!("c1.{ext}")), d.join(format!("c2.{ext}")));
-        render(&On::Cpu, &s, Window::band(1, 2, w, h).unwrap(), &first);
-        render(&On::Cpu, &s, Window::band(2, 2, w, h).unwrap(), &second);
+        render(&Backend::Cpu, &s, Window::band(1, 2, w, h).unwrap(), &first);
+        render(&Backend::Cpu, &s, Window::band(2, 2, w, h).unwrap(), &second);
         let bytes = std::fs::read(&second).unwrap();
         std::fs::write(&second, &bytes[..bytes.len() * 2 / 3]).unwrap();
         let out = d.join(format!("cut.{ext}"));

@@ -46,10 +46,15 @@ fn f64_kernel_passes_parity_and_agrees_with_f32_on_every_scene() {
         let mut s = scene::load_file(&path).unwrap();
         s.resize(s.width_for_height(64), 64);
         s.render.samples = 1;
-        let f32_film = gpu.render(&s, &mut |_, _| {}).unwrap().film;
+        let f32_film = common::on(gpu, &s).unwrap().film;
         let s = in_f64(s);
-        let r = gpu.render(&s, &mut |_, _| {}).unwrap();
-        assert_eq!(r.variant.precision, Precision::F64, "{stem}: the f64 render ran {:?}", r.variant.precision);
+        let r = common::on(gpu, &s).unwrap();
+        assert_eq!(
+            common::gpu_stats(&r).variant.precision,
+            Precision::F64,
+            "{stem}: the f64 render ran {:?}",
+            common::gpu_stats(&r).variant.precision
+        );
         match parity::check(gpu, &format!("{stem}-f64"), &s, parity::max_masked_for(&stem), Some(&failure_dir())) {
             Ok(report) => eprintln!("{report}"),
             Err(e) => failures.push(e),
@@ -83,9 +88,9 @@ fn f64_kernel_is_closer_to_the_reference_far_from_the_eye() {
     let Some(gpu) = f64_gpu() else { return };
     let s32 = small_sphere_far_away(96);
     let s64 = in_f64(s32.clone());
-    let (reference, _) = whitted::cpu::render(&s32);
-    let f32_film = gpu.render(&s32, &mut |_, _| {}).unwrap().film;
-    let f64_film = gpu.render(&s64, &mut |_, _| {}).unwrap().film;
+    let (reference, _) = crate::common::cpu(&s32);
+    let f32_film = common::on(gpu, &s32).unwrap().film;
+    let f64_film = common::on(gpu, &s64).unwrap().film;
     let e32 = linear_error(&reference, &f32_film);
     let e64 = linear_error(&reference, &f64_film);
     eprintln!("far from the eye, against the CPU reference: f32 {e32:?}\nf64 {e64:?}");
@@ -109,13 +114,15 @@ fn f64_without_shader_f64_is_a_clear_error() {
     let without = c.restricted(c.limits.clone(), c.timestamps, false);
     let renderer = Renderer::with_tuning(Arc::new(without), *gpu.tuning());
     let s = in_f64(small_sphere_far_away(8));
-    match renderer.render(&s, &mut |_, _| {}) {
-        Err(e @ GpuError::NoF64 { .. }) => {
+    match common::on(&renderer, &s) {
+        Err(e @ whitted::Error::Gpu(GpuError::NoF64 { .. })) => {
             let text = e.to_string();
             assert!(text.contains(&c.adapter.name) && text.contains("f64"), "{text}");
         }
-        other => panic!("an f64 render without SHADER_F64 gave {:?}", other.map(|r| r.variant)),
+        other => {
+            panic!("an f64 render without SHADER_F64 gave {:?}", other.map(|r| common::gpu_stats(&r).variant.clone()))
+        }
     }
     // The same renderer still renders in f32.
-    renderer.render(&small_sphere_far_away(8), &mut |_, _| {}).unwrap();
+    common::on(&renderer, &small_sphere_far_away(8)).unwrap();
 }

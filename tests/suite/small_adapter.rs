@@ -7,6 +7,7 @@ use crate::common;
 
 use std::sync::Arc;
 
+use whitted::Timer;
 use whitted::gpu::{GpuError, Renderer};
 
 fn scene() -> whitted::Scene {
@@ -24,20 +25,25 @@ fn a_smaller_adapter_renders_the_same_image() {
     let Some(gpu) = common::gpu() else { return };
     let c = gpu.context();
     let s = scene();
-    let full = gpu.render(&s, &mut |_, _| {}).unwrap();
-    assert!(full.gpu_ms.is_some(), "the test adapter has timestamps ({})", c.adapter.name);
+    let full = common::on(gpu, &s).unwrap();
+    assert_eq!(full.stats.timer, Timer::Timestamps, "the test adapter has timestamps ({})", c.adapter.name);
 
     let untimed = Renderer::with_tuning(Arc::new(c.restricted(c.limits.clone(), false, c.shader_f64)), *gpu.tuning());
-    let r = untimed.render(&s, &mut |_, _| {}).unwrap();
-    assert_eq!(r.gpu_ms, None);
+    let r = common::on(&untimed, &s).unwrap();
+    assert_eq!(r.stats.timer, Timer::Wall);
     assert!(r.film == full.film);
 
     let limits = wgpu::Limits { max_compute_workgroups_per_dimension: 2, ..c.limits.clone() };
     let narrow = Renderer::with_tuning(Arc::new(c.restricted(limits, c.timestamps, c.shader_f64)), *gpu.tuning());
-    let r = narrow.render(&s, &mut |_, _| {}).unwrap();
-    assert!(r.tiles > full.tiles, "{} tiles against {}", r.tiles, full.tiles);
+    let r = common::on(&narrow, &s).unwrap();
+    assert!(
+        common::gpu_stats(&r).tiles > common::gpu_stats(&full).tiles,
+        "{} tiles against {}",
+        common::gpu_stats(&r).tiles,
+        common::gpu_stats(&full).tiles
+    );
     assert!(r.film == full.film, "smaller dispatches changed the image");
-    assert_eq!(r.counts, full.counts);
+    assert_eq!(r.stats.counts, full.stats.counts);
 }
 
 /// A workgroup larger than the adapter runs (what `WHITTED_WORKGROUP` can ask for) is one error
@@ -50,8 +56,8 @@ fn a_workgroup_beyond_the_adapter_is_a_clear_error() {
     let (x, y) = gpu.tuning().workgroup;
     let limits = wgpu::Limits { max_compute_invocations_per_workgroup: x * y - 1, ..c.limits.clone() };
     let small = Renderer::with_tuning(Arc::new(c.restricted(limits, c.timestamps, c.shader_f64)), *gpu.tuning());
-    match small.render(&scene(), &mut |_, _| {}) {
-        Err(e @ GpuError::WorkgroupTooLarge { .. }) => {
+    match common::on(&small, &scene()) {
+        Err(e @ whitted::Error::Gpu(GpuError::WorkgroupTooLarge { .. })) => {
             let text = e.to_string();
             assert!(
                 text.contains(&format!("cannot run a {x}x{y} workgroup"))
@@ -60,13 +66,13 @@ fn a_workgroup_beyond_the_adapter_is_a_clear_error() {
                 "{text}"
             );
         }
-        other => panic!("expected WorkgroupTooLarge, got {:?}", other.map(|r| r.tiles)),
+        other => panic!("expected WorkgroupTooLarge, got {:?}", other.map(|r| common::gpu_stats(&r).tiles)),
     }
     let wide = wgpu::Limits { max_compute_workgroup_size_x: x - 1, ..c.limits.clone() };
     let small = Renderer::with_tuning(Arc::new(c.restricted(wide, c.timestamps, c.shader_f64)), *gpu.tuning());
-    let e = small.render(&scene(), &mut |_, _| {}).map(|r| r.tiles).unwrap_err();
+    let e = common::on(&small, &scene()).map(|r| common::gpu_stats(&r).tiles).unwrap_err();
     assert!(e.to_string().contains("max_compute_workgroup_size_x"), "{e}");
     let same =
         Renderer::with_tuning(Arc::new(c.restricted(c.limits.clone(), c.timestamps, c.shader_f64)), *gpu.tuning());
-    same.render(&scene(), &mut |_, _| {}).unwrap();
+    common::on(&same, &scene()).unwrap();
 }

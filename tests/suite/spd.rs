@@ -56,20 +56,20 @@ fn spd_ray_counts_match_the_stated_numbers_on_both_back_ends() {
     for (name, hits, reflected, shadow) in EXPECTED {
         let expected = [hits, reflected, shadow];
         let s = scene(name);
-        let (_, cpu) = whitted::cpu::render(&s);
+        let (_, cpu) = crate::common::cpu(&s);
         assert_eq!(counts(&cpu), expected, "{name}: the CPU reference's (eye hits, reflected, shadow)");
         if let Some(gpu) = gpu {
-            let g = gpu.render(&s, &mut |_, _| {}).unwrap();
+            let g = common::on(gpu, &s).unwrap();
             assert!(
-                within(counts(&g.counts), expected, GPU_REL_TOL),
+                within(counts(&g.stats.counts), expected, GPU_REL_TOL),
                 "{name}: GPU counts {:?} are not within {GPU_REL_TOL} of {expected:?}",
-                counts(&g.counts)
+                counts(&g.stats.counts)
             );
         }
         if reflected > 0 {
             let mut shallow = s.clone();
             shallow.render.max_depth = 0;
-            let (_, c) = whitted::cpu::render(&shallow);
+            let (_, c) = crate::common::cpu(&shallow);
             assert!(!within(counts(&c), expected, GPU_REL_TOL), "{name}: the check cannot tell depth 0 from 4");
         }
     }

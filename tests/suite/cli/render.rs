@@ -18,7 +18,7 @@ fn render_writes_a_png_of_the_requested_size_and_json_stats() {
     assert_eq!(img.dimensions(), (48, 32));
     assert!(img.pixels().any(|p| p.0 != [0, 0, 0]), "the orbs are visible");
     let stats: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    for key in ["adapter", "backend", "width", "height", "samples", "max_depth", "gpu_ms", "wall_ms", "rays"] {
+    for key in ["adapter", "backend", "width", "height", "samples", "max_depth", "gpu_ms", "wall_ms", "timer", "rays"] {
         assert!(stats.get(key).is_some(), "missing {key} in {stats}");
     }
     assert_eq!(stats["width"], 48);

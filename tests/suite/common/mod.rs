@@ -16,13 +16,14 @@ use whitted::scene::{
     Sphere, Tonemap, Triangle,
 };
 use whitted::stats::RayCounts;
+use whitted::{Frame, Kernel, Renderer, Request};
 
 mod skip;
 pub use skip::{Reason, skip};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Backend {
-    /// The f64 reference tracer (`whitted::cpu::render`).
+    /// The f64 reference tracer (`whitted::Backend::Cpu`).
     Cpu,
     /// The WGSL kernel on the adapter wgpu finds (`whitted::gpu`), lavapipe in CI.
     Gpu,
@@ -144,6 +145,16 @@ pub fn gpu_invariance_rel_tol(max_exp: f64) -> f64 {
 pub const GPU_INVARIANCE_OUTLIER_FRACTION: f64 = 0.0;
 
 impl Backend {
+    /// The library's back end this one renders on (the GPU ones on this binary's shared
+    /// renderers).
+    pub fn library(self) -> whitted::Backend<'static> {
+        match self {
+            Backend::Cpu => whitted::Backend::Cpu,
+            Backend::Gpu => whitted::Backend::Gpu(gpu().expect("GPU backend without a renderer")),
+            Backend::Driver => whitted::Backend::Gpu(driver().expect("driver backend without a renderer")),
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Backend::Cpu => "cpu",
@@ -174,20 +185,39 @@ impl Backend {
     }
 }
 
-/// Renders `scene` on `backend` and checks the result is finite: no sample came out NaN/inf
+/// `scene` rendered whole on `renderer`, or why not.
+pub fn on(renderer: &Renderer, scene: &Scene) -> Result<Frame, whitted::Error> {
+    whitted::Backend::Gpu(renderer).render(&Request::new(scene))
+}
+
+/// `scene` rendered whole on `renderer` with `kernel`, or why not.
+pub fn on_with(renderer: &Renderer, scene: &Scene, kernel: Kernel) -> Result<Frame, whitted::Error> {
+    whitted::Backend::Gpu(renderer).render(&Request::new(scene).kernel(kernel))
+}
+
+/// What only the GPU reports of `frame`, which a GPU back end rendered.
+pub fn gpu_stats(frame: &Frame) -> &whitted::render::GpuStats {
+    frame.stats.gpu.as_ref().expect("a frame the GPU rendered")
+}
+
+/// `scene` rendered whole by the CPU reference.
+pub fn on_cpu(scene: &Scene) -> Frame {
+    whitted::Backend::Cpu.render(&Request::new(scene)).unwrap_or_else(|e| panic!("the CPU reference: {e}"))
+}
+
+/// `scene`'s film and ray counts from the CPU reference, unchecked (a test of non-finite
+/// samples needs them as they are).
+pub fn cpu(scene: &Scene) -> (Film, RayCounts) {
+    let f = on_cpu(scene);
+    (f.film, f.stats.counts)
+}
+
+/// Renders `request` on `backend` and checks the result is finite: no sample came out NaN/inf
 /// (`counts.nonfinite == 0`) and every film pixel is finite.
-pub fn render(backend: Backend, scene: &Scene) -> (Film, RayCounts) {
-    let (film, counts) = match backend {
-        Backend::Cpu => whitted::cpu::render(scene),
-        Backend::Gpu => {
-            let r = gpu().expect("GPU backend without a renderer").render(scene, &mut |_, _| {}).unwrap();
-            (r.film, r.counts)
-        }
-        Backend::Driver => {
-            let r = driver().expect("driver backend without a renderer").render(scene, &mut |_, _| {}).unwrap();
-            (r.film, r.counts)
-        }
-    };
+pub fn render_request(backend: Backend, request: &Request) -> (Film, RayCounts) {
+    let scene = request.scene;
+    let frame = backend.library().render(request).unwrap_or_else(|e| panic!("{}: {e}", backend.name()));
+    let (film, counts) = (frame.film, frame.stats.counts);
     assert_eq!(counts.nonfinite, 0, "{}: {} non-finite samples", backend.name(), counts.nonfinite);
     assert_eq!((film.width, film.height), (scene.render.width, scene.render.height));
     assert_eq!(film.pixels.len(), (film.width * film.height) as usize);
@@ -195,6 +225,11 @@ pub fn render(backend: Backend, scene: &Scene) -> (Film, RayCounts) {
         panic!("{}: pixel {i} is not finite: {p:?}", backend.name());
     }
     (film, counts)
+}
+
+/// Renders `scene` whole on `backend`, checked as `render_request` checks it.
+pub fn render(backend: Backend, scene: &Scene) -> (Film, RayCounts) {
+    render_request(backend, &Request::new(scene))
 }
 
 // ---------------------------------------------------------------------------------------------
