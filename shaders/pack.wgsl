@@ -134,7 +134,7 @@ struct BailoutTable {          // pack::BAILOUT_ENTRIES vec4s
 // Ray counts, one slot of COUNTER_STRIDE u32 per tile (src/gpu/tiles.rs COUNTER_STRIDE): each
 // counter is 64-bit, its low word at C_* and its high word after it (render.wgsl `add_count`),
 // except C_DEEPEST, one word that holds a maximum.
-const COUNTER_STRIDE: u32 = 16u;
+const COUNTER_STRIDE: u32 = 18u;
 const C_EYE: u32 = 0u;
 const C_EYE_HITS: u32 = 2u;
 const C_REFLECTED: u32 = 4u;
@@ -142,4 +142,5 @@ const C_SHADOW: u32 = 6u;
 const C_NONFINITE: u32 = 8u;
 const C_BAILOUTS: u32 = 10u;
 const C_SAVED: u32 = 12u;
-const C_DEEPEST: u32 = 14u;
+const C_CUT: u32 = 14u;
+const C_DEEPEST: u32 = 16u;

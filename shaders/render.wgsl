@@ -25,8 +25,8 @@ fn is_nonfinite(v: vec3<f32>) -> bool {
 // One invocation's ray counts. Reflected and shadow rays and saved bounces are 64-bit, as (low,
 // high) words: an invocation renders ROWS_PER_INVOCATION pixels of up to 4096 samples, each with
 // up to 1000 bounces and a shadow ray per light at each, which can pass 2^32. Eye rays, eye
-// hits, non-finite samples and bail-outs number at most ROWS_PER_INVOCATION x 4096; `deepest`
-// is the largest of its paths' depths.
+// hits, non-finite samples, bail-outs and cut paths number at most ROWS_PER_INVOCATION x 4096;
+// `deepest` is the largest of its paths' depths.
 struct Totals {
     eye: u32,
     eye_hits: u32,
@@ -36,6 +36,7 @@ struct Totals {
     bailouts: u32,
     saved: vec2<u32>,
     deepest: u32,
+    cut: u32,
 }
 
 // The 64-bit count `a` (low, high) plus `b`.
@@ -50,7 +51,7 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
     if px >= settings.window_x1 || py >= settings.window_y1 {
         return;
     }
-    var pixel = Counts(0u, 0u, 0u, 0u, 0u);
+    var pixel = Counts(0u, 0u, 0u, 0u, 0u, 0u);
     var sum = vec3<f32>(0.0);
     let samples = select(settings.samples, 1u, ONE_SAMPLE);
     // Samples begin..end of `samples`: a render with more than an invocation may trace in one
@@ -76,7 +77,7 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
         if !ONE_SAMPLE {
             uv = sample_unit(settings.sampler, settings.samples, settings.grid_m, settings.grid_n, s, px, py);
         }
-        var counts = Counts(0u, 0u, 0u, 0u, 0u);
+        var counts = Counts(0u, 0u, 0u, 0u, 0u, 0u);
         let l = trace(primary_ray(settings, px, py, uv.x, uv.y), &counts);
         if is_nonfinite(l) {
             (*totals).nonfinite += 1u;
@@ -92,6 +93,9 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
         if HAS_BAILOUT {
             (*totals).bailouts += counts.bailouts;
             (*totals).saved = add64((*totals).saved, counts.saved);
+        }
+        if HAS_REFLECTION {
+            (*totals).cut += counts.cut;
         }
         // Wrapping sums, exact modulo 2^32, more than `pixel_census` keeps.
         pixel.eye_hits += counts.eye_hits;
@@ -134,7 +138,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     if IN_REGISTERS {
         reg_copy_scene();
     }
-    var totals = Totals(0u, 0u, vec2<u32>(0u), vec2<u32>(0u), 0u, 0u, vec2<u32>(0u), 0u);
+    var totals = Totals(0u, 0u, vec2<u32>(0u), vec2<u32>(0u), 0u, 0u, vec2<u32>(0u), 0u, 0u);
     let px = settings.tile_x + gid.x;
     // The loop tests its condition at the end of its body: lavapipe does not branch around
     // masked-off code, so a loop that fails its test at the top (a `for`, or `break if` in a
@@ -159,6 +163,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     add_count(base + C_NONFINITE, vec2<u32>(totals.nonfinite, 0u));
     add_count(base + C_BAILOUTS, vec2<u32>(totals.bailouts, 0u));
     add_count(base + C_SAVED, totals.saved);
+    add_count(base + C_CUT, vec2<u32>(totals.cut, 0u));
     if totals.deepest != 0u {
         atomicMax(&counters[base + C_DEEPEST], totals.deepest);
     }

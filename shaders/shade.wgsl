@@ -26,6 +26,7 @@ struct Counts {
     shadow: u32,
     bailouts: u32,     // 0 or 1: whether the bail-out stopped the path
     saved: u32,        // the reflections the depth limit still allowed where it stopped
+    cut: u32,          // 0 or 1: whether max_depth cut the path while it could still add light
 }
 
 // Whether a path stops instead of spawning a reflected ray with throughput `t` that could still
@@ -34,6 +35,18 @@ struct Counts {
 fn bails_out(t: vec3<f32>, k: u32) -> bool {
     let most = t * bailout_table.remaining[k].xyz;
     return max(most.x, max(most.y, most.z)) < settings.bailout;
+}
+
+// The least light a path cut by max_depth must still be able to add to count as cut, 2^-100.
+// Twin: `MIN_LIGHT` in src/bailout.rs, which says why it is not 0.
+const MIN_LIGHT: f32 = 7.888609052210118e-31;
+
+// Whether a path that max_depth cuts at a mirror, whose reflection would carry throughput `t`,
+// could still add light: `t` times the most one more hit returns (the table's R(0)).
+// Twin: `cut_could_add_light` in src/bailout.rs.
+fn cut_could_add_light(t: vec3<f32>) -> bool {
+    let most = t * bailout_table.remaining[0].xyz;
+    return max(most.x, max(most.y, most.z)) >= MIN_LIGHT;
 }
 
 // What a light's contribution at a hit depends on: the hit, the direction back along the ray,
@@ -116,10 +129,14 @@ fn trace(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
         let wo = -ray.d;
         let n = select(h.ns, -h.ns, dot(h.ns, wo) < 0.0);
         l += throughput * direct(Surface(h, wo, n, m), counts);
-        if !HAS_REFLECTION || m.reflects == 0u || depth >= settings.max_depth {
+        if !HAS_REFLECTION || m.reflects == 0u {
             break;
         }
         let next = throughput * m.reflect;
+        if depth >= settings.max_depth {
+            (*counts).cut = select(0u, 1u, cut_could_add_light(next));
+            break;
+        }
         if HAS_BAILOUT && bails_out(next, settings.max_depth - depth - 1u) {
             (*counts).bailouts = 1u;
             (*counts).saved = settings.max_depth - depth;

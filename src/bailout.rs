@@ -37,6 +37,21 @@ use crate::scene::{MaterialKind, Scene};
 /// Relative slack on every bound, for the kernel's f32 throughput and material values (above).
 pub const SLACK: f64 = 1.0 / 1024.0;
 
+/// The least light a path cut by `max_depth` must still be able to add to count as cut
+/// (`RayCounts::cut`): 2^-100, about 8e-31 in linear radiance, some 28 orders of magnitude below
+/// one display step, so a path under it adds nothing any output shows. Not 0, because a long
+/// path's f32 throughput underflows to 0 (0.5^150 is below f32's least subnormal) where the CPU
+/// reference's f64 one does not: above 2^-100 both back ends' throughputs are normal numbers
+/// within 1000 roundings (6e-5 relative) of each other, so they count the same paths unless one
+/// lands within that of the threshold.
+pub const MIN_LIGHT: f64 = 7.888609052210118e-31;
+
+/// Whether a path cut by the depth limit, whose reflection would carry throughput `next`,
+/// could still add light (`RayCounts::cut`), under the bound `b`.
+pub fn cut_could_add_light(b: &Bailout, next: DVec3) -> bool {
+    (next * b.remaining[0]).max_element() >= MIN_LIGHT
+}
+
 /// The bail-out of one render: its threshold and the bound table the rule reads.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bailout {

@@ -34,6 +34,13 @@ pub struct RayCounts {
     pub bounces_saved: u64,
     /// The most reflections any one path took (the deepest reflected ray's depth).
     pub deepest: u64,
+    /// Paths cut by `max_depth` while they could still add light: at a mirror at the depth
+    /// limit, the reflection it would have spawned carries a throughput `T kr cr` that, times
+    /// the most one more hit can return (`Bailout::remaining[0]`, R(0)), reaches
+    /// `crate::bailout::MIN_LIGHT` in some channel. 0 means no path of the render was stopped by
+    /// the depth limit: the image is converged in depth (within `render.bailout` of it where the
+    /// bail-out is on), not only exact at that depth.
+    pub cut: u64,
 }
 
 impl RayCounts {
@@ -47,6 +54,7 @@ impl RayCounts {
         self.bailouts += o.bailouts;
         self.bounces_saved += o.bounces_saved;
         self.deepest = self.deepest.max(o.deepest);
+        self.cut += o.cut;
     }
 
     /// Every ray cast: eye, reflected and shadow.

@@ -119,6 +119,7 @@ pub fn run(o: Args) -> anyhow::Result<()> {
     let variant = out.stats.gpu.as_ref().map(|g| &g.variant);
     if o.explain {
         eprint!("{}", explain_text(&s, variant));
+        eprintln!("{}", depth_verdict(&s.render, &out.stats.counts));
     }
     let r = &s.render;
     let counts = &out.stats.counts;
@@ -142,6 +143,7 @@ pub fn run(o: Args) -> anyhow::Result<()> {
             "gpu_ms": (out.stats.timer == Timer::Timestamps).then_some(out.stats.ms),
             "wall_ms": out.stats.wall_ms,
             "timer": out.stats.timer,
+            "converged": counts.cut == 0,
             "rays": counts,
         });
         if o.explain {
@@ -161,10 +163,11 @@ pub fn run(o: Args) -> anyhow::Result<()> {
         } else {
             String::new()
         };
+        let cut = if counts.cut > 0 { format!(", {} paths cut by max_depth", counts.cut) } else { String::new() };
         let part = if window.is_full() { String::new() } else { format!(" (window {})", window.text()) };
         eprintln!(
             "{} ({}): {}x{}{part}, {} spp, depth {}{}: {:.1} ms {}, {} rays ({:.2} M rays/s, {:.2} M primary/s), \
-                     {} non-finite samples{bailouts} -> {}",
+                     {} non-finite samples{bailouts}{cut} -> {}",
             out.adapter,
             out.backend,
             r.width,
@@ -263,4 +266,22 @@ fn open_gpu(accel: AccelChoice) -> Result<(Renderer, f64), whitted::Error> {
     let start = Instant::now();
     let r = Renderer::new()?.with_accel(accel);
     Ok((r, start.elapsed().as_secs_f64() * 1e3))
+}
+
+/// What the render's cut paths say about its depth (`RayCounts::cut`): converged (within the
+/// bail-out's EPS of the converged image, where it is on) only when no path was cut while it
+/// could still add light; otherwise exact (or within EPS) at the depth limit only.
+fn depth_verdict(r: &whitted::scene::RenderSettings, counts: &whitted::stats::RayCounts) -> String {
+    let within = if r.bailout > 0.0 { format!("within {} of ", r.bailout) } else { String::new() };
+    if counts.cut == 0 {
+        format!(
+            "depth: converged: no path was cut by max_depth {} while it could still add light, so the image is {within}the converged one",
+            r.max_depth
+        )
+    } else {
+        format!(
+            "depth: not converged: max_depth {} cut {} paths that could still add light; the image is {within}the exact render at that depth, not the converged one (raise max_depth until rays.cut is 0)",
+            r.max_depth, counts.cut
+        )
+    }
 }

@@ -81,6 +81,14 @@ impl<'a> Tracer<'a> {
             counts.reflected += 1;
             let reflected = mirror_ray(scene, hit, wo, n);
             l += m.kr * m.cr * self.trace(&reflected, depth + 1, next, counts);
+        } else if m.is_reflective() {
+            // A mirror at the depth limit: the path is cut, and counted where what it would
+            // have reflected could still add light. GPU twin: the same test in `trace`
+            // (shaders/shade.wgsl).
+            let next = throughput * m.kr * m.cr;
+            if crate::bailout::cut_could_add_light(&self.bailout, next) {
+                counts.cut += 1;
+            }
         }
         l
     }

@@ -23,8 +23,8 @@ pub fn unpad_rows(
     }
 }
 
-/// The ray counts summed over every tile's slot of `COUNTER_STRIDE` words: seven 64-bit counters
-/// (eye, eye hits, reflected, shadow, non-finite, bail-outs, bounces saved), each its low word
+/// The ray counts summed over every tile's slot of `COUNTER_STRIDE` words: eight 64-bit counters
+/// (eye, eye hits, reflected, shadow, non-finite, bail-outs, bounces saved, cut), each its low word
 /// then its high word, and the deepest bounce, whose maximum over the tiles is taken
 /// (`C_*` in shaders/pack.wgsl).
 pub fn sum_counters(words: &[u32]) -> RayCounts {
@@ -39,7 +39,8 @@ pub fn sum_counters(words: &[u32]) -> RayCounts {
             nonfinite: c(4),
             bailouts: c(5),
             bounces_saved: c(6),
-            deepest: slot[14] as u64,
+            cut: c(7),
+            deepest: slot[16] as u64,
         });
     }
     counts
@@ -76,12 +77,14 @@ mod tests {
         assert_eq!(c.eye, 8);
         assert_eq!(c.shadow, (1u64 << 32) + 7 + (1u64 << 33) - 1);
         assert_eq!((c.eye_hits, c.reflected, c.nonfinite), (0, 0, 0));
-        // The deepest bounce is the largest over the tiles, not their sum.
-        words[14] = 9;
-        words[t1 + 14] = 4;
+        // The deepest bounce is the largest over the tiles, not their sum; cut paths add.
+        words[16] = 9;
+        words[t1 + 16] = 4;
         words[t1 + 12] = 6;
+        words[14] = 2;
+        words[t1 + 14] = 3;
         let c = sum_counters(&words);
-        assert_eq!((c.deepest, c.bounces_saved, c.bailouts), (9, 6, 0));
+        assert_eq!((c.deepest, c.bounces_saved, c.bailouts, c.cut), (9, 6, 0, 5));
         // Negative control: dropping the high words loses 2^32 per tile.
         let low_only: Vec<u32> = words.iter().enumerate().map(|(i, &w)| if i % 2 == 1 { 0 } else { w }).collect();
         assert_ne!(sum_counters(&low_only).shadow, c.shadow);

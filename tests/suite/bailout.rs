@@ -90,6 +90,38 @@ fn without_the_geometric_series_the_rule_breaks_its_bound() {
     }
 }
 
+/// `rays.cut` counts the paths the depth limit stopped while they could still add light, the
+/// same on both back ends. Between the facing mirrors (kr = 0.9, every path reflects for ever) a
+/// path at the limit D carries 0.9^(D+1) into the reflection it is denied; it counts while that
+/// times R(0) reaches `MIN_LIGHT` (2^-100). So every path is cut two bounces below the depth
+/// where 0.9^(D+1) R(0) crosses 2^-100, none two bounces above it, none at depth 1000, and none
+/// where the bail-out stops every path first. Negative control: the count is not the reflected
+/// rays' (the shallow render reflects D rays a path and cuts one).
+#[test]
+fn the_depth_limit_cuts_what_could_still_add_light_and_no_more() {
+    use whitted::bailout::MIN_LIGHT;
+    let r0 = Bailout::of(&mirrors(1)).remaining[0].max_element();
+    // The depth at which 0.9^(D+1) r0 falls below MIN_LIGHT.
+    let crossing = ((MIN_LIGHT / r0).ln() / 0.9f64.ln() - 1.0).ceil() as u32;
+    assert!((100..1000).contains(&crossing), "{crossing}");
+    for b in backends() {
+        let pixels = 32 * 32;
+        let cut = |depth: u32, eps: f64| {
+            let mut s = mirrors(depth);
+            s.render.bailout = eps;
+            let (_, c) = render_with(b, &s, &Bailout::of(&s));
+            c
+        };
+        let shallow = cut(10, 0.0);
+        assert_eq!((shallow.cut, shallow.reflected), (pixels, 10 * pixels), "{}: {shallow:?}", b.name());
+        assert_eq!(cut(crossing - 2, 0.0).cut, pixels, "{}: two below the crossing {crossing}", b.name());
+        assert_eq!(cut(crossing + 2, 0.0).cut, 0, "{}: two above the crossing {crossing}", b.name());
+        assert_eq!(cut(1000, 0.0).cut, 0, "{}", b.name());
+        let certified = cut(1000, EPS);
+        assert_eq!((certified.cut, certified.bailouts), (0, pixels), "{}: {certified:?}", b.name());
+    }
+}
+
 /// Every scene in scenes/, small, at its own depth with EPS = 1/255 and at depth 40 with the
 /// coarser EPS = 1/32 (where the rule fires on more of them): within EPS of the exact render on
 /// both back ends. At the book's depths the rule seldom fires (docs/design.md says why); the test
