@@ -8,11 +8,11 @@
 //! sums (two u32 words with a carry, shaders/render.wgsl), since a tile of 2^20 samples at depth
 //! 1000 with several lights passes 2^32 shadow rays.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Ray counts of one render (or one pixel, or one tile), by kind, with the bail-out's tallies. Both
 /// back ends count by the rules in the module docs; tests/suite/parity.rs holds their four ray counts equal.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct RayCounts {
     /// Eye (primary) rays: one per sample, `width * height * samples` for a whole render.
     pub eye: u64,

@@ -1,15 +1,29 @@
-//! The converged image every configuration of `whitted accuracy` is measured against: the CPU
-//! f64 tracer, multi-jittered, `REFERENCE_SAMPLES` per pixel, at a depth past which the
-//! remaining bounces cannot add `TAIL`, cached on disk by the scene's content and the size.
+//! The image every configuration of `whitted accuracy` is measured against: the CPU f64 tracer,
+//! multi-jittered, `REFERENCE_SAMPLES` per pixel, to depth `MAX_DEPTH` (1000) under the certified
+//! bail-out at `REFERENCE_EPS`, cached on disk by the scene's content and the size.
 //!
-//! The depth bound. A ray at depth `D + 1` carries at most `kr_max^(D + 1)` per channel (the
+//! Converged by certificate, not by a cap. The bail-out puts every pixel within `REFERENCE_EPS`
+//! of the exact render at depth 1000 (`whitted::bailout`). A path the depth limit cut while it
+//! could still add light is counted in `rays.cut`: where none was, the exact render at depth
+//! 1000 is the converged one, and so the reference is within `REFERENCE_EPS` of it. Where some
+//! were (lossless mirrors, `kr cr = 1`, keep paths alive for ever, and the bail-out can never
+//! stop them), the report says how many and the bound on what the bounces past 1000 could add
+//! (`tail_bound`, infinite where a mirror in use loses nothing).
+//!
+//! Its own sampling error. A second reference at `FLOOR_SAMPLES` (another multi-jittered pattern)
+//! is rendered beside it; if each estimate's squared error falls as 1/samples, the RMSE of the
+//! main reference is `rmse(A, B) / sqrt(1 + REFERENCE_SAMPLES / FLOOR_SAMPLES)`. That is the
+//! floor: a configuration closer to the reference than it cannot be told from one exactly
+//! right, and a target below it is reported as below what the reference resolves.
+//!
+//! The tail bound. A ray at depth `D + 1` carries at most `kr_max^(D + 1)` per channel (the
 //! largest `kr cr` of a material in use, once per reflection) and returns at most `X`, where
 //! `X = max(background, emission, D_m / (1 - kr_m cr_m))` over the materials in use (`D_m` the
 //! largest direct term, as in `whitted::bailout`): `X` bounds every `R(k)` of the bail-out's
 //! recursion, since `D_m + kr_m cr_m X <= X` exactly when `X >= D_m / (1 - kr_m cr_m)`. So
-//! the bounces beyond `D` add at most `max_c kr_max_c^(D + 1) X_c`. Where that never falls below
-//! `TAIL` within `CAP_FACTOR` times the scene's depth (a lossless mirror keeps `kr_max = 1`),
-//! the reference stops at the cap and the report says so.
+//! the bounces beyond `D` add at most `max_c kr_max_c^(D + 1) X_c`. No such `X` exists in a
+//! channel where some mirror in use reflects fully or more (`kr cr >= 1`, a pure mirror
+//! included) while anything in the scene gives light in that channel: the bound is then infinite.
 
 use std::path::{Path, PathBuf};
 
@@ -18,61 +32,50 @@ use glam::DVec3;
 use whitted::bailout::direct_bounds;
 use whitted::film::Film;
 use whitted::scene::{MAX_DEPTH, SamplerKind, Scene};
+use whitted::stats::RayCounts;
 
 /// Samples per pixel of the reference.
 pub const REFERENCE_SAMPLES: u32 = 256;
-/// The most radiance the bounces past the reference's depth may add.
-pub const TAIL: f64 = 1e-6;
-/// The reference's depth is at most this many times the scene's own.
-pub const CAP_FACTOR: u32 = 4;
+/// Samples per pixel of the second, independent reference that estimates the first one's
+/// sampling error (module docs).
+pub const FLOOR_SAMPLES: u32 = 64;
+/// The reference's bail-out threshold, in linear radiance: a tenth of the smallest error any
+/// target resolves is 1/2550 (a tenth of one display step); this is 40 times below that.
+pub const REFERENCE_EPS: f64 = 1e-5;
 /// Segments of the finer tessellation that stands in for the true curve.
 pub const REFERENCE_SEGMENTS: u32 = 4096;
 
-/// The depth the reference is traced to, and why.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ReferenceDepth {
-    pub depth: u32,
-    /// The bound on what the bounces past `depth` add (infinite where no bound exists).
-    pub tail: f64,
-    /// `depth` is the cap (`CAP_FACTOR` times the scene's depth), not where `tail < TAIL`.
-    pub capped: bool,
-}
-
 /// The most the bounces beyond `depth` can add to any pixel of `scene` (module docs); infinite
-/// where a mirror in use reflects fully in some channel.
+/// where a mirror in use reflects fully (or more) in a channel that has light.
 pub fn tail_bound(scene: &Scene, depth: u32) -> f64 {
+    let bounds = direct_bounds(scene);
+    let kr_max = bounds.iter().fold(DVec3::ZERO, |k, (_, reflect)| k.max(*reflect));
+    let light = bounds.iter().fold(scene.render.background, |l, (direct, _)| l.max(*direct));
+    if (0..3).any(|c| kr_max[c] >= 1.0 && light[c] > 0.0) {
+        return f64::INFINITY;
+    }
     let mut x = scene.render.background;
-    let mut kr_max = DVec3::ZERO;
-    for (direct, reflect) in direct_bounds(scene) {
-        if reflect.max_element() >= 1.0 && direct.max_element() > 0.0 {
-            return f64::INFINITY;
-        }
-        x = x.max(direct / (DVec3::ONE - reflect).max(DVec3::splat(f64::MIN_POSITIVE)));
-        kr_max = kr_max.max(reflect);
+    for (direct, reflect) in &bounds {
+        x = x.max(*direct / (DVec3::ONE - *reflect).max(DVec3::splat(f64::MIN_POSITIVE)));
     }
     (kr_max.powf(depth as f64 + 1.0) * x).max_element()
 }
 
-/// The reference depth of `scene` (module docs).
-pub fn reference_depth(scene: &Scene) -> ReferenceDepth {
-    let cap = (scene.render.max_depth * CAP_FACTOR).min(MAX_DEPTH as u32);
-    let found = (0..=cap).find(|&d| tail_bound(scene, d) < TAIL);
-    match found {
-        Some(depth) => ReferenceDepth { depth, tail: tail_bound(scene, depth), capped: false },
-        None => ReferenceDepth { depth: cap, tail: tail_bound(scene, cap), capped: true },
-    }
-}
-
-/// `scene` as the reference renders it: multi-jittered, `REFERENCE_SAMPLES`, at its reference
-/// depth, exact (no bail-out).
-pub fn reference_scene(scene: &Scene) -> Scene {
+/// `scene` as the reference renders it: multi-jittered, `samples` per pixel, to depth
+/// `MAX_DEPTH` under the bail-out at `REFERENCE_EPS`.
+pub fn reference_scene_with(scene: &Scene, samples: u32) -> Scene {
     let mut s = scene.clone();
-    s.render.samples = REFERENCE_SAMPLES;
+    s.render.samples = samples;
     s.render.sampler = SamplerKind::MultiJittered;
-    s.render.max_depth = reference_depth(scene).depth;
-    s.render.bailout = 0.0;
+    s.render.max_depth = MAX_DEPTH as u32;
+    s.render.bailout = REFERENCE_EPS;
     s.render.depth_auto = false;
     s
+}
+
+/// The reference scene (`REFERENCE_SAMPLES`).
+pub fn reference_scene(scene: &Scene) -> Scene {
+    reference_scene_with(scene, REFERENCE_SAMPLES)
 }
 
 /// FNV-1a, 64-bit: a stable hash (unlike std's), so a cache key means the same in every build.
@@ -104,46 +107,81 @@ pub enum ReferenceError {
     Size { path: PathBuf, got: (u32, u32), want: (u32, u32) },
 }
 
-/// The reference film of `reference` (from `reference_scene`), read from `path` when it is there,
-/// else rendered by `render` and written there (EXR, f32, exactly what was rendered).
+/// A reference as rendered or read back from the cache: its film, its ray counts (for `cut`),
+/// and whether it came from the cache.
+pub struct Rendered {
+    pub film: Film,
+    pub counts: RayCounts,
+    pub cached: bool,
+}
+
+/// The reference `reference` (from `reference_scene`), read from `path` (and its counts from
+/// `path` with the extension `json`) when both are there, else rendered by `render` and written
+/// there (EXR, f32, exactly what was rendered).
 pub fn cached(
     path: &Path,
     reference: &Scene,
-    render: impl FnOnce(&Scene) -> Result<Film, whitted::Error>,
-) -> Result<(Film, bool), ReferenceError> {
+    render: impl FnOnce(&Scene) -> Result<(Film, RayCounts), whitted::Error>,
+) -> Result<Rendered, ReferenceError> {
     let want = (reference.render.width, reference.render.height);
-    if path.is_file() {
+    let counts_path = path.with_extension("json");
+    let stored = std::fs::read_to_string(&counts_path).ok().and_then(|t| serde_json::from_str::<RayCounts>(&t).ok());
+    if let (true, Some(counts)) = (path.is_file(), stored) {
         let img = image::open(path).map_err(|source| ReferenceError::Read { path: path.into(), source })?.to_rgb32f();
         if img.dimensions() != want {
             return Err(ReferenceError::Size { path: path.into(), got: img.dimensions(), want });
         }
         let pixels = img.pixels().map(|p| p.0).collect();
-        return Ok((Film { width: want.0, height: want.1, pixels }, true));
+        return Ok(Rendered { film: Film { width: want.0, height: want.1, pixels }, counts, cached: true });
     }
-    let film = render(reference)?;
+    let (film, counts) = render(reference)?;
     if let Some(dir) = path.parent() {
         let _ = std::fs::create_dir_all(dir);
     }
     film.save(path, &reference.render)?;
-    Ok((film, false))
+    let text = serde_json::to_string(&counts).expect("ray counts serialise");
+    std::fs::write(&counts_path, text)
+        .map_err(|source| whitted::film::FilmError::Write { path: counts_path.clone(), source })?;
+    Ok(Rendered { film, counts, cached: false })
 }
 
-/// One line for the report: the reference's samples, depth and why.
-pub fn describe(scene: &Scene) -> String {
-    let d = reference_depth(scene);
-    let mut s = format!("CPU f64 reference, {REFERENCE_SAMPLES} multi-jittered samples per pixel, depth {}", d.depth);
-    if d.capped {
+/// Whether a reference with these counts is converged in depth: no path was cut by the depth
+/// limit while it could still add light.
+pub fn converged(counts: &RayCounts) -> bool {
+    counts.cut == 0
+}
+
+/// The RMSE of the main reference's own sampling error, from its RMSE against the floor
+/// reference (module docs).
+pub fn floor_rmse(rmse_between: f64) -> f64 {
+    rmse_between / (1.0 + REFERENCE_SAMPLES as f64 / FLOOR_SAMPLES as f64).sqrt()
+}
+
+/// One line for the report: the reference's samples, depth, bail-out, and whether it is
+/// converged, from its ray counts.
+pub fn describe(scene: &Scene, counts: &RayCounts) -> String {
+    let mut s = format!(
+        "CPU f64 reference, {REFERENCE_SAMPLES} multi-jittered samples per pixel, to depth {MAX_DEPTH} under the \
+         certified bail-out at {REFERENCE_EPS:e}"
+    );
+    if converged(counts) {
         s.push_str(&format!(
-            " (the cap, {CAP_FACTOR} x the scene's {}: the bounces past it may still add up to {})",
-            scene.render.max_depth,
-            if d.tail.is_finite() {
-                format!("{:.2e}", d.tail)
-            } else {
-                "an unbounded amount (a mirror in use reflects fully)".into()
-            }
+            ": converged (no path was cut by the depth limit while it could still add light: rays.cut = 0), \
+             so every pixel is within {REFERENCE_EPS:e} of the converged image"
         ));
     } else {
-        s.push_str(&format!(" (past it the bounces add at most {:.2e}, below {TAIL:e})", d.tail));
+        let tail = tail_bound(scene, MAX_DEPTH as u32);
+        s.push_str(&format!(
+            ": NOT converged: the depth limit cut {} of its {} paths while they could still add light (rays.cut), \
+             and the bounces past depth {MAX_DEPTH} may add up to {}",
+            counts.cut,
+            counts.eye,
+            if tail.is_finite() {
+                format!("{tail:.2e}")
+            } else {
+                "an unbounded amount (a mirror in use loses nothing)".into()
+            }
+        ));
     }
     s
 }
@@ -172,22 +210,36 @@ mod tests {
             let got = tail_bound(&s, d);
             assert!((got - exact).abs() < 1e-12 * exact, "depth {d}: {got} vs {exact}");
         }
-        // The first depth whose tail is below 1e-6: 0.9^(d+1) * 2.5 < 1e-6 from d = 139, over
-        // the cap of 4 x 10.
-        let r = reference_depth(&s);
-        assert_eq!((r.depth, r.capped), (40, true));
-        let r = reference_depth(&mirrors(0.9, 100));
-        assert_eq!((r.depth, r.capped), (139, false));
-        assert!(r.tail < TAIL && tail_bound(&mirrors(0.9, 100), 138) >= TAIL);
+    }
+
+    /// A mirror that loses nothing, or gains, has no tail bound wherever the scene has light,
+    /// a pure mirror (no direct term of its own) included; a scene without reflection has none
+    /// past depth 0. Negative control: the same pure mirror at kr 0.9 has a finite bound.
+    #[test]
+    fn a_lossless_or_gaining_mirror_has_no_tail_bound() {
+        assert_eq!(tail_bound(&mirrors(1.0, 10), 1000), f64::INFINITY);
+        assert_eq!(tail_bound(&mirrors(0.0, 10), 0), 0.0);
+        // A pure mirror (ka = kd = ks = 0) with kr cr = 1.2 beside a lit matte plane: the old
+        // bound skipped it because its own direct term is 0 and reported a finite tail.
+        let pure = |kr: f64| {
+            let text = format!(
+                "[camera]\neye = [0, 0, 0]\nlook_at = [0, 0, -1]\nfov = 40\n[ambient]\nls = 1\n\
+                 [materials.mirror]\ntype = \"reflective\"\nka = 0\nkd = 0\nks = 0\nkr = {kr}\ncr = [1.2, 1.2, 1.2]\n\
+                 [materials.wall]\ntype = \"matte\"\nka = 1\nkd = 0\ncd = [0.5, 0.5, 0.5]\n\
+                 [[objects]]\ntype = \"plane\"\npoint = [0, 0, -1]\nnormal = [0, 0, 1]\nmaterial = \"mirror\"\n\
+                 [[objects]]\ntype = \"plane\"\npoint = [0, 0, 1]\nnormal = [0, 0, -1]\nmaterial = \"wall\"\n"
+            );
+            whitted::scene::load_str(&text, Path::new("pure.toml")).unwrap()
+        };
+        assert_eq!(tail_bound(&pure(1.0), 1000), f64::INFINITY);
+        assert!(tail_bound(&pure(0.75), 10).is_finite(), "kr cr = 0.9: a geometric series");
     }
 
     #[test]
-    fn a_lossless_mirror_has_no_tail_bound_and_no_reflection_needs_no_depth() {
-        assert_eq!(tail_bound(&mirrors(1.0, 10), 1000), f64::INFINITY);
-        let r = reference_depth(&mirrors(1.0, 10));
-        assert!(r.capped && r.depth == 40);
-        let r = reference_depth(&mirrors(0.0, 10));
-        assert_eq!((r.depth, r.capped), (0, false));
+    fn the_floor_is_the_rmse_between_the_two_references_scaled_by_their_samples() {
+        // Squared errors e^2 / 256 and e^2 / 64: their difference has 5 e^2 / 256, so the main
+        // one's RMSE is the difference's over sqrt(5).
+        assert!((floor_rmse(5f64.sqrt()) - 1.0).abs() < 1e-12);
     }
 
     #[test]
@@ -199,11 +251,15 @@ mod tests {
         let path = cache_path(&dir, "text", &s);
         assert_ne!(path, cache_path(&dir, "other text", &s));
         let film = Film { width: 5, height: 4, pixels: (0..20).map(|i| [i as f32 * 0.1, 1e-3, 7.0]).collect() };
-        let (a, hit) = cached(&path, &s, |_| Ok(film.clone())).unwrap();
-        assert!(!hit && a == film);
-        let (b, hit) = cached(&path, &s, |_| panic!("rendered although cached")).unwrap();
-        assert!(hit);
-        assert_eq!(b, film, "the EXR holds the f32 values exactly");
+        let counts = RayCounts { eye: 20, cut: 3, ..Default::default() };
+        let a = cached(&path, &s, |_| Ok((film.clone(), counts))).unwrap();
+        assert!(!a.cached && a.film == film && a.counts == counts);
+        let b = cached(&path, &s, |_| panic!("rendered although cached")).unwrap();
+        assert!(b.cached && b.counts == counts);
+        assert_eq!(b.film, film, "the EXR holds the f32 values exactly");
+        // Without its counts (a cache from before they were kept) it is rendered again.
+        std::fs::remove_file(path.with_extension("json")).unwrap();
+        assert!(!cached(&path, &s, |_| Ok((film.clone(), counts))).unwrap().cached);
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

@@ -20,6 +20,8 @@ pub enum RunError {
     #[error(transparent)]
     Sweep(#[from] SweepError),
     #[error(transparent)]
+    Metrics(#[from] super::metrics::MetricsError),
+    #[error(transparent)]
     Gpu(#[from] whitted::gpu::GpuError),
     #[error("{}: cannot read: {source}", path.display())]
     Read {
@@ -56,11 +58,19 @@ pub fn run_scene(
     let total = configs.len() + 1 + (base.curved_shapes > 0) as usize;
 
     progress(0, total, "reference (CPU f64)");
+    let cpu = |s: &Scene| Backend::Cpu.render(&Request::new(s)).map(|f| (f.film, f.stats.counts));
     let ref_scene = reference::reference_scene(&base);
-    let (reference, reference_cached) =
-        reference::cached(&reference::cache_path(cache, &text, &ref_scene), &ref_scene, |s| {
-            Backend::Cpu.render(&Request::new(s)).map(|f| f.film)
-        })?;
+    let main = reference::cached(&reference::cache_path(cache, &text, &ref_scene), &ref_scene, cpu)?;
+    // The second, independent reference that estimates the main one's sampling error.
+    let floor_scene = reference::reference_scene_with(&base, reference::FLOOR_SAMPLES);
+    let second = reference::cached(&reference::cache_path(cache, &text, &floor_scene), &floor_scene, cpu)?;
+    let between = super::metrics::image_error(&main.film, &second.film, &base.render)?;
+    let floor = super::report::Floor {
+        rmse: reference::floor_rmse(between.rmse),
+        flip_mean: between.flip_mean,
+        frac_over_1_255: between.frac_over_1_255,
+    };
+    let (reference, reference_cached) = (main.film, main.cached && second.cached);
     let mut done = 1;
 
     // The tessellation rows are judged against the same scene with far finer curves. The CPU
@@ -73,9 +83,10 @@ pub fn run_scene(
         fine.resize(size.0, size.1);
         let fine_ref = reference::reference_scene(&fine);
         let key = format!("{text}\nsegments {REFERENCE_SEGMENTS}\n{}", engine.name());
-        let (film, _) = reference::cached(&reference::cache_path(cache, &key, &fine_ref), &fine_ref, |s| {
-            engine.render(&Request::new(s)).map(|f| f.film)
+        let fine = reference::cached(&reference::cache_path(cache, &key, &fine_ref), &fine_ref, |s| {
+            engine.render(&Request::new(s)).map(|f| (f.film, f.stats.counts))
         })?;
+        let film = fine.film;
         let how = format!(
             "the same engine ({}) at {REFERENCE_SEGMENTS} segments, {} samples per pixel, depth {}",
             engine.name(),
@@ -107,7 +118,9 @@ pub fn run_scene(
         },
         size,
         reps,
-        reference: reference::describe(&base),
+        reference: reference::describe(&base, &main.counts),
+        reference_converged: reference::converged(&main.counts),
+        floor,
         reference_cached,
         segments_reference: segments_reference.map(|(_, how)| how),
         settings: base.render.clone(),

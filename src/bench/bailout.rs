@@ -47,7 +47,7 @@ pub fn run(
     scenes: &[PathBuf],
     size: u32,
     runs: usize,
-    eps: f64,
+    eps: Option<f64>,
 ) -> Result<Vec<BailoutRow>, BenchError> {
     let mut rows = Vec::new();
     for path in scenes {
@@ -56,6 +56,7 @@ pub fn run(
         exact.render.max_depth = MAX_DEPTH as u32;
         exact.render.bailout = 0.0;
         let mut auto = exact.clone();
+        let eps = eps.unwrap_or_else(|| whitted::scene::auto_bailout(own.render.gamma));
         auto.render.bailout = eps;
         auto.render.depth_auto = true;
         let ([own_ms, exact_ms, bailout_ms], last) = interleaved(renderer, [&own, &exact, &auto], runs)?;
@@ -81,10 +82,11 @@ pub fn run(
 }
 
 pub fn markdown(adapter: &str, runs: usize, rows: &[BailoutRow]) -> String {
-    let eps = rows.first().map_or(0.0, |r| r.eps);
+    let mut epss: Vec<String> = rows.iter().map(|r| format!("{:.3e}", r.eps)).collect();
+    epss.dedup();
     let mut s = format!(
-        "Adapter: {adapter}; median GPU ms of {runs} interleaved rounds; bail-out EPS = {eps:.6} (1/{:.0})\n\n",
-        1.0 / eps
+        "Adapter: {adapter}; median GPU ms of {runs} interleaved rounds; bail-out EPS = {} (linear radiance)\n\n",
+        epss.join(", ")
     );
     s.push_str(
         "| scene | size | own depth ms | depth 1000 ms | auto ms | auto speed-up | auto / own depth | \

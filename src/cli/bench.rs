@@ -49,9 +49,10 @@ pub struct Args {
     /// depth-1000 one. Default scenes: scenes/ and benches/scenes/parallel_mirrors.toml.
     #[arg(long)]
     bailout: bool,
-    /// The bail-out threshold for --bailout.
-    #[arg(long, default_value_t = whitted::scene::AUTO_BAILOUT)]
-    eps: f64,
+    /// The bail-out threshold for --bailout (default: each scene's --max-depth auto threshold,
+    /// one display step under its gamma: whitted::scene::auto_bailout).
+    #[arg(long)]
+    eps: Option<f64>,
     /// Time the f64 kernel against the f32 one instead, in interleaved rounds (--runs of
     /// each), with each image's RMSE and largest difference against the CPU reference.
     /// Default scenes: scenes/ and benches/scenes/far_from_the_eye.toml.
@@ -85,7 +86,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
     }
     if bailout {
-        if !(eps.is_finite() && eps > 0.0) {
+        if let Some(eps) = eps.filter(|e| !(e.is_finite() && *e > 0.0)) {
             bail!("--eps {eps}: must be a finite number above 0");
         }
         if !explicit {

@@ -127,9 +127,10 @@ pub struct Overrides {
     /// Samples per pixel.
     #[arg(long)]
     pub samples: Option<u32>,
-    /// Reflection depth, or `auto`: depth 1000 with the certified bail-out (1/255 unless
-    /// --bailout or the scene gives another), so each path stops where it can no longer
-    /// change its pixel by more than that.
+    /// Reflection depth, or `auto`: depth 1000 with the certified bail-out (unless --bailout
+    /// or the scene gives one, the threshold that moves no displayed pixel by more than 1/255
+    /// under the scene's gamma: 3.0e-4 for srgb, 1/255 for gamma 1), so each path stops where it
+    /// can no longer change its pixel by more than that.
     #[arg(long, value_parser = parse_depth)]
     pub max_depth: Option<Depth>,
     /// Certified bail-out threshold in linear radiance: a path stops where the most its
@@ -182,7 +183,7 @@ pub fn apply_overrides(s: &mut Scene, o: Overrides) -> anyhow::Result<()> {
             s.render.max_depth = scene::MAX_DEPTH as u32;
             // The scene's own bail-out where it gives one, else the auto default.
             if !s.render.depth_auto && s.render.bailout == 0.0 {
-                s.render.bailout = scene::AUTO_BAILOUT;
+                s.render.bailout = scene::auto_bailout(s.render.gamma);
             }
             s.render.depth_auto = true;
         }

@@ -21,7 +21,7 @@ use super::keys::MATERIAL_KEYS;
 use super::raw::*;
 use super::shapes;
 use super::types::*;
-use super::{AUTO_BAILOUT, LoadOptions, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SAMPLES};
+use super::{LoadOptions, MAX_DEPTH, MAX_IMAGE_SIDE, MAX_SAMPLES, auto_bailout};
 use crate::sampling::check_samples;
 use validator::{R, Validator, WrittenKeys, field_span};
 
@@ -157,7 +157,6 @@ impl Validator<'_> {
                 toml::Value::String(x) if x == "auto" => {
                     s.max_depth = MAX_DEPTH as u32;
                     s.depth_auto = true;
-                    s.bailout = AUTO_BAILOUT;
                 }
                 _ => {
                     let msg = format!("must be an integer in 0..={MAX_DEPTH} or \"auto\"");
@@ -198,6 +197,10 @@ impl Validator<'_> {
                     return Err(self.err(g.span(), "render.gamma", "must be a positive number or \"srgb\""));
                 }
             };
+        }
+        // "auto" without a bail-out of its own: the display-space threshold for this gamma.
+        if s.depth_auto && r.bailout.is_none() {
+            s.bailout = auto_bailout(s.gamma);
         }
         Ok(s)
     }

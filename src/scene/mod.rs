@@ -33,9 +33,29 @@ pub const MAX_SAMPLES: i64 = 4096;
 /// Largest `max_depth` a scene may give, and the depth `max_depth = "auto"` renders to (where the
 /// bail-out, not the depth, decides where each path stops).
 pub const MAX_DEPTH: i64 = 1000;
-/// The bail-out `max_depth = "auto"` uses unless the scene gives one: one step of an 8-bit
-/// display for radiance in 0..1.
-pub const AUTO_BAILOUT: f64 = 1.0 / 255.0;
+/// The bail-out `max_depth = "auto"` uses unless the scene gives one: the largest threshold in
+/// linear radiance that moves no displayed pixel by more than one step of an 8-bit display
+/// (1/255) under the scene's tone mapping and `gamma`.
+///
+/// The rule. The bail-out only removes radiance, at most the threshold from each channel of a
+/// pixel. Both tone mappings move a channel by at most what they are given (`clamp` is the
+/// identity up to 1; `max_to_one` divides the pixel by its largest channel `m` when `m > 1`, and
+/// lowering a channel by `e` and `m` by at most `e` moves `c / m` by at most `e / m < e`, the two
+/// changes pulling opposite ways). The gamma encoding `g` is monotone and, for each curve whitted
+/// has, either concave (`Power(g)` with `g >= 1`, and sRGB) or convex (`g < 1`), so its largest
+/// rise over an interval of length `e` is at one end of [0, 1]: the threshold is the smaller of
+/// `g^-1(1/255)` and `1 - g^-1(1 - 1/255)`. sRGB: 1/255 / 12.92 = 3.04e-4 (its linear toe), 13
+/// times below the 1/255 that gamma 1 allows; `Power(2.2)`: (1/255)^2.2 = 5.1e-6.
+pub fn auto_bailout(gamma: Gamma) -> f64 {
+    const STEP: f64 = 1.0 / 255.0;
+    match gamma {
+        // Convex: steepest at 1, where x^(1/g) falls by STEP over 1 - (1 - STEP)^g.
+        Gamma::Power(g) if g < 1.0 => 1.0 - (1.0 - STEP).powf(g),
+        // Concave (gamma 1 included): steepest at 0.
+        Gamma::Power(g) => STEP.powf(g),
+        Gamma::Srgb => STEP / 12.92,
+    }
+}
 
 /// Changes a scene the loader makes as it loads: what a study of one setting varies.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -75,4 +95,30 @@ pub fn scene_files(dir: &std::path::Path) -> std::io::Result<Vec<std::path::Path
     }
     files.sort();
     Ok(files)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::output::encode;
+
+    /// The auto threshold moves the encoded value by at most one step (1/255) anywhere in [0, 1],
+    /// and 1.1 times it moves it by more somewhere: the largest such threshold, for each curve.
+    #[test]
+    fn the_auto_bailout_is_one_display_step_at_the_curves_steepest() {
+        let step = 1.0 / 255.0;
+        for gamma in [Gamma::Power(1.0), Gamma::Power(2.2), Gamma::Power(0.5), Gamma::Srgb] {
+            let eps = auto_bailout(gamma);
+            let rise = |e: f64| {
+                (0..=1000)
+                    .map(|i| (1.0 - e) * i as f64 / 1000.0)
+                    .map(|x| encode((x + e) as f32, gamma) as f64 - encode(x as f32, gamma) as f64)
+                    .fold(0.0, f64::max)
+            };
+            assert!(rise(eps) <= step * (1.0 + 1e-4), "{gamma:?}: {eps:e} moves a pixel by {}", rise(eps) * 255.0);
+            assert!(rise(1.1 * eps) > step, "{gamma:?}: 1.1 x {eps:e} still moves no pixel a step");
+        }
+        assert_eq!(auto_bailout(Gamma::Power(1.0)), step);
+        assert!((auto_bailout(Gamma::Srgb) - 3.035e-4).abs() < 1e-7);
+    }
 }

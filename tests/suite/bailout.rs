@@ -90,6 +90,74 @@ fn without_the_geometric_series_the_rule_breaks_its_bound() {
     }
 }
 
+/// A small random scene for the property test: three to six spheres over a floor between two
+/// facing mirror walls, mirrors with
+/// coloured cr and kr up to 0.6, or in a third of the scenes up to 1.3 (where the bound grows
+/// with depth and the rule seldom fires), Phong exponents up to 1e4, an emissive sphere, one to
+/// three point lights with ls up to 3 (`radiance` up to 3), and a grey background.
+fn random_scene(rng: &mut whitted::fixtures::Rng, depth: u32) -> Scene {
+    let kr_max = if rng.f64() < 1.0 / 3.0 { 1.3 } else { 0.6 };
+    let cam = common::pinhole_down_z(DVec3::new(0.0, 0.0, 6.0), 1.0, 0.05);
+    let mut s = common::scene(24, 24, cam);
+    s.ambient = DVec3::splat(rng.range(0.0, 0.5));
+    s.render.background = DVec3::splat(rng.range(0.0, 0.3));
+    s.render.max_depth = depth;
+    let colour = |rng: &mut whitted::fixtures::Rng| DVec3::new(rng.f64(), rng.f64(), rng.f64());
+    let floor = s.add_material(common::matte(0.3, 0.6, colour(rng)));
+    s.planes.push(common::plane(DVec3::new(0.0, -1.5, 0.0), DVec3::Y, floor));
+    // Two facing mirror walls, in front of the eye and behind it, keep paths alive for long.
+    let walls = common::reflective(common::matte(0.2, 0.2, colour(rng)), rng.range(0.3, kr_max), colour(rng));
+    let walls = s.add_material(walls);
+    s.planes.push(common::plane(DVec3::new(0.0, 0.0, -3.0), DVec3::Z, walls));
+    s.planes.push(common::plane(DVec3::new(0.0, 0.0, 7.0), -DVec3::Z, walls));
+    for i in 0..3 + (rng.f64() * 4.0) as usize {
+        let phong = common::phong(rng.f64(), rng.f64(), colour(rng), rng.f64(), colour(rng), rng.log_uniform(0.0, 4.0));
+        let m = match i {
+            0 => common::emissive(colour(rng) * 2.0),
+            _ if rng.f64() < 0.7 => common::reflective(phong, rng.range(0.1, kr_max), colour(rng)),
+            _ => phong,
+        };
+        let m = s.add_material(m);
+        let c = DVec3::new(rng.range(-2.0, 2.0), rng.range(-1.0, 1.5), rng.range(-2.0, 1.0));
+        s.spheres.push(common::sphere(c, rng.range(0.3, 1.0), m));
+    }
+    for _ in 0..1 + (rng.f64() * 3.0) as usize {
+        let p = DVec3::new(rng.range(-4.0, 4.0), rng.range(1.0, 5.0), rng.range(-1.0, 5.0));
+        s.lights.push(common::point_light(p, colour(rng) * rng.range(0.5, 3.0), true));
+    }
+    s
+}
+
+/// The property the bail-out certifies, on random scenes (`random_scene`): with the rule at
+/// EPS, every pixel lies within EPS below the exact render at the same depth, on both back
+/// ends. Negative control: the rule at 4 x EPS leaves some of the same scenes more than EPS
+/// below, so the scenes are ones where a rule four times too lax would be caught.
+#[test]
+fn random_scenes_stay_within_eps_of_their_exact_render() {
+    let mut rng = whitted::fixtures::Rng(2412);
+    let scenes: Vec<Scene> = (0..12).map(|_| random_scene(&mut rng, 40)).collect();
+    for b in backends() {
+        let (mut fired, mut broken) = (0, 0);
+        for (i, exact) in scenes.iter().enumerate() {
+            for eps in [1e-3, EPS, 1.0 / 32.0] {
+                let mut certified = exact.clone();
+                certified.render.bailout = eps;
+                let (e, _) = render_with(b, exact, &Bailout::of(exact));
+                let (c, counts) = render_with(b, &certified, &Bailout::of(&certified));
+                below_by(&e, &c, eps).unwrap_or_else(|m| panic!("{}: scene {i}, EPS {eps:e}: {m}", b.name()));
+                fired += (counts.bailouts > 0) as usize;
+                let mut lax = exact.clone();
+                lax.render.bailout = 4.0 * eps;
+                let (wrong, _) = render_with(b, &lax, &Bailout::of(&lax));
+                broken += below_by(&e, &wrong, eps).is_err() as usize;
+            }
+        }
+        eprintln!("{}: the rule fired in {fired} of 36 renders; at 4 x EPS it broke {broken}", b.name());
+        assert!(fired >= 12, "{}: the rule fired in only {fired} renders: the scenes test little", b.name());
+        assert!(broken > 0, "{}: a rule at 4 x EPS never broke the bound on these scenes", b.name());
+    }
+}
+
 /// `rays.cut` counts the paths the depth limit stopped while they could still add light, the
 /// same on both back ends. Between the facing mirrors (kr = 0.9, every path reflects for ever) a
 /// path at the limit D carries 0.9^(D+1) into the reflection it is denied; it counts while that

@@ -463,6 +463,10 @@ fn max_depth_auto_is_depth_1000_with_the_default_bail_out() {
     assert_eq!((s.render.max_depth, s.render.depth_auto, s.render.bailout), (7, false, 0.5));
     // The default is the exact render.
     assert_eq!(load(CAMERA).unwrap().render.bailout, 0.0);
+    // Under sRGB, one display step near black is 12.92 times less linear radiance.
+    let s = load(&format!("[render]\nmax_depth = \"auto\"\ngamma = \"srgb\"\n{CAMERA}")).unwrap();
+    assert_eq!(s.render.bailout, whitted::scene::auto_bailout(whitted::scene::Gamma::Srgb));
+    assert!((s.render.bailout - 1.0 / 255.0 / 12.92).abs() < 1e-12);
 }
 
 #[test]
