@@ -14,7 +14,7 @@ use super::metrics::ImageError;
 use whitted::scene::{RayOffset, SamplerKind};
 
 /// The header line, in order.
-pub const COLUMNS: [&str; 15] = [
+pub const COLUMNS: [&str; 19] = [
     "scene",
     "knob",
     "samples",
@@ -23,7 +23,11 @@ pub const COLUMNS: [&str; 15] = [
     "ray_offset",
     "precision",
     "segments",
+    "gpu_ms_min",
     "gpu_ms",
+    "gpu_ms_max",
+    "timer",
+    "repeats",
     "mrays_per_s",
     "rmse",
     "max_abs",
@@ -78,9 +82,19 @@ pub struct Row {
     /// Tessellation segments of the scene's curved shapes; `None` (an empty field) for a scene
     /// with none.
     pub segments: Option<u32>,
-    /// Render time in milliseconds: GPU timestamp queries, or the wall clock where `adapter`
-    /// names the CPU reference.
+    /// The fastest of the configuration's timed samples, in milliseconds per render.
+    pub gpu_ms_min: f64,
+    /// Their median: the render time the report quotes. Each sample is `repeats` renders back
+    /// to back, divided by `repeats`, taken in rounds interleaved with every other
+    /// configuration's (`sweep::time_rounds`).
     pub gpu_ms: f64,
+    /// The slowest of them.
+    pub gpu_ms_max: f64,
+    /// What measured them: the GPU's timestamp queries, or the wall clock (the CPU reference,
+    /// or an adapter without timestamps); never one silently standing in for the other.
+    pub timer: whitted::Timer,
+    /// Renders per timed sample, enough for the sample to last `sweep::MIN_SAMPLE_MS`.
+    pub repeats: u32,
     /// Millions of rays (of every kind) traced per second of `gpu_ms`.
     pub mrays_per_s: f64,
     pub error: ImageError,
@@ -197,7 +211,11 @@ mod tests {
             ray_offset: RayOffset::BookEpsilon,
             precision: Precision::F64,
             segments,
+            gpu_ms_min: 11.0,
             gpu_ms: 12.345_678_901_234_567,
+            gpu_ms_max: 14.5,
+            timer: whitted::Timer::Wall,
+            repeats: 3,
             mrays_per_s: 0.1 + 0.2,
             error,
             adapter: "llvmpipe (LLVM 15.0.6, 256 bits), Mesa \"22.3.6\"".into(),
@@ -206,8 +224,17 @@ mod tests {
 
     fn same_bits(a: &Row, b: &Row) -> bool {
         let bits = |r: &Row| {
-            [r.gpu_ms, r.mrays_per_s, r.error.rmse, r.error.max_abs, r.error.flip_mean, r.error.frac_over_1_255]
-                .map(|x| if x.is_nan() { u64::MAX } else { x.to_bits() })
+            [
+                r.gpu_ms_min,
+                r.gpu_ms,
+                r.gpu_ms_max,
+                r.mrays_per_s,
+                r.error.rmse,
+                r.error.max_abs,
+                r.error.flip_mean,
+                r.error.frac_over_1_255,
+            ]
+            .map(|x| if x.is_nan() { u64::MAX } else { x.to_bits() })
         };
         bits(a) == bits(b)
     }
@@ -240,8 +267,8 @@ mod tests {
         write(&mut text, &rows).unwrap();
         let text = String::from_utf8(text).unwrap();
         assert!(text.starts_with(
-            "scene,knob,samples,max_depth,sampler,ray_offset,precision,segments,gpu_ms,mrays_per_s,rmse,max_abs,\
-             flip_mean,frac_over_1_255,adapter\n"
+            "scene,knob,samples,max_depth,sampler,ray_offset,precision,segments,gpu_ms_min,gpu_ms,gpu_ms_max,timer,\
+             repeats,mrays_per_s,rmse,max_abs,flip_mean,frac_over_1_255,adapter\n"
         ));
         assert!(text.contains("\"concave, mirror\",segments,16,10,multi_jittered,book_epsilon,f64,384,"), "{text}");
         assert!(text.contains("\nplain,segments,16,10,multi_jittered,book_epsilon,f64,,"), "{text}");
@@ -254,8 +281,8 @@ mod tests {
             assert!(same_bits(a, b), "{a:?}\n{b:?}");
             assert_eq!((&a.scene, a.segments, &a.adapter, a.knob), (&b.scene, b.segments, &b.adapter, b.knob));
             assert_eq!(
-                (a.samples, a.max_depth, a.sampler, a.ray_offset, a.precision),
-                (b.samples, b.max_depth, b.sampler, b.ray_offset, b.precision)
+                (a.samples, a.max_depth, a.sampler, a.ray_offset, a.precision, a.timer, a.repeats),
+                (b.samples, b.max_depth, b.sampler, b.ray_offset, b.precision, b.timer, b.repeats)
             );
         }
         assert!(back[1].error.rmse.is_sign_negative());
@@ -281,7 +308,7 @@ mod tests {
     #[test]
     fn bad_input_names_its_line_and_column() {
         let header = COLUMNS.join(",");
-        let good = "s,samples,4,3,jittered,error_bound,f32,,1.5,2,0.1,0.2,0.003,0,lavapipe";
+        let good = "s,samples,4,3,jittered,error_bound,f32,,1.25,1.5,1.75,timestamps,2,2,0.1,0.2,0.003,0,lavapipe";
         assert_eq!(read(format!("{header}\n{good}\n").as_bytes()).unwrap().len(), 1);
 
         let err = |body: &str| read(format!("{header}\n{good}\n{body}\n").as_bytes()).unwrap_err().to_string();
@@ -290,7 +317,7 @@ mod tests {
             "line 3: unknown variant `sobol`, expected one of `regular`, `jittered`, `multi_jittered`"
         );
         assert_eq!(err(&good.replace(",4,", ",-4,")), "line 3, column samples: expected a whole number, found `-4`");
-        assert_eq!(err(&good.replace("1.5", "fast")), "line 3, column gpu_ms: expected a number, found `fast`");
+        assert_eq!(err(&good.replace(",1.5,", ",fast,")), "line 3, column gpu_ms: expected a number, found `fast`");
         let short = err("a,b");
         assert!(short.contains("line: 3") && short.contains("2 fields"), "{short}");
         assert!(matches!(read("scene,knob\n".as_bytes()), Err(CsvError::Header { .. })));

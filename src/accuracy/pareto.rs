@@ -11,39 +11,68 @@ pub const FLIP_TARGET: f64 = 0.01;
 /// tone mapping, a stricter form of the parity tests' 99.5% within 1/255.
 pub const FRAC_OVER_TARGET: f64 = 0.001;
 
-/// The indices of the points that no other point beats: `q` dominates `p` when `q` is no slower
-/// and no worse, and strictly better in one of the two. Returned by increasing time (then
-/// error, then index).
-///
-/// Ties: two points with the same time and the same error do not dominate each other, so both
-/// are on the front when either is (the caller sees every configuration that is equally good,
-/// and the choice between them is the user's). A point with the same time as another but more
-/// error, or the same error but more time, is dominated. Points with a NaN or infinite
+/// A configuration as the front weighs it: its fastest, median and slowest time and its error.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spread {
+    pub min: f64,
+    pub median: f64,
+    pub max: f64,
+    pub error: f64,
+}
+
+/// Whether `q` beats `p` beyond both spreads: never measurably slower (its fastest sample no
+/// slower than `p`'s slowest) nor worse (its error at most `floor` above `p`'s), and measurably
+/// better in one: faster beyond the spreads (its slowest sample faster than `p`'s fastest) or
+/// better beyond the floor (its error more than `floor` below). So a difference smaller than the
+/// timing spread or the reference's own error decides nothing.
+pub fn dominates(q: &Spread, p: &Spread, floor: f64) -> bool {
+    let not_slower = q.min <= p.max;
+    let not_worse = q.error <= p.error + floor;
+    let faster = q.max < p.min;
+    let better = q.error + floor < p.error;
+    not_slower && not_worse && (faster || better)
+}
+
+/// The indices of the points that no other point dominates (`dominates`, with the error
+/// `floor`), by increasing median time (then error, then index). Two points that tie within the
+/// spreads both stay: the choice between them is the user's. Points with a NaN or infinite
 /// coordinate are never on the front: they have no measured cost or error to trade.
-pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
-    let mut order: Vec<usize> =
-        (0..points.len()).filter(|&i| points[i].0.is_finite() && points[i].1.is_finite()).collect();
-    order.sort_by(|&a, &b| {
-        points[a].0.total_cmp(&points[b].0).then(points[a].1.total_cmp(&points[b].1)).then(a.cmp(&b))
+pub fn pareto_front(points: &[Spread], floor: f64) -> Vec<usize> {
+    let finite = |p: &Spread| [p.min, p.median, p.max, p.error].iter().all(|x| x.is_finite());
+    let mut front: Vec<usize> = (0..points.len())
+        .filter(|&i| finite(&points[i]))
+        .filter(|&i| {
+            !(0..points.len()).any(|j| j != i && finite(&points[j]) && dominates(&points[j], &points[i], floor))
+        })
+        .collect();
+    front.sort_by(|&a, &b| {
+        let (p, q) = (&points[a], &points[b]);
+        p.median.total_cmp(&q.median).then(p.error.total_cmp(&q.error)).then(a.cmp(&b))
     });
-    let mut front: Vec<usize> = Vec::new();
-    // Sweeping by time, a point is on the front when its error is below every faster (or
-    // equally fast) point's, or when it exactly repeats the last point taken.
-    for i in order {
-        let p = points[i];
-        match front.last() {
-            Some(&last) if points[last] == p => front.push(i),
-            Some(&last) if p.1 >= points[last].1 => {}
-            _ => front.push(i),
-        }
-    }
     front
 }
 
-/// `pareto_front` of rows, by `gpu_ms` and `metric`.
-pub fn row_front(rows: &[Row], metric: Metric) -> Vec<usize> {
-    let points: Vec<(f64, f64)> = rows.iter().map(|r| (r.gpu_ms, r.error.get(metric))).collect();
-    pareto_front(&points)
+/// `pareto_front` of rows, by their time spread and `metric`, with the reference's own error in
+/// that metric as the floor (0 where it has none).
+pub fn row_front(rows: &[Row], metric: Metric, floor: f64) -> Vec<usize> {
+    let points: Vec<Spread> = rows
+        .iter()
+        .map(|r| Spread { min: r.gpu_ms_min, median: r.gpu_ms, max: r.gpu_ms_max, error: r.error.get(metric) })
+        .collect();
+    pareto_front(&points, floor)
+}
+
+/// How two rows' times compare: `Some(Less)` when `a` is measurably faster (its slowest sample
+/// beats `b`'s fastest), `Some(Greater)` when measurably slower, `None` when their ranges
+/// overlap and no difference is measurable.
+pub fn compare_times(a: &Row, b: &Row) -> Option<std::cmp::Ordering> {
+    if a.gpu_ms_max < b.gpu_ms_min {
+        Some(std::cmp::Ordering::Less)
+    } else if a.gpu_ms_min > b.gpu_ms_max {
+        Some(std::cmp::Ordering::Greater)
+    } else {
+        None
+    }
 }
 
 /// The index of the fastest row that `meets` the target; among equally fast ones the one with
@@ -79,8 +108,13 @@ mod tests {
     use crate::accuracy::metrics::ImageError;
     use whitted::scene::{RayOffset, SamplerKind};
 
-    /// Point 2 is dominated by 1 (slower and worse); 4 repeats 3 exactly and both stay; 5 has
-    /// 0's time but more error, 6 has 3's error but more time, 7 is NaN: all off the front.
+    fn exact(points: &[(f64, f64)]) -> Vec<Spread> {
+        points.iter().map(|&(t, e)| Spread { min: t, median: t, max: t, error: e }).collect()
+    }
+
+    /// Without spreads: point 2 is dominated by 1 (slower and worse); 4 repeats 3 exactly and
+    /// both stay; 5 has 0's time but more error, 6 has 3's error but more time, 7 is NaN: all
+    /// off the front.
     #[test]
     fn the_front_drops_dominated_points_and_keeps_exact_ties() {
         let points = [
@@ -94,9 +128,23 @@ mod tests {
             (f64::NAN, 0.0),
             (8.0, 0.05),
         ];
-        assert_eq!(pareto_front(&points), vec![0, 1, 3, 4, 8]);
-        assert_eq!(pareto_front(&[]), Vec::<usize>::new());
-        assert_eq!(pareto_front(&[(2.0, 1.0)]), vec![0]);
+        assert_eq!(pareto_front(&exact(&points), 0.0), vec![0, 1, 3, 4, 8]);
+        assert_eq!(pareto_front(&[], 0.0), Vec::<usize>::new());
+        assert_eq!(pareto_front(&exact(&[(2.0, 1.0)]), 0.0), vec![0]);
+    }
+
+    /// A point is beaten only beyond both spreads: 1 ms faster inside overlapping time ranges, or
+    /// 4e-6 less error under a floor of 1e-4, beats nothing; the same differences beyond the
+    /// spreads do. Negative control: with the spreads shrunk to nothing both are dominated.
+    #[test]
+    fn a_difference_inside_the_spreads_dominates_nothing() {
+        let a = Spread { min: 9.0, median: 10.0, max: 12.0, error: 0.5 };
+        let b = Spread { min: 10.0, median: 11.0, max: 13.0, error: 0.5 + 4e-6 };
+        assert_eq!(pareto_front(&[a, b], 1e-4), vec![0, 1]);
+        let apart = Spread { min: 20.0, median: 21.0, max: 22.0, error: 0.5 };
+        assert_eq!(pareto_front(&[a, apart], 1e-4), vec![0], "slower beyond the spreads, no better");
+        let point = |s: Spread| Spread { min: s.median, max: s.median, ..s };
+        assert_eq!(pareto_front(&[point(a), point(b)], 0.0), vec![0]);
     }
 
     fn row(gpu_ms: f64, flip_mean: f64, frac_over_1_255: f64) -> Row {
@@ -109,7 +157,11 @@ mod tests {
             ray_offset: RayOffset::ErrorBound,
             precision: Precision::F32,
             segments: None,
+            gpu_ms_min: gpu_ms,
             gpu_ms,
+            gpu_ms_max: gpu_ms,
+            timer: whitted::Timer::Timestamps,
+            repeats: 1,
             mrays_per_s: 1.0,
             error: ImageError { rmse: flip_mean, max_abs: flip_mean, flip_mean, frac_over_1_255 },
             adapter: "a".into(),
@@ -132,6 +184,6 @@ mod tests {
             cheapest(&[row(9.0, 0.001, 0.001), row(4.0, 0.5, 0.001)], |r| r.error.frac_over_1_255 <= FRAC_OVER_TARGET),
             Some(1)
         );
-        assert_eq!(row_front(&rows, Metric::FlipMean), vec![0, 1, 3, 4]);
+        assert_eq!(row_front(&rows, Metric::FlipMean, 0.0), vec![0, 1, 3, 4]);
     }
 }

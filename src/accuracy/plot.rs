@@ -72,7 +72,7 @@ pub fn error_vs_time(rows: &[Row], metric: Metric, title: &str, path: &Path) -> 
         })
         .collect();
     let front: Vec<(f64, f64)> =
-        row_front(rows, metric).iter().map(|&i| (rows[i].gpu_ms, rows[i].error.get(metric))).collect();
+        row_front(rows, metric, 0.0).iter().map(|&i| (rows[i].gpu_ms, rows[i].error.get(metric))).collect();
     let spec = Spec { title, x_label: "GPU time (ms)", x: Scale::Log10, metric, lines: false, front: Some(front) };
     draw(path, "error vs time", &spec, &groups)
 }
@@ -316,7 +316,11 @@ mod tests {
             ray_offset: RayOffset::ErrorBound,
             precision: Precision::F32,
             segments: None,
+            gpu_ms_min: gpu_ms,
             gpu_ms,
+            gpu_ms_max: gpu_ms,
+            timer: whitted::Timer::Timestamps,
+            repeats: 1,
             mrays_per_s: 1.0,
             error: ImageError { rmse: err, max_abs: 2.0 * err, flip_mean: err, frac_over_1_255: 0.0 },
             adapter: "test".into(),

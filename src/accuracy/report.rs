@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use super::csv::{self, CsvError, Knob, Row};
 use super::metrics::{Metric, MetricsError, image_error};
-use super::pareto::{FLIP_TARGET, FRAC_OVER_TARGET, recommend};
+use super::pareto::{FLIP_TARGET, FRAC_OVER_TARGET, compare_times, recommend};
 use super::plot::{self, PlotError};
 use super::sheet::{Tile, contact_sheet};
 use super::sweep::Point;
@@ -83,15 +83,14 @@ pub struct Findings {
     /// scene's own depth on at most `FRAC_OVER_TARGET` of the pixels (by more than 1/255
     /// displayed): past it the image stops changing visibly.
     pub visible_depth: Option<u32>,
-    /// (time, FLIP mean) with the robust offset and with the book's epsilon.
-    pub offsets: Option<((f64, f64), (f64, f64))>,
+    /// The rows with the robust offset and with the book's epsilon.
+    pub offsets: Option<(Row, Row)>,
     /// Per sampler, the slope of log RMSE against log samples (-0.5 is Monte Carlo's rate).
     pub sample_slopes: Vec<(SamplerKind, f64)>,
     pub cheapest_flip: Option<usize>,
     pub cheapest_pixels: Option<usize>,
-    /// ((ms, RMSE) of the scene's own f32 render, (ms, RMSE) of the same in f64), where the
-    /// sweep has both.
-    pub precision: Option<((f64, f64), (f64, f64))>,
+    /// The rows of the scene's own f32 render and of the same in f64, where the sweep has both.
+    pub precision: Option<(Row, Row)>,
 }
 
 pub fn findings(r: &SceneReport) -> Result<Findings, ReportError> {
@@ -115,14 +114,14 @@ pub fn findings(r: &SceneReport) -> Result<Findings, ReportError> {
         r.points
             .iter()
             .find(|p| matches!(p.config.knob, Knob::RayOffset | Knob::Base) && p.config.ray_offset == o)
-            .map(|p| (p.row.gpu_ms, p.row.error.flip_mean))
+            .map(|p| p.row.clone())
     };
     let offsets = offset(RayOffset::ErrorBound).zip(offset(RayOffset::BookEpsilon));
     let in_precision = |q: Precision| {
         r.points
             .iter()
             .find(|p| matches!(p.config.knob, Knob::Precision | Knob::Base) && p.config.precision == q)
-            .map(|p| (p.row.gpu_ms, p.row.error.rmse))
+            .map(|p| p.row.clone())
     };
     let precision = in_precision(Precision::F32).zip(in_precision(Precision::F64));
     let base = r.points.first().map(|p| p.config);
@@ -199,11 +198,45 @@ fn describe_row(r: &Row) -> String {
         s.push_str(&format!(", {n} segments"));
     }
     format!(
-        "{s}: {:.2} ms, FLIP {:.4}, {:.3}% of pixels over 1/255",
-        r.gpu_ms,
+        "{s}: {} ms, FLIP {:.4}, {:.3}% of pixels over 1/255",
+        ms_range(r),
         r.error.flip_mean,
         100.0 * r.error.frac_over_1_255
     )
+}
+
+/// What timed the report's rows: "the GPU's timestamp queries", "the wall clock", or both
+/// where rows differ (never one silently standing in for the other).
+fn timers(r: &SceneReport) -> String {
+    let has = |t: whitted::Timer| r.points.iter().any(|p| p.row.timer == t);
+    match (has(whitted::Timer::Timestamps), has(whitted::Timer::Wall)) {
+        (true, false) => "the GPU's timestamp queries".into(),
+        (false, true) => "the wall clock (no timestamp queries here)".into(),
+        _ => "timestamp queries or the wall clock, row by row (the `timer` column)".into(),
+    }
+}
+
+/// A row's time as its median with the range of its samples: `1.23 (1.20-1.31)`.
+fn ms_range(r: &Row) -> String {
+    format!("{:.2} ({:.2}-{:.2})", r.gpu_ms, r.gpu_ms_min, r.gpu_ms_max)
+}
+
+/// How `a` compares in time with `b`, as a phrase: a ratio only where their ranges do not
+/// overlap (`pareto::compare_times`), else that no difference is measurable on `adapter`.
+fn cost_phrase(what: &str, a: &Row, than: &str, b: &Row, adapter: &str) -> String {
+    match compare_times(a, b) {
+        Some(_) => format!(
+            "{what} costs {:.2}x {than} ({} against {} ms, ranges apart)",
+            a.gpu_ms / b.gpu_ms,
+            ms_range(a),
+            ms_range(b)
+        ),
+        None => format!(
+            "no difference in time between {what} and {than} is measurable on {adapter} ({} against {} ms: the ranges overlap)",
+            ms_range(a),
+            ms_range(b)
+        ),
+    }
 }
 
 /// The findings as sentences (also the summary's per-scene paragraph).
@@ -247,11 +280,13 @@ pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
             100.0 * FRAC_OVER_TARGET
         );
     }
-    if let Some(((robust_ms, robust_flip), (book_ms, book_flip))) = f.offsets {
+    if let Some((robust, book)) = &f.offsets {
         let _ = writeln!(
             t,
-            "- Robust ray offsets cost {:.2}x the book's epsilon ({robust_ms:.2} against {book_ms:.2} ms), at a FLIP mean of {robust_flip:.4} against {book_flip:.4}.",
-            robust_ms / book_ms
+            "- Ray offsets: {}; FLIP mean {:.4} against {:.4}.",
+            cost_phrase("the robust offset", robust, "the book's epsilon", book, &r.adapter),
+            robust.error.flip_mean,
+            book.error.flip_mean
         );
     }
     if !f.sample_slopes.is_empty() {
@@ -263,8 +298,9 @@ pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
             slopes.join(", ")
         );
     }
-    match (r.f64_kernel, f.precision) {
-        (F64Kernel::Swept, Some(((f32_ms, f32_rmse), (f64_ms, f64_rmse)))) => {
+    match (r.f64_kernel, &f.precision) {
+        (F64Kernel::Swept, Some((single, double))) => {
+            let (f32_rmse, f64_rmse) = (single.error.rmse, double.error.rmse);
             let change = f64_rmse / f32_rmse - 1.0;
             let effect = if change.abs() < 0.01 {
                 "the same to within 1%: the error left is the sampling's and the depth's, not the arithmetic's"
@@ -276,9 +312,8 @@ pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
             };
             let _ = writeln!(
                 t,
-                "- The f64 kernel costs {:.2}x the f32 one on {} ({f64_ms:.2} against {f32_ms:.2} ms at the scene's own settings), for an RMSE of {f64_rmse:.3e} against {f32_rmse:.3e}, {effect}.",
-                f64_ms / f32_ms,
-                r.adapter
+                "- Precision at the scene's own settings: {}; RMSE {f64_rmse:.3e} against {f32_rmse:.3e}, {effect}.",
+                cost_phrase("the f64 kernel", double, "the f32 one", single, &r.adapter)
             );
         }
         (F64Kernel::NotOnAdapter, _) | (F64Kernel::Swept, None) => {
@@ -332,11 +367,16 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
     let mut md = format!("# Accuracy and time: {}\n\n", r.name);
     let _ = writeln!(
         md,
-        "{}x{} pixels on {}; each time the median of {} renders after a warm-up; {} ({}).{}\n",
+        "{}x{} pixels on {}; each configuration rendered once (its pipeline built, its error measured), then timed in \
+         {} rounds interleaved with every other configuration's, each sample at least {} ms of renders back to back \
+         (the `repeats` column), timed by {}; each time is the median with the range of its samples, and a difference \
+         is stated only where the ranges are apart; {} ({}).{}\n",
         r.size.0,
         r.size.1,
         r.adapter,
         r.reps,
+        super::sweep::MIN_SAMPLE_MS,
+        timers(r),
         r.reference,
         if r.reference_cached { "from the cache" } else { "rendered for this report" },
         r.segments_reference
@@ -347,12 +387,12 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
     md.push_str("\n![error against time](time.png)\n\n![error against depth](depth.png)\n\n![error against samples](samples.png)\n\n");
     md.push_str("Depths 0, 1, 2 and the scene's own, each beside its FLIP error map:\n\n![depths](depths.png)\n\n");
     md.push_str("Every configuration beside its FLIP error map (labels: samples, sampler (reg, jit, mj), depth, `eps` for the book's epsilon, `f64` for the f64 kernel, `seg` for the tessellation):\n\n![contact sheet](contact.png)\n\n");
-    md.push_str("| knob | samples | sampler | depth | offset | precision | segments | GPU ms | Mrays/s | RMSE | max abs | FLIP mean | over 1/255 |\n");
-    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("| knob | samples | sampler | depth | offset | precision | segments | ms (range) | repeats | Mrays/s | RMSE | max abs | FLIP mean | over 1/255 |\n");
+    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for x in &rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.1} | {:.3e} | {:.3e} | {:.4} | {:.3}% |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.3e} | {:.3e} | {:.4} | {:.3}% |",
             x.knob,
             x.samples,
             x.sampler,
@@ -360,7 +400,8 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
             x.ray_offset,
             x.precision,
             x.segments.map_or("own".into(), |n| n.to_string()),
-            x.gpu_ms,
+            ms_range(x),
+            x.repeats,
             x.mrays_per_s,
             x.error.rmse,
             x.error.max_abs,
@@ -394,14 +435,20 @@ pub fn write_summary(
     );
     let total: f64 = reports.iter().map(|(r, _, _)| r.seconds).sum();
     let _ = write!(md, "The {} scenes took {total:.0} s in all.", reports.len());
-    let f64_costs: Vec<f64> =
-        reports.iter().filter_map(|(_, f, _)| f.precision.map(|((f32_ms, _), (f64_ms, _))| f64_ms / f32_ms)).collect();
+    // Only the scenes where the two kernels' time ranges are apart say anything about the cost.
+    let f64_costs: Vec<f64> = reports
+        .iter()
+        .filter_map(|(_, f, _)| f.precision.as_ref())
+        .filter(|(single, double)| compare_times(double, single).is_some())
+        .map(|(single, double)| double.gpu_ms / single.gpu_ms)
+        .collect();
     if let (Some(lo), Some(hi)) =
         (f64_costs.iter().copied().reduce(f64::min), f64_costs.iter().copied().reduce(f64::max))
     {
         let _ = write!(
             md,
-            " At each scene's own settings the f64 kernel costs {lo:.2}x to {hi:.2}x the f32 one on {}.",
+            " At each scene's own settings where the two kernels' time ranges are apart ({} of the scenes), the f64 kernel costs {lo:.2}x to {hi:.2}x the f32 one on {}.",
+            f64_costs.len(),
             reports[0].0.adapter
         );
     }

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use super::reference::{self, REFERENCE_SEGMENTS, ReferenceError};
 use super::report::{F64Kernel, SceneReport};
-use super::sweep::{SweepError, configurations, measure};
+use super::sweep::{SweepError, configurations, point, prepare, repeats_for, time_rounds};
 use whitted::film::Film;
 use whitted::scene::{self, LoadOptions, Precision, Scene, SceneError};
 use whitted::{Backend, Request};
@@ -23,6 +23,8 @@ pub enum RunError {
     Metrics(#[from] super::metrics::MetricsError),
     #[error(transparent)]
     Gpu(#[from] whitted::gpu::GpuError),
+    #[error(transparent)]
+    Render(#[from] whitted::Error),
     #[error("{}: cannot read: {source}", path.display())]
     Read {
         path: PathBuf,
@@ -97,16 +99,24 @@ pub fn run_scene(
         done += 1;
     }
 
-    let mut points = Vec::with_capacity(configs.len());
+    // Each configuration rendered once (its pipeline built, its error measured), then timed in
+    // interleaved rounds.
+    let mut prepared = Vec::with_capacity(configs.len());
     for c in &configs {
         progress(done, total, &c.label());
         let against = match (&segments_reference, c.segments) {
             (Some((film, _)), Some(_)) => film,
             _ => &reference,
         };
-        points.push(measure(engine, &name, path, &base, size, c, against, reps)?);
+        prepared.push(prepare(engine, path, &base, size, c, against)?);
         done += 1;
     }
+    let scenes: Vec<Scene> = prepared.iter().map(|p| p.scene.clone()).collect();
+    let repeats: Vec<u32> = prepared.iter().map(|p| repeats_for(p.frame.stats.ms)).collect();
+    let timings = time_rounds(engine, &scenes, &repeats, reps, &mut |round| {
+        progress(done, total, &format!("timing, round {round} of {reps}"));
+    })?;
+    let points: Vec<_> = prepared.into_iter().zip(timings).map(|(p, t)| point(engine, &name, p, t)).collect();
     progress(total, total, "done");
     Ok(SceneReport {
         name,

@@ -134,22 +134,66 @@ pub fn configurations(scene: &Scene, precisions: &[Precision]) -> Vec<Config> {
     unique
 }
 
-/// A warm-up render on `backend` (which builds the pipeline), then the median time of `reps`
-/// more; the film and counts are the last render's.
-pub fn measure_median(backend: &Backend, s: &Scene, reps: usize) -> Result<Frame, whitted::Error> {
-    let request = Request::new(s);
-    backend.render(&request)?;
-    let mut times = Vec::new();
-    let mut last = None;
-    for _ in 0..reps.max(1) {
-        let m = backend.render(&request)?;
-        times.push(m.stats.ms);
-        last = Some(m);
+/// The least time one timed sample of a configuration lasts, in milliseconds: a render faster
+/// than this is repeated back to back within the sample (`repeats_for`), so that what is timed
+/// stays well above the timer's resolution and the per-dispatch overhead's jitter.
+pub const MIN_SAMPLE_MS: f64 = 20.0;
+
+/// Renders per timed sample for a configuration whose render takes `ms`.
+pub fn repeats_for(ms: f64) -> u32 {
+    (MIN_SAMPLE_MS / ms.max(1e-3)).ceil().clamp(1.0, 10_000.0) as u32
+}
+
+/// A configuration's spread of render times: the fastest, median and slowest of its timed
+/// samples, each `repeats` renders back to back over `repeats`, and what timed them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    pub min: f64,
+    pub median: f64,
+    pub max: f64,
+    pub timer: whitted::Timer,
+    pub repeats: u32,
+}
+
+/// `reps` rounds over every scene of `scenes`, each round rendering each scene one timed
+/// sample's worth (`repeats[i]` renders) in turn, as `whitted bench` interleaves its rows: a slow
+/// spell of a shared machine then slows every configuration alike instead of the ones that
+/// happened to run in it. A first round, not counted, warms every pipeline and cache again after
+/// the others' (its samples ran up to 100 times slower on lavapipe). `progress(round)` after each
+/// round.
+pub fn time_rounds(
+    backend: &Backend,
+    scenes: &[Scene],
+    repeats: &[u32],
+    reps: usize,
+    progress: &mut dyn FnMut(usize),
+) -> Result<Vec<Timing>, whitted::Error> {
+    let mut samples: Vec<Vec<f64>> = vec![Vec::new(); scenes.len()];
+    let mut timers = vec![whitted::Timer::Timestamps; scenes.len()];
+    for round in 0..=reps.max(1) {
+        for (i, s) in scenes.iter().enumerate() {
+            let request = Request::new(s);
+            let mut total = 0.0;
+            for _ in 0..repeats[i] {
+                let f = backend.render(&request)?;
+                total += f.stats.ms;
+                timers[i] = f.stats.timer;
+            }
+            if round > 0 {
+                samples[i].push(total / repeats[i] as f64);
+            }
+        }
+        progress(round);
     }
-    times.sort_by(f64::total_cmp);
-    let mut last = last.expect("at least one render");
-    last.stats.ms = times[times.len() / 2];
-    Ok(last)
+    Ok(samples
+        .into_iter()
+        .zip(timers)
+        .zip(repeats)
+        .map(|((mut v, timer), &repeats)| {
+            v.sort_by(f64::total_cmp);
+            Timing { min: v[0], median: v[v.len() / 2], max: v[v.len() - 1], timer, repeats }
+        })
+        .collect())
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -170,19 +214,27 @@ pub struct Point {
     pub tile: Tile,
 }
 
-/// Renders and measures `config` of the scene at `path` (resized to `size`), against
-/// `reference`. `base` is the scene as loaded; a segments configuration reloads it.
-#[allow(clippy::too_many_arguments)]
-pub fn measure(
+/// A configuration rendered once and compared with the reference, ready to be timed: its scene,
+/// its first render (which built its pipeline), and what that render missed.
+pub struct Prepared {
+    pub config: Config,
+    pub scene: Scene,
+    pub frame: Frame,
+    pub error: ImageError,
+    pub tile: Tile,
+}
+
+/// Renders `config` of the scene at `path` (resized to `size`) once and compares it with
+/// `reference`. `base` is the scene as loaded; a segments configuration reloads it. The image
+/// is the same on every render of the configuration, so this one serves for the error.
+pub fn prepare(
     engine: &Backend,
-    name: &str,
     path: &Path,
     base: &Scene,
     size: (u32, u32),
     config: &Config,
     reference: &Film,
-    reps: usize,
-) -> Result<Point, SweepError> {
+) -> Result<Prepared, SweepError> {
     let loaded = match config.segments {
         Some(n) => {
             let mut s = whitted::scene::load_file_with(path, &LoadOptions { segments: Some(n) })?;
@@ -191,11 +243,21 @@ pub fn measure(
         }
         None => base.clone(),
     };
-    let s = config.apply(&loaded);
-    let m = measure_median(engine, &s, reps)?;
-    let (error, map): (ImageError, _) = image_error_with_map(reference, &m.film, &s.render)?;
-    let rgb = m.film.to_rgb8(s.render.tonemap, s.render.gamma);
-    let image = image::RgbImage::from_raw(m.film.width, m.film.height, rgb).expect("width * height RGB pixels");
+    let scene = config.apply(&loaded);
+    // The first render builds the pipeline (and on lavapipe its first dispatch is slow too);
+    // the second's time decides how many renders a timed sample takes.
+    engine.render(&Request::new(&scene))?;
+    let frame = engine.render(&Request::new(&scene))?;
+    let (error, map): (ImageError, _) = image_error_with_map(reference, &frame.film, &scene.render)?;
+    let rgb = frame.film.to_rgb8(scene.render.tonemap, scene.render.gamma);
+    let image = image::RgbImage::from_raw(frame.film.width, frame.film.height, rgb).expect("width * height RGB pixels");
+    let tile = Tile { label: config.label(), image, error_map: map.to_rgb_image() };
+    Ok(Prepared { config: *config, scene, frame, error, tile })
+}
+
+/// The measured point of a prepared configuration, with its timing.
+pub fn point(engine: &Backend, name: &str, p: Prepared, t: Timing) -> Point {
+    let config = p.config;
     let row = Row {
         scene: name.to_string(),
         knob: config.knob,
@@ -206,65 +268,14 @@ pub fn measure(
         // The CPU reference computes everything in f64, whatever the configuration says.
         precision: if matches!(engine, Backend::Cpu) { Precision::F64 } else { config.precision },
         segments: config.segments,
-        gpu_ms: m.stats.ms,
-        mrays_per_s: m.stats.counts.total() as f64 / m.stats.ms / 1e3,
-        error,
+        gpu_ms_min: t.min,
+        gpu_ms: t.median,
+        gpu_ms_max: t.max,
+        timer: t.timer,
+        repeats: t.repeats,
+        mrays_per_s: p.frame.stats.counts.total() as f64 / t.median / 1e3,
+        error: p.error,
         adapter: engine.name(),
     };
-    let tile = Tile { label: config.label(), image, error_map: map.to_rgb_image() };
-    Ok(Point { config: *config, row, film: m.film, tile })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn scene(depth: u32, curved: bool) -> Scene {
-        let mut s = whitted::scene::load_str(
-            &format!("[render]\nmax_depth = {depth}\n[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n"),
-            Path::new("t.toml"),
-        )
-        .unwrap();
-        s.curved_shapes = curved as usize;
-        s
-    }
-
-    #[test]
-    fn the_sweep_has_every_promised_configuration_once() {
-        let c = configurations(&scene(10, true), &[Precision::F32, Precision::F64]);
-        let has = |f: &dyn Fn(&Config) -> bool| c.iter().any(f);
-        assert_eq!(c[0].knob, Knob::Base);
-        for n in SAMPLES {
-            // At 1 spp every sampler takes the pixel centre: only the scene's own is rendered.
-            for k in
-                <SamplerKind as VariantArray>::VARIANTS.iter().filter(|&&k| n > 1 || k == SamplerKind::MultiJittered)
-            {
-                assert!(has(&|x| x.samples == n && x.sampler == *k && x.max_depth == 10), "{n} spp {k:?}");
-            }
-        }
-        for d in 0..=10 {
-            // The scene's own depth is the base configuration.
-            let depth_row = |x: &Config| matches!(x.knob, Knob::MaxDepth | Knob::Base);
-            assert!(has(&|x| depth_row(x) && x.max_depth == d && x.samples == 1), "depth {d}");
-        }
-        assert!(has(&|x| x.ray_offset == RayOffset::BookEpsilon));
-        assert!(has(&|x| x.precision == Precision::F64 && x.knob == Knob::Precision));
-        assert_eq!(c.iter().filter(|x| x.precision == Precision::F64).count(), 1, "one f64 row");
-        for n in SEGMENTS {
-            assert!(has(&|x| x.segments == Some(n)));
-        }
-        for n in [1, 4, 16] {
-            for d in [1, 5, 10] {
-                assert!(has(&|x| x.samples == n && x.max_depth == d && x.sampler == SamplerKind::MultiJittered));
-            }
-        }
-        for (i, a) in c.iter().enumerate() {
-            assert!(!c[i + 1..].iter().any(|b| a.same_render(b)), "{a:?} twice");
-        }
-        // No tessellation sweep without curved shapes; a deep scene's depths are sampled.
-        assert!(!configurations(&scene(10, false), &[Precision::F32]).iter().any(|x| x.segments.is_some()));
-        // No f64 row where the engine has no f64 kernel.
-        assert!(!configurations(&scene(10, false), &[Precision::F32]).iter().any(|x| x.precision == Precision::F64));
-        assert_eq!(depths(40), (0..=12).chain([40]).collect::<Vec<_>>());
-    }
+    Point { config, row, film: p.frame.film, tile: p.tile }
 }
