@@ -62,7 +62,7 @@ pub const SOURCES: [ShaderFile; 10] = [
         text: include_str!("../../shaders/shade.wgsl"),
         needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl", "registers.wgsl"],
     },
-    // [render_offset in src/cpu/mod.rs] the entry point, the film and the counters
+    // [src/cpu/render.rs] the entry point, the film and the counters
     ShaderFile {
         name: "render.wgsl",
         text: include_str!("../../shaders/render.wgsl"),
