@@ -164,7 +164,7 @@ fn triangle_wins(tri: Triangle, index: u32, ray: Ray, sh: RayShear, best: Closes
 }
 
 // Makes `tri` the closest hit if it wins; whether it did. The BVH walk and the driver's
-// candidates (bvh.wgsl, driver.wgsl) keep its index, which the hit record reads it back by.
+// candidates (bvh.wgsl, accel.wgsl) keep its index, which the hit record reads it back by.
 fn take_triangle(tri: Triangle, index: u32, ray: Ray, sh: RayShear, best: ptr<function, Closest>) -> bool {
     let t = triangle_wins(tri, index, ray, sh, *best);
     if t > 0.0 {

@@ -1,5 +1,5 @@
 //! How the kernel finds triangle hits: our own BVH (src/gpu/bvh.rs, walked by shaders/bvh.wgsl)
-//! or the driver's acceleration structures through ray queries (shaders/driver.wgsl), where the
+//! or the driver's acceleration structures through ray queries (shaders/accel.wgsl), where the
 //! adapter offers `EXPERIMENTAL_RAY_QUERY`. Both sit behind one function of the kernel,
 //! `bvh_closest(ray, t_max, any_hit)`; src/gpu/shader.rs puts one or the other in the source.
 //!
@@ -87,7 +87,7 @@ pub(crate) struct DriverScene {
 /// The triangle's vertices moved apart in its plane, away from its centroid, by 2^-10 of their
 /// distance from it plus 2^-12 of their largest coordinate (at least 2^-20): far beyond the
 /// rounding of any f32 triangle test, so the driver proposes every triangle our watertight test
-/// can hit (driver.wgsl decides). Computed in f64 and rounded outward from the centroid.
+/// can hit (accel.wgsl decides). Computed in f64 and rounded outward from the centroid.
 fn enlarged(t: &GpuTriangle) -> [[f32; 3]; 3] {
     let v = [t.v0, t.v1, t.v2].map(|p| glam::DVec3::from(p.map(f64::from)));
     let c = (v[0] + v[1] + v[2]) / 3.0;
@@ -114,7 +114,7 @@ impl DriverScene {
             usage: wgpu::BufferUsages::BLAS_INPUT,
         });
         // Every query forces the triangles non-opaque, so each becomes a candidate that our own
-        // test decides (driver.wgsl).
+        // test decides (accel.wgsl).
         let size = wgpu::BlasTriangleGeometrySizeDescriptor {
             vertex_format: wgpu::VertexFormat::Float32x3,
             vertex_count: vertices.len() as u32,

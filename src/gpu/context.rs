@@ -137,7 +137,7 @@ impl GpuContext {
                 required_features,
                 required_limits: limits.clone(),
                 // SAFETY: the one experimental feature requested is ray queries, used only as
-                // wgpu 30 documents them (src/gpu/accel.rs, shaders/driver.wgsl), and only where
+                // wgpu 30 documents them (src/gpu/accel.rs, shaders/accel.wgsl), and only where
                 // the adapter offers them.
                 experimental_features: if ray_query {
                     unsafe { wgpu::ExperimentalFeatures::enabled() }

@@ -33,7 +33,7 @@ pub(crate) mod binding {
     pub const SMALL_SCENE: u32 = 10;
     /// The bail-out's bound table (`pack::BAILOUT_ENTRIES` vec4s).
     pub const BAILOUT: u32 = 11;
-    /// The driver's TLAS over the triangles (`Accel::Driver` only; shaders/driver.wgsl).
+    /// The driver's TLAS over the triangles (`Accel::Driver` only; shaders/accel.wgsl).
     pub const TLAS: u32 = 12;
 }
 

@@ -75,8 +75,8 @@ pub const SOURCES: [ShaderFile; 10] = [
 /// `Accel::Driver` (`kernel_source_with`). Not in `SOURCES`: it validates only with naga's ray
 /// query capability and `enable wgpu_ray_query;` at the top (tests/suite/shaders.rs checks it so).
 pub const DRIVER_WALK: ShaderFile = ShaderFile {
-    name: "driver.wgsl",
-    text: include_str!("../../shaders/driver.wgsl"),
+    name: "accel.wgsl",
+    text: include_str!("../../shaders/accel.wgsl"),
     needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl"],
 };
 
@@ -170,14 +170,14 @@ fn replace_section(source: &str, name: &str, as_name: &str, text: &str) -> Strin
 }
 
 /// `kernel_source_for` with the triangle hits found as `accel` says: for `Accel::Driver`,
-/// driver.wgsl in bvh.wgsl's place, and ray queries enabled.
+/// accel.wgsl in bvh.wgsl's place, and ray queries enabled.
 pub fn kernel_source_with(precision: Precision, constants: &[(&str, f64)], accel: Accel) -> String {
     let source = kernel_source_for(precision, constants);
     match accel {
         Accel::Bvh => source,
         // Only kernels that walk (render.rs resolves the others to `Accel::Bvh`).
         Accel::Driver => {
-            format!("enable wgpu_ray_query;\n{}", replace_section(&source, "bvh.wgsl", "driver.wgsl", DRIVER_WALK.text))
+            format!("enable wgpu_ray_query;\n{}", replace_section(&source, "bvh.wgsl", "accel.wgsl", DRIVER_WALK.text))
         }
     }
 }

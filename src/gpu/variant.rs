@@ -27,7 +27,7 @@ pub enum TrianglePath {
         /// Nodes of the BVH over them.
         nodes: u32,
     },
-    /// Through the driver's acceleration structures (`accel.rs`, `driver.wgsl`); the spheres
+    /// Through the driver's acceleration structures (`accel.rs`, `accel.wgsl`); the spheres
     /// are in the flat list.
     Driver {
         /// Triangles the kernel tests: the scene's, less any of zero area.

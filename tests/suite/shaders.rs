@@ -36,10 +36,10 @@ fn f64_kernel_validates_and_is_f64() {
     validate_in(&kernel_source(), Precision::F32).unwrap();
 }
 
-/// The kernel built for the driver's acceleration structures (`Accel::Driver`): driver.wgsl in
+/// The kernel built for the driver's acceleration structures (`Accel::Driver`): accel.wgsl in
 /// bvh.wgsl's place, so exactly one `bvh_closest`, none of the BVH walk, and ray queries
 /// enabled; it validates with naga's RAY_QUERY capability and (the negative control) not
-/// without it. driver.wgsl also says what it needs, as every file in `SOURCES` does.
+/// without it. accel.wgsl also says what it needs, as every file in `SOURCES` does.
 #[test]
 fn driver_kernel_validates_with_ray_queries() {
     let src = shader::kernel_source_with(Precision::F32, &[], whitted::gpu::Accel::Driver);
@@ -54,7 +54,7 @@ fn driver_kernel_validates_with_ray_queries() {
     assert_eq!(bvh, shader::kernel_source_for(Precision::F32, &[]));
     let needs = shader::DRIVER_WALK.needs;
     for name in needs {
-        assert!(shader::file(name).is_some(), "driver.wgsl needs {name}, which is not a kernel file");
+        assert!(shader::file(name).is_some(), "accel.wgsl needs {name}, which is not a kernel file");
     }
     assert!(shader::DRIVER_WALK.text.contains(&format!("// Needs: {}.", needs.join(", "))));
 }
