@@ -14,69 +14,93 @@ pub struct ShaderFile {
     pub name: &'static str,
     /// Its text.
     pub text: &'static str,
+    /// The Rust file that computes the same thing, from the repository's root, with the same
+    /// stem as `name` (tests/suite/twins_named.rs checks both); `None` where there is none.
+    pub twin: Option<&'static str>,
     /// The files whose declarations this one uses (not transitively).
     pub needs: &'static [&'static str],
 }
 
-/// Every file of the kernel, each named after its CPU twin (in brackets where it has one).
+/// Every file of the kernel, each named after its twin.
 pub const SOURCES: [ShaderFile; 10] = [
-    // [src/gpu/pack.rs] buffer layouts
-    ShaderFile { name: "pack.wgsl", text: include_str!("../../shaders/pack.wgsl"), needs: &[] },
-    // (no twin: the CPU reference is f64 throughout) the precision of the geometry
-    ShaderFile { name: "precision.wgsl", text: include_str!("../../shaders/precision.wgsl"), needs: &[] },
-    // [src/sampling.rs] sample positions
-    ShaderFile { name: "sampling.wgsl", text: include_str!("../../shaders/sampling.wgsl"), needs: &[] },
-    // [src/camera.rs] primary rays
+    // Buffer layouts.
+    ShaderFile {
+        name: "pack.wgsl",
+        text: include_str!("../../shaders/pack.wgsl"),
+        twin: Some("src/gpu/pack.rs"),
+        needs: &[],
+    },
+    // The precision of the geometry. No twin: the CPU reference is f64 throughout.
+    ShaderFile { name: "precision.wgsl", text: include_str!("../../shaders/precision.wgsl"), twin: None, needs: &[] },
+    // Sample positions.
+    ShaderFile {
+        name: "sampling.wgsl",
+        text: include_str!("../../shaders/sampling.wgsl"),
+        twin: Some("src/sampling.rs"),
+        needs: &[],
+    },
+    // Primary rays.
     ShaderFile {
         name: "camera.wgsl",
         text: include_str!("../../shaders/camera.wgsl"),
+        twin: Some("src/camera.rs"),
         needs: &["pack.wgsl", "precision.wgsl"],
     },
-    // [src/cpu/intersect.rs] one ray against one primitive
+    // One ray against one primitive.
     ShaderFile {
         name: "intersect.wgsl",
         text: include_str!("../../shaders/intersect.wgsl"),
+        twin: Some("src/cpu/intersect.rs"),
         needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl"],
     },
-    // [src/cpu/scene.rs] the scene's bindings and queries over it
+    // The scene's bindings and the queries over it.
     ShaderFile {
         name: "scene.wgsl",
         text: include_str!("../../shaders/scene.wgsl"),
+        twin: Some("src/cpu/scene.rs"),
         needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "bvh.wgsl", "registers.wgsl"],
     },
-    // [src/gpu/bvh.rs, the builder] the triangle BVH walk
+    // The BVH walk. Its twin is the builder, whose layout and grid the walk assumes (the CPU
+    // reference stays brute force on purpose).
     ShaderFile {
         name: "bvh.wgsl",
         text: include_str!("../../shaders/bvh.wgsl"),
+        twin: Some("src/gpu/bvh.rs"),
         needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl"],
     },
-    // (GPU only) the small-scene register path of CPU adapters
+    // The small-scene register path of CPU adapters. No twin: it is the GPU's way of reading
+    // the same data, held to the general path's image by tests/suite/parity.rs.
     ShaderFile {
         name: "registers.wgsl",
         text: include_str!("../../shaders/registers.wgsl"),
+        twin: None,
         needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl", "shade.wgsl"],
     },
-    // [src/cpu/shade.rs] Whitted shading
+    // Whitted shading.
     ShaderFile {
         name: "shade.wgsl",
         text: include_str!("../../shaders/shade.wgsl"),
+        twin: Some("src/cpu/shade.rs"),
         needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl", "registers.wgsl"],
     },
-    // [src/cpu/render.rs] the entry point, the film and the counters
+    // The entry point, the film and the counters.
     ShaderFile {
         name: "render.wgsl",
         text: include_str!("../../shaders/render.wgsl"),
+        twin: Some("src/cpu/render.rs"),
         needs: &["pack.wgsl", "sampling.wgsl", "camera.wgsl", "scene.wgsl", "shade.wgsl", "registers.wgsl"],
     },
 ];
 
-/// The other way of finding triangle hits (src/gpu/accel.rs): `bvh_closest` through the
-/// driver's acceleration structures, which takes bvh.wgsl's place in the kernel built for
-/// `Accel::Driver` (`kernel_source_with`). Not in `SOURCES`: it validates only with naga's ray
-/// query capability and `enable wgpu_ray_query;` at the top (tests/suite/shaders.rs checks it so).
+/// The other way of finding triangle hits: `bvh_closest` through the driver's acceleration
+/// structures, which takes bvh.wgsl's place in the kernel built for `Accel::Driver`
+/// (`kernel_source_with`). Not in `SOURCES`: it validates only with naga's ray query capability
+/// and `enable wgpu_ray_query;` at the top (tests/suite/shaders.rs checks it so). Its twin is
+/// the host side, which builds the structures.
 pub const DRIVER_WALK: ShaderFile = ShaderFile {
     name: "accel.wgsl",
     text: include_str!("../../shaders/accel.wgsl"),
+    twin: Some("src/gpu/accel.rs"),
     needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl"],
 };
 

@@ -30,3 +30,4 @@ mod small_adapter;
 mod spd;
 mod stability;
 mod twins;
+mod twins_named;
