@@ -1,4 +1,4 @@
-// Walking the 8-wide BVH over triangles (and spheres) that src/gpu/bvh.rs builds (its twin: the
+// Walking the 8-wide BVH over triangles (and spheres) that src/gpu/bvh.rs builds (its twin is the
 // builder, whose layout and grid this walk assumes, and whose tests walk every node the same
 // way; the CPU reference stays brute force on purpose). The loop is obvhs's `traverse!` (the
 // CWBVH walk of Ylitie, Karras and Laine 2017), written for one lane.
@@ -18,7 +18,7 @@ fn load_node(i: u32) -> BvhNode {
     return BvhNode(bitcast<vec3<f32>>(a.xyz), a.w, b.x, b.y, b.zw, c.xy, c.zw, d.xy, d.zw, e.xy, e.zw);
 }
 
-// bvh::SPHERE_REF. Where the tree holds spheres, a slot names its primitive through a reference
+// Twin: `SPHERE_REF`. Where the tree holds spheres, a slot names its primitive through a reference
 // word (the references follow the nodes in `bvh_words`); otherwise the slot is the triangle's
 // index. The general kernel (BVH_SPHERES left true) asks the settings which it is.
 const SPHERE_REF: u32 = 0x80000000u;

@@ -1,4 +1,4 @@
-// Primary rays from the book's cameras. CPU twin: src/camera.rs (`Ray`, `primary_ray`).
+// Primary rays from the book's cameras. CPU twin: `Ray`, `primary_ray` in src/camera.rs.
 // Needs: pack.wgsl, precision.wgsl.
 
 struct Ray {

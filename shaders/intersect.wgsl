@@ -5,18 +5,19 @@
 // The scene's data are f32 (pack.wgsl) and each test converts what it reads to `real` first.
 // Needs: pack.wgsl, precision.wgsl, camera.wgsl.
 
-// The farthest hit any ray accepts: large and finite, since WGSL may assume finite math.
+// The farthest hit any ray accepts (twin: `T_MAX`): large and finite, since WGSL may assume
+// finite math.
 // 1e18 rather than the CPU twin's 1e30: the triangle and plane tests compare t_scaled with
 // t_max * det, and |det| grows with the square of coordinates, so this keeps the product finite
 // in f32 (below 3.4e38) for coordinates up to 1e10.
 const T_MAX: real = 1e18;
-// The unit roundoff of `real`, and the same generous multiplier as the CPU twin.
+// The unit roundoff of `real`, and the same generous multiplier as the CPU's. Twin: `EPS`, `ERR_K`.
 const EPS: real = UNIT_ROUNDOFF;
 const ERR_K: real = 64.0;
 
 // The ray-offset strategy (scene::RayOffset), set by the host. false: error-bound offsets and
 // t > 0; true: the book's kEpsilon (no offset; t above 1e-3 for spheres and planes, 1e-4 for
-// triangles). Twin of cpu::intersect::TMin.
+// triangles). Twin: `TMin`.
 override BOOK_EPSILON: bool = false;
 const BOOK_EPSILON_SPHERE: real = 1e-3;
 const BOOK_EPSILON_PLANE: real = 1e-3;
@@ -38,6 +39,7 @@ fn max_abs(v: vec3<real>) -> real {
 
 // The origin for a ray leaving h toward `dir`: pushed by the error bound along the geometric
 // normal, to the side `dir` points to (pbrt-v4 OffsetRayOrigin). The book starts at the point.
+// Twin: `offset_origin`.
 fn offset_origin(h: Hit, dir: vec3<real>) -> vec3<real> {
     if BOOK_EPSILON {
         return h.p;
@@ -48,6 +50,7 @@ fn offset_origin(h: Hit, dir: vec3<real>) -> vec3<real> {
 }
 
 // Ray Tracing Gems ch. 7: b = f.d, discriminant r^2 - |f - b d|^2, roots q and c/q.
+// Twin: `sphere_beyond`.
 fn sphere_t(s: Sphere, ray: Ray, t_max: real) -> real {
     let f = ray.o - vec3<real>(s.center);
     let b = dot(f, ray.d);
@@ -72,6 +75,7 @@ fn sphere_t(s: Sphere, ray: Ray, t_max: real) -> real {
 }
 
 // t = num / denom only when it lies in (t_min, t_max), checked before dividing.
+// Twin: `plane_beyond`.
 fn plane_t(pl: Plane, ray: Ray, t_max: real) -> real {
     let t_min = select(real(0.0), BOOK_EPSILON_PLANE, BOOK_EPSILON);
     let normal = vec3<real>(pl.normal);
@@ -86,7 +90,8 @@ fn plane_t(pl: Plane, ray: Ray, t_max: real) -> real {
 }
 
 // Per-ray part of the watertight test (Woop, Benthin, Wald 2013): the permutation that makes
-// the direction's largest component z, and the shear that aligns the ray with +z.
+// the direction's largest component z, and the shear that aligns the ray with +z. Twin:
+// `max_dim`, for the permutation.
 struct RayShear {
     kx: u32,
     ky: u32,
@@ -115,6 +120,7 @@ fn shear_vertex(v: vec3<f32>, ray: Ray, sh: RayShear) -> vec3<real> {
 }
 
 // Edge functions and t, or barycentrics for the hit record. Returns (t, b0, b1, b2), t < 0 on miss.
+// Twin: `triangle_beyond`.
 fn triangle_tb(tri: Triangle, ray: Ray, sh: RayShear, t_max: real) -> vec4<real> {
     let p0 = shear_vertex(tri.v0, ray, sh);
     let p1 = shear_vertex(tri.v1, ray, sh);

@@ -5,7 +5,7 @@
 // All positions are relative to the camera's eye (the host subtracts it in f64 before packing
 // f32), so f32 precision is spent where the image is, whatever the scene's world offset.
 
-struct Settings {              // GpuSettings
+struct Settings {              // twin: `GpuSettings`
     cam_u: vec3<f32>,
     pixel_size: f32,           // the book's s / zoom
     cam_v: vec3<f32>,
@@ -40,7 +40,7 @@ struct Settings {              // GpuSettings
     _pad1: u32,
 }
 
-struct Sphere {                // GpuSphere
+struct Sphere {                // twin: `GpuSphere`
     center: vec3<f32>,
     radius: f32,
     material: u32,
@@ -49,14 +49,14 @@ struct Sphere {                // GpuSphere
     _pad1: u32,
 }
 
-struct Plane {                 // GpuPlane
+struct Plane {                 // twin: `GpuPlane`
     point: vec3<f32>,          // the point of the plane nearest the eye
     material: u32,
     normal: vec3<f32>,
     casts_shadows: u32,
 }
 
-struct Triangle {              // GpuTriangle
+struct Triangle {              // twin: `GpuTriangle`
     v0: vec3<f32>,
     material: u32,
     v1: vec3<f32>,
@@ -67,13 +67,13 @@ struct Triangle {              // GpuTriangle
     _pad0: u32,
 }
 
-struct TriNormals {            // GpuTriNormals
+struct TriNormals {            // twin: `GpuTriNormals`
     n0: vec4<f32>,
     n1: vec4<f32>,
     n2: vec4<f32>,
 }
 
-struct BvhNode {               // GpuBvhNode (src/gpu/bvh.rs): one node of the 8-wide tree
+struct BvhNode {               // twin: `GpuBvhNode` in src/gpu/bvh.rs: one node of the 8-wide tree
     origin: vec3<f32>,         // the grid's corner, eye-relative
     exp_imask: u32,            // f32 exponent bytes of the x, y, z grid steps; inner-child slots
     child_base: u32,           // the first inner child's node
@@ -87,7 +87,7 @@ struct BvhNode {               // GpuBvhNode (src/gpu/bvh.rs): one node of the 8
     hi_z: vec2<u32>,
 }
 
-struct Material {              // GpuMaterial: the book's coefficients, pre-multiplied in f64
+struct Material {              // twin: `GpuMaterial`: the book's coefficients, pre-multiplied in f64
     ambient: vec3<f32>,        // ka * cd * ambient radiance
     exp: f32,
     diffuse: vec3<f32>,        // kd * cd / pi
@@ -100,21 +100,22 @@ struct Material {              // GpuMaterial: the book's coefficients, pre-mult
     _pad0: u32,
 }
 
-struct Light {                 // GpuLight
+struct Light {                 // twin: `GpuLight`
     position: vec3<f32>,       // point: position; directional: unit direction toward the light
     kind: u32,                 // 0 point, 1 directional
     radiance: vec3<f32>,       // ls * color
     shadows: u32,
 }
 
-// Capacities of SmallScene (src/gpu/pack.rs SMALL_* constants).
+// Capacities of SmallScene. Twin: `SMALL_SPHERES`, `SMALL_PLANES`, `SMALL_LIGHTS`,
+// `SMALL_MATERIALS`, `SMALL_TRIANGLES`.
 const SMALL_SPHERES: u32 = 64u;
 const SMALL_PLANES: u32 = 32u;
 const SMALL_LIGHTS: u32 = 16u;
 const SMALL_MATERIALS: u32 = 64u;
 const SMALL_TRIANGLES: u32 = 16u;
 
-struct SmallScene {            // GpuSmallScene
+struct SmallScene {            // twin: `GpuSmallScene`
     spheres: array<Sphere, SMALL_SPHERES>,
     planes: array<Plane, SMALL_PLANES>,
     lights: array<Light, SMALL_LIGHTS>,
@@ -122,18 +123,18 @@ struct SmallScene {            // GpuSmallScene
     triangles: array<Triangle, SMALL_TRIANGLES>,  // only when the scene has at most this many
 }
 
-const NO_NORMALS: u32 = 0xffffffffu;
+const NO_NORMALS: u32 = 0xffffffffu;  // twin: `NO_NORMALS`
 
 // The certified bail-out's bounds (src/bailout.rs `kernel_table`): remaining[k].rgb is the most
 // radiance a ray that may still reflect k more times can return, rounded up to f32.
-const BAILOUT_ENTRIES: u32 = 1001u;  // pack::BAILOUT_ENTRIES
+const BAILOUT_ENTRIES: u32 = 1001u;  // twin: `BAILOUT_ENTRIES`
 struct BailoutTable {          // pack::BAILOUT_ENTRIES vec4s
     remaining: array<vec4<f32>, BAILOUT_ENTRIES>,
 }
 
-// Ray counts, one slot of COUNTER_STRIDE u32 per tile (src/gpu/tiles.rs COUNTER_STRIDE): each
-// counter is 64-bit, its low word at C_* and its high word after it (render.wgsl `add_count`),
-// except C_DEEPEST, one word that holds a maximum.
+// Ray counts, one slot of COUNTER_STRIDE u32 per tile (twin: `COUNTER_STRIDE` in
+// src/gpu/tiles.rs): each counter is 64-bit, its low word at C_* and its high word after it
+// (render.wgsl `add_count`), except C_DEEPEST, one word that holds a maximum.
 const COUNTER_STRIDE: u32 = 18u;
 const C_EYE: u32 = 0u;
 const C_EYE_HITS: u32 = 2u;

@@ -4,7 +4,7 @@
 // settings, the sample positions, shading (the BRDF, lights' radiance, throughput, the bail-out
 // table) and the film stay f32 in every build. The f64 kernel is this same source with the two
 // declarations below replaced (src/gpu/shader.rs `precision_source`), built only on adapters
-// with SHADER_F64. No CPU twin: the CPU reference is f64 throughout.
+// with SHADER_F64. No CPU twin, as the CPU reference is f64 throughout.
 // Needs: nothing.
 
 alias real = f32;

@@ -1,6 +1,6 @@
 // The small-scene register path (CPU adapters): the scene copied into private arrays once, at the
 // kernel's top, and every access to those arrays at a constant index, so that the data stay in
-// registers. No CPU twin: it is the GPU's way of reading the same data. Used by scene.wgsl and
+// registers. No CPU twin; it is the GPU's way of reading the same data. Used by scene.wgsl and
 // shade.wgsl where IN_REGISTERS (and TRIS_IN_REGISTERS) hold; the general path there reads the
 // same data from buffers, and tests/suite/parity.rs holds the two to the same image bit for bit.
 // Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl, shade.wgsl.

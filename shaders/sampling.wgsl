@@ -1,4 +1,5 @@
-// Deterministic sample positions: the twin of src/sampling.rs, function for function.
+// Deterministic sample positions: the twin of src/sampling.rs, function for function (twin:
+// `FIXED_ONE`, `lowbias32`, `pixel_seed`, `permute`, `jitter_hash`, `sample_fixed`, `sample_unit`).
 // Only u32 arithmetic (wrapping multiply, xor, shifts, integer division), which WGSL defines
 // exactly, so positions are bit-identical to the CPU reference's.
 // Needs: nothing.

@@ -1,7 +1,7 @@
 // The scene as the kernel reads it: the scene's bindings and settings, the accessors that read
 // them from storage, from the small-scene uniform block or from the register copies, and the
 // queries over the whole scene: the closest hit, shadow-ray occlusion and the hit record.
-// CPU twin: src/cpu/scene.rs (`closest_hit`, `occluded`), over the hit records of src/cpu/intersect.rs.
+// CPU twin: `closest_hit`, `occluded` in src/cpu/scene.rs, over the hit records of src/cpu/intersect.rs.
 // Host side: the bind group layout in src/gpu/pipeline.rs, binding for binding.
 // Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, bvh.wgsl, registers.wgsl.
 

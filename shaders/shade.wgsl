@@ -1,4 +1,4 @@
-// Whitted shading, iterative. CPU twin: src/cpu/shade.rs (recursive, as the book writes it).
+// Whitted shading, iterative. CPU twin: `Tracer::trace` in src/cpu/shade.rs (recursive, as the book writes it).
 // The loop carries the throughput T (the product of kr * cr so far) and adds T * direct(hit) per
 // bounce: the same sum as the book's recursion L = direct + kr cr trace(depth + 1), term for term.
 // Shading is f32 in every kernel; the geometry it starts from (the hit, the directions toward the

@@ -1,6 +1,7 @@
 //! Deterministic sample positions inside a pixel, from an integer hash of (pixel, sample index).
 //!
-//! GPU twin: `shaders/sampling.wgsl`, function for function, same names. Everything here is u32
+//! GPU twin: `FIXED_ONE`, `lowbias32`, `pixel_seed`, `permute`, `jitter_hash`, `sample_fixed`,
+//! `sample_unit` in shaders/sampling.wgsl, function for function, same names. Everything here is u32
 //! arithmetic (wrapping multiply, xor, shifts, integer division), which WGSL defines exactly, and
 //! the result is a 24-bit fixed-point fraction that converts to f32 and f64 without rounding, so
 //! both back ends start every ray from bit-identical sample positions.

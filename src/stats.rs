@@ -66,7 +66,7 @@ impl RayCounts {
 /// Bits of each field of a pixel census: eye hits, reflected rays, shadow rays.
 pub const CENSUS_BITS: [u32; 3] = [6, 8, 10];
 
-/// One pixel's ray counts as the kernel packs them into its film texel's alpha (its twin,
+/// One pixel's ray counts as the kernel packs them into its film texel's alpha (twin:
 /// `pixel_census` in shaders/render.wgsl): eye hits, reflected and shadow rays, each modulo
 /// 2^`CENSUS_BITS`, below 2^24 so that an f32 holds it exactly.
 pub fn pixel_census(c: &RayCounts) -> u32 {

@@ -42,6 +42,8 @@ pub(super) fn render_rows(scene: &Scene, bailout: &Bailout, offset: (f64, f64)) 
 
 type Row = (Vec<[f32; 3]>, RayCounts, Vec<u32>);
 
+/// The rows of `window` with every sample moved by `offset` pixels, band by band into `sink`.
+/// GPU twin: `render` and `render_pixel` in shaders/render.wgsl (with the film and counters).
 fn render_bands(
     scene: &Scene,
     bailout: &Bailout,

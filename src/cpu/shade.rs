@@ -72,7 +72,7 @@ impl<'a> Tracer<'a> {
         if reflects_at(m, depth, scene.render.max_depth) {
             let max_depth = scene.render.max_depth;
             let next = throughput * m.kr * m.cr;
-            // Twin of the kernel's `bails_out` (shaders/shade.wgsl), on the same table.
+            // GPU twin: `bails_out` in shaders/shade.wgsl, on the same table.
             if self.bailout.stops(next, max_depth - depth - 1) {
                 counts.bailouts += 1;
                 counts.bounces_saved += (max_depth - depth) as u64;
@@ -83,8 +83,8 @@ impl<'a> Tracer<'a> {
             l += m.kr * m.cr * self.trace(&reflected, depth + 1, next, counts);
         } else if m.is_reflective() {
             // A mirror at the depth limit: the path is cut, and counted where what it would
-            // have reflected could still add light. GPU twin: the same test in `trace`
-            // (shaders/shade.wgsl).
+            // have reflected could still add light. GPU twin: `trace` in shaders/shade.wgsl (the
+            // same test).
             let next = throughput * m.kr * m.cr;
             if crate::bailout::cut_could_add_light(&self.bailout, next) {
                 counts.cut += 1;

@@ -94,7 +94,7 @@ pub struct GpuBvhNode {
     pub hi_z: [u8; 8],
 }
 
-/// `SPHERE_REF` in shaders/bvh.wgsl: a `refs` word naming a sphere.
+/// A `refs` word naming a sphere. GPU twin: `SPHERE_REF` in shaders/bvh.wgsl.
 pub const SPHERE_REF: u32 = 1 << 31;
 
 /// What a child slot of a node holds.

@@ -30,7 +30,7 @@ pub const SOURCES: [ShaderFile; 10] = [
         twin: Some("src/gpu/pack.rs"),
         needs: &[],
     },
-    // The precision of the geometry. No twin: the CPU reference is f64 throughout.
+    // The precision of the geometry. No twin, as the CPU reference is f64 throughout.
     ShaderFile { name: "precision.wgsl", text: include_str!("../../shaders/precision.wgsl"), twin: None, needs: &[] },
     // Sample positions.
     ShaderFile {
@@ -68,7 +68,7 @@ pub const SOURCES: [ShaderFile; 10] = [
         twin: Some("src/gpu/bvh.rs"),
         needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl"],
     },
-    // The small-scene register path of CPU adapters. No twin: it is the GPU's way of reading
+    // The small-scene register path of CPU adapters. No twin; it is the GPU's way of reading
     // the same data, held to the general path's image by tests/suite/parity.rs.
     ShaderFile {
         name: "registers.wgsl",

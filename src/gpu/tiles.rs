@@ -112,8 +112,9 @@ impl TilePlan {
 /// binds no smaller tiles below 2048 pixels of width, where a band of 1024-pixel tiles fits.
 pub const BAND_BYTES: u64 = 32 << 20;
 
-/// u32 words per tile in the counters buffer (`COUNTER_STRIDE` in shaders/pack.wgsl): eight
-/// 64-bit counters, low word first, then the deepest bounce (a maximum, one word) and a pad.
+/// u32 words per tile in the counters buffer (GPU twin: `COUNTER_STRIDE` in
+/// shaders/pack.wgsl): eight 64-bit counters, low word first, then the deepest bounce (a
+/// maximum, one word) and a pad.
 pub const COUNTER_STRIDE: u64 = 18;
 
 /// Checks that the render fits the adapter's limits, naming the first one it exceeds.
