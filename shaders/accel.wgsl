@@ -11,7 +11,7 @@
 // (FORCE_NO_OPAQUE), and each candidate is decided by our watertight test, which gives t, the
 // tie rule and, in `hit_record`, the hit point, its error bound and the spawn offset, as on the
 // BVH path. A candidate that wins is confirmed, so the driver prunes what lies beyond it.
-// Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl.
+// Needs: scene.wgsl.
 
 @group(0) @binding(12) var tlas: acceleration_structure;
 

@@ -2,7 +2,7 @@
 // builder, whose layout and grid this walk assumes, and whose tests walk every node the same
 // way; the CPU reference stays brute force on purpose). The loop is obvhs's `traverse!` (the
 // CWBVH walk of Ylitie, Karras and Laine 2017), written for one lane.
-// Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl.
+// Needs: scene.wgsl.
 
 // The BVH nodes (and the triangles, `load_triangle` in scene.wgsl) are bound as arrays of
 // 16-byte words, not of their structs, because lavapipe loads a storage buffer lane by lane in

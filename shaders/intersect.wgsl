@@ -3,7 +3,7 @@
 // loop stays small; `hit_record` (scene.wgsl) then rebuilds the full record for the one primitive
 // that won. The closest-hit and shadow queries over the whole scene are in scene.wgsl.
 // The scene's data are f32 (pack.wgsl) and each test converts what it reads to `real` first.
-// Needs: pack.wgsl, precision.wgsl, camera.wgsl.
+// Needs: camera.wgsl.
 
 // The farthest hit any ray accepts (twin: `T_MAX`): large and finite, since WGSL may assume
 // finite math.

@@ -3,7 +3,7 @@
 // registers. No CPU twin; it is the GPU's way of reading the same data. Used by scene.wgsl and
 // shade.wgsl where IN_REGISTERS (and TRIS_IN_REGISTERS) hold; the general path there reads the
 // same data from buffers, and tests/suite/parity.rs holds the two to the same image bit for bit.
-// Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl, shade.wgsl.
+// Needs: shade.wgsl.
 //
 // Why each loop over the copies is written out below, sixteen calls at constant indices, rather
 // than left to the compiler: lavapipe (Mesa 22.3) keeps a private array in registers only when

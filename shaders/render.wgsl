@@ -1,7 +1,7 @@
 // The kernel's entry point: one invocation per pixel column and ROWS_PER_INVOCATION rows, every
 // sample of each pixel, the film and the ray counters. CPU twin: `render_bands` in
 // src/cpu/render.rs. Host side: src/gpu/render.rs (tiles, dispatch, readback).
-// Needs: pack.wgsl, sampling.wgsl, camera.wgsl, scene.wgsl, shade.wgsl, registers.wgsl.
+// Needs: sampling.wgsl, shade.wgsl.
 
 // One sample per pixel: the host sets it so the sample loop and the sampler vanish. The general
 // kernel computes the same centre through sample_unit.

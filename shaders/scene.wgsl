@@ -3,7 +3,7 @@
 // queries over the whole scene: the closest hit, shadow-ray occlusion and the hit record.
 // CPU twin: `closest_hit`, `occluded` in src/cpu/scene.rs, over the hit records of src/cpu/intersect.rs.
 // Host side: the bind group layout in src/gpu/pipeline.rs, binding for binding.
-// Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, bvh.wgsl, registers.wgsl.
+// Needs: intersect.wgsl, bvh.wgsl, registers.wgsl.
 
 // Specialisation ("simulate only the effects a scene calls for"): the host sets the HAS_*
 // constants here and in shade.wgsl from `scene::Features`, so a scene without triangles never

@@ -3,7 +3,7 @@
 // bounce: the same sum as the book's recursion L = direct + kr cr trace(depth + 1), term for term.
 // Shading is f32 in every kernel; the geometry it starts from (the hit, the directions toward the
 // eye and the lights, the reflected ray) is `real` (precision.wgsl).
-// Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, scene.wgsl, registers.wgsl.
+// Needs: scene.wgsl.
 
 // The shading effects a specialised kernel may leave out (see scene.wgsl).
 override HAS_SHADOWS: bool = true;

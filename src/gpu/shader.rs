@@ -4,10 +4,12 @@ use super::accel::Accel;
 use super::tuning::Tuning;
 use crate::scene::{Features, Precision, RayOffset};
 
-/// One WGSL file of the kernel and the files it uses. WGSL declarations at module scope may come
-/// in any order, so a module is just the files concatenated; what this list pins down is which
-/// files a piece needs, so that a test module (tests/suite/twins/) can take one function and what it
-/// depends on, and `tests/suite/shaders.rs` checks that every file validates with exactly its `needs`.
+/// One WGSL file of the kernel. WGSL declarations at module scope may come in any order, so a
+/// module is just files concatenated; which files a piece needs is stated once, by the `// Needs:`
+/// line at the top of each file (`needs`), so that a test module (tests/suite/twins/) can take one
+/// function and what it depends on. A file lists the fewest files whose closure it validates with:
+/// none of them comes anyway through another, and each is needed (tests/suite/shaders.rs checks
+/// both with naga).
 #[derive(Clone, Copy, Debug)]
 pub struct ShaderFile {
     /// The file's name in shaders/.
@@ -17,78 +19,57 @@ pub struct ShaderFile {
     /// The Rust file that computes the same thing, from the repository's root, with the same
     /// stem as `name` (tests/suite/twins_named.rs checks both); `None` where there is none.
     pub twin: Option<&'static str>,
-    /// The files whose declarations this one uses (not transitively).
-    pub needs: &'static [&'static str],
+}
+
+impl ShaderFile {
+    /// The files this one needs, from its `// Needs: a.wgsl, b.wgsl.` (or `// Needs: nothing.`)
+    /// line; panics where it has none (every file has one, tests/suite/shaders.rs checks).
+    pub fn needs(&self) -> Vec<&'static str> {
+        let text: &'static str = self.text;
+        let line = text.lines().find_map(|l| l.strip_prefix("// Needs: "));
+        let list = line.and_then(|l| l.strip_suffix('.'));
+        match list.unwrap_or_else(|| panic!("shaders/{} has no `// Needs: ...` line", self.name)) {
+            "nothing" => Vec::new(),
+            list => list.split(", ").collect(),
+        }
+    }
 }
 
 /// Every file of the kernel, each named after its twin.
 pub const SOURCES: [ShaderFile; 10] = [
     // Buffer layouts.
-    ShaderFile {
-        name: "pack.wgsl",
-        text: include_str!("../../shaders/pack.wgsl"),
-        twin: Some("src/gpu/pack.rs"),
-        needs: &[],
-    },
+    ShaderFile { name: "pack.wgsl", text: include_str!("../../shaders/pack.wgsl"), twin: Some("src/gpu/pack.rs") },
     // The precision of the geometry. No twin, as the CPU reference is f64 throughout.
-    ShaderFile { name: "precision.wgsl", text: include_str!("../../shaders/precision.wgsl"), twin: None, needs: &[] },
+    ShaderFile { name: "precision.wgsl", text: include_str!("../../shaders/precision.wgsl"), twin: None },
     // Sample positions.
     ShaderFile {
         name: "sampling.wgsl",
         text: include_str!("../../shaders/sampling.wgsl"),
         twin: Some("src/sampling.rs"),
-        needs: &[],
     },
     // Primary rays.
-    ShaderFile {
-        name: "camera.wgsl",
-        text: include_str!("../../shaders/camera.wgsl"),
-        twin: Some("src/camera.rs"),
-        needs: &["pack.wgsl", "precision.wgsl"],
-    },
+    ShaderFile { name: "camera.wgsl", text: include_str!("../../shaders/camera.wgsl"), twin: Some("src/camera.rs") },
     // One ray against one primitive.
     ShaderFile {
         name: "intersect.wgsl",
         text: include_str!("../../shaders/intersect.wgsl"),
         twin: Some("src/cpu/intersect.rs"),
-        needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl"],
     },
     // The scene's bindings and the queries over it.
-    ShaderFile {
-        name: "scene.wgsl",
-        text: include_str!("../../shaders/scene.wgsl"),
-        twin: Some("src/cpu/scene.rs"),
-        needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "bvh.wgsl", "registers.wgsl"],
-    },
+    ShaderFile { name: "scene.wgsl", text: include_str!("../../shaders/scene.wgsl"), twin: Some("src/cpu/scene.rs") },
     // The BVH walk. Its twin is the builder, whose layout and grid the walk assumes (the CPU
     // reference stays brute force on purpose).
-    ShaderFile {
-        name: "bvh.wgsl",
-        text: include_str!("../../shaders/bvh.wgsl"),
-        twin: Some("src/gpu/bvh.rs"),
-        needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl"],
-    },
+    ShaderFile { name: "bvh.wgsl", text: include_str!("../../shaders/bvh.wgsl"), twin: Some("src/gpu/bvh.rs") },
     // The small-scene register path of CPU adapters. No twin; it is the GPU's way of reading
     // the same data, held to the general path's image by tests/suite/parity.rs.
-    ShaderFile {
-        name: "registers.wgsl",
-        text: include_str!("../../shaders/registers.wgsl"),
-        twin: None,
-        needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl", "shade.wgsl"],
-    },
+    ShaderFile { name: "registers.wgsl", text: include_str!("../../shaders/registers.wgsl"), twin: None },
     // Whitted shading.
-    ShaderFile {
-        name: "shade.wgsl",
-        text: include_str!("../../shaders/shade.wgsl"),
-        twin: Some("src/cpu/shade.rs"),
-        needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl", "registers.wgsl"],
-    },
+    ShaderFile { name: "shade.wgsl", text: include_str!("../../shaders/shade.wgsl"), twin: Some("src/cpu/shade.rs") },
     // The entry point, the film and the counters.
     ShaderFile {
         name: "render.wgsl",
         text: include_str!("../../shaders/render.wgsl"),
         twin: Some("src/cpu/render.rs"),
-        needs: &["pack.wgsl", "sampling.wgsl", "camera.wgsl", "scene.wgsl", "shade.wgsl", "registers.wgsl"],
     },
 ];
 
@@ -97,30 +78,32 @@ pub const SOURCES: [ShaderFile; 10] = [
 /// (`kernel_source_with`). Not in `SOURCES`: it validates only with naga's ray query capability
 /// and `enable wgpu_ray_query;` at the top (tests/suite/shaders.rs checks it so). Its twin is
 /// the host side, which builds the structures.
-pub const DRIVER_WALK: ShaderFile = ShaderFile {
-    name: "accel.wgsl",
-    text: include_str!("../../shaders/accel.wgsl"),
-    twin: Some("src/gpu/accel.rs"),
-    needs: &["pack.wgsl", "precision.wgsl", "camera.wgsl", "intersect.wgsl", "scene.wgsl"],
-};
+pub const DRIVER_WALK: ShaderFile =
+    ShaderFile { name: "accel.wgsl", text: include_str!("../../shaders/accel.wgsl"), twin: Some("src/gpu/accel.rs") };
 
 /// The file called `name`.
 pub fn file(name: &str) -> Option<&'static ShaderFile> {
     SOURCES.iter().find(|f| f.name == name)
 }
 
-/// `roots` and every file they need, transitively, in `SOURCES` order; panics on a name that is
-/// not in `SOURCES` (a typo in a test or in a `needs` list).
+/// `roots` and every file they need, transitively, in `SOURCES` order.
 fn closure(roots: &[&str]) -> Vec<&'static ShaderFile> {
+    closure_in(&SOURCES, roots)
+}
+
+/// `roots` and every file they need, transitively, among `files` and in their order; panics on a
+/// name that is not in `files` (a typo in a test or in a `// Needs:` line).
+pub fn closure_in<'a>(files: &'a [ShaderFile], roots: &[&str]) -> Vec<&'a ShaderFile> {
+    let find = |name: &str| files.iter().find(|f| f.name == name).unwrap_or_else(|| panic!("no shader file {name}"));
     let mut wanted = std::collections::BTreeSet::new();
     let mut todo: Vec<&str> = roots.to_vec();
     while let Some(name) = todo.pop() {
-        let f = file(name).unwrap_or_else(|| panic!("no shader file {name}"));
+        let f = find(name);
         if wanted.insert(f.name) {
-            todo.extend(f.needs);
+            todo.extend(f.needs());
         }
     }
-    SOURCES.iter().filter(|f| wanted.contains(f.name)).collect()
+    files.iter().filter(|f| wanted.contains(f.name)).collect()
 }
 
 /// The WGSL of `roots` and what they need, as one module, in f32.

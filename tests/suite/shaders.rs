@@ -1,10 +1,10 @@
 //! The kernel parses and validates with naga, without a GPU: as written (the general kernel),
 //! in f64, under every combination of the switches the host can set (override constants
-//! processed the way wgpu processes them at pipeline creation), and file by file with exactly
-//! the files each one says it needs.
+//! processed the way wgpu processes them at pipeline creation), and file by file with the files
+//! each one's `// Needs:` line gives, each of them needed.
 
 use rayon::prelude::*;
-use whitted::gpu::shader::{self, kernel_source, kernel_source_in, validate, validate_in};
+use whitted::gpu::shader::{self, ShaderFile, kernel_source, kernel_source_in, validate, validate_in};
 use whitted::scene::Precision;
 
 #[test]
@@ -39,7 +39,7 @@ fn f64_kernel_validates_and_is_f64() {
 /// The kernel built for the driver's acceleration structures (`Accel::Driver`): accel.wgsl in
 /// bvh.wgsl's place, so exactly one `bvh_closest`, none of the BVH walk, and ray queries
 /// enabled; it validates with naga's RAY_QUERY capability and (the negative control) not
-/// without it. accel.wgsl also says what it needs, as every file in `SOURCES` does.
+/// without it.
 #[test]
 fn driver_kernel_validates_with_ray_queries() {
     let src = shader::kernel_source_with(Precision::F32, &[], whitted::gpu::Accel::Driver);
@@ -52,11 +52,6 @@ fn driver_kernel_validates_with_ray_queries() {
     assert!(validate(&src).is_err(), "the driver kernel validated without ray queries");
     let bvh = shader::kernel_source_with(Precision::F32, &[], whitted::gpu::Accel::Bvh);
     assert_eq!(bvh, shader::kernel_source_for(Precision::F32, &[]));
-    let needs = shader::DRIVER_WALK.needs;
-    for name in needs {
-        assert!(shader::file(name).is_some(), "accel.wgsl needs {name}, which is not a kernel file");
-    }
-    assert!(shader::DRIVER_WALK.text.contains(&format!("// Needs: {}.", needs.join(", "))));
 }
 
 /// A kernel that cannot walk the BVH (no triangles and no spheres in a tree) is built without
@@ -241,105 +236,75 @@ fn written_out_loops_visit_every_register_slot() {
     assert!(check(&source.replace("reg_occludes_k(15u, ray, sh, t_max, &hit);", "")).is_err());
 }
 
-/// The module-scope names a WGSL file declares: its functions, structs, constants, overrides
-/// and variables.
-fn declared_names(text: &str) -> Vec<String> {
-    let mut names = Vec::new();
-    for line in text.lines() {
-        let line = line.trim_start();
-        let rest = [
-            "fn ",
-            "struct ",
-            "alias ",
-            "const ",
-            "override ",
-            "var<private> ",
-            "var<uniform> ",
-            "var<storage, read> ",
-        ]
-        .iter()
-        .find_map(|kw| line.strip_prefix(kw))
-        .or_else(|| line.strip_prefix("@group(0)").and_then(|l| l.split_once("> ").map(|(_, n)| n)));
-        if let Some(rest) = rest {
-            let name: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
-            if !name.is_empty() {
-                names.push(name);
-            }
-        }
+/// A copy of `files` in which `name`'s `// Needs:` line lists `needs` instead.
+fn with_needs(files: &[ShaderFile], name: &str, needs: &[&str]) -> Vec<ShaderFile> {
+    let line = |needs: &[&str]| match needs {
+        [] => "// Needs: nothing.".to_string(),
+        _ => format!("// Needs: {}.", needs.join(", ")),
+    };
+    let mut files = files.to_vec();
+    let f = files.iter_mut().find(|f| f.name == name).unwrap_or_else(|| panic!("no file {name}"));
+    let text = f.text.replacen(&line(&f.needs()), &line(needs), 1);
+    f.text = Box::leak(text.into_boxed_str());
+    files
+}
+
+/// Checks the `// Needs:` line of file `name` among `files` with naga alone (`validate` says
+/// whether a module does). The rule: a file lists the fewest files whose closure it validates
+/// with, not every file it names a declaration of.
+/// - Sufficient: the file and its needs' closure (`shader::closure_in`) validate.
+/// - Necessary: dropping any one need, with what only it brings (the closure of the file
+///   with the others), makes validation fail.
+/// - Not redundant: no need is in the closure of the others, since it would come anyway. In a
+///   cycle (scene.wgsl, bvh.wgsl, registers.wgsl, shade.wgsl use one another) the closure is
+///   followed through the file with its own line shortened, so two files cannot each leave a
+///   need out on the grounds that the other brings it.
+fn check_needs(files: &[ShaderFile], name: &str, validate: &dyn Fn(&str) -> bool) -> Result<(), String> {
+    let module =
+        |files: &[ShaderFile]| shader::closure_in(files, &[name]).iter().map(|f| f.text).collect::<Vec<_>>().join("\n");
+    let needs = files.iter().find(|f| f.name == name).ok_or(format!("no file {name}"))?.needs();
+    if let Some(unknown) = needs.iter().find(|n| !files.iter().any(|f| f.name == **n)) {
+        return Err(format!("{name} needs {unknown}, which is not a kernel file"));
     }
-    names
-}
-
-/// Whether `text` uses the module-scope name `word`: as a whole word that is neither a member
-/// (`.word`) nor a declaration of a member, parameter or local (`word:`).
-fn uses_word(text: &str, word: &str) -> bool {
-    let is_ident = |c: char| c.is_alphanumeric() || c == '_';
-    text.match_indices(word).any(|(i, _)| {
-        let before = text[..i].chars().next_back();
-        let after = text[i + word.len()..].trim_start().chars().next();
-        !before.is_some_and(|c| is_ident(c) || c == '.')
-            && !text[i + word.len()..].starts_with(is_ident)
-            && after != Some(':')
-    })
-}
-
-/// Checks one file's `needs` (src/gpu/shader.rs) against what it uses: every name it uses from
-/// another file is declared in a file it needs, every file it needs declares a name it uses,
-/// and its `// Needs:` comment lists the same files.
-fn check_needs(files: &[shader::ShaderFile]) -> Result<(), String> {
-    for f in files {
-        let stated: Vec<&str> = f
-            .text
-            .lines()
-            .find_map(|l| l.strip_prefix("// Needs: "))
-            .ok_or(format!("{} has no // Needs: line", f.name))?
-            .trim_end_matches('.')
-            .split(", ")
-            .filter(|n| *n != "nothing")
-            .collect();
-        if stated != f.needs {
-            return Err(format!("{}: its comment says it needs {stated:?}, SOURCES says {:?}", f.name, f.needs));
+    if !validate(&module(files)) {
+        return Err(format!("{name} does not validate with its needs {needs:?}"));
+    }
+    for dropped in &needs {
+        let others: Vec<&str> = needs.iter().copied().filter(|n| n != dropped).collect();
+        let without = with_needs(files, name, &others);
+        if shader::closure_in(&without, &[name]).iter().any(|f| f.name == *dropped) {
+            return Err(format!("{name}: {dropped} is redundant, the other needs bring it"));
         }
-        let code: String = f.text.lines().map(|l| l.split("//").next().unwrap_or("")).collect::<Vec<_>>().join("\n");
-        for g in files.iter().filter(|g| g.name != f.name) {
-            let used: Vec<String> = declared_names(g.text).into_iter().filter(|n| uses_word(&code, n)).collect();
-            match (f.needs.contains(&g.name), used.is_empty()) {
-                (false, false) => {
-                    return Err(format!("{} uses {used:?} from {}, which it does not list", f.name, g.name));
-                }
-                (true, true) => return Err(format!("{} lists {}, but uses nothing from it", f.name, g.name)),
-                _ => {}
-            }
+        if validate(&module(&without)) {
+            return Err(format!("{name} validates without {dropped}, which it lists"));
         }
     }
     Ok(())
 }
 
-/// Each file states the files it needs, exactly, and validates with them (and what they need)
-/// alone, so a test module that takes one file gets everything it uses.
+/// Each file's `// Needs:` line holds (`check_needs`), so a test module that takes one file
+/// gets everything it uses; accel.wgsl's too, in bvh.wgsl's place and with ray queries, as the
+/// driver kernel has it. Negative controls: a dropped need, an unneeded one, and a redundant one.
 #[test]
 fn every_file_states_what_it_needs() {
-    check_needs(&shader::SOURCES).unwrap();
-    for f in &shader::SOURCES {
-        validate(&shader::module_source(&[f.name])).unwrap_or_else(|e| panic!("{} with its needs: {e}", f.name));
+    let plain = |source: &str| validate(source).is_ok();
+    let files = shader::SOURCES;
+    for f in &files {
+        check_needs(&files, f.name, &plain).unwrap();
     }
-    // Negative controls: a file that lists a need it does not use, and one that drops a need.
-    // Each keeps its `// Needs:` comment in step, so what fails is the check of the uses.
-    let index = |name: &str| shader::SOURCES.iter().position(|f| f.name == name).unwrap();
-    let with_needs = |name: &str, needs: &'static [&'static str]| {
-        let mut files = shader::SOURCES;
-        let i = index(name);
-        let text = files[i]
-            .text
-            .replace(&format!("// Needs: {}.", files[i].needs.join(", ")), &format!("// Needs: {}.", needs.join(", ")));
-        files[i].needs = needs;
-        files[i].text = Box::leak(text.into_boxed_str());
-        files
-    };
-    let extra = with_needs("camera.wgsl", &["pack.wgsl", "precision.wgsl", "sampling.wgsl"]);
-    assert!(check_needs(&extra).unwrap_err().contains("uses nothing from it"), "an unused need passed");
-    let missing = with_needs("intersect.wgsl", &["pack.wgsl", "camera.wgsl"]);
-    assert!(check_needs(&missing).unwrap_err().contains("which it does not list"), "a missing need passed");
+    let mut driver = files.to_vec();
+    let bvh = driver.iter_mut().find(|f| f.name == "bvh.wgsl").unwrap();
+    bvh.text = shader::DRIVER_WALK.text;
+    let ray_queries =
+        |source: &str| shader::validate_with_ray_queries(&format!("enable wgpu_ray_query;\n{source}")).is_ok();
+    check_needs(&driver, "bvh.wgsl", &ray_queries).unwrap_or_else(|e| panic!("accel.wgsl as {e}"));
+
+    let dropped = with_needs(&files, "intersect.wgsl", &[]);
+    assert!(check_needs(&dropped, "intersect.wgsl", &plain).unwrap_err().contains("does not validate"));
+    let unneeded = with_needs(&files, "camera.wgsl", &["pack.wgsl", "precision.wgsl", "sampling.wgsl"]);
+    assert!(check_needs(&unneeded, "camera.wgsl", &plain).unwrap_err().contains("validates without sampling.wgsl"));
+    let redundant = with_needs(&files, "intersect.wgsl", &["camera.wgsl", "pack.wgsl"]);
+    assert!(check_needs(&redundant, "intersect.wgsl", &plain).unwrap_err().contains("pack.wgsl is redundant"));
 }
 
 /// The source a pipeline compiles keeps, of each written-out loop, exactly the slots its
