@@ -67,7 +67,9 @@ fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
-fn bind_group_layout(device: &wgpu::Device, accel: Accel) -> wgpu::BindGroupLayout {
+/// The entries of the kernel's bind group layout for `accel`, in binding order (pipeline/tests.rs
+/// holds them to the bindings naga reflects from the kernel's source).
+pub(crate) fn layout_entries(accel: Accel) -> Vec<wgpu::BindGroupLayoutEntry> {
     use binding::*;
     let mut entries = vec![
         uniform_entry::<GpuSettings>(SETTINGS),
@@ -91,6 +93,11 @@ fn bind_group_layout(device: &wgpu::Device, accel: Accel) -> wgpu::BindGroupLayo
             count: None,
         });
     }
+    entries
+}
+
+fn bind_group_layout(device: &wgpu::Device, accel: Accel) -> wgpu::BindGroupLayout {
+    let entries = layout_entries(accel);
     device
         .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("whitted.render"), entries: &entries })
 }
@@ -158,3 +165,6 @@ fn build(
     }
     Ok(Pipeline { pipeline, layout })
 }
+
+#[cfg(test)]
+mod tests;
