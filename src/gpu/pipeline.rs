@@ -17,7 +17,8 @@ pub(crate) struct Pipeline {
     pub layout: wgpu::BindGroupLayout,
 }
 
-/// The bindings of the kernel (shaders/scene.wgsl and shaders/render.wgsl), in binding order.
+/// The bindings of the kernel, in binding order, as shaders/scene.wgsl, render.wgsl, shade.wgsl
+/// and accel.wgsl declare them (pipeline/tests.rs checks the layout against those).
 pub(crate) mod binding {
     pub const SETTINGS: u32 = 0;
     pub const SPHERES: u32 = 1;
