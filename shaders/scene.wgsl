@@ -1,9 +1,9 @@
 // The scene as the kernel reads it: the scene's bindings and settings, the accessors that read
 // them from storage, from the small-scene uniform block or from the register copies, and the
 // queries over the whole scene: the closest hit, shadow-ray occlusion and the hit record.
-// CPU twin: src/cpu/scene.rs (`closest_hit`, `occluded`), over the hit records of src/cpu/intersect.rs.
+// CPU twin: `closest_hit`, `occluded` in src/cpu/scene.rs, over the hit records of src/cpu/intersect.rs.
 // Host side: the bind group layout in src/gpu/pipeline.rs, binding for binding.
-// Needs: pack.wgsl, precision.wgsl, camera.wgsl, intersect.wgsl, bvh.wgsl, registers.wgsl.
+// Needs: intersect.wgsl, bvh.wgsl, registers.wgsl.
 
 // Specialisation ("simulate only the effects a scene calls for"): the host sets the HAS_*
 // constants here and in shade.wgsl from `scene::Features`, so a scene without triangles never
@@ -164,7 +164,7 @@ fn triangle_wins(tri: Triangle, index: u32, ray: Ray, sh: RayShear, best: Closes
 }
 
 // Makes `tri` the closest hit if it wins; whether it did. The BVH walk and the driver's
-// candidates (bvh.wgsl, driver.wgsl) keep its index, which the hit record reads it back by.
+// candidates (bvh.wgsl, accel.wgsl) keep its index, which the hit record reads it back by.
 fn take_triangle(tri: Triangle, index: u32, ray: Ray, sh: RayShear, best: ptr<function, Closest>) -> bool {
     let t = triangle_wins(tri, index, ray, sh, *best);
     if t > 0.0 {

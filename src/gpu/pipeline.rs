@@ -17,7 +17,8 @@ pub(crate) struct Pipeline {
     pub layout: wgpu::BindGroupLayout,
 }
 
-/// The bindings of the kernel (shaders/scene.wgsl and shaders/render.wgsl), in binding order.
+/// The bindings of the kernel, in binding order, as shaders/scene.wgsl, render.wgsl, shade.wgsl
+/// and accel.wgsl declare them (pipeline/tests.rs checks the layout against those).
 pub(crate) mod binding {
     pub const SETTINGS: u32 = 0;
     pub const SPHERES: u32 = 1;
@@ -33,7 +34,7 @@ pub(crate) mod binding {
     pub const SMALL_SCENE: u32 = 10;
     /// The bail-out's bound table (`pack::BAILOUT_ENTRIES` vec4s).
     pub const BAILOUT: u32 = 11;
-    /// The driver's TLAS over the triangles (`Accel::Driver` only; shaders/driver.wgsl).
+    /// The driver's TLAS over the triangles (`Accel::Driver` only; shaders/accel.wgsl).
     pub const TLAS: u32 = 12;
 }
 
@@ -67,7 +68,9 @@ fn storage_entry(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
     }
 }
 
-fn bind_group_layout(device: &wgpu::Device, accel: Accel) -> wgpu::BindGroupLayout {
+/// The entries of the kernel's bind group layout for `accel`, in binding order (pipeline/tests.rs
+/// holds them to the bindings naga reflects from the kernel's source).
+pub(crate) fn layout_entries(accel: Accel) -> Vec<wgpu::BindGroupLayoutEntry> {
     use binding::*;
     let mut entries = vec![
         uniform_entry::<GpuSettings>(SETTINGS),
@@ -91,6 +94,11 @@ fn bind_group_layout(device: &wgpu::Device, accel: Accel) -> wgpu::BindGroupLayo
             count: None,
         });
     }
+    entries
+}
+
+fn bind_group_layout(device: &wgpu::Device, accel: Accel) -> wgpu::BindGroupLayout {
+    let entries = layout_entries(accel);
     device
         .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("whitted.render"), entries: &entries })
 }
@@ -158,3 +166,6 @@ fn build(
     }
     Ok(Pipeline { pipeline, layout })
 }
+
+#[cfg(test)]
+mod tests;
