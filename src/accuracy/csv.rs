@@ -14,11 +14,12 @@ use super::metrics::ImageError;
 use whitted::scene::{RayOffset, SamplerKind};
 
 /// The header line, in order.
-pub const COLUMNS: [&str; 19] = [
+pub const COLUMNS: [&str; 21] = [
     "scene",
     "knob",
     "samples",
     "max_depth",
+    "bailout",
     "sampler",
     "ray_offset",
     "precision",
@@ -28,6 +29,7 @@ pub const COLUMNS: [&str; 19] = [
     "gpu_ms_max",
     "timer",
     "repeats",
+    "cut",
     "mrays_per_s",
     "rmse",
     "max_abs",
@@ -64,6 +66,9 @@ pub enum Knob {
     Segments,
     /// The samples x depth grid: both move together.
     Grid,
+    /// The certified bail-out's threshold at depth 1000 (`render.bailout`), `auto`'s
+    /// display-space one among them.
+    Bailout,
 }
 
 pub use whitted::scene::Precision;
@@ -76,6 +81,8 @@ pub struct Row {
     pub knob: Knob,
     pub samples: u32,
     pub max_depth: u32,
+    /// The bail-out's threshold in linear radiance; 0 is the exact render.
+    pub bailout: f64,
     pub sampler: SamplerKind,
     pub ray_offset: RayOffset,
     pub precision: Precision,
@@ -95,6 +102,9 @@ pub struct Row {
     pub timer: whitted::Timer,
     /// Renders per timed sample, enough for the sample to last `sweep::MIN_SAMPLE_MS`.
     pub repeats: u32,
+    /// Paths `max_depth` cut while they could still add light (`RayCounts::cut`): 0 where the
+    /// configuration is converged in depth.
+    pub cut: u64,
     /// Millions of rays (of every kind) traced per second of `gpu_ms`.
     pub mrays_per_s: f64,
     pub error: ImageError,
@@ -207,6 +217,7 @@ mod tests {
             knob: Knob::Segments,
             samples: 16,
             max_depth: 10,
+            bailout: 1e-3,
             sampler: SamplerKind::MultiJittered,
             ray_offset: RayOffset::BookEpsilon,
             precision: Precision::F64,
@@ -216,6 +227,7 @@ mod tests {
             gpu_ms_max: 14.5,
             timer: whitted::Timer::Wall,
             repeats: 3,
+            cut: 7,
             mrays_per_s: 0.1 + 0.2,
             error,
             adapter: "llvmpipe (LLVM 15.0.6, 256 bits), Mesa \"22.3.6\"".into(),
@@ -225,6 +237,7 @@ mod tests {
     fn same_bits(a: &Row, b: &Row) -> bool {
         let bits = |r: &Row| {
             [
+                r.bailout,
                 r.gpu_ms_min,
                 r.gpu_ms,
                 r.gpu_ms_max,
@@ -267,11 +280,14 @@ mod tests {
         write(&mut text, &rows).unwrap();
         let text = String::from_utf8(text).unwrap();
         assert!(text.starts_with(
-            "scene,knob,samples,max_depth,sampler,ray_offset,precision,segments,gpu_ms_min,gpu_ms,gpu_ms_max,timer,\
-             repeats,mrays_per_s,rmse,max_abs,flip_mean,frac_over_1_255,adapter\n"
+            "scene,knob,samples,max_depth,bailout,sampler,ray_offset,precision,segments,gpu_ms_min,gpu_ms,gpu_ms_max,\
+             timer,repeats,cut,mrays_per_s,rmse,max_abs,flip_mean,frac_over_1_255,adapter\n"
         ));
-        assert!(text.contains("\"concave, mirror\",segments,16,10,multi_jittered,book_epsilon,f64,384,"), "{text}");
-        assert!(text.contains("\nplain,segments,16,10,multi_jittered,book_epsilon,f64,,"), "{text}");
+        assert!(
+            text.contains("\"concave, mirror\",segments,16,10,0.001,multi_jittered,book_epsilon,f64,384,"),
+            "{text}"
+        );
+        assert!(text.contains("\nplain,segments,16,10,0.001,multi_jittered,book_epsilon,f64,,"), "{text}");
         assert!(text.contains(",\"llvmpipe (LLVM 15.0.6, 256 bits), Mesa \"\"22.3.6\"\"\"\n"), "{text}");
         assert!(text.contains(",1e-300,"), "exponent form for tiny numbers: {text}");
 
@@ -281,8 +297,8 @@ mod tests {
             assert!(same_bits(a, b), "{a:?}\n{b:?}");
             assert_eq!((&a.scene, a.segments, &a.adapter, a.knob), (&b.scene, b.segments, &b.adapter, b.knob));
             assert_eq!(
-                (a.samples, a.max_depth, a.sampler, a.ray_offset, a.precision, a.timer, a.repeats),
-                (b.samples, b.max_depth, b.sampler, b.ray_offset, b.precision, b.timer, b.repeats)
+                (a.samples, a.max_depth, a.sampler, a.ray_offset, a.precision, a.timer, a.repeats, a.cut),
+                (b.samples, b.max_depth, b.sampler, b.ray_offset, b.precision, b.timer, b.repeats, b.cut)
             );
         }
         assert!(back[1].error.rmse.is_sign_negative());
@@ -308,7 +324,7 @@ mod tests {
     #[test]
     fn bad_input_names_its_line_and_column() {
         let header = COLUMNS.join(",");
-        let good = "s,samples,4,3,jittered,error_bound,f32,,1.25,1.5,1.75,timestamps,2,2,0.1,0.2,0.003,0,lavapipe";
+        let good = "s,samples,4,3,0,jittered,error_bound,f32,,1.25,1.5,1.75,timestamps,2,0,2,0.1,0.2,0.003,0,lavapipe";
         assert_eq!(read(format!("{header}\n{good}\n").as_bytes()).unwrap().len(), 1);
 
         let err = |body: &str| read(format!("{header}\n{good}\n{body}\n").as_bytes()).unwrap_err().to_string();

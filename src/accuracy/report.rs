@@ -91,6 +91,12 @@ pub struct Findings {
     pub cheapest_pixels: Option<usize>,
     /// The rows of the scene's own f32 render and of the same in f64, where the sweep has both.
     pub precision: Option<(Row, Row)>,
+    /// Paths the scene's own depth cuts (`rays.cut`), and the first depth of the depth sweep
+    /// (exact renders) at which none is cut, if any up to 1000.
+    pub own_cut: u64,
+    pub converged_depth: Option<u32>,
+    /// The exact render at depth 1000 and the bail-out's rows there, by threshold.
+    pub bailouts: Option<(Row, Vec<Row>)>,
 }
 
 pub fn findings(r: &SceneReport) -> Result<Findings, ReportError> {
@@ -146,7 +152,19 @@ pub fn findings(r: &SceneReport) -> Result<Findings, ReportError> {
     }
     let rows: Vec<Row> = r.points.iter().map(|p| p.row.clone()).collect();
     let rec = recommend(&rows);
+    let own_cut = r.points[0].row.cut;
+    let exact_depths: Vec<&Row> = depth_points.iter().map(|p| &p.row).filter(|x| x.bailout == 0.0).collect();
+    let converged_depth = exact_depths.iter().filter(|x| x.cut == 0).map(|x| x.max_depth).min();
+    let top = whitted::scene::MAX_DEPTH as u32;
+    let bailouts = exact_depths.iter().find(|x| x.max_depth == top).map(|exact| {
+        let mut b: Vec<Row> = rows.iter().filter(|x| x.knob == Knob::Bailout).cloned().collect();
+        b.sort_by(|x, y| y.bailout.total_cmp(&x.bailout));
+        ((*exact).clone(), b)
+    });
     Ok(Findings {
+        own_cut,
+        converged_depth,
+        bailouts,
         visible_depth,
         offsets,
         sample_slopes,
@@ -278,6 +296,41 @@ pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
             "- Past depth {d} the image stops changing visibly: every deeper render of the depth sweep differs from depth {} on at most {}% of pixels by more than 1/255.",
             r.settings.max_depth,
             100.0 * FRAC_OVER_TARGET
+        );
+    }
+    let own = r.settings.max_depth;
+    let _ = match (f.own_cut, f.converged_depth) {
+        (0, _) => writeln!(
+            t,
+            "- Depth: the scene's own depth {own} cuts no path that could still add light (rays.cut = 0): it is converged in depth."
+        ),
+        (n, Some(d)) => writeln!(
+            t,
+            "- Depth: the scene's own depth {own} cuts {n} paths that could still add light; from depth {d} on none is cut (the `cut` column), so only there is the exact render converged."
+        ),
+        (n, None) => writeln!(
+            t,
+            "- Depth: the scene's own depth {own} cuts {n} paths that could still add light, and every depth swept up to 1000 still cuts some: no depth converges it (a mirror that loses nothing keeps paths alive)."
+        ),
+    };
+    if let Some((exact, rows)) = &f.bailouts {
+        let each: Vec<String> = rows
+            .iter()
+            .map(|x| {
+                let vs = match compare_times(x, exact) {
+                    Some(std::cmp::Ordering::Less) => format!("{:.2}x the exact time", x.gpu_ms / exact.gpu_ms),
+                    Some(_) => "slower than exact".into(),
+                    None => "no measurable saving".into(),
+                };
+                format!("EPS {:.1e}: {} ms, {vs}, FLIP {:.4}, cut {}", x.bailout, ms_range(x), x.error.flip_mean, x.cut)
+            })
+            .collect();
+        let _ = writeln!(
+            t,
+            "- The bail-out at depth 1000, against the exact render there ({} ms, cut {}): {}.",
+            ms_range(exact),
+            exact.cut,
+            each.join("; ")
         );
     }
     if let Some((robust, book)) = &f.offsets {

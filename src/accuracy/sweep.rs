@@ -1,6 +1,7 @@
 //! The configurations `whitted accuracy` measures, and measuring them: one knob at a time away
-//! from the scene's own settings, plus a small samples x depth grid; each rendered `reps` times
-//! after a warm-up (which builds its pipeline), timed, and compared with the reference.
+//! from the scene's own settings, the knobs that interact swept together (f64 x samples, a
+//! samples x depth grid), depth past the scene's own to 1000, and the bail-out's threshold
+//! there; each rendered and compared with the reference, then timed in interleaved rounds.
 
 use std::path::Path;
 
@@ -16,15 +17,19 @@ use whitted::{Backend, Frame, Request};
 pub const SAMPLES: [u32; 4] = [1, 4, 16, 64];
 /// Segments of the tessellation sweep, for scenes with disks or cylinders.
 pub const SEGMENTS: [u32; 3] = [24, 96, 384];
-/// The depth sweep covers every depth up to this, then the scene's own.
+/// The depth sweep covers every depth up to this, then the scene's own, then doubles to 1000.
 const DEPTH_STEPS: u32 = 12;
+/// The bail-out thresholds swept at depth 1000, beside `auto`'s display-space one.
+pub const BAILOUTS: [f64; 5] = [1e-1, 1e-2, 1e-3, 1e-4, 1e-5];
 
 /// One configuration: the knob it moves and every setting it renders with.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Config {
     pub knob: Knob,
     pub samples: u32,
     pub max_depth: u32,
+    /// The bail-out's threshold (`render.bailout`); 0 is the exact render.
+    pub bailout: f64,
     pub sampler: SamplerKind,
     pub ray_offset: RayOffset,
     pub precision: Precision,
@@ -41,6 +46,9 @@ impl Config {
             SamplerKind::MultiJittered => "mj",
         };
         let mut s = format!("{}spp {sampler} d{}", self.samples, self.max_depth);
+        if self.bailout > 0.0 {
+            s.push_str(&format!(" b{:.0e}", self.bailout));
+        }
         if self.ray_offset == RayOffset::BookEpsilon {
             s.push_str(" eps");
         }
@@ -59,6 +67,8 @@ impl Config {
         let mut s = base.clone();
         s.render.samples = self.samples;
         s.render.max_depth = self.max_depth;
+        s.render.bailout = self.bailout;
+        s.render.depth_auto = false;
         s.render.sampler = self.sampler;
         s.render.ray_offset = self.ray_offset;
         s.render.precision = self.precision;
@@ -66,16 +76,24 @@ impl Config {
     }
 
     fn same_render(&self, o: &Config) -> bool {
-        (self.samples, self.max_depth, self.sampler, self.ray_offset, self.precision, self.segments)
-            == (o.samples, o.max_depth, o.sampler, o.ray_offset, o.precision, o.segments)
+        (self.samples, self.max_depth, self.bailout, self.sampler, self.ray_offset, self.precision, self.segments)
+            == (o.samples, o.max_depth, o.bailout, o.sampler, o.ray_offset, o.precision, o.segments)
     }
 }
 
-/// The depths of the depth sweep: every one up to `DEPTH_STEPS`, then `depth` itself.
+/// The depths of the depth sweep: every one up to `DEPTH_STEPS`, then `depth` itself, then
+/// doubling past it to `MAX_DEPTH` (1000), so that the sweep reaches the depth where no path is
+/// cut any more (`rays.cut`, the CSV's `cut`) wherever that is at most 1000.
 pub fn depths(depth: u32) -> Vec<u32> {
     let mut v: Vec<u32> = (0..=depth.min(DEPTH_STEPS)).collect();
     if depth > DEPTH_STEPS {
         v.push(depth);
+    }
+    let top = whitted::scene::MAX_DEPTH as u32;
+    let mut d = depth.max(1);
+    while d < top {
+        d = (2 * d).min(top);
+        v.push(d);
     }
     v
 }
@@ -90,6 +108,7 @@ pub fn configurations(scene: &Scene, precisions: &[Precision]) -> Vec<Config> {
         samples: r.samples,
         max_depth: r.max_depth,
         sampler: r.sampler,
+        bailout: r.bailout,
         ray_offset: r.ray_offset,
         precision: r.precision,
         segments: None,
@@ -110,17 +129,28 @@ pub fn configurations(scene: &Scene, precisions: &[Precision]) -> Vec<Config> {
     for offset in [RayOffset::ErrorBound, RayOffset::BookEpsilon] {
         v.push(Config { knob: Knob::RayOffset, ray_offset: offset, ..base });
     }
+    // Precision and samples interact (an f32 floor shows only once sampling error is below
+    // it): every precision at every sample count.
     for &precision in precisions {
         v.push(Config { knob: Knob::Precision, precision, ..base });
+        for n in SAMPLES {
+            v.push(Config { knob: Knob::Precision, precision, samples: n, ..base });
+        }
+    }
+    // The bail-out at depth 1000: `auto`'s display-space threshold, and a sweep of thresholds.
+    let top = whitted::scene::MAX_DEPTH as u32;
+    let auto = whitted::scene::auto_bailout(r.gamma);
+    for eps in std::iter::once(auto).chain(BAILOUTS) {
+        v.push(Config { knob: Knob::Bailout, max_depth: top, bailout: eps, ..base });
     }
     if scene.curved_shapes > 0 {
         for n in SEGMENTS {
             v.push(Config { knob: Knob::Segments, segments: Some(n), ..base });
         }
     }
-    let mut grid_depths = vec![1.min(r.max_depth), r.max_depth / 2, r.max_depth];
+    let mut grid_depths = vec![1.min(r.max_depth), r.max_depth / 2, r.max_depth, (2 * r.max_depth).min(top)];
     grid_depths.dedup();
-    for n in [1, 4, 16] {
+    for n in SAMPLES {
         for &d in &grid_depths {
             v.push(Config { knob: Knob::Grid, samples: n, max_depth: d, ..base });
         }
@@ -268,6 +298,8 @@ pub fn point(engine: &Backend, name: &str, p: Prepared, t: Timing) -> Point {
         // The CPU reference computes everything in f64, whatever the configuration says.
         precision: if matches!(engine, Backend::Cpu) { Precision::F64 } else { config.precision },
         segments: config.segments,
+        bailout: config.bailout,
+        cut: p.frame.stats.counts.cut,
         gpu_ms_min: t.min,
         gpu_ms: t.median,
         gpu_ms_max: t.max,
