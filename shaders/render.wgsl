@@ -94,7 +94,7 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
             (*totals).bailouts += counts.bailouts;
             (*totals).saved = add64((*totals).saved, counts.saved);
         }
-        if HAS_REFLECTION {
+        if HAS_MIRRORS {
             (*totals).cut += counts.cut;
         }
         // Wrapping sums, exact modulo 2^32, more than `pixel_census` keeps.

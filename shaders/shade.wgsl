@@ -9,6 +9,9 @@
 override HAS_SHADOWS: bool = true;
 override HAS_SPECULAR: bool = true;
 override HAS_REFLECTION: bool = true;
+// Some material reflects, whatever max_depth: the kernel counts the paths the limit cuts at a
+// mirror (`cut`) even where, at depth 0, it traces no reflection.
+override HAS_MIRRORS: bool = true;
 override HAS_EMISSION: bool = true;
 // The certified bail-out (src/bailout.rs): off in a kernel specialised to a scene without one,
 // and in the general kernel a threshold of 0 never stops a path.
@@ -129,11 +132,11 @@ fn trace(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
         let wo = -ray.d;
         let n = select(h.ns, -h.ns, dot(h.ns, wo) < 0.0);
         l += throughput * direct(Surface(h, wo, n, m), counts);
-        if !HAS_REFLECTION || m.reflects == 0u {
+        if !HAS_MIRRORS || m.reflects == 0u {
             break;
         }
         let next = throughput * m.reflect;
-        if depth >= settings.max_depth {
+        if !HAS_REFLECTION || depth >= settings.max_depth {
             (*counts).cut = select(0u, 1u, cut_could_add_light(next));
             break;
         }

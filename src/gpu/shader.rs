@@ -308,6 +308,7 @@ pub fn constants(
         ("HAS_SHADOWS", b(f.shadows)),
         ("HAS_SPECULAR", b(f.specular)),
         ("HAS_REFLECTION", b(f.reflection)),
+        ("HAS_MIRRORS", b(f.mirrors)),
         ("HAS_EMISSION", b(f.emission)),
         ("HAS_BAILOUT", b(f.bailout)),
         ("ONE_SAMPLE", b(f.samples == 1)),

@@ -20,6 +20,9 @@ pub struct Features {
     pub specular: bool,
     /// Some material in use reflects (`kr > 0`, non-black `cr`) and `max_depth > 0`.
     pub reflection: bool,
+    /// Some material in use reflects, whatever `max_depth`: at depth 0 no reflection is
+    /// traced, but the paths the limit cuts at such a mirror are still counted (`rays.cut`).
+    pub mirrors: bool,
     /// Some material in use is emissive.
     pub emission: bool,
     /// The certified bail-out can stop a path: `render.bailout > 0`, reflection is on, and some
@@ -42,7 +45,8 @@ impl Features {
         let in_use = || scene.materials.iter().zip(&used).filter(|(_, u)| **u).map(|(m, _)| m);
 
         let casters = scene.has_shadow_casters();
-        let reflection = scene.render.max_depth > 0 && in_use().any(|m| m.is_reflective());
+        let mirrors = in_use().any(|m| m.is_reflective());
+        let reflection = scene.render.max_depth > 0 && mirrors;
         Features {
             spheres: !scene.spheres.is_empty(),
             planes: !scene.planes.is_empty(),
@@ -51,6 +55,7 @@ impl Features {
             shadows: casters && scene.lights.iter().any(|l| l.shadows),
             specular: in_use().any(|m| m.kind != MaterialKind::Emissive && m.ks > 0.0),
             reflection,
+            mirrors,
             emission: in_use().any(|m| m.kind == MaterialKind::Emissive),
             bailout: reflection && crate::bailout::may_stop_a_path(scene),
             directional_lights: scene.lights.iter().any(|l| matches!(l.kind, LightKind::Directional { .. })),

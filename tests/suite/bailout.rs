@@ -180,6 +180,8 @@ fn the_depth_limit_cuts_what_could_still_add_light_and_no_more() {
             let (_, c) = render_with(b, &s, &Bailout::of(&s));
             c
         };
+        // At depth 0 the kernel traces no reflection (no HAS_REFLECTION), yet every path is cut.
+        assert_eq!(cut(0, 0.0).cut, pixels, "{}: depth 0", b.name());
         let shallow = cut(10, 0.0);
         assert_eq!((shallow.cut, shallow.reflected), (pixels, 10 * pixels), "{}: {shallow:?}", b.name());
         assert_eq!(cut(crossing - 2, 0.0).cut, pixels, "{}: two below the crossing {crossing}", b.name());

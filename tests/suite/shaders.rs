@@ -118,6 +118,11 @@ fn every_specialisation_validates_in(precision: Precision) {
             for (i, f) in flags.iter().enumerate() {
                 constants.insert(f.to_string(), on(i));
             }
+            // HAS_MIRRORS takes every value the host gives it (never off with HAS_REFLECTION on)
+            // without a bit of its own, which would double the combinations: on with
+            // reflection, else with emission's bit.
+            let flag = |name: &str| flags.iter().position(|f| *f == name).map_or(0.0, on);
+            constants.insert("HAS_MIRRORS".into(), flag("HAS_REFLECTION").max(flag("HAS_EMISSION")));
             let n = flags.len();
             constants.insert("BOOK_EPSILON".into(), on(n));
             constants.insert("SMALL_SCENE".into(), on(n + 1));
