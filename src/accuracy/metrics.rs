@@ -29,7 +29,6 @@ pub struct ImageError {
 }
 
 /// Which of the four numbers a Pareto front, a selection or a plot is about.
-#[allow(dead_code, reason = "the report plots RMSE and the FLIP mean; the tests plot the others too")]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Metric {
     Rmse,

@@ -12,13 +12,18 @@ use super::ScenesAt;
 use crate::accuracy::report;
 use crate::accuracy::run::run_scene;
 
-/// What accuracy costs in time: error against a converged reference, per configuration.
+/// What accuracy costs in time: error against a CPU f64 reference, per configuration.
 ///
-/// Each scene rendered in many configurations (samples, depth, sampler, ray offset,
-/// tessellation, a samples x depth grid), timed, and compared with a converged CPU f64
-/// reference; writes accuracy.csv, plots, a contact sheet and accuracy.md per scene.
+/// Each scene rendered in many configurations (samples, depth to 1000, the bail-out's EPS,
+/// sampler, ray offset, precision x samples, tessellation, a samples x depth grid), timed in
+/// interleaved rounds, and compared with a CPU f64 reference traced under the certified
+/// bail-out (converged where no path is cut); writes accuracy.csv, plots, a contact sheet and
+/// accuracy.md per scene.
 ///
-/// Example: whitted accuracy scenes/hall_of_mirrors.toml --out accuracy
+/// Examples:
+///   whitted accuracy scenes/hall_of_mirrors.toml --out accuracy
+///   whitted accuracy scenes/four_orbs.toml --pick "flip<0.01"       # the command that meets it
+///   whitted accuracy scenes/four_orbs.toml --pick "rmse<1e-2,ms<100"
 #[derive(clap::Args)]
 #[command(verbatim_doc_comment, mut_arg("height", |a| a.default_value("128")))]
 pub struct Args {
@@ -33,10 +38,19 @@ pub struct Args {
     /// Also write a summary over every scene to this markdown file.
     #[arg(long)]
     summary: Option<PathBuf>,
+    /// Print only the `whitted render` command of the configuration that meets PICK: the
+    /// cheapest that meets every error target (flip, rmse, max, over: KEY<VALUE, comma-joined),
+    /// or with only a time budget (ms<VALUE) the most accurate within it. Exit status 1 when
+    /// none does, saying why. One scene only.
+    #[arg(long, value_name = "PICK", value_parser = crate::accuracy::pick::parse)]
+    pick: Option<crate::accuracy::pick::Pick>,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let Args { at: ScenesAt { scenes, width, height }, out, reps, summary } = a;
+    let Args { at: ScenesAt { scenes, width, height }, out, reps, summary, pick } = a;
+    if pick.is_some() && scenes.len() != 1 {
+        bail!("--pick takes one scene ({} given)", scenes.len());
+    }
     let side = 1..=scene::MAX_IMAGE_SIDE as u32;
     if !side.contains(&height) || width.is_some_and(|w| !side.contains(&w)) {
         bail!("--width/--height: must lie in 1..={}", scene::MAX_IMAGE_SIDE);
@@ -69,6 +83,16 @@ note: no GPU adapter, so the sweep runs on the CPU reference: its times are the 
         })
         .with_context(|| format!("measuring {}", path.display()))?;
         bar.finish_and_clear();
+        if let Some(crate::accuracy::pick::Pick(conditions)) = &pick {
+            let rows: Vec<_> = r.points.iter().map(|p| p.row.clone()).collect();
+            match crate::accuracy::pick::choose(&rows, conditions) {
+                Some(i) => println!("{}", crate::accuracy::pick::command(path, r.size, &rows[i])),
+                None => {
+                    bail!("{}: {}", path.display(), crate::accuracy::pick::none_met(conditions, &r.floor, rows.len()))
+                }
+            }
+            return Ok(());
+        }
         let dir = out.join(&name);
         let f = report::write_scene(&dir, &r).with_context(|| format!("writing the report in {}", dir.display()))?;
         eprintln!(
@@ -110,6 +134,7 @@ mod tests {
                 out: dir.clone(),
                 reps: 1,
                 summary: None,
+                pick: None,
             };
             super::run(args).unwrap();
             std::fs::read_to_string(dir.join("concave_mirror/accuracy.md")).unwrap()

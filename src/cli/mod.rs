@@ -143,12 +143,24 @@ pub struct Overrides {
     /// throughout either way.
     #[arg(long, value_parser = spelled::<Precision>())]
     pub precision: Option<Precision>,
+    /// Where each pixel's samples lie (default: the scene's `render.sampler`).
+    #[arg(long, value_parser = spelled::<scene::SamplerKind>())]
+    pub sampler: Option<scene::SamplerKind>,
+    /// How secondary rays leave a surface (default: the scene's `render.ray_offset`).
+    #[arg(long, value_parser = spelled::<scene::RayOffset>())]
+    pub ray_offset: Option<scene::RayOffset>,
 }
 
 pub fn apply_overrides(s: &mut Scene, o: Overrides) -> anyhow::Result<()> {
-    let Overrides { width, height, samples, max_depth, bailout, precision } = o;
+    let Overrides { width, height, samples, max_depth, bailout, precision, sampler, ray_offset } = o;
     if let Some(p) = precision {
         s.render.precision = p;
+    }
+    if let Some(k) = sampler {
+        s.render.sampler = k;
+    }
+    if let Some(o) = ray_offset {
+        s.render.ray_offset = o;
     }
     let side = 1..=scene::MAX_IMAGE_SIDE as u32;
     for (name, v) in [("--width", width), ("--height", height)] {
