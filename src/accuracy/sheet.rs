@@ -62,29 +62,116 @@ pub fn contact_sheet(tiles: &[Tile], path: &Path) -> Result<(), PlotError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use image::Rgb;
 
+    /// The size of every test tile's image and error map.
+    const IMAGE: (u32, u32) = (20, 10);
+
+    /// Tile `i`, its image and error map flat colours of their own: no other tile, no label and
+    /// not the background has them.
+    fn tile(i: u8) -> Tile {
+        let flat = |c: [u8; 3]| RgbImage::from_pixel(IMAGE.0, IMAGE.1, Rgb(c));
+        Tile { label: format!("tile {i}"), image: flat([40 + 40 * i, 200, 0]), error_map: flat([0, 40 + 40 * i, 200]) }
+    }
+
+    /// Writes the sheet of `tiles` and reads the PNG back.
+    fn sheet(tiles: &[Tile], name: &str) -> RgbImage {
+        let path = std::env::temp_dir().join(format!("whitted-sheet-{}-{name}.png", std::process::id()));
+        contact_sheet(tiles, &path).unwrap();
+        let img = image::open(&path).unwrap().into_rgb8();
+        std::fs::remove_file(&path).unwrap();
+        img
+    }
+
+    /// The top left corner of cell `i`, as the layout states it: row `i / COLUMNS`, column
+    /// `i % COLUMNS`, each cell an image and its map side by side with a gap between (and one
+    /// after), the label strip above them (and a gap below), the first a gap in from the edges.
+    fn cell(i: u32) -> (u32, u32) {
+        let (w, h) = (2 * IMAGE.0 + 2 * GAP, LABEL + IMAGE.1 + GAP);
+        (GAP + (i % COLUMNS) * w, GAP + (i / COLUMNS) * h)
+    }
+
+    /// Whether every pixel of the `w` x `h` rectangle at `(x, y)` passes `test`.
+    fn all(img: &RgbImage, (x, y): (u32, u32), (w, h): (u32, u32), test: impl Fn(Rgb<u8>) -> bool) -> bool {
+        (y..y + h).all(|y| (x..x + w).all(|x| test(*img.get_pixel(x, y))))
+    }
+
+    /// What is wrong with `img` as the sheet of `tiles`, in words; empty when nothing is. In each
+    /// of the tiles' cells: the image, all of it its colour, below the label strip; the error map,
+    /// all its colour, a gap to its right, and white between them; in the strip, dark text
+    /// beginning at the cell's left and no colour of any tile's. The cells after the last tile
+    /// are white.
+    fn problems(img: &RgbImage, tiles: &[Tile]) -> Vec<String> {
+        let white = |p: Rgb<u8>| p == Rgb([255, 255, 255]);
+        let colours: Vec<Rgb<u8>> =
+            tiles.iter().flat_map(|t| [*t.image.get_pixel(0, 0), *t.error_map.get_pixel(0, 0)]).collect();
+        let mut wrong = Vec::new();
+        for (i, t) in tiles.iter().enumerate() {
+            let (x, y) = cell(i as u32);
+            let below = y + LABEL;
+            let (image, map) = (*t.image.get_pixel(0, 0), *t.error_map.get_pixel(0, 0));
+            if !all(img, (x, below), IMAGE, |p| p == image) {
+                wrong.push(format!("tile {i}: its image is not at ({x}, {below})"));
+            }
+            if !all(img, (x + IMAGE.0 + GAP, below), IMAGE, |p| p == map) {
+                wrong.push(format!("tile {i}: its error map is not to the right of its image"));
+            }
+            if !all(img, (x + IMAGE.0, below), (GAP, IMAGE.1), white) {
+                wrong.push(format!("tile {i}: no white gap between the image and its map"));
+            }
+            if !all(img, (x, y), (2 * IMAGE.0 + GAP, LABEL), |p| !colours.contains(&p)) {
+                wrong.push(format!("tile {i}: a tile's colour in the label strip"));
+            }
+            let dark = |p: Rgb<u8>| p.0.iter().all(|&c| c < 128);
+            let text =
+                (y..below).flat_map(|y| (x..x + 12).map(move |x| (x, y))).filter(|&(x, y)| dark(*img.get_pixel(x, y)));
+            if text.count() < 10 {
+                wrong.push(format!("tile {i}: no label at the left of its strip"));
+            }
+        }
+        for i in tiles.len() as u32..tiles.len().div_ceil(COLUMNS as usize) as u32 * COLUMNS {
+            if !all(img, cell(i), (2 * IMAGE.0 + GAP, LABEL + IMAGE.1), white) {
+                wrong.push(format!("cell {i}, after the last tile, is not empty"));
+            }
+        }
+        wrong
+    }
+
+    /// Five tiles of distinct flat colours make a sheet of two rows (four tiles, then one and
+    /// three empty cells), each image and map where the layout says, whole and in its own
+    /// colour, and each label in its own strip. Controls: the sheet with tiles 1 and 2 swapped,
+    /// read as the sheet of the tiles in order, has both misplaced and nothing else; a tile whose
+    /// label is empty is reported as unlabelled.
     #[test]
-    fn the_sheet_holds_every_tile_and_its_label() {
-        let dir = std::env::temp_dir().join(format!("whitted-sheet-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let tile = |v: u8| Tile {
-            label: format!("tile {v}"),
-            image: RgbImage::from_pixel(20, 10, image::Rgb([v, 0, 0])),
-            error_map: RgbImage::from_pixel(20, 10, image::Rgb([0, 0, v])),
-        };
-        let path = dir.join("sheet.png");
-        contact_sheet(&[tile(200), tile(100), tile(50), tile(25), tile(12)], &path).unwrap();
-        let img = image::open(&path).unwrap().to_rgb8();
-        // Four tiles a row, two rows.
-        assert_eq!(img.dimensions(), (GAP + 4 * (2 * 20 + GAP + GAP), GAP + 2 * (10 + LABEL + GAP)));
-        // The fifth tile's image and map are where the layout puts them.
-        let (x0, y0) = (GAP, GAP + (10 + LABEL + GAP) + LABEL);
-        assert_eq!(img.get_pixel(x0 + 3, y0 + 3).0, [12, 0, 0]);
-        assert_eq!(img.get_pixel(x0 + 20 + GAP + 3, y0 + 3).0, [0, 0, 12]);
-        // Some label text was drawn in the first strip (dark pixels on the white).
-        let dark = (0..40).flat_map(|x| (GAP..GAP + LABEL).map(move |y| (GAP + x, y)));
-        assert!(dark.into_iter().any(|(x, y)| img.get_pixel(x, y).0[0] < 128), "no label drawn");
-        assert!(contact_sheet(&[], &path).is_err());
-        let _ = std::fs::remove_dir_all(&dir);
+    fn each_tile_its_map_and_its_label_are_where_the_layout_puts_them() {
+        let tiles: Vec<Tile> = (0..5).map(tile).collect();
+        let img = sheet(&tiles, "sheet");
+        assert_eq!(img.dimensions(), (GAP + 4 * (2 * IMAGE.0 + 2 * GAP), GAP + 2 * (LABEL + IMAGE.1 + GAP)));
+        assert_eq!(problems(&img, &tiles), Vec::<String>::new());
+
+        let swapped: Vec<Tile> = [0, 2, 1, 3, 4].into_iter().map(tile).collect();
+        let found = problems(&sheet(&swapped, "swapped"), &tiles);
+        let misplaced =
+            |i: usize| format!("tile {i}: its image is not at ({}, {})", cell(i as u32).0, cell(i as u32).1 + LABEL);
+        assert_eq!(found.len(), 4, "{found:?}");
+        assert!(found.contains(&misplaced(1)) && found.contains(&misplaced(2)), "{found:?}");
+
+        let mut unlabelled: Vec<Tile> = (0..5).map(tile).collect();
+        unlabelled[3].label.clear();
+        assert_eq!(
+            problems(&sheet(&unlabelled, "unlabelled"), &unlabelled),
+            ["tile 3: no label at the left of its strip"]
+        );
+    }
+
+    /// No tiles, or tiles of different sizes, are an error, not an empty or garbled sheet.
+    #[test]
+    fn a_sheet_of_nothing_or_of_mismatched_tiles_is_an_error() {
+        let path = std::env::temp_dir().join(format!("whitted-sheet-{}-bad.png", std::process::id()));
+        assert!(matches!(contact_sheet(&[], &path), Err(PlotError::NoData { .. })));
+        let mut odd = tile(1);
+        odd.error_map = RgbImage::new(IMAGE.0 + 1, IMAGE.1);
+        assert!(matches!(contact_sheet(&[tile(0), odd], &path), Err(PlotError::Draw(_))));
+        assert!(!path.exists());
     }
 }
