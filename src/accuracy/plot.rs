@@ -29,8 +29,11 @@ pub const SIZE: (u32, u32) = (640, 400);
 const FONT: &[u8] = include_bytes!("../../assets/fonts/Go-Regular.ttf");
 pub(super) const FAMILY: &str = "sans-serif";
 
-/// Okabe and Ito's palette, which stays distinguishable under the common colour blindnesses.
-const COLOURS: [RGBColor; 7] = [
+/// Okabe and Ito's palette, which stays distinguishable under the common colour blindnesses,
+/// with a mid grey in place of its eighth, black, which is the Pareto front's. Eight, so that
+/// the time plot's series, one per knob, never share one (with seven, the grid's points were
+/// drawn in the base's blue).
+const COLOURS: [RGBColor; 8] = [
     RGBColor(0, 114, 178),
     RGBColor(230, 159, 0),
     RGBColor(0, 158, 115),
@@ -38,7 +41,9 @@ const COLOURS: [RGBColor; 7] = [
     RGBColor(86, 180, 233),
     RGBColor(213, 94, 0),
     RGBColor(240, 228, 66),
+    RGBColor(120, 120, 120),
 ];
+const _: () = assert!(COLOURS.len() >= <Knob as VariantArray>::VARIANTS.len(), "a knob without a colour of its own");
 
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
@@ -654,6 +659,43 @@ mod tests {
             .collect();
         let (img, frame) = png(samples_plot(&renamed, Metric::Rmse, "s").unwrap(), "samples-renamed");
         assert!(!joined(&img, &frame, series(0), &line(1.0)) && !joined(&img, &frame, series(1), &line(4.0)));
+    }
+
+    /// The colour most of the pixels within 3 of `at` have: a dot's, where one is drawn.
+    fn colour_at(img: &RgbImage, at: (f64, f64)) -> Rgb<u8> {
+        let mut seen: Vec<(Rgb<u8>, usize)> = Vec::new();
+        for p in pixels_near(img, at, 3.0, |_| true) {
+            let c = *img.get_pixel(p.0 as u32, p.1 as u32);
+            match seen.iter_mut().find(|s| s.0 == c) {
+                Some(s) => s.1 += 1,
+                None => seen.push((c, 1)),
+            }
+        }
+        seen.into_iter().max_by_key(|s| s.1).expect("a pixel near").0
+    }
+
+    /// Every knob the sweep can move is a series of its own colour in the time plot, so no two
+    /// read as one: one row per knob, each a dot in a colour no other dot has. Control: the same
+    /// reading of two rows of one knob finds one colour.
+    #[test]
+    fn every_knob_has_a_colour_of_its_own() {
+        let one = |i: usize, knob: Knob| {
+            row(knob, 1, 5, SamplerKind::Regular, 2f64.powi(i as i32), 0.1 * 0.5f64.powi(i as i32))
+        };
+        let rows: Vec<Row> = Knob::VARIANTS.iter().enumerate().map(|(i, &k)| one(i, k)).collect();
+        let (img, frame) = png(time_plot(&rows, Metric::Rmse, "t").unwrap(), "knobs");
+        let colours: Vec<Rgb<u8>> =
+            rows.iter().map(|r| colour_at(&img, pixel(&frame, (r.gpu_ms.log10(), r.error.rmse.log10())))).collect();
+        for (i, c) in colours.iter().enumerate() {
+            let knob = Knob::VARIANTS[i];
+            assert!(COLOURS.iter().any(|&RGBColor(r, g, b)| c.0 == [r, g, b]), "{knob}'s dot is not a series': {c:?}");
+            assert!(!colours[..i].contains(c), "{knob} has the colour of another knob: {colours:?}");
+        }
+
+        let twice = [one(0, Knob::Samples), one(3, Knob::Samples)];
+        let (img, frame) = png(time_plot(&twice, Metric::Rmse, "t").unwrap(), "knobs-twice");
+        let [a, b] = twice.map(|r| colour_at(&img, pixel(&frame, (r.gpu_ms.log10(), r.error.rmse.log10()))));
+        assert_eq!(a, b);
     }
 
     /// Dark grey pixels (black text and its anti-aliased edge, not a series' colour) in the
