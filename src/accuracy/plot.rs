@@ -30,10 +30,10 @@ const FONT: &[u8] = include_bytes!("../../assets/fonts/Go-Regular.ttf");
 pub(super) const FAMILY: &str = "sans-serif";
 
 /// Okabe and Ito's palette, which stays distinguishable under the common colour blindnesses,
-/// with a mid grey in place of its eighth, black, which is the Pareto front's. Eight, so that
-/// the time plot's series, one per knob, never share one (with seven, the grid's points were
-/// drawn in the base's blue).
-const COLOURS: [RGBColor; 8] = [
+/// with a mid grey in place of its eighth, black, which is the Pareto front's, and a dark
+/// purple for a ninth knob (the bail-out's). One per knob, so that the time plot's series never
+/// share one (with seven, the grid's points were drawn in the base's blue).
+const COLOURS: [RGBColor; 9] = [
     RGBColor(0, 114, 178),
     RGBColor(230, 159, 0),
     RGBColor(0, 158, 115),
@@ -42,6 +42,7 @@ const COLOURS: [RGBColor; 8] = [
     RGBColor(213, 94, 0),
     RGBColor(240, 228, 66),
     RGBColor(120, 120, 120),
+    RGBColor(90, 40, 120),
 ];
 const _: () = assert!(COLOURS.len() >= <Knob as VariantArray>::VARIANTS.len(), "a knob without a colour of its own");
 
@@ -602,7 +603,7 @@ mod tests {
         assert!([A, C, B].iter().all(|&i| rings[i] >= 25) && rings[D] < 5, "rings round A, C, D, B: {rings:?}");
 
         let mut faster = rows.clone();
-        faster[D].gpu_ms = 3.0;
+        (faster[D].gpu_ms_min, faster[D].gpu_ms, faster[D].gpu_ms_max) = (3.0, 3.0, 3.0);
         let (img, frame) = png(time_plot(&faster, Metric::Rmse, "t").unwrap(), "front-d");
         let d = on_time_axes(&faster)[D].1;
         assert!(ring(&img, pixel(&frame, d)) >= 25, "D on the front has no ring");
