@@ -7,6 +7,10 @@ use super::metrics::Metric;
 /// The report's visual target: a FLIP mean below this is hard to tell apart side by side.
 pub const FLIP_TARGET: f64 = 0.01;
 
+/// The report's HDR target: an RMSE in linear radiance below this (1e-2), for a user who keeps
+/// the EXR rather than the 8-bit picture.
+pub const RMSE_TARGET: f64 = 1e-2;
+
 /// The report's pixel target: at most this fraction (0.1%) of pixels more than 1/255 off after
 /// tone mapping, a stricter form of the parity tests' 99.5% within 1/255.
 pub const FRAC_OVER_TARGET: f64 = 0.001;

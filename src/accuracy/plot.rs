@@ -44,6 +44,8 @@ const COLOURS: [RGBColor; 9] = [
     RGBColor(120, 120, 120),
     RGBColor(90, 40, 120),
 ];
+/// The reference's floor band: a pale blue that no mesh line, series or mark uses.
+const FLOOR_BAND: RGBColor = RGBColor(210, 225, 245);
 const _: () = assert!(COLOURS.len() >= <Knob as VariantArray>::VARIANTS.len(), "a knob without a colour of its own");
 
 #[derive(Debug, thiserror::Error)]
@@ -62,13 +64,27 @@ pub enum PlotError {
     },
 }
 
-/// Every row as a point of (`gpu_ms`, `metric`), coloured by the knob it moves; the Pareto front
-/// (`pareto::row_front`) joined by a black line through ringed points.
-pub fn error_vs_time(rows: &[Row], metric: Metric, title: &str, path: &Path) -> Result<(), PlotError> {
-    time_plot(rows, metric, title)?.save(path)
+/// What a plot marks beside its points: the reference's own error in the plotted metric (a grey
+/// band up to it: below it nothing is resolved) and the report's target (a dashed line).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Marks {
+    pub floor: Option<f64>,
+    pub target: Option<f64>,
 }
 
+/// Every row as a point of (`gpu_ms`, `metric`), coloured by the knob it moves; the Pareto front
+/// (`pareto::row_front`, with `marks.floor` as its error floor) joined by a black line through
+/// ringed points, each labelled with its samples and depth; `marks` drawn as `Marks` says.
+pub fn error_vs_time(rows: &[Row], metric: Metric, title: &str, marks: Marks, path: &Path) -> Result<(), PlotError> {
+    time_plot_marked(rows, metric, title, marks)?.save(path)
+}
+
+#[cfg(test)]
 fn time_plot(rows: &[Row], metric: Metric, title: &str) -> Result<Plot, PlotError> {
+    time_plot_marked(rows, metric, title, Marks::default())
+}
+
+fn time_plot_marked(rows: &[Row], metric: Metric, title: &str, marks: Marks) -> Result<Plot, PlotError> {
     let mut knobs: Vec<Knob> = Vec::new();
     for r in rows {
         if !knobs.contains(&r.knob) {
@@ -82,19 +98,34 @@ fn time_plot(rows: &[Row], metric: Metric, title: &str) -> Result<Plot, PlotErro
             points: rows.iter().filter(|r| r.knob == k).map(|r| (r.gpu_ms, r.error.get(metric))).collect(),
         })
         .collect();
-    let front: Vec<(f64, f64)> =
-        row_front(rows, metric, 0.0).iter().map(|&i| (rows[i].gpu_ms, rows[i].error.get(metric))).collect();
-    let spec = Spec { title, x_label: "GPU time (ms)", x: Scale::Log10, metric, lines: false, front: Some(front) };
+    let on_front = row_front(rows, metric, marks.floor.unwrap_or(0.0));
+    let front: Vec<(f64, f64)> = on_front.iter().map(|&i| (rows[i].gpu_ms, rows[i].error.get(metric))).collect();
+    let labels: Vec<String> =
+        on_front.iter().map(|&i| format!("{}spp d{}", rows[i].samples, rows[i].max_depth)).collect();
+    let spec = Spec {
+        title,
+        x_label: "GPU time (ms)",
+        x: Scale::Log10,
+        metric,
+        lines: false,
+        front: Some(Front { points: front, labels }),
+        marks,
+    };
     draw("error vs time", &spec, &groups)
 }
 
 /// (`max_depth`, `metric`), one line per samples-per-pixel count. Pass the rows of the depth
 /// sweep (and the grid); rows that differ in other knobs at the same depth would share a line.
-pub fn error_vs_depth(rows: &[Row], metric: Metric, title: &str, path: &Path) -> Result<(), PlotError> {
-    depth_plot(rows, metric, title)?.save(path)
+pub fn error_vs_depth(rows: &[Row], metric: Metric, title: &str, marks: Marks, path: &Path) -> Result<(), PlotError> {
+    depth_plot_marked(rows, metric, title, marks)?.save(path)
 }
 
+#[cfg(test)]
 fn depth_plot(rows: &[Row], metric: Metric, title: &str) -> Result<Plot, PlotError> {
+    depth_plot_marked(rows, metric, title, Marks::default())
+}
+
+fn depth_plot_marked(rows: &[Row], metric: Metric, title: &str, marks: Marks) -> Result<Plot, PlotError> {
     let mut counts: Vec<u32> = rows.iter().map(|r| r.samples).collect();
     counts.sort_unstable();
     counts.dedup();
@@ -109,17 +140,22 @@ fn depth_plot(rows: &[Row], metric: Metric, title: &str) -> Result<Plot, PlotErr
                 .collect(),
         })
         .collect();
-    let spec = Spec { title, x_label: "max depth", x: Scale::Integer, metric, lines: true, front: None };
+    let spec = Spec { title, x_label: "max depth", x: Scale::Integer, metric, lines: true, front: None, marks };
     draw("error vs depth", &spec, &groups)
 }
 
 /// (`samples`, `metric`), one line per sampler. Pass the rows of the samples sweep and the
 /// sampler sweep.
-pub fn error_vs_samples(rows: &[Row], metric: Metric, title: &str, path: &Path) -> Result<(), PlotError> {
-    samples_plot(rows, metric, title)?.save(path)
+pub fn error_vs_samples(rows: &[Row], metric: Metric, title: &str, marks: Marks, path: &Path) -> Result<(), PlotError> {
+    samples_plot_marked(rows, metric, title, marks)?.save(path)
 }
 
+#[cfg(test)]
 fn samples_plot(rows: &[Row], metric: Metric, title: &str) -> Result<Plot, PlotError> {
+    samples_plot_marked(rows, metric, title, Marks::default())
+}
+
+fn samples_plot_marked(rows: &[Row], metric: Metric, title: &str, marks: Marks) -> Result<Plot, PlotError> {
     let groups: Vec<Group> = <whitted::scene::SamplerKind as VariantArray>::VARIANTS
         .iter()
         .map(|&s| Group {
@@ -132,7 +168,7 @@ fn samples_plot(rows: &[Row], metric: Metric, title: &str) -> Result<Plot, PlotE
         })
         .filter(|g| !g.points.is_empty())
         .collect();
-    let spec = Spec { title, x_label: "samples per pixel", x: Scale::Log2, metric, lines: true, front: None };
+    let spec = Spec { title, x_label: "samples per pixel", x: Scale::Log2, metric, lines: true, front: None, marks };
     draw("error vs samples", &spec, &groups)
 }
 
@@ -176,6 +212,12 @@ enum Scale {
     Integer,
 }
 
+/// The Pareto front's points and a label for each.
+struct Front {
+    points: Vec<(f64, f64)>,
+    labels: Vec<String>,
+}
+
 struct Spec<'a> {
     title: &'a str,
     x_label: &'a str,
@@ -183,7 +225,8 @@ struct Spec<'a> {
     metric: Metric,
     /// Join each group's points in x order.
     lines: bool,
-    front: Option<Vec<(f64, f64)>>,
+    front: Option<Front>,
+    marks: Marks,
 }
 
 impl Scale {
@@ -301,6 +344,19 @@ fn draw(plot: &'static str, spec: &Spec, groups: &[Group]) -> Result<Plot, PlotE
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(draw_err)?;
+        // The reference's floor, a pale band from the axis' bottom up to it: errors inside it
+        // are not resolved. Drawn over the mesh, before the points.
+        if let Some(floor) = spec.marks.floor.and_then(|f| y_axis.place(f)) {
+            let top = floor.min(y_range.end);
+            if top > y_range.start {
+                let band = Rectangle::new([(x_range.start, y_range.start), (x_range.end, top)], FLOOR_BAND.filled());
+                chart
+                    .draw_series(std::iter::once(band))
+                    .map_err(draw_err)?
+                    .label("reference's own error")
+                    .legend(|(x, y)| Rectangle::new([(x + 2, y - 4), (x + 14, y + 4)], FLOOR_BAND.filled()));
+            }
+        }
         for (i, (label, pts)) in series.iter().enumerate() {
             let colour = COLOURS[i % COLOURS.len()];
             if spec.lines {
@@ -312,7 +368,19 @@ fn draw(plot: &'static str, spec: &Spec, groups: &[Group]) -> Result<Plot, PlotE
                 .label(label.as_str())
                 .legend(move |(x, y)| Circle::new((x + 8, y), 4, colour.filled()));
         }
-        if let Some(front) = &spec.front {
+        if let Some(target) = spec.marks.target.and_then(|t| y_axis.place(t)).filter(|t| y_range.contains(t)) {
+            let dashes = (0..40).map(|k| {
+                let a = x_range.start + (x_range.end - x_range.start) * k as f64 / 40.0;
+                let b = a + (x_range.end - x_range.start) / 80.0;
+                PathElement::new(vec![(a, target), (b, target)], RGBColor(200, 0, 0).stroke_width(1))
+            });
+            chart
+                .draw_series(dashes)
+                .map_err(draw_err)?
+                .label("target")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], RGBColor(200, 0, 0)));
+        }
+        if let Some(Front { points: front, labels }) = &spec.front {
             let pts: Vec<(f64, f64)> = front.iter().filter_map(placed).collect();
             chart.draw_series(LineSeries::new(pts.iter().copied(), BLACK.stroke_width(1))).map_err(draw_err)?;
             chart
@@ -320,6 +388,12 @@ fn draw(plot: &'static str, spec: &Spec, groups: &[Group]) -> Result<Plot, PlotE
                 .map_err(draw_err)?
                 .label("Pareto front")
                 .legend(|(x, y)| Circle::new((x + 8, y), 6, BLACK.stroke_width(1)));
+            let named = front.iter().zip(labels).filter_map(|(p, l)| Some((placed(p)?, l)));
+            chart
+                .draw_series(named.map(|(p, l)| {
+                    EmptyElement::at(p) + Text::new(l.clone(), (9, -14), (FAMILY, 11).into_font().color(&BLACK))
+                }))
+                .map_err(draw_err)?;
         }
         chart
             .configure_series_labels()
@@ -592,6 +666,37 @@ mod tests {
             .count()
     }
 
+    /// The marks are where their values put them: the reference's floor (3e-2 here) a pale
+    /// band from the bottom of the plotting area up to its row and no higher, the target (5e-2)
+    /// a red dashed line along its row. Controls: without marks neither colour is anywhere in
+    /// the plotting area; the floor raised to 7e-2 greys the target's row too.
+    #[test]
+    fn the_floor_is_a_band_below_its_value_and_the_target_a_red_line() {
+        let rows = spread();
+        let marks = Marks { floor: Some(3e-2), target: Some(5e-2) };
+        let RGBColor(r, g, b) = FLOOR_BAND;
+        let grey = |p: Rgb<u8>| p.0 == [r, g, b];
+        let red = |p: Rgb<u8>| p.0[0] > 150 && p.0[1] < 80 && p.0[2] < 80;
+        let count = |img: &RgbImage, frame: &Frame, x: f64, y: f64, keep: &dyn Fn(Rgb<u8>) -> bool| {
+            pixels_near(img, pixel(frame, (x, y)), 3.0, keep).len()
+        };
+        let (img, frame) = png(time_plot_marked(&rows, Metric::Rmse, "t", marks).unwrap(), "marks");
+        // Between points, where no dot lies: at log10 time 0.5 (3 ms).
+        let (below, above) = (2e-2f64.log10(), 4e-2f64.log10());
+        assert!(count(&img, &frame, 0.5, below, &grey) > 20, "no band below the floor");
+        assert!(count(&img, &frame, 0.5, above, &grey) == 0, "band above the floor");
+        let target = 5e-2f64.log10();
+        let reds: usize = (1..10).map(|k| count(&img, &frame, 0.2 * k as f64, target, &red)).sum();
+        assert!(reds > 20, "no red dashes along the target's row ({reds})");
+        let (bare, frame) = png(time_plot(&rows, Metric::Rmse, "t").unwrap(), "no-marks");
+        assert!(count(&bare, &frame, 0.5, below, &grey) == 0, "band without a floor");
+        let reds: usize = (1..10).map(|k| count(&bare, &frame, 0.2 * k as f64, target, &red)).sum();
+        assert_eq!(reds, 0, "red without a target");
+        let high = Marks { floor: Some(7e-2), ..marks };
+        let (img, frame) = png(time_plot_marked(&rows, Metric::Rmse, "t", high).unwrap(), "marks-high");
+        assert!(count(&img, &frame, 0.5, above, &grey) > 20, "a floor of 7e-2 does not cover 4e-2");
+    }
+
     /// The Pareto front is what the time plot rings: A, C and B, and not D, which C beats on
     /// both time and error, so D is this check's control. A second control: made faster than
     /// C (3 ms), D joins the front and gets its ring.
@@ -741,7 +846,7 @@ mod tests {
     fn a_plot_without_finite_points_is_an_error() {
         let dir = std::env::temp_dir();
         let nan = [row(Knob::Base, 1, 1, SamplerKind::Regular, f64::NAN, f64::INFINITY)];
-        let err = error_vs_time(&nan, Metric::Rmse, "t", &dir.join("never.png")).unwrap_err();
+        let err = error_vs_time(&nan, Metric::Rmse, "t", Marks::default(), &dir.join("never.png")).unwrap_err();
         assert!(matches!(err, PlotError::NoData { metric: "rmse", .. }), "{err}");
         assert!(!dir.join("never.png").exists());
     }

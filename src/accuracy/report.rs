@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use super::csv::{self, CsvError, Knob, Row};
 use super::metrics::{Metric, MetricsError, image_error};
-use super::pareto::{FLIP_TARGET, FRAC_OVER_TARGET, compare_times, recommend};
+use super::pareto::{FLIP_TARGET, FRAC_OVER_TARGET, RMSE_TARGET, compare_times, recommend};
 use super::plot::{self, PlotError};
 use super::sheet::{Tile, contact_sheet};
 use super::sweep::Point;
@@ -387,16 +387,20 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
     let rows: Vec<Row> = r.points.iter().map(|p| p.row.clone()).collect();
     csv::write_file(&dir.join("accuracy.csv"), &rows)?;
     let title = |what: &str| format!("{}: {what}", r.name);
-    plot::error_vs_time(&rows, Metric::FlipMean, &title("FLIP mean vs GPU time"), &dir.join("time.png"))?;
+    let flip_marks = plot::Marks { floor: Some(r.floor.flip_mean), target: Some(FLIP_TARGET) };
+    let rmse_marks = plot::Marks { floor: Some(r.floor.rmse), target: Some(RMSE_TARGET) };
+    plot::error_vs_time(&rows, Metric::FlipMean, &title("FLIP mean vs GPU time"), flip_marks, &dir.join("time.png"))?;
+    plot::error_vs_time(&rows, Metric::Rmse, &title("RMSE vs GPU time"), rmse_marks, &dir.join("time_rmse.png"))?;
     // Each plot takes every row that differs from the scene's own settings only in what the
     // plot varies, whatever knob listed it first.
     let base = r.points[0].config;
     let plain =
         |x: &&Row| x.ray_offset == base.ray_offset && x.precision == r.points[0].row.precision && x.segments.is_none();
     let depth_rows: Vec<Row> = rows.iter().filter(plain).filter(|x| x.sampler == base.sampler).cloned().collect();
-    plot::error_vs_depth(&depth_rows, Metric::Rmse, &title("RMSE vs max depth"), &dir.join("depth.png"))?;
+    plot::error_vs_depth(&depth_rows, Metric::Rmse, &title("RMSE vs max depth"), rmse_marks, &dir.join("depth.png"))?;
     let sample_rows: Vec<Row> = rows.iter().filter(plain).filter(|x| x.max_depth == base.max_depth).cloned().collect();
-    plot::error_vs_samples(&sample_rows, Metric::Rmse, &title("RMSE vs samples per pixel"), &dir.join("samples.png"))?;
+    let samples_title = title("RMSE vs samples per pixel");
+    plot::error_vs_samples(&sample_rows, Metric::Rmse, &samples_title, rmse_marks, &dir.join("samples.png"))?;
     // Thumbnails at most THUMB pixels high: the sheet is an overview (the depth strip and the
     // EXR-quality numbers are full size), and it stays small enough to keep in a repository.
     const THUMB: u32 = 64;
@@ -437,7 +441,7 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
             .map_or(String::new(), |s| format!(" The tessellation rows are measured against {s}."))
     );
     md.push_str(&findings_text(r, &f));
-    md.push_str("\n![error against time](time.png)\n\n![error against depth](depth.png)\n\n![error against samples](samples.png)\n\n");
+    md.push_str("\nIn every plot the pale blue band is the reference's own error (nothing inside it is resolved) and the dashed line the target; the time plots ring and label the Pareto front, with a point dominated only by one that beats it beyond both spreads.\n\n![FLIP against time](time.png)\n\n![RMSE against time](time_rmse.png)\n\n![error against depth](depth.png)\n\n![error against samples](samples.png)\n\n");
     md.push_str("Depths 0, 1, 2 and the scene's own, each beside its FLIP error map:\n\n![depths](depths.png)\n\n");
     md.push_str("Every configuration beside its FLIP error map (labels: samples, sampler (reg, jit, mj), depth, `eps` for the book's epsilon, `f64` for the f64 kernel, `seg` for the tessellation):\n\n![contact sheet](contact.png)\n\n");
     md.push_str("| knob | samples | sampler | depth | offset | precision | segments | ms (range) | repeats | Mrays/s | RMSE | max abs | FLIP mean | over 1/255 |\n");
