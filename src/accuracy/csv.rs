@@ -14,7 +14,7 @@ use super::metrics::ImageError;
 use whitted::scene::{RayOffset, SamplerKind};
 
 /// The header line, in order.
-pub const COLUMNS: [&str; 21] = [
+pub const COLUMNS: [&str; 22] = [
     "scene",
     "knob",
     "samples",
@@ -35,6 +35,7 @@ pub const COLUMNS: [&str; 21] = [
     "max_abs",
     "flip_mean",
     "frac_over_1_255",
+    "rel_mse",
     "adapter",
 ];
 
@@ -258,12 +259,18 @@ mod tests {
             row(
                 "concave, mirror",
                 Some(384),
-                ImageError { rmse: 1e-300, max_abs: 5e-324, flip_mean: 0.0, frac_over_1_255: 1.0 / 3.0 },
+                ImageError { rmse: 1e-300, max_abs: 5e-324, flip_mean: 0.0, frac_over_1_255: 1.0 / 3.0, rel_mse: 0.0 },
             ),
             row(
                 "plain",
                 None,
-                ImageError { rmse: -0.0, max_abs: f64::INFINITY, flip_mean: f64::NAN, frac_over_1_255: 1e16 },
+                ImageError {
+                    rmse: -0.0,
+                    max_abs: f64::INFINITY,
+                    flip_mean: f64::NAN,
+                    frac_over_1_255: 1e16,
+                    rel_mse: 0.0,
+                },
             ),
             row(
                 "two\nlines",
@@ -273,6 +280,7 @@ mod tests {
                     max_abs: f64::MIN_POSITIVE,
                     flip_mean: 0.009_999_999_999_999_998,
                     frac_over_1_255: 1e-4,
+                    rel_mse: 0.0,
                 },
             ),
         ];
@@ -281,7 +289,7 @@ mod tests {
         let text = String::from_utf8(text).unwrap();
         assert!(text.starts_with(
             "scene,knob,samples,max_depth,bailout,sampler,ray_offset,precision,segments,gpu_ms_min,gpu_ms,gpu_ms_max,\
-             timer,repeats,cut,mrays_per_s,rmse,max_abs,flip_mean,frac_over_1_255,adapter\n"
+             timer,repeats,cut,mrays_per_s,rmse,max_abs,flip_mean,frac_over_1_255,rel_mse,adapter\n"
         ));
         assert!(
             text.contains("\"concave, mirror\",segments,16,10,0.001,multi_jittered,book_epsilon,f64,384,"),
@@ -314,8 +322,11 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("whitted-csv-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join("accuracy.csv");
-        let rows =
-            vec![row("a", None, ImageError { rmse: 0.5, max_abs: 1.5, flip_mean: 0.25, frac_over_1_255: 0.125 })];
+        let rows = vec![row(
+            "a",
+            None,
+            ImageError { rmse: 0.5, max_abs: 1.5, flip_mean: 0.25, frac_over_1_255: 0.125, rel_mse: 0.0 },
+        )];
         write_file(&path, &rows).unwrap();
         assert_eq!(read_file(&path).unwrap(), rows);
         std::fs::remove_dir_all(&dir).unwrap();
@@ -324,7 +335,8 @@ mod tests {
     #[test]
     fn bad_input_names_its_line_and_column() {
         let header = COLUMNS.join(",");
-        let good = "s,samples,4,3,0,jittered,error_bound,f32,,1.25,1.5,1.75,timestamps,2,0,2,0.1,0.2,0.003,0,lavapipe";
+        let good =
+            "s,samples,4,3,0,jittered,error_bound,f32,,1.25,1.5,1.75,timestamps,2,0,2,0.1,0.2,0.003,0,0.05,lavapipe";
         assert_eq!(read(format!("{header}\n{good}\n").as_bytes()).unwrap().len(), 1);
 
         let err = |body: &str| read(format!("{header}\n{good}\n{body}\n").as_bytes()).unwrap_err().to_string();
@@ -344,7 +356,7 @@ mod tests {
     /// four in place) line up with `COLUMNS`.
     #[test]
     fn the_header_names_each_field() {
-        let error = ImageError { rmse: 0.125, max_abs: 0.25, flip_mean: 0.5, frac_over_1_255: 0.75 };
+        let error = ImageError { rmse: 0.125, max_abs: 0.25, flip_mean: 0.5, frac_over_1_255: 0.75, rel_mse: 0.0 };
         let r = Row { gpu_ms: 3.5, mrays_per_s: 4.5, ..row("s", Some(7), error) };
         let mut text = Vec::new();
         write(&mut text, &[r]).unwrap();

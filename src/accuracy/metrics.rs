@@ -26,6 +26,28 @@ pub struct ImageError {
     /// Fraction (0..1, not percent) of pixels with some channel more than 1/255 apart after the
     /// scene's tone mapping: the repository comparator's display criterion, pixel by pixel.
     pub frac_over_1_255: f64,
+    /// Relative MSE, the HDR measure: the mean over pixels and channels of
+    /// `(test - ref)^2 / (ref^2 + REL_MSE_EPS)`, so an error in a dim pixel counts as much as a
+    /// proportionate one in a bright pixel, as a user writing EXR needs (Rousselle et al. 2011).
+    pub rel_mse: f64,
+}
+
+/// The term that keeps relative MSE finite where the reference is black: 1e-2, as in
+/// Rousselle, Knaus and Zwicker (2011) and the denoising literature after them.
+pub const REL_MSE_EPS: f64 = 1e-2;
+
+/// `rel_mse` of `test` against `reference` (`ImageError::rel_mse`); a non-finite test channel is
+/// an infinite error.
+pub fn rel_mse(reference: &Film, test: &Film) -> f64 {
+    let n = reference.pixels.len() * 3;
+    let sum: f64 = reference
+        .pixels
+        .iter()
+        .zip(&test.pixels)
+        .flat_map(|(r, t)| (0..3).map(move |c| (f64::from(r[c]), f64::from(t[c]))))
+        .map(|(r, t)| if t.is_finite() { (t - r).powi(2) / (r * r + REL_MSE_EPS) } else { f64::INFINITY })
+        .sum();
+    sum / n as f64
 }
 
 /// Which of the four numbers a Pareto front, a selection or a plot is about.
@@ -35,6 +57,7 @@ pub enum Metric {
     MaxAbs,
     FlipMean,
     FracOver1_255,
+    RelMse,
 }
 
 impl Metric {
@@ -45,6 +68,7 @@ impl Metric {
             Metric::MaxAbs => "max_abs",
             Metric::FlipMean => "flip_mean",
             Metric::FracOver1_255 => "frac_over_1_255",
+            Metric::RelMse => "rel_mse",
         }
     }
 
@@ -55,6 +79,7 @@ impl Metric {
             Metric::MaxAbs => "max |error| (linear radiance)",
             Metric::FlipMean => "FLIP mean",
             Metric::FracOver1_255 => "fraction of pixels > 1/255 off",
+            Metric::RelMse => "relative MSE",
         }
     }
 }
@@ -66,6 +91,7 @@ impl ImageError {
             Metric::MaxAbs => self.max_abs,
             Metric::FlipMean => self.flip_mean,
             Metric::FracOver1_255 => self.frac_over_1_255,
+            Metric::RelMse => self.rel_mse,
         }
     }
 }
@@ -133,7 +159,7 @@ pub fn image_error_with_map(
     // 16384 values of a 128x128 map that can be off by up to n * 2^-24, about 1e-3 of the
     // mean, enough to blur two configurations a sweep is trying to tell apart.
     let flip_mean = map.values.iter().map(|&v| f64::from(v)).sum::<f64>() / map.values.len() as f64;
-    Ok((ImageError { rmse, max_abs, flip_mean, frac_over_1_255 }, map))
+    Ok((ImageError { rmse, max_abs, flip_mean, frac_over_1_255, rel_mse: rel_mse(reference, test) }, map))
 }
 
 fn check_sizes(reference: &Film, test: &Film) -> Result<(), MetricsError> {
@@ -197,6 +223,20 @@ mod tests {
     /// Two 2x1 films, differences chosen exactly representable: (0.5, 0, 0) in the first pixel
     /// and (0.25, 0.25, 0) in the second, so the sum of squares is 0.25 + 0.0625 + 0.0625 =
     /// 0.375 over 6 channels, RMSE sqrt(0.0625) = 0.25, max 0.5.
+    /// Relative MSE by its formula: a 10% error in a pixel of 1 and the same relative error in
+    /// a pixel of 0.1 count alike but for the 1e-2 term, which weighs the dim pixel down; a
+    /// black reference pixel is measured against 1e-2 alone. Control: the films swapped give
+    /// another value (the measure is relative to the reference).
+    #[test]
+    fn relative_mse_is_the_squared_error_over_the_reference_squared() {
+        let film = |v: [f32; 3]| Film { width: 1, height: 1, pixels: vec![v] };
+        let (r, t) = (film([1.0, 0.1, 0.0]), film([1.1, 0.11, 0.1]));
+        let (a, b, c) = (0.01f64 / 1.01, 0.0001 / 0.02, 0.01 / 0.01);
+        let expected = (a + b + c) / 3.0;
+        assert!((rel_mse(&r, &t) - expected).abs() < 1e-6 * expected, "{} vs {expected}", rel_mse(&r, &t));
+        assert!((rel_mse(&t, &r) - expected).abs() > 1e-3);
+    }
+
     #[test]
     fn rmse_and_max_match_hand_computed_values() {
         let reference = film(2, 1, |_, _| [0.25, 0.5, 0.75]);
@@ -207,7 +247,7 @@ mod tests {
         assert_eq!(e.frac_over_1_255, 1.0);
 
         let same = image_error(&reference, &reference, &settings(Tonemap::Clamp)).unwrap();
-        assert_eq!(same, ImageError { rmse: 0.0, max_abs: 0.0, flip_mean: 0.0, frac_over_1_255: 0.0 });
+        assert_eq!(same, ImageError { rmse: 0.0, max_abs: 0.0, flip_mean: 0.0, frac_over_1_255: 0.0, rel_mse: 0.0 });
     }
 
     #[test]

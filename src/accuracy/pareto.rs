@@ -169,7 +169,7 @@ mod tests {
             repeats: 1,
             cut: 0,
             mrays_per_s: 1.0,
-            error: ImageError { rmse: flip_mean, max_abs: flip_mean, flip_mean, frac_over_1_255 },
+            error: ImageError { rmse: flip_mean, max_abs: flip_mean, flip_mean, frac_over_1_255, rel_mse: 0.0 },
             adapter: "a".into(),
         }
     }

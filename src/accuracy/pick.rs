@@ -3,7 +3,8 @@
 //! command that renders it.
 //!
 //! A pick is one or more conditions joined by commas, each `KEY<VALUE`: an error target
-//! (`flip`, the FLIP mean; `rmse`; `max`, the largest absolute error; `over`, the fraction of
+//! (`flip`, the FLIP mean; `rmse`; `max`, the largest absolute error; `relmse`, the relative
+//! MSE; `over`, the fraction of
 //! pixels more than 1/255 off, as a number in 0..1) or a time budget (`ms`, the median time at
 //! the report's size). With an error target the cheapest row that meets every condition wins;
 //! with only a budget, the one with the lowest FLIP mean. Ties go to the lower FLIP mean, then
@@ -30,10 +31,11 @@ pub struct Condition {
 }
 
 /// The keys a pick may name, in the order the error message lists them.
-const KEYS: [(&str, Key); 5] = [
+const KEYS: [(&str, Key); 6] = [
     ("flip", Key::Error(Metric::FlipMean)),
     ("rmse", Key::Error(Metric::Rmse)),
     ("max", Key::Error(Metric::MaxAbs)),
+    ("relmse", Key::Error(Metric::RelMse)),
     ("over", Key::Error(Metric::FracOver1_255)),
     ("ms", Key::Ms),
 ];
@@ -156,7 +158,7 @@ mod tests {
             repeats: 1,
             cut: 0,
             mrays_per_s: 1.0,
-            error: ImageError { rmse, max_abs: rmse, flip_mean: flip, frac_over_1_255: flip },
+            error: ImageError { rmse, max_abs: rmse, flip_mean: flip, frac_over_1_255: flip, rel_mse: 0.0 },
             adapter: "a".into(),
         }
     }

@@ -447,7 +447,7 @@ mod tests {
             repeats: 1,
             cut: 0,
             mrays_per_s: 1.0,
-            error: ImageError { rmse: err, max_abs: 2.0 * err, flip_mean: err, frac_over_1_255: 0.0 },
+            error: ImageError { rmse: err, max_abs: 2.0 * err, flip_mean: err, frac_over_1_255: 0.0, rel_mse: 0.0 },
             adapter: "test".into(),
         }
     }

@@ -39,6 +39,8 @@ pub struct Floor {
 /// One scene's measurements, as the sweep made them.
 pub struct SceneReport {
     pub name: String,
+    /// The scene file, as given (the picks' commands render it).
+    pub path: PathBuf,
     pub adapter: String,
     pub f64_kernel: F64Kernel,
     pub size: (u32, u32),
@@ -333,6 +335,22 @@ pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
             each.join("; ")
         );
     }
+    // What to run for each target and budget: the exact command (`whitted accuracy --pick`).
+    let _ = writeln!(t, "- What to run, at this report's size ({}x{}):", r.size.0, r.size.1);
+    for (what, pick) in [
+        ("a FLIP mean under 0.01", "flip<0.01"),
+        ("an RMSE under 1e-2 (EXR)", "rmse<0.01"),
+        ("99.9% of pixels within 1/255", "over<0.001"),
+        ("the most accurate within 10 ms", "ms<10"),
+        ("the most accurate within 100 ms", "ms<100"),
+    ] {
+        let conditions = super::pick::parse(pick).expect("the report's own picks parse").0;
+        let line = match super::pick::choose(&rows.iter().map(|x| (*x).clone()).collect::<Vec<_>>(), &conditions) {
+            Some(i) => format!("`{}`", super::pick::command(&r.path, r.size, rows[i])),
+            None => super::pick::none_met(&conditions, floor, rows.len()),
+        };
+        let _ = writeln!(t, "  - {what} (`--pick \"{pick}\"`): {line}");
+    }
     if let Some((robust, book)) = &f.offsets {
         let _ = writeln!(
             t,
@@ -444,12 +462,12 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
     md.push_str("\nIn every plot the pale blue band is the reference's own error (nothing inside it is resolved) and the dashed line the target; the time plots ring and label the Pareto front, with a point dominated only by one that beats it beyond both spreads.\n\n![FLIP against time](time.png)\n\n![RMSE against time](time_rmse.png)\n\n![error against depth](depth.png)\n\n![error against samples](samples.png)\n\n");
     md.push_str("Depths 0, 1, 2 and the scene's own, each beside its FLIP error map:\n\n![depths](depths.png)\n\n");
     md.push_str("Every configuration beside its FLIP error map (labels: samples, sampler (reg, jit, mj), depth, `eps` for the book's epsilon, `f64` for the f64 kernel, `seg` for the tessellation):\n\n![contact sheet](contact.png)\n\n");
-    md.push_str("| knob | samples | sampler | depth | offset | precision | segments | ms (range) | repeats | Mrays/s | RMSE | max abs | FLIP mean | over 1/255 |\n");
-    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    md.push_str("| knob | samples | sampler | depth | offset | precision | segments | ms (range) | repeats | Mrays/s | RMSE | rel. MSE | max abs | FLIP mean | over 1/255 |\n");
+    md.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for x in &rows {
         let _ = writeln!(
             md,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.3e} | {:.3e} | {:.4} | {:.3}% |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.1} | {:.3e} | {:.3e} | {:.3e} | {:.4} | {:.3}% |",
             x.knob,
             x.samples,
             x.sampler,
@@ -461,6 +479,7 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
             x.repeats,
             x.mrays_per_s,
             x.error.rmse,
+            x.error.rel_mse,
             x.error.max_abs,
             x.error.flip_mean,
             100.0 * x.error.frac_over_1_255

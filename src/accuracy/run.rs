@@ -120,6 +120,7 @@ pub fn run_scene(
     progress(total, total, "done");
     Ok(SceneReport {
         name,
+        path: path.to_path_buf(),
         adapter: engine.name(),
         f64_kernel: match engine {
             Backend::Cpu => F64Kernel::CpuReference,

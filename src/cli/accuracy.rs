@@ -39,7 +39,7 @@ pub struct Args {
     #[arg(long)]
     summary: Option<PathBuf>,
     /// Print only the `whitted render` command of the configuration that meets PICK: the
-    /// cheapest that meets every error target (flip, rmse, max, over: KEY<VALUE, comma-joined),
+    /// cheapest that meets every error target (flip, rmse, relmse, max, over: KEY<VALUE, comma-joined),
     /// or with only a time budget (ms<VALUE) the most accurate within it. Exit status 1 when
     /// none does, saying why. One scene only.
     #[arg(long, value_name = "PICK", value_parser = crate::accuracy::pick::parse)]
