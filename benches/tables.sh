@@ -466,7 +466,7 @@ g_spd_scaling() {
 g_accuracy() {
   # The summary must lie in docs/ for its links to the per-scene reports to be relative.
   local part=docs/accuracy.md.part out=docs/accuracy args
-  args=(scenes/*.toml benches/scenes/far_from_the_eye.toml)
+  args=(scenes/*.toml benches/scenes/far_from_the_eye.toml benches/scenes/parallel_mirrors.toml)
   [ $quick = 0 ] || { out=$work/accuracy; args=(--height 16 --reps 1 scenes/four_orbs.toml); }
   "$bin" accuracy "${args[@]}" --out "$out" --summary "$part" >&2
   # Its first line is the page's title; the page has it.
