@@ -132,14 +132,16 @@ fn trace(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
         let wo = -ray.d;
         let n = select(h.ns, -h.ns, dot(h.ns, wo) < 0.0);
         l += throughput * direct(Surface(h, wo, n, m), counts);
-        if !HAS_MIRRORS || m.reflects == 0u {
+        // One exit for every path the loop ends here, as before the cut counter: on Mesa
+        // 22.3.6 a second break in this loop cost the sphere scenes 40-50% (docs/lavapipe.md).
+        // The cut test is arithmetic on the lanes that leave, with no branch of its own.
+        if !HAS_REFLECTION || m.reflects == 0u || depth >= settings.max_depth {
+            if HAS_MIRRORS {
+                (*counts).cut = select(0u, 1u, (m.reflects != 0u) & cut_could_add_light(throughput * m.reflect));
+            }
             break;
         }
         let next = throughput * m.reflect;
-        if !HAS_REFLECTION || depth >= settings.max_depth {
-            (*counts).cut = select(0u, 1u, cut_could_add_light(next));
-            break;
-        }
         if HAS_BAILOUT && bails_out(next, settings.max_depth - depth - 1u) {
             (*counts).bailouts = 1u;
             (*counts).saved = settings.max_depth - depth;

@@ -112,6 +112,35 @@ pub struct Row {
     pub adapter: String,
 }
 
+#[cfg(test)]
+impl Row {
+    /// A row for the tests of what reads rows: `knob` at `samples` per pixel and `max_depth`,
+    /// regular sampling, the robust offset, f32, exact, timed at `gpu_ms` with no spread, with
+    /// `error`.
+    pub fn for_test(knob: Knob, samples: u32, max_depth: u32, gpu_ms: f64, error: ImageError) -> Row {
+        Row {
+            scene: "test".into(),
+            knob,
+            samples,
+            max_depth,
+            bailout: 0.0,
+            sampler: SamplerKind::Regular,
+            ray_offset: RayOffset::ErrorBound,
+            precision: Precision::F32,
+            segments: None,
+            gpu_ms_min: gpu_ms,
+            gpu_ms,
+            gpu_ms_max: gpu_ms,
+            timer: whitted::Timer::Timestamps,
+            repeats: 1,
+            cut: 0,
+            mrays_per_s: 1.0,
+            error,
+            adapter: "test".into(),
+        }
+    }
+}
+
 #[derive(Debug, thiserror::Error)]
 pub enum CsvError {
     #[error("{}: {source}", path.display())]

@@ -108,9 +108,8 @@ pub fn recommend(rows: &[Row]) -> Recommendation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::accuracy::csv::{Knob, Precision};
+    use crate::accuracy::csv::Knob;
     use crate::accuracy::metrics::ImageError;
-    use whitted::scene::{RayOffset, SamplerKind};
 
     fn exact(points: &[(f64, f64)]) -> Vec<Spread> {
         points.iter().map(|&(t, e)| Spread { min: t, median: t, max: t, error: e }).collect()
@@ -152,26 +151,8 @@ mod tests {
     }
 
     fn row(gpu_ms: f64, flip_mean: f64, frac_over_1_255: f64) -> Row {
-        Row {
-            scene: "s".into(),
-            knob: Knob::Samples,
-            samples: 1,
-            max_depth: 1,
-            bailout: 0.0,
-            sampler: SamplerKind::Regular,
-            ray_offset: RayOffset::ErrorBound,
-            precision: Precision::F32,
-            segments: None,
-            gpu_ms_min: gpu_ms,
-            gpu_ms,
-            gpu_ms_max: gpu_ms,
-            timer: whitted::Timer::Timestamps,
-            repeats: 1,
-            cut: 0,
-            mrays_per_s: 1.0,
-            error: ImageError { rmse: flip_mean, max_abs: flip_mean, flip_mean, frac_over_1_255, rel_mse: 0.0 },
-            adapter: "a".into(),
-        }
+        let error = ImageError { rmse: flip_mean, max_abs: flip_mean, flip_mean, frac_over_1_255, rel_mse: 0.0 };
+        Row::for_test(Knob::Samples, 1, 1, gpu_ms, error)
     }
 
     #[test]

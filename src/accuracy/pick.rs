@@ -136,31 +136,13 @@ pub fn command(scene: &Path, size: (u32, u32), row: &Row) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::accuracy::csv::{Knob, Precision};
+    use crate::accuracy::csv::Knob;
     use crate::accuracy::metrics::ImageError;
-    use whitted::scene::{RayOffset, SamplerKind};
+    use whitted::scene::SamplerKind;
 
     fn row(ms: f64, flip: f64, rmse: f64) -> Row {
-        Row {
-            scene: "s".into(),
-            knob: Knob::Samples,
-            samples: 4,
-            max_depth: 3,
-            bailout: 0.0,
-            sampler: SamplerKind::Jittered,
-            ray_offset: RayOffset::ErrorBound,
-            precision: Precision::F32,
-            segments: None,
-            gpu_ms_min: ms,
-            gpu_ms: ms,
-            gpu_ms_max: ms,
-            timer: whitted::Timer::Timestamps,
-            repeats: 1,
-            cut: 0,
-            mrays_per_s: 1.0,
-            error: ImageError { rmse, max_abs: rmse, flip_mean: flip, frac_over_1_255: flip, rel_mse: 0.0 },
-            adapter: "a".into(),
-        }
+        let error = ImageError { rmse, max_abs: rmse, flip_mean: flip, frac_over_1_255: flip, rel_mse: 0.0 };
+        Row { sampler: SamplerKind::Jittered, ..Row::for_test(Knob::Samples, 4, 3, ms, error) }
     }
 
     #[test]

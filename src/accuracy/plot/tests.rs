@@ -2,32 +2,13 @@
 //! with a negative control that shows the check can fail.
 
 use super::*;
-use crate::accuracy::csv::Precision;
 use crate::accuracy::metrics::ImageError;
 use image::{Rgb, RgbImage};
-use whitted::scene::{RayOffset, SamplerKind};
+use whitted::scene::SamplerKind;
 
 fn row(knob: Knob, samples: u32, max_depth: u32, sampler: SamplerKind, gpu_ms: f64, err: f64) -> Row {
-    Row {
-        scene: "test".into(),
-        knob,
-        samples,
-        max_depth,
-        bailout: 0.0,
-        sampler,
-        ray_offset: RayOffset::ErrorBound,
-        precision: Precision::F32,
-        segments: None,
-        gpu_ms_min: gpu_ms,
-        gpu_ms,
-        gpu_ms_max: gpu_ms,
-        timer: whitted::Timer::Timestamps,
-        repeats: 1,
-        cut: 0,
-        mrays_per_s: 1.0,
-        error: ImageError { rmse: err, max_abs: 2.0 * err, flip_mean: err, frac_over_1_255: 0.0, rel_mse: 0.0 },
-        adapter: "test".into(),
-    }
+    let error = ImageError { rmse: err, max_abs: 2.0 * err, flip_mean: err, frac_over_1_255: 0.0, rel_mse: 0.0 };
+    Row { sampler, ..Row::for_test(knob, samples, max_depth, gpu_ms, error) }
 }
 
 /// The `i`th series' colour, as the PNG holds it.
