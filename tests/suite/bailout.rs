@@ -136,20 +136,22 @@ fn random_scene(rng: &mut whitted::fixtures::Rng, depth: u32) -> Scene {
 fn random_scenes_stay_within_eps_of_their_exact_render() {
     let mut rng = whitted::fixtures::Rng(2412);
     let scenes: Vec<Scene> = (0..12).map(|_| random_scene(&mut rng, 40)).collect();
+    // The general kernel: one pipeline for every random scene, where each would build a
+    // specialised one of its own (tests/suite/parity.rs holds the two kernels bit for bit equal).
+    let render = |b: Backend, s: &Scene| common::render_request(b, &Request::new(s).kernel(whitted::Kernel::General));
     for b in backends() {
         let (mut fired, mut broken) = (0, 0);
         for (i, exact) in scenes.iter().enumerate() {
+            let (e, _) = render(b, exact);
             for eps in [1e-3, EPS, 1.0 / 32.0] {
                 let mut certified = exact.clone();
                 certified.render.bailout = eps;
-                let (e, _) = render_with(b, exact, &Bailout::of(exact));
-                let (c, counts) = render_with(b, &certified, &Bailout::of(&certified));
+                let (c, counts) = render(b, &certified);
                 below_by(&e, &c, eps).unwrap_or_else(|m| panic!("{}: scene {i}, EPS {eps:e}: {m}", b.name()));
                 fired += (counts.bailouts > 0) as usize;
                 let mut lax = exact.clone();
                 lax.render.bailout = 4.0 * eps;
-                let (wrong, _) = render_with(b, &lax, &Bailout::of(&lax));
-                broken += below_by(&e, &wrong, eps).is_err() as usize;
+                broken += below_by(&e, &render(b, &lax).0, eps).is_err() as usize;
             }
         }
         eprintln!("{}: the rule fired in {fired} of 36 renders; at 4 x EPS it broke {broken}", b.name());
