@@ -337,6 +337,7 @@ pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
     }
     // What to run for each target and budget: the exact command (`whitted accuracy --pick`).
     let _ = writeln!(t, "- What to run, at this report's size ({}x{}):", r.size.0, r.size.1);
+    let owned: Vec<Row> = rows.iter().map(|x| (*x).clone()).collect();
     for (what, pick) in [
         ("a FLIP mean under 0.01", "flip<0.01"),
         ("an RMSE under 1e-2 (EXR)", "rmse<0.01"),
@@ -345,7 +346,7 @@ pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
         ("the most accurate within 100 ms", "ms<100"),
     ] {
         let conditions = super::pick::parse(pick).expect("the report's own picks parse").0;
-        let line = match super::pick::choose(&rows.iter().map(|x| (*x).clone()).collect::<Vec<_>>(), &conditions) {
+        let line = match super::pick::choose(&owned, &conditions) {
             Some(i) => format!("`{}`", super::pick::command(&r.path, r.size, rows[i])),
             None => super::pick::none_met(&conditions, floor, rows.len()),
         };

@@ -189,7 +189,7 @@ pub struct Timing {
 /// sample's worth (`repeats[i]` renders) in turn, as `whitted bench` interleaves its rows: a slow
 /// spell of a shared machine then slows every configuration alike instead of the ones that
 /// happened to run in it. A first round, not counted, warms every pipeline and cache again after
-/// the others' (its samples ran up to 100 times slower on lavapipe). `progress(round)` after each
+/// the others' (on lavapipe its samples ran far slower than the rest). `progress(round)` after each
 /// round.
 pub fn time_rounds(
     backend: &Backend,
