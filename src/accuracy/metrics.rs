@@ -125,6 +125,15 @@ impl FlipMap {
         let rgb = map.apply_color_lut(&nv_flip::magma_lut()).to_vec();
         image::RgbImage::from_raw(self.width, self.height, rgb).expect("FLIP returns width * height RGB pixels")
     }
+
+    /// The colour scale the maps are drawn in, `width` pixels wide and one high: an error of
+    /// `x / (width - 1)` at column `x`, through the same lookup as `to_rgb_image`, so a sheet's
+    /// legend cannot drift from its maps.
+    pub fn scale(width: u32) -> image::RgbImage {
+        let width = width.max(2);
+        let values: Vec<f32> = (0..width).map(|x| x as f32 / (width - 1) as f32).collect();
+        FlipMap { width, height: 1, values }.to_rgb_image()
+    }
 }
 
 /// `test` against `reference`, with the scene's tone mapping and gamma for the displayed

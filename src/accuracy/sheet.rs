@@ -1,11 +1,13 @@
 //! The report's contact sheet: each configuration's image beside its FLIP error map, labelled,
-//! in a grid, so a reader sees what each number in the table looks like.
+//! in a grid, with the maps' colour scale below it, so a reader sees what each number in the
+//! table looks like and can read an error off a map.
 
 use std::path::Path;
 
 use image::RgbImage;
 use plotters::prelude::*;
 
+use super::metrics::FlipMap;
 use super::plot::{FAMILY, PlotError, draw_err, register_font};
 
 /// Tiles per row of the sheet.
@@ -13,6 +15,13 @@ const COLUMNS: u32 = 4;
 /// Pixels between tiles, and the label strip above each.
 const GAP: u32 = 6;
 const LABEL: u32 = 18;
+/// The legend strip below the grid: the word `FLIP` in `SCALE_CAPTION` pixels, then the colour
+/// bar, `SCALE_BAR` pixels high, from 0 at its left end to 1 at its right, with `0` and `1`
+/// written under its ends and room for the `1` after it.
+const SCALE: u32 = 30;
+const SCALE_CAPTION: u32 = 34;
+const SCALE_BAR: u32 = 10;
+const SCALE_END: u32 = 12;
 
 /// One tile: its label, the tone-mapped image and its error map (the same size).
 pub struct Tile {
@@ -33,7 +42,8 @@ pub fn contact_sheet(tiles: &[Tile], path: &Path) -> Result<(), PlotError> {
     let tile_h = ih + LABEL;
     let cols = COLUMNS.min(tiles.len() as u32);
     let rows = (tiles.len() as u32).div_ceil(cols);
-    let (w, h) = (cols * (tile_w + GAP) + GAP, rows * (tile_h + GAP) + GAP);
+    let (w, grid_h) = (cols * (tile_w + GAP) + GAP, rows * (tile_h + GAP) + GAP);
+    let h = grid_h + SCALE;
     let mut sheet = RgbImage::from_pixel(w, h, image::Rgb([255, 255, 255]));
     for (i, t) in tiles.iter().enumerate() {
         let (x0, y0) = (GAP + (i as u32 % cols) * (tile_w + GAP), GAP + (i as u32 / cols) * (tile_h + GAP) + LABEL);
@@ -44,6 +54,13 @@ pub fn contact_sheet(tiles: &[Tile], path: &Path) -> Result<(), PlotError> {
             image::imageops::replace(&mut sheet, img, (x0 + dx) as i64, y0 as i64);
         }
     }
+    let bar = scale_bar(w, grid_h);
+    let colours = FlipMap::scale(bar.width);
+    for y in bar.y..bar.y + SCALE_BAR {
+        for x in 0..bar.width {
+            sheet.put_pixel(bar.x + x, y, *colours.get_pixel(x, 0));
+        }
+    }
     let mut buffer = sheet.into_raw();
     {
         let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
@@ -52,11 +69,29 @@ pub fn contact_sheet(tiles: &[Tile], path: &Path) -> Result<(), PlotError> {
             let (x0, y0) = (GAP + (i as u32 % cols) * (tile_w + GAP), GAP + (i as u32 / cols) * (tile_h + GAP));
             root.draw_text(&t.label, &style, (x0 as i32, y0 as i32 + 2)).map_err(draw_err)?;
         }
+        let (bx, by, bw) = (bar.x as i32, bar.y as i32, bar.width as i32);
+        root.draw_text("FLIP", &style, (GAP as i32, by - 2)).map_err(draw_err)?;
+        let below = by + SCALE_BAR as i32 + 2;
+        root.draw_text("0", &style, (bx, below)).map_err(draw_err)?;
+        root.draw_text("1", &style, (bx + bw - 7, below)).map_err(draw_err)?;
         root.present().map_err(draw_err)?;
     }
     let img = RgbImage::from_raw(w, h, buffer).expect("the buffer is width * height RGB pixels");
     img.save_with_format(path, image::ImageFormat::Png)
         .map_err(|source| PlotError::Write { path: path.to_path_buf(), source })
+}
+
+/// Where the colour bar goes on a sheet `width` wide whose grid of tiles is `grid_h` high: after
+/// the caption, to the right edge less a gap and the room for the `1`, a gap below the grid.
+struct Bar {
+    x: u32,
+    y: u32,
+    width: u32,
+}
+
+fn scale_bar(width: u32, grid_h: u32) -> Bar {
+    let x = GAP + SCALE_CAPTION;
+    Bar { x, y: grid_h + 2, width: width.saturating_sub(x + GAP + SCALE_END).max(2) }
 }
 
 #[cfg(test)]
@@ -146,7 +181,7 @@ mod tests {
     fn each_tile_its_map_and_its_label_are_where_the_layout_puts_them() {
         let tiles: Vec<Tile> = (0..5).map(tile).collect();
         let img = sheet(&tiles, "sheet");
-        assert_eq!(img.dimensions(), (GAP + 4 * (2 * IMAGE.0 + 2 * GAP), GAP + 2 * (LABEL + IMAGE.1 + GAP)));
+        assert_eq!(img.dimensions(), (GAP + 4 * (2 * IMAGE.0 + 2 * GAP), GAP + 2 * (LABEL + IMAGE.1 + GAP) + SCALE));
         assert_eq!(problems(&img, &tiles), Vec::<String>::new());
 
         let swapped: Vec<Tile> = [0, 2, 1, 3, 4].into_iter().map(tile).collect();
@@ -162,6 +197,41 @@ mod tests {
             problems(&sheet(&unlabelled, "unlabelled"), &unlabelled),
             ["tile 3: no label at the left of its strip"]
         );
+    }
+
+    /// Below the grid, the colour bar is FLIP's scale as the maps use it, from 0 at its left to 1
+    /// at its right, with `0` and `1` written under its ends and `FLIP` before it. Control: the
+    /// same bar read against the scale reversed does not match (the check sees orientation).
+    #[test]
+    fn the_sheet_shows_the_maps_colour_scale_from_0_to_1() {
+        let tiles: Vec<Tile> = (0..5).map(tile).collect();
+        let img = sheet(&tiles, "scale");
+        let grid_h = GAP + 2 * (LABEL + IMAGE.1 + GAP);
+        let bar = scale_bar(img.width(), grid_h);
+        assert!(bar.width > 100, "the five-tile sheet's bar is {} px", bar.width);
+        let scale = FlipMap::scale(bar.width);
+        let matches = |reversed: bool| {
+            (0..bar.width).all(|x| {
+                let want = *scale.get_pixel(if reversed { bar.width - 1 - x } else { x }, 0);
+                (bar.y..bar.y + SCALE_BAR).all(|y| *img.get_pixel(bar.x + x, y) == want)
+            })
+        };
+        assert!(matches(false), "the bar is not FLIP's scale from 0 to 1");
+        assert!(!matches(true), "control: the reversed scale matches too");
+        let (first, last) = (scale.get_pixel(0, 0).0, scale.get_pixel(bar.width - 1, 0).0);
+        assert!(first.iter().all(|&c| c < 10), "0 is black in magma: {first:?}");
+        assert!(last.iter().map(|&c| u32::from(c)).sum::<u32>() > 600, "1 is pale yellow in magma: {last:?}");
+        let dark_in = |x0: u32, y0: u32, w: u32, h: u32| {
+            (y0..y0 + h)
+                .flat_map(|y| (x0..x0 + w).map(move |x| (x, y)))
+                .filter(|&(x, y)| img.get_pixel(x, y).0.iter().all(|&c| c < 128))
+                .count()
+        };
+        let below = bar.y + SCALE_BAR + 2;
+        assert!(dark_in(bar.x, below, 8, 14) >= 5, "no 0 under the bar's left end");
+        assert!(dark_in(bar.x + bar.width - 8, below, 8, 14) >= 3, "no 1 under the bar's right end");
+        assert!(dark_in(GAP, bar.y - 2, SCALE_CAPTION - 4, 14) >= 15, "no caption before the bar");
+        assert!(dark_in(bar.x + 20, below, bar.width - 40, 14) == 0, "control: text where none is written");
     }
 
     /// No tiles, or tiles of different sizes, are an error, not an empty or garbled sheet.
