@@ -72,19 +72,46 @@ pub struct Marks {
     pub target: Option<f64>,
 }
 
+/// A peer renderer's points on the time plots, (time in ms, error), each with a tag (its samples
+/// per pixel) written beside it. Drawn in a marker shape no knob uses, apart from the front.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PeerSeries {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub tags: Vec<String>,
+}
+
+/// The peers' colours: a dark brown and a dark teal, neither in `COLOURS` nor the front's black.
+const PEER_COLOURS: [RGBColor; 2] = [RGBColor(120, 60, 0), RGBColor(0, 80, 80)];
+
 /// Every row as a point of (`gpu_ms`, `metric`), coloured by the knob it moves; the Pareto front
 /// (`pareto::row_front`, with `marks.floor` as its error floor) joined by a black line through
-/// ringed points, each labelled with its samples and depth; `marks` drawn as `Marks` says.
-pub fn error_vs_time(rows: &[Row], metric: Metric, title: &str, marks: Marks, path: &Path) -> Result<(), PlotError> {
-    time_plot_marked(rows, metric, title, marks)?.save(path)
+/// ringed points, each labelled with its samples and depth; `marks` drawn as `Marks` says; each
+/// of `peers` as hollow triangles (the first) or crosses (the second), tagged. The front is
+/// whitted's alone.
+pub fn error_vs_time(
+    rows: &[Row],
+    metric: Metric,
+    title: &str,
+    marks: Marks,
+    peers: &[PeerSeries],
+    path: &Path,
+) -> Result<(), PlotError> {
+    time_plot_marked(rows, metric, title, marks, peers)?.save(path)
 }
 
 #[cfg(test)]
 fn time_plot(rows: &[Row], metric: Metric, title: &str) -> Result<Plot, PlotError> {
-    time_plot_marked(rows, metric, title, Marks::default())
+    time_plot_marked(rows, metric, title, Marks::default(), &[])
 }
 
-fn time_plot_marked(rows: &[Row], metric: Metric, title: &str, marks: Marks) -> Result<Plot, PlotError> {
+fn time_plot_marked(
+    rows: &[Row],
+    metric: Metric,
+    title: &str,
+    marks: Marks,
+    peers: &[PeerSeries],
+) -> Result<Plot, PlotError> {
     let mut knobs: Vec<Knob> = Vec::new();
     for r in rows {
         if !knobs.contains(&r.knob) {
@@ -104,12 +131,17 @@ fn time_plot_marked(rows: &[Row], metric: Metric, title: &str, marks: Marks) -> 
         on_front.iter().map(|&i| format!("{}spp d{}", rows[i].samples, rows[i].max_depth)).collect();
     let spec = Spec {
         title,
-        x_label: "GPU time (ms)",
+        x_label: if peers.is_empty() {
+            "GPU time (ms)"
+        } else {
+            "time (ms): whitted's kernel, the peers' render calls"
+        },
         x: Scale::Log10,
         metric,
         lines: false,
         front: Some(Front { points: front, labels }),
         marks,
+        peers,
     };
     draw("error vs time", &spec, &groups)
 }
@@ -140,7 +172,8 @@ fn depth_plot_marked(rows: &[Row], metric: Metric, title: &str, marks: Marks) ->
                 .collect(),
         })
         .collect();
-    let spec = Spec { title, x_label: "max depth", x: Scale::Integer, metric, lines: true, front: None, marks };
+    let spec =
+        Spec { title, x_label: "max depth", x: Scale::Integer, metric, lines: true, front: None, marks, peers: &[] };
     draw("error vs depth", &spec, &groups)
 }
 
@@ -168,7 +201,16 @@ fn samples_plot_marked(rows: &[Row], metric: Metric, title: &str, marks: Marks) 
         })
         .filter(|g| !g.points.is_empty())
         .collect();
-    let spec = Spec { title, x_label: "samples per pixel", x: Scale::Log2, metric, lines: true, front: None, marks };
+    let spec = Spec {
+        title,
+        x_label: "samples per pixel",
+        x: Scale::Log2,
+        metric,
+        lines: true,
+        front: None,
+        marks,
+        peers: &[],
+    };
     draw("error vs samples", &spec, &groups)
 }
 
@@ -227,6 +269,7 @@ struct Spec<'a> {
     lines: bool,
     front: Option<Front>,
     marks: Marks,
+    peers: &'a [PeerSeries],
 }
 
 impl Scale {
@@ -305,7 +348,19 @@ fn draw(plot: &'static str, spec: &Spec, groups: &[Group]) -> Result<Plot, PlotE
             (g.label.clone(), pts)
         })
         .collect();
-    let all: Vec<(f64, f64)> = series.iter().flat_map(|s| s.1.iter().copied()).collect();
+    let peers: Vec<(&PeerSeries, Vec<((f64, f64), &str)>)> = spec
+        .peers
+        .iter()
+        .map(|p| {
+            let tags = p.tags.iter().map(String::as_str).chain(std::iter::repeat(""));
+            (p, p.points.iter().zip(tags).filter_map(|(q, t)| Some((placed(q)?, t))).collect())
+        })
+        .collect();
+    let all: Vec<(f64, f64)> = series
+        .iter()
+        .flat_map(|s| s.1.iter().copied())
+        .chain(peers.iter().flat_map(|(_, pts)| pts.iter().map(|p| p.0)))
+        .collect();
     if all.is_empty() {
         return Err(PlotError::NoData { plot, metric: spec.metric.column() });
     }
@@ -367,6 +422,26 @@ fn draw(plot: &'static str, spec: &Spec, groups: &[Group]) -> Result<Plot, PlotE
                 .map_err(draw_err)?
                 .label(label.as_str())
                 .legend(move |(x, y)| Circle::new((x + 8, y), 4, colour.filled()));
+        }
+        for (i, (peer, pts)) in peers.iter().enumerate() {
+            let colour = PEER_COLOURS[i % PEER_COLOURS.len()];
+            let style = colour.stroke_width(2);
+            let drawn = if i % 2 == 0 {
+                chart.draw_series(pts.iter().map(|&(p, _)| TriangleMarker::new(p, 7, style))).map_err(draw_err)?
+            } else {
+                chart.draw_series(pts.iter().map(|&(p, _)| Cross::new(p, 6, style))).map_err(draw_err)?
+            };
+            if i % 2 == 0 {
+                drawn.label(peer.label.as_str()).legend(move |(x, y)| TriangleMarker::new((x + 8, y), 6, style));
+            } else {
+                drawn.label(peer.label.as_str()).legend(move |(x, y)| Cross::new((x + 8, y), 5, style));
+            }
+            let font = (FAMILY, 11).into_font().color(&colour);
+            chart
+                .draw_series(
+                    pts.iter().map(|&(p, tag)| EmptyElement::at(p) + Text::new(tag.to_string(), (9, 2), font.clone())),
+                )
+                .map_err(draw_err)?;
         }
         if let Some(target) = spec.marks.target.and_then(|t| y_axis.place(t)).filter(|t| y_range.contains(t)) {
             let dashes = (0..40).map(|k| {

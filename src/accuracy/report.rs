@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use super::csv::{self, CsvError, Knob, Row};
 use super::metrics::{Metric, MetricsError, image_error};
 use super::pareto::{FLIP_TARGET, FRAC_OVER_TARGET, RMSE_TARGET, compare_times, recommend};
+use super::peers::{PeerPoint, Peers, display_name};
 use super::plot::{self, PlotError};
 use super::sheet::{Tile, contact_sheet};
 use super::sweep::Point;
@@ -56,6 +57,8 @@ pub struct SceneReport {
     /// The scene's own render settings (tone mapping for the comparisons between depths).
     pub settings: RenderSettings,
     pub points: Vec<Point>,
+    /// POV-Ray's and Mitsuba's renders of the scene against the same reference, where measured.
+    pub peers: Peers,
     pub seconds: f64,
 }
 
@@ -370,6 +373,7 @@ pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
             slopes.join(", ")
         );
     }
+    t.push_str(&peers_text(r, &rows));
     match (r.f64_kernel, &f.precision) {
         (F64Kernel::Swept, Some((single, double))) => {
             let (f32_rmse, f64_rmse) = (single.error.rmse, double.error.rmse);
@@ -400,6 +404,89 @@ pub fn findings_text(r: &SceneReport, f: &Findings) -> String {
     t
 }
 
+/// What the peers' renders say beside whitted's: for each, its time and FLIP, and whitted's
+/// fastest configuration at least as close to the reference in FLIP, with the ratio of their
+/// times only where the ranges are apart.
+fn peers_text(r: &SceneReport, rows: &[&Row]) -> String {
+    let mut t = String::new();
+    let points = match &r.peers {
+        Peers::Absent(table) => {
+            let _ = writeln!(
+                t,
+                "- Peers: not measured here (no {}; `benches/accuracy_peers.sh` writes it where POV-Ray and Mitsuba are installed), so the plots show whitted alone.",
+                table.display()
+            );
+            return t;
+        }
+        Peers::Measured { points, .. } => points,
+    };
+    let _ = writeln!(
+        t,
+        "- Peers, at this size and the scene's own depth, against the same reference (their shading differs from the book's in known small ways, so their error has a floor of its own; times are POV-Ray's trace time and Mitsuba's warm render call, 2 threads):"
+    );
+    for p in points {
+        let PeerPoint { row: peer, error } = p;
+        let name = display_name(&peer.renderer);
+        let faster = rows
+            .iter()
+            .filter(|x| x.error.flip_mean <= error.flip_mean)
+            .min_by(|a, b| a.gpu_ms_max.total_cmp(&b.gpu_ms_max));
+        let vs = match faster {
+            None => "no whitted configuration is as close in FLIP".to_string(),
+            Some(w) => {
+                let range =
+                    format!("{} spp d{}, {} ms, FLIP {:.4}", w.samples, w.max_depth, ms_range(w), w.error.flip_mean);
+                if w.gpu_ms_max < peer.ms_min {
+                    format!(
+                        "whitted's fastest as close ({range}) takes {:.2}x less time, ranges apart",
+                        peer.ms / w.gpu_ms
+                    )
+                } else if w.gpu_ms_min > peer.ms_max {
+                    format!(
+                        "whitted's fastest as close ({range}) takes {:.2}x more time, ranges apart",
+                        w.gpu_ms / peer.ms
+                    )
+                } else {
+                    format!(
+                        "whitted's fastest as close ({range}): no difference in time is measurable, the ranges overlap"
+                    )
+                }
+            }
+        };
+        let _ = writeln!(
+            t,
+            "  - {name} at {} spp: {:.2} ({:.2}-{:.2}) ms, RMSE {:.3e}, FLIP {:.4}, {:.3}% of pixels over 1/255; {vs}.",
+            peer.samples,
+            peer.ms,
+            peer.ms_min,
+            peer.ms_max,
+            error.rmse,
+            error.flip_mean,
+            100.0 * error.frac_over_1_255
+        );
+    }
+    t
+}
+
+/// The peers as the time plots draw them, in `metric`: one series per renderer, each point
+/// tagged with its samples per pixel.
+fn peer_series(peers: &Peers, metric: Metric) -> Vec<plot::PeerSeries> {
+    let mut series: Vec<plot::PeerSeries> = Vec::new();
+    for p in peers.points() {
+        let label = format!("{} ({})", display_name(&p.row.renderer), p.row.version);
+        let i = match series.iter().position(|s| s.label == label) {
+            Some(i) => i,
+            None => {
+                series.push(plot::PeerSeries { label, ..Default::default() });
+                series.len() - 1
+            }
+        };
+        series[i].points.push((p.row.ms, p.error.get(metric)));
+        series[i].tags.push(format!("{}spp", p.row.samples));
+    }
+    series
+}
+
 /// Writes one scene's report into `dir`.
 pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError> {
     std::fs::create_dir_all(dir).map_err(|source| ReportError::Write { path: dir.into(), source })?;
@@ -408,8 +495,11 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
     let title = |what: &str| format!("{}: {what}", r.name);
     let flip_marks = plot::Marks { floor: Some(r.floor.flip_mean), target: Some(FLIP_TARGET) };
     let rmse_marks = plot::Marks { floor: Some(r.floor.rmse), target: Some(RMSE_TARGET) };
-    plot::error_vs_time(&rows, Metric::FlipMean, &title("FLIP mean vs GPU time"), flip_marks, &dir.join("time.png"))?;
-    plot::error_vs_time(&rows, Metric::Rmse, &title("RMSE vs GPU time"), rmse_marks, &dir.join("time_rmse.png"))?;
+    let (flip_peers, rmse_peers) = (peer_series(&r.peers, Metric::FlipMean), peer_series(&r.peers, Metric::Rmse));
+    let flip_title = title(if flip_peers.is_empty() { "FLIP mean vs GPU time" } else { "FLIP mean vs time" });
+    plot::error_vs_time(&rows, Metric::FlipMean, &flip_title, flip_marks, &flip_peers, &dir.join("time.png"))?;
+    let rmse_title = title(if rmse_peers.is_empty() { "RMSE vs GPU time" } else { "RMSE vs time" });
+    plot::error_vs_time(&rows, Metric::Rmse, &rmse_title, rmse_marks, &rmse_peers, &dir.join("time_rmse.png"))?;
     // Each plot takes every row that differs from the scene's own settings only in what the
     // plot varies, whatever knob listed it first.
     let base = r.points[0].config;

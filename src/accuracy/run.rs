@@ -25,6 +25,8 @@ pub enum RunError {
     Gpu(#[from] whitted::gpu::GpuError),
     #[error(transparent)]
     Render(#[from] whitted::Error),
+    #[error(transparent)]
+    Peers(#[from] super::peers::PeersError),
     #[error("{}: cannot read: {source}", path.display())]
     Read {
         path: PathBuf,
@@ -40,7 +42,9 @@ pub fn report_size(s: &Scene, width: Option<u32>, height: u32) -> (u32, u32) {
 }
 
 /// Measures the scene at `path`; `progress(done, total)` after each configuration. The
-/// references are cached under `cache`.
+/// references are cached under `cache`; the peers' images, where `benches/accuracy_peers.sh`
+/// made them, are in `peers` (`super::peers`).
+#[allow(clippy::too_many_arguments)]
 pub fn run_scene(
     engine: &Backend,
     path: &Path,
@@ -48,6 +52,7 @@ pub fn run_scene(
     height: u32,
     reps: usize,
     cache: &Path,
+    peers: &Path,
     progress: &mut dyn FnMut(usize, usize, &str),
 ) -> Result<SceneReport, RunError> {
     let start = Instant::now();
@@ -73,6 +78,7 @@ pub fn run_scene(
         frac_over_1_255: between.frac_over_1_255,
     };
     let (reference, reference_cached) = (main.film, main.cached && second.cached);
+    let peers = super::peers::read(peers, &reference, &base.render)?;
     let mut done = 1;
 
     // The tessellation rows are judged against the same scene with far finer curves. The CPU
@@ -136,6 +142,7 @@ pub fn run_scene(
         segments_reference: segments_reference.map(|(_, how)| how),
         settings: base.render.clone(),
         points,
+        peers,
         seconds: start.elapsed().as_secs_f64(),
     })
 }

@@ -18,7 +18,8 @@ use crate::accuracy::run::run_scene;
 /// sampler, ray offset, precision x samples, tessellation, a samples x depth grid), timed in
 /// interleaved rounds, and compared with a CPU f64 reference traced under the certified
 /// bail-out (converged where no path is cut); writes accuracy.csv, plots, a contact sheet and
-/// accuracy.md per scene.
+/// accuracy.md per scene. Where benches/accuracy_peers.sh has rendered the scene with POV-Ray
+/// and Mitsuba into OUT/<scene>/peers/, their times and errors join the time plots.
 ///
 /// Examples:
 ///   whitted accuracy scenes/hall_of_mirrors.toml --out accuracy
@@ -76,7 +77,8 @@ note: no GPU adapter, so the sweep runs on the CPU reference: its times are the 
         bar.set_draw_target(ProgressDrawTarget::stderr());
         bar.set_style(ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg} ({elapsed})").unwrap());
         bar.set_prefix(name.clone());
-        let r = run_scene(&engine, path, width, height, reps, &out.join("cache"), &mut |done, total, what| {
+        let peers = out.join(&name).join(crate::accuracy::peers::FOLDER);
+        let r = run_scene(&engine, path, width, height, reps, &out.join("cache"), &peers, &mut |done, total, what| {
             bar.set_length(total as u64);
             bar.set_position(done as u64);
             bar.set_message(what.to_string());

@@ -239,7 +239,7 @@ fn the_floor_is_a_band_below_its_value_and_the_target_a_red_line() {
     let count = |img: &RgbImage, frame: &Frame, x: f64, y: f64, keep: &dyn Fn(Rgb<u8>) -> bool| {
         pixels_near(img, pixel(frame, (x, y)), 3.0, keep).len()
     };
-    let (img, frame) = png(time_plot_marked(&rows, Metric::Rmse, "t", marks).unwrap(), "marks");
+    let (img, frame) = png(time_plot_marked(&rows, Metric::Rmse, "t", marks, &[]).unwrap(), "marks");
     // Between points, where no dot lies: at log10 time 0.5 (3 ms).
     let (below, above) = (2e-2f64.log10(), 4e-2f64.log10());
     assert!(count(&img, &frame, 0.5, below, &grey) > 20, "no band below the floor");
@@ -252,7 +252,7 @@ fn the_floor_is_a_band_below_its_value_and_the_target_a_red_line() {
     let reds: usize = (1..10).map(|k| count(&bare, &frame, 0.2 * k as f64, target, &red)).sum();
     assert_eq!(reds, 0, "red without a target");
     let high = Marks { floor: Some(7e-2), ..marks };
-    let (img, frame) = png(time_plot_marked(&rows, Metric::Rmse, "t", high).unwrap(), "marks-high");
+    let (img, frame) = png(time_plot_marked(&rows, Metric::Rmse, "t", high, &[]).unwrap(), "marks-high");
     assert!(count(&img, &frame, 0.5, above, &grey) > 20, "a floor of 7e-2 does not cover 4e-2");
 }
 
@@ -271,6 +271,41 @@ fn the_pareto_front_rings_the_points_on_it_and_no_other() {
     let (img, frame) = png(time_plot(&faster, Metric::Rmse, "t").unwrap(), "front-d");
     let d = on_time_axes(&faster)[D].1;
     assert!(ring(&img, pixel(&frame, d)) >= 25, "D on the front has no ring");
+}
+
+/// Each peer's points are markers of its own colour where the axes put them (the axes grow to
+/// take them in), and the Pareto front stays whitted's: a peer faster and closer than every row
+/// rings nothing and takes no ring away. Control: the plot without peers has neither peer
+/// colour anywhere.
+#[test]
+fn the_peers_are_markers_of_their_own_beside_whitted_s_front() {
+    let rows = spread();
+    let peers = [
+        PeerSeries {
+            label: "POV-Ray".into(),
+            points: vec![(0.5, 1e-3), (40.0, 2e-2)],
+            tags: vec!["1spp".into(), "4spp".into()],
+        },
+        PeerSeries { label: "Mitsuba".into(), points: vec![(20.0, 5e-2)], tags: vec!["16spp".into()] },
+    ];
+    let ink = |i: usize| {
+        let RGBColor(r, g, b) = PEER_COLOURS[i];
+        move |p: Rgb<u8>| p == Rgb([r, g, b])
+    };
+    let (img, frame) = png(time_plot_marked(&rows, Metric::Rmse, "t", Marks::default(), &peers).unwrap(), "peers");
+    for (i, peer) in peers.iter().enumerate() {
+        for &(ms, err) in &peer.points {
+            let at = pixel(&frame, (ms.log10(), err.log10()));
+            let n = pixels_near(&img, at, 8.0, ink(i)).len();
+            assert!(n >= 8, "{} at ({ms} ms, {err}): {n} pixels of its colour", peer.label);
+        }
+    }
+    let rings: Vec<usize> = on_time_axes(&rows).iter().map(|w| ring(&img, pixel(&frame, w.1))).collect();
+    assert!([A, C, B].iter().all(|&i| rings[i] >= 25) && rings[D] < 5, "the front moved: {rings:?}");
+    let (bare, _) = png(time_plot(&rows, Metric::Rmse, "t").unwrap(), "no-peers");
+    for i in 0..PEER_COLOURS.len() {
+        assert!(bare.pixels().all(|&p| !ink(i)(p)), "peer colour {i} without peers");
+    }
 }
 
 /// The depth plot joins a series' points in depth order, whatever the rows' order: a dot at
@@ -401,7 +436,7 @@ fn tick_labels_are_short_and_say_what_they_stand_for() {
 fn a_plot_without_finite_points_is_an_error() {
     let dir = std::env::temp_dir();
     let nan = [row(Knob::Base, 1, 1, SamplerKind::Regular, f64::NAN, f64::INFINITY)];
-    let err = error_vs_time(&nan, Metric::Rmse, "t", Marks::default(), &dir.join("never.png")).unwrap_err();
+    let err = error_vs_time(&nan, Metric::Rmse, "t", Marks::default(), &[], &dir.join("never.png")).unwrap_err();
     assert!(matches!(err, PlotError::NoData { metric: "rmse", .. }), "{err}");
     assert!(!dir.join("never.png").exists());
 }
