@@ -65,6 +65,11 @@ def say_err(msg):
     sys.stderr.flush()
 
 
+def compiling():
+    return any(subprocess.run(["pgrep", "-x", c], stdout=subprocess.DEVNULL).returncode == 0
+               for c in ("rustc", "cc1", "cc1plus"))
+
+
 def frame_size(path, height):
     """whitted's Scene::width_for_height: round(height * (W / H)), at least 1. Rust's f64::round
     rounds halves away from zero, Python's round() to even: floor(x + 0.5) matches for x > 0."""
@@ -373,8 +378,7 @@ def main():
     print("# accuracy_peers: height %d, spp %s, %d rounds x %d reps, interleaved; kit %s" % (
         a.height, ",".join(map(str, spps)), a.rounds, a.reps, KIT))
     print("start: " + uptime(), flush=True)
-    if any(subprocess.run(["pgrep", "-x", c], stdout=subprocess.DEVNULL).returncode == 0
-           for c in ("rustc", "cc1", "cc1plus")):
+    if compiling():
         say_err("a compile (rustc/cc1) is running: the times are disturbed")
     pov_version = None
     try:
@@ -392,6 +396,8 @@ def main():
                 say_err(s)
             summaries.append(s)
             ok &= good
+    if compiling():  # the wrapper waits only before the start; one may begin during the run
+        say_err("a compile (rustc/cc1) was running at the end: the times may be disturbed")
     print("end: " + uptime())
     for s in summaries:
         print(s)
