@@ -87,7 +87,7 @@ const PEER_COLOURS: [RGBColor; 2] = [RGBColor(120, 60, 0), RGBColor(0, 80, 80)];
 /// Every row as a point of (`gpu_ms`, `metric`), coloured by the knob it moves; the Pareto front
 /// (`pareto::row_front`, with `marks.floor` as its error floor) joined by a black line through
 /// ringed points, each labelled with its samples and depth; `marks` drawn as `Marks` says; each
-/// of `peers` as hollow triangles (the first) or crosses (the second), tagged. The front is
+/// of `peers` as triangles (the first) or crosses (the second), tagged. The front is
 /// whitted's alone.
 pub fn error_vs_time(
     rows: &[Row],
@@ -475,7 +475,14 @@ fn draw(plot: &'static str, spec: &Spec, groups: &[Group]) -> Result<Plot, PlotE
             .label_font((FAMILY, 13))
             .background_style(WHITE.mix(0.85))
             .border_style(RGBColor(160, 160, 160))
-            .position(SeriesLabelPosition::UpperRight)
+            // The time plots' points run from fast and coarse (upper left) to slow and close
+            // (lower right), the peers among the slow; their empty corner is the lower left.
+            // Error falls with depth and samples, which leave the upper right empty.
+            .position(if spec.front.is_some() {
+                SeriesLabelPosition::LowerLeft
+            } else {
+                SeriesLabelPosition::UpperRight
+            })
             .draw()
             .map_err(draw_err)?;
         root.present().map_err(draw_err)?;

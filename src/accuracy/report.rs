@@ -455,8 +455,9 @@ fn peers_text(r: &SceneReport, rows: &[&Row]) -> String {
         };
         let _ = writeln!(
             t,
-            "  - {name} at {} spp: {:.2} ({:.2}-{:.2}) ms, RMSE {:.3e}, FLIP {:.4}, {:.3}% of pixels over 1/255; {vs}.",
+            "  - {name} at {} spp{}: {:.2} ({:.2}-{:.2}) ms, RMSE {:.3e}, FLIP {:.4}, {:.3}% of pixels over 1/255; {vs}.",
             peer.samples,
+            if peer.note.is_empty() { String::new() } else { format!(" ({})", peer.note) },
             peer.ms,
             peer.ms_min,
             peer.ms_max,
@@ -473,7 +474,8 @@ fn peers_text(r: &SceneReport, rows: &[&Row]) -> String {
 fn peer_series(peers: &Peers, metric: Metric) -> Vec<plot::PeerSeries> {
     let mut series: Vec<plot::PeerSeries> = Vec::new();
     for p in peers.points() {
-        let label = format!("{} ({})", display_name(&p.row.renderer), p.row.version);
+        // "Mitsuba 3.9.1 (drjit 1.5.0, llvm_ad_rgb)": the legend keeps the name and version.
+        let label = p.row.version.split(" (").next().unwrap_or(&p.row.version).trim().to_string();
         let i = match series.iter().position(|s| s.label == label) {
             Some(i) => i,
             None => {
@@ -550,7 +552,7 @@ pub fn write_scene(dir: &Path, r: &SceneReport) -> Result<Findings, ReportError>
             .map_or(String::new(), |s| format!(" The tessellation rows are measured against {s}."))
     );
     md.push_str(&findings_text(r, &f));
-    md.push_str("\nIn every plot the pale blue band is the reference's own error (nothing inside it is resolved) and the dashed line the target; the time plots ring and label the Pareto front, with a point dominated only by one that beats it beyond both spreads.\n\n![FLIP against time](time.png)\n\n![RMSE against time](time_rmse.png)\n\n![error against depth](depth.png)\n\n![error against samples](samples.png)\n\n");
+    md.push_str("\nIn every plot the pale blue band is the reference's own error (nothing inside it is resolved) and the dashed line the target; the time plots ring and label the Pareto front, with a point dominated only by one that beats it beyond both spreads, and show the peers, where measured, as triangles and crosses tagged with their samples per pixel.\n\n![FLIP against time](time.png)\n\n![RMSE against time](time_rmse.png)\n\n![error against depth](depth.png)\n\n![error against samples](samples.png)\n\n");
     md.push_str("Depths 0, 1, 2 and the scene's own, each beside its FLIP error map:\n\n![depths](depths.png)\n\n");
     md.push_str("Every configuration beside its FLIP error map (labels: samples, sampler (reg, jit, mj), depth, `eps` for the book's epsilon, `f64` for the f64 kernel, `seg` for the tessellation):\n\n![contact sheet](contact.png)\n\n");
     md.push_str("| knob | samples | sampler | depth | offset | precision | segments | ms (range) | repeats | Mrays/s | RMSE | rel. MSE | max abs | FLIP mean | over 1/255 |\n");
