@@ -465,13 +465,23 @@ g_spd_scaling() {
 
 g_accuracy() {
   # The summary must lie in docs/ for its links to the per-scene reports to be relative.
-  local part=docs/accuracy.md.part out=docs/accuracy args
-  args=(scenes/*.toml benches/scenes/far_from_the_eye.toml benches/scenes/parallel_mirrors.toml)
-  [ $quick = 0 ] || { out=$work/accuracy; args=(--height 16 --reps 1 scenes/four_orbs.toml); }
+  local part=docs/accuracy.md.part out=docs/accuracy args scenes peers_args=()
+  scenes=(scenes/*.toml benches/scenes/far_from_the_eye.toml benches/scenes/parallel_mirrors.toml)
+  args=("${scenes[@]}")
+  if [ $quick = 1 ]; then
+    out=$work/accuracy scenes=(scenes/four_orbs.toml)
+    args=(--height 16 --reps 1 "${scenes[@]}") peers_args=(--height 16 --reps 1 --rounds 1)
+  fi
+  # The peers first, at the same size, into the folders the reports read (exit 2: not installed,
+  # and the reports say so); a stale peers/ from another size would be an error, so it goes.
+  rm -rf "$out"/*/peers
+  local rc=0
+  benches/accuracy_peers.sh --out "$out" "${peers_args[@]}" "${scenes[@]}" >&2 || rc=$?
+  [ $rc = 0 ] || [ $rc = 2 ] || return 1
   "$bin" accuracy "${args[@]}" --out "$out" --summary "$part" >&2
   # Its first line is the page's title; the page has it.
   sed '1{/^# /d}' "$part" | sed "s#$part#docs/accuracy.md#g; s#$work/#TMP/#g" |
-    emit accuracy a "\`$(W accuracy "${args[@]}" --out "${out/#$work/TMP}" --summary docs/accuracy.md)\` (the per-scene reports in ${out/#$work/TMP}/ are from the same run)"
+    emit accuracy a "\`$(W accuracy "${args[@]}" --out "${out/#$work/TMP}" --summary docs/accuracy.md)\` after \`benches/accuracy_peers.sh --out ${out/#$work/TMP} ${peers_args[*]} ${scenes[*]}\` (the per-scene reports in ${out/#$work/TMP}/ are from the same run)"
   rm -f "$part"
 }
 

@@ -92,8 +92,8 @@ pub enum PeersError {
 
 /// Reads `dir/peers.csv` (`dir` is a scene's `peers` folder) and measures each image it lists
 /// against `reference` under `settings`' tone mapping. Absent table: `Peers::Absent`. A table
-/// that is there but wrong (a bad field, an image of another size, a time that is not a
-/// positive min <= median <= max) is an error naming the file and line, never a silent skip.
+/// that is there but wrong (a bad field, an image of another size, times that are not
+/// 0 <= min <= median <= max) is an error naming the file and line, never a silent skip.
 pub fn read(dir: &Path, reference: &Film, settings: &RenderSettings) -> Result<Peers, PeersError> {
     let table = dir.join(TABLE);
     if !table.is_file() {
@@ -106,9 +106,11 @@ pub fn read(dir: &Path, reference: &Film, settings: &RenderSettings) -> Result<P
         let row = record.map_err(csv_err)?;
         let line = points.len() as u64 + 2;
         let field = |what: String| PeersError::Field { path: table.clone(), line, what };
-        if !(row.ms_min > 0.0 && row.ms_min <= row.ms && row.ms <= row.ms_max && row.ms_max.is_finite()) {
+        // POV-Ray prints its trace time to the millisecond, so a tiny render can read 0: kept
+        // (the report prints it, a logarithmic time axis cannot place it).
+        if !(row.ms_min >= 0.0 && row.ms_min <= row.ms && row.ms <= row.ms_max && row.ms_max.is_finite()) {
             return Err(field(format!(
-                "ms_min, ms, ms_max must be positive and in order, not {}, {}, {}",
+                "ms_min, ms, ms_max must be finite, at least 0 and in order, not {}, {}, {}",
                 row.ms_min, row.ms, row.ms_max
             )));
         }
@@ -230,7 +232,7 @@ mod tests {
         };
         let cases = [
             ("size", row("8,6", "1,2,3", "a.exr"), "line 2: povray at 1 spp is 8x6 pixels, this report 4x3"),
-            ("order", row("4,3", "3,2,1", "a.exr"), "line 2: ms_min, ms, ms_max must be positive and in order"),
+            ("order", row("4,3", "3,2,1", "a.exr"), "line 2: ms_min, ms, ms_max must be finite, at least 0 and in order"),
             ("missing", row("4,3", "1,2,3", "none.exr"), "none.exr"),
             ("empty", HEADER.to_string(), "line 1: no rows"),
         ];
