@@ -232,7 +232,11 @@ mod tests {
         };
         let cases = [
             ("size", row("8,6", "1,2,3", "a.exr"), "line 2: povray at 1 spp is 8x6 pixels, this report 4x3"),
-            ("order", row("4,3", "3,2,1", "a.exr"), "line 2: ms_min, ms, ms_max must be finite, at least 0 and in order"),
+            (
+                "order",
+                row("4,3", "3,2,1", "a.exr"),
+                "line 2: ms_min, ms, ms_max must be finite, at least 0 and in order",
+            ),
             ("missing", row("4,3", "1,2,3", "none.exr"), "none.exr"),
             ("empty", HEADER.to_string(), "line 1: no rows"),
         ];

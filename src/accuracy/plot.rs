@@ -23,8 +23,10 @@ use super::metrics::Metric;
 use super::pareto::row_front;
 use strum::VariantArray;
 
-/// Width and height of every plot, in pixels.
-pub const SIZE: (u32, u32) = (640, 400);
+/// Width and height of every plot, in pixels: the chart, and the legend in a strip of
+/// `LEGEND_WIDTH` to its right, where it can hide no point.
+pub const SIZE: (u32, u32) = (840, 400);
+const LEGEND_WIDTH: u32 = 200;
 
 const FONT: &[u8] = include_bytes!("../../assets/fonts/Go-Regular.ttf");
 pub(super) const FAMILY: &str = "sans-serif";
@@ -173,7 +175,7 @@ fn depth_plot_marked(rows: &[Row], metric: Metric, title: &str, marks: Marks) ->
         })
         .collect();
     let spec =
-        Spec { title, x_label: "max depth", x: Scale::Integer, metric, lines: true, front: None, marks, peers: &[] };
+        Spec { title, x_label: "max depth", x: Scale::Depth, metric, lines: true, front: None, marks, peers: &[] };
     draw("error vs depth", &spec, &groups)
 }
 
@@ -251,7 +253,9 @@ struct Group {
 enum Scale {
     Log10,
     Log2,
-    Integer,
+    /// Depths from 0 to 1000: log2(depth + 1), so that 0 has a place and the doubling sweep past
+    /// the scene's own depth does not squash depths 0 to 12 into the axis' first pixels.
+    Depth,
 }
 
 /// The Pareto front's points and a label for each.
@@ -278,19 +282,19 @@ impl Scale {
         match self {
             Scale::Log10 if v > 0.0 => Some(v.log10()),
             Scale::Log2 if v > 0.0 => Some(v.log2()),
-            Scale::Integer => Some(v),
+            Scale::Depth if v >= 0.0 => Some((v + 1.0).log2()),
             _ => None,
         }
     }
 
-    /// A tick label at drawn position `t`: the value it stands for. Log2 and integer axes
-    /// label only whole steps, since 2^1.5 samples or depth 2.5 mean nothing.
+    /// A tick label at drawn position `t`: the value it stands for. Log2 and depth axes label
+    /// only whole steps (depths 0, 1, 3, 7, ...), since 2^1.5 samples or depth 1.8 mean nothing.
     fn label(self, t: f64) -> String {
         let whole = (t - t.round()).abs() < 1e-9;
         match self {
             Scale::Log10 => short(10f64.powf(t)),
             Scale::Log2 if whole => format!("{}", 2f64.powf(t.round())),
-            Scale::Integer if whole => format!("{}", t.round()),
+            Scale::Depth if whole => format!("{}", 2f64.powf(t.round()) - 1.0),
             _ => String::new(),
         }
     }
@@ -348,7 +352,9 @@ fn draw(plot: &'static str, spec: &Spec, groups: &[Group]) -> Result<Plot, PlotE
             (g.label.clone(), pts)
         })
         .collect();
-    let peers: Vec<(&PeerSeries, Vec<((f64, f64), &str)>)> = spec
+    // Each peer with its placed points, each point with its tag.
+    type Tagged<'t> = Vec<((f64, f64), &'t str)>;
+    let peers: Vec<(&PeerSeries, Tagged)> = spec
         .peers
         .iter()
         .map(|p| {
@@ -378,7 +384,9 @@ fn draw(plot: &'static str, spec: &Spec, groups: &[Group]) -> Result<Plot, PlotE
     let area = {
         let root = BitMapBackend::with_buffer(&mut buffer, SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err)?;
-        let mut chart = ChartBuilder::on(&root)
+        let (chart_area, legend_area) = root.split_horizontally(w - LEGEND_WIDTH);
+        let mut legend: Vec<(String, Key)> = Vec::new();
+        let mut chart = ChartBuilder::on(&chart_area)
             .caption(spec.title, (FAMILY, 20))
             .margin(12)
             .x_label_area_size(40)
@@ -405,11 +413,8 @@ fn draw(plot: &'static str, spec: &Spec, groups: &[Group]) -> Result<Plot, PlotE
             let top = floor.min(y_range.end);
             if top > y_range.start {
                 let band = Rectangle::new([(x_range.start, y_range.start), (x_range.end, top)], FLOOR_BAND.filled());
-                chart
-                    .draw_series(std::iter::once(band))
-                    .map_err(draw_err)?
-                    .label("reference's own error")
-                    .legend(|(x, y)| Rectangle::new([(x + 2, y - 4), (x + 14, y + 4)], FLOOR_BAND.filled()));
+                chart.draw_series(std::iter::once(band)).map_err(draw_err)?;
+                legend.push(("reference's own error".into(), Key::Band));
             }
         }
         for (i, (label, pts)) in series.iter().enumerate() {
@@ -417,24 +422,18 @@ fn draw(plot: &'static str, spec: &Spec, groups: &[Group]) -> Result<Plot, PlotE
             if spec.lines {
                 chart.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2))).map_err(draw_err)?;
             }
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled())))
-                .map_err(draw_err)?
-                .label(label.as_str())
-                .legend(move |(x, y)| Circle::new((x + 8, y), 4, colour.filled()));
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled()))).map_err(draw_err)?;
+            legend.push((label.clone(), Key::Dot(colour)));
         }
         for (i, (peer, pts)) in peers.iter().enumerate() {
             let colour = PEER_COLOURS[i % PEER_COLOURS.len()];
             let style = colour.stroke_width(2);
-            let drawn = if i % 2 == 0 {
-                chart.draw_series(pts.iter().map(|&(p, _)| TriangleMarker::new(p, 7, style))).map_err(draw_err)?
-            } else {
-                chart.draw_series(pts.iter().map(|&(p, _)| Cross::new(p, 6, style))).map_err(draw_err)?
-            };
             if i % 2 == 0 {
-                drawn.label(peer.label.as_str()).legend(move |(x, y)| TriangleMarker::new((x + 8, y), 6, style));
+                chart.draw_series(pts.iter().map(|&(p, _)| TriangleMarker::new(p, 7, style))).map_err(draw_err)?;
+                legend.push((peer.label.clone(), Key::Triangle(colour)));
             } else {
-                drawn.label(peer.label.as_str()).legend(move |(x, y)| Cross::new((x + 8, y), 5, style));
+                chart.draw_series(pts.iter().map(|&(p, _)| Cross::new(p, 6, style))).map_err(draw_err)?;
+                legend.push((peer.label.clone(), Key::Cross(colour)));
             }
             let font = (FAMILY, 11).into_font().color(&colour);
             chart
@@ -449,20 +448,14 @@ fn draw(plot: &'static str, spec: &Spec, groups: &[Group]) -> Result<Plot, PlotE
                 let b = a + (x_range.end - x_range.start) / 80.0;
                 PathElement::new(vec![(a, target), (b, target)], RGBColor(200, 0, 0).stroke_width(1))
             });
-            chart
-                .draw_series(dashes)
-                .map_err(draw_err)?
-                .label("target")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], RGBColor(200, 0, 0)));
+            chart.draw_series(dashes).map_err(draw_err)?;
+            legend.push(("target".into(), Key::Dashes));
         }
         if let Some(Front { points: front, labels }) = &spec.front {
             let pts: Vec<(f64, f64)> = front.iter().filter_map(placed).collect();
             chart.draw_series(LineSeries::new(pts.iter().copied(), BLACK.stroke_width(1))).map_err(draw_err)?;
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, 7, BLACK.stroke_width(1))))
-                .map_err(draw_err)?
-                .label("Pareto front")
-                .legend(|(x, y)| Circle::new((x + 8, y), 6, BLACK.stroke_width(1)));
+            chart.draw_series(pts.iter().map(|&p| Circle::new(p, 7, BLACK.stroke_width(1)))).map_err(draw_err)?;
+            legend.push(("Pareto front".into(), Key::Ring));
             let named = front.iter().zip(labels).filter_map(|(p, l)| Some((placed(p)?, l)));
             chart
                 .draw_series(named.map(|(p, l)| {
@@ -470,26 +463,45 @@ fn draw(plot: &'static str, spec: &Spec, groups: &[Group]) -> Result<Plot, PlotE
                 }))
                 .map_err(draw_err)?;
         }
-        chart
-            .configure_series_labels()
-            .label_font((FAMILY, 13))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(160, 160, 160))
-            // The time plots' points run from fast and coarse (upper left) to slow and close
-            // (lower right), the peers among the slow; their empty corner is the lower left.
-            // Error falls with depth and samples, which leave the upper right empty.
-            .position(if spec.front.is_some() {
-                SeriesLabelPosition::LowerLeft
-            } else {
-                SeriesLabelPosition::UpperRight
-            })
-            .draw()
-            .map_err(draw_err)?;
+        draw_legend(&legend_area, &legend)?;
         root.present().map_err(draw_err)?;
         area
     };
     let image = image::RgbImage::from_raw(w, h, buffer).expect("the buffer is width * height RGB pixels");
     Ok(Plot { image, frame: Frame { area, x: x_range, y: y_range } })
+}
+
+/// What a legend entry shows beside its label: the mark the plot draws for it.
+enum Key {
+    Band,
+    Dot(RGBColor),
+    Triangle(RGBColor),
+    Cross(RGBColor),
+    Dashes,
+    Ring,
+}
+
+/// The legend, one entry a line from the top of `area` (the strip right of the chart), each its
+/// mark drawn as the chart draws it, then its label.
+fn draw_legend(
+    area: &DrawingArea<BitMapBackend, plotters::coord::Shift>,
+    entries: &[(String, Key)],
+) -> Result<(), PlotError> {
+    let font = (FAMILY, 13).into_font().color(&BLACK);
+    for (k, (label, key)) in entries.iter().enumerate() {
+        let (x, y) = (10, 40 + 20 * k as i32);
+        match *key {
+            Key::Band => area.draw(&Rectangle::new([(x - 6, y - 5), (x + 6, y + 5)], FLOOR_BAND.filled())),
+            Key::Dot(c) => area.draw(&Circle::new((x, y), 4, c.filled())),
+            Key::Triangle(c) => area.draw(&TriangleMarker::new((x, y), 7, c.stroke_width(2))),
+            Key::Cross(c) => area.draw(&Cross::new((x, y), 6, c.stroke_width(2))),
+            Key::Dashes => area.draw(&PathElement::new(vec![(x - 8, y), (x + 8, y)], RGBColor(200, 0, 0))),
+            Key::Ring => area.draw(&Circle::new((x, y), 6, BLACK.stroke_width(1))),
+        }
+        .map_err(draw_err)?;
+        area.draw(&Text::new(label.clone(), (x + 14, y - 7), font.clone())).map_err(draw_err)?;
+    }
+    Ok(())
 }
 
 pub(super) fn draw_err(e: impl std::fmt::Display) -> PlotError {

@@ -302,6 +302,14 @@ fn the_peers_are_markers_of_their_own_beside_whitted_s_front() {
     }
     let rings: Vec<usize> = on_time_axes(&rows).iter().map(|w| ring(&img, pixel(&frame, w.1))).collect();
     assert!([A, C, B].iter().all(|&i| rings[i] >= 25) && rings[D] < 5, "the front moved: {rings:?}");
+    // The legend lies in its strip right of the plotting area, where it hides no point (the
+    // first peer point sits in the lower left corner, where a legend inside the chart went).
+    let strip = SIZE.0 - LEGEND_WIDTH;
+    assert!(frame.area.0.end as u32 <= strip, "the plotting area runs into the legend strip");
+    for i in 0..peers.len() {
+        let keys = (0..SIZE.1).flat_map(|y| (strip..SIZE.0).map(move |x| (x, y)));
+        assert!(keys.filter(|&(x, y)| ink(i)(*img.get_pixel(x, y))).count() >= 8, "no legend key for peer {i}");
+    }
     let (bare, _) = png(time_plot(&rows, Metric::Rmse, "t").unwrap(), "no-peers");
     for i in 0..PEER_COLOURS.len() {
         assert!(bare.pixels().all(|&p| !ink(i)(p)), "peer colour {i} without peers");
@@ -318,7 +326,8 @@ fn the_peers_are_markers_of_their_own_beside_whitted_s_front() {
 fn a_line_joins_its_points_in_depth_order() {
     let at = |d: u32, err: f64| row(Knob::MaxDepth, 4, d, SamplerKind::Regular, 1.0, err);
     let rows = [at(2, 1e-2), at(0, 1e-1), at(3, 0.0), at(1, 1e-4)];
-    let pts = [(0.0, -1.0), (1.0, -4.0), (2.0, -2.0), (3.0, -5.0)];
+    let depth = |d: f64| Scale::Depth.place(d).unwrap();
+    let pts = [(depth(0.0), -1.0), (depth(1.0), -4.0), (depth(2.0), -2.0), (depth(3.0), -5.0)];
     let blue = series(0);
     let (img, frame) = png(depth_plot(&rows, Metric::Rmse, "d").unwrap(), "depth");
     assert!(joined(&img, &frame, blue, &pts), "the points are not joined in depth order");
@@ -426,7 +435,9 @@ fn tick_labels_are_short_and_say_what_they_stand_for() {
     assert_eq!(labels, ["1", "1.6", "25", "100", "0.032", "0.001", "2.5e-5", "3.2e5"]);
     assert_eq!(Scale::Log2.label(4.0), "16");
     assert_eq!(Scale::Log2.label(4.5), "");
-    assert_eq!(Scale::Integer.label(3.0), "3");
+    assert_eq!(Scale::Depth.label(2.0), "3");
+    assert_eq!(Scale::Depth.label(0.0), "0");
+    assert_eq!(Scale::Depth.label(1.5), "");
     let with_zero = ErrorAxis { floor: -4.0, has_zero: true };
     assert_eq!((with_zero.label(-4.0), with_zero.label(-3.0)), ("0".to_string(), "0.001".to_string()));
     assert_eq!(ErrorAxis { floor: -4.0, has_zero: false }.label(-4.0), "1e-4");
