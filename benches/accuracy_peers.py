@@ -364,6 +364,8 @@ def main():
     ap.add_argument("--self-check", action="store_true", help="only check the images DIR holds for these scenes")
     ap.add_argument("scenes", nargs="+", metavar="SCENE.toml")
     a = ap.parse_args()
+    # Absolute: POV-Ray runs in the .pov file's temporary folder, where a relative +O path lands.
+    a.out = os.path.abspath(a.out)
     try:
         spps = sorted(set(int(s) for s in a.spp.split(",")))
     except ValueError:
