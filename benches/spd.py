@@ -47,15 +47,15 @@ WHITTED = TARGET / "release" / "whitted"
 MAKE_MESH = TARGET / "release" / "examples" / "make_mesh"
 SCENES = ["balls", "gears", "mount", "rings", "teapot", "tetra", "tree"]
 # Haines' published statistics (SPD README; ../shared/DESIGN.md): eye rays that hit, reflected
-# rays, shadow rays. gears and mount have transmitters, which whitted does not render.
+# rays, shadow rays, refracted rays (gears and mount have transmitters).
 PUBLISHED = {
-    "balls": (263169, 175095, 954368),
-    "gears": (245086, 304643, 2246955),
-    "mount": (173125, 354769, 412922),
-    "rings": (263169, 315236, 1085002),
-    "teapot": (161120, 225248, 407656),
-    "tetra": (49788, 0, 46112),
-    "tree": (169836, 0, 1097419),
+    "balls": (263169, 175095, 954368, 0),
+    "gears": (245086, 304643, 2246955, 207564),
+    "mount": (173125, 354769, 412922, 354769),
+    "rings": (263169, 315236, 1085002, 0),
+    "teapot": (161120, 225248, 407656, 0),
+    "tetra": (49788, 0, 46112, 0),
+    "tree": (169836, 0, 1097419, 0),
 }
 MESH_SIZES = [1_000, 16_000, 262_000, 1_000_000]
 # A finer tessellation of the SPD's cones for the statistics (the published ones were made with
@@ -105,7 +105,7 @@ def timing(spd, size, rounds, tmp, scenes=SCENES):
                 pov_ms.append(povray(pov, size, tmp))
         med = lambda k: statistics.median(r[k] for r in runs)
         gpu = med("gpu_ms")
-        rays = statistics.median(sum(r["rays"][k] for k in ("eye", "reflected", "shadow")) for r in runs)
+        rays = statistics.median(sum(r["rays"].get(k, 0) for k in ("eye", "reflected", "refracted", "shadow")) for r in runs)
         pov_med = statistics.median(pov_ms) if pov_ms and None not in pov_ms else None
         rows.append((name, med("load_ms"), med("bvh_build_ms"), gpu, rays / gpu / 1e3, pov_med))
         print(f"{name}: {rows[-1]}", file=sys.stderr)
@@ -122,12 +122,13 @@ def timing(spd, size, rounds, tmp, scenes=SCENES):
 
 
 def statistics_table(spd, tmp, scenes=SCENES, extra=()):
-    t = ["| scene | eye hits | published | diff | reflected | published | diff | shadow | published | diff |",
-         "|---|---|---|---|---|---|---|---|---|---|"]
+    t = ["| scene | eye hits | published | diff | reflected | published | diff | shadow | published | diff "
+         "| refracted | published | diff |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name in scenes:
         r = whitted(spd / f"{name}.nff", f"{tmp}/s.png", "--width", "513", "--height", "513", "--samples", "1",
                     "--max-depth", "4", *extra)["rays"]
-        ours = (r["eye_hits"], r["reflected"], r["shadow"])
+        ours = (r["eye_hits"], r["reflected"], r["shadow"], r.get("refracted", 0))
         cells = []
         for o, p in zip(ours, PUBLISHED[name]):
             d = "0%" if o == p == 0 else ("n/a" if p == 0 else f"{100 * (o - p) / p:+.1f}%")

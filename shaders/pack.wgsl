@@ -36,7 +36,7 @@ struct Settings {              // twin: `GpuSettings`
     bvh_refs: u32,             // with BVH_SPHERES: the word of `bvh_words` where slot references start
     sample_begin: u32,         // this dispatch's samples of each pixel: sample_begin..sample_end
     sample_end: u32,           // of `samples` (a pass after the first continues the film's sums)
-    _pad0: u32,
+    transmits: u32,            // 1: some material transmits (shade.wgsl `trace_branching`)
     _pad1: u32,
 }
 
@@ -96,8 +96,8 @@ struct Material {              // twin: `GpuMaterial`: the book's coefficients, 
     has_specular: u32,
     reflect: vec3<f32>,        // kr * cr
     reflects: u32,
-    emission: vec3<f32>,       // ls * ce
-    _pad0: u32,
+    emission: vec3<f32>,       // ls * ce; where `transmits`: (kt, ior, 0), emitting nothing
+    transmits: u32,            // 1: Transparent (transmit.wgsl `refraction`)
 }
 
 struct Light {                 // twin: `GpuLight`
@@ -135,7 +135,7 @@ struct BailoutTable {          // pack::BAILOUT_ENTRIES vec4s
 // Ray counts, one slot of COUNTER_STRIDE u32 per tile (twin: `COUNTER_STRIDE` in
 // src/gpu/tiles.rs): each counter is 64-bit, its low word at C_* and its high word after it
 // (render.wgsl `add_count`), except C_DEEPEST, one word that holds a maximum.
-const COUNTER_STRIDE: u32 = 18u;
+const COUNTER_STRIDE: u32 = 22u;
 const C_EYE: u32 = 0u;
 const C_EYE_HITS: u32 = 2u;
 const C_REFLECTED: u32 = 4u;
@@ -145,3 +145,5 @@ const C_BAILOUTS: u32 = 10u;
 const C_SAVED: u32 = 12u;
 const C_CUT: u32 = 14u;
 const C_DEEPEST: u32 = 16u;
+const C_REFRACTED: u32 = 18u;
+const C_DROPPED: u32 = 20u;

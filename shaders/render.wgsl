@@ -25,8 +25,9 @@ fn is_nonfinite(v: vec3<f32>) -> bool {
 // One invocation's ray counts. Reflected and shadow rays and saved bounces are 64-bit, as (low,
 // high) words: an invocation renders ROWS_PER_INVOCATION pixels of up to 4096 samples, each with
 // up to 1000 bounces and a shadow ray per light at each, which can pass 2^32. Eye rays, eye
-// hits, non-finite samples, bail-outs and cut paths number at most ROWS_PER_INVOCATION x 4096;
-// `deepest` is the largest of its paths' depths.
+// hits, non-finite samples, bail-outs and cut paths number at most ROWS_PER_INVOCATION x 4096
+// (cut branches and dropped ones, with transmission, at most 1001 times that); refracted rays
+// are 64-bit like reflected ones; `deepest` is the largest of its paths' depths.
 struct Totals {
     eye: u32,
     eye_hits: u32,
@@ -37,6 +38,8 @@ struct Totals {
     saved: vec2<u32>,
     deepest: u32,
     cut: u32,
+    refracted: vec2<u32>,
+    dropped: u32,
 }
 
 // The 64-bit count `a` (low, high) plus `b`.
@@ -51,7 +54,7 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
     if px >= settings.window_x1 || py >= settings.window_y1 {
         return;
     }
-    var pixel = Counts(0u, 0u, 0u, 0u, 0u, 0u);
+    var pixel = Counts(0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
     var sum = vec3<f32>(0.0);
     let samples = select(settings.samples, 1u, ONE_SAMPLE);
     // Samples begin..end of `samples`: a render with more than an invocation may trace in one
@@ -77,7 +80,7 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
         if !ONE_SAMPLE {
             uv = sample_unit(settings.sampler, settings.samples, settings.grid_m, settings.grid_n, s, px, py);
         }
-        var counts = Counts(0u, 0u, 0u, 0u, 0u, 0u);
+        var counts = Counts(0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
         let l = trace(primary_ray(settings, px, py, uv.x, uv.y), &counts);
         if is_nonfinite(l) {
             (*totals).nonfinite += 1u;
@@ -87,14 +90,18 @@ fn render_pixel(px: u32, py: u32, totals: ptr<function, Totals>) {
         (*totals).eye_hits += counts.eye_hits;
         (*totals).reflected = add64((*totals).reflected, counts.reflected);
         (*totals).shadow = add64((*totals).shadow, counts.shadow);
-        if HAS_REFLECTION {
+        if HAS_TRANSMISSION && settings.transmits != 0u {
+            (*totals).deepest = max((*totals).deepest, counts.deepest);
+            (*totals).refracted = add64((*totals).refracted, counts.refracted);
+            (*totals).dropped += counts.dropped;
+        } else if HAS_REFLECTION {
             (*totals).deepest = max((*totals).deepest, counts.reflected);
         }
         if HAS_BAILOUT {
             (*totals).bailouts += counts.bailouts;
             (*totals).saved = add64((*totals).saved, counts.saved);
         }
-        if HAS_MIRRORS {
+        if HAS_MIRRORS || HAS_TRANSMISSION {
             (*totals).cut += counts.cut;
         }
         // Wrapping sums, exact modulo 2^32, more than `pixel_census` keeps.
@@ -138,7 +145,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     if IN_REGISTERS {
         reg_copy_scene();
     }
-    var totals = Totals(0u, 0u, vec2<u32>(0u), vec2<u32>(0u), 0u, 0u, vec2<u32>(0u), 0u, 0u);
+    var totals = Totals(0u, 0u, vec2<u32>(0u), vec2<u32>(0u), 0u, 0u, vec2<u32>(0u), 0u, 0u, vec2<u32>(0u), 0u);
     let px = settings.tile_x + gid.x;
     // The loop tests its condition at the end of its body: lavapipe does not branch around
     // masked-off code, so a loop that fails its test at the top (a `for`, or `break if` in a
@@ -164,6 +171,10 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     add_count(base + C_BAILOUTS, vec2<u32>(totals.bailouts, 0u));
     add_count(base + C_SAVED, totals.saved);
     add_count(base + C_CUT, vec2<u32>(totals.cut, 0u));
+    if HAS_TRANSMISSION {
+        add_count(base + C_REFRACTED, totals.refracted);
+        add_count(base + C_DROPPED, vec2<u32>(totals.dropped, 0u));
+    }
     if totals.deepest != 0u {
         atomicMax(&counters[base + C_DEEPEST], totals.deepest);
     }

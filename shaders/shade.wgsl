@@ -16,6 +16,11 @@ override HAS_EMISSION: bool = true;
 // The certified bail-out (src/bailout.rs): off in a kernel specialised to a scene without one,
 // and in the general kernel a threshold of 0 never stops a path.
 override HAS_BAILOUT: bool = true;
+// Some material transmits (Transparent): paths split, and `trace` hands them to
+// `trace_branching` and its stack of pending rays (the general kernel where `settings.transmits`
+// says so). Off, that code and its stack compile away, and `trace` is the throughput loop it
+// was before transmission existed.
+override HAS_TRANSMISSION: bool = true;
 
 @group(0) @binding(11) var<uniform> bailout_table: BailoutTable;
 
@@ -29,7 +34,10 @@ struct Counts {
     shadow: u32,
     bailouts: u32,     // 0 or 1: whether the bail-out stopped the path
     saved: u32,        // the reflections the depth limit still allowed where it stopped
-    cut: u32,          // 0 or 1: whether max_depth cut the path while it could still add light
+    cut: u32,          // 0 or 1 (per branch with transmission): cut by max_depth while it could still add light
+    refracted: u32,    // transmitted rays spawned (trace_branching only)
+    dropped: u32,      // branches the stack had no room for (trace_branching only)
+    deepest: u32,      // the deepest ray's depth (trace_branching only; else `reflected` is it)
 }
 
 // Whether a path stops instead of spawning a reflected ray with throughput `t` that could still
@@ -50,6 +58,35 @@ const MIN_LIGHT: f32 = 7.888609052210118e-31;
 fn cut_could_add_light(t: vec3<f32>) -> bool {
     let most = t * bailout_table.remaining[0].xyz;
     return max(most.x, max(most.y, most.z)) >= MIN_LIGHT;
+}
+
+// The book's perfect transmitter (Suffern ch. 27): which way a ray refracts at a transparent
+// surface, and when it cannot (total internal reflection). src/cpu/transmit.rs gives the rule
+// for inside and outside and the floating-point reasoning. In `real`, as the directions are.
+// Twin: `Refraction` in src/cpu/transmit.rs.
+struct Refraction {
+    wt: vec3<real>,   // the transmitted direction (unit), zero at total internal reflection
+    eta: real,        // ior entering, 1 / ior leaving
+    tir: bool,
+}
+
+// The refraction of the ray arriving along -wo at a surface of index `ior` whose outward
+// shading normal is `ns`. Twin: `refraction` in src/cpu/transmit.rs.
+fn refraction(wo: vec3<real>, ns: vec3<real>, ior: real) -> Refraction {
+    var cos_i = dot(ns, wo);
+    var n = ns;
+    var eta = ior;
+    if cos_i < 0.0 {
+        cos_i = -cos_i;
+        n = -n;
+        eta = 1.0 / eta;
+    }
+    let cos_t2 = 1.0 - (1.0 - cos_i * cos_i) / (eta * eta);
+    if cos_t2 < 0.0 {
+        return Refraction(vec3<real>(0.0), eta, true);
+    }
+    let wt = -wo / eta - (sqrt(cos_t2) - cos_i / eta) * n;
+    return Refraction(wt, eta, false);
 }
 
 // What a light's contribution at a hit depends on: the hit, the direction back along the ray,
@@ -111,6 +148,10 @@ fn direct(s: Surface, counts: ptr<function, Counts>) -> vec3<f32> {
 }
 
 fn trace(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
+    // The general kernel (HAS_TRANSMISSION left on) asks the scene.
+    if HAS_TRANSMISSION && settings.transmits != 0u {
+        return trace_branching(primary, counts);
+    }
     var ray = primary;
     var l = vec3<f32>(0.0);
     var throughput = vec3<f32>(1.0);
@@ -155,3 +196,116 @@ fn trace(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
     return l;
 }
 
+
+// ---- shade.wgsl: branching ----
+// (A section of its own: a kernel built with HAS_TRANSMISSION off gets a stub in its place,
+// src/gpu/shader.rs `NO_BRANCHING`, since Mesa inlines it before the constant removes it.)
+// The pending rays of a path that split: a transparent hit follows the brighter of its two
+// children and pushes the other. Following one branch to its end before taking the next is the
+// recursion's depth-first order, and each transparent hit on the followed path pushes at most
+// one entry, so a path of depth D needs at most D entries. Overflow rule: a branch that finds
+// the stack full is not traced, and is counted (`rays.dropped`). Twin: `STACK_SIZE` in
+// src/scene/features.rs.
+const STACK_SIZE: u32 = 16u;
+
+struct Pending {
+    ray: Ray,
+    throughput: vec3<f32>,
+    depth: u32,
+}
+
+// `trace` for scenes where some material transmits: the same throughput loop, with the book's
+// Transparent (ch. 27) at transparent hits and a stack in place of the recursion's second call.
+// CPU twin: `Tracer::transmit` in src/cpu/shade.rs. The bail-out is off in such scenes
+// (src/bailout.rs `effective_eps`), so no path stops early here.
+fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
+    var stack: array<Pending, STACK_SIZE>;
+    var pending = 0u;
+    var ray = primary;
+    var l = vec3<f32>(0.0);
+    var throughput = vec3<f32>(1.0);
+    var depth = 0u;
+    loop {
+        (*counts).deepest = max((*counts).deepest, depth);
+        // Whether this ray's path ends here; then the next pending one, if any, is taken.
+        var ends = true;
+        let c = closest_hit(ray);
+        if c.kind == KIND_MISS {
+            l += throughput * settings.background;
+        } else {
+            if depth == 0u {
+                (*counts).eye_hits += 1u;
+            }
+            let h = hit_record(c, ray);
+            let m = get_material(h.material);
+            if HAS_EMISSION && m.emissive != 0u {
+                l += throughput * m.emission;
+            } else {
+                let wo = -ray.d;
+                let n = select(h.ns, -h.ns, dot(h.ns, wo) < 0.0);
+                l += throughput * direct(Surface(h, wo, n, m), counts);
+                let wr = -wo + 2.0 * dot(n, wo) * n;
+                if m.transmits != 0u {
+                    // pack.wgsl: a transparent material's `emission` slot holds (kt, ior, 0).
+                    let r = refraction(wo, h.ns, real(m.emission.y));
+                    let eta = f32(r.eta);
+                    let kt = vec3<f32>(m.emission.x / (eta * eta));
+                    let kr = m.reflect;
+                    if depth >= settings.max_depth {
+                        let most = select(max(kr, kt), vec3<f32>(1.0), r.tir);
+                        (*counts).cut += select(0u, 1u, cut_could_add_light(throughput * most));
+                    } else if r.tir {
+                        // The book returns the whole reflected ray.
+                        (*counts).reflected += 1u;
+                        ray = Ray(offset_origin(h, wr), wr);
+                        depth += 1u;
+                        ends = false;
+                    } else {
+                        (*counts).refracted += 1u;
+                        var follow = Pending(Ray(offset_origin(h, r.wt), r.wt), throughput * kt, depth + 1u);
+                        if max(kr.x, max(kr.y, kr.z)) > 0.0 {
+                            (*counts).reflected += 1u;
+                            var other = Pending(Ray(offset_origin(h, wr), wr), throughput * kr, depth + 1u);
+                            if max(kr.x, max(kr.y, kr.z)) > max(kt.x, max(kt.y, kt.z)) {
+                                let t = follow;
+                                follow = other;
+                                other = t;
+                            }
+                            if pending < STACK_SIZE {
+                                stack[pending] = other;
+                                pending += 1u;
+                            } else {
+                                (*counts).dropped += 1u;
+                            }
+                        }
+                        ray = follow.ray;
+                        throughput = follow.throughput;
+                        depth = follow.depth;
+                        ends = false;
+                    }
+                } else if HAS_REFLECTION && m.reflects != 0u {
+                    if depth >= settings.max_depth {
+                        (*counts).cut += select(0u, 1u, cut_could_add_light(throughput * m.reflect));
+                    } else {
+                        (*counts).reflected += 1u;
+                        throughput = throughput * m.reflect;
+                        ray = Ray(offset_origin(h, wr), wr);
+                        depth += 1u;
+                        ends = false;
+                    }
+                }
+            }
+        }
+        if ends {
+            if pending == 0u {
+                break;
+            }
+            pending -= 1u;
+            let p = stack[pending];
+            ray = p.ray;
+            throughput = p.throughput;
+            depth = p.depth;
+        }
+    }
+    return l;
+}

@@ -66,7 +66,7 @@ pub struct Bailout {
 impl Bailout {
     /// The scene's bail-out: `render.bailout` and the bound of the module docs.
     pub fn of(scene: &Scene) -> Bailout {
-        Bailout { eps: scene.render.bailout, remaining: remaining_bounds(scene) }
+        Bailout { eps: effective_eps(scene), remaining: remaining_bounds(scene) }
     }
 
     /// A rule without the geometric series: it bounds what the reflected ray adds by the most a
@@ -103,12 +103,21 @@ impl Bailout {
     }
 }
 
+/// The threshold the scene's renders apply: `render.bailout`, except 0 (the exact render)
+/// where some material transmits. A transparent hit splits its path in two, and a sample whose
+/// tree stopped at several nodes would skip up to `eps` at each, more than the certificate
+/// allows; until the rule shares `eps` among a tree's stops, such scenes are rendered exactly
+/// (`--explain` says so).
+pub fn effective_eps(scene: &Scene) -> f64 {
+    if scene.has_transmission() { 0.0 } else { scene.render.bailout }
+}
+
 /// Whether the rule can stop any path of `scene` at all. Not when every mirror in use reflects
 /// fully (`kr cr >= 1` in every channel, as the book's four orbs do) and a single hit can
 /// return `bailout` or more: a path's throughput then never falls below 1, the bound never below
 /// `R(0)`, and the kernel can leave the rule out (`Features::bailout`).
 pub fn may_stop_a_path(scene: &Scene) -> bool {
-    let eps = scene.render.bailout;
+    let eps = effective_eps(scene);
     if eps <= 0.0 {
         return false;
     }
@@ -122,7 +131,8 @@ fn in_use(scene: &Scene) -> impl Iterator<Item = &crate::scene::Material> {
 }
 
 /// Per material in use: the most a hit on it returns without reflection (`D_m`, or the emission),
-/// and its reflectance `kr cr` (zero for a material that does not reflect).
+/// and what its children carry in all (`Material::branch_weight`: `kr cr` for a mirror, zero for
+/// a material that neither reflects nor transmits).
 pub fn direct_bounds(scene: &Scene) -> Vec<(DVec3, DVec3)> {
     let light_sum: DVec3 = scene.lights.iter().map(|l| l.radiance).sum();
     in_use(scene)
@@ -135,8 +145,8 @@ pub fn direct_bounds(scene: &Scene) -> Vec<(DVec3, DVec3)> {
                     f += m.ks * m.cs * (1.0 + 2f64.powi(-21)).powf(m.exp);
                 }
                 let direct = m.ka * m.cd * scene.ambient + f * light_sum;
-                let reflect = if m.is_reflective() { m.kr * m.cr } else { DVec3::ZERO };
-                (direct, reflect)
+                // A transparent hit's children together: `Material::branch_weight`.
+                (direct, m.branch_weight())
             }
         })
         .collect()

@@ -85,6 +85,12 @@ fn check_counts(gpu: &Frame, cpu_counts: &RayCounts, cpu_census: &[u32], mask: &
             gpu_counts.eye, cpu_counts.eye, gpu_counts.nonfinite
         ));
     }
+    if gpu_counts.dropped != 0 {
+        return Err(format!(
+            "the kernel's stack dropped {} branches (the reference recurses and drops none)",
+            gpu_counts.dropped
+        ));
+    }
     let kinds = |c: &RayCounts| (c.eye_hits, c.reflected, c.shadow);
     let sum = |census: &[u32]| {
         census.iter().fold(RayCounts::default(), |mut acc, &c| {
@@ -117,8 +123,15 @@ fn check_counts(gpu: &Frame, cpu_counts: &RayCounts, cpu_census: &[u32], mask: &
             ));
         }
     }
+    // Refracted rays are not in the census; their totals are shown, and held equal exactly by
+    // tests/suite/refraction.rs's closed forms.
+    let refracted = if gpu_counts.refracted + cpu_counts.refracted > 0 {
+        format!("; refracted rays gpu {} cpu {}", gpu_counts.refracted, cpu_counts.refracted)
+    } else {
+        String::new()
+    };
     Ok(format!(
-        "counts equal on {} unmasked pixels; the {} masked ones: gpu {:?} cpu {:?}",
+        "counts equal on {} unmasked pixels; the {} masked ones: gpu {:?} cpu {:?}{refracted}",
         mask.iter().filter(|m| !**m).count(),
         mask.iter().filter(|m| **m).count(),
         kinds(&masked_gpu),

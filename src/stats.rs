@@ -41,6 +41,15 @@ pub struct RayCounts {
     /// the depth limit: the image is converged in depth (within `render.bailout` of it where the
     /// bail-out is on), not only exact at that depth.
     pub cut: u64,
+    /// Transmitted (refracted) rays, each spawned at a transparent hit below `max_depth` that
+    /// does not totally reflect; its reflected sibling, where the material has a mirror part,
+    /// counts in `reflected`. The SPD's "refracted rays".
+    #[serde(default)]
+    pub refracted: u64,
+    /// Branches the GPU kernel's stack of pending rays had no room for, so did not trace
+    /// (shaders/shade.wgsl `trace_branching`); always 0 on the CPU reference, which recurses.
+    #[serde(default)]
+    pub dropped: u64,
 }
 
 impl RayCounts {
@@ -55,11 +64,13 @@ impl RayCounts {
         self.bounces_saved += o.bounces_saved;
         self.deepest = self.deepest.max(o.deepest);
         self.cut += o.cut;
+        self.refracted += o.refracted;
+        self.dropped += o.dropped;
     }
 
-    /// Every ray cast: eye, reflected and shadow.
+    /// Every ray cast: eye, reflected, refracted and shadow.
     pub fn total(&self) -> u64 {
-        self.eye + self.reflected + self.shadow
+        self.eye + self.reflected + self.refracted + self.shadow
     }
 }
 

@@ -27,6 +27,11 @@ pub enum RunError {
     Render(#[from] whitted::Error),
     #[error(transparent)]
     Peers(#[from] super::peers::PeersError),
+    #[error(
+        "{}: a transparent material splits paths, and the accuracy sweep's reference (to depth 1000 under the bail-out, which such scenes turn off) would trace every branch: not measured yet",
+        path.display()
+    )]
+    Transmission { path: PathBuf },
     #[error("{}: cannot read: {source}", path.display())]
     Read {
         path: PathBuf,
@@ -59,6 +64,9 @@ pub fn run_scene(
     let name = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
     let text = std::fs::read_to_string(path).map_err(|source| RunError::Read { path: path.into(), source })?;
     let mut base = scene::load_str(&text, path)?;
+    if base.has_transmission() {
+        return Err(RunError::Transmission { path: path.into() });
+    }
     let size = report_size(&base, width, height);
     base.resize(size.0, size.1);
     let configs = configurations(&base, &engine.precisions());

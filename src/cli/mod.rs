@@ -192,6 +192,11 @@ pub fn apply_overrides(s: &mut Scene, o: Overrides) -> anyhow::Result<()> {
             s.render.depth_auto = false;
         }
         Some(Depth::Auto) => {
+            if s.has_transmission() {
+                bail!(
+                    "--max-depth auto needs the certified bail-out, which is off in a scene with a transparent material; give a depth"
+                );
+            }
             s.render.max_depth = scene::MAX_DEPTH as u32;
             // The scene's own bail-out where it gives one, else the auto default.
             if !s.render.depth_auto && s.render.bailout == 0.0 {

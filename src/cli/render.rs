@@ -143,7 +143,7 @@ pub fn run(o: Args) -> anyhow::Result<()> {
             "gpu_ms": (out.stats.timer == Timer::Timestamps).then_some(out.stats.ms),
             "wall_ms": out.stats.wall_ms,
             "timer": out.stats.timer,
-            "converged": counts.cut == 0,
+            "converged": counts.cut == 0 && counts.dropped == 0,
             "rays": counts,
         });
         if o.explain {
@@ -273,6 +273,13 @@ fn open_gpu(accel: AccelChoice) -> Result<(Renderer, f64), whitted::Error> {
 /// could still add light; otherwise exact (or within EPS) at the depth limit only.
 fn depth_verdict(r: &whitted::scene::RenderSettings, counts: &whitted::stats::RayCounts) -> String {
     let within = if r.bailout > 0.0 { format!("within {} of ", r.bailout) } else { String::new() };
+    if counts.dropped > 0 {
+        return format!(
+            "depth: not converged: the kernel's stack of pending rays ({} entries) had no room for {} branches, which were not traced (rays.dropped); the CPU reference (--backend cpu) recurses and drops none",
+            whitted::scene::STACK_SIZE,
+            counts.dropped
+        );
+    }
     if counts.cut == 0 {
         format!(
             "depth: converged: no path was cut by max_depth {} while it could still add light, so the image is {within}the converged one",

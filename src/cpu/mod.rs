@@ -6,6 +6,7 @@ pub mod intersect;
 mod render;
 pub mod scene;
 pub mod shade;
+pub mod transmit;
 
 pub use render::BAND_PIXELS;
 pub(crate) use render::render_into;
@@ -56,39 +57,64 @@ pub fn sensitivity_masks(scene: &Scene, delta: f64, tolerance: f32, margin: f64)
 /// renders the same image: some sample's path meets a shadow-casting light at |n.wi| below
 /// `margin`, where the sign of n.wi (whether a shadow ray is cast) depends on rounding while the
 /// light's term is near zero either way. It walks the paths `shade::trace_ray` takes (every
-/// sample, every reflection) with the same intersector and the same functions of `shade`. A
+/// sample, every reflection, both branches of every transparent hit) with the same intersector and the same functions of `shade`. A
 /// silhouette's hit or miss
 /// also changes the counts; the moved renders of `sensitivity_masks` find those.
 pub fn count_margin_mask(scene: &Scene, margin: f64) -> Vec<bool> {
-    use crate::scene::MaterialKind;
-    use shade::{facing, light_direction, mirror_ray, reflects_at};
     let (w, h) = (scene.render.width, scene.render.height);
     let spp = scene.render.samples;
     let sampler = sampler_code(scene.render.sampler);
-    let casters = scene.has_shadow_casters();
     let marginal = |px: u32, py: u32| {
         (0..spp).any(|s| {
             let (sx, sy) = sample_unit(sampler, spp, s, px, py);
-            let mut ray = primary_ray(&scene.camera, w, h, px, py, sx, sy);
-            for depth in 0..=scene.render.max_depth {
-                let Some(hit) = scene::closest_hit(scene, &ray) else { return false };
-                let m = &scene.materials[hit.material as usize];
-                if m.kind == MaterialKind::Emissive {
-                    return false;
-                }
-                let wo = -ray.d;
-                let n = facing(hit.ns, wo);
-                let lights = scene.lights.iter().filter(|l| l.shadows && casters);
-                if lights.map(|l| n.dot(light_direction(l, hit.p))).any(|c| c.abs() < margin) {
-                    return true;
-                }
-                if !reflects_at(m, depth, scene.render.max_depth) {
-                    return false;
-                }
-                ray = mirror_ray(scene, &hit, wo, n);
-            }
-            false
+            marginal_path(scene, &primary_ray(&scene.camera, w, h, px, py, sx, sy), 0, margin)
         })
     };
     (0..h).into_par_iter().flat_map_iter(|py| (0..w).map(move |px| (px, py))).map(|(px, py)| marginal(px, py)).collect()
+}
+
+/// Whether the path of `ray` from `depth`, with every branch a transparent hit spawns, meets a
+/// hit within `margin` (doubled past each transparent hit) of a light's `n.wi = 0`, or a
+/// transparent hit within `margin` of the
+/// critical angle (`cos_t^2` near 0, where refraction against total internal reflection depends
+/// on rounding): `count_margin_mask` per sample.
+fn marginal_path(scene: &Scene, ray: &crate::camera::Ray, depth: u32, margin: f64) -> bool {
+    use crate::scene::MaterialKind;
+    use shade::{facing, light_direction, mirror_ray, reflects_at};
+    let Some(hit) = scene::closest_hit(scene, ray) else { return false };
+    let m = &scene.materials[hit.material as usize];
+    if m.kind == MaterialKind::Emissive {
+        return false;
+    }
+    let wo = -ray.d;
+    let n = facing(hit.ns, wo);
+    let casters = scene.has_shadow_casters();
+    let mut lights = scene.lights.iter().filter(|l| l.shadows && casters);
+    if lights.any(|l| n.dot(light_direction(l, hit.p)).abs() < margin) {
+        return true;
+    }
+    if depth >= scene.render.max_depth {
+        return false;
+    }
+    if m.transmits() {
+        let cos_i = hit.ns.dot(wo).abs();
+        let eta = if hit.ns.dot(wo) < 0.0 { 1.0 / m.ior } else { m.ior };
+        if (1.0 - (1.0 - cos_i * cos_i) / (eta * eta)).abs() < margin {
+            return true;
+        }
+        // The f32 kernel's directions drift from the reference's at every bounce inside a
+        // transparent object: at 128x96, pixel (77, 33) of scenes/transparent_sphere.toml
+        // reaches its eighth hit (after seven inner reflections) at n.wi = -8.2e-4 in the
+        // reference and above 0 in the kernel. So the margin doubles with each transparent hit.
+        let (r, margin) = (transmit::refraction(wo, hit.ns, m.ior), 2.0 * margin);
+        let reflected = (r.tir || m.partial_reflectance().max_element() > 0.0)
+            && marginal_path(scene, &mirror_ray(scene, &hit, wo, n), depth + 1, margin);
+        let transmitted = !r.tir && {
+            let o = intersect::spawn_origin(scene.render.ray_offset, &hit, r.wt);
+            marginal_path(scene, &crate::camera::Ray { o, d: r.wt }, depth + 1, margin)
+        };
+        return reflected || transmitted;
+    }
+    reflects_at(m, depth, scene.render.max_depth)
+        && marginal_path(scene, &mirror_ray(scene, &hit, wo, n), depth + 1, margin)
 }

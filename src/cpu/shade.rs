@@ -68,6 +68,10 @@ impl<'a> Tracer<'a> {
 
         let mut l = direct(scene, self.shadow_rays, hit, m, wo, n, counts);
 
+        if m.transmits() {
+            return l + self.transmit(hit, m, wo, n, depth, throughput, counts);
+        }
+
         // Reflective: perfect mirror, fr = kr cr / (n.wi) times (n.wi).
         if reflects_at(m, depth, scene.render.max_depth) {
             let max_depth = scene.render.max_depth;
@@ -91,6 +95,51 @@ impl<'a> Tracer<'a> {
             }
         }
         l
+    }
+}
+
+impl Tracer<'_> {
+    /// What the book's Transparent adds to the direct term (ch. 27, `Transparent::shade`):
+    /// at total internal reflection the whole reflected ray; otherwise `kr cr` times the
+    /// reflected ray (where the mirror part is not zero) and `kt / eta^2` times the transmitted
+    /// one (`transmit::refraction`), the reflected one traced first. At the depth limit neither
+    /// is traced, and the path counts as cut where either could still add light. GPU twin:
+    /// `trace_branching` in shaders/shade.wgsl (a stack in place of the recursion).
+    #[allow(clippy::too_many_arguments)]
+    fn transmit(
+        &self,
+        hit: &Hit,
+        m: &Material,
+        wo: DVec3,
+        n: DVec3,
+        depth: u32,
+        throughput: Rgb,
+        counts: &mut RayCounts,
+    ) -> Rgb {
+        let scene = self.scene;
+        let r = super::transmit::refraction(wo, hit.ns, m.ior);
+        let kt = DVec3::splat(m.kt / (r.eta * r.eta));
+        let kr = m.partial_reflectance();
+        if depth >= scene.render.max_depth {
+            let most = if r.tir { DVec3::ONE } else { kr.max(kt) };
+            if crate::bailout::cut_could_add_light(&self.bailout, throughput * most) {
+                counts.cut += 1;
+            }
+            return DVec3::ZERO;
+        }
+        let reflected = mirror_ray(scene, hit, wo, n);
+        if r.tir {
+            counts.reflected += 1;
+            return self.trace(&reflected, depth + 1, throughput, counts);
+        }
+        let mut l = DVec3::ZERO;
+        if kr.max_element() > 0.0 {
+            counts.reflected += 1;
+            l += kr * self.trace(&reflected, depth + 1, throughput * kr, counts);
+        }
+        counts.refracted += 1;
+        let transmitted = Ray { o: spawn_origin(scene.render.ray_offset, hit, r.wt), d: r.wt };
+        l + kt * self.trace(&transmitted, depth + 1, throughput * kt, counts)
     }
 }
 

@@ -87,9 +87,10 @@ pub struct GpuSettings {
     pub sample_begin: u32,
     /// The sample after this dispatch's last (see `sample_begin`).
     pub sample_end: u32,
+    /// 1 where some material in use transmits (`Scene::has_transmission`): the general
+    /// kernel then traces with its stack (`trace_branching`), and otherwise as before.
+    pub transmits: u32,
     /// Padding: the uniform struct is a multiple of 16 bytes.
-    pub _pad0: u32,
-    /// Padding (see `_pad0`).
     pub _pad1: u32,
 }
 
@@ -179,10 +180,12 @@ pub struct GpuMaterial {
     pub reflect: [f32; 3],
     /// 1 when a hit spawns a reflected ray (`scene::Material::is_reflective`).
     pub reflects: u32,
-    /// Emitted radiance.
+    /// Emitted radiance; for a Transparent material (`transmits`), which emits nothing, `kt`,
+    /// `ior` and 0 instead: the material stays five vec4s, the size the register copies of a
+    /// small scene were tuned for.
     pub emission: [f32; 3],
-    /// Padding.
-    pub _pad0: u32,
+    /// 1 for a Transparent material (`scene::Material::transmits`).
+    pub transmits: u32,
 }
 
 /// `Light` in shaders/pack.wgsl.
@@ -360,7 +363,7 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         // Every sample in one pass; a render in passes sets each dispatch's (src/gpu/render.rs).
         sample_begin: 0,
         sample_end: r.samples,
-        _pad0: 0,
+        transmits: scene.has_transmission() as u32,
         _pad1: 0,
     };
     let spheres: Vec<GpuSphere> = scene
@@ -459,8 +462,9 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
             has_specular: (m.ks > 0.0) as u32,
             reflect: v3(m.kr * m.cr),
             reflects: m.is_reflective() as u32,
-            emission: v3(m.emission),
-            _pad0: 0,
+            // Emissive and Transparent are distinct kinds, so one slot serves both.
+            emission: if m.transmits() { v3(DVec3::new(m.kt, m.ior, 0.0)) } else { v3(m.emission) },
+            transmits: m.transmits() as u32,
         })
         .collect();
     let casters = scene.has_shadow_casters();

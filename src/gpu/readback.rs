@@ -25,8 +25,8 @@ pub fn unpad_rows(
 
 /// The ray counts summed over every tile's slot of `COUNTER_STRIDE` words: eight 64-bit counters
 /// (eye, eye hits, reflected, shadow, non-finite, bail-outs, bounces saved, cut), each its low word
-/// then its high word, and the deepest bounce, whose maximum over the tiles is taken
-/// (`C_*` in shaders/pack.wgsl).
+/// then its high word, the deepest bounce (word 16), whose maximum over the tiles is taken, and
+/// two more 64-bit counters (refracted, dropped) from word 18 (`C_*` in shaders/pack.wgsl).
 pub fn sum_counters(words: &[u32]) -> RayCounts {
     let mut counts = RayCounts::default();
     for slot in words.chunks_exact(COUNTER_STRIDE as usize) {
@@ -41,6 +41,8 @@ pub fn sum_counters(words: &[u32]) -> RayCounts {
             bounces_saved: c(6),
             cut: c(7),
             deepest: slot[16] as u64,
+            refracted: c(9),
+            dropped: c(10),
         });
     }
     counts

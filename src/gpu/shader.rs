@@ -142,9 +142,25 @@ pub fn kernel_source_in(precision: Precision) -> String {
 /// the register path's written-out loops cut to the slots those constants can reach
 /// (`prune_register_fans`).
 pub fn kernel_source_for(precision: Precision, constants: &[(&str, f64)]) -> String {
-    let source = prune_register_fans(&kernel_source_in(precision), constants);
-    if walks_bvh(constants) { source } else { replace_section(&source, "bvh.wgsl", "bvh.wgsl, no walk", NO_WALK) }
+    let mut source = prune_register_fans(&kernel_source_in(precision), constants);
+    if !walks_bvh(constants) {
+        source = replace_section(&source, "bvh.wgsl", "bvh.wgsl, no walk", NO_WALK);
+    }
+    if constant(constants, "HAS_TRANSMISSION") == Some(0.0) {
+        source = replace_section(&source, "shade.wgsl: branching", "shade.wgsl: no branching", NO_BRANCHING);
+    }
+    source
 }
+
+/// `trace_branching` for a kernel that never calls it (`HAS_TRANSMISSION` false in
+/// shaders/shade.wgsl): Mesa inlines the branching loop, a second copy of the hit and shading
+/// code and its stack, before the constant removes them, which cost four_orbs' specialised
+/// kernel 17 MB of peak memory at 64x64 (156 MB against 139 MB, `/usr/bin/time` with
+/// MESA_SHADER_CACHE_DISABLE on Mesa 25) before this stub.
+const NO_BRANCHING: &str = "fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
+    return vec3<f32>(0.0);
+}
+";
 
 /// `bvh_closest` for a kernel that never calls it (`BVH_WALK` false in shaders/scene.wgsl): NIR
 /// inlines the walk, its stack and its primitive loops at both call sites before the constants
@@ -310,6 +326,7 @@ pub fn constants(
         ("HAS_REFLECTION", b(f.reflection)),
         ("HAS_MIRRORS", b(f.mirrors)),
         ("HAS_EMISSION", b(f.emission)),
+        ("HAS_TRANSMISSION", b(f.transmission)),
         ("HAS_BAILOUT", b(f.bailout)),
         ("ONE_SAMPLE", b(f.samples == 1)),
     ]);

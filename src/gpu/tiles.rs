@@ -114,8 +114,8 @@ pub const BAND_BYTES: u64 = 32 << 20;
 
 /// u32 words per tile in the counters buffer (GPU twin: `COUNTER_STRIDE` in
 /// shaders/pack.wgsl): eight 64-bit counters, low word first, then the deepest bounce (a
-/// maximum, one word) and a pad.
-pub const COUNTER_STRIDE: u64 = 18;
+/// maximum, one word) and a pad, then two more 64-bit counters (refracted, dropped).
+pub const COUNTER_STRIDE: u64 = 22;
 
 /// Checks that the render fits the adapter's limits, naming the first one it exceeds.
 pub fn check_limits(adapter: &str, limits: &wgpu::Limits, packed: &Packed, plan: &TilePlan) -> Result<(), GpuError> {

@@ -190,12 +190,33 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
             format!("{} {} emissive", named("material", &emissive), agree(&emissive, "is", "are"))
         },
     );
+    let transparent = in_use(&|m| m.transmits());
+    push(
+        "refraction",
+        f.transmission,
+        if transparent.is_empty() {
+            "no material in use is transparent".into()
+        } else {
+            format!(
+                "{} {} transparent, to depth {}: the kernel follows the brighter branch at each transparent hit and keeps the other on a stack of {} pending rays (a branch that finds it full is dropped and counted as rays.dropped)",
+                named("material", &transparent),
+                agree(&transparent, "is", "are"),
+                scene.render.max_depth,
+                super::features::STACK_SIZE
+            )
+        },
+    );
     let r = &scene.render;
     let auto = if r.depth_auto { " (max_depth = \"auto\")" } else { "" };
     push(
         "bail-out",
         f.bailout,
-        if f.bailout {
+        if f.transmission && r.bailout > 0.0 {
+            format!(
+                "render.bailout = {}, but a transparent material splits paths, and the certificate does not yet share its bound among a path's branches: the render is the exact one",
+                r.bailout
+            )
+        } else if f.bailout {
             let b = crate::bailout::Bailout::of(scene);
             let stop = match b.latest_stop(scene) {
                 Some(d) => format!("every path stops by bounce {d} at the latest"),

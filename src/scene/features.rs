@@ -3,6 +3,12 @@
 
 use super::types::*;
 
+/// The pending rays the GPU kernel's stack holds for a path that splits at transparent hits
+/// (GPU twin: `STACK_SIZE` in shaders/shade.wgsl): it follows the brighter branch and pushes
+/// the other, so a path of depth D needs at most D entries, and scenes to depth 16 never
+/// overflow it. A branch that finds it full is dropped and counted (`RayCounts::dropped`).
+pub const STACK_SIZE: u32 = 16;
+
 /// The effects a scene calls for, each on only where it can change the image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Features {
@@ -25,6 +31,9 @@ pub struct Features {
     pub mirrors: bool,
     /// Some material in use is emissive.
     pub emission: bool,
+    /// Some material in use transmits (Transparent): paths split, the kernel keeps a stack of
+    /// pending rays (`Scene::has_transmission`), and the bail-out is off.
+    pub transmission: bool,
     /// The certified bail-out can stop a path: `render.bailout > 0`, reflection is on, and some
     /// path's throughput can fall (`bailout::may_stop_a_path`).
     pub bailout: bool,
@@ -57,10 +66,11 @@ impl Features {
             reflection,
             mirrors,
             emission: in_use().any(|m| m.kind == MaterialKind::Emissive),
+            transmission: scene.has_transmission(),
             bailout: reflection && crate::bailout::may_stop_a_path(scene),
             directional_lights: scene.lights.iter().any(|l| matches!(l.kind, LightKind::Directional { .. })),
             point_lights: scene.lights.iter().any(|l| matches!(l.kind, LightKind::Point { .. })),
-            effective_depth: if reflection { scene.render.max_depth } else { 0 },
+            effective_depth: if reflection || scene.has_transmission() { scene.render.max_depth } else { 0 },
             samples: scene.render.samples,
         }
     }
@@ -79,6 +89,7 @@ impl Features {
             (self.specular, "specular"),
             (self.reflection, "reflection"),
             (self.emission, "emission"),
+            (self.transmission, "refraction"),
             (self.bailout, "bail-out"),
             (self.samples > 1, "antialiasing"),
         ] {

@@ -67,6 +67,7 @@ impl TableType for MaterialKind {
             MaterialKind::Phong => &["ka", "kd", "cd", "ks", "cs", "exp"],
             MaterialKind::Reflective => &["ka", "kd", "cd", "ks", "cs", "exp", "kr", "cr"],
             MaterialKind::Emissive => &["ls", "ce"],
+            MaterialKind::Transparent => &["ka", "kd", "cd", "ks", "cs", "exp", "kr", "cr", "kt", "ior"],
         }
     }
 }

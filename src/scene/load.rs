@@ -70,6 +70,7 @@ pub fn load_str_with(text: &str, path: &Path, options: &LoadOptions) -> Result<S
 
 impl Validator<'_> {
     fn scene(&self, raw: RawScene) -> R<Scene> {
+        let depth_span = raw.render.as_ref().and_then(|r| r.get_ref().max_depth.as_ref()).map_or(0..0, |d| d.span());
         let render = self.render(raw.render)?;
         let Some(camera) = raw.camera else {
             return Err(self.err(0..0, "camera", "the scene has no [camera] table"));
@@ -126,6 +127,15 @@ impl Validator<'_> {
             self.object(o, i, &material_index, &mut scene)?;
         }
         shapes::drop_degenerate(&mut scene);
+        // `auto` stops paths by the bail-out, which is off where paths split
+        // (`bailout::effective_eps`): every branch would be traced to depth 1000.
+        if scene.render.depth_auto && scene.has_transmission() {
+            return Err(self.err(
+                depth_span,
+                "render.max_depth",
+                "\"auto\" needs the certified bail-out, which is off in a scene with a transparent material: give max_depth a number",
+            ));
+        }
         scene.warnings.splice(0..0, self.warnings.take());
         if scene.object_count() == 0 {
             scene.warnings.push(format!(
@@ -319,16 +329,23 @@ impl Validator<'_> {
             out.emission = ls * ce;
             return Ok(out);
         }
-        out.ka = self.nonneg(&m.ka, &f("ka"))?.unwrap_or(0.25);
-        out.kd = self.nonneg(&m.kd, &f("kd"))?.unwrap_or(0.75);
+        // Transparent's defaults are the book's glass (ch. 27: no ambient or diffuse part, a
+        // sharp highlight, kr 0.1, kt 0.9, ior 1.5); the others' are Phong's.
+        let glass = kind == MaterialKind::Transparent;
+        out.ka = self.nonneg(&m.ka, &f("ka"))?.unwrap_or(if glass { 0.0 } else { 0.25 });
+        out.kd = self.nonneg(&m.kd, &f("kd"))?.unwrap_or(if glass { 0.0 } else { 0.75 });
         out.cd = self.color(&m.cd, &f("cd"))?.unwrap_or(DVec3::ONE);
         if kind != MaterialKind::Matte {
-            out.ks = self.nonneg(&m.ks, &f("ks"))?.unwrap_or(0.25);
+            out.ks = self.nonneg(&m.ks, &f("ks"))?.unwrap_or(if glass { 0.5 } else { 0.25 });
             out.cs = self.color(&m.cs, &f("cs"))?.unwrap_or(DVec3::ONE);
-            out.exp = self.positive(&m.exp, &f("exp"))?.unwrap_or(20.0);
+            out.exp = self.positive(&m.exp, &f("exp"))?.unwrap_or(if glass { 2000.0 } else { 20.0 });
         }
-        if kind == MaterialKind::Reflective {
-            out.kr = self.nonneg(&m.kr, &f("kr"))?.unwrap_or(0.75);
+        if glass {
+            out.kt = self.nonneg(&m.kt, &f("kt"))?.unwrap_or(0.9);
+            out.ior = self.positive(&m.ior, &f("ior"))?.unwrap_or(1.5);
+        }
+        if kind == MaterialKind::Reflective || glass {
+            out.kr = self.nonneg(&m.kr, &f("kr"))?.unwrap_or(if glass { 0.1 } else { 0.75 });
             if let Some(kr) = m.kr.as_ref().filter(|_| out.kr > 1.0) {
                 let (line, col) = self.src.line_col(kr.span().start);
                 self.warnings.borrow_mut().push(format!(

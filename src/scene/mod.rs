@@ -18,7 +18,7 @@ mod words;
 
 pub use build::CameraError;
 pub use error::SceneError;
-pub use features::Features;
+pub use features::{Features, STACK_SIZE};
 pub use load::{load_file, load_file_with, load_str, load_str_with};
 pub use types::*;
 // The loader and the command line check a sample count through this name.

@@ -13,8 +13,8 @@
 //!   `kd cd / pi` reflects NFF's `Kd * colour * I`, with `I = 1/sqrt(lights)` where the light has
 //!   no colour (the SPD's convention);
 //! - `f` is a book material: `kd = Kd`, `cd` the colour, `ks = Ks / pi` (the same scaling), a
-//!   white highlight of exponent `Shine`, a white mirror `kr = Ks`, no ambient; transmission
-//!   (`T`) and the index of refraction are not rendered;
+//!   white highlight of exponent `Shine`, a white mirror `kr = Ks`, no ambient; with `T > 0`
+//!   the book's Transparent, `kt = T` and NFF's index of refraction (`nff_material`);
 //! - `s` spheres, `p` polygons (triangulated; concave ones ear-clipped), `pp` polygons with
 //!   vertex normals (smooth), `c` open cones and cylinders tessellated with a segment count that
 //!   keeps their outline within half a pixel (`cone_segments`).
@@ -62,7 +62,6 @@ pub(crate) fn load(text: &str, path: &Path, options: &LoadOptions) -> R<Scene> {
         view: None,
         lights: Vec::new(),
         materials: Vec::new(),
-        material_info: Vec::new(),
         fill: None,
         spheres: Vec::new(),
         triangles: Vec::new(),
@@ -127,7 +126,7 @@ impl<'a> Reader<'a> {
                     "l".to_string()
                 }
                 "f" => {
-                    self.fill(&w)?;
+                    self.fill()?;
                     "f".to_string()
                 }
                 "s" | "p" | "pp" | "c" => {
@@ -248,7 +247,7 @@ impl<'a> Reader<'a> {
         Ok(())
     }
 
-    fn fill(&mut self, f: &Word) -> R<()> {
+    fn fill(&mut self) -> R<()> {
         let color = self.color("f", "the colour's")?;
         let kd = self.nonneg("f.Kd", "Kd")?;
         let ks = self.nonneg("f.Ks", "Ks")?;
@@ -262,11 +261,18 @@ impl<'a> Reader<'a> {
             ));
         }
         let t = self.nonneg("f.T", "T (transmittance)")?;
-        // The index of refraction matters only to transmission, which whitted does not render.
-        self.number("f.index_of_refraction", &|| "the index of refraction".to_string())?;
+        let ior = self.number("f.index_of_refraction", &|| "the index of refraction".to_string())?;
+        // It matters only where the material transmits; the SPD writes 1 or more there.
+        if t > 0.0 && ior <= 0.0 {
+            let w = self.words[self.pos - 1];
+            return Err(self.error(
+                &w,
+                "f.index_of_refraction",
+                format!("the index of refraction must be positive where T > 0, got {}", w.text),
+            ));
+        }
         let index = self.materials.len() as u32;
-        self.materials.push(nff_material(color, kd, ks, shine));
-        self.material_info.push((f.line, t > 0.0, 0));
+        self.materials.push(nff_material(color, kd, ks, shine, t, ior));
         self.fill = Some(index);
         Ok(())
     }
@@ -289,7 +295,6 @@ impl<'a> Reader<'a> {
                 format!("`{entity}` has no material: NFF objects take the last `f` before them, and none comes before this one"),
             ));
         };
-        self.material_info[material as usize].2 += 1;
         let mut tris: Vec<shapes::TriangleData> = Vec::new();
         match entity {
             "s" => {
@@ -492,17 +497,6 @@ impl<'a> Reader<'a> {
         scene.triangles = self.triangles;
         scene.curved_shapes = self.cones;
         let path = self.src.path.display();
-        let transmitting: Vec<_> = self.material_info.iter().filter(|m| m.1).collect();
-        if let Some(first) = transmitting.first() {
-            let objects: usize = transmitting.iter().map(|m| m.2).sum();
-            scene.warnings.push(format!(
-                "{path}:{}: f: {} of the {} materials have T > 0 (transmission), used by {objects} object(s): whitted \
-                 renders no refraction, so they are opaque (their diffuse, highlight and mirror terms only)",
-                first.0,
-                transmitting.len(),
-                scene.materials.len()
-            ));
-        }
         if let (n, Some(line)) = self.empty {
             scene.warnings.push(format!(
                 "{path}:{line}: dropped {n} object(s) with no area (a polygon with every vertex on one line, or a \
@@ -524,7 +518,23 @@ impl<'a> Reader<'a> {
 /// `kd = Kd` makes the book's `kd cd / pi * ls` NFF's `Kd * colour * I`, and `ks = Ks / pi` makes
 /// its highlight `Ks * I * (R.V)^Shine`, times the book's `n . wi`. `Ks` is also the mirror's
 /// weight, uncoloured, as in Haines' model; without it the material is matte. No ambient.
-fn nff_material(color: DVec3, kd: f64, ks: f64, shine: f64) -> Material {
+/// `T > 0` makes it the book's Transparent with `kt = T` and `ior` NFF's index: the book scales
+/// the transmitted ray by `kt / eta^2` at each crossing, so through a closed object (in at
+/// `1 / ior^2`, out at `ior^2`) light keeps `T^2`, as Haines' `T` times `T` does.
+fn nff_material(color: DVec3, kd: f64, ks: f64, shine: f64, t: f64, ior: f64) -> Material {
+    if t > 0.0 {
+        let mut m = Material::unlit(MaterialKind::Transparent);
+        m.kd = kd;
+        m.cd = color;
+        m.ks = ks / PI;
+        m.cs = DVec3::ONE;
+        m.exp = if ks > 0.0 { shine } else { 1.0 };
+        m.kr = ks;
+        m.cr = DVec3::ONE;
+        m.kt = t;
+        m.ior = ior;
+        return m;
+    }
     if ks == 0.0 {
         let mut m = Material::unlit(MaterialKind::Matte);
         m.kd = kd;

@@ -95,6 +95,8 @@ pub struct RawMaterial {
     pub cr: S<Vec<f64>>,
     pub ls: S<f64>,
     pub ce: S<Vec<f64>>,
+    pub kt: S<f64>,
+    pub ior: S<f64>,
 }
 
 #[derive(Deserialize)]

@@ -81,11 +81,12 @@ pub fn disk(center: DVec3, normal: DVec3, radius: f64, segments: u32, out: &mut 
     }
 }
 
-/// An axis-aligned box as 12 triangles.
+/// An axis-aligned box as 12 triangles, each face wound so that its normal (`a x b`) points
+/// out of the box: a transparent box needs inside and outside (`MaterialKind::Transparent`).
 pub fn aabox(lo: DVec3, hi: DVec3, out: &mut Vec<TriangleData>) {
     let d = hi - lo;
     let (x, y, z) = (DVec3::X * d.x, DVec3::Y * d.y, DVec3::Z * d.z);
-    for (p0, a, b) in [(lo, y, z), (lo + x, y, z), (lo, x, z), (lo + y, x, z), (lo, x, y), (lo + z, x, y)] {
+    for (p0, a, b) in [(lo, z, y), (lo + x, y, z), (lo, x, z), (lo + y, z, x), (lo, y, x), (lo + z, x, y)] {
         rectangle(p0, a, b, out);
     }
 }
@@ -418,5 +419,58 @@ pub fn drop_degenerate(scene: &mut Scene) {
     let dropped = before - scene.spheres.len();
     if dropped > 0 {
         scene.warnings.push(format!("dropped {dropped} zero-radius sphere(s) of {before}"));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each triangle's normal by its winding, `(v1 - v0) x (v2 - v0)`, unit.
+    fn winding_normal(t: &TriangleData) -> DVec3 {
+        (t.0[1] - t.0[0]).cross(t.0[2] - t.0[0]).normalize()
+    }
+
+    /// Whether every triangle's winding normal points away from `inside`, a point inside the
+    /// closed shape they make.
+    fn wound_outward(tris: &[TriangleData], inside: DVec3) -> bool {
+        tris.iter().all(|t| winding_normal(t).dot((t.0[0] + t.0[1] + t.0[2]) / 3.0 - inside) > 0.0)
+    }
+
+    /// A box's twelve triangles all wind outward, so a transparent box has an inside and an
+    /// outside. Control: one face turned over (its two edges swapped) is found.
+    #[test]
+    fn a_box_winds_every_face_outward() {
+        let (lo, hi) = (DVec3::new(-1.0, 0.0, 2.0), DVec3::new(3.0, 1.0, 4.0));
+        let mut tris = Vec::new();
+        aabox(lo, hi, &mut tris);
+        assert_eq!(tris.len(), 12);
+        assert!(wound_outward(&tris, (lo + hi) / 2.0));
+        for i in 0..12 {
+            let mut flipped = tris.clone();
+            flipped[i].0.swap(1, 2);
+            assert!(!wound_outward(&flipped, (lo + hi) / 2.0), "control: triangle {i} turned over passes");
+        }
+    }
+
+    /// A solid cylinder's caps wind outward, and its sides' vertex normals, which the shading
+    /// (and so refraction's inside and outside) uses, point outward too, although the side
+    /// quads wind inward: `hit.ns` is what transparency reads.
+    #[test]
+    fn a_solid_cylinder_faces_outward_where_its_shading_looks() {
+        let mut tris = Vec::new();
+        cylinder(0.0, 2.0, 1.0, true, 12, &mut tris);
+        let (sides, caps) = tris.split_at(24);
+        assert!(wound_outward(caps, DVec3::Y));
+        for t in sides {
+            let n = t.1.expect("the sides carry vertex normals");
+            for (v, n) in t.0.iter().zip(n) {
+                assert!(n.dot(DVec3::new(v.x, 0.0, v.z)) > 0.0, "a side normal points in at {v}");
+            }
+        }
+        assert!(
+            !wound_outward(sides, DVec3::Y),
+            "the sides' winding is inward (so the shading normal must come from the vertex normals)"
+        );
     }
 }

@@ -235,6 +235,11 @@ spelled! {
         Reflective,
         /// Emits `emission` on both sides and nothing else: no lighting, no reflection.
         Emissive,
+        /// The book's Transparent (ch. 27): Phong plus a perfect mirror (`kr`, `cr`) and a
+        /// perfect transmitter (`kt`, `ior`), whose transmitted radiance is scaled by `kt / eta^2`;
+        /// past the critical angle the whole of the reflected ray returns (total internal
+        /// reflection), whatever `kr`. Inside is the side the shading normal points away from.
+        Transparent,
     }
 }
 
@@ -262,6 +267,11 @@ pub struct Material {
     pub cr: Rgb,
     /// Emitted radiance `ls * ce` (Emissive only; zero otherwise).
     pub emission: Rgb,
+    /// Transmission coefficient, >= 0 (Transparent only; zero otherwise).
+    pub kt: f64,
+    /// Index of refraction of the inside relative to the outside, > 0 (Transparent only; 1
+    /// otherwise).
+    pub ior: f64,
 }
 
 impl Material {
@@ -279,13 +289,43 @@ impl Material {
             kr: 0.0,
             cr: DVec3::ONE,
             emission: DVec3::ZERO,
+            kt: 0.0,
+            ior: 1.0,
         }
     }
 
     /// Whether a hit on this material spawns a reflected ray (depth allowing): a Reflective
-    /// material with `kr > 0` and some channel of `cr` above zero.
+    /// material with `kr > 0` and some channel of `cr` above zero. A Transparent one reflects
+    /// by its own rule (`transmits`).
     pub fn is_reflective(&self) -> bool {
         self.kind == MaterialKind::Reflective && self.kr > 0.0 && self.cr.max_element() > 0.0
+    }
+
+    /// Whether a hit on this material spawns a transmitted ray, or at total internal
+    /// reflection a reflected one (depth allowing): every Transparent material.
+    pub fn transmits(&self) -> bool {
+        self.kind == MaterialKind::Transparent
+    }
+
+    /// A Transparent material's mirror part `kr cr` where it is not totally reflecting: the
+    /// reflected ray's weight (zero where `kr` or `cr` is).
+    pub fn partial_reflectance(&self) -> Rgb {
+        if self.kind == MaterialKind::Transparent { self.kr * self.cr } else { DVec3::ZERO }
+    }
+
+    /// The most one hit's children can carry in all, per channel, over both sides of the
+    /// surface: total internal reflection returns the reflected ray whole (1), otherwise the
+    /// mirror part plus `kt / eta^2` with `eta` = `ior` entering and `1 / ior` leaving
+    /// (`crate::bailout` bounds a subtree with it). `kr cr` for a mirror, zero for the rest.
+    pub fn branch_weight(&self) -> Rgb {
+        match self.kind {
+            MaterialKind::Transparent => {
+                let scale = self.ior.powi(2).max(self.ior.powi(-2));
+                (self.kr * self.cr + DVec3::splat(self.kt * scale)).max(DVec3::ONE)
+            }
+            _ if self.is_reflective() => self.kr * self.cr,
+            _ => DVec3::ZERO,
+        }
     }
 }
 
@@ -367,6 +407,12 @@ impl Scene {
             used[m as usize] = true;
         }
         used
+    }
+
+    /// Whether some object's material transmits (`Material::transmits`): the kernel then
+    /// carries a stack of pending branches, and the bail-out is off (`bailout::effective_eps`).
+    pub fn has_transmission(&self) -> bool {
+        self.materials.iter().zip(self.materials_in_use()).any(|(m, used)| used && m.transmits())
     }
 
     /// Whether some object casts shadows. Without one, no shadow ray can be blocked, so neither

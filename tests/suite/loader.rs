@@ -160,7 +160,9 @@ fn key_not_valid_for_the_material_type() {
         &text,
         8,
         1,
-        &["materials.chalk: a matte material takes no kr (reflective materials do); its keys are type, ka, kd, cd"],
+        &[
+            "materials.chalk: a matte material takes no kr (reflective and transparent materials do); its keys are type, ka, kd, cd",
+        ],
     );
     let text = format!("{CAMERA}[materials.lamp]\ntype = \"emissive\"\nkd = 0.5\n");
     fails_at(&text, 7, 1, &["materials.lamp: an emissive material takes no kd", "its keys are type, ls, ce"]);
@@ -227,6 +229,8 @@ fn key_values(key: &str) -> (&'static str, &'static str) {
         "kd" | "kr" => ("0.5", "0.6"),
         "exp" => ("10.0", "20.0"),
         "ls" => ("1.0", "2.0"),
+        "kt" => ("0.7", "0.8"),
+        "ior" => ("1.5", "1.33"),
         "cd" | "cs" | "cr" | "ce" => ("[1.0, 1.0, 1.0]", "[0.5, 0.25, 1.0]"),
         other => panic!("tests/suite/loader.rs: no test values for the key `{other}`"),
     }

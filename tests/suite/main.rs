@@ -25,6 +25,7 @@ mod parity;
 mod parts;
 mod precision;
 mod ray_offset;
+mod refraction;
 mod shaders;
 mod small_adapter;
 mod spd;

@@ -40,11 +40,9 @@ fn spd_settings(s: &Scene) {
 
 /// Counted by hand from each file: its `s` lines; the triangles its polygons make (a `p n` or
 /// `pp n` makes n - 2), plus 2 per cone segment at 16 segments; its `l` and `f` lines; its `c`
-/// lines; and what its warnings say: the one about T > 0 where some `f` has it, and teapot-1's
-/// four patches at the spout's tip (lines 163, 167, 171, 175) whose three vertices lie on a line.
+/// lines; and what its warnings say: teapot-1's four patches at the spout's tip (lines 163, 167, 171, 175) whose three vertices lie on a line.
 #[test]
 fn every_committed_spd_file_loads_with_the_counts_its_file_gives() {
-    const T: &str = "1 of the 2 materials have T > 0";
     struct Counts {
         name: &'static str,
         spheres: usize,
@@ -68,8 +66,8 @@ fn every_committed_spd_file_loads_with_the_counts_its_file_gives() {
         c("balls-1", 10, 2, 3, 2, 0, &[]),
         // 145 quads and two 144-vertex gear outlines; the second f (T = 0.8) serves 2 outlines
         // and the 144 quads of their teeth's sides.
-        c("gears-1", 0, 145 * 2 + 2 * 142, 5, 2, 0, &[T, "used by 146 object(s)"]),
-        c("mount-1", 4, 8, 1, 2, 0, &[T, "used by 4 object(s)"]),
+        c("gears-1", 0, 145 * 2 + 2 * 142, 5, 2, 0, &[]),
+        c("mount-1", 4, 8, 1, 2, 0, &[]),
         // Each cylinder is 1.094 long with radius 0.0741, 14.8 radii: 4 stacks of at most 4
         // (`shapes::CONE_STACK_RADII`).
         c("rings-1", 30, 2 + 30 * 32 * 4, 3, 7, 30, &[]),
@@ -177,8 +175,10 @@ fn small_in_code() -> Scene {
     matte.kd = 0.7;
     matte.cd = DVec3::new(0.9, 0.5, 0.1);
     let matte = s.add_material(matte);
-    let mut shiny = Material::unlit(MaterialKind::Reflective);
+    // `f ... 0.6 1.5`: T = 0.6, so the book's Transparent with kt = T and ior 1.5.
+    let mut shiny = Material::unlit(MaterialKind::Transparent);
     (shiny.kd, shiny.cd, shiny.ks, shiny.exp, shiny.kr) = (0.4, DVec3::ONE, 0.5 / PI, 20.0, 0.5);
+    (shiny.kt, shiny.ior) = (0.6, 1.5);
     let shiny = s.add_material(shiny);
     s.spheres.push(Sphere { center: DVec3::new(0.0, 0.0, 1.0), radius: 1.0, material: matte, casts_shadows: true });
     let tri = |v: [DVec3; 3], normals, material| Triangle { v, normals, material, casts_shadows: true };
@@ -205,11 +205,7 @@ fn small_in_code() -> Scene {
     }
     s.curved_shapes = 2;
     let path = data("nff/small.nff");
-    s.warnings.push(format!(
-        "{}:21: f: 1 of the 2 materials have T > 0 (transmission), used by 4 object(s): whitted renders no \
-         refraction, so they are opaque (their diffuse, highlight and mirror terms only)",
-        path.display()
-    ));
+    let _ = path;
     s
 }
 
@@ -547,7 +543,6 @@ fn every_spd_file_in_the_repository_loads() {
         for w in &s.warnings {
             let expected = match &*name {
                 "teapot-1" => "dropped 4 object(s) with no area",
-                n if n.starts_with("gears") || n.starts_with("mount") => "T > 0",
                 _ => "no warning",
             };
             assert!(w.contains(expected), "{name}: {w}");

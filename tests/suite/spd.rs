@@ -17,14 +17,17 @@ use std::path::Path;
 use whitted::scene::Scene;
 
 /// (file, eye rays that hit, reflected rays, shadow rays) at 64x64, depth 4.
-const EXPECTED: [(&str, u64, u64, u64); 7] = [
-    ("balls-1", 4096, 1152, 12932),
-    ("gears-1", 3724, 2183, 18365),
-    ("mount-1", 2608, 1428, 2470),
-    ("rings-1", 4096, 771, 12767),
-    ("teapot-1", 2417, 3432, 6250),
-    ("tetra-1", 1190, 0, 1190),
-    ("tree-1", 2432, 0, 16616),
+const EXPECTED: [(&str, u64, u64, u64, u64); 7] = [
+    ("balls-1", 4096, 1152, 12932, 0),
+    // gears and mount transmit (NFF's T > 0): their refracted rays, and the reflected and shadow
+    // rays those spawn, are counted since refraction is rendered (the counts before were
+    // gears 2183 reflected and 18365 shadow, mount 1428 and 2470).
+    ("gears-1", 3724, 3619, 33059, 4762),
+    ("mount-1", 2608, 5616, 6797, 5616),
+    ("rings-1", 4096, 771, 12767, 0),
+    ("teapot-1", 2417, 3432, 6250, 0),
+    ("tetra-1", 1190, 0, 1190, 0),
+    ("tree-1", 2432, 0, 16616, 0),
 ];
 
 /// How far the f32 kernel's counts may lie from the f64 reference's: a ray that grazes an edge
@@ -40,11 +43,11 @@ fn scene(name: &str) -> Scene {
     s
 }
 
-fn counts(c: &whitted::stats::RayCounts) -> [u64; 3] {
-    [c.eye_hits, c.reflected, c.shadow]
+fn counts(c: &whitted::stats::RayCounts) -> [u64; 4] {
+    [c.eye_hits, c.reflected, c.shadow, c.refracted]
 }
 
-fn within(got: [u64; 3], expected: [u64; 3], rel: f64) -> bool {
+fn within(got: [u64; 4], expected: [u64; 4], rel: f64) -> bool {
     got.iter().zip(expected).all(|(&g, e)| (g as f64 - e as f64).abs() <= rel * e as f64)
 }
 
@@ -53,11 +56,11 @@ fn within(got: [u64; 3], expected: [u64; 3], rel: f64) -> bool {
 #[test]
 fn spd_ray_counts_match_the_stated_numbers_on_both_back_ends() {
     let gpu = common::gpu();
-    for (name, hits, reflected, shadow) in EXPECTED {
-        let expected = [hits, reflected, shadow];
+    for (name, hits, reflected, shadow, refracted) in EXPECTED {
+        let expected = [hits, reflected, shadow, refracted];
         let s = scene(name);
         let (_, cpu) = crate::common::cpu(&s);
-        assert_eq!(counts(&cpu), expected, "{name}: the CPU reference's (eye hits, reflected, shadow)");
+        assert_eq!(counts(&cpu), expected, "{name}: the CPU reference's (eye hits, reflected, shadow, refracted)");
         if let Some(gpu) = gpu {
             let g = common::on(gpu, &s).unwrap();
             assert!(

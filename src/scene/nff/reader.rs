@@ -62,8 +62,6 @@ pub(super) struct Reader<'a> {
     pub(super) view: Option<(View, Word<'a>)>,
     pub(super) lights: Vec<NffLight>,
     pub(super) materials: Vec<Material>,
-    /// Per material: the line of its `f`, whether T > 0, and how many objects use it.
-    pub(super) material_info: Vec<(usize, bool, usize)>,
     /// The material of the last `f`, which the objects after it take.
     pub(super) fill: Option<u32>,
     pub(super) spheres: Vec<Sphere>,

@@ -430,3 +430,16 @@ pub fn up_for(w: DVec3) -> DVec3 {
         DVec3::Z
     }
 }
+
+/// The book's Transparent with no local term (ka = kd = ks = 0): only its mirror part `kr`
+/// (white) and its transmitted ray `kt / eta^2` are seen.
+pub fn glass(kr: f64, kt: f64, ior: f64) -> Material {
+    Material {
+        kind: MaterialKind::Transparent,
+        kr,
+        cr: DVec3::ONE,
+        kt,
+        ior,
+        ..phong(0.0, 0.0, DVec3::ONE, 0.0, DVec3::ONE, 1.0)
+    }
+}

@@ -19,13 +19,14 @@
 //!
 //! The modules: `harness` builds and runs the kernels, `bounds` is the error analysis, and each
 //! twin has its own module next to its harness file (`sampling`, `intersect`, `camera`, `shade`,
-//! `counters`). The test here needs no GPU.
+//! `refraction`, `counters`). The test here needs no GPU.
 
 mod bounds;
 mod camera;
 mod counters;
 mod harness;
 mod intersect;
+mod refraction;
 mod sampling;
 mod shade;
 
@@ -35,6 +36,7 @@ use camera::{CAMERA, CameraCase};
 use counters::COUNTERS;
 use harness::module;
 use intersect::{INTERSECT, PlaneCase, SphereCase, TriangleCase};
+use refraction::{REFRACTION, RefractionCase};
 use sampling::SAMPLING;
 use shade::{SHADE, ShadeCase, ShadeOut};
 
@@ -69,6 +71,7 @@ fn harness_modules_validate_and_match_the_rust_layouts() {
         (vec!["camera.wgsl"], CAMERA, vec![("CameraCase", size_of::<CameraCase>())]),
         (vec!["shade.wgsl"], SHADE, vec![("ShadeCase", size_of::<ShadeCase>()), ("ShadeOut", size_of::<ShadeOut>())]),
         (vec!["render.wgsl"], COUNTERS, vec![]),
+        (vec!["shade.wgsl"], REFRACTION, vec![("RefractionCase", size_of::<RefractionCase>())]),
     ];
     for (roots, harness, structs) in modules {
         let source = module(&roots, harness);

@@ -36,7 +36,7 @@ fn twin_direct(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let c = shade_cases[i];
     let h = Hit(c.t, c.p, c.ng, c.ns, c.err, c.material);
-    var counts = Counts(0u, 0u, 0u, 0u, 0u, 0u);
+    var counts = Counts(0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u, 0u);
     let l = direct(Surface(h, c.wo, c.n, get_material(c.material)), &counts);
     shade_out[i] = ShadeOut(l, counts.shadow);
 }

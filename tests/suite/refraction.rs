@@ -1,0 +1,167 @@
+//! The book's Transparent (Suffern ch. 27) against closed forms, on both back ends, each with
+//! the formula it checks and a negative control: a slab at normal incidence in front of an
+//! emitter, its depth limit, total internal reflection on either side of the critical angle,
+//! a camera inside the glass, and the stack's overflow rule.
+
+use crate::common;
+
+use common::*;
+use glam::DVec3;
+use whitted::scene::{Projection, Scene};
+
+const N: u32 = 9;
+
+/// An orthographic camera at z = 10 looking down -z at a glass slab between the planes z = 1
+/// (normal +z, facing the camera) and z = 0 (normal -z: its outside is below), with an emissive
+/// plane of radiance `le` at z = -5 behind it; no lights, no ambient, a black background.
+fn slab(kr: f64, kt: f64, ior: f64, le: DVec3, max_depth: u32) -> Scene {
+    let cam = camera(Projection::Orthographic, DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO, DVec3::Y, 0.01);
+    let mut s = scene(N, N, cam);
+    s.render.max_depth = max_depth;
+    let g = s.add_material(glass(kr, kt, ior));
+    let e = s.add_material(emissive(le));
+    s.planes.push(plane(DVec3::Z, DVec3::Z, g));
+    s.planes.push(plane(DVec3::ZERO, -DVec3::Z, g));
+    s.planes.push(plane(DVec3::new(0.0, 0.0, -5.0), DVec3::Z, e));
+    s
+}
+
+/// Through the slab at normal incidence with no mirror part (kr = 0): entering, the book
+/// scales the transmitted ray by kt / ior^2; leaving (eta = 1 / ior), by kt * ior^2; so
+///     L = kt^2 * Le
+/// once the depth reaches 2 (front face at depth 0, back at 1, the emitter at 2). At depth 1
+/// the back face may spawn nothing: black, and every pixel's path is counted as cut. Controls:
+/// one crossing's weight (kt / ior^2 * Le) and no 1/eta^2 scaling at all are both rejected only
+/// where they differ, so ior = 1.5 makes them differ.
+#[test]
+fn a_slab_at_normal_incidence_transmits_kt_squared() {
+    let (kt, ior, le) = (0.8, 1.5, DVec3::new(1.0, 0.5, 0.25));
+    let expected = kt * kt * le;
+    for b in backends() {
+        let (film, counts) = render(b, &slab(0.0, kt, ior, le, 2));
+        check_uniform(&film, expected, b.rel_tol()).unwrap_or_else(|e| panic!("{}: {e}", b.name()));
+        assert!(check_uniform(&film, kt / (ior * ior) * le, b.rel_tol()).is_err(), "control: one crossing");
+        assert!(
+            check_uniform(&film, kt / (ior * ior) * kt / (ior * ior) * le, b.rel_tol()).is_err(),
+            "control: 1/eta^2 both ways"
+        );
+        let pixels = (N * N) as u64;
+        assert_eq!(
+            (counts.refracted, counts.reflected, counts.cut, counts.dropped),
+            (2 * pixels, 0, 0, 0),
+            "{}",
+            b.name()
+        );
+
+        let (film, counts) = render(b, &slab(0.0, kt, ior, le, 1));
+        check_uniform(&film, DVec3::ZERO, b.rel_tol()).unwrap_or_else(|e| panic!("{} at depth 1: {e}", b.name()));
+        assert_eq!((counts.refracted, counts.cut), (pixels, pixels), "{} at depth 1", b.name());
+    }
+}
+
+/// With a mirror part, the slab's two faces reflect into each other: each round trip inside
+/// weighs kr^2 (the inside reflection off each face) and the way out adds nothing new, so with
+/// an emitter behind and a black background in front
+///     L = kt^2 Le * sum_{k=0..K} kr^(2k),
+/// where K round trips fit the depth: the first path takes depth 2, each round trip 2 more,
+/// so K = (max_depth - 2) / 2. The reflections toward the camera leave through the front face
+/// into the black background and add nothing. Control: the sum one term short.
+#[test]
+fn a_slab_with_a_mirror_part_adds_its_inside_round_trips_by_depth() {
+    let (kr, kt, ior, le) = (0.3f64, 0.7, 1.5, DVec3::splat(1.0));
+    let partial = |k: i32| kt * kt * le * (0..=k).map(|i| kr.powi(2 * i)).sum::<f64>();
+    for b in backends() {
+        for depth in [2u32, 4, 6, 9] {
+            let k = (depth as i32 - 2) / 2;
+            let (film, counts) = render(b, &slab(kr, kt, ior, le, depth));
+            check_uniform(&film, partial(k), b.rel_tol()).unwrap_or_else(|e| panic!("{} depth {depth}: {e}", b.name()));
+            if k > 0 {
+                assert!(
+                    check_uniform(&film, partial(k - 1), b.rel_tol()).is_err(),
+                    "control: one round trip short at {depth}"
+                );
+            }
+            assert_eq!(counts.dropped, 0);
+        }
+    }
+}
+
+/// A camera inside a glass half-space (below the plane y = 0, normal +y: its outside is above),
+/// looking up at the plane at `angle` degrees from its normal, with the background `bg` above
+/// and an emitter of radiance `le` far below. Leaving glass of index 1.5 the critical angle is
+/// asin(1 / 1.5) = 41.81 degrees: below it the ray leaves with weight kt * ior^2 (kr = 0) and
+/// sees the background; above it the book returns the whole reflected ray, which goes down to
+/// the emitter:
+///     L = kt ior^2 bg  (angle < 41.81),   L = le  (angle > 41.81).
+fn inside(angle: f64) -> Scene {
+    let a = angle.to_radians();
+    let eye = DVec3::new(0.0, -1.0, 0.0);
+    let cam = camera(Projection::Orthographic, eye, eye + DVec3::new(a.sin(), a.cos(), 0.0), DVec3::Z, 1e-4);
+    let mut s = scene(N, N, cam);
+    s.render.background = DVec3::new(0.2, 0.4, 0.6);
+    s.render.max_depth = 3;
+    let g = s.add_material(glass(0.0, 0.5, 1.5));
+    let e = s.add_material(emissive(DVec3::new(1.0, 0.9, 0.8)));
+    s.planes.push(plane(DVec3::ZERO, DVec3::Y, g));
+    s.planes.push(plane(DVec3::new(0.0, -50.0, 0.0), DVec3::Y, e));
+    s
+}
+
+#[test]
+fn total_internal_reflection_past_the_critical_angle_returns_the_whole_reflection() {
+    let leaves = 0.5 * 1.5 * 1.5 * DVec3::new(0.2, 0.4, 0.6);
+    let reflects = DVec3::new(1.0, 0.9, 0.8);
+    for b in backends() {
+        for angle in [20.0, 41.0, 41.7] {
+            let (film, counts) = render(b, &inside(angle));
+            check_uniform(&film, leaves, b.rel_tol()).unwrap_or_else(|e| panic!("{} at {angle}: {e}", b.name()));
+            assert_eq!((counts.refracted, counts.reflected), ((N * N) as u64, 0), "{} at {angle}", b.name());
+        }
+        for angle in [41.9, 45.0, 70.0] {
+            let (film, counts) = render(b, &inside(angle));
+            check_uniform(&film, reflects, b.rel_tol()).unwrap_or_else(|e| panic!("{} at {angle}: {e}", b.name()));
+            assert!(check_uniform(&film, 0.0 * reflects, b.rel_tol()).is_err(), "control: TIR returning nothing");
+            assert_eq!((counts.refracted, counts.reflected), (0, (N * N) as u64), "{} at {angle}", b.name());
+        }
+    }
+}
+
+/// Two glass half-spaces facing each other across a gap (z < -1 and z > 1, their surfaces'
+/// normals pointing into the gap), the pinhole camera between them: every eye ray bounces
+/// between the two surfaces. With kr = 0.9 against kt / ior^2 = 0.1 / 1.44 the kernel follows
+/// the reflection and pushes the transmitted ray, which enters its half-space, meets nothing more
+/// and returns the background `bg`. Each hit below max_depth D pushes one, so D pushes in all:
+///     reference (recursion)  L = sum_{d=0..D-1} kr^d * w * bg,   w = kt / ior^2,
+///     GPU, D > 16            the first 16 terms only, and D - 16 branches dropped a pixel.
+/// Control: at D = 12 nothing is dropped and the two agree; the GPU's image at D = 30 is not the
+/// full sum (the check tells the two apart).
+#[test]
+fn a_stack_too_shallow_drops_branches_and_counts_them() {
+    let (kr, kt, ior, bg) = (0.9f64, 0.1, 1.2, DVec3::splat(0.5));
+    let w = kt / (ior * ior);
+    let sum = |terms: i32| (0..terms).map(|d| kr.powi(d) * w).sum::<f64>() * bg;
+    let facing = |max_depth: u32| {
+        let mut s = scene(N, N, pinhole_down_z(DVec3::ZERO, 1.0, 0.2));
+        s.render.max_depth = max_depth;
+        s.render.background = bg;
+        let g = s.add_material(glass(kr, kt, ior));
+        s.planes.push(plane(DVec3::new(0.0, 0.0, -1.0), DVec3::Z, g));
+        s.planes.push(plane(DVec3::new(0.0, 0.0, 1.0), -DVec3::Z, g));
+        s
+    };
+    let pixels = (N * N) as u64;
+    let stack = whitted::scene::STACK_SIZE;
+    for b in backends() {
+        let (film, counts) = render(b, &facing(30));
+        let want = if matches!(b, Backend::Cpu) { sum(30) } else { sum(stack as i32) };
+        check_uniform(&film, want, b.rel_tol()).unwrap_or_else(|e| panic!("{} at depth 30: {e}", b.name()));
+        let dropped = if matches!(b, Backend::Cpu) { 0 } else { (30 - stack as u64) * pixels };
+        assert_eq!((counts.dropped, counts.refracted), (dropped, 30 * pixels), "{}", b.name());
+        if !matches!(b, Backend::Cpu) {
+            assert!(check_uniform(&film, sum(30), b.rel_tol()).is_err(), "control: the dropped terms are missing");
+        }
+        let (film, counts) = render(b, &facing(12));
+        check_uniform(&film, sum(12), b.rel_tol()).unwrap_or_else(|e| panic!("{} at depth 12: {e}", b.name()));
+        assert_eq!(counts.dropped, 0, "{}", b.name());
+    }
+}
