@@ -176,7 +176,9 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
                 agree(&reflective, "reflects", "reflect")
             )
         } else {
-            format!("no material in use reflects (kr > 0 and cr not black){idle_note}")
+            let glass =
+                if f.transmission { "; transparent ones reflect by their own rule (refraction, below)" } else { "" };
+            format!("no mirror material in use reflects (kr > 0 and cr not black){idle_note}{glass}")
         },
     );
 

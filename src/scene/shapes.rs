@@ -422,9 +422,44 @@ pub fn drop_degenerate(scene: &mut Scene) {
     }
 }
 
+/// How many edges of `tris` belong to only one of them: 0 for a closed surface, which a ray that
+/// enters must leave again (what a transparent object needs). Vertices are matched after
+/// rounding to 2^-30 of the triangles' extent, so that a shape whose pieces were computed apart
+/// (a cylinder's side and its caps: the same rim points, a few ulps apart) still closes.
+pub fn open_edges(tris: &[[DVec3; 3]]) -> usize {
+    let extent = tris.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs().max_element())).max(f64::MIN_POSITIVE);
+    let step = extent * 2f64.powi(-30);
+    let key = |v: DVec3| (v / step).round().as_i64vec3().to_array();
+    let mut edges: std::collections::HashMap<([i64; 3], [i64; 3]), u32> = std::collections::HashMap::new();
+    for t in tris {
+        for (a, b) in [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])] {
+            let (a, b) = (key(a), key(b));
+            *edges.entry(if a < b { (a, b) } else { (b, a) }).or_default() += 1;
+        }
+    }
+    edges.values().filter(|&&n| n == 1).count()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A box, a solid cylinder and a Sierpinski gasket (tetrahedra) are closed; a rectangle, a
+    /// disk and an open cylinder are not, and say how many edges are open.
+    #[test]
+    fn closed_shapes_have_no_open_edges() {
+        let v = |build: &dyn Fn(&mut Vec<TriangleData>)| {
+            let mut out = Vec::new();
+            build(&mut out);
+            open_edges(&out.iter().map(|t| t.0).collect::<Vec<_>>())
+        };
+        assert_eq!(v(&|o| aabox(DVec3::ZERO, DVec3::new(1.0, 2.0, 3.0), o)), 0);
+        assert_eq!(v(&|o| cylinder(-1.0, 1.0, 0.5, true, 24, o)), 0);
+        assert_eq!(v(&|o| sierpinski(DVec3::ZERO, 1.0, 2, o)), 0);
+        assert_eq!(v(&|o| rectangle(DVec3::ZERO, DVec3::X, DVec3::Y, o)), 4);
+        assert_eq!(v(&|o| disk(DVec3::ZERO, DVec3::Y, 1.0, 12, o)), 12);
+        assert_eq!(v(&|o| cylinder(-1.0, 1.0, 0.5, false, 24, o)), 48);
+    }
 
     /// Each triangle's normal by its winding, `(v1 - v0) x (v2 - v0)`, unit.
     fn winding_normal(t: &TriangleData) -> DVec3 {

@@ -165,3 +165,55 @@ fn a_stack_too_shallow_drops_branches_and_counts_them() {
         assert_eq!(counts.dropped, 0, "{}", b.name());
     }
 }
+
+/// The loader: a transparent object that is not closed (a rectangle) is warned about, naming
+/// the object and the material, and a closed one (a box, a solid cylinder) is not. An `ior` of
+/// 0 is one error naming the key and its line.
+#[test]
+fn the_loader_warns_of_open_transparent_objects_and_rejects_a_zero_index() {
+    let head = "[camera]\neye = [0, 0, 5]\nlook_at = [0, 0, 0]\nfov = 40\n[materials.glass]\ntype = \"transparent\"\n";
+    let load = |objects: &str| whitted::load_str(&format!("{head}{objects}"), std::path::Path::new("t.toml"));
+    let open =
+        load("[[objects]]\ntype = \"rectangle\"\np0 = [0, 0, 0]\na = [1, 0, 0]\nb = [0, 1, 0]\nmaterial = \"glass\"\n")
+            .unwrap();
+    assert!(
+        open.warnings
+            .iter()
+            .any(|w| w.contains("objects[0]") && w.contains("glass") && w.contains("not closed (4 edge(s)")),
+        "{:?}",
+        open.warnings
+    );
+    for closed in [
+        "[[objects]]\ntype = \"box\"\nmin = [0, 0, 0]\nmax = [1, 1, 1]\nmaterial = \"glass\"\n",
+        "[[objects]]\ntype = \"cylinder\"\ny0 = 0\ny1 = 1\nradius = 1\nsolid = true\nmaterial = \"glass\"\ntransform = { rotate_x = 30 }\n",
+    ] {
+        let s = load(closed).unwrap();
+        assert!(s.warnings.iter().all(|w| !w.contains("not closed")), "{closed}: {:?}", s.warnings);
+    }
+    let e = whitted::load_str(&format!("{head}ior = 0.0\n"), std::path::Path::new("t.toml")).unwrap_err().to_string();
+    assert!(e.contains("t.toml:7") && e.contains("materials.glass.ior") && e.contains("positive"), "{e}");
+}
+
+/// A camera inside a closed glass box (ior 1.5, kr = 0, kt = 0.5) looking at one face, with a
+/// field of view narrow enough that no ray meets a face past the critical angle (41.8 degrees):
+/// every ray leaves through that face with weight kt * ior^2 and sees the background, so
+///     L = kt ior^2 bg = 1.125 bg
+/// on every pixel; the ray starts inside, which the kernel learns only from the normal it meets.
+/// Control: the weight of a ray entering (kt / ior^2) is rejected.
+#[test]
+fn a_camera_inside_a_closed_glass_box_sees_out_through_it() {
+    let bg = DVec3::new(0.2, 0.3, 0.4);
+    let mut s = scene(N, N, pinhole_down_z(DVec3::ZERO, 1.0, 0.05));
+    s.render.background = bg;
+    s.render.max_depth = 2;
+    let g = s.add_material(glass(0.0, 0.5, 1.5));
+    let mut tris = Vec::new();
+    whitted::scene::shapes::aabox(DVec3::splat(-1.0), DVec3::splat(1.0), &mut tris);
+    s.triangles.extend(tris.into_iter().map(|(v, _)| triangle(v, g)));
+    for b in backends() {
+        let (film, counts) = render(b, &s);
+        check_uniform(&film, 1.125 * bg, b.rel_tol()).unwrap_or_else(|e| panic!("{}: {e}", b.name()));
+        assert!(check_uniform(&film, 0.5 / 2.25 * bg, b.rel_tol()).is_err(), "control: the entering weight");
+        assert_eq!((counts.refracted, counts.reflected), ((N * N) as u64, 0), "{}", b.name());
+    }
+}

@@ -136,6 +136,10 @@ impl Validator<'_> {
             ObjectKind::Mesh => return self.mesh(raw, field, &transform, material, casts_shadows, scene),
         }
         let made = tris.len();
+        if scene.materials[material as usize].transmits() {
+            let placed: Vec<[DVec3; 3]> = tris.iter().map(|&(v, n)| transform.apply(v, n).0).collect();
+            self.warn_if_open(raw.span(), field, mat_s.get_ref(), shapes::open_edges(&placed), scene);
+        }
         let mut dropped = 0;
         for (v, n) in tris {
             let (v, n) = transform.apply(v, n);
@@ -149,6 +153,19 @@ impl Validator<'_> {
             scene.warnings.push(self.dropped_warning(raw.span(), field, dropped, made));
         }
         Ok(())
+    }
+
+    /// A transparent object (of material `material`) with `open` edges that only one of its
+    /// triangles has: a ray that enters it through one face may leave through none, and inside
+    /// and outside mean nothing. A warning, since such a surface still renders.
+    fn warn_if_open(&self, span: Range<usize>, field: &str, material: &str, open: usize, scene: &mut Scene) {
+        if open > 0 {
+            let (line, col) = self.src.line_col(span.start);
+            scene.warnings.push(format!(
+                "{}:{line}:{col}: {field}: its material {material} is transparent, but the object is not closed ({open} edge(s) belong to one triangle only): a ray that enters it need not leave",
+                self.src.path.display()
+            ));
+        }
     }
 
     /// The warning for an object `field` at `span` whose tessellation or mesh had `dropped` of
@@ -192,7 +209,14 @@ impl Validator<'_> {
         let bytes = std::fs::read(&path).map_err(|e| file_err(format!("cannot read mesh {}: {e}", path.display())))?;
         let data = mesh::parse(&bytes, &path, format)?;
         drop(bytes);
+        let first = scene.triangles.len();
         let built = data.build(transform, smooth, material, casts_shadows, &mut scene.triangles);
+        if scene.materials[material as usize].transmits() {
+            let placed: Vec<[DVec3; 3]> = scene.triangles[first..].iter().map(|t| t.v).collect();
+            let open = shapes::open_edges(&placed);
+            let name = o.material.as_ref().map_or(String::new(), |m| m.get_ref().clone());
+            self.warn_if_open(raw.span(), field, &name, open, scene);
+        }
         if let Some(first) = built.first_dropped_in(&path) {
             let warning = self.dropped_warning(raw.span(), field, built.dropped, built.made);
             scene.warnings.push(format!("{warning}; the first is the face at {first}"));
