@@ -217,3 +217,33 @@ fn a_camera_inside_a_closed_glass_box_sees_out_through_it() {
         assert_eq!((counts.refracted, counts.reflected), ((N * N) as u64, 0), "{}", b.name());
     }
 }
+
+/// Nested and touching transparent objects: a glass sphere (ior 1.5) inside a glass box of
+/// another index (1.2), the sphere touching the box's bottom face from inside, over a matte
+/// floor with a light, seen from outside. Each surface's own normal says which side is inside, so a ray
+/// crosses the box into "outside" (of the sphere) glass and then the sphere: no closed form,
+/// but the kernel must match the recursive reference pixel by pixel and count for count
+/// (`whitted::parity::check`, with its own controls), and drop nothing.
+#[test]
+fn nested_and_touching_glass_matches_the_reference() {
+    let Some(gpu) = gpu() else { return };
+    let mut s = scene(48, 48, pinhole_down_z(DVec3::new(0.3, 0.6, 6.0), 1.0, 0.02));
+    s.render.max_depth = 8;
+    s.render.background = DVec3::new(0.5, 0.6, 0.8);
+    s.ambient = DVec3::splat(0.2);
+    s.lights.push(point_light(DVec3::new(3.0, 6.0, 5.0), DVec3::splat(2.0), true));
+    let sphere_glass = s.add_material(glass(0.1, 0.9, 1.5));
+    let box_glass = s.add_material(glass(0.1, 0.9, 1.2));
+    let floor = s.add_material(matte(0.3, 0.7, DVec3::new(0.8, 0.3, 0.2)));
+    let mut tris = Vec::new();
+    whitted::scene::shapes::aabox(DVec3::new(-1.0, -1.0, -1.0), DVec3::new(1.0, 1.0, 1.0), &mut tris);
+    s.triangles.extend(tris.into_iter().map(|(v, _)| triangle(v, box_glass)));
+    s.spheres.push(sphere(DVec3::new(0.0, -0.4, 0.0), 0.6, sphere_glass));
+    // Below the box, not at its bottom face: coplanar surfaces would make which is hit first a
+    // matter of rounding.
+    s.planes.push(plane(DVec3::new(0.0, -1.25, 0.0), DVec3::Y, floor));
+    let report = whitted::parity::check(gpu, "nested-glass", &s, whitted::parity::MAX_MASKED, None)
+        .unwrap_or_else(|e| panic!("{e}"));
+    eprintln!("{report}");
+    assert!(report.contains("refracted rays gpu"), "{report}");
+}
