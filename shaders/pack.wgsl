@@ -94,10 +94,10 @@ struct Material {              // twin: `GpuMaterial`: the book's coefficients, 
     emissive: u32,             // 1: return `emission`, no lighting, no reflection
     specular: vec3<f32>,       // ks * cs
     has_specular: u32,
-    reflect: vec3<f32>,        // kr * cr
-    reflects: u32,
-    emission: vec3<f32>,       // ls * ce; where `transmits`: (kt, ior, 0), emitting nothing
-    transmits: u32,            // 1: Transparent (transmit.wgsl `refraction`)
+    reflect: vec3<f32>,        // kr * cr; a Dielectric's cf_in
+    reflects: u32,             // 1: a mirror; a Dielectric's ior as f32 bits (read after `transmits`)
+    emission: vec3<f32>,       // ls * ce; Transparent: (kt, ior, 0); Dielectric: cf_out
+    transmits: u32,            // 0: no; 1: Transparent; 2: Dielectric (shade.wgsl `split`)
 }
 
 struct Light {                 // twin: `GpuLight`

@@ -89,6 +89,70 @@ fn refraction(wo: vec3<real>, ns: vec3<real>, ior: real) -> Refraction {
     return Refraction(wt, eta, false);
 }
 
+// How a material transmits (`Material::transmits`, pack.wgsl).
+const TRANSPARENT: u32 = 1u;
+const DIELECTRIC: u32 = 2u;
+
+// The Fresnel reflectance of a dielectric interface (the book's `FresnelReflector::fresnel`).
+// Twin: `fresnel` in src/cpu/transmit.rs, which gives the floating-point reasoning.
+fn fresnel(wo: vec3<real>, ns: vec3<real>, ior: real) -> real {
+    var cos_i = dot(ns, wo);
+    var eta = ior;
+    if cos_i < 0.0 {
+        cos_i = -cos_i;
+        eta = 1.0 / eta;
+    }
+    let cos_t = sqrt(max(1.0 - (1.0 - cos_i * cos_i) / (eta * eta), 0.0));
+    let r_parallel = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    let r_perpendicular = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    return 0.5 * (r_parallel * r_parallel + r_perpendicular * r_perpendicular);
+}
+
+// What a transmitting hit spawns: the refraction, each child's weight and the filter of the
+// side each child travels on. Twin: `Split` in src/cpu/transmit.rs.
+struct Split {
+    r: Refraction,
+    kr: vec3<f32>,               // reflected: 1 at total internal reflection, else kr cr or F
+    kt: vec3<f32>,               // transmitted: kt / eta^2 or (1 - F) / eta^2; 0 at TIR
+    cf_reflected: vec3<f32>,     // white but for a Dielectric: cf_out entering, cf_in leaving
+    cf_transmitted: vec3<f32>,
+}
+
+// The book's `Transparent::shade` and `Dielectric::shade` up to their two `trace_ray` calls.
+// pack.wgsl: a Transparent's `emission` slot holds (kt, ior, 0); a Dielectric's `reflect` holds
+// cf_in, `reflects` the bits of its ior and `emission` cf_out. Twin: `split` in
+// src/cpu/transmit.rs.
+fn split(m: Material, wo: vec3<real>, ns: vec3<real>) -> Split {
+    let dielectric = m.transmits == DIELECTRIC;
+    let ior = real(select(m.emission.y, bitcast<f32>(m.reflects), dielectric));
+    let r = refraction(wo, ns, ior);
+    let entering = dot(ns, wo) >= 0.0;
+    var cf_r = vec3<f32>(1.0);
+    var cf_t = vec3<f32>(1.0);
+    if dielectric {
+        cf_r = select(m.reflect, m.emission, entering);
+        cf_t = select(m.emission, m.reflect, entering);
+    }
+    if r.tir {
+        return Split(r, vec3<f32>(1.0), vec3<f32>(0.0), cf_r, cf_t);
+    }
+    let eta = f32(r.eta);
+    if dielectric {
+        let f = f32(fresnel(wo, ns, ior));
+        return Split(r, vec3<f32>(f), vec3<f32>((1.0 - f) / (eta * eta)), cf_r, cf_t);
+    }
+    return Split(r, m.reflect, vec3<f32>(m.emission.x / (eta * eta)), cf_r, cf_t);
+}
+
+// What a filter `cf` leaves of the light that travels `t` through it, cf^t per channel; a
+// channel at 1 stays exactly 1, and where `hit` is false (the ray met nothing, t infinite) every
+// filtered channel is 0. Twin: `absorbed` in src/cpu/transmit.rs.
+fn absorbed(cf: vec3<f32>, t: f32, hit: bool) -> vec3<f32> {
+    let through = exp2(t * log2(cf));
+    let far = select(vec3<f32>(0.0), through, vec3<bool>(hit) & (cf > vec3<f32>(0.0)));
+    return select(far, vec3<f32>(1.0), cf >= vec3<f32>(1.0));
+}
+
 // What a light's contribution at a hit depends on: the hit, the direction back along the ray,
 // the shading normal turned toward it, and the material.
 struct Surface {
@@ -204,18 +268,24 @@ fn trace(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
 // children and pushes the other. Following one branch to its end before taking the next is the
 // recursion's depth-first order, and each transparent hit on the followed path pushes at most
 // one entry, so a path of depth D needs at most D entries. Overflow rule: a branch that finds
-// the stack full is not traced, and is counted (`rays.dropped`). Twin: `STACK_SIZE` in
-// src/scene/features.rs.
-const STACK_SIZE: u32 = 16u;
+// the stack full is not traced, and is counted (`rays.dropped`). The general kernel's size;
+// a kernel specialised to a scene has `STACK_DEPTH` entries (src/gpu/shader.rs writes it in).
+// Twin: `STACK_SIZE` in src/scene/features.rs.
+const STACK_SIZE: u32 = 32u;
+// The entries in use: the scene's `max_depth` up to STACK_SIZE (`Features::stack_depth`).
+override STACK_DEPTH: u32 = STACK_SIZE;
 
 struct Pending {
     ray: Ray,
     throughput: vec3<f32>,
     depth: u32,
+    cf: vec3<f32>,     // the filter of the medium it travels through (white: none)
 }
 
 // `trace` for scenes where some material transmits: the same throughput loop, with the book's
-// Transparent (ch. 27) at transparent hits and a stack in place of the recursion's second call.
+// Transparent and Dielectric (ch. 27-28, `split`) at transmitting hits and a stack in place of
+// the recursion's second call. A ray a Dielectric spawns carries its side's filter, applied to
+// the throughput once its hit distance is known, as the book's `cf.powc(t)` after `trace_ray`.
 // CPU twin: `Tracer::transmit` in src/cpu/shade.rs. The bail-out is off in such scenes
 // (src/bailout.rs `effective_eps`), so no path stops early here.
 fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
@@ -225,11 +295,13 @@ fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
     var l = vec3<f32>(0.0);
     var throughput = vec3<f32>(1.0);
     var depth = 0u;
+    var cf = vec3<f32>(1.0);
     loop {
         (*counts).deepest = max((*counts).deepest, depth);
         // Whether this ray's path ends here; then the next pending one, if any, is taken.
         var ends = true;
         let c = closest_hit(ray);
+        throughput *= absorbed(cf, f32(c.t), c.kind != KIND_MISS);
         if c.kind == KIND_MISS {
             l += throughput * settings.background;
         } else {
@@ -246,32 +318,31 @@ fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
                 l += throughput * direct(Surface(h, wo, n, m), counts);
                 let wr = -wo + 2.0 * dot(n, wo) * n;
                 if m.transmits != 0u {
-                    // pack.wgsl: a transparent material's `emission` slot holds (kt, ior, 0).
-                    let r = refraction(wo, h.ns, real(m.emission.y));
-                    let eta = f32(r.eta);
-                    let kt = vec3<f32>(m.emission.x / (eta * eta));
-                    let kr = m.reflect;
+                    let s = split(m, wo, h.ns);
+                    let kr = s.kr;
+                    let kt = s.kt;
                     if depth >= settings.max_depth {
-                        let most = select(max(kr, kt), vec3<f32>(1.0), r.tir);
-                        (*counts).cut += select(0u, 1u, cut_could_add_light(throughput * most));
-                    } else if r.tir {
-                        // The book returns the whole reflected ray.
+                        (*counts).cut += select(0u, 1u, cut_could_add_light(throughput * max(kr, kt)));
+                    } else if s.r.tir {
+                        // The book returns the whole reflected ray (kr = 1).
                         (*counts).reflected += 1u;
                         ray = Ray(offset_origin(h, wr), wr);
                         depth += 1u;
+                        cf = s.cf_reflected;
                         ends = false;
                     } else {
                         (*counts).refracted += 1u;
-                        var follow = Pending(Ray(offset_origin(h, r.wt), r.wt), throughput * kt, depth + 1u);
+                        let wt = s.r.wt;
+                        var follow = Pending(Ray(offset_origin(h, wt), wt), throughput * kt, depth + 1u, s.cf_transmitted);
                         if max(kr.x, max(kr.y, kr.z)) > 0.0 {
                             (*counts).reflected += 1u;
-                            var other = Pending(Ray(offset_origin(h, wr), wr), throughput * kr, depth + 1u);
+                            var other = Pending(Ray(offset_origin(h, wr), wr), throughput * kr, depth + 1u, s.cf_reflected);
                             if max(kr.x, max(kr.y, kr.z)) > max(kt.x, max(kt.y, kt.z)) {
                                 let t = follow;
                                 follow = other;
                                 other = t;
                             }
-                            if pending < STACK_SIZE {
+                            if pending < STACK_DEPTH {
                                 stack[pending] = other;
                                 pending += 1u;
                             } else {
@@ -281,6 +352,7 @@ fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
                         ray = follow.ray;
                         throughput = follow.throughput;
                         depth = follow.depth;
+                        cf = follow.cf;
                         ends = false;
                     }
                 } else if HAS_REFLECTION && m.reflects != 0u {
@@ -291,6 +363,7 @@ fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
                         throughput = throughput * m.reflect;
                         ray = Ray(offset_origin(h, wr), wr);
                         depth += 1u;
+                        cf = vec3<f32>(1.0);
                         ends = false;
                     }
                 }
@@ -305,6 +378,7 @@ fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
             ray = p.ray;
             throughput = p.throughput;
             depth = p.depth;
+            cf = p.cf;
         }
     }
     return l;

@@ -68,6 +68,9 @@ fn recoloured(s: &Scene) -> Result<Scene, String> {
     m.cr = swap(m.cr);
     m.cs = swap(m.cs);
     m.emission = swap(m.emission);
+    // A clear dielectric shows its filters more than its highlight.
+    m.cf_in = swap(m.cf_in);
+    m.cf_out = swap(m.cf_out);
     Ok(out)
 }
 

@@ -275,7 +275,7 @@ fn depth_verdict(r: &whitted::scene::RenderSettings, counts: &whitted::stats::Ra
     let within = if r.bailout > 0.0 { format!("within {} of ", r.bailout) } else { String::new() };
     if counts.dropped > 0 {
         return format!(
-            "depth: not converged: the kernel's stack of pending rays ({} entries) had no room for {} branches, which were not traced (rays.dropped); the CPU reference (--backend cpu) recurses and drops none",
+            "depth: not converged: the kernel's stack of pending rays (max_depth entries, at most {}) had no room for {} branches, which were not traced (rays.dropped); the CPU reference (--backend cpu) recurses and drops none",
             whitted::scene::STACK_SIZE,
             counts.dropped
         );

@@ -106,9 +106,10 @@ fn marginal_path(scene: &Scene, ray: &crate::camera::Ray, depth: u32, margin: f6
         // transparent object: at 128x96, pixel (77, 33) of scenes/transparent_sphere.toml
         // reaches its eighth hit (after seven inner reflections) at n.wi = -8.2e-4 in the
         // reference and above 0 in the kernel. So the margin doubles with each transparent hit.
-        let (r, margin) = (transmit::refraction(wo, hit.ns, m.ior), 2.0 * margin);
-        let reflected = (r.tir || m.partial_reflectance().max_element() > 0.0)
-            && marginal_path(scene, &mirror_ray(scene, &hit, wo, n), depth + 1, margin);
+        let (s, margin) = (transmit::split(m, wo, hit.ns), 2.0 * margin);
+        let r = s.refraction;
+        let reflected =
+            s.kr.max_element() > 0.0 && marginal_path(scene, &mirror_ray(scene, &hit, wo, n), depth + 1, margin);
         let transmitted = !r.tir && {
             let o = intersect::spawn_origin(scene.render.ray_offset, &hit, r.wt);
             marginal_path(scene, &crate::camera::Ray { o, d: r.wt }, depth + 1, margin)

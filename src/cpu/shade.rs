@@ -7,6 +7,7 @@ use glam::DVec3;
 
 use super::intersect::{Hit, T_MAX, spawn_origin};
 use super::scene::{closest_hit, occluded};
+use super::transmit::{absorbed, split};
 use crate::bailout::Bailout;
 use crate::camera::Ray;
 use crate::scene::{Light, LightKind, Material, MaterialKind, Rgb, Scene};
@@ -41,18 +42,27 @@ impl<'a> Tracer<'a> {
     /// The radiance along `ray` at `depth`, for a path whose throughput so far is `throughput`
     /// (the product of the `kr cr` it reflected off; only the bail-out reads it).
     pub fn trace(&self, ray: &Ray, depth: u32, throughput: Rgb, counts: &mut RayCounts) -> Rgb {
+        self.trace_through(ray, depth, throughput, DVec3::ONE, counts)
+    }
+
+    /// `trace` for a ray that a Dielectric sent into a medium of filter colour `cf`: what it
+    /// returns is scaled by `cf^t` for the distance `t` to its hit (`transmit::absorbed`; the
+    /// book's `cf.powc(t)` after `trace_ray(ray, t, depth)`), and so is the throughput its hit
+    /// sees. White (every other ray) changes nothing.
+    fn trace_through(&self, ray: &Ray, depth: u32, throughput: Rgb, cf: Rgb, counts: &mut RayCounts) -> Rgb {
         let scene = self.scene;
         if depth > scene.render.max_depth {
             return DVec3::ZERO;
         }
         counts.deepest = counts.deepest.max(depth as u64);
         match closest_hit(scene, ray) {
-            None => scene.render.background,
+            None => absorbed(cf, f64::INFINITY) * scene.render.background,
             Some(hit) => {
                 if depth == 0 {
                     counts.eye_hits += 1;
                 }
-                self.shade(ray, &hit, depth, throughput, counts)
+                let a = absorbed(cf, hit.t);
+                a * self.shade(ray, &hit, depth, throughput * a, counts)
             }
         }
     }
@@ -99,12 +109,13 @@ impl<'a> Tracer<'a> {
 }
 
 impl Tracer<'_> {
-    /// What the book's Transparent adds to the direct term (ch. 27, `Transparent::shade`):
-    /// at total internal reflection the whole reflected ray; otherwise `kr cr` times the
-    /// reflected ray (where the mirror part is not zero) and `kt / eta^2` times the transmitted
-    /// one (`transmit::refraction`), the reflected one traced first. At the depth limit neither
-    /// is traced, and the path counts as cut where either could still add light. GPU twin:
-    /// `trace_branching` in shaders/shade.wgsl (a stack in place of the recursion).
+    /// What the book's Transparent and Dielectric add to the direct term (ch. 27-28,
+    /// `Transparent::shade`, `Dielectric::shade`): at total internal reflection the whole
+    /// reflected ray; otherwise the reflected ray times its weight (where that is not zero) and
+    /// the transmitted one times its own (`transmit::split`), the reflected one traced first,
+    /// each filtered by the side it travels on. At the depth limit neither is traced, and the
+    /// path counts as cut where either could still add light. GPU twin: `trace_branching` in
+    /// shaders/shade.wgsl (a stack in place of the recursion).
     #[allow(clippy::too_many_arguments)]
     fn transmit(
         &self,
@@ -117,29 +128,27 @@ impl Tracer<'_> {
         counts: &mut RayCounts,
     ) -> Rgb {
         let scene = self.scene;
-        let r = super::transmit::refraction(wo, hit.ns, m.ior);
-        let kt = DVec3::splat(m.kt / (r.eta * r.eta));
-        let kr = m.partial_reflectance();
+        let s = split(m, wo, hit.ns);
         if depth >= scene.render.max_depth {
-            let most = if r.tir { DVec3::ONE } else { kr.max(kt) };
+            let most = s.kr.max(s.kt);
             if crate::bailout::cut_could_add_light(&self.bailout, throughput * most) {
                 counts.cut += 1;
             }
             return DVec3::ZERO;
         }
-        let reflected = mirror_ray(scene, hit, wo, n);
-        if r.tir {
-            counts.reflected += 1;
-            return self.trace(&reflected, depth + 1, throughput, counts);
-        }
         let mut l = DVec3::ZERO;
-        if kr.max_element() > 0.0 {
+        if s.kr.max_element() > 0.0 {
             counts.reflected += 1;
-            l += kr * self.trace(&reflected, depth + 1, throughput * kr, counts);
+            let reflected = mirror_ray(scene, hit, wo, n);
+            l += s.kr * self.trace_through(&reflected, depth + 1, throughput * s.kr, s.cf_reflected, counts);
         }
-        counts.refracted += 1;
-        let transmitted = Ray { o: spawn_origin(scene.render.ray_offset, hit, r.wt), d: r.wt };
-        l + kt * self.trace(&transmitted, depth + 1, throughput * kt, counts)
+        if !s.refraction.tir {
+            counts.refracted += 1;
+            let wt = s.refraction.wt;
+            let transmitted = Ray { o: spawn_origin(scene.render.ray_offset, hit, wt), d: wt };
+            l += s.kt * self.trace_through(&transmitted, depth + 1, throughput * s.kt, s.cf_transmitted, counts);
+        }
+        l
     }
 }
 

@@ -176,15 +176,17 @@ pub struct GpuMaterial {
     pub specular: [f32; 3],
     /// 1 when `ks > 0`.
     pub has_specular: u32,
-    /// `kr cr`.
+    /// `kr cr`; a Dielectric's `cf_in`.
     pub reflect: [f32; 3],
-    /// 1 when a hit spawns a reflected ray (`scene::Material::is_reflective`).
+    /// 1 when a hit spawns a mirror reflection (`scene::Material::is_reflective`); a
+    /// Dielectric's `ior` (`eta_in / eta_out`) as f32 bits. A scene with a Dielectric transmits,
+    /// so its kernel asks `transmits` before it reads this (`trace_branching`).
     pub reflects: u32,
-    /// Emitted radiance; for a Transparent material (`transmits`), which emits nothing, `kt`,
-    /// `ior` and 0 instead: the material stays five vec4s, the size the register copies of a
-    /// small scene were tuned for.
+    /// Emitted radiance; where the material `transmits`, which emits nothing, a Transparent's
+    /// `kt`, `ior` and 0, a Dielectric's `cf_out`: the material stays five vec4s, the size the
+    /// register copies of a small scene were tuned for.
     pub emission: [f32; 3],
-    /// 1 for a Transparent material (`scene::Material::transmits`).
+    /// 0: no transmission; 1: Transparent; 2: Dielectric (`scene::Material::transmits`).
     pub transmits: u32,
 }
 
@@ -450,6 +452,7 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
             }
         })
         .collect();
+    let dielectric = |m: &crate::scene::Material| m.kind == MaterialKind::Dielectric;
     let materials: Vec<GpuMaterial> = scene
         .materials
         .iter()
@@ -460,11 +463,21 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
             emissive: (m.kind == MaterialKind::Emissive) as u32,
             specular: v3(m.ks * m.cs),
             has_specular: (m.ks > 0.0) as u32,
-            reflect: v3(m.kr * m.cr),
-            reflects: m.is_reflective() as u32,
-            // Emissive and Transparent are distinct kinds, so one slot serves both.
-            emission: if m.transmits() { v3(DVec3::new(m.kt, m.ior, 0.0)) } else { v3(m.emission) },
-            transmits: m.transmits() as u32,
+            // A Dielectric has no mirror part, so its filters and index take the mirror's and
+            // the emission's slots (shaders/shade.wgsl `split` reads them so); Emissive and
+            // Transparent are distinct kinds, so one slot serves both.
+            reflect: if dielectric(m) { v3(m.cf_in) } else { v3(m.kr * m.cr) },
+            reflects: if dielectric(m) { (m.ior as f32).to_bits() } else { m.is_reflective() as u32 },
+            emission: match m.kind {
+                MaterialKind::Transparent => v3(DVec3::new(m.kt, m.ior, 0.0)),
+                MaterialKind::Dielectric => v3(m.cf_out),
+                _ => v3(m.emission),
+            },
+            transmits: match m.kind {
+                MaterialKind::Transparent => 1,
+                MaterialKind::Dielectric => 2,
+                _ => 0,
+            },
         })
         .collect();
     let casters = scene.has_shadow_casters();

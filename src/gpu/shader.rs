@@ -149,6 +149,13 @@ pub fn kernel_source_for(precision: Precision, constants: &[(&str, f64)]) -> Str
     if constant(constants, "HAS_TRANSMISSION") == Some(0.0) {
         source = replace_section(&source, "shade.wgsl: branching", "shade.wgsl: no branching", NO_BRANCHING);
     }
+    // WGSL sizes a function-space array by a constant, not an override: a kernel specialised
+    // to a scene gets a stack of exactly the entries it uses (`Features::stack_depth`).
+    if let Some(depth) = constant(constants, "STACK_DEPTH") {
+        let general = format!("const STACK_SIZE: u32 = {}u;", crate::scene::STACK_SIZE);
+        assert_eq!(source.matches(&general).count(), 1, "shade.wgsl declares STACK_SIZE once");
+        source = source.replacen(&general, &format!("const STACK_SIZE: u32 = {}u;", depth as u32), 1);
+    }
     source
 }
 
@@ -330,6 +337,10 @@ pub fn constants(
         ("HAS_BAILOUT", b(f.bailout)),
         ("ONE_SAMPLE", b(f.samples == 1)),
     ]);
+    // Declared in the branching section, which a kernel without transmission stubs out.
+    if f.transmission {
+        v.push(("STACK_DEPTH", f.stack_depth() as f64));
+    }
     for (name, n) in COUNT_NAMES.into_iter().zip(counts) {
         if n <= UNROLL_LIMIT {
             v.push((name, n as f64));

@@ -176,8 +176,11 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
                 agree(&reflective, "reflects", "reflect")
             )
         } else {
-            let glass =
-                if f.transmission { "; transparent ones reflect by their own rule (refraction, below)" } else { "" };
+            let glass = if f.transmission {
+                "; transparent and dielectric ones reflect by their own rule (refraction, below)"
+            } else {
+                ""
+            };
             format!("no mirror material in use reflects (kr > 0 and cr not black){idle_note}{glass}")
         },
     );
@@ -197,14 +200,20 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
         "refraction",
         f.transmission,
         if transparent.is_empty() {
-            "no material in use is transparent".into()
+            "no material in use is transparent or dielectric".into()
         } else {
             format!(
-                "{} {} transparent, to depth {}: the kernel follows the brighter branch at each transparent hit and keeps the other on a stack of {} pending rays (a branch that finds it full is dropped and counted as rays.dropped)",
+                "{} {} transparent or dielectric, to depth {}: the kernel follows the brighter branch at each such hit and keeps the other on a stack of {} pending rays, max_depth up to {}: a path pushes at most one per bounce{}",
                 named("material", &transparent),
                 agree(&transparent, "is", "are"),
                 scene.render.max_depth,
-                super::features::STACK_SIZE
+                f.stack_depth(),
+                super::features::STACK_SIZE,
+                if scene.render.max_depth > super::features::STACK_SIZE {
+                    " (deeper than the stack: a branch that finds it full is dropped and counted as rays.dropped)"
+                } else {
+                    ", so none is dropped"
+                }
             )
         },
     );
@@ -215,7 +224,7 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
         f.bailout,
         if f.transmission && r.bailout > 0.0 {
             format!(
-                "render.bailout = {}, but a transparent material splits paths, and the certificate does not yet share its bound among a path's branches: the render is the exact one",
+                "render.bailout = {}, but a transparent or dielectric material splits paths, and the certificate does not yet share its bound among a path's branches: the render is the exact one",
                 r.bailout
             )
         } else if f.bailout {

@@ -3,11 +3,13 @@
 
 use super::types::*;
 
-/// The pending rays the GPU kernel's stack holds for a path that splits at transparent hits
-/// (GPU twin: `STACK_SIZE` in shaders/shade.wgsl): it follows the brighter branch and pushes
-/// the other, so a path of depth D needs at most D entries, and scenes to depth 16 never
-/// overflow it. A branch that finds it full is dropped and counted (`RayCounts::dropped`).
-pub const STACK_SIZE: u32 = 16;
+/// The most pending rays the GPU kernel's stack holds for a path that splits at transmitting
+/// hits (GPU twin: `STACK_SIZE` in shaders/shade.wgsl, the general kernel's size). The kernel
+/// follows the brighter branch and pushes the other, so a path of depth D needs at most D
+/// entries: a kernel specialised to a scene gets `Features::stack_depth`, `max_depth` entries up
+/// to this cap, and only a scene deeper than the cap can overflow it. A branch that finds the
+/// stack full is dropped and counted (`RayCounts::dropped`).
+pub const STACK_SIZE: u32 = 32;
 
 /// The effects a scene calls for, each on only where it can change the image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -31,7 +33,7 @@ pub struct Features {
     pub mirrors: bool,
     /// Some material in use is emissive.
     pub emission: bool,
-    /// Some material in use transmits (Transparent): paths split, the kernel keeps a stack of
+    /// Some material in use transmits (Transparent, Dielectric): paths split, the kernel keeps a stack of
     /// pending rays (`Scene::has_transmission`), and the bail-out is off.
     pub transmission: bool,
     /// The certified bail-out can stop a path: `render.bailout > 0`, reflection is on, and some
@@ -73,6 +75,13 @@ impl Features {
             effective_depth: if reflection || scene.has_transmission() { scene.render.max_depth } else { 0 },
             samples: scene.render.samples,
         }
+    }
+
+    /// The entries of the stack of pending rays a kernel specialised to the scene keeps: 0
+    /// without transmission, else `max_depth` (a path of depth D pushes at most D branches) up
+    /// to `STACK_SIZE`, and at least 1.
+    pub fn stack_depth(&self) -> u32 {
+        if self.transmission { self.effective_depth.clamp(1, STACK_SIZE) } else { 0 }
     }
 
     /// The names of the effects in use, for `whitted info`.

@@ -68,6 +68,7 @@ impl TableType for MaterialKind {
             MaterialKind::Reflective => &["ka", "kd", "cd", "ks", "cs", "exp", "kr", "cr"],
             MaterialKind::Emissive => &["ls", "ce"],
             MaterialKind::Transparent => &["ka", "kd", "cd", "ks", "cs", "exp", "kr", "cr", "kt", "ior"],
+            MaterialKind::Dielectric => &["ka", "kd", "cd", "ks", "cs", "exp", "eta_in", "eta_out", "cf_in", "cf_out"],
         }
     }
 }

@@ -330,15 +330,32 @@ impl Validator<'_> {
             return Ok(out);
         }
         // Transparent's defaults are the book's glass (ch. 27: no ambient or diffuse part, a
-        // sharp highlight, kr 0.1, kt 0.9, ior 1.5); the others' are Phong's.
+        // sharp highlight, kr 0.1, kt 0.9, ior 1.5), Dielectric's its ch. 28 glass (the same
+        // with ks 0.2, eta_in 1.5, eta_out 1, white filters); the others' are Phong's.
         let glass = kind == MaterialKind::Transparent;
-        out.ka = self.nonneg(&m.ka, &f("ka"))?.unwrap_or(if glass { 0.0 } else { 0.25 });
-        out.kd = self.nonneg(&m.kd, &f("kd"))?.unwrap_or(if glass { 0.0 } else { 0.75 });
+        let dielectric = kind == MaterialKind::Dielectric;
+        let clear = glass || dielectric;
+        out.ka = self.nonneg(&m.ka, &f("ka"))?.unwrap_or(if clear { 0.0 } else { 0.25 });
+        out.kd = self.nonneg(&m.kd, &f("kd"))?.unwrap_or(if clear { 0.0 } else { 0.75 });
         out.cd = self.color(&m.cd, &f("cd"))?.unwrap_or(DVec3::ONE);
         if kind != MaterialKind::Matte {
-            out.ks = self.nonneg(&m.ks, &f("ks"))?.unwrap_or(if glass { 0.5 } else { 0.25 });
+            let ks = if glass {
+                0.5
+            } else if dielectric {
+                0.2
+            } else {
+                0.25
+            };
+            out.ks = self.nonneg(&m.ks, &f("ks"))?.unwrap_or(ks);
             out.cs = self.color(&m.cs, &f("cs"))?.unwrap_or(DVec3::ONE);
-            out.exp = self.positive(&m.exp, &f("exp"))?.unwrap_or(if glass { 2000.0 } else { 20.0 });
+            out.exp = self.positive(&m.exp, &f("exp"))?.unwrap_or(if clear { 2000.0 } else { 20.0 });
+        }
+        if dielectric {
+            let eta_in = self.positive(&m.eta_in, &f("eta_in"))?.unwrap_or(1.5);
+            let eta_out = self.positive(&m.eta_out, &f("eta_out"))?.unwrap_or(1.0);
+            out.ior = eta_in / eta_out;
+            out.cf_in = self.filter(&m.cf_in, &f("cf_in"))?.unwrap_or(DVec3::ONE);
+            out.cf_out = self.filter(&m.cf_out, &f("cf_out"))?.unwrap_or(DVec3::ONE);
         }
         if glass {
             out.kt = self.nonneg(&m.kt, &f("kt"))?.unwrap_or(0.9);

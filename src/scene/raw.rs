@@ -97,6 +97,10 @@ pub struct RawMaterial {
     pub ce: S<Vec<f64>>,
     pub kt: S<f64>,
     pub ior: S<f64>,
+    pub eta_in: S<f64>,
+    pub eta_out: S<f64>,
+    pub cf_in: S<Vec<f64>>,
+    pub cf_out: S<Vec<f64>>,
 }
 
 #[derive(Deserialize)]

@@ -240,6 +240,10 @@ spelled! {
         /// past the critical angle the whole of the reflected ray returns (total internal
         /// reflection), whatever `kr`. Inside is the side the shading normal points away from.
         Transparent,
+        /// The book's Dielectric (ch. 28): Phong plus a Fresnel reflector and transmitter for
+        /// an interface between the indices `eta_in` (inside) and `eta_out`, with colour
+        /// filters `cf_in` and `cf_out` raised to the distance a ray then travels on that side.
+        Dielectric,
     }
 }
 
@@ -269,9 +273,16 @@ pub struct Material {
     pub emission: Rgb,
     /// Transmission coefficient, >= 0 (Transparent only; zero otherwise).
     pub kt: f64,
-    /// Index of refraction of the inside relative to the outside, > 0 (Transparent only; 1
-    /// otherwise).
+    /// Index of refraction of the inside relative to the outside, > 0: a Transparent's `ior`,
+    /// a Dielectric's `eta_in / eta_out` (only the ratio enters Snell's law and Fresnel's
+    /// equations); 1 otherwise.
     pub ior: f64,
+    /// A Dielectric's filter colours inside and outside, in [0, 1] per channel: a ray that
+    /// travels a distance `t` on that side is scaled by `cf^t` (book: `cf.powc(t)`). White
+    /// (no filter) for every other material.
+    pub cf_in: Rgb,
+    /// See `cf_in`.
+    pub cf_out: Rgb,
 }
 
 impl Material {
@@ -291,6 +302,8 @@ impl Material {
             emission: DVec3::ZERO,
             kt: 0.0,
             ior: 1.0,
+            cf_in: DVec3::ONE,
+            cf_out: DVec3::ONE,
         }
     }
 
@@ -302,23 +315,26 @@ impl Material {
     }
 
     /// Whether a hit on this material spawns a transmitted ray, or at total internal
-    /// reflection a reflected one (depth allowing): every Transparent material.
+    /// reflection a reflected one (depth allowing): every Transparent and Dielectric material.
     pub fn transmits(&self) -> bool {
-        self.kind == MaterialKind::Transparent
+        matches!(self.kind, MaterialKind::Transparent | MaterialKind::Dielectric)
     }
 
-    /// A Transparent material's mirror part `kr cr` where it is not totally reflecting: the
-    /// reflected ray's weight (zero where `kr` or `cr` is).
-    pub fn partial_reflectance(&self) -> Rgb {
-        if self.kind == MaterialKind::Transparent { self.kr * self.cr } else { DVec3::ZERO }
+    /// Whether some ray leaving a hit on this material is filtered by distance (a Dielectric
+    /// with a filter colour below white in some channel).
+    pub fn filters(&self) -> bool {
+        self.kind == MaterialKind::Dielectric && self.cf_in.min(self.cf_out).min_element() < 1.0
     }
 
     /// The most one hit's children can carry in all, per channel, over both sides of the
     /// surface: total internal reflection returns the reflected ray whole (1), otherwise the
     /// mirror part plus `kt / eta^2` with `eta` = `ior` entering and `1 / ior` leaving
-    /// (`crate::bailout` bounds a subtree with it). `kr cr` for a mirror, zero for the rest.
+    /// (`crate::bailout` bounds a subtree with it). A Dielectric's `F + (1 - F) / eta^2` is at
+    /// most the larger of 1 and `1 / eta^2`, and its filters only take away. `kr cr` for a
+    /// mirror, zero for the rest.
     pub fn branch_weight(&self) -> Rgb {
         match self.kind {
+            MaterialKind::Dielectric => DVec3::splat(self.ior.powi(2).max(self.ior.powi(-2)).max(1.0)),
             MaterialKind::Transparent => {
                 let scale = self.ior.powi(2).max(self.ior.powi(-2));
                 (self.kr * self.cr + DVec3::splat(self.kt * scale)).max(DVec3::ONE)

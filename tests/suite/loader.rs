@@ -231,6 +231,9 @@ fn key_values(key: &str) -> (&'static str, &'static str) {
         "ls" => ("1.0", "2.0"),
         "kt" => ("0.7", "0.8"),
         "ior" => ("1.5", "1.33"),
+        "eta_in" => ("1.5", "1.6"),
+        "eta_out" => ("1.0", "1.1"),
+        "cf_in" | "cf_out" => ("[1.0, 1.0, 1.0]", "[0.5, 0.25, 1.0]"),
         "cd" | "cs" | "cr" | "ce" => ("[1.0, 1.0, 1.0]", "[0.5, 0.25, 1.0]"),
         other => panic!("tests/suite/loader.rs: no test values for the key `{other}`"),
     }

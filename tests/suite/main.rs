@@ -14,6 +14,7 @@ mod cli;
 mod cpu_closed_form;
 mod cpu_scenes;
 mod device_lost;
+mod dielectric;
 mod driver_drops;
 mod fuzz;
 mod gpu_errors;

@@ -132,9 +132,10 @@ fn total_internal_reflection_past_the_critical_angle_returns_the_whole_reflectio
 /// the reflection and pushes the transmitted ray, which enters its half-space, meets nothing more
 /// and returns the background `bg`. Each hit below max_depth D pushes one, so D pushes in all:
 ///     reference (recursion)  L = sum_{d=0..D-1} kr^d * w * bg,   w = kt / ior^2,
-///     GPU, D > 16            the first 16 terms only, and D - 16 branches dropped a pixel.
-/// Control: at D = 12 nothing is dropped and the two agree; the GPU's image at D = 30 is not the
-/// full sum (the check tells the two apart).
+///     GPU, D > S             the first S terms only, and D - S branches dropped a pixel,
+/// where S = 32 (`STACK_SIZE`) is the most a kernel specialised to the scene keeps (it keeps
+/// `max_depth` entries up to that). Control: at D = 12 nothing is dropped and the two agree; the
+/// GPU's image at D = 40 is not the full sum (the check tells the two apart).
 #[test]
 fn a_stack_too_shallow_drops_branches_and_counts_them() {
     let (kr, kt, ior, bg) = (0.9f64, 0.1, 1.2, DVec3::splat(0.5));
@@ -152,13 +153,13 @@ fn a_stack_too_shallow_drops_branches_and_counts_them() {
     let pixels = (N * N) as u64;
     let stack = whitted::scene::STACK_SIZE;
     for b in backends() {
-        let (film, counts) = render(b, &facing(30));
-        let want = if matches!(b, Backend::Cpu) { sum(30) } else { sum(stack as i32) };
-        check_uniform(&film, want, b.rel_tol()).unwrap_or_else(|e| panic!("{} at depth 30: {e}", b.name()));
-        let dropped = if matches!(b, Backend::Cpu) { 0 } else { (30 - stack as u64) * pixels };
-        assert_eq!((counts.dropped, counts.refracted), (dropped, 30 * pixels), "{}", b.name());
+        let (film, counts) = render(b, &facing(40));
+        let want = if matches!(b, Backend::Cpu) { sum(40) } else { sum(stack as i32) };
+        check_uniform(&film, want, b.rel_tol()).unwrap_or_else(|e| panic!("{} at depth 40: {e}", b.name()));
+        let dropped = if matches!(b, Backend::Cpu) { 0 } else { (40 - stack as u64) * pixels };
+        assert_eq!((counts.dropped, counts.refracted), (dropped, 40 * pixels), "{}", b.name());
         if !matches!(b, Backend::Cpu) {
-            assert!(check_uniform(&film, sum(30), b.rel_tol()).is_err(), "control: the dropped terms are missing");
+            assert!(check_uniform(&film, sum(40), b.rel_tol()).is_err(), "control: the dropped terms are missing");
         }
         let (film, counts) = render(b, &facing(12));
         check_uniform(&film, sum(12), b.rel_tol()).unwrap_or_else(|e| panic!("{} at depth 12: {e}", b.name()));

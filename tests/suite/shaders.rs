@@ -69,6 +69,26 @@ fn kernels_that_cannot_walk_leave_the_walk_out() {
     validate(&src).unwrap();
 }
 
+/// A kernel specialised to a transmitting scene gets a stack of exactly `STACK_DEPTH` entries
+/// (`Features::stack_depth`: `max_depth` up to `STACK_SIZE`) and validates; the general kernel
+/// keeps `STACK_SIZE`; a kernel without transmission has no stack at all.
+#[test]
+fn the_stack_is_sized_from_the_scene() {
+    let general = format!("const STACK_SIZE: u32 = {}u;", whitted::scene::STACK_SIZE);
+    assert!(shader::kernel_source_for(Precision::F32, &[]).contains(&general));
+    let src = shader::kernel_source_for(Precision::F32, &[("HAS_TRANSMISSION", 1.0), ("STACK_DEPTH", 8.0)]);
+    assert!(src.contains("const STACK_SIZE: u32 = 8u;") && !src.contains(&general));
+    validate(&src).unwrap();
+    let none = shader::kernel_source_for(Precision::F32, &[("HAS_TRANSMISSION", 0.0)]);
+    assert!(!none.contains("array<Pending"), "a kernel without transmission kept its stack");
+    let mut s =
+        whitted::load_str(&std::fs::read_to_string("scenes/transparent_sphere.toml").unwrap(), "t.toml".as_ref())
+            .unwrap();
+    assert_eq!(whitted::scene::Features::of(&s).stack_depth(), 8);
+    s.render.max_depth = 100;
+    assert_eq!(whitted::scene::Features::of(&s).stack_depth(), whitted::scene::STACK_SIZE);
+}
+
 #[test]
 fn every_specialisation_validates() {
     for precision in [Precision::F32, Precision::F64] {

@@ -164,6 +164,18 @@ impl Validator<'_> {
         Ok(c)
     }
 
+    /// A filter colour: each component in [0, 1] (a filter above 1 would add light with every
+    /// unit of distance, without bound).
+    pub(super) fn filter(&self, v: &S<Vec<f64>>, field: &str) -> R<Option<DVec3>> {
+        let c = self.color(v, field)?;
+        if let (Some(c), Some(s)) = (c, v)
+            && c.max_element() > 1.0
+        {
+            return Err(self.err(s.span(), field, "filter components must lie in [0, 1]"));
+        }
+        Ok(c)
+    }
+
     pub(super) fn req_vec3(&self, v: &S<Vec<f64>>, field: &str, table: Range<usize>) -> R<DVec3> {
         self.vec3(v, field)?.ok_or_else(|| self.missing(table, field))
     }

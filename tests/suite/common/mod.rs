@@ -433,6 +433,12 @@ pub fn up_for(w: DVec3) -> DVec3 {
 
 /// The book's Transparent with no local term (ka = kd = ks = 0): only its mirror part `kr`
 /// (white) and its transmitted ray `kt / eta^2` are seen.
+/// The book's Dielectric (ch. 28) of relative index `ior` (eta_in / eta_out) with filters
+/// `cf_in` and `cf_out`, and no Phong part: only its Fresnel children return light.
+pub fn dielectric(ior: f64, cf_in: DVec3, cf_out: DVec3) -> Material {
+    Material { kind: MaterialKind::Dielectric, ior, cf_in, cf_out, ..phong(0.0, 0.0, DVec3::ONE, 0.0, DVec3::ONE, 1.0) }
+}
+
 pub fn glass(kr: f64, kt: f64, ior: f64) -> Material {
     Material {
         kind: MaterialKind::Transparent,

@@ -1,5 +1,5 @@
-//! Refraction: `refraction` of shaders/shade.wgsl against src/cpu/transmit.rs, through
-//! tests/suite/twins/refraction.wgsl.
+//! Refraction: `refraction` and `fresnel` of shaders/shade.wgsl against src/cpu/transmit.rs,
+//! through tests/suite/twins/refraction.wgsl.
 
 use bytemuck::{Pod, Zeroable};
 use whitted::cpu::transmit;
@@ -143,4 +143,75 @@ fn refraction_against_cpu_refraction() {
     must_fail(check(&cases, &gpu(&inverted)), "eta inverted in the transmitted direction");
     let moved = variant(&source, "if cos_t2 < 0.0 {", "if cos_t2 < 1e-3 {");
     must_fail(check(&cases, &gpu(&moved)), "total internal reflection from cos_t^2 < 1e-3");
+}
+
+/// The shader's `fresnel` along in f64 with its error bound, or `None` where the case is past
+/// (or within its bound of) the critical angle, where the caller never asks for it.
+fn expect_fresnel(c: &RefractionCase) -> Option<E> {
+    let (wo, ns) = (exact3(c.wo), exact3(c.ns));
+    let mut cos_i = dot(ns, wo);
+    let mut eta = E::exact(c.ior as f64);
+    if cos_i.v < 0.0 {
+        cos_i = cos_i.neg();
+        eta = E::exact(1.0).div(eta);
+    }
+    let one = E::exact(1.0);
+    let cos_t2 = one.sub(one.sub(cos_i.mul(cos_i)).div(eta.mul(eta)));
+    if lt(cos_t2, E::exact(0.0)) != Some(false) {
+        return None;
+    }
+    let cos_t = cos_t2.sqrt();
+    let (ec, et) = (eta.mul(cos_i), eta.mul(cos_t));
+    let r_parallel = ec.sub(cos_t).div(ec.add(cos_t));
+    let r_perpendicular = cos_i.sub(et).div(cos_i.add(et));
+    Some(E::exact(0.5).mul(r_parallel.mul(r_parallel).add(r_perpendicular.mul(r_perpendicular))))
+}
+
+fn check_fresnel(cases: &[RefractionCase], out: &[[f32; 4]]) -> Result<String, String> {
+    let (mut skipped, mut worst) = (0, 0.0f64);
+    for (k, c) in cases.iter().enumerate() {
+        let side = dot(exact3(c.ns), exact3(c.wo));
+        let Some(f) = expect_fresnel(c).filter(|_| side.v.abs() > side.e) else {
+            skipped += 1;
+            continue;
+        };
+        let twin = transmit::fresnel(d3(c.wo), d3(c.ns), c.ior as f64);
+        let gpu = out[k][0] as f64;
+        if (twin - f.v).abs() > f.e {
+            return Err(format!("case {k}: the twin's {twin} disagrees with the bound analysis {f:?}; {c:?}"));
+        }
+        if (gpu - twin).abs() > f.e {
+            return Err(format!("case {k}: fresnel shader {gpu}, twin {twin}, |error| over {}; {c:?}", f.e));
+        }
+        if f.e > 0.0 {
+            worst = worst.max((gpu - twin).abs() / f.e);
+        }
+    }
+    Ok(format!(
+        "{} cases within bounds ({skipped} at or past the critical angle); worst |error| / bound {worst:.3}",
+        cases.len()
+    ))
+}
+
+/// `fresnel` of shade.wgsl against `whitted::cpu::transmit::fresnel`, within the bound of
+/// `expect_fresnel`, wherever the ray is not past the critical angle.
+#[test]
+fn fresnel_against_cpu_fresnel() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let cases = cases();
+    let source = module(&["shade.wgsl"], REFRACTION);
+    let gpu = |s: &str| run_cases::<[f32; 4]>(s, "twin_fresnel", &[], bytemuck::cast_slice(&cases), cases.len());
+    match check_fresnel(&cases, &gpu(&source)) {
+        Ok(summary) => eprintln!("fresnel: {summary}"),
+        Err(e) => panic!("fresnel (shaders/shade.wgsl) drifted from whitted::cpu::transmit::fresnel: {e}"),
+    }
+    // Negative control: the perpendicular ratio with eta on the wrong cosine.
+    let swapped = variant(
+        &source,
+        "let r_perpendicular = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);",
+        "let r_perpendicular = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);",
+    );
+    must_fail(check_fresnel(&cases, &gpu(&swapped)), "the perpendicular ratio written as the parallel one");
 }

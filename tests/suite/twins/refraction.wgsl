@@ -23,3 +23,15 @@ fn twin_refraction(@builtin(global_invocation_id) gid: vec3<u32>) {
     let r = refraction(vec3<real>(c.wo), vec3<real>(c.ns), real(c.ior));
     twin_out[i] = vec4<f32>(vec3<f32>(r.wt), select(f32(r.eta), -f32(r.eta), r.tir));
 }
+
+// `fresnel` of each case, in `twin_out`'s x (the caller skips those past the critical angle).
+
+@compute @workgroup_size(64)
+fn twin_fresnel(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i >= arrayLength(&refraction_cases) {
+        return;
+    }
+    let c = refraction_cases[i];
+    twin_out[i] = vec4<f32>(f32(fresnel(vec3<real>(c.wo), vec3<real>(c.ns), real(c.ior))), 0.0, 0.0, 0.0);
+}
