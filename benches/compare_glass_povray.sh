@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Side-by-side timing of whitted (GPU kernel) and POV-Ray 3.7 on the glass scenes (issue 25):
-# scenes/transparent_sphere.toml and scenes/glass_slab.toml against their hand-written POV-Ray
-# versions in benches/scenes/ (same geometry, lights, camera and rays: one reflected and one
-# transmitted ray per glass hit, to the scene's depth, POV-Ray's max_trace_level = depth + 1 and
+# scenes/transparent_sphere.toml, scenes/glass_slab.toml (the book's Transparent) and
+# scenes/dielectric_sphere.toml (its Dielectric: Fresnel weights, filter colours) against their
+# hand-written POV-Ray versions in benches/scenes/ (same geometry, lights, camera and rays: one
+# reflected and one transmitted ray per glass hit, to the scene's depth, POV-Ray's max_trace_level = depth + 1 and
 # adc_bailout 0; each .pov says what differs). 1 sample, SIZE pixels high (the width follows the
 # scene's aspect ratio, as `whitted bench --size` makes it; both get the same width and height).
 # The runs are interleaved: each round times whitted once on every driver and POV-Ray once, the
@@ -11,8 +12,8 @@
 # Prints, per scene and driver, each side's median [min-max] in ms and POV-Ray / whitted (above
 # 1x whitted is faster), then how far the two pictures are apart (`whitted diff`, whitted's
 # render against POV-Ray's last one). A benchmark, not a test: it fails only when a tool fails.
-#   usage: benches/compare_glass_povray.sh [SCENE...]   (names: transparent_sphere glass_slab;
-#          default both)
+#   usage: benches/compare_glass_povray.sh [SCENE...]   (names: transparent_sphere glass_slab
+#          dielectric_sphere; default all three)
 #   env:   RUNS (rounds, default 7), SIZE (image height, default 512), POV_THREADS (default: the
 #          number of cores, all of which lavapipe uses), WHITTED_BIN (the binary to time; default
 #          target/release/whitted, built first; set, nothing is built), MESA22_ICD (an ICD file
@@ -31,10 +32,10 @@ if ! command -v povray >/dev/null; then
 fi
 runs=${RUNS:-7} size=${SIZE:-512} threads=${POV_THREADS:-$(nproc)}
 names=("$@")
-[ ${#names[@]} -gt 0 ] || names=(transparent_sphere glass_slab)
+[ ${#names[@]} -gt 0 ] || names=(transparent_sphere glass_slab dielectric_sphere)
 for n in "${names[@]}"; do
     for f in "scenes/$n.toml" "benches/scenes/$n.pov"; do
-        [ -f "$f" ] || { echo "$me: $f is missing (scenes: transparent_sphere glass_slab)" >&2; exit 2; }
+        [ -f "$f" ] || { echo "$me: $f is missing (scenes: transparent_sphere glass_slab dielectric_sphere)" >&2; exit 2; }
     done
 done
 
@@ -140,5 +141,5 @@ echo "|---|---|---|---|---|---|---|"
 printf '%s\n' "${rows[@]}"
 echo
 echo "($runs interleaved rounds, 1 sample, POV-Ray with $threads threads, adc_bailout 0, max_trace_level = depth + 1; above 1x whitted is faster; $(date -u '+%F %H:%M UTC'))"
-echo "pictures, whitted diff of whitted's PNG against POV-Ray's (POV-Ray clamps channels above 1 where whitted's max_to_one scales the pixel):"
+echo "pictures, whitted diff of whitted's PNG against POV-Ray's (POV-Ray clamps channels above 1 where whitted's max_to_one scales the pixel; its fade filters fewer paths through dielectric_sphere's glass than whitted's cf_in: each .pov says what differs):"
 printf '  %s\n' "${diffs[@]}"
