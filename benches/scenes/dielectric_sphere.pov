@@ -48,7 +48,7 @@
 //     that enters and leaves; only the highlights seen on the inner surface and the few paths cut
 //     inside by the depth limit differ. Weights change, rays do not: each dielectric hit spawns
 //     one reflected and one refracted ray (one ray at total internal reflection) in both, to the
-//     same depth (max_depth 8 = max_trace_level 9), with adc_bailout 0 so POV prunes no ray
+//     same depth (max_depth 6 = max_trace_level 7), with adc_bailout 0 so POV prunes no ray
 //     whitted traces. The fade is a few multiplications per inside hit, no ray.
 //   - whitted's dielectrics cast opaque shadows (the book's shadow rays ignore materials); POV's
 //     let light through, filtered. With OpaqueShadows = 1 (the default) the spheres are no_shadow
@@ -60,7 +60,7 @@
 //     max_to_one scales the pixel (the highlights).
 //   - the tiles are the same 72 triangles whitted makes of the 36 rectangles, as one mesh.
 #version 3.7;
-#ifndef (MaxTrace) #declare MaxTrace = 9; #end     // = Whitted max_depth + 1
+#ifndef (MaxTrace) #declare MaxTrace = 7; #end     // = Whitted max_depth + 1
 #ifndef (Adc) #declare Adc = 0; #end               // 0 disables adaptive depth control; POV default is 1/255
 #ifndef (OpaqueShadows) #declare OpaqueShadows = 1; #end  // 1: whitted's opaque dielectric shadows
 #ifndef (Media) #declare Media = 0; #end           // 1: absorbing media in place of the fade (a check)
