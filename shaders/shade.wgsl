@@ -32,8 +32,8 @@ struct Counts {
     eye_hits: u32,
     reflected: u32,
     shadow: u32,
-    bailouts: u32,     // 0 or 1: whether the bail-out stopped the path
-    saved: u32,        // the reflections the depth limit still allowed where it stopped
+    bailouts: u32,     // 0 or 1: whether the bail-out stopped the path (per branch with transmission)
+    saved: u32,        // the reflections the depth limit still allowed where it stopped (summed per branch)
     cut: u32,          // 0 or 1 (per branch with transmission): cut by max_depth while it could still add light
     refracted: u32,    // transmitted rays spawned (trace_branching only)
     dropped: u32,      // branches the stack had no room for (trace_branching only)
@@ -282,12 +282,30 @@ struct Pending {
     cf: vec3<f32>,     // the filter of the medium it travels through (white: none)
 }
 
+// The bail-out where paths split: a branch of throughput `t` that could still reflect `k`
+// times is not traced when the most it could add fits in what is left of the threshold after
+// the branches this sample has already skipped (`spent`), and then takes that much. So the
+// light a sample's whole tree skips stays below `settings.bailout`, as one stop does on a path
+// that never splits (where `spent` is still 0 and this is `bails_out`). A threshold of 0 never
+// skips. Twin: `Bailout::skips` in src/bailout.rs.
+fn skips_branch(t: vec3<f32>, k: u32, spent: ptr<function, f32>, counts: ptr<function, Counts>) -> bool {
+    let most = t * bailout_table.remaining[k].xyz;
+    let m = max(most.x, max(most.y, most.z));
+    if m < settings.bailout - *spent {
+        *spent += m;
+        (*counts).bailouts += 1u;
+        (*counts).saved += k + 1u;
+        return true;
+    }
+    return false;
+}
+
 // `trace` for scenes where some material transmits: the same throughput loop, with the book's
 // Transparent and Dielectric (ch. 27-28, `split`) at transmitting hits and a stack in place of
 // the recursion's second call. A ray a Dielectric spawns carries its side's filter, applied to
 // the throughput once its hit distance is known, as the book's `cf.powc(t)` after `trace_ray`.
-// CPU twin: `Tracer::transmit` in src/cpu/shade.rs. The bail-out is off in such scenes
-// (src/bailout.rs `effective_eps`), so no path stops early here.
+// At a split the bail-out (`skips_branch`) is asked of the followed branch, then of the other.
+// CPU twin: `Tracer::transmit` in src/cpu/shade.rs, which asks in the same order.
 fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
     var stack: array<Pending, STACK_SIZE>;
     var pending = 0u;
@@ -296,6 +314,7 @@ fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
     var throughput = vec3<f32>(1.0);
     var depth = 0u;
     var cf = vec3<f32>(1.0);
+    var spent = 0.0;
     loop {
         (*counts).deepest = max((*counts).deepest, depth);
         // Whether this ray's path ends here; then the next pending one, if any, is taken.
@@ -323,25 +342,41 @@ fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
                     let kt = s.kt;
                     if depth >= settings.max_depth {
                         (*counts).cut += select(0u, 1u, cut_could_add_light(throughput * max(kr, kt)));
-                    } else if s.r.tir {
-                        // The book returns the whole reflected ray (kr = 1).
-                        (*counts).reflected += 1u;
-                        ray = Ray(offset_origin(h, wr), wr);
-                        depth += 1u;
-                        cf = s.cf_reflected;
-                        ends = false;
                     } else {
-                        (*counts).refracted += 1u;
-                        let wt = s.r.wt;
-                        var follow = Pending(Ray(offset_origin(h, wt), wt), throughput * kt, depth + 1u, s.cf_transmitted);
-                        if max(kr.x, max(kr.y, kr.z)) > 0.0 {
-                            (*counts).reflected += 1u;
-                            var other = Pending(Ray(offset_origin(h, wr), wr), throughput * kr, depth + 1u, s.cf_reflected);
-                            if max(kr.x, max(kr.y, kr.z)) > max(kt.x, max(kt.y, kt.z)) {
-                                let t = follow;
-                                follow = other;
-                                other = t;
+                        let k = settings.max_depth - depth - 1u;
+                        // At total internal reflection the one child is the whole reflected ray
+                        // (kr = 1); otherwise the transmitted ray and, where the mirror part is
+                        // not zero, the reflected one, the brighter followed.
+                        var follow = Pending(Ray(offset_origin(h, wr), wr), throughput * kr, depth + 1u, s.cf_reflected);
+                        var follow_reflects = true;
+                        var other = follow;
+                        var has_other = false;
+                        if !s.r.tir {
+                            let wt = s.r.wt;
+                            let transmitted = Pending(Ray(offset_origin(h, wt), wt), throughput * kt, depth + 1u, s.cf_transmitted);
+                            has_other = max(kr.x, max(kr.y, kr.z)) > 0.0;
+                            if has_other && max(kr.x, max(kr.y, kr.z)) > max(kt.x, max(kt.y, kt.z)) {
+                                other = transmitted;
+                            } else {
+                                follow = transmitted;
+                                follow_reflects = false;
                             }
+                        }
+                        var follows = true;
+                        if HAS_BAILOUT {
+                            follows = !skips_branch(follow.throughput, k, &spent, counts);
+                            has_other = has_other && !skips_branch(other.throughput, k, &spent, counts);
+                        }
+                        let traced_reflection = (follows && follow_reflects) || (has_other && !follow_reflects);
+                        let traced_transmission = (follows && !follow_reflects) || (has_other && follow_reflects);
+                        (*counts).reflected += select(0u, 1u, traced_reflection);
+                        (*counts).refracted += select(0u, 1u, traced_transmission);
+                        if has_other && !follows {
+                            follow = other;
+                            follows = true;
+                            has_other = false;
+                        }
+                        if has_other {
                             if pending < STACK_DEPTH {
                                 stack[pending] = other;
                                 pending += 1u;
@@ -349,22 +384,27 @@ fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
                                 (*counts).dropped += 1u;
                             }
                         }
-                        ray = follow.ray;
-                        throughput = follow.throughput;
-                        depth = follow.depth;
-                        cf = follow.cf;
-                        ends = false;
+                        if follows {
+                            ray = follow.ray;
+                            throughput = follow.throughput;
+                            depth = follow.depth;
+                            cf = follow.cf;
+                            ends = false;
+                        }
                     }
                 } else if HAS_REFLECTION && m.reflects != 0u {
                     if depth >= settings.max_depth {
                         (*counts).cut += select(0u, 1u, cut_could_add_light(throughput * m.reflect));
                     } else {
-                        (*counts).reflected += 1u;
-                        throughput = throughput * m.reflect;
-                        ray = Ray(offset_origin(h, wr), wr);
-                        depth += 1u;
-                        cf = vec3<f32>(1.0);
-                        ends = false;
+                        let next = throughput * m.reflect;
+                        if !(HAS_BAILOUT && skips_branch(next, settings.max_depth - depth - 1u, &spent, counts)) {
+                            (*counts).reflected += 1u;
+                            throughput = next;
+                            ray = Ray(offset_origin(h, wr), wr);
+                            depth += 1u;
+                            cf = vec3<f32>(1.0);
+                            ends = false;
+                        }
                     }
                 }
             }

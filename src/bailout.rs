@@ -61,12 +61,15 @@ pub struct Bailout {
     /// `remaining[k]`: the most radiance, per channel, that a ray which may still reflect `k`
     /// more times can return (`R(k)` above, with `SLACK`); `max_depth + 1` entries.
     pub remaining: Vec<DVec3>,
+    /// Whether the branches of a sample's tree share `eps` (`skips`); only the CPU's negative
+    /// control (`Bailout::unshared`) turns it off.
+    pub shared: bool,
 }
 
 impl Bailout {
     /// The scene's bail-out: `render.bailout` and the bound of the module docs.
     pub fn of(scene: &Scene) -> Bailout {
-        Bailout { eps: effective_eps(scene), remaining: remaining_bounds(scene) }
+        Bailout { eps: effective_eps(scene), remaining: remaining_bounds(scene), shared: true }
     }
 
     /// A rule without the geometric series: it bounds what the reflected ray adds by the most a
@@ -76,13 +79,37 @@ impl Bailout {
     pub fn without_series(scene: &Scene) -> Bailout {
         let one_hit = one_hit_bound(scene);
         let depth = scene.render.max_depth as usize;
-        Bailout { eps: scene.render.bailout, remaining: vec![one_hit; depth + 1] }
+        Bailout { eps: scene.render.bailout, remaining: vec![one_hit; depth + 1], shared: true }
+    }
+
+    /// The rule with each branch given the whole of `eps`, as if no other branch of its
+    /// sample had skipped any: wrong wherever a tree skips more than one branch.
+    /// tests/suite/bailout.rs uses it (on the CPU) as the negative control that shows the budget
+    /// must be shared.
+    pub fn unshared(scene: &Scene) -> Bailout {
+        Bailout { shared: false, ..Bailout::of(scene) }
     }
 
     /// Whether a path stops instead of spawning a reflected ray with throughput `t` that could
     /// still reflect `k` more times.
     pub fn stops(&self, t: DVec3, k: u32) -> bool {
         (t * self.remaining[k as usize]).max_element() < self.eps
+    }
+
+    /// The rule where paths split: whether a branch with throughput `t` that could still
+    /// reflect `k` more times is not traced, because the most it adds fits in what is left of
+    /// `eps` after the branches the sample has already skipped (`spent`), which it then adds
+    /// to `spent`. A sample's tree so skips less than `eps` in all; on a path that never splits
+    /// (`spent` 0 at its one stop) it is `stops`. GPU twin: `skips_branch` in
+    /// shaders/shade.wgsl, asked in the same order (the followed branch, then the other).
+    pub fn skips(&self, t: DVec3, k: u32, spent: &mut f64) -> bool {
+        let most = (t * self.remaining[k as usize]).max_element();
+        let left = if self.shared { self.eps - *spent } else { self.eps };
+        if most < left {
+            *spent += most;
+            return true;
+        }
+        false
     }
 
     /// The most a path can reflect before the rule stops it, whatever it hits: the first depth
@@ -103,13 +130,10 @@ impl Bailout {
     }
 }
 
-/// The threshold the scene's renders apply: `render.bailout`, except 0 (the exact render)
-/// where some material transmits. A transparent hit splits its path in two, and a sample whose
-/// tree stopped at several nodes would skip up to `eps` at each, more than the certificate
-/// allows; until the rule shares `eps` among a tree's stops, such scenes are rendered exactly
-/// (`--explain` says so).
+/// The threshold the scene's renders apply: `render.bailout`. Where paths split (a
+/// transmitting material), the branches a sample's tree skips share it (`Bailout::skips`).
 pub fn effective_eps(scene: &Scene) -> f64 {
-    if scene.has_transmission() { 0.0 } else { scene.render.bailout }
+    scene.render.bailout
 }
 
 /// Whether the rule can stop any path of `scene` at all. Not when every mirror in use reflects
@@ -122,7 +146,8 @@ pub fn may_stop_a_path(scene: &Scene) -> bool {
         return false;
     }
     let lossless = in_use(scene).filter(|m| m.is_reflective()).all(|m| (m.kr * m.cr).min_element() >= 1.0);
-    !(lossless && one_hit_bound(scene).max_element() >= eps)
+    // A transmitting hit's children carry less than it (kt / eta^2, kr, F) on one side or the other.
+    scene.has_transmission() || !(lossless && one_hit_bound(scene).max_element() >= eps)
 }
 
 /// The materials that some object uses.

@@ -28,7 +28,7 @@ pub enum RunError {
     #[error(transparent)]
     Peers(#[from] super::peers::PeersError),
     #[error(
-        "{}: a transparent material splits paths, and the accuracy sweep's reference (to depth 1000 under the bail-out, which such scenes turn off) would trace every branch: not measured yet",
+        "{}: a transparent or dielectric material splits paths, and the accuracy sweep's reference goes to depth 1000 under the bail-out, whose bound grows by the branch weight (kr + kt ior^2 > 1) at each split and so stops no branch there: not measured yet",
         path.display()
     )]
     Transmission { path: PathBuf },

@@ -194,7 +194,7 @@ pub fn apply_overrides(s: &mut Scene, o: Overrides) -> anyhow::Result<()> {
         Some(Depth::Auto) => {
             if s.has_transmission() {
                 bail!(
-                    "--max-depth auto needs the certified bail-out, which is off in a scene with a transparent material; give a depth"
+                    "--max-depth auto traces to depth 1000, and a scene with a transparent or dielectric material splits its paths there (deeper than the kernel's stack of pending rays, with a bail-out bound that grows at each split); give a depth"
                 );
             }
             s.render.max_depth = scene::MAX_DEPTH as u32;

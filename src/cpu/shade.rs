@@ -41,15 +41,26 @@ impl<'a> Tracer<'a> {
 
     /// The radiance along `ray` at `depth`, for a path whose throughput so far is `throughput`
     /// (the product of the `kr cr` it reflected off; only the bail-out reads it).
+    /// One sample's tree shares one bail-out budget (`Bailout::skips`), which starts here.
     pub fn trace(&self, ray: &Ray, depth: u32, throughput: Rgb, counts: &mut RayCounts) -> Rgb {
-        self.trace_through(ray, depth, throughput, DVec3::ONE, counts)
+        let mut spent = 0.0;
+        self.trace_through(ray, depth, throughput, DVec3::ONE, &mut spent, counts)
     }
 
     /// `trace` for a ray that a Dielectric sent into a medium of filter colour `cf`: what it
     /// returns is scaled by `cf^t` for the distance `t` to its hit (`transmit::absorbed`; the
     /// book's `cf.powc(t)` after `trace_ray(ray, t, depth)`), and so is the throughput its hit
-    /// sees. White (every other ray) changes nothing.
-    fn trace_through(&self, ray: &Ray, depth: u32, throughput: Rgb, cf: Rgb, counts: &mut RayCounts) -> Rgb {
+    /// sees. White (every other ray) changes nothing. `spent` is what the bail-out has skipped
+    /// of this sample's tree so far.
+    fn trace_through(
+        &self,
+        ray: &Ray,
+        depth: u32,
+        throughput: Rgb,
+        cf: Rgb,
+        spent: &mut f64,
+        counts: &mut RayCounts,
+    ) -> Rgb {
         let scene = self.scene;
         if depth > scene.render.max_depth {
             return DVec3::ZERO;
@@ -62,12 +73,12 @@ impl<'a> Tracer<'a> {
                     counts.eye_hits += 1;
                 }
                 let a = absorbed(cf, hit.t);
-                a * self.shade(ray, &hit, depth, throughput * a, counts)
+                a * self.shade(ray, &hit, depth, throughput * a, spent, counts)
             }
         }
     }
 
-    fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, throughput: Rgb, counts: &mut RayCounts) -> Rgb {
+    fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, throughput: Rgb, spent: &mut f64, counts: &mut RayCounts) -> Rgb {
         let scene = self.scene;
         let m = &scene.materials[hit.material as usize];
         if m.kind == MaterialKind::Emissive {
@@ -79,22 +90,24 @@ impl<'a> Tracer<'a> {
         let mut l = direct(scene, self.shadow_rays, hit, m, wo, n, counts);
 
         if m.transmits() {
-            return l + self.transmit(hit, m, wo, n, depth, throughput, counts);
+            return l + self.transmit(hit, m, wo, n, depth, throughput, spent, counts);
         }
 
         // Reflective: perfect mirror, fr = kr cr / (n.wi) times (n.wi).
         if reflects_at(m, depth, scene.render.max_depth) {
             let max_depth = scene.render.max_depth;
             let next = throughput * m.kr * m.cr;
-            // GPU twin: `bails_out` in shaders/shade.wgsl, on the same table.
-            if self.bailout.stops(next, max_depth - depth - 1) {
+            // GPU twin: `bails_out` in shaders/shade.wgsl (`skips_branch` where paths split), on
+            // the same table. On a path that never splits `spent` is 0 here, and this is
+            // `Bailout::stops`.
+            if self.bailout.skips(next, max_depth - depth - 1, spent) {
                 counts.bailouts += 1;
                 counts.bounces_saved += (max_depth - depth) as u64;
                 return l;
             }
             counts.reflected += 1;
             let reflected = mirror_ray(scene, hit, wo, n);
-            l += m.kr * m.cr * self.trace(&reflected, depth + 1, next, counts);
+            l += m.kr * m.cr * self.trace_through(&reflected, depth + 1, next, DVec3::ONE, spent, counts);
         } else if m.is_reflective() {
             // A mirror at the depth limit: the path is cut, and counted where what it would
             // have reflected could still add light. GPU twin: `trace` in shaders/shade.wgsl (the
@@ -125,6 +138,7 @@ impl Tracer<'_> {
         n: DVec3,
         depth: u32,
         throughput: Rgb,
+        spent: &mut f64,
         counts: &mut RayCounts,
     ) -> Rgb {
         let scene = self.scene;
@@ -136,17 +150,38 @@ impl Tracer<'_> {
             }
             return DVec3::ZERO;
         }
-        let mut l = DVec3::ZERO;
-        if s.kr.max_element() > 0.0 {
-            counts.reflected += 1;
-            let reflected = mirror_ray(scene, hit, wo, n);
-            l += s.kr * self.trace_through(&reflected, depth + 1, throughput * s.kr, s.cf_reflected, counts);
+        // The children in the kernel's order: the brighter first (the transmitted one on a tie),
+        // so the bail-out's budget is spent in the same order on both back ends.
+        let reflected = s.kr.max_element() > 0.0;
+        let transmitted = !s.refraction.tir;
+        let reflection_first = !transmitted || (reflected && s.kr.max_element() > s.kt.max_element());
+        let order = if reflection_first { [true, false] } else { [false, true] };
+        let k = scene.render.max_depth - depth - 1;
+        let mut traced = [false; 2];
+        for (i, is_reflection) in order.into_iter().enumerate() {
+            let (spawns, weight) = if is_reflection { (reflected, s.kr) } else { (transmitted, s.kt) };
+            if spawns && self.bailout.skips(throughput * weight, k, spent) {
+                counts.bailouts += 1;
+                counts.bounces_saved += (k + 1) as u64;
+            } else {
+                traced[i] = spawns;
+            }
         }
-        if !s.refraction.tir {
-            counts.refracted += 1;
-            let wt = s.refraction.wt;
-            let transmitted = Ray { o: spawn_origin(scene.render.ray_offset, hit, wt), d: wt };
-            l += s.kt * self.trace_through(&transmitted, depth + 1, throughput * s.kt, s.cf_transmitted, counts);
+        let mut l = DVec3::ZERO;
+        for (i, is_reflection) in order.into_iter().enumerate() {
+            if !traced[i] {
+                continue;
+            }
+            if is_reflection {
+                counts.reflected += 1;
+                let ray = mirror_ray(scene, hit, wo, n);
+                l += s.kr * self.trace_through(&ray, depth + 1, throughput * s.kr, s.cf_reflected, spent, counts);
+            } else {
+                counts.refracted += 1;
+                let wt = s.refraction.wt;
+                let ray = Ray { o: spawn_origin(scene.render.ray_offset, hit, wt), d: wt };
+                l += s.kt * self.trace_through(&ray, depth + 1, throughput * s.kt, s.cf_transmitted, spent, counts);
+            }
         }
         l
     }

@@ -222,10 +222,10 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
     push(
         "bail-out",
         f.bailout,
-        if f.transmission && r.bailout > 0.0 {
+        if f.transmission && f.bailout {
             format!(
-                "render.bailout = {}, but a transparent or dielectric material splits paths, and the certificate does not yet share its bound among a path's branches: the render is the exact one",
-                r.bailout
+                "paths split at transparent or dielectric hits, and the branches of one sample share a budget of {}: a branch is not traced where the most it could add fits in what the sample's skipped branches left of it, so a sample's whole tree skips less than {} radiance",
+                r.bailout, r.bailout
             )
         } else if f.bailout {
             let b = crate::bailout::Bailout::of(scene);

@@ -34,7 +34,8 @@ pub struct Features {
     /// Some material in use is emissive.
     pub emission: bool,
     /// Some material in use transmits (Transparent, Dielectric): paths split, the kernel keeps a stack of
-    /// pending rays (`Scene::has_transmission`), and the bail-out is off.
+    /// pending rays (`Scene::has_transmission`), and the bail-out's budget is shared among a
+    /// sample's branches.
     pub transmission: bool,
     /// The certified bail-out can stop a path: `render.bailout > 0`, reflection is on, and some
     /// path's throughput can fall (`bailout::may_stop_a_path`).
@@ -69,7 +70,8 @@ impl Features {
             mirrors,
             emission: in_use().any(|m| m.kind == MaterialKind::Emissive),
             transmission: scene.has_transmission(),
-            bailout: reflection && crate::bailout::may_stop_a_path(scene),
+            bailout: (reflection || scene.has_transmission() && scene.render.max_depth > 0)
+                && crate::bailout::may_stop_a_path(scene),
             directional_lights: scene.lights.iter().any(|l| matches!(l.kind, LightKind::Directional { .. })),
             point_lights: scene.lights.iter().any(|l| matches!(l.kind, LightKind::Point { .. })),
             effective_depth: if reflection || scene.has_transmission() { scene.render.max_depth } else { 0 },

@@ -127,13 +127,14 @@ impl Validator<'_> {
             self.object(o, i, &material_index, &mut scene)?;
         }
         shapes::drop_degenerate(&mut scene);
-        // `auto` stops paths by the bail-out, which is off where paths split
-        // (`bailout::effective_eps`): every branch would be traced to depth 1000.
+        // `auto` traces to depth 1000 and leaves the stop to the bail-out; a path that splits
+        // pushes one branch per bounce on a stack of at most STACK_SIZE, and the bound that
+        // stops a branch grows by the branch weight at every transmitting bounce.
         if scene.render.depth_auto && scene.has_transmission() {
             return Err(self.err(
                 depth_span,
                 "render.max_depth",
-                "\"auto\" needs the certified bail-out, which is off in a scene with a transparent material: give max_depth a number",
+                "\"auto\" traces to depth 1000, and a scene with a transparent or dielectric material splits its paths there: deeper than the kernel's stack of pending rays, with a bail-out bound that grows at each split; give max_depth a number",
             ));
         }
         scene.warnings.splice(0..0, self.warnings.take());

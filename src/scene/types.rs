@@ -426,7 +426,8 @@ impl Scene {
     }
 
     /// Whether some object's material transmits (`Material::transmits`): the kernel then
-    /// carries a stack of pending branches, and the bail-out is off (`bailout::effective_eps`).
+    /// carries a stack of pending branches, and the bail-out's budget is shared among a sample's
+    /// branches (`bailout::Bailout::skips`).
     pub fn has_transmission(&self) -> bool {
         self.materials.iter().zip(self.materials_in_use()).any(|(m, used)| used && m.transmits())
     }

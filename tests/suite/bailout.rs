@@ -90,6 +90,42 @@ fn without_the_geometric_series_the_rule_breaks_its_bound() {
     }
 }
 
+/// Where paths split, the branches of one sample share the threshold. A clear slab (a
+/// Transparent of ior 1 between z = 0 and z = 1, kr = kt = 0.5, no lights) in front of a white
+/// background: every branch ends in the background, so each ray returns at most 1 (R(k) = 1)
+/// and the exact render is 1 less what the depth limit cuts. With EPS = 0.6 the first hit's two
+/// children each could add 0.5: the followed one (the transmitted, on the tie) is skipped and
+/// takes 0.5 of the budget, so the other, with 0.1 left, is traced and returns 0.5:
+///     certified L = 0.5,  within 0.6 of the exact render.
+/// Negative control (CPU): with each branch given the whole of EPS both are skipped, L = 0, and
+/// the render is 1 below the exact one.
+#[test]
+fn the_branches_of_a_sample_share_the_threshold() {
+    use common::{camera, glass, plane, scene};
+    let cam = camera(whitted::scene::Projection::Orthographic, DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO, DVec3::Y, 0.01);
+    let mut exact = scene(8, 8, cam);
+    exact.render.max_depth = 10;
+    exact.render.background = DVec3::ONE;
+    let g = exact.add_material(glass(0.5, 0.5, 1.0));
+    exact.planes.push(plane(DVec3::Z, DVec3::Z, g));
+    exact.planes.push(plane(DVec3::ZERO, -DVec3::Z, g));
+    let mut certified = exact.clone();
+    let eps = 0.6;
+    certified.render.bailout = eps;
+    for b in backends() {
+        let (e, _) = render_with(b, &exact, &Bailout::of(&exact));
+        let (c, counts) = render_with(b, &certified, &Bailout::of(&certified));
+        below_by(&e, &c, eps).unwrap_or_else(|m| panic!("{}: {m}", b.name()));
+        common::check_uniform(&c, DVec3::splat(0.5), b.rel_tol()).unwrap_or_else(|m| panic!("{}: {m}", b.name()));
+        let pixels = 64;
+        assert_eq!((counts.bailouts, counts.reflected, counts.refracted), (pixels, pixels, 0), "{}", b.name());
+    }
+    let (e, _) = render_with(Backend::Cpu, &exact, &Bailout::of(&exact));
+    let (wrong, counts) = render_with(Backend::Cpu, &certified, &Bailout::unshared(&certified));
+    common::check_uniform(&wrong, DVec3::ZERO, 1e-9).unwrap();
+    assert!(below_by(&e, &wrong, eps).is_err(), "control: unshared budgets stayed within EPS ({counts:?})");
+}
+
 /// A small random scene for the property test: three to six spheres over a floor between two
 /// facing mirror walls, mirrors with
 /// coloured cr and kr up to 0.6, or in a third of the scenes up to 1.3 (where the bound grows
