@@ -17,7 +17,9 @@ statistics, segments, scaling). docs/spd.md shows them, put there with a stamp b
 2. Ray statistics. Each scene at 513x513 (SPD counts 513x513 eye rays through the pixel corners
    of a 512x512 image; whitted traces 513x513 pixel centres, a fraction of a pixel away), 1
    sample, depth 4: eye rays that hit, reflected rays and shadow rays from `--json`, against the
-   published numbers (Haines, SPD README), and the difference in percent. "segments" is the same
+   published numbers (Haines, SPD README), and the difference in percent. With `--spd-rays`:
+   the tracer behind those numbers spawns a reflected ray at every transmitting hit, also where
+   Ks = 0 (gears' glass), which whitted otherwise does not trace. "segments" is the same
    for rings and tree with their cones and cylinders at 48 segments (`--segments`).
 3. Scaling. One mesh (a displaced grid written as binary PLY by `examples/make_mesh.rs`)
    at about 1k, 16k, 262k and 1M triangles (those up to --max-triangles), rendered at SIZE x
@@ -127,7 +129,7 @@ def statistics_table(spd, tmp, scenes=SCENES, extra=()):
          "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name in scenes:
         r = whitted(spd / f"{name}.nff", f"{tmp}/s.png", "--width", "513", "--height", "513", "--samples", "1",
-                    "--max-depth", "4", *extra)["rays"]
+                    "--max-depth", "4", "--spd-rays", *extra)["rays"]
         ours = (r["eye_hits"], r["reflected"], r["shadow"], r.get("refracted", 0))
         cells = []
         for o, p in zip(ours, PUBLISHED[name]):

@@ -95,7 +95,8 @@ pub fn run_scene(
     let mut segments_reference: Option<(Film, String)> = None;
     if base.curved_shapes > 0 {
         progress(done, total, "tessellation reference");
-        let mut fine = scene::load_file_with(path, &LoadOptions { segments: Some(REFERENCE_SEGMENTS) })?;
+        let mut fine =
+            scene::load_file_with(path, &LoadOptions { segments: Some(REFERENCE_SEGMENTS), ..Default::default() })?;
         fine.resize(size.0, size.1);
         let fine_ref = reference::reference_scene(&fine);
         let key = format!("{text}\nsegments {REFERENCE_SEGMENTS}\n{}", engine.name());

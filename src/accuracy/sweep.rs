@@ -267,7 +267,7 @@ pub fn prepare(
 ) -> Result<Prepared, SweepError> {
     let loaded = match config.segments {
         Some(n) => {
-            let mut s = whitted::scene::load_file_with(path, &LoadOptions { segments: Some(n) })?;
+            let mut s = whitted::scene::load_file_with(path, &LoadOptions { segments: Some(n), ..Default::default() })?;
             s.resize(size.0, size.1);
             s
         }

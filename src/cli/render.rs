@@ -55,6 +55,11 @@ pub struct Args {
     /// within half a pixel): to see what tessellation moves.
     #[arg(long, value_parser = clap::value_parser!(u32).range(3..=4096))]
     segments: Option<u32>,
+    /// NFF: spawn the reflected ray at every transmitting surface, also where Ks is 0 (weighted
+    /// 2^-40, so the image does not change), as the tracer behind the SPD's published ray counts
+    /// does: to compare `rays` with Haines' table (docs/spd.md).
+    #[arg(long)]
+    spd_rays: bool,
     /// Render only columns X0..X1 and rows Y0..Y1 of the frame (ends exclusive, after
     /// --width/--height): a part that records its place in the frame (the EXR data window, a
     /// PNG text chunk) for `whitted merge`. Its pixels are the whole render's, bit for bit.
@@ -69,7 +74,7 @@ pub struct Args {
 pub fn run(o: Args) -> anyhow::Result<()> {
     let (output, backend, quiet, kernel) = (o.output.as_path(), o.backend, o.quiet, o.kernel);
     let started = Instant::now();
-    let mut s = load_with(&o.scene, &whitted::scene::LoadOptions { segments: o.segments })?;
+    let mut s = load_with(&o.scene, &whitted::scene::LoadOptions { segments: o.segments, spd_rays: o.spd_rays })?;
     let load_ms = started.elapsed().as_secs_f64() * 1e3;
     apply_overrides(&mut s, o.overrides)?;
     let (fw, fh) = (s.render.width, s.render.height);

@@ -64,6 +64,11 @@ pub struct LoadOptions {
     /// (which is still checked), and every NFF cone and cylinder instead of the count derived
     /// from the file's view (`nff::cone_segments`; at least 3). `whitted accuracy` varies it.
     pub segments: Option<u32>,
+    /// NFF only: a transmitting surface (`T > 0`) whose `Ks` is 0 still spawns its reflected
+    /// ray, weighted 2^-40 (nothing any output shows), as the tracer behind the SPD's published
+    /// ray counts does at every transmitting hit (`render --spd-rays`; `benches/spd.py`'s
+    /// statistics). Off, whitted spawns no ray that carries no light.
+    pub spd_rays: bool,
 }
 
 impl Scene {

@@ -272,7 +272,7 @@ impl<'a> Reader<'a> {
             ));
         }
         let index = self.materials.len() as u32;
-        self.materials.push(nff_material(color, kd, ks, shine, t, ior));
+        self.materials.push(nff_material(color, kd, ks, shine, t, ior, self.options.spd_rays));
         self.fill = Some(index);
         Ok(())
     }
@@ -521,7 +521,14 @@ impl<'a> Reader<'a> {
 /// `T > 0` makes it the book's Transparent with `kt = T` and `ior` NFF's index: the book scales
 /// the transmitted ray by `kt / eta^2` at each crossing, so through a closed object (in at
 /// `1 / ior^2`, out at `ior^2`) light keeps `T^2`, as Haines' `T` times `T` does.
-fn nff_material(color: DVec3, kd: f64, ks: f64, shine: f64, t: f64, ior: f64) -> Material {
+/// The mirror weight of a `Ks = 0` transmitter under `LoadOptions::spd_rays`: 2^-40, about
+/// 1e-12, so the reflected ray is spawned (and counted) while what it returns stays some nine
+/// orders of magnitude below one display step.
+const SPD_RAY_WEIGHT: f64 = 9.094947017729282e-13;
+
+/// With `spd_rays` a transmitter with `Ks = 0` gets the mirror weight `SPD_RAY_WEIGHT` (see
+/// `LoadOptions::spd_rays`).
+fn nff_material(color: DVec3, kd: f64, ks: f64, shine: f64, t: f64, ior: f64, spd_rays: bool) -> Material {
     if t > 0.0 {
         let mut m = Material::unlit(MaterialKind::Transparent);
         m.kd = kd;
@@ -529,7 +536,7 @@ fn nff_material(color: DVec3, kd: f64, ks: f64, shine: f64, t: f64, ior: f64) ->
         m.ks = ks / PI;
         m.cs = DVec3::ONE;
         m.exp = if ks > 0.0 { shine } else { 1.0 };
-        m.kr = ks;
+        m.kr = if ks == 0.0 && spd_rays { SPD_RAY_WEIGHT } else { ks };
         m.cr = DVec3::ONE;
         m.kt = t;
         m.ior = ior;

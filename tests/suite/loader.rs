@@ -625,15 +625,22 @@ fn the_segments_option_re_tessellates_curved_shapes() {
     );
     let own = load(&text).unwrap();
     assert_eq!((own.triangles.len(), own.curved_shapes), (12 + 12, 1));
-    let fine =
-        whitted::scene::load_str_with(&text, Path::new("t.toml"), &whitted::scene::LoadOptions { segments: Some(40) })
-            .unwrap();
+    let fine = whitted::scene::load_str_with(
+        &text,
+        Path::new("t.toml"),
+        &whitted::scene::LoadOptions { segments: Some(40), ..Default::default() },
+    )
+    .unwrap();
     assert_eq!((fine.triangles.len(), fine.curved_shapes), (40 + 12, 1));
     // The scene's own value is still checked.
     let bad = text.replace("segments = 12", "segments = 2");
     assert!(
-        whitted::scene::load_str_with(&bad, Path::new("t.toml"), &whitted::scene::LoadOptions { segments: Some(40) })
-            .is_err()
+        whitted::scene::load_str_with(
+            &bad,
+            Path::new("t.toml"),
+            &whitted::scene::LoadOptions { segments: Some(40), ..Default::default() }
+        )
+        .is_err()
     );
 }
 

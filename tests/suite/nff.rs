@@ -21,7 +21,7 @@ fn load(path: &Path) -> Scene {
 }
 
 fn with_segments(path: &Path, n: u32) -> Scene {
-    load_file_with(path, &LoadOptions { segments: Some(n) }).unwrap_or_else(|e| panic!("{e}"))
+    load_file_with(path, &LoadOptions { segments: Some(n), ..Default::default() }).unwrap_or_else(|e| panic!("{e}"))
 }
 
 /// The SPD's background, view resolution and depth, which every SPD file shares.
@@ -553,4 +553,28 @@ fn every_spd_file_in_the_repository_loads() {
     let at = |name: &str| load(&data.join("larger").join(format!("{name}.nff")));
     assert_eq!(at("balls-3").spheres.len(), 1 + 9 + 81 + 729);
     assert_eq!(at("tetra-3").triangles.len(), 4 * 4usize.pow(3 - 1));
+}
+
+/// `--spd-rays`: a transmitter with `Ks = 0` (as gears' glass is) spawns no reflected ray by
+/// default, since it would carry no light; with `LoadOptions::spd_rays` it spawns one at every
+/// transmitting hit, weighted 2^-40, as the tracer behind the SPD's published counts does, and
+/// the image stays the same to a part in 1e9. Control: the default spawns none.
+#[test]
+fn spd_rays_spawn_the_reflection_at_every_transmitting_hit() {
+    let text = "v\nfrom 0 0 5\nat 0 0 0\nup 0 1 0\nangle 30\nhither 1\nresolution 16 16\nb 0.2 0.3 0.4\nl 2 4 4\n\
+                f 0.9 0.9 0.9 0.2 0 100000 0.8 1.1\ns 0 0 0 1\nf 1 0 0 1 0 0 0 0\np 4\n-3 -3 -2\n3 -3 -2\n3 3 -2\n-3 3 -2\n";
+    let load = |spd_rays| {
+        let options = LoadOptions { spd_rays, ..Default::default() };
+        whitted::scene::load_str_with(text, Path::new("t.nff"), &options).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let (plain, spd) = (load(false), load(true));
+    assert_eq!(plain.materials[0].kr, 0.0);
+    assert!(spd.materials[0].kr > 0.0 && spd.materials[0].kr < 1e-11, "{:?}", spd.materials[0]);
+    for b in crate::common::backends() {
+        let (a, ca) = crate::common::render(b, &plain);
+        let (c, cc) = crate::common::render(b, &spd);
+        assert!(ca.refracted > 0 && ca.reflected == 0, "{}: {ca:?}", b.name());
+        assert_eq!(cc.reflected, cc.refracted, "{}: every transmitting hit reflects too: {cc:?}", b.name());
+        crate::common::compare_images(&c, &a, 1e-9, 0.0).unwrap_or_else(|e| panic!("{}: {e}", b.name()));
+    }
 }
