@@ -22,5 +22,6 @@ mod grazing;
 mod invariance;
 mod meshes;
 mod mirrors;
+mod refraction;
 mod self_hits;
 mod slivers;
