@@ -1,7 +1,7 @@
 //! Hard cases for numerical robustness: deep recursion, rays that start inside a mirror, tiny
 //! far objects, whole scenes moved and scaled, self-shadowing, spawned rays re-hitting their own
 //! surface, cracks in closed meshes, zero-area and sliver triangles, chaotic mirror paths (four
-//! orbs). Written over `common::backends()` with each back end's tolerance, so the GPU joins by
+//! orbs), refraction far from the eye. Written over `common::backends()` with each back end's tolerance, so the GPU joins by
 //! being listed there. Every render goes through `common::render`, which also requires
 //! `counts.nonfinite == 0` and finite pixels.
 
