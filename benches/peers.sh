@@ -38,6 +38,17 @@ while [ $# -gt 0 ]; do
 done
 [ ${#scenes[@]} -gt 0 ] || scenes=(scenes/*.toml benches/scenes/four_orbs_lit.toml)
 bin=${WHITTED_BIN:-target/release/whitted}
+# The kit's converters know no transparent or dielectric material: such a scene is timed
+# against POV-Ray by benches/compare_glass_povray.sh instead, from .pov files of its own.
+kept=()
+for s in "${scenes[@]}"; do
+  if "$bin" info "$s" 2>/dev/null | grep -q '^effects:.*refraction'; then
+    echo "benches/peers.sh: skipping $s: it refracts, which the peers kit cannot convert (benches/compare_glass_povray.sh times it)" >&2
+  else
+    kept+=("$s")
+  fi
+done
+scenes=("${kept[@]}")
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"
 echo "whitted $(git describe --always --dirty 2>/dev/null || echo '(no git)'), mesa-vulkan-drivers $(dpkg-query -W -f '${Version}' mesa-vulkan-drivers 2>/dev/null || echo unknown)"
 "$python" "$peers/sidebyside.py" --whitted "$bin" "${opts[@]}" "${scenes[@]}"

@@ -589,6 +589,7 @@ pub fn write_summary(
     path: &Path,
     command: &str,
     reports: &[(SceneReport, Findings, PathBuf)],
+    skipped: &[String],
 ) -> Result<(), ReportError> {
     let base = path.parent().unwrap_or(Path::new("."));
     let mut md = String::from("# What accuracy costs in time\n\n");
@@ -602,6 +603,14 @@ pub fn write_summary(
          tables, plots and contact sheets.\n",
         reports.len()
     );
+    if !skipped.is_empty() {
+        let _ = writeln!(
+            md,
+            "Not measured: {} (a transparent or dielectric material splits paths, and the reference's bail-out bound \
+             grows at every split, so it would stop no branch at depth 1000).\n",
+            skipped.join(", ")
+        );
+    }
     let total: f64 = reports.iter().map(|(r, _, _)| r.seconds).sum();
     let _ = write!(md, "The {} scenes took {total:.0} s in all.", reports.len());
     // Only the scenes where the two kernels' time ranges are apart say anything about the cost.
