@@ -48,6 +48,7 @@ TABLES=(
   "startup|startup|benches/startup.sh: time and memory to a 64x64 image"
   "meshes|meshes|examples/load_time.rs: loading a 1M-triangle mesh as binary PLY, ASCII PLY and OBJ"
   "memory|memory|benches/memory.sh: peak memory of an 8192x8192 render and merge"
+  "glass|glass|benches/compare_glass_povray.sh: the glass scenes against POV-Ray, on each driver"
   "spd-timing|spd_timing|benches/spd.py --table timing: the SPD scenes against POV-Ray"
   "spd-stats|spd_stats|benches/spd.py --table statistics: SPD ray counts against the published ones"
   "spd-segments|spd_segments|benches/spd.py --table segments: the same at 48 segments"
@@ -372,6 +373,14 @@ g_startup() {
   local args=(5)
   [ $quick = 0 ] || args=(1 scenes/four_orbs.toml scenes/hall_of_mirrors.toml)
   benches/startup.sh "${args[@]}" | emit startup a "\`benches/startup.sh ${args[*]}\`"
+}
+
+g_glass() {
+  local env=(RUNS=5)
+  [ $quick = 0 ] || env=(RUNS=1 SIZE=32 COMPARE_NO_WAIT=1)
+  [ "$sides" != "a b" ] || env+=(MESA22_ICD="$mesa22_icd")
+  env "${env[@]}" WHITTED_BIN="$bin" benches/compare_glass_povray.sh >"$work/glass.out"
+  grep '^|' "$work/glass.out" | emit glass a "\`${env[*]/#MESA22_ICD=*/MESA22_ICD=...} benches/compare_glass_povray.sh\`"
 }
 
 g_memory() {

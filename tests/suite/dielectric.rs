@@ -6,25 +6,15 @@
 
 use crate::common;
 
+use crate::refraction::{N, half_space_of, slab_of};
 use common::*;
 use glam::DVec3;
-use whitted::scene::{Projection, Scene};
+use whitted::scene::Scene;
 
-const N: u32 = 9;
-
-/// An orthographic camera at z = 10 looking down -z at a dielectric slab between z = 1 (normal
-/// +z) and z = 0 (normal -z), of relative index `ior` and filters `cf_in`, `cf_out`, with an
-/// emissive plane of radiance 1 at z = -5 behind it; no lights, a black background.
+/// `refraction::slab_of` a dielectric of relative index `ior` and filters `cf_in`, `cf_out`,
+/// with an emitter of radiance 1 behind it.
 fn slab(ior: f64, cf_in: DVec3, cf_out: DVec3, max_depth: u32) -> Scene {
-    let cam = camera(Projection::Orthographic, DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO, DVec3::Y, 0.01);
-    let mut s = scene(N, N, cam);
-    s.render.max_depth = max_depth;
-    let g = s.add_material(dielectric(ior, cf_in, cf_out));
-    let e = s.add_material(emissive(DVec3::ONE));
-    s.planes.push(plane(DVec3::Z, DVec3::Z, g));
-    s.planes.push(plane(DVec3::ZERO, -DVec3::Z, g));
-    s.planes.push(plane(DVec3::new(0.0, 0.0, -5.0), DVec3::Z, e));
-    s
+    slab_of(dielectric(ior, cf_in, cf_out), DVec3::ONE, max_depth)
 }
 
 /// At normal incidence each face reflects R = ((n - 1) / (n + 1))^2 and transmits 1 - R, and
@@ -96,8 +86,8 @@ fn a_dielectric_filters_by_distance_on_each_side() {
     }
 }
 
-/// A camera inside a dielectric half-space (below y = 0, normal +y), looking up at the plane
-/// at `angle` degrees from its normal, the background `bg` above and an emitter `le` far below.
+/// A camera inside a dielectric half-space (`refraction::half_space_of`), looking up at the
+/// plane at `angle` degrees from its normal, the background `bg` above and an emitter `le` below.
 /// Leaving glass of index 1.5 (eta = 1 / 1.5), Fresnel's equations for the unpolarised
 /// reflectance, written from the indices n_i = 1.5, n_t = 1 with Snell's n_i sin_i = n_t sin_t,
 ///     r_s = (n_i cos_i - n_t cos_t) / (n_i cos_i + n_t cos_t)
@@ -105,17 +95,7 @@ fn a_dielectric_filters_by_distance_on_each_side() {
 /// give L = F le + (1 - F) n_i^2 bg below the critical angle asin(1 / 1.5) = 41.81 degrees, and
 /// above it the whole reflected ray, L = le.
 fn inside(angle: f64) -> Scene {
-    let a = angle.to_radians();
-    let eye = DVec3::new(0.0, -1.0, 0.0);
-    let cam = camera(Projection::Orthographic, eye, eye + DVec3::new(a.sin(), a.cos(), 0.0), DVec3::Z, 1e-4);
-    let mut s = scene(N, N, cam);
-    s.render.background = DVec3::new(0.2, 0.4, 0.6);
-    s.render.max_depth = 3;
-    let g = s.add_material(dielectric(1.5, DVec3::ONE, DVec3::ONE));
-    let e = s.add_material(emissive(DVec3::new(1.0, 0.9, 0.8)));
-    s.planes.push(plane(DVec3::ZERO, DVec3::Y, g));
-    s.planes.push(plane(DVec3::new(0.0, -50.0, 0.0), DVec3::Y, e));
-    s
+    half_space_of(dielectric(1.5, DVec3::ONE, DVec3::ONE), angle)
 }
 
 #[test]

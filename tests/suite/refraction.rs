@@ -7,23 +7,29 @@ use crate::common;
 
 use common::*;
 use glam::DVec3;
-use whitted::scene::{Projection, Scene};
+use whitted::scene::{Material, Projection, Scene};
 
-const N: u32 = 9;
+pub(crate) const N: u32 = 9;
 
-/// An orthographic camera at z = 10 looking down -z at a glass slab between the planes z = 1
+/// An orthographic camera at z = 10 looking down -z at a slab of `m` between the planes z = 1
 /// (normal +z, facing the camera) and z = 0 (normal -z: its outside is below), with an emissive
 /// plane of radiance `le` at z = -5 behind it; no lights, no ambient, a black background.
-fn slab(kr: f64, kt: f64, ior: f64, le: DVec3, max_depth: u32) -> Scene {
+/// tests/suite/dielectric.rs uses it too.
+pub(crate) fn slab_of(m: Material, le: DVec3, max_depth: u32) -> Scene {
     let cam = camera(Projection::Orthographic, DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO, DVec3::Y, 0.01);
     let mut s = scene(N, N, cam);
     s.render.max_depth = max_depth;
-    let g = s.add_material(glass(kr, kt, ior));
+    let g = s.add_material(m);
     let e = s.add_material(emissive(le));
     s.planes.push(plane(DVec3::Z, DVec3::Z, g));
     s.planes.push(plane(DVec3::ZERO, -DVec3::Z, g));
     s.planes.push(plane(DVec3::new(0.0, 0.0, -5.0), DVec3::Z, e));
     s
+}
+
+/// `slab_of` the book's Transparent.
+fn slab(kr: f64, kt: f64, ior: f64, le: DVec3, max_depth: u32) -> Scene {
+    slab_of(glass(kr, kt, ior), le, max_depth)
 }
 
 /// Through the slab at normal incidence with no mirror part (kr = 0): entering, the book
@@ -94,13 +100,20 @@ fn a_slab_with_a_mirror_part_adds_its_inside_round_trips_by_depth() {
 /// the emitter:
 ///     L = kt ior^2 bg  (angle < 41.81),   L = le  (angle > 41.81).
 fn inside(angle: f64) -> Scene {
+    half_space_of(glass(0.0, 0.5, 1.5), angle)
+}
+
+/// A camera inside a half-space of `m` (below y = 0, normal +y) looking up at the plane at
+/// `angle` degrees from its normal, the background (0.2, 0.4, 0.6) above and an emitter of
+/// (1, 0.9, 0.8) 50 units below; depth 3. tests/suite/dielectric.rs uses it too.
+pub(crate) fn half_space_of(m: Material, angle: f64) -> Scene {
     let a = angle.to_radians();
     let eye = DVec3::new(0.0, -1.0, 0.0);
     let cam = camera(Projection::Orthographic, eye, eye + DVec3::new(a.sin(), a.cos(), 0.0), DVec3::Z, 1e-4);
     let mut s = scene(N, N, cam);
     s.render.background = DVec3::new(0.2, 0.4, 0.6);
     s.render.max_depth = 3;
-    let g = s.add_material(glass(0.0, 0.5, 1.5));
+    let g = s.add_material(m);
     let e = s.add_material(emissive(DVec3::new(1.0, 0.9, 0.8)));
     s.planes.push(plane(DVec3::ZERO, DVec3::Y, g));
     s.planes.push(plane(DVec3::new(0.0, -50.0, 0.0), DVec3::Y, e));
