@@ -380,7 +380,7 @@ g_glass() {
   [ $quick = 0 ] || env=(RUNS=1 SIZE=32 COMPARE_NO_WAIT=1)
   [ "$sides" != "a b" ] || env+=(MESA22_ICD="$mesa22_icd")
   env "${env[@]}" WHITTED_BIN="$bin" benches/compare_glass_povray.sh >"$work/glass.out"
-  grep '^|' "$work/glass.out" | emit glass a "\`${env[*]/#MESA22_ICD=*/MESA22_ICD=...} benches/compare_glass_povray.sh\`"
+  grep '^|' "$work/glass.out" | emit glass "$sides" "\`${env[*]/#MESA22_ICD=*/MESA22_ICD=...} benches/compare_glass_povray.sh\` (driver system: the first, mesa22: the second)"
 }
 
 g_memory() {
