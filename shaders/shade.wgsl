@@ -21,6 +21,8 @@ override HAS_BAILOUT: bool = true;
 // says so). Off, that code and its stack compile away, and `trace` is the throughput loop it
 // was before transmission existed.
 override HAS_TRANSMISSION: bool = true;
+// Some Dielectric filters by distance (`absorbed`): off, a glass scene spends nothing on it.
+override HAS_FILTERS: bool = true;
 
 @group(0) @binding(11) var<uniform> bailout_table: BailoutTable;
 
@@ -320,7 +322,9 @@ fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
         // Whether this ray's path ends here; then the next pending one, if any, is taken.
         var ends = true;
         let c = closest_hit(ray);
-        throughput *= absorbed(cf, f32(c.t), c.kind != KIND_MISS);
+        if HAS_FILTERS {
+            throughput *= absorbed(cf, f32(c.t), c.kind != KIND_MISS);
+        }
         if c.kind == KIND_MISS {
             l += throughput * settings.background;
         } else {

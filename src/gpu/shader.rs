@@ -334,6 +334,7 @@ pub fn constants(
         ("HAS_MIRRORS", b(f.mirrors)),
         ("HAS_EMISSION", b(f.emission)),
         ("HAS_TRANSMISSION", b(f.transmission)),
+        ("HAS_FILTERS", b(f.filters)),
         ("HAS_BAILOUT", b(f.bailout)),
         ("ONE_SAMPLE", b(f.samples == 1)),
     ]);

@@ -32,6 +32,8 @@ fn constant_of(name: &str) -> Option<&'static str> {
         "specular" => "HAS_SPECULAR",
         "reflection" => "HAS_REFLECTION",
         "emission" => "HAS_EMISSION",
+        "refraction" => "HAS_TRANSMISSION",
+        "filters" => "HAS_FILTERS",
         "bail-out" => "HAS_BAILOUT",
         // Off means one sample: ONE_SAMPLE on.
         "antialiasing" => "ONE_SAMPLE",
@@ -214,6 +216,20 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
                 } else {
                     ", so none is dropped"
                 }
+            )
+        },
+    );
+    let filtering = in_use(&|m| m.filters());
+    push(
+        "filters",
+        f.filters,
+        if filtering.is_empty() {
+            "no dielectric in use has a filter colour below white (cf_in, cf_out)".into()
+        } else {
+            format!(
+                "{} {} a dielectric with a filter colour below white: each ray it spawns is scaled by cf^t over the distance t to its next hit",
+                named("material", &filtering),
+                agree(&filtering, "is", "are")
             )
         },
     );

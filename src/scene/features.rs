@@ -37,6 +37,9 @@ pub struct Features {
     /// pending rays (`Scene::has_transmission`), and the bail-out's budget is shared among a
     /// sample's branches.
     pub transmission: bool,
+    /// Some Dielectric in use filters by distance (`Material::filters`): each ray it spawns is
+    /// scaled by `cf^t` once its hit distance is known.
+    pub filters: bool,
     /// The certified bail-out can stop a path: `render.bailout > 0`, reflection is on, and some
     /// path's throughput can fall (`bailout::may_stop_a_path`).
     pub bailout: bool,
@@ -70,6 +73,7 @@ impl Features {
             mirrors,
             emission: in_use().any(|m| m.kind == MaterialKind::Emissive),
             transmission: scene.has_transmission(),
+            filters: in_use().any(|m| m.filters()),
             bailout: (reflection || scene.has_transmission() && scene.render.max_depth > 0)
                 && crate::bailout::may_stop_a_path(scene),
             directional_lights: scene.lights.iter().any(|l| matches!(l.kind, LightKind::Directional { .. })),
@@ -101,6 +105,7 @@ impl Features {
             (self.reflection, "reflection"),
             (self.emission, "emission"),
             (self.transmission, "refraction"),
+            (self.filters, "filters"),
             (self.bailout, "bail-out"),
             (self.samples > 1, "antialiasing"),
         ] {
