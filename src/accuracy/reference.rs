@@ -1,6 +1,7 @@
 //! The image every configuration of `whitted accuracy` is measured against: the CPU f64 tracer,
-//! multi-jittered, `REFERENCE_SAMPLES` per pixel, to depth `MAX_DEPTH` (1000) under the certified
-//! bail-out at `REFERENCE_EPS`, cached on disk by the scene's content and the size.
+//! multi-jittered, `REFERENCE_SAMPLES` per pixel, to depth `MAX_DEPTH` (1000; `GLASS_DEPTH` where
+//! glass splits paths: `deepest`) under the certified bail-out at `REFERENCE_EPS`, cached on disk
+//! by the scene's content and the size.
 //!
 //! Converged by certificate, not by a cap. The bail-out puts every pixel within `REFERENCE_EPS`
 //! of the exact render at depth 1000 (`whitted::bailout`). A path the depth limit cut while it
@@ -61,13 +62,27 @@ pub fn tail_bound(scene: &Scene, depth: u32) -> f64 {
     (kr_max.powf(depth as f64 + 1.0) * x).max_element()
 }
 
+/// The depth of a glass scene's reference and the deepest render of its sweep: the GPU
+/// kernel's most pending rays (`scene::STACK_SIZE`), so that no branch is dropped (a path of
+/// depth D pushes at most D). Deeper would not help the reference: the bail-out's bound grows
+/// by the branch weight (kr + kt / eta^2 leaving glass, above 1) at every split and stops no
+/// branch, while a path inside glass loses its mirror part (or 1 - F) at every bounce; whether
+/// the depth limit still cut something that could add light, the reference's `rays.cut` says.
+pub const GLASS_DEPTH: u32 = whitted::scene::STACK_SIZE;
+
+/// The depth the reference traces to and the sweep's deepest renders reach: `MAX_DEPTH` (1000),
+/// or `GLASS_DEPTH` where paths split.
+pub fn deepest(scene: &Scene) -> u32 {
+    if scene.has_transmission() { GLASS_DEPTH } else { MAX_DEPTH as u32 }
+}
+
 /// `scene` as the reference renders it: multi-jittered, `samples` per pixel, to depth
-/// `MAX_DEPTH` under the bail-out at `REFERENCE_EPS`.
+/// `deepest` under the bail-out at `REFERENCE_EPS`.
 pub fn reference_scene_with(scene: &Scene, samples: u32) -> Scene {
     let mut s = scene.clone();
     s.render.samples = samples;
     s.render.sampler = SamplerKind::MultiJittered;
-    s.render.max_depth = MAX_DEPTH as u32;
+    s.render.max_depth = deepest(scene);
     s.render.bailout = REFERENCE_EPS;
     s.render.depth_auto = false;
     s
@@ -160,8 +175,9 @@ pub fn floor_rmse(rmse_between: f64) -> f64 {
 /// One line for the report: the reference's samples, depth, bail-out, and whether it is
 /// converged, from its ray counts.
 pub fn describe(scene: &Scene, counts: &RayCounts) -> String {
+    let depth = deepest(scene);
     let mut s = format!(
-        "CPU f64 reference, {REFERENCE_SAMPLES} multi-jittered samples per pixel, to depth {MAX_DEPTH} under the \
+        "CPU f64 reference, {REFERENCE_SAMPLES} multi-jittered samples per pixel, to depth {depth} under the \
          certified bail-out at {REFERENCE_EPS:e}"
     );
     if converged(counts) {
@@ -170,16 +186,16 @@ pub fn describe(scene: &Scene, counts: &RayCounts) -> String {
              so every pixel is within {REFERENCE_EPS:e} of the converged image"
         ));
     } else {
-        let tail = tail_bound(scene, MAX_DEPTH as u32);
+        let tail = tail_bound(scene, depth);
         s.push_str(&format!(
             ": NOT converged: the depth limit cut {} of its {} paths while they could still add light (rays.cut), \
-             and the bounces past depth {MAX_DEPTH} may add up to {}",
+             and the bounces past depth {depth} may add up to {}",
             counts.cut,
             counts.eye,
             if tail.is_finite() {
                 format!("{tail:.2e}")
             } else {
-                "an unbounded amount (a mirror in use loses nothing)".into()
+                "an unbounded amount (a mirror in use loses nothing, or glass, whose children can together carry more than its hit: total internal reflection, kt / eta^2 leaving)".into()
             }
         ));
     }

@@ -27,11 +27,6 @@ pub enum RunError {
     Render(#[from] whitted::Error),
     #[error(transparent)]
     Peers(#[from] super::peers::PeersError),
-    #[error(
-        "{}: a transparent or dielectric material splits paths, and the accuracy sweep's reference goes to depth 1000 under the bail-out, whose bound grows by the branch weight (kr + kt ior^2 > 1) at each split and so stops no branch there: not measured yet",
-        path.display()
-    )]
-    Transmission { path: PathBuf },
     #[error("{}: cannot read: {source}", path.display())]
     Read {
         path: PathBuf,
@@ -64,9 +59,6 @@ pub fn run_scene(
     let name = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
     let text = std::fs::read_to_string(path).map_err(|source| RunError::Read { path: path.into(), source })?;
     let mut base = scene::load_str(&text, path)?;
-    if base.has_transmission() {
-        return Err(RunError::Transmission { path: path.into() });
-    }
     let size = report_size(&base, width, height);
     base.resize(size.0, size.1);
     let configs = configurations(&base, &engine.precisions());

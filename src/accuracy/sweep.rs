@@ -82,14 +82,14 @@ impl Config {
 }
 
 /// The depths of the depth sweep: every one up to `DEPTH_STEPS`, then `depth` itself, then
-/// doubling past it to `MAX_DEPTH` (1000), so that the sweep reaches the depth where no path is
-/// cut any more (`rays.cut`, the CSV's `cut`) wherever that is at most 1000.
-pub fn depths(depth: u32) -> Vec<u32> {
+/// doubling past it to `top` (`reference::deepest`: 1000, or a glass scene's `GLASS_DEPTH`), so
+/// that the sweep reaches the depth where no path is cut any more (`rays.cut`, the CSV's `cut`)
+/// wherever that is at most `top`.
+pub fn depths(depth: u32, top: u32) -> Vec<u32> {
     let mut v: Vec<u32> = (0..=depth.min(DEPTH_STEPS)).collect();
     if depth > DEPTH_STEPS {
         v.push(depth);
     }
-    let top = whitted::scene::MAX_DEPTH as u32;
     let mut d = depth.max(1);
     while d < top {
         d = (2 * d).min(top);
@@ -123,7 +123,8 @@ pub fn configurations(scene: &Scene, precisions: &[Precision]) -> Vec<Config> {
             v.push(Config { knob: Knob::Sampler, samples: n, sampler, ..base });
         }
     }
-    for d in depths(r.max_depth) {
+    let top = super::reference::deepest(scene);
+    for d in depths(r.max_depth, top) {
         v.push(Config { knob: Knob::MaxDepth, max_depth: d, ..base });
     }
     for offset in [RayOffset::ErrorBound, RayOffset::BookEpsilon] {
@@ -137,8 +138,8 @@ pub fn configurations(scene: &Scene, precisions: &[Precision]) -> Vec<Config> {
             v.push(Config { knob: Knob::Precision, precision, samples: n, ..base });
         }
     }
-    // The bail-out at depth 1000: `auto`'s display-space threshold, and a sweep of thresholds.
-    let top = whitted::scene::MAX_DEPTH as u32;
+    // The bail-out at the deepest depth: `auto`'s display-space threshold, and a sweep of
+    // thresholds.
     let auto = whitted::scene::auto_bailout(r.gamma);
     for eps in std::iter::once(auto).chain(BAILOUTS) {
         v.push(Config { knob: Knob::Bailout, max_depth: top, bailout: eps, ..base });

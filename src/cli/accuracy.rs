@@ -71,7 +71,6 @@ note: no GPU adapter, so the sweep runs on the CPU reference: its times are the 
         None => Backend::Cpu,
     };
     let mut reports = Vec::new();
-    let mut skipped = Vec::new();
     for path in &scenes {
         let name = path.file_stem().unwrap_or_default().to_string_lossy().into_owned();
         let bar = ProgressBar::new(1);
@@ -79,22 +78,13 @@ note: no GPU adapter, so the sweep runs on the CPU reference: its times are the 
         bar.set_style(ProgressStyle::with_template("{prefix} [{bar:30}] {pos}/{len} {msg} ({elapsed})").unwrap());
         bar.set_prefix(name.clone());
         let peers = out.join(&name).join(crate::accuracy::peers::FOLDER);
-        let result =
-            run_scene(&engine, path, width, height, reps, &out.join("cache"), &peers, &mut |done, total, what| {
-                bar.set_length(total as u64);
-                bar.set_position(done as u64);
-                bar.set_message(what.to_string());
-            });
+        let r = run_scene(&engine, path, width, height, reps, &out.join("cache"), &peers, &mut |done, total, what| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+            bar.set_message(what.to_string());
+        })
+        .with_context(|| format!("measuring {}", path.display()))?;
         bar.finish_and_clear();
-        // Among several scenes, one the sweep cannot measure yet is skipped, not the whole run.
-        let r = match result {
-            Err(e @ crate::accuracy::run::RunError::Transmission { .. }) if scenes.len() > 1 && pick.is_none() => {
-                eprintln!("warning: {e}; skipped");
-                skipped.push(name);
-                continue;
-            }
-            r => r.with_context(|| format!("measuring {}", path.display()))?,
-        };
         if let Some(crate::accuracy::pick::Pick(conditions)) = &pick {
             let rows: Vec<_> = r.points.iter().map(|p| p.row.clone()).collect();
             match crate::accuracy::pick::choose(&rows, conditions) {
@@ -117,7 +107,7 @@ note: no GPU adapter, so the sweep runs on the CPU reference: its times are the 
     }
     if let Some(path) = summary {
         let args: Vec<String> = std::env::args().skip(1).collect();
-        report::write_summary(&path, &format!("whitted {}", args.join(" ")), &reports, &skipped)
+        report::write_summary(&path, &format!("whitted {}", args.join(" ")), &reports)
             .with_context(|| format!("writing {}", path.display()))?;
         eprintln!("summary -> {}", path.display());
     }
@@ -140,25 +130,24 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("whitted-accuracy-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/concave_mirror.toml");
-        // A glass scene, which the sweep cannot measure yet, is skipped among others and named
-        // in the summary; alone, it is the run's error.
+        // A glass scene is measured too: its reference and deepest renders go to depth 32.
         let glass = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/transparent_sphere.toml");
-        let args = |scenes: Vec<PathBuf>| super::Args {
-            at: ScenesAt { scenes, width: None, height: 12 },
-            out: dir.clone(),
-            reps: 1,
-            summary: Some(dir.join("summary.md")),
-            pick: None,
-        };
         let run = || {
-            super::run(args(vec![glass.clone(), path.clone()])).unwrap();
+            let args = super::Args {
+                at: ScenesAt { scenes: vec![glass.clone(), path.clone()], width: None, height: 12 },
+                out: dir.clone(),
+                reps: 1,
+                summary: Some(dir.join("summary.md")),
+                pick: None,
+            };
+            super::run(args).unwrap();
             std::fs::read_to_string(dir.join("concave_mirror/accuracy.md")).unwrap()
         };
         let report = run();
-        let summary = std::fs::read_to_string(dir.join("summary.md")).unwrap();
-        assert!(summary.contains("Not measured: transparent_sphere"), "{summary}");
-        assert!(super::run(args(vec![glass.clone()])).is_err(), "a glass scene alone was measured");
         assert!(report.contains("rendered for this report"), "{report}");
+        let glass_report = std::fs::read_to_string(dir.join("transparent_sphere/accuracy.md")).unwrap();
+        assert!(glass_report.contains("to depth 32 under the"), "{glass_report}");
+        assert!(report.contains("to depth 1000 under the"), "{report}");
         let rows = csv::read_file(&dir.join("concave_mirror/accuracy.csv")).unwrap();
         let mut s = whitted::scene::load_file(&path).unwrap();
         let (w, h) = report_size(&s, None, 12);
