@@ -22,6 +22,7 @@ override BOOK_EPSILON: bool = false;
 const BOOK_EPSILON_SPHERE: real = 1e-3;
 const BOOK_EPSILON_PLANE: real = 1e-3;
 const BOOK_EPSILON_TRIANGLE: real = 1e-4;
+const BOOK_EPSILON_QUADRIC: real = 1e-3;
 
 struct Hit {
     t: real,
@@ -87,6 +88,68 @@ fn plane_t(pl: Plane, ray: Ray, t_max: real) -> real {
         return -1.0;
     }
     return num / denom;
+}
+
+// A cylinder's side or a disk. Cylinder: the sphere's root pair in the plane across the axis,
+// the discriminant as A (r^2 - |l|^2) (see the twin for the derivation); a root counts where its
+// point lies between the ends. Disk: the plane test, then the distance from the centre. Ends
+// and rims are widened by their error so that a solid cylinder is closed (twin: `rim_slack`).
+// Twin: `quadric_beyond` (`cylinder_beyond`, `disk_beyond`).
+fn rim_slack(base: vec3<real>, f: vec3<real>, t: real) -> real {
+    return ERR_K * EPS * (max_abs(base) + max_abs(f) + abs(t));
+}
+
+fn quadric_t(q: Quadric, ray: Ray, t_max: real) -> real {
+    let t_min = select(real(0.0), BOOK_EPSILON_QUADRIC, BOOK_EPSILON);
+    let base = vec3<real>(q.base);
+    let axis = vec3<real>(q.axis);
+    let f = ray.o - base;
+    if q.kind == 1u {
+        let denom = dot(ray.d, axis);
+        let num = -dot(f, axis);
+        let n = abs(num);
+        let d = abs(denom);
+        if denom == 0.0 || num * denom <= 0.0 || n >= t_max * d || n <= t_min * d {
+            return -1.0;
+        }
+        let t = num / denom;
+        let raw = f + t * ray.d;
+        let on = raw - dot(raw, axis) * axis;
+        let reach = real(q.radius) + rim_slack(base, f, t);
+        return select(real(-1.0), t, dot(on, on) <= reach * reach);
+    }
+    let fz = dot(f, axis);
+    let dz = dot(ray.d, axis);
+    let fq = f - fz * axis;
+    let dq = ray.d - dz * axis;
+    let a = dot(dq, dq);
+    if a == 0.0 {
+        return -1.0;
+    }
+    let b = dot(fq, dq);
+    let l = fq - (b / a) * dq;
+    let r = real(q.radius);
+    let rr = r * r;
+    let disc = a * (rr - dot(l, l));
+    if disc < 0.0 {
+        return -1.0;
+    }
+    let c = dot(fq, fq) - rr;
+    let root = sqrt(disc);
+    let qq = -b - select(root, -root, b < 0.0);
+    if qq == 0.0 {
+        return -1.0;
+    }
+    let t0 = min(qq / a, c / qq);
+    let t1 = max(qq / a, c / qq);
+    let h = real(q.height);
+    let z0 = fz + t0 * dz;
+    let z1 = fz + t1 * dz;
+    let s0 = rim_slack(base, f, t0);
+    let s1 = rim_slack(base, f, t1);
+    let in0 = t0 > t_min && t0 > 0.0 && t0 < t_max && z0 >= -s0 && z0 <= h + s0;
+    let in1 = t1 > t_min && t1 > 0.0 && t1 < t_max && z1 >= -s1 && z1 <= h + s1;
+    return select(select(real(-1.0), t1, in1), t0, in0);
 }
 
 // Per-ray part of the watertight test (Woop, Benthin, Wald 2013): the permutation that makes

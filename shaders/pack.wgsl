@@ -37,7 +37,7 @@ struct Settings {              // twin: `GpuSettings`
     sample_begin: u32,         // this dispatch's samples of each pixel: sample_begin..sample_end
     sample_end: u32,           // of `samples` (a pass after the first continues the film's sums)
     transmits: u32,            // 1: some material transmits (shade.wgsl `trace_branching`)
-    _pad1: u32,
+    num_quadrics: u32,
 }
 
 struct Sphere {                // twin: `GpuSphere`
@@ -54,6 +54,17 @@ struct Plane {                 // twin: `GpuPlane`
     material: u32,
     normal: vec3<f32>,
     casts_shadows: u32,
+}
+
+struct Quadric {               // twin: `GpuQuadric`: an exact cylinder side or disk (scene::Quadric)
+    base: vec3<f32>,           // the cylinder's axis start, the disk's centre
+    radius: f32,
+    axis: vec3<f32>,           // unit: the cylinder's axis, the disk's normal
+    height: f32,               // the cylinder's length along `axis`; 0 for a disk
+    kind: u32,                 // 0 cylinder, 1 disk
+    material: u32,
+    casts_shadows: u32,
+    _pad0: u32,
 }
 
 struct Triangle {              // twin: `GpuTriangle`
@@ -107,10 +118,11 @@ struct Light {                 // twin: `GpuLight`
     shadows: u32,
 }
 
-// Capacities of SmallScene. Twin: `SMALL_SPHERES`, `SMALL_PLANES`, `SMALL_LIGHTS`,
-// `SMALL_MATERIALS`, `SMALL_TRIANGLES`.
+// Capacities of SmallScene. Twin: `SMALL_SPHERES`, `SMALL_PLANES`, `SMALL_QUADRICS`,
+// `SMALL_LIGHTS`, `SMALL_MATERIALS`, `SMALL_TRIANGLES`.
 const SMALL_SPHERES: u32 = 64u;
 const SMALL_PLANES: u32 = 32u;
+const SMALL_QUADRICS: u32 = 16u;
 const SMALL_LIGHTS: u32 = 16u;
 const SMALL_MATERIALS: u32 = 64u;
 const SMALL_TRIANGLES: u32 = 16u;
@@ -121,6 +133,7 @@ struct SmallScene {            // twin: `GpuSmallScene`
     lights: array<Light, SMALL_LIGHTS>,
     materials: array<Material, SMALL_MATERIALS>,
     triangles: array<Triangle, SMALL_TRIANGLES>,  // only when the scene has at most this many
+    quadrics: array<Quadric, SMALL_QUADRICS>,
 }
 
 const NO_NORMALS: u32 = 0xffffffffu;  // twin: `NO_NORMALS`

@@ -22,7 +22,7 @@
 // Capacity of the private copies: src/gpu/shader.rs UNROLL_LIMIT.
 const UNROLL_LIMIT: u32 = 16u;
 override IN_REGISTERS: bool = SMALL_SCENE && REGISTER_COPIES
-    && SPHERE_COUNT <= UNROLL_LIMIT && PLANE_COUNT <= UNROLL_LIMIT
+    && SPHERE_COUNT <= UNROLL_LIMIT && PLANE_COUNT <= UNROLL_LIMIT && QUADRIC_COUNT <= UNROLL_LIMIT
     && LIGHT_COUNT <= UNROLL_LIMIT && MATERIAL_COUNT <= UNROLL_LIMIT;
 // A few triangles are tested brute force from registers too, instead of through the BVH, whose
 // per-lane node and triangle loads lavapipe makes one lane at a time. The copies are in BVH slot
@@ -32,6 +32,7 @@ override TRIS_IN_REGISTERS: bool = IN_REGISTERS && TRIANGLE_COUNT <= UNROLL_LIMI
 
 var<private> reg_spheres: array<Sphere, UNROLL_LIMIT>;
 var<private> reg_planes: array<Plane, UNROLL_LIMIT>;
+var<private> reg_quadrics: array<Quadric, UNROLL_LIMIT>;
 var<private> reg_lights: array<Light, UNROLL_LIMIT>;
 var<private> reg_materials: array<Material, UNROLL_LIMIT>;
 var<private> reg_triangles: array<Triangle, UNROLL_LIMIT>;
@@ -44,6 +45,9 @@ fn reg_copy_k(k: u32) {
     }
     if k < PLANE_COUNT {
         reg_planes[k] = small.planes[k];
+    }
+    if k < QUADRIC_COUNT {
+        reg_quadrics[k] = small.quadrics[k];
     }
     if k < LIGHT_COUNT {
         reg_lights[k] = small.lights[k];
@@ -63,7 +67,7 @@ fn reg_copy_scene() {
     reg_copy_k(12u); reg_copy_k(13u); reg_copy_k(14u); reg_copy_k(15u);
 }
 
-// ---- closest hit: spheres, then planes, then triangles, each in index order, as the general
+// ---- closest hit: spheres, then planes, then quadrics, then triangles, each in index order, as the general
 // loops in scene.wgsl `closest_hit` go (the order decides exact ties) ----
 
 fn reg_sphere_closest_k(k: u32, ray: Ray, best: ptr<function, Closest>) {
@@ -75,6 +79,12 @@ fn reg_sphere_closest_k(k: u32, ray: Ray, best: ptr<function, Closest>) {
 fn reg_plane_closest_k(k: u32, ray: Ray, best: ptr<function, Closest>) {
     if k < PLANE_COUNT {
         closest_plane(reg_planes[k], ray, best);
+    }
+}
+
+fn reg_quadric_closest_k(k: u32, ray: Ray, best: ptr<function, Closest>) {
+    if k < QUADRIC_COUNT {
+        closest_quadric(reg_quadrics[k], ray, best);
     }
 }
 
@@ -105,6 +115,16 @@ fn reg_closest(ray: Ray, best: ptr<function, Closest>) {
         reg_plane_closest_k(12u, ray, best); reg_plane_closest_k(13u, ray, best);
         reg_plane_closest_k(14u, ray, best); reg_plane_closest_k(15u, ray, best);
     }
+    if HAS_QUADRICS {
+        reg_quadric_closest_k(0u, ray, best); reg_quadric_closest_k(1u, ray, best);
+        reg_quadric_closest_k(2u, ray, best); reg_quadric_closest_k(3u, ray, best);
+        reg_quadric_closest_k(4u, ray, best); reg_quadric_closest_k(5u, ray, best);
+        reg_quadric_closest_k(6u, ray, best); reg_quadric_closest_k(7u, ray, best);
+        reg_quadric_closest_k(8u, ray, best); reg_quadric_closest_k(9u, ray, best);
+        reg_quadric_closest_k(10u, ray, best); reg_quadric_closest_k(11u, ray, best);
+        reg_quadric_closest_k(12u, ray, best); reg_quadric_closest_k(13u, ray, best);
+        reg_quadric_closest_k(14u, ray, best); reg_quadric_closest_k(15u, ray, best);
+    }
     if HAS_TRIANGLES && TRIS_IN_REGISTERS {
         let sh = ray_shear(ray.d);
         reg_triangle_closest_k(0u, ray, sh, best); reg_triangle_closest_k(1u, ray, sh, best);
@@ -127,12 +147,15 @@ fn reg_occludes_k(k: u32, ray: Ray, sh: RayShear, t_max: real, hit: ptr<function
     if HAS_PLANES && k < PLANE_COUNT {
         *hit = *hit | plane_occludes(reg_planes[k], ray, t_max);
     }
+    if HAS_QUADRICS && k < QUADRIC_COUNT {
+        *hit = *hit | quadric_occludes(reg_quadrics[k], ray, t_max);
+    }
     if HAS_TRIANGLES && TRIS_IN_REGISTERS && k < TRIANGLE_COUNT {
         *hit = *hit | triangle_occludes(reg_triangles[k], ray, sh, t_max);
     }
 }
 
-// Spheres, planes and (with TRIS_IN_REGISTERS) triangles; the caller walks the BVH otherwise.
+// Spheres, planes, quadrics and (with TRIS_IN_REGISTERS) triangles; the caller walks the BVH otherwise.
 fn reg_occluded(ray: Ray, t_max: real) -> bool {
     var hit = false;
     // Unused (and removed) when no triangle is in registers.

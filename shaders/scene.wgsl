@@ -12,6 +12,7 @@
 override HAS_SPHERES: bool = true;
 override HAS_PLANES: bool = true;
 override HAS_TRIANGLES: bool = true;
+override HAS_QUADRICS: bool = true;
 override HAS_SMOOTH: bool = true;
 // Whether the BVH holds spheres (src/gpu/pack.rs puts them there when a scene has many); the
 // flat sphere loop then has none to test.
@@ -23,6 +24,7 @@ override BVH_SPHERES: bool = true;
 const DYNAMIC: u32 = 0xffffffffu;
 override SPHERE_COUNT: u32 = DYNAMIC;
 override PLANE_COUNT: u32 = DYNAMIC;
+override QUADRIC_COUNT: u32 = DYNAMIC;
 override LIGHT_COUNT: u32 = DYNAMIC;
 
 @group(0) @binding(0) var<uniform> settings_ubo: Settings;
@@ -34,6 +36,7 @@ override LIGHT_COUNT: u32 = DYNAMIC;
 @group(0) @binding(6) var<storage, read> lights: array<Light>;
 @group(0) @binding(9) var<storage, read> bvh_words: array<vec4<u32>>;      // BvhNode, see load_node (bvh.wgsl)
 @group(0) @binding(10) var<uniform> small: SmallScene;
+@group(0) @binding(13) var<storage, read> quadrics: array<Quadric>;
 
 // Why the kernel copies uniforms into private variables first: lavapipe (Mesa 22.3) turns every
 // uniform-buffer load inside control flow into an eight-lane gather, even at a constant offset,
@@ -73,6 +76,12 @@ fn get_plane(i: u32) -> Plane {
     }
     return planes[i];
 }
+fn get_quadric(i: u32) -> Quadric {
+    if SMALL_SCENE {
+        return small.quadrics[i];
+    }
+    return quadrics[i];
+}
 fn get_light(i: u32) -> Light {
     if SMALL_SCENE {
         return small.lights[i];
@@ -97,6 +106,9 @@ fn sphere_count() -> u32 {
 fn plane_count() -> u32 {
     return select(PLANE_COUNT, settings.num_planes, PLANE_COUNT == DYNAMIC);
 }
+fn quadric_count() -> u32 {
+    return select(QUADRIC_COUNT, settings.num_quadrics, QUADRIC_COUNT == DYNAMIC);
+}
 fn triangle_count() -> u32 {
     return settings.num_triangles;
 }
@@ -114,8 +126,9 @@ const KIND_MISS: u32 = 0u;
 const KIND_SPHERE: u32 = 1u;
 const KIND_PLANE: u32 = 2u;
 const KIND_TRIANGLE: u32 = 3u;
+const KIND_QUADRIC: u32 = 4u;
 
-// The closest hit so far. The winning sphere, plane or (in registers) triangle travels along (a
+// The closest hit so far. The winning sphere, plane, quadric or (in registers) triangle travels along (a
 // select per field as each primitive wins), so the hit record never indexes the scene by a
 // per-lane index: with the scene in registers that would be a dynamically indexed private array,
 // which lavapipe keeps in memory.
@@ -125,6 +138,7 @@ struct Closest {
     index: u32,                // BVH triangles: index into `triangle_words` (load_triangle)
     sphere: Sphere,
     plane: Plane,
+    quadric: Quadric,
     tri: Triangle,             // with TRIS_IN_REGISTERS only
 }
 
@@ -145,6 +159,15 @@ fn closest_plane(p: Plane, ray: Ray, best: ptr<function, Closest>) {
         (*best).t = t;
         (*best).kind = KIND_PLANE;
         (*best).plane = p;
+    }
+}
+
+fn closest_quadric(q: Quadric, ray: Ray, best: ptr<function, Closest>) {
+    let t = quadric_t(q, ray, (*best).t);
+    if t > 0.0 {
+        (*best).t = t;
+        (*best).kind = KIND_QUADRIC;
+        (*best).quadric = q;
     }
 }
 
@@ -199,6 +222,11 @@ fn closest_hit(ray: Ray) -> Closest {
                 closest_plane(get_plane(i), ray, &best);
             }
         }
+        if HAS_QUADRICS {
+            for (var i = 0u; i < quadric_count(); i++) {
+                closest_quadric(get_quadric(i), ray, &best);
+            }
+        }
     }
     if BVH_WALK && bvh_count() > 0u {
         let tb = bvh_closest(ray, best.t, false);
@@ -222,6 +250,10 @@ fn plane_occludes(p: Plane, ray: Ray, t_max: real) -> bool {
     return (p.casts_shadows != 0u) & (plane_t(p, ray, t_max) > 0.0);
 }
 
+fn quadric_occludes(q: Quadric, ray: Ray, t_max: real) -> bool {
+    return (q.casts_shadows != 0u) & (quadric_t(q, ray, t_max) > 0.0);
+}
+
 fn triangle_occludes(tri: Triangle, ray: Ray, sh: RayShear, t_max: real) -> bool {
     return (tri.casts_shadows != 0u) & (triangle_tb(tri, ray, sh, t_max).x > 0.0);
 }
@@ -242,6 +274,11 @@ fn occluded(ray: Ray, t_max: real) -> bool {
         if HAS_PLANES {
             for (var i = 0u; i < plane_count(); i++) {
                 hit = hit | plane_occludes(get_plane(i), ray, t_max);
+            }
+        }
+        if HAS_QUADRICS {
+            for (var i = 0u; i < quadric_count(); i++) {
+                hit = hit | quadric_occludes(get_quadric(i), ray, t_max);
             }
         }
     }
@@ -268,6 +305,15 @@ fn load_triangle(i: u32) -> Triangle {
     return tri;
 }
 
+// A unit vector across unit `a`: the branchless basis of Duff et al. (2017), which the CPU
+// reference takes from glam (any_orthonormal_vector) where `cylinder_beyond` needs it.
+fn any_across(a: vec3<real>) -> vec3<real> {
+    let sign = select(real(-1.0), real(1.0), a.z >= 0.0);
+    let k = -1.0 / (sign + a.z);
+    let b = a.x * a.y * k;
+    return vec3<real>(b, sign + a.y * a.y * k, -a.y);
+}
+
 // The full record for the winning primitive: re-projected point, normals, error bound.
 fn hit_record(c: Closest, ray: Ray) -> Hit {
     if c.kind == KIND_SPHERE {
@@ -280,7 +326,33 @@ fn hit_record(c: Closest, ray: Ray) -> Hit {
         let err = ERR_K * EPS * (max_abs(center) + radius);
         return Hit(c.t, p, n, n, err, s.material);
     }
-    // Without triangles a hit that is not a sphere is a plane (and the triangle code below goes).
+    // The re-projection of the twin `cylinder_beyond` (the axial position of the raw point and
+    // the radial direction there), or the disk's plane.
+    if HAS_QUADRICS && c.kind == KIND_QUADRIC {
+        let q = c.quadric;
+        let base = vec3<real>(q.base);
+        let axis = vec3<real>(q.axis);
+        let r = real(q.radius);
+        let raw = ray.o - base + c.t * ray.d;
+        let z = dot(raw, axis);
+        if q.kind == 1u {
+            let p = base + (raw - z * axis);
+            let err = ERR_K * EPS * (max_abs(p) + max_abs(base));
+            return Hit(c.t, p, axis, axis, err, q.material);
+        }
+        let radial = raw - z * axis;
+        // A point on the axis has no radial direction; it cannot be on the side (r > 0) but
+        // rounding may put it there, and any unit normal across the axis then serves.
+        var n = any_across(axis);
+        if dot(radial, radial) > 0.0 {
+            n = normalize(radial);
+        }
+        let p = base + z * axis + r * n;
+        let err = ERR_K * EPS * (max_abs(base) + abs(z) + r);
+        return Hit(c.t, p, n, n, err, q.material);
+    }
+    // Without triangles a hit that is not a sphere or quadric is a plane (and the triangle code
+    // below goes).
     if c.kind == KIND_PLANE || !HAS_TRIANGLES {
         let pl = c.plane;
         let point = vec3<real>(pl.point);

@@ -62,7 +62,11 @@ pub fn run_scene(
     let size = report_size(&base, width, height);
     base.resize(size.0, size.1);
     let configs = configurations(&base, &engine.precisions());
-    let total = configs.len() + 1 + (base.curved_shapes > 0) as usize;
+    // Exact disks and cylinders are in the reference itself, so their tessellations are
+    // measured against it; curves the scene tessellates (NFF cones) need a finer tessellation
+    // as their reference.
+    let fine_curves = base.curved_shapes > 0 && base.quadrics.is_empty();
+    let total = configs.len() + 1 + fine_curves as usize;
 
     progress(0, total, "reference (CPU f64)");
     let cpu = |s: &Scene| Backend::Cpu.render(&Request::new(s)).map(|f| (f.film, f.stats.counts));
@@ -81,11 +85,11 @@ pub fn run_scene(
     let peers = super::peers::read(peers, &reference, &base.render)?;
     let mut done = 1;
 
-    // The tessellation rows are judged against the same scene with far finer curves. The CPU
+    // Tessellated curves' rows are judged against the same scene with far finer curves. The CPU
     // reference tests every triangle of every ray, which at 4096 segments (8192 triangles and
     // more) would take hours, so this one is the sweep's own engine.
     let mut segments_reference: Option<(Film, String)> = None;
-    if base.curved_shapes > 0 {
+    if fine_curves {
         progress(done, total, "tessellation reference");
         let mut fine =
             scene::load_file_with(path, &LoadOptions { segments: Some(REFERENCE_SEGMENTS), ..Default::default() })?;

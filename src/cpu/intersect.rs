@@ -6,7 +6,10 @@
 //!   the discriminant as `r^2 - |f - (f.d) d|^2` and the root pair `q`, `c/q`;
 //! - triangles: watertight (Woop, Benthin, Wald 2013, as in pbrt-v4): no ray slips between two
 //!   triangles that share an edge;
-//! - planes: no division unless the quotient is known to be finite and below `T_MAX`.
+//! - planes: no division unless the quotient is known to be finite and below `T_MAX`;
+//! - cylinders (`quadric`): the sphere's root pair in the plane across the axis, with the
+//!   discriminant as `A (r^2 - |l|^2)`, `l` the ray's closest approach to the axis there; disks:
+//!   the plane test, then the distance from the centre.
 //!
 //! Every hit point is re-projected onto its surface and carries an absolute error bound `err`;
 //! secondary rays start at `p + err * n` on the side they leave toward (`offset_origin`), the
@@ -17,7 +20,7 @@
 use glam::DVec3;
 
 use crate::camera::Ray;
-use crate::scene::{Plane, RayOffset, Sphere, Triangle};
+use crate::scene::{Plane, Quadric, QuadricKind, RayOffset, Sphere, Triangle};
 
 /// The farthest hit any ray accepts: large, finite (the kernel may assume finite math).
 pub const T_MAX: f64 = 1e30;
@@ -59,16 +62,18 @@ pub struct TMin {
     pub plane: f64,
     /// For triangles.
     pub triangle: f64,
+    /// For cylinders and disks.
+    pub quadric: f64,
 }
 
 impl TMin {
     /// The smallest t under `offset`.
     pub fn of(offset: RayOffset) -> TMin {
         match offset {
-            RayOffset::ErrorBound => TMin { sphere: 0.0, plane: 0.0, triangle: 0.0 },
-            // Suffern's kEpsilon: 0.001 in Sphere and Plane, 0.0001 in Triangle (BOOK_EPSILON_*
-            // in shaders/intersect.wgsl).
-            RayOffset::BookEpsilon => TMin { sphere: 1e-3, plane: 1e-3, triangle: 1e-4 },
+            RayOffset::ErrorBound => TMin { sphere: 0.0, plane: 0.0, triangle: 0.0, quadric: 0.0 },
+            // Suffern's kEpsilon: 0.001 in Sphere, Plane, OpenCylinder and Disk, 0.0001 in
+            // Triangle (BOOK_EPSILON_* in shaders/intersect.wgsl).
+            RayOffset::BookEpsilon => TMin { sphere: 1e-3, plane: 1e-3, triangle: 1e-4, quadric: 1e-3 },
         }
     }
 }
@@ -145,6 +150,107 @@ pub fn plane_beyond(pl: &Plane, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit
     let p = raw - (raw - pl.point).dot(pl.normal) * pl.normal;
     let err = ERR_K * EPS * (max_abs(p) + max_abs(pl.point));
     Some(Hit { t, p, ng: pl.normal, ns: pl.normal, err, material: pl.material })
+}
+
+/// The hit with `0 < t < t_max`.
+pub fn quadric(q: &Quadric, ray: &Ray, t_max: f64) -> Option<Hit> {
+    quadric_beyond(q, ray, 0.0, t_max)
+}
+
+/// The hit with `t_min < t < t_max` on a cylinder's side or a disk.
+pub fn quadric_beyond(q: &Quadric, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
+    match q.kind {
+        QuadricKind::Cylinder => cylinder_beyond(q, ray, t_min, t_max),
+        QuadricKind::Disk => disk_beyond(q, ray, t_min, t_max),
+    }
+}
+
+/// The book's OpenCylinder about any axis. In the plane across the axis the ray is `fq + t dq`
+/// (`f` the origin relative to the base, `dq` the direction less its axial part) and the side is
+/// the circle of radius r: `A t^2 + 2 B t + C = 0` with `A = dq.dq`, `B = fq.dq`, `C = fq.fq - r^2`.
+/// As for the sphere, the discriminant `B^2 - A C` is formed as `A (r^2 - |l|^2)`, `l = fq - (B/A)
+/// dq` the ray's closest approach to the axis in that plane, which does not cancel when the
+/// cylinder is thin and far; the roots are `q / A` and `C / q` with `q = -B - sign(B) sqrt(disc)`.
+/// A root counts where its point lies between the cylinder's ends, each widened by `rim_slack`.
+/// A ray along the axis (`A = 0`) never meets the side.
+fn cylinder_beyond(q: &Quadric, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
+    let f = ray.o - q.base;
+    let (fz, dz) = (f.dot(q.axis), ray.d.dot(q.axis));
+    let fq = f - fz * q.axis;
+    let dq = ray.d - dz * q.axis;
+    let a = dq.dot(dq);
+    if a == 0.0 {
+        return None;
+    }
+    let b = fq.dot(dq);
+    let l = fq - (b / a) * dq;
+    let r2 = q.radius * q.radius;
+    let disc = a * (r2 - l.dot(l));
+    if disc < 0.0 {
+        return None;
+    }
+    let c = fq.dot(fq) - r2;
+    let root = -b - disc.sqrt().copysign(b);
+    let (mut t0, mut t1) = if root != 0.0 { (root / a, c / root) } else { (0.0, 0.0) };
+    if t0 > t1 {
+        std::mem::swap(&mut t0, &mut t1);
+    }
+    let within = |t: f64| {
+        let z = fz + t * dz;
+        let slack = rim_slack(q.base, f, t);
+        t > t_min && t > 0.0 && t < t_max && z >= -slack && z <= q.height + slack
+    };
+    let t = if within(t0) {
+        t0
+    } else if within(t1) {
+        t1
+    } else {
+        return None;
+    };
+    // Re-projected: the axial position of the raw point, and the unit radial direction there.
+    let raw = f + t * ray.d;
+    let z = raw.dot(q.axis);
+    let radial = raw - z * q.axis;
+    let n = if radial.length_squared() > 0.0 { radial.normalize() } else { q.axis.any_orthonormal_vector() };
+    let p = q.base + z * q.axis + q.radius * n;
+    let err = ERR_K * EPS * (max_abs(q.base) + z.abs() + q.radius);
+    Some(Hit { t, p, ng: n, ns: n, err, material: q.material })
+}
+
+/// Where a solid cylinder's side meets a cap, a ray toward the rim must hit one of them: each
+/// decides with its own rounding (the side by the axial position z of its hit, the cap by the
+/// distance from its centre), so each is widened by its error there, and the two overlap by a
+/// few ulps instead of leaving a crack. The errors are a few roundings of the ray's origin
+/// offset `f` and of `t` (|d| = 1), and the rounding of the cap's centre, which is stored on its
+/// own (`base + height * axis` rounded where the side's end is exact in its frame), so `ERR_K`
+/// roundings of their sum bound them generously: the side reaches that far past its ends, a disk
+/// that far past its radius.
+fn rim_slack(base: DVec3, f: DVec3, t: f64) -> f64 {
+    ERR_K * EPS * (max_abs(base) + max_abs(f) + t.abs())
+}
+
+/// The book's Disk: the plane test (no division unless the quotient lies in range), then the
+/// hit point's distance from the centre, up to `rim_slack` beyond the radius.
+fn disk_beyond(q: &Quadric, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
+    let n = q.axis;
+    let denom = ray.d.dot(n);
+    let num = (q.base - ray.o).dot(n);
+    let (na, da) = (num.abs(), denom.abs());
+    if denom == 0.0 || num * denom <= 0.0 || na >= t_max * da || na <= t_min * da {
+        return None;
+    }
+    let t = num / denom;
+    // Relative to the centre, where the rim test's rounding is that of f and t (`rim_slack`).
+    let f = ray.o - q.base;
+    let raw = f + t * ray.d;
+    let on = raw - raw.dot(n) * n;
+    let reach = q.radius + rim_slack(q.base, f, t);
+    if on.length_squared() > reach * reach {
+        return None;
+    }
+    let p = q.base + on;
+    let err = ERR_K * EPS * (max_abs(p) + max_abs(q.base));
+    Some(Hit { t, p, ng: n, ns: n, err, material: q.material })
 }
 
 /// The permutation that makes the ray direction's largest component z (Woop et al. sec. 3).

@@ -2,7 +2,7 @@
 //! shadow-ray occlusion. GPU twin: `closest_hit` and `occluded` in shaders/scene.wgsl (which
 //! walks a BVH where the scene has one); the per-primitive tests are in `intersect`.
 
-use super::intersect::{Hit, T_MAX, TMin, plane_beyond, sphere_beyond, triangle_beyond};
+use super::intersect::{Hit, T_MAX, TMin, plane_beyond, quadric_beyond, sphere_beyond, triangle_beyond};
 use crate::camera::Ray;
 use crate::scene::Scene;
 
@@ -23,6 +23,9 @@ pub fn closest_hit(scene: &Scene, ray: &Ray) -> Option<Hit> {
     for p in &scene.planes {
         take(plane_beyond(p, ray, e.plane, t_max), &mut t_max);
     }
+    for q in &scene.quadrics {
+        take(quadric_beyond(q, ray, e.quadric, t_max), &mut t_max);
+    }
     for t in &scene.triangles {
         take(triangle_beyond(t, ray, e.triangle, t_max), &mut t_max);
     }
@@ -34,5 +37,6 @@ pub fn occluded(scene: &Scene, ray: &Ray, t_max: f64) -> bool {
     let e = TMin::of(scene.render.ray_offset);
     scene.spheres.iter().any(|s| s.casts_shadows && sphere_beyond(s, ray, e.sphere, t_max).is_some())
         || scene.planes.iter().any(|p| p.casts_shadows && plane_beyond(p, ray, e.plane, t_max).is_some())
+        || scene.quadrics.iter().any(|q| q.casts_shadows && quadric_beyond(q, ray, e.quadric, t_max).is_some())
         || scene.triangles.iter().any(|t| t.casts_shadows && triangle_beyond(t, ray, e.triangle, t_max).is_some())
 }

@@ -19,6 +19,7 @@ pub(super) struct FrameBuffers {
     pub(super) settings: wgpu::Buffer,
     pub(super) spheres: wgpu::Buffer,
     pub(super) planes: wgpu::Buffer,
+    pub(super) quadrics: wgpu::Buffer,
     pub(super) triangles: wgpu::Buffer,
     pub(super) tri_normals: wgpu::Buffer,
     pub(super) materials: wgpu::Buffer,
@@ -60,6 +61,7 @@ impl FrameBuffers {
             ),
             spheres: storage("spheres", bytemuck::cast_slice(&packed.spheres)),
             planes: storage("planes", bytemuck::cast_slice(&packed.planes)),
+            quadrics: storage("quadrics", bytemuck::cast_slice(&packed.quadrics)),
             triangles: storage("triangles", bytemuck::cast_slice(&packed.triangles)),
             tri_normals: storage("tri_normals", bytemuck::cast_slice(&packed.tri_normals)),
             materials: storage("materials", bytemuck::cast_slice(&packed.materials)),
@@ -110,6 +112,7 @@ impl FrameBuffers {
             whole(binding::BVH, &self.bvh),
             whole(binding::SMALL_SCENE, &self.small),
             whole(binding::BAILOUT, &self.bailout),
+            whole(binding::QUADRICS, &self.quadrics),
         ];
         if let Some(d) = driver {
             entries.push(wgpu::BindGroupEntry {

@@ -13,7 +13,7 @@ use glam::DVec3;
 use super::bvh::{self, GpuBvhNode};
 use crate::bailout::{self, Bailout};
 use crate::sampling::{grid, sampler_code};
-use crate::scene::{LightKind, MaterialKind, Projection, Scene, Triangle};
+use crate::scene::{LightKind, MaterialKind, Projection, QuadricKind, Scene, Triangle};
 
 fn v3(v: DVec3) -> [f32; 3] {
     v.as_vec3().to_array()
@@ -90,8 +90,8 @@ pub struct GpuSettings {
     /// 1 where some material in use transmits (`Scene::has_transmission`): the general
     /// kernel then traces with its stack (`trace_branching`), and otherwise as before.
     pub transmits: u32,
-    /// Padding: the uniform struct is a multiple of 16 bytes.
-    pub _pad1: u32,
+    /// Exact cylinders and disks, in the flat list `quadrics`.
+    pub num_quadrics: u32,
 }
 
 /// `Sphere` in shaders/pack.wgsl.
@@ -144,6 +144,28 @@ pub struct GpuTriangle {
     pub normals: u32,
     /// Unit geometric normal, from the f64 vertices.
     pub ng: [f32; 3],
+    /// Padding.
+    pub _pad0: u32,
+}
+
+/// `Quadric` in shaders/pack.wgsl: an exact cylinder side or disk (`scene::Quadric`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct GpuQuadric {
+    /// The cylinder's axis start or the disk's centre, relative to the eye.
+    pub base: [f32; 3],
+    /// Radius.
+    pub radius: f32,
+    /// Unit axis (cylinder) or normal (disk).
+    pub axis: [f32; 3],
+    /// The cylinder's length along the axis; 0 for a disk.
+    pub height: f32,
+    /// 0: cylinder, 1: disk.
+    pub kind: u32,
+    /// Index into the material buffer.
+    pub material: u32,
+    /// 1 when it blocks shadow rays.
+    pub casts_shadows: u32,
     /// Padding.
     pub _pad0: u32,
 }
@@ -208,6 +230,8 @@ pub struct GpuLight {
 pub const SMALL_SPHERES: usize = 64;
 /// planes,
 pub const SMALL_PLANES: usize = 32;
+/// quadrics,
+pub const SMALL_QUADRICS: usize = 16;
 /// lights
 pub const SMALL_LIGHTS: usize = 16;
 /// and materials.
@@ -216,9 +240,9 @@ pub const SMALL_MATERIALS: usize = 64;
 /// from registers, instead of walking the BVH); equal to `shader::UNROLL_LIMIT`.
 pub const SMALL_TRIANGLES: usize = 16;
 
-/// `SmallScene` in shaders/pack.wgsl: the spheres, planes, lights and materials of a scene that
-/// fits, and its triangles when there are at most `SMALL_TRIANGLES`, as one uniform buffer
-/// (9.5 KiB, within every adapter's 16 KiB minimum uniform binding).
+/// `SmallScene` in shaders/pack.wgsl: the spheres, planes, quadrics, lights and materials of a
+/// scene that fits, and its triangles when there are at most `SMALL_TRIANGLES`, as one uniform
+/// buffer (10.25 KiB, within every adapter's 16 KiB minimum uniform binding).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable)]
 pub struct GpuSmallScene {
@@ -232,6 +256,8 @@ pub struct GpuSmallScene {
     pub materials: [GpuMaterial; SMALL_MATERIALS],
     /// The scene's triangles, when there are at most `SMALL_TRIANGLES`.
     pub triangles: [GpuTriangle; SMALL_TRIANGLES],
+    /// The first `num_quadrics` are the scene's.
+    pub quadrics: [GpuQuadric; SMALL_QUADRICS],
 }
 
 /// Bytes per row of the film and its readback: 16 bytes per texel, padded to 256
@@ -254,6 +280,8 @@ pub struct Packed {
     pub spheres: Vec<GpuSphere>,
     /// Planes.
     pub planes: Vec<GpuPlane>,
+    /// Exact cylinders and disks, in the scene's order.
+    pub quadrics: Vec<GpuQuadric>,
     /// Triangles, in the BVH's slot order.
     pub triangles: Vec<GpuTriangle>,
     /// Vertex normals of the smooth triangles.
@@ -286,10 +314,11 @@ impl Packed {
     /// The scene's storage buffers as the kernel binds them, by name, with their sizes in
     /// bytes: what `tiles::check_limits` holds against the binding limit and `whitted info`
     /// reports.
-    pub fn buffers(&self) -> [(&'static str, usize); 7] {
+    pub fn buffers(&self) -> [(&'static str, usize); 8] {
         [
             ("sphere", size_of_val(&self.spheres[..])),
             ("plane", size_of_val(&self.planes[..])),
+            ("quadric", size_of_val(&self.quadrics[..])),
             ("triangle", size_of_val(&self.triangles[..])),
             ("vertex-normal", size_of_val(&self.tri_normals[..])),
             ("material", size_of_val(&self.materials[..])),
@@ -366,7 +395,7 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         sample_begin: 0,
         sample_end: r.samples,
         transmits: scene.has_transmission() as u32,
-        _pad1: 0,
+        num_quadrics: scene.quadrics.len() as u32,
     };
     let spheres: Vec<GpuSphere> = scene
         .spheres
@@ -389,6 +418,23 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
             material: p.material,
             normal: v3(p.normal),
             casts_shadows: p.casts_shadows as u32,
+        })
+        .collect();
+    let quadrics: Vec<GpuQuadric> = scene
+        .quadrics
+        .iter()
+        .map(|q| GpuQuadric {
+            base: v3(q.base - eye),
+            radius: q.radius as f32,
+            axis: v3(q.axis),
+            height: q.height as f32,
+            kind: match q.kind {
+                QuadricKind::Cylinder => 0,
+                QuadricKind::Disk => 1,
+            },
+            material: q.material,
+            casts_shadows: q.casts_shadows as u32,
+            _pad0: 0,
         })
         .collect();
     let mut tri_normals = Vec::new();
@@ -507,12 +553,14 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
     let fits_small = !in_bvh
         && spheres.len() <= SMALL_SPHERES
         && planes.len() <= SMALL_PLANES
+        && quadrics.len() <= SMALL_QUADRICS
         && lights.len() <= SMALL_LIGHTS
         && materials.len() <= SMALL_MATERIALS;
     let mut small: Box<GpuSmallScene> = bytemuck::zeroed_box();
     if fits_small {
         small.spheres[..spheres.len()].copy_from_slice(&spheres);
         small.planes[..planes.len()].copy_from_slice(&planes);
+        small.quadrics[..quadrics.len()].copy_from_slice(&quadrics);
         small.lights[..lights.len()].copy_from_slice(&lights);
         small.materials[..materials.len()].copy_from_slice(&materials);
         if triangles.len() <= SMALL_TRIANGLES {
@@ -528,6 +576,7 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         settings,
         spheres: non_empty(spheres),
         planes: non_empty(planes),
+        quadrics: non_empty(quadrics),
         triangles: non_empty(triangles),
         tri_normals: non_empty(tri_normals),
         materials: non_empty(materials),

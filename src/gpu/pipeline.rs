@@ -36,6 +36,8 @@ pub(crate) mod binding {
     pub const BAILOUT: u32 = 11;
     /// The driver's TLAS over the triangles (`Accel::Driver` only; shaders/accel.wgsl).
     pub const TLAS: u32 = 12;
+    /// Exact cylinders and disks (`pack::GpuQuadric`).
+    pub const QUADRICS: u32 = 13;
 }
 
 fn uniform_entry<T>(binding: u32) -> wgpu::BindGroupLayoutEntry {
@@ -85,6 +87,7 @@ pub(crate) fn layout_entries(accel: Accel) -> Vec<wgpu::BindGroupLayoutEntry> {
         storage_entry(BVH, true),
         uniform_entry::<GpuSmallScene>(SMALL_SCENE),
         uniform_entry_of(BAILOUT, (BAILOUT_ENTRIES * 16) as u64),
+        storage_entry(QUADRICS, true),
     ];
     if accel == Accel::Driver {
         entries.push(wgpu::BindGroupLayoutEntry {

@@ -228,7 +228,8 @@ impl Renderer {
     fn constants(&self, scene: &Scene, packed: &Packed, kernel: Kernel) -> Constants {
         let features = Features::of(scene);
         let s = &packed.settings;
-        let counts = [s.num_spheres, s.num_planes, s.num_lights, scene.materials.len() as u32, s.num_triangles];
+        let counts =
+            [s.num_spheres, s.num_planes, s.num_quadrics, s.num_lights, scene.materials.len() as u32, s.num_triangles];
         shader::constants(
             (kernel == Kernel::Specialised).then_some(&features),
             scene.render.ray_offset,

@@ -218,14 +218,21 @@ pub fn kernel_source_with(precision: Precision, constants: &[(&str, f64)], accel
 fn fan_counts(constants: &[(&str, f64)]) -> impl Fn(&str) -> u32 {
     let in_registers = scene_in_registers(constants);
     let n = |name: &str| if in_registers { baked_count(constants, name).unwrap_or(0) } else { 0 };
-    let (spheres, planes, lights, materials, triangles) =
-        (n("SPHERE_COUNT"), n("PLANE_COUNT"), n("LIGHT_COUNT"), n("MATERIAL_COUNT"), n("TRIANGLE_COUNT"));
+    let (spheres, planes, quadrics, lights, materials, triangles) = (
+        n("SPHERE_COUNT"),
+        n("PLANE_COUNT"),
+        n("QUADRIC_COUNT"),
+        n("LIGHT_COUNT"),
+        n("MATERIAL_COUNT"),
+        n("TRIANGLE_COUNT"),
+    );
     move |helper: &str| match helper {
-        "reg_copy_k" => spheres.max(planes).max(lights).max(materials).max(triangles),
+        "reg_copy_k" => spheres.max(planes).max(quadrics).max(lights).max(materials).max(triangles),
         "reg_sphere_closest_k" => spheres,
         "reg_plane_closest_k" => planes,
+        "reg_quadric_closest_k" => quadrics,
         "reg_triangle_closest_k" => triangles,
-        "reg_occludes_k" => spheres.max(planes).max(triangles),
+        "reg_occludes_k" => spheres.max(planes).max(quadrics).max(triangles),
         "reg_light_k" => lights,
         "reg_material_k" => materials,
         _ => UNROLL_LIMIT,
@@ -295,7 +302,7 @@ pub fn precision_source(precision: Precision) -> String {
 ///
 /// The ray-offset strategy is a setting rather than a feature, and the workgroup shape and rows
 /// per invocation come from the `Tuning`, so both kernels take those. `counts` (spheres, planes,
-/// lights, materials, packed triangles) fixes the loop trip counts of a specialised kernel when
+/// quadrics, lights, materials, packed triangles) fixes the loop trip counts of a specialised kernel when
 /// each is at most `UNROLL_LIMIT`; `small` selects the uniform copy of a scene that fits
 /// `pack::GpuSmallScene`; `bvh_spheres` says the scene's spheres are in the BVH
 /// (`BVH_SPHERES`). With `tuning.register_copies` (CPU adapters), a small scene whose counts
@@ -305,7 +312,7 @@ pub fn precision_source(precision: Precision) -> String {
 pub fn constants(
     features: Option<&Features>,
     offset: RayOffset,
-    counts: [u32; 5],
+    counts: [u32; 6],
     small: bool,
     bvh_spheres: bool,
     tuning: &Tuning,
@@ -327,6 +334,7 @@ pub fn constants(
         ("HAS_SPHERES", b(f.spheres)),
         ("HAS_PLANES", b(f.planes)),
         ("HAS_TRIANGLES", b(f.triangles)),
+        ("HAS_QUADRICS", b(f.quadrics)),
         ("HAS_SMOOTH", b(f.smooth_triangles)),
         ("HAS_SHADOWS", b(f.shadows)),
         ("HAS_SPECULAR", b(f.specular)),
@@ -350,9 +358,10 @@ pub fn constants(
     v
 }
 
-/// The count constants, in the order of `constants`' `counts`: spheres, planes, lights,
-/// materials, packed triangles.
-pub const COUNT_NAMES: [&str; 5] = ["SPHERE_COUNT", "PLANE_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT", "TRIANGLE_COUNT"];
+/// The count constants, in the order of `constants`' `counts`: spheres, planes, quadrics,
+/// lights, materials, packed triangles.
+pub const COUNT_NAMES: [&str; 6] =
+    ["SPHERE_COUNT", "PLANE_COUNT", "QUADRIC_COUNT", "LIGHT_COUNT", "MATERIAL_COUNT", "TRIANGLE_COUNT"];
 
 /// The value `constants` give the override `name`, if any.
 fn constant(constants: &[(&str, f64)], name: &str) -> Option<f64> {
@@ -365,12 +374,12 @@ fn baked_count(constants: &[(&str, f64)], name: &str) -> Option<u32> {
 }
 
 /// `IN_REGISTERS` in shaders/registers.wgsl for the kernel built with `constants`: the
-/// small-scene block, the register copies, and the sphere, plane, light and material counts
-/// baked in.
+/// small-scene block, the register copies, and the sphere, plane, quadric, light and material
+/// counts baked in.
 fn scene_in_registers(constants: &[(&str, f64)]) -> bool {
     constant(constants, "SMALL_SCENE") == Some(1.0)
         && constant(constants, "REGISTER_COPIES") == Some(1.0)
-        && COUNT_NAMES[..4].iter().all(|n| baked_count(constants, n).is_some())
+        && COUNT_NAMES[..5].iter().all(|n| baked_count(constants, n).is_some())
 }
 
 /// Whether the kernel built with `constants` tests triangles brute force from registers:

@@ -105,6 +105,7 @@ impl Scene {
             materials: Vec::new(),
             spheres: Vec::new(),
             planes: Vec::new(),
+            quadrics: Vec::new(),
             triangles: Vec::new(),
             curved_shapes: 0,
             warnings: Vec::new(),

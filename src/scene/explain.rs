@@ -27,6 +27,7 @@ fn constant_of(name: &str) -> Option<&'static str> {
         "spheres" => "HAS_SPHERES",
         "planes" => "HAS_PLANES",
         "triangles" => "HAS_TRIANGLES",
+        "quadrics" => "HAS_QUADRICS",
         "smooth-normals" => "HAS_SMOOTH",
         "shadows" => "HAS_SHADOWS",
         "specular" => "HAS_SPECULAR",
@@ -91,6 +92,7 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
     push("spheres", f.spheres, count(scene.spheres.len(), "spheres"));
     push("planes", f.planes, count(scene.planes.len(), "planes"));
     push("triangles", f.triangles, count(scene.triangles.len(), "triangles"));
+    push("quadrics", f.quadrics, count(scene.quadrics.len(), "quadrics"));
     let smooth = scene.triangles.iter().filter(|t| t.normals.is_some()).count();
     push(
         "smooth-normals",
@@ -119,6 +121,7 @@ pub fn explain(scene: &Scene) -> Vec<Effect> {
     let shadowing: Vec<usize> = (0..scene.lights.len()).filter(|&i| scene.lights[i].shadows).collect();
     let casters = scene.spheres.iter().filter(|s| s.casts_shadows).count()
         + scene.planes.iter().filter(|p| p.casts_shadows).count()
+        + scene.quadrics.iter().filter(|q| q.casts_shadows).count()
         + scene.triangles.iter().filter(|t| t.casts_shadows).count();
     let lights_word = |l: &[usize]| named("light", l);
     push(
@@ -305,7 +308,7 @@ mod tests {
         let set = crate::gpu::shader::constants(
             Some(&f),
             s.render.ray_offset,
-            [1; 5],
+            [1; 6],
             true,
             false,
             &crate::gpu::Tuning::for_adapter(wgpu::DeviceType::Cpu),

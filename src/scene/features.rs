@@ -20,6 +20,8 @@ pub struct Features {
     pub planes: bool,
     /// The scene has triangles.
     pub triangles: bool,
+    /// The scene has exact cylinders or disks.
+    pub quadrics: bool,
     /// Some triangle carries vertex normals.
     pub smooth_triangles: bool,
     /// Some light casts shadows and some object casts them.
@@ -66,6 +68,7 @@ impl Features {
             spheres: !scene.spheres.is_empty(),
             planes: !scene.planes.is_empty(),
             triangles: !scene.triangles.is_empty(),
+            quadrics: !scene.quadrics.is_empty(),
             smooth_triangles: scene.triangles.iter().any(|t| t.normals.is_some()),
             shadows: casters && scene.lights.iter().any(|l| l.shadows),
             specular: in_use().any(|m| m.kind != MaterialKind::Emissive && m.ks > 0.0),
@@ -97,6 +100,7 @@ impl Features {
             (self.spheres, "spheres"),
             (self.planes, "planes"),
             (self.triangles, "triangles"),
+            (self.quadrics, "quadrics"),
             (self.smooth_triangles, "smooth-normals"),
             (self.point_lights, "point-lights"),
             (self.directional_lights, "directional-lights"),

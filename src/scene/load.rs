@@ -119,6 +119,7 @@ impl Validator<'_> {
             materials,
             spheres: Vec::new(),
             planes: Vec::new(),
+            quadrics: Vec::new(),
             triangles: Vec::new(),
             curved_shapes: 0,
             warnings: Vec::new(),

@@ -4,9 +4,10 @@
 //! packs it into flat f32 buffers (`gpu::pack`). Nothing here is optional or left for a tracer
 //! to interpret, so any difference between the two images comes from arithmetic and algorithm.
 //!
-//! The GPU sees only spheres, planes and triangles; rectangles, disks, boxes, cylinders and
-//! Sierpinski gaskets become triangles at load time (`scene::shapes`), so both back ends see the
-//! same geometry.
+//! Both back ends trace spheres, planes, quadrics (the book's open cylinders and disks, exact)
+//! and triangles; rectangles, boxes, Sierpinski gaskets, NFF cones, and cylinders and disks given
+//! `segments`, become triangles at load time (`scene::shapes`), so both back ends see the same
+//! geometry.
 
 use glam::DVec3;
 
@@ -32,12 +33,15 @@ pub struct Scene {
     pub spheres: Vec<Sphere>,
     /// Infinite planes, in file order.
     pub planes: Vec<Plane>,
+    /// Exact open cylinders and disks, in file order (a solid cylinder is three: its side and
+    /// two caps).
+    pub quadrics: Vec<Quadric>,
     /// Triangles in world coordinates: those the file gives and those its rectangles, disks, boxes,
     /// cylinders and Sierpinski gaskets were tessellated into, zero-area ones dropped.
     pub triangles: Vec<Triangle>,
     /// Disks and cylinders among the objects the scene file gave (an NFF file's cones and
-    /// cylinders): curved shapes whose triangles are an approximation with `segments`
-    /// (`LoadOptions::segments` changes it).
+    /// cylinders): curved shapes whose `segments` (`LoadOptions::segments`) tessellate them,
+    /// which NFF cones always are and TOML disks and cylinders are when given `segments`.
     pub curved_shapes: usize,
     /// Things the loader dropped or changed, for the user to read (degenerate input).
     pub warnings: Vec<String>,
@@ -371,6 +375,49 @@ pub struct Plane {
     pub casts_shadows: bool,
 }
 
+/// Which quadric a `Quadric` is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QuadricKind {
+    /// The book's OpenCylinder, about any axis: the points at distance `radius` from the axis
+    /// between `base` and `base + height * axis`, seen from both sides; its geometric normal
+    /// points away from the axis.
+    Cylinder,
+    /// The book's Disk: the points of the plane through `base` with normal `axis` within
+    /// `radius` of `base`; `height` is 0.
+    Disk,
+}
+
+/// An exact curved shape in world coordinates, traced as the quadric it is on both back ends
+/// (`cpu::intersect::quadric`, WGSL `quadric_t`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quadric {
+    /// Cylinder or disk.
+    pub kind: QuadricKind,
+    /// A cylinder's axis point at its start; a disk's centre.
+    pub base: DVec3,
+    /// Unit vector: a cylinder's axis (start to end), a disk's normal.
+    pub axis: DVec3,
+    /// A cylinder's length along `axis`, > 0; 0 for a disk.
+    pub height: f64,
+    /// Radius, > 0.
+    pub radius: f64,
+    /// Index into `Scene::materials`.
+    pub material: u32,
+    /// Whether it blocks shadow rays (`shadows`, default true).
+    pub casts_shadows: bool,
+}
+
+impl Quadric {
+    /// Axis-aligned bounds: a disk of radius r about unit normal n reaches r sqrt(1 - n_i^2)
+    /// along axis i; a cylinder is the hull of its two end disks.
+    pub fn bounds(&self) -> (DVec3, DVec3) {
+        let n = self.axis;
+        let reach = (DVec3::ONE - n * n).max(DVec3::ZERO).map(f64::sqrt) * self.radius;
+        let end = self.base + self.height * n;
+        (self.base.min(end) - reach, self.base.max(end) + reach)
+    }
+}
+
 /// A triangle in world coordinates: one the file gives, or one of a tessellated shape's.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Triangle {
@@ -392,10 +439,10 @@ impl Triangle {
 }
 
 impl Scene {
-    /// How many primitives the tracers see: spheres, planes and triangles (a box counts as its
-    /// 12 triangles).
+    /// How many primitives the tracers see: spheres, planes, quadrics and triangles (a box
+    /// counts as its 12 triangles, a solid cylinder as its 3 quadrics).
     pub fn object_count(&self) -> usize {
-        self.spheres.len() + self.planes.len() + self.triangles.len()
+        self.spheres.len() + self.planes.len() + self.quadrics.len() + self.triangles.len()
     }
 
     /// Axis-aligned bounds of the bounded objects (planes are infinite and left out).
@@ -405,6 +452,11 @@ impl Scene {
         for s in &self.spheres {
             lo = lo.min(s.center - s.radius);
             hi = hi.max(s.center + s.radius);
+        }
+        for q in &self.quadrics {
+            let (a, b) = q.bounds();
+            lo = lo.min(a);
+            hi = hi.max(b);
         }
         for t in &self.triangles {
             for v in t.v {
@@ -419,6 +471,7 @@ impl Scene {
     pub fn materials_in_use(&self) -> Vec<bool> {
         let mut used = vec![false; self.materials.len()];
         let ids = self.spheres.iter().map(|s| s.material).chain(self.planes.iter().map(|p| p.material));
+        let ids = ids.chain(self.quadrics.iter().map(|q| q.material));
         for m in ids.chain(self.triangles.iter().map(|t| t.material)) {
             used[m as usize] = true;
         }
@@ -437,6 +490,7 @@ impl Scene {
     pub fn has_shadow_casters(&self) -> bool {
         self.spheres.iter().any(|s| s.casts_shadows)
             || self.planes.iter().any(|p| p.casts_shadows)
+            || self.quadrics.iter().any(|q| q.casts_shadows)
             || self.triangles.iter().any(|t| t.casts_shadows)
     }
 }

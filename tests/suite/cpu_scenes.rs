@@ -27,7 +27,7 @@ fn code(i: usize) -> DVec3 {
 
 /// The scene with lights off, depth 0, one sample at each pixel centre and every object in a
 /// matte material of its own that shows exactly its code (ka = 1, ambient 1): objects numbered
-/// spheres, then planes, then triangles.
+/// spheres, then planes, then quadrics, then triangles.
 fn coded(mut s: Scene) -> Scene {
     s.resize(SIZE, SIZE);
     s.render.samples = 1;
@@ -37,12 +37,13 @@ fn coded(mut s: Scene) -> Scene {
     s.lights.clear();
     s.ambient = DVec3::ONE;
     s.materials.clear();
-    let n = s.spheres.len() + s.planes.len() + s.triangles.len();
+    let n = s.object_count();
     assert!(n <= 4096, "{n} objects: more than the codes");
     s.materials = (0..n).map(|i| Material { ka: 1.0, cd: code(i), ..Material::unlit(MaterialKind::Matte) }).collect();
     let mut k = 0..;
     s.spheres.iter_mut().for_each(|o| o.material = k.next().unwrap());
     s.planes.iter_mut().for_each(|o| o.material = k.next().unwrap());
+    s.quadrics.iter_mut().for_each(|o| o.material = k.next().unwrap());
     s.triangles.iter_mut().for_each(|o| o.material = k.next().unwrap());
     s
 }
@@ -81,6 +82,45 @@ fn first_object(s: &Scene, o: DVec3, d: DVec3) -> Result<Option<usize>, ()> {
         }
     }
     let base = base + s.planes.len();
+    for (i, q) in s.quadrics.iter().enumerate() {
+        // In the quadric's own frame: w along its axis, the origin at its base.
+        let (u, v) = (q.axis.any_orthonormal_vector(), q.axis.cross(q.axis.any_orthonormal_vector()));
+        let local = |p: DVec3| DVec3::new(p.dot(u), p.dot(v), p.dot(q.axis));
+        let (lo, ld) = (local(o - q.base), local(d));
+        let r = q.radius;
+        match q.kind {
+            whitted::scene::QuadricKind::Disk => {
+                if ld.z.abs() > 1e-12 {
+                    let t = -lo.z / ld.z;
+                    let p = lo + t * ld;
+                    let rho = (p.x * p.x + p.y * p.y).sqrt();
+                    close |= t > 1e-9 && (rho - r).abs() < MARGIN * r;
+                    if t > 1e-9 && rho < r {
+                        hits.push((t, base + i));
+                    }
+                }
+            }
+            whitted::scene::QuadricKind::Cylinder => {
+                // x^2 + y^2 = r^2 for 0 <= z <= height.
+                let a = ld.x * ld.x + ld.y * ld.y;
+                let b = lo.x * ld.x + lo.y * ld.y;
+                let c = lo.x * lo.x + lo.y * lo.y - r * r;
+                let disc = b * b - a * c;
+                close |= a > 0.0 && disc.abs() < MARGIN * a * r * r;
+                if a > 0.0 && disc > 0.0 {
+                    for t in [(-b - disc.sqrt()) / a, (-b + disc.sqrt()) / a] {
+                        let z = lo.z + t * ld.z;
+                        close |= t > 1e-9 && (z.abs() < MARGIN * q.height || (z - q.height).abs() < MARGIN * q.height);
+                        if t > 1e-9 && (0.0..=q.height).contains(&z) {
+                            hits.push((t, base + i));
+                            break;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let base = base + s.quadrics.len();
     for (i, tri) in s.triangles.iter().enumerate() {
         // Moller-Trumbore, with the barycentrics' distance from the edges as the margin.
         let [a, b, c] = tri.v;

@@ -49,10 +49,11 @@ fn rust_structs_match_wgsl_layouts() {
             fields!(GpuSettings: cam_u, pixel_size, cam_v, view_distance, cam_w, projection, background,
             max_depth, width, height, samples, sampler, grid_m, grid_n, num_spheres, num_planes, num_triangles,
             num_lights, tile_x, tile_y, tile_index, film_row, bailout, num_bvh_spheres, window_x0, window_x1,
-            window_y1, bvh_refs, sample_begin, sample_end, transmits, _pad1),
+            window_y1, bvh_refs, sample_begin, sample_end, transmits, num_quadrics),
         ),
         ("Sphere", fields!(GpuSphere: center, radius, material, casts_shadows, _pad0, _pad1)),
         ("Plane", fields!(GpuPlane: point, material, normal, casts_shadows)),
+        ("Quadric", fields!(GpuQuadric: base, radius, axis, height, kind, material, casts_shadows, _pad0)),
         ("Triangle", fields!(GpuTriangle: v0, material, v1, casts_shadows, v2, normals, ng, _pad0)),
         ("TriNormals", fields!(GpuTriNormals: n0, n1, n2)),
         (
@@ -65,7 +66,7 @@ fn rust_structs_match_wgsl_layouts() {
             "BvhNode",
             fields!(whitted::gpu::bvh::GpuBvhNode: origin, exp_imask, child_base, prim_base, child_meta, lo_x, hi_x, lo_y, hi_y, lo_z, hi_z),
         ),
-        ("SmallScene", fields!(GpuSmallScene: spheres, planes, lights, materials, triangles)),
+        ("SmallScene", fields!(GpuSmallScene: spheres, planes, lights, materials, triangles, quadrics)),
     ];
     for (name, rust) in cases {
         check_layout(&module, name, &rust).unwrap();

@@ -102,6 +102,7 @@ fn every_specialisation_validates_in(precision: Precision) {
         "HAS_SPHERES",
         "HAS_PLANES",
         "HAS_TRIANGLES",
+        "HAS_QUADRICS",
         "HAS_SMOOTH",
         "HAS_SHADOWS",
         "HAS_SPECULAR",
@@ -115,7 +116,7 @@ fn every_specialisation_validates_in(precision: Precision) {
     for (name, _) in shader::constants(
         Some(&whitted::scene::Features::of(&tiny_scene())),
         whitted::scene::RayOffset::BookEpsilon,
-        [1, 1, 1, 1, 1],
+        [1, 1, 1, 1, 1, 1],
         true,
         true,
         &whitted::gpu::Tuning::for_adapter(wgpu::DeviceType::Cpu),
@@ -238,6 +239,7 @@ fn written_out_loops_visit_every_register_slot() {
             "reg_copy_k",
             "reg_sphere_closest_k",
             "reg_plane_closest_k",
+            "reg_quadric_closest_k",
             "reg_triangle_closest_k",
             "reg_occludes_k",
             "reg_light_k",
@@ -338,7 +340,13 @@ fn every_file_states_what_it_needs() {
 #[test]
 fn pruned_fans_keep_exactly_the_slots_that_can_run() {
     let mut constants: Vec<(&str, f64)> = vec![("SMALL_SCENE", 1.0), ("REGISTER_COPIES", 1.0)];
-    let counts = [("SPHERE_COUNT", 3.0), ("PLANE_COUNT", 2.0), ("LIGHT_COUNT", 3.0), ("MATERIAL_COUNT", 4.0)];
+    let counts = [
+        ("SPHERE_COUNT", 3.0),
+        ("PLANE_COUNT", 2.0),
+        ("QUADRIC_COUNT", 1.0),
+        ("LIGHT_COUNT", 3.0),
+        ("MATERIAL_COUNT", 4.0),
+    ];
     constants.extend(counts);
     constants.push(("TRIANGLE_COUNT", 5.0));
     let pruned = shader::kernel_source_for(whitted::scene::Precision::F32, &constants);
@@ -349,6 +357,7 @@ fn pruned_fans_keep_exactly_the_slots_that_can_run() {
         want("reg_copy_k", 0, 5),
         want("reg_sphere_closest_k", 0, 3),
         want("reg_plane_closest_k", 0, 2),
+        want("reg_quadric_closest_k", 0, 1),
         want("reg_triangle_closest_k", 0, 5),
         want("reg_occludes_k", 0, 5),
         want("reg_light_k", 1, 3),

@@ -50,11 +50,17 @@ impl Validator<'_> {
         };
         let casts_shadows = o.shadows.as_ref().is_none_or(|s| *s.get_ref());
         let transform = self.transform(&o.transform, &f("transform"))?;
-        let segments = self.int(&o.segments, &f("segments"), 3, 4096)?.unwrap_or(96) as u32;
-        let segments = self.options.segments.unwrap_or(segments);
+        let given = self.int(&o.segments, &f("segments"), 3, 4096)?.map(|n| n as u32);
+        // A disk or cylinder is traced exactly unless it (or the load, `LoadOptions::segments`)
+        // asks for a tessellation; `segments` without one is the old default, for boxes of
+        // triangles that stand in for curves elsewhere.
+        let tessellate = self.options.segments.or(given);
+        let segments = tessellate.unwrap_or(96);
         if matches!(kind, ObjectKind::Disk | ObjectKind::Cylinder) {
             scene.curved_shapes += 1;
         }
+        let quadric =
+            |kind, base, axis, height, radius| Quadric { kind, base, axis, height, radius, material, casts_shadows };
         let tri = |v: [DVec3; 3], normals| Triangle { v, normals, material, casts_shadows };
         let mut tris = Vec::new();
         match kind {
@@ -101,7 +107,14 @@ impl Validator<'_> {
             ObjectKind::Disk => {
                 let center = self.req_vec3(&o.center, &f("center"), span.clone())?;
                 let normal = self.req_unit(&o.normal, &f("normal"), span.clone())?;
-                let radius = self.req_positive(&o.radius, &f("radius"), span)?;
+                let radius = self.req_positive(&o.radius, &f("radius"), span.clone())?;
+                if tessellate.is_none() {
+                    let rot = transform.rotation();
+                    let (c, n) = (transform.point(&rot, center), (rot * normal).normalize());
+                    scene.quadrics.push(quadric(QuadricKind::Disk, c, n, 0.0, radius * transform.scale));
+                    self.warn_if_open_quadric(span, field, mat_s, scene);
+                    return Ok(());
+                }
                 shapes::disk(center, normal, radius, segments, &mut tris);
             }
             ObjectKind::Box => {
@@ -122,8 +135,25 @@ impl Validator<'_> {
                 if y1 <= y0 {
                     return Err(self.err(field_span(&o.y1, &span), &f("y1"), "y1 must exceed y0"));
                 }
-                let radius = self.req_positive(&o.radius, &f("radius"), span)?;
+                let radius = self.req_positive(&o.radius, &f("radius"), span.clone())?;
                 let solid = o.solid.as_ref().is_some_and(|s| *s.get_ref());
+                if tessellate.is_none() {
+                    // The book's cylinder about y, placed by the transform (uniform scale,
+                    // rotation, translation keep it a circular cylinder); a solid one adds its
+                    // caps, facing out.
+                    let rot = transform.rotation();
+                    let (b, e) = (transform.point(&rot, DVec3::Y * y0), transform.point(&rot, DVec3::Y * y1));
+                    let (axis, r) = ((rot * DVec3::Y).normalize(), radius * transform.scale);
+                    let height = (y1 - y0) * transform.scale;
+                    scene.quadrics.push(quadric(QuadricKind::Cylinder, b, axis, height, r));
+                    if solid {
+                        scene.quadrics.push(quadric(QuadricKind::Disk, b, -axis, 0.0, r));
+                        scene.quadrics.push(quadric(QuadricKind::Disk, e, axis, 0.0, r));
+                    } else {
+                        self.warn_if_open_quadric(span, field, mat_s, scene);
+                    }
+                    return Ok(());
+                }
                 shapes::cylinder(y0, y1, radius, solid, segments, &mut tris);
             }
             ObjectKind::Sierpinski => {
@@ -164,6 +194,19 @@ impl Validator<'_> {
             scene.warnings.push(format!(
                 "{}:{line}:{col}: {field}: its material {material} is transparent, but the object is not closed ({open} edge(s) belong to one triangle only): a ray that enters it need not leave",
                 self.src.path.display()
+            ));
+        }
+    }
+
+    /// `warn_if_open` for an exact disk or open cylinder, which always has an open rim.
+    fn warn_if_open_quadric(&self, span: Range<usize>, field: &str, material: &Spanned<String>, scene: &mut Scene) {
+        let index = scene.quadrics.last().map(|q| q.material as usize);
+        if index.is_some_and(|i| scene.materials[i].transmits()) {
+            let (line, col) = self.src.line_col(span.start);
+            scene.warnings.push(format!(
+                "{}:{line}:{col}: {field}: its material {} is transparent, but the object is not closed (a disk or an open cylinder has an open rim): a ray that enters it need not leave",
+                self.src.path.display(),
+                material.get_ref()
             ));
         }
     }

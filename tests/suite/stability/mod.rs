@@ -22,6 +22,7 @@ mod grazing;
 mod invariance;
 mod meshes;
 mod mirrors;
+mod quadrics;
 mod refraction;
 mod self_hits;
 mod slivers;

@@ -1,8 +1,9 @@
-//! Ray/primitive intersection: the sphere, plane and triangle tests of shaders/intersect.wgsl
+//! Ray/primitive intersection: the sphere, plane, quadric and triangle tests of shaders/intersect.wgsl
 //! against src/cpu/intersect.rs, through tests/suite/twins/intersect.wgsl. What the bounds expect of
 //! each case, and the check of one case against it, are in `expect`.
 
 mod expect;
+mod quadric;
 
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
@@ -46,6 +47,13 @@ pub(crate) struct SphereCase {
 pub(crate) struct PlaneCase {
     ray: RayIn,
     pl: whitted::gpu::pack::GpuPlane,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub(crate) struct QuadricCase {
+    ray: RayIn,
+    q: whitted::gpu::pack::GpuQuadric,
 }
 
 #[repr(C)]
@@ -179,6 +187,7 @@ fn intersect_twin<T: Pod + std::fmt::Debug>(
     let max_undecided = match name {
         "sphere_t" => MAX_UNDECIDED_SPHERES,
         "plane_t" => MAX_UNDECIDED_PLANES,
+        "quadric_t" => quadric::MAX_UNDECIDED_QUADRICS,
         _ => MAX_UNDECIDED_TRIANGLES,
     };
     let mut report = Vec::new();

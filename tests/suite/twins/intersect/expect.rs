@@ -5,8 +5,8 @@
 use whitted::cpu::intersect::TMin;
 use whitted::scene::RayOffset;
 
-use super::{PlaneCase, SphereCase, TriangleCase};
-use crate::twins::bounds::{E, ZERO, and, dot, eq, exact3, ge, gt, le, lt, or_all, order, vscale, vsub, within};
+use super::{PlaneCase, QuadricCase, SphereCase, TriangleCase};
+use crate::twins::bounds::{E, ZERO, and, dot, eq, exact3, ge, gt, le, lt, or_all, order, vadd, vscale, vsub, within};
 use crate::twins::harness::d3;
 
 /// What the shader must return for one case, by the bounds.
@@ -147,6 +147,131 @@ pub(super) fn plane_expect(c: &PlaneCase, t_min: E) -> Expect {
         return path.end(false, Some(num.div(denom)));
     }
     path.end(true, Some(num.div(denom)))
+}
+
+/// The shader's `rim_slack`: ERR_K roundings of f32 of (max |base_i| + max |f_i| + |t|). The twin's, in f64, is
+/// 2^29 times smaller, so where a value lies between the two widened limits the two sides
+/// differ by design: `within_slack` leaves that band undecided.
+fn rim_slack(base: crate::twins::bounds::V, f: crate::twins::bounds::V, t: E) -> E {
+    let max_abs = |v: crate::twins::bounds::V| v[0].abs().max(v[1].abs()).max(v[2].abs());
+    E::exact(64.0 * 2f64.powi(-24)).mul(max_abs(base).add(max_abs(f)).add(t.abs()))
+}
+
+/// `lo - slack <= x`, decided only where the twin agrees (`x >= lo`, or `x < lo - slack`).
+fn within_slack(x: E, lo: E, slack: E) -> (Option<bool>, bool) {
+    let widened = lo.sub(slack);
+    let decided = match (ge(x, lo), lt(x, widened)) {
+        (Some(true), _) => Some(true),
+        (_, Some(true)) => Some(false),
+        _ => None,
+    };
+    (decided, x.v >= widened.v)
+}
+
+/// `quadric_t` by the bounds, step by step as intersect.wgsl takes them: a disk as `plane_t`
+/// and the rim test; a cylinder as `sphere_t` in the plane across its axis, then the ends.
+pub(super) fn quadric_expect(c: &QuadricCase, t_min: E) -> Expect {
+    let (o, d, base, axis) = (exact3(c.ray.o), exact3(c.ray.d), exact3(c.q.base), exact3(c.q.axis));
+    let r = E::exact(c.q.radius as f64);
+    let t_max = E::exact(c.ray.t_max as f64);
+    let f = vsub(o, base);
+    let rr = r.mul(r);
+    let mut path = Path::new();
+    if c.q.kind == 1 {
+        let denom = dot(d, axis);
+        let num = dot(f, axis).neg();
+        let (na, da) = (num.abs(), denom.abs());
+        let prod = num.mul(denom);
+        let (tmd, tnd) = (t_max.mul(da), t_min.mul(da));
+        let miss = any(
+            &[
+                (eq(denom, ZERO), denom.v == 0.0, "parallel"),
+                (le(prod, ZERO), prod.v <= 0.0, "origin in the plane"),
+                (ge(na, tmd), na.v >= tmd.v, "t near t_max"),
+                (le(na, tnd), na.v <= tnd.v, "t near t_min"),
+            ],
+            &mut path,
+        );
+        let t = num.div(denom);
+        if miss {
+            return path.end(false, Some(t));
+        }
+        let raw = vadd(f, vscale(t, d));
+        let on = vsub(raw, vscale(dot(raw, axis), axis));
+        let on2 = dot(on, on);
+        let reach = r.add(rim_slack(base, f, t));
+        let reach2 = reach.mul(reach);
+        // The rim: -|on|^2 >= -reach^2, decided where the twin agrees; |on| - r is about
+        // (|on|^2 - r^2) / 2r.
+        let (inside, guess) = within_slack(on2.neg(), rr.neg(), reach2.sub(rr));
+        let r2v = 2.0 * r.v * r.v;
+        if inside.is_none() {
+            path.edge = Some(((on2.v - rr.v).abs() / r2v, (on2.e + reach2.v - rr.v) / r2v));
+        }
+        let inside = path.take(inside, guess, "rim");
+        return path.end(inside, Some(t));
+    }
+    let (fz, dz) = (dot(f, axis), dot(d, axis));
+    let fq = vsub(f, vscale(fz, axis));
+    let dq = vsub(d, vscale(dz, axis));
+    let a = dot(dq, dq);
+    if path.take(eq(a, ZERO), a.v == 0.0, "along the axis") {
+        return path.end(false, None);
+    }
+    let b = dot(fq, dq);
+    let l = vsub(fq, vscale(b.div(a), dq));
+    let disc = a.mul(rr.sub(dot(l, l)));
+    // The silhouette, as the sphere's: disc = a (r^2 - |l|^2), so the ray passes about
+    // |disc| / 2ar from it; in radii, over 2ar^2.
+    let band = 2.0 * a.v * r.v * r.v;
+    if lt(disc, ZERO).is_none() {
+        path.edge = Some((disc.v.abs() / band, disc.e / band));
+    }
+    if path.take(lt(disc, ZERO), disc.v < 0.0, "silhouette") {
+        return path.end(false, None);
+    }
+    let cc = dot(fq, fq).sub(rr);
+    let root = disc.sqrt();
+    let h = E::exact(c.q.height as f64);
+    // The root pair for one sign of b (as the sphere's, both followed where b's sign is
+    // undecided), then the nearer root whose point lies between the ends.
+    let pair = |negative_b: bool, path: &mut Path| -> Option<(E, E)> {
+        let q = if negative_b { b.neg().sub(root.neg()) } else { b.neg().sub(root) };
+        if path.take(eq(q, ZERO), q.v == 0.0, "q = 0") {
+            return None;
+        }
+        let (qa, cq) = (q.div(a), cc.div(q));
+        Some((qa.min(cq), qa.max(cq)))
+    };
+    let merged = |x: E, y: E| E { v: x.v, e: x.e.max(y.e + (y.v - x.v).abs()) };
+    let roots = match lt(b, ZERO) {
+        Some(neg) => pair(neg, &mut path),
+        None => match (pair(false, &mut path), pair(true, &mut path)) {
+            (Some(x), Some(y)) => Some((merged(x.0, y.0), merged(x.1, y.1))),
+            _ => {
+                path.choose(None, false, "b = 0");
+                None
+            }
+        },
+    };
+    let Some((t0, t1)) = roots else { return path.end(false, None) };
+    let counts = |t: E| {
+        let z = fz.add(t.mul(dz));
+        let slack = rim_slack(base, f, t);
+        // The ends: z >= -slack and -z >= -h - slack, each decided where the twin agrees.
+        let (above, g0) = within_slack(z, ZERO, slack);
+        let (below, g1) = within_slack(z.neg(), h.neg(), slack);
+        let ok = and(and(and(gt(t, t_min), gt(t, ZERO)), lt(t, t_max)), and(above, below));
+        let guess = t.v > t_min.v && t.v > 0.0 && t.v < t_max.v && g0 && g1;
+        (ok, guess)
+    };
+    let (ok0, guess0) = counts(t0);
+    if path.choose(ok0, guess0, "near root at t's limits or an end") {
+        return path.end(true, Some(t0));
+    }
+    let (ok1, guess1) = counts(t1);
+    let hit = path.take(ok1, guess1, "far root at t's limits or an end");
+    path.end(hit, Some(t1))
 }
 
 /// `triangle_tb` by the bounds: (t, barycentrics).
