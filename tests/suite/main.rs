@@ -25,6 +25,7 @@ mod nff;
 mod parity;
 mod parts;
 mod precision;
+mod quadrics;
 mod ray_offset;
 mod refraction;
 mod shaders;

@@ -358,3 +358,42 @@ fn spheres_in_the_bvh_match_the_flat_list_bit_for_bit() {
         }
     }
 }
+
+/// More exact cylinders and disks than the register path holds (8 solid cylinders, 24 quadrics,
+/// tilted, some mirrors, on a plane under a shadowing light): the specialised kernel reads them
+/// from the uniform block or storage, and still matches the CPU reference (`parity::check`) and
+/// the general kernel bit for bit.
+#[test]
+fn quadrics_beyond_the_registers_keep_parity() {
+    let Some(ctx) = common::gpu() else { return };
+    let mut objects = String::new();
+    for k in 0..8 {
+        let (x, z) = ((k % 4) as f64 * 2.5 - 3.75, (k / 4) as f64 * 3.0 - 6.0);
+        let material = if k % 3 == 0 { "mirror" } else { "red" };
+        objects.push_str(&format!(
+            "[[objects]]\ntype = \"cylinder\"\ny0 = 0.0\ny1 = {}\nradius = 0.8\nsolid = true\nmaterial = \"{material}\"\n\
+             transform = {{ rotate_x = {}, rotate_z = {}, translate = [{x}, 0.5, {z}] }}\n\n",
+            1.0 + 0.3 * k as f64,
+            10.0 * k as f64,
+            7.0 * k as f64 - 20.0
+        ));
+    }
+    let text = format!(
+        "[render]\nwidth = {SIZE}\nheight = {SIZE}\nmax_depth = 3\n\n[camera]\neye = [0.0, 6.0, 9.0]\nlook_at = [0.0, 0.5, -4.0]\nfov = 60.0\n\n\
+         [[lights]]\ntype = \"point\"\nposition = [4.0, 10.0, 6.0]\nls = 3.0\nshadows = true\n\n\
+         [materials.red]\ntype = \"phong\"\nka = 0.2\nkd = 0.7\ncd = [0.9, 0.2, 0.1]\nks = 0.3\nexp = 20.0\n\n\
+         [materials.mirror]\ntype = \"reflective\"\nka = 0.1\nkd = 0.2\ncd = [0.5, 0.5, 0.5]\nkr = 0.7\n\n\
+         [materials.floor]\ntype = \"matte\"\nka = 0.3\nkd = 0.6\ncd = [0.8, 0.8, 0.8]\n\n\
+         [[objects]]\ntype = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]\nmaterial = \"floor\"\n\n{objects}"
+    );
+    let s = scene::load_str(&text, Path::new("cylinders.toml")).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((s.quadrics.len(), s.triangles.len()), (24, 0));
+    match check(ctx, "quadrics", "24 quadrics", &s) {
+        Ok(r) => eprintln!("{r}"),
+        Err(e) => panic!("{e}"),
+    }
+    let special = common::on_with(ctx, &s, Kernel::Specialised).unwrap();
+    let general = common::on_with(ctx, &s, Kernel::General).unwrap();
+    assert!(bits(&special) == bits(&general), "24 quadrics: the specialised kernel differs from the general one");
+    assert!(special.stats.counts.shadow > 0 && special.stats.counts.reflected > 0, "{:?}", special.stats.counts);
+}
