@@ -102,6 +102,7 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
     var best: Closest;
     best.t = t_max;
     best.kind = KIND_MISS;
+    // lanes: lanes_tick(select(LANES_WALK_CALLS, LANES_SHADOW_CALLS, any_hit));
     let sh = ray_shear(ray.d);
     let inv = safe_inverse(ray.d);
     let oct_inv4 = select(0x04040404u, 0u, ray.d.x < 0.0) | select(0x02020202u, 0u, ray.d.y < 0.0)
@@ -112,9 +113,11 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
     var group = vec2<u32>(0u, 0x80000000u);
     var prims = vec2<u32>(0u, 0u);
     loop {
+        // lanes: lanes_tick(select(LANES_WALK, LANES_SHADOW_WALK, any_hit));
         if prims.y != 0u {
             // Each test sits at the end of its loop (see `render`).
             loop {
+                // lanes: lanes_tick(select(LANES_LEAF, LANES_SHADOW_LEAF, any_hit));
                 let k = firstLeadingBit(prims.y);
                 prims.y &= ~(1u << k);
                 var i = prims.x + k;

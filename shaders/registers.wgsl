@@ -182,6 +182,7 @@ fn reg_lights_sum(s: Surface, l: ptr<function, vec3<f32>>, counts: ptr<function,
     }
     var i = 0u;
     loop {
+        // lanes: lanes_tick(LANES_LIGHTS);
         *l += light_term(reg_light(i), s, counts);
         i++;
         if i >= LIGHT_COUNT {

@@ -178,6 +178,7 @@ fn render(@builtin(global_invocation_id) gid: vec3<u32>) {
     if totals.deepest != 0u {
         atomicMax(&counters[base + C_DEEPEST], totals.deepest);
     }
+    // lanes: lanes_flush();
 }
 
 // Adds the 64-bit count `v` (low, high) to the counter whose low word is `counters[word]` and

@@ -177,6 +177,7 @@ fn light_term(light: Light, s: Surface, counts: ptr<function, Counts>) -> vec3<f
     let ndotwi = dot(n_f, wi_f);
     var lit = ndotwi > 0.0;
     if lit && HAS_SHADOWS && light.shadows != 0u {
+        // lanes: lanes_tick(LANES_SHADOW_RAYS);
         (*counts).shadow += 1u;
         let o = offset_origin(s.h, wi);
         var t_max = T_MAX;
@@ -207,6 +208,7 @@ fn direct(s: Surface, counts: ptr<function, Counts>) -> vec3<f32> {
         reg_lights_sum(s, &l, counts);
     } else {
         for (var i = 0u; i < light_count(); i++) {
+            // lanes: lanes_tick(LANES_LIGHTS);
             l += light_term(get_light(i), s, counts);
         }
     }
@@ -222,6 +224,7 @@ fn trace(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
     var l = vec3<f32>(0.0);
     var throughput = vec3<f32>(1.0);
     for (var depth = 0u; ; depth++) {
+        // lanes: lanes_tick(LANES_BOUNCE);
         let c = closest_hit(ray);
         if c.kind == KIND_MISS {
             l += throughput * settings.background;
@@ -318,6 +321,7 @@ fn trace_branching(primary: Ray, counts: ptr<function, Counts>) -> vec3<f32> {
     var cf = vec3<f32>(1.0);
     var spent = 0.0;
     loop {
+        // lanes: lanes_tick(LANES_BRANCHING);
         (*counts).deepest = max((*counts).deepest, depth);
         // Whether this ray's path ends here; then the next pending one, if any, is taken.
         var ends = true;

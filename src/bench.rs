@@ -7,6 +7,7 @@ use std::time::Instant;
 pub mod accels;
 pub mod bailout;
 pub mod kernels;
+pub mod lanes;
 pub mod precision;
 pub mod spheres;
 

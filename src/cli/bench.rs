@@ -63,15 +63,40 @@ pub struct Args {
     /// the BVH is faster on this adapter (WHITTED_BVH_SPHERES sets the count a render uses).
     #[arg(long, conflicts_with_all = ["bailout", "kernels", "accels", "precision", "scenes"])]
     spheres: bool,
+    /// Count where the lanes go instead (issue 26): each scene rendered once (--kernel, 1
+    /// sample) by the kernel instrumented to count, per subgroup, the turns of its bounce,
+    /// BVH-walk and light loops and the lanes active in each, with the share of each loop's
+    /// lane-slots that did work. Counts, not time. Needs subgroup operations.
+    #[arg(long, conflicts_with_all = ["bailout", "kernels", "accels", "precision", "spheres"])]
+    lanes: bool,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let Args { scenes, size, runs, cpu_runs, json, kernel, kernels, accels, bailout, eps, precision, spheres } = a;
+    let Args { scenes, size, runs, cpu_runs, json, kernel, kernels, accels, bailout, eps, precision, spheres, lanes } =
+        a;
     let explicit = !scenes.is_empty();
     let mut scenes = if explicit { scenes } else { default_scenes()? };
     // Every scene loads before anything is timed, so a bad last file costs no minutes of runs.
     for path in &scenes {
         whitted::scene::load_file(path)?;
+    }
+    if lanes {
+        use crate::bench::lanes;
+        use whitted::gpu::{GpuContext, GpuError, Tuning, lanes::Loops};
+        let ctx = std::sync::Arc::new(GpuContext::with_subgroups()?);
+        if !ctx.subgroups {
+            return Err(GpuError::NoSubgroups { adapter: ctx.adapter.name.clone() }.into());
+        }
+        let adapter = format!("{} ({})", ctx.adapter.name, ctx.adapter.driver);
+        let tuning = Tuning::for_adapter(ctx.device_type);
+        let plain = Renderer::with_tuning(ctx.clone(), tuning);
+        let counting = Renderer::with_tuning(ctx, tuning).with_lane_stats(Loops::ALL);
+        return table(
+            &scenes,
+            json,
+            |p| lanes::run(&counting, &plain, kernel, std::slice::from_ref(p), size),
+            |rows| lanes::markdown(&adapter, kernel, rows),
+        );
     }
     let gpu = Renderer::new()?;
     let adapter = gpu.context().adapter.name.clone();

@@ -33,6 +33,8 @@ pub(super) struct FrameBuffers {
     pub(super) counters: wgpu::Buffer,
     /// One pair of timestamps, resolved for each dispatch into its own 256-byte-aligned slot.
     pub(super) timestamps: Option<(wgpu::QuerySet, wgpu::Buffer)>,
+    /// The lane counters of the instrumented kernel (src/gpu/lanes.rs), where it runs.
+    pub(super) lanes: Option<wgpu::Buffer>,
 }
 
 impl FrameBuffers {
@@ -42,6 +44,7 @@ impl FrameBuffers {
         plan: &TilePlan,
         passes: u32,
         timestamps: bool,
+        lanes: bool,
     ) -> FrameBuffers {
         let init = |label, contents: &[u8], usage| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
@@ -87,6 +90,7 @@ impl FrameBuffers {
                 let usage = wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC;
                 (set, empty("timestamp resolve", size, usage))
             }),
+            lanes: lanes.then(|| empty("lane counters", (super::lanes::WORDS * 4) as u64, out)),
         }
     }
 
@@ -111,6 +115,9 @@ impl FrameBuffers {
             whole(binding::SMALL_SCENE, &self.small),
             whole(binding::BAILOUT, &self.bailout),
         ];
+        if let Some(b) = &self.lanes {
+            entries.push(whole(binding::LANES, b));
+        }
         if let Some(d) = driver {
             entries.push(wgpu::BindGroupEntry {
                 binding: binding::TLAS,

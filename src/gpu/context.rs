@@ -40,6 +40,10 @@ pub struct GpuContext {
     /// Whether the device has ray queries over driver acceleration structures
     /// (`EXPERIMENTAL_RAY_QUERY`), and so `--accel driver` (src/gpu/accel.rs).
     pub ray_query: bool,
+    /// Whether the device was opened with subgroup operations (`Features::SUBGROUP`), and so
+    /// runs the lane-counting kernel (src/gpu/lanes.rs). Only `with_subgroups` asks for them,
+    /// so that every other device, and every kernel that renders, is as it was without them.
+    pub subgroups: bool,
     /// Why the device was lost, once wgpu's device-lost callback has said so: every render
     /// after that fails with `GpuError::DeviceLost` instead of waiting on a device that is gone.
     lost: std::sync::Arc<std::sync::Mutex<Option<String>>>,
@@ -50,10 +54,17 @@ impl GpuContext {
     /// Vulkan, Metal and DX12 are tried before OpenGL), and `WGPU_ADAPTER_NAME`, when set, must
     /// match (case-insensitive substring) an adapter's name.
     pub fn new() -> Result<GpuContext, GpuError> {
-        pollster::block_on(Self::new_async())
+        pollster::block_on(Self::new_async(wgpu::Features::empty()))
     }
 
-    async fn new_async() -> Result<GpuContext, GpuError> {
+    /// `new`, with subgroup operations where the adapter has them (`subgroups` says whether it
+    /// did): the device of the lane-counting kernel (src/gpu/lanes.rs), which nothing else asks
+    /// for, since wgpu then builds every pipeline with varying subgroup sizes allowed.
+    pub fn with_subgroups() -> Result<GpuContext, GpuError> {
+        pollster::block_on(Self::new_async(wgpu::Features::SUBGROUP))
+    }
+
+    async fn new_async(extra: wgpu::Features) -> Result<GpuContext, GpuError> {
         check_backend_var()?;
         // Without WGPU_BACKEND, Vulkan, Metal and DX12 first, and OpenGL only where none of them
         // has an adapter: an instance with the GL backend loads EGL and its driver too, which on
@@ -62,11 +73,11 @@ impl GpuContext {
             let mut primary = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
             primary.backends = wgpu::Backends::PRIMARY;
             if let Ok(adapter) = Self::find_adapter(&wgpu::Instance::new(primary)).await {
-                return Self::open(adapter).await;
+                return Self::open(adapter, extra).await;
             }
         }
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        Self::open(Self::find_adapter(&instance).await?).await
+        Self::open(Self::find_adapter(&instance).await?, extra).await
     }
 
     /// The adapter of `instance` that `WGPU_ADAPTER_NAME` names, or wgpu's default one.
@@ -108,15 +119,15 @@ impl GpuContext {
             let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
             let mut v = Vec::new();
             for a in instance.enumerate_adapters(wgpu::Backends::all()).await {
-                v.push(Self::open(a).await);
+                v.push(Self::open(a, wgpu::Features::empty()).await);
             }
             v
         })
     }
 
     /// Opens a device on `adapter` with all its limits and, where it has them, timestamp queries,
-    /// f64 shaders and ray queries.
-    async fn open(adapter: wgpu::Adapter) -> Result<GpuContext, GpuError> {
+    /// f64 shaders and ray queries, and of `extra` those it has.
+    async fn open(adapter: wgpu::Adapter, extra: wgpu::Features) -> Result<GpuContext, GpuError> {
         let info = adapter.get_info();
         let summary = AdapterSummary {
             name: info.name.clone(),
@@ -124,12 +135,15 @@ impl GpuContext {
             driver: format!("{} {}", info.driver, info.driver_info).trim().to_string(),
             device_type: format!("{:?}", info.device_type),
         };
-        let wanted =
-            wgpu::Features::TIMESTAMP_QUERY | wgpu::Features::SHADER_F64 | wgpu::Features::EXPERIMENTAL_RAY_QUERY;
+        let wanted = wgpu::Features::TIMESTAMP_QUERY
+            | wgpu::Features::SHADER_F64
+            | wgpu::Features::EXPERIMENTAL_RAY_QUERY
+            | extra;
         let required_features = adapter.features() & wanted;
         let timestamps = required_features.contains(wgpu::Features::TIMESTAMP_QUERY);
         let shader_f64 = required_features.contains(wgpu::Features::SHADER_F64);
         let ray_query = required_features.contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
+        let subgroups = required_features.contains(wgpu::Features::SUBGROUP);
         let limits = adapter.limits();
         let (device, queue) = adapter
             .request_device(&wgpu::DeviceDescriptor {
@@ -163,6 +177,7 @@ impl GpuContext {
             timestamps,
             shader_f64,
             ray_query,
+            subgroups,
             lost,
         })
     }
@@ -194,6 +209,7 @@ impl GpuContext {
             timestamps: timestamps && self.timestamps,
             shader_f64: shader_f64 && self.shader_f64,
             ray_query: self.ray_query,
+            subgroups: self.subgroups,
             lost: std::sync::Arc::clone(&self.lost),
         }
     }

@@ -88,6 +88,16 @@ pub enum GpuError {
         /// The adapter's name.
         adapter: String,
     },
+    /// Lane counting (`whitted bench --lanes`, src/gpu/lanes.rs) on a device without subgroup
+    /// operations.
+    #[error(
+        "{adapter} has no subgroup operations (wgpu's SUBGROUP), or its device was opened without \
+         them (`GpuContext::with_subgroups` asks for them), so it cannot count lanes"
+    )]
+    NoSubgroups {
+        /// The adapter's name.
+        adapter: String,
+    },
     /// `--accel driver` where the device has no ray queries (or the render is in f64).
     #[error(
         "adapter {adapter} has no ray queries over driver acceleration structures \

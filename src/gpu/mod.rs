@@ -9,6 +9,7 @@ mod buffers;
 pub mod bvh;
 mod context;
 mod error;
+pub mod lanes;
 pub mod pack;
 mod pipeline;
 mod readback;

@@ -7,6 +7,7 @@ use std::sync::{Arc, Mutex};
 use super::accel::Accel;
 use super::context::GpuContext;
 use super::error::GpuError;
+use super::lanes::{self, Loops};
 use super::pack::{BAILOUT_ENTRIES, GpuSettings, GpuSmallScene};
 use super::shader;
 use crate::scene::Precision;
@@ -36,6 +37,8 @@ pub(crate) mod binding {
     pub const BAILOUT: u32 = 11;
     /// The driver's TLAS over the triangles (`Accel::Driver` only; shaders/accel.wgsl).
     pub const TLAS: u32 = 12;
+    /// The lane counters (the instrumented kernel only; shaders/lanes.wgsl).
+    pub const LANES: u32 = super::lanes::BINDING;
 }
 
 fn uniform_entry<T>(binding: u32) -> wgpu::BindGroupLayoutEntry {
@@ -97,16 +100,26 @@ pub(crate) fn layout_entries(accel: Accel) -> Vec<wgpu::BindGroupLayoutEntry> {
     entries
 }
 
-fn bind_group_layout(device: &wgpu::Device, accel: Accel) -> wgpu::BindGroupLayout {
-    let entries = layout_entries(accel);
+/// `layout_entries`, with the lane counters' binding for the kernel instrumented by
+/// `lanes::instrument`.
+pub(crate) fn layout_entries_for(accel: Accel, lanes: Option<Loops>) -> Vec<wgpu::BindGroupLayoutEntry> {
+    let mut entries = layout_entries(accel);
+    if lanes.is_some() {
+        entries.push(storage_entry(binding::LANES, false));
+    }
+    entries
+}
+
+fn bind_group_layout(device: &wgpu::Device, accel: Accel, lanes: Option<Loops>) -> wgpu::BindGroupLayout {
+    let entries = layout_entries_for(accel, lanes);
     device
         .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("whitted.render"), entries: &entries })
 }
 
-/// Pipelines keyed by their precision, way of finding triangles, and override constants, names
-/// and values: the list's length varies (counts are baked in only when small), so values alone
-/// could alias two kernels.
-type PipelineKey = (Precision, Accel, Vec<(String, u64)>);
+/// Pipelines keyed by their precision, way of finding triangles, lane counting (`lanes.rs`), and
+/// override constants, names and values: the list's length varies (counts are baked in only when
+/// small), so values alone could alias two kernels.
+type PipelineKey = (Precision, Accel, Option<Loops>, Vec<(String, u64)>);
 
 #[derive(Default)]
 pub(crate) struct PipelineCache {
@@ -114,22 +127,23 @@ pub(crate) struct PipelineCache {
 }
 
 impl PipelineCache {
-    /// The kernel in `precision` built with `constants`, and whether it came from the cache
-    /// (built by an earlier render of this renderer).
+    /// The kernel in `precision` built with `constants` (instrumented to count `lanes`, where
+    /// given), and whether it came from the cache (built by an earlier render of this renderer).
     pub fn get(
         &self,
         ctx: &GpuContext,
         precision: Precision,
         accel: Accel,
+        lanes: Option<Loops>,
         constants: &[(&str, f64)],
     ) -> Result<(Arc<Pipeline>, bool), GpuError> {
         let key: PipelineKey =
-            (precision, accel, constants.iter().map(|(n, v)| (n.to_string(), v.to_bits())).collect());
+            (precision, accel, lanes, constants.iter().map(|(n, v)| (n.to_string(), v.to_bits())).collect());
         let mut map = self.map.lock().unwrap_or_else(|e| e.into_inner());
         if let Some(p) = map.get(&key) {
             return Ok((p.clone(), true));
         }
-        let p = Arc::new(build(ctx, precision, accel, constants)?);
+        let p = Arc::new(build(ctx, precision, accel, lanes, constants)?);
         map.insert(key, p.clone());
         Ok((p, false))
     }
@@ -139,15 +153,20 @@ fn build(
     ctx: &GpuContext,
     precision: Precision,
     accel: Accel,
+    lanes: Option<Loops>,
     constants: &[(&str, f64)],
 ) -> Result<Pipeline, GpuError> {
     let device = &ctx.device;
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let mut source = shader::kernel_source_with(precision, constants, accel);
+    if let Some(loops) = lanes {
+        source = lanes::instrument(&source, loops);
+    }
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("whitted.render"),
-        source: wgpu::ShaderSource::Wgsl(shader::kernel_source_with(precision, constants, accel).into()),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
     });
-    let layout = bind_group_layout(device, accel);
+    let layout = bind_group_layout(device, accel, lanes);
     let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("whitted.render"),
         bind_group_layouts: &[Some(&layout)],

@@ -15,6 +15,7 @@ use super::accel::{Accel, AccelChoice, DriverScene};
 use super::buffers::FrameBuffers;
 use super::context::GpuContext;
 use super::error::GpuError;
+use super::lanes::{LaneCounts, Loops};
 use super::pack::{Packed, pack_with, padded_row_bytes};
 use super::pipeline::{Pipeline, PipelineCache};
 use super::readback::{sum_counters, sum_timestamps, unpad_rows};
@@ -36,6 +37,7 @@ pub struct Renderer {
     ctx: Arc<GpuContext>,
     tuning: Tuning,
     accel: AccelChoice,
+    lanes: Option<Loops>,
     pipelines: PipelineCache,
 }
 
@@ -49,7 +51,16 @@ impl Renderer {
 
     /// A renderer on an open context, with a tuning of the caller's.
     pub fn with_tuning(ctx: Arc<GpuContext>, tuning: Tuning) -> Renderer {
-        Renderer { ctx, tuning, accel: AccelChoice::Auto, pipelines: PipelineCache::default() }
+        Renderer { ctx, tuning, accel: AccelChoice::Auto, lanes: None, pipelines: PipelineCache::default() }
+    }
+
+    /// This renderer with its kernel instrumented to count the lanes of `loops`
+    /// (src/gpu/lanes.rs), which each render reports in `GpuStats::lanes`: a diagnostic, whose
+    /// images are the uninstrumented kernel's bit for bit. Renders fail with
+    /// `GpuError::NoSubgroups` unless the context was opened `with_subgroups` and has them.
+    pub fn with_lane_stats(mut self, loops: Loops) -> Renderer {
+        self.lanes = Some(loops);
+        self
     }
 
     /// This renderer with triangle hits found as `accel` asks (`--accel`; `Auto` by default).
@@ -113,6 +124,9 @@ impl Renderer {
         if precision == Precision::F64 && !self.ctx.shader_f64 {
             return Err(GpuError::NoF64 { adapter: self.ctx.adapter.name.clone() }.into());
         }
+        if self.lanes.is_some() && !self.ctx.subgroups {
+            return Err(GpuError::NoSubgroups { adapter: self.ctx.adapter.name.clone() }.into());
+        }
         let (mut packed, constants, accel) = self.pack_for(scene, bailout, kernel)?;
         let s = &mut packed.settings;
         (s.window_x0, s.window_x1, s.window_y1) = (window.x0, window.x1(), window.y1());
@@ -120,7 +134,7 @@ impl Renderer {
         let plan = self.window_plan(scene, window);
         self.check_limits(&packed, &plan)?;
         let building = Instant::now();
-        let (pipeline, cached) = self.pipelines.get(&self.ctx, precision, accel, &constants)?;
+        let (pipeline, cached) = self.pipelines.get(&self.ctx, precision, accel, self.lanes, &constants)?;
         let pipeline_ms = building.elapsed().as_secs_f64() * 1e3;
         let variant = KernelVariant {
             kernel,
@@ -137,7 +151,7 @@ impl Renderer {
         // Each tile in passes of `pass` samples per pixel, one dispatch each (`Tuning::pass_samples`).
         let pass = self.tuning.pass_samples(r.samples);
         let passes = r.samples.div_ceil(pass);
-        let buffers = FrameBuffers::upload(device, &packed, &plan, passes, self.ctx.timestamps);
+        let buffers = FrameBuffers::upload(device, &packed, &plan, passes, self.ctx.timestamps, self.lanes.is_some());
         let driver = (accel == Accel::Driver).then(|| DriverScene::build(&self.ctx, &packed.triangles));
         let bind_group = buffers.bind_group(device, &pipeline, driver.as_ref());
         let (mut pixels, mut census) = (Vec::new(), Vec::new());
@@ -156,7 +170,7 @@ impl Renderer {
             self.read_band(&buffers, plan.width, rows, &mut pixels, &mut census)?;
             sink.rows(y0, &pixels, &census)?;
         }
-        let (counter_bytes, timestamp_bytes) = self.read_back(&buffers)?;
+        let (counter_bytes, timestamp_bytes, lane_bytes) = self.read_back(&buffers)?;
         if let Some(e) = pollster::block_on(oom.pop()) {
             return Err(GpuError::Device { stage: "allocating buffers", message: e.to_string() }.into());
         }
@@ -193,6 +207,7 @@ impl Renderer {
             bvh_build_ms: packed.bvh_build_ms,
             pipeline_ms: if cached { 0.0 } else { pipeline_ms },
             variant,
+            lanes: lane_bytes.map(|b| LaneCounts::from_words(bytemuck::cast_slice(&b))),
         };
         Ok(FrameStats { counts, ms, timer, wall_ms, gpu: Some(gpu) })
     }
@@ -311,8 +326,10 @@ impl Renderer {
         Ok(())
     }
 
-    /// Copies the counters and the timestamps to mappable buffers and returns their bytes.
-    fn read_back(&self, b: &FrameBuffers) -> Result<(Vec<u8>, Option<Vec<u8>>), GpuError> {
+    /// Copies the counters, the timestamps and the lane counters to mappable buffers and returns
+    /// their bytes.
+    #[allow(clippy::type_complexity)]
+    fn read_back(&self, b: &FrameBuffers) -> Result<(Vec<u8>, Option<Vec<u8>>, Option<Vec<u8>>), GpuError> {
         let device = &self.ctx.device;
         let staging = |label, size| {
             device.create_buffer(&wgpu::BufferDescriptor {
@@ -324,14 +341,18 @@ impl Renderer {
         };
         let counters = staging("counters readback", b.counters.size());
         let timestamps = b.timestamps.as_ref().map(|(_, r)| (r, staging("timestamp readback", r.size())));
+        let lanes = b.lanes.as_ref().map(|l| (l, staging("lane counters readback", l.size())));
         let mut encoder = device.create_command_encoder(&Default::default());
         encoder.copy_buffer_to_buffer(&b.counters, 0, &counters, 0, b.counters.size());
-        if let Some((src, dst)) = &timestamps {
+        for (src, dst) in timestamps.iter().chain(&lanes) {
             encoder.copy_buffer_to_buffer(src, 0, dst, 0, src.size());
         }
         let submission = self.ctx.queue.submit([encoder.finish()]);
         let mapped: Vec<&wgpu::Buffer> =
-            [Some(&counters), timestamps.as_ref().map(|(_, d)| d)].into_iter().flatten().collect();
+            [Some(&counters), timestamps.as_ref().map(|(_, d)| d), lanes.as_ref().map(|(_, d)| d)]
+                .into_iter()
+                .flatten()
+                .collect();
         for buffer in &mapped {
             buffer.slice(..).map_async(wgpu::MapMode::Read, |_| {});
         }
@@ -347,7 +368,11 @@ impl Renderer {
             Some((_, dst)) => Some(bytes(dst)?),
             None => None,
         };
-        Ok((bytes(&counters)?, timestamp_bytes))
+        let lane_bytes = match &lanes {
+            Some((_, dst)) => Some(bytes(dst)?),
+            None => None,
+        };
+        Ok((bytes(&counters)?, timestamp_bytes, lane_bytes))
     }
 }
 

@@ -411,6 +411,20 @@ pub fn validate_with_ray_queries(source: &str) -> Result<(naga::Module, naga::va
     validate_with(source, naga::valid::Capabilities::default() | naga::valid::Capabilities::RAY_QUERY)
 }
 
+/// `validate` for the kernel instrumented to count lanes (`lanes::instrument`): with naga's
+/// SUBGROUP capability, which wgpu grants a device opened with `Features::SUBGROUP`, and FLOAT64
+/// for the f64 kernel.
+pub fn validate_with_subgroups(
+    source: &str,
+    precision: Precision,
+) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {
+    let mut capabilities = naga::valid::Capabilities::default() | naga::valid::Capabilities::SUBGROUP;
+    if precision == Precision::F64 {
+        capabilities |= naga::valid::Capabilities::FLOAT64;
+    }
+    validate_with(source, capabilities)
+}
+
 /// `validate` for a kernel in `precision`: f64 only with the `FLOAT64` capability, which wgpu
 /// grants a device opened with `SHADER_F64`, and an f32 kernel without it, so no f64 slips in.
 pub fn validate_in(source: &str, precision: Precision) -> Result<(naga::Module, naga::valid::ModuleInfo), ShaderError> {

@@ -57,4 +57,7 @@ pub struct GpuStats {
     pub pipeline_ms: f64,
     /// The kernel variant that rendered it.
     pub variant: KernelVariant,
+    /// What the kernel counted of its lanes, where the renderer was asked to
+    /// (`Renderer::with_lane_stats`; src/gpu/lanes.rs).
+    pub lanes: Option<crate::gpu::lanes::LaneCounts>,
 }
