@@ -18,6 +18,7 @@ mod dielectric;
 mod driver_drops;
 mod fuzz;
 mod gpu_errors;
+mod lanes;
 mod layout;
 mod loader;
 mod mesh;

@@ -374,3 +374,61 @@ fn pruned_fans_keep_exactly_the_slots_that_can_run() {
     let full = fan_slots(&shader::kernel_source());
     assert!(full.values().all(|s| s.len() >= shader::UNROLL_LIMIT as usize - 1), "{full:?}");
 }
+
+/// The lane-counting kernel (src/gpu/lanes.rs): the hooks are comments in the files, so no
+/// kernel that renders calls one; instrumented, every loop's hook is called and the kernel
+/// validates with naga's SUBGROUP capability, in f32 and f64, general and specialised (sampled
+/// over the switches `every_specialisation_validates` runs), and with the walk or the branching
+/// loop stubbed out; without SUBGROUP it does not (the negative control). A hook switched off is
+/// written into the mask, so it folds away.
+#[test]
+fn the_lane_counting_kernel_validates_and_the_rendering_one_has_no_hooks() {
+    use whitted::gpu::lanes::{self, Loop, Loops};
+    let general = kernel_source();
+    assert!(general.lines().any(|l| l.trim_start().starts_with(lanes::HOOK)), "the kernel has no hooks");
+    assert!(!general.contains("lane_counts"));
+    let calls = |source: &str, what: &str| {
+        source.lines().filter(|l| !l.trim_start().starts_with("//") && l.contains(what)).count()
+    };
+    assert_eq!(calls(&general, "lanes_tick("), 0);
+    let counting = lanes::instrument(&general, Loops::ALL);
+    for l in Loop::ALL {
+        assert!(calls(&counting, &format!("{}", l.constant())) >= 2, "{l:?} has no hook (or no constant)");
+    }
+    assert_eq!(calls(&counting, "lanes_flush();"), 1);
+    // The hooks' indices are `Loop::index`.
+    for l in Loop::ALL {
+        let decl = format!("const {}: u32 = {}u;", l.constant(), l.index());
+        assert!(lanes::LANE_STATS.text.contains(&decl), "lanes.wgsl lacks `{decl}`");
+    }
+    let off = lanes::instrument(&general, Loops::ALL.without(Loop::Bounce));
+    assert!(off.contains("const LANES_ON: u32 = 0x3feu;"));
+
+    for precision in [Precision::F32, Precision::F64] {
+        let (module, info) =
+            shader::validate_with_subgroups(&lanes::instrument(&kernel_source_in(precision), Loops::ALL), precision)
+                .unwrap_or_else(|e| panic!("{precision:?}: {e}"));
+        // A sample of the specialisations: the switches of `every_specialisation_validates`.
+        let stage = Some((naga::ShaderStage::Compute, shader::ENTRY_POINT));
+        for bits in 0u32..16 {
+            let on = |i: u32| ((bits >> i) & 1) as f64;
+            let mut constants = naga::back::PipelineConstants::default();
+            for (i, f) in ["HAS_SHADOWS", "HAS_REFLECTION", "HAS_TRIANGLES", "ONE_SAMPLE"].iter().enumerate() {
+                constants.insert(f.to_string(), on(i as u32));
+            }
+            constants.insert("ROWS_PER_INVOCATION".into(), 4.0);
+            naga::back::pipeline_constants::process_overrides(&module, &info, stage, &constants)
+                .unwrap_or_else(|e| panic!("{precision:?} {bits:04b}: {e:?}"));
+        }
+    }
+    for constants in [
+        vec![("HAS_TRIANGLES", 0.0), ("BVH_SPHERES", 0.0)],
+        vec![("HAS_TRANSMISSION", 0.0)],
+        vec![("HAS_TRANSMISSION", 1.0), ("STACK_DEPTH", 4.0)],
+    ] {
+        let source = lanes::instrument(&shader::kernel_source_for(Precision::F32, &constants), Loops::ALL);
+        shader::validate_with_subgroups(&source, Precision::F32).unwrap_or_else(|e| panic!("{constants:?}: {e}"));
+    }
+    let e = validate(&counting).expect_err("the lane-counting kernel validated without SUBGROUP");
+    assert!(e.message.to_lowercase().contains("subgroup"), "{e}");
+}

@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use super::{Accel, binding, layout_entries};
+use super::{Accel, Loops, binding, layout_entries, layout_entries_for};
 use crate::gpu::shader;
 use crate::scene::Precision;
 
@@ -125,6 +125,11 @@ fn layout_matches_the_bindings_naga_reflects() {
     check(&layout_entries(Accel::Bvh), &f32_kernel, &[]).unwrap();
     check(&layout_entries(Accel::Bvh), &f64_kernel, &[]).unwrap();
     check(&layout_entries(Accel::Driver), &driver_kernel, &[binding::BVH]).unwrap();
+    // The lane-counting kernel has the lane counters besides (src/gpu/lanes.rs).
+    let counting = super::lanes::instrument(&shader::kernel_source(), Loops::ALL);
+    let counting_kernel = shader::validate_with_subgroups(&counting, Precision::F32).unwrap();
+    check(&layout_entries_for(Accel::Bvh, Some(Loops::ALL)), &counting_kernel, &[]).unwrap();
+    assert!(check(&layout_entries(Accel::Bvh), &counting_kernel, &[]).unwrap_err().contains("binding 13"));
 
     let changed = |binding: u32, ty: wgpu::BindingType| {
         let mut entries = layout_entries(Accel::Bvh);

@@ -15,6 +15,8 @@ pub enum Reason {
     NoRayQueries,
     /// The adapter has no f64 shaders.
     NoF64,
+    /// The adapter has no subgroup operations, so the lane-counting kernel cannot run.
+    NoSubgroups,
 }
 
 impl Reason {
@@ -24,6 +26,7 @@ impl Reason {
             Reason::NoAdapter => "no-adapter",
             Reason::NoRayQueries => "no-ray-queries",
             Reason::NoF64 => "no-f64",
+            Reason::NoSubgroups => "no-subgroups",
         }
     }
 }
