@@ -22,7 +22,8 @@ pub struct LanesRow {
     /// Per loop: its counts and `activity`, active / slots (null where it never turned).
     pub loops: Vec<LoopRow>,
     /// Shadow rays cast per lane-slot of the light loop: the share of the shadow-ray block's
-    /// lanes that work, since lavapipe runs that block in every turn of the loop.
+    /// lanes that work, since lavapipe runs that block in every turn of the loop (null where the
+    /// kernel casts none, and so has no such block: shadows off).
     pub shadow_rays_per_light_slot: Option<f64>,
     /// Whether the instrumented render's pixels equal the uninstrumented kernel's bit for bit.
     pub same_image: bool,
@@ -72,7 +73,7 @@ pub fn run(
             max_depth: s.render.max_depth,
             subgroup: lanes.subgroup,
             loops,
-            shadow_rays_per_light_slot: (lights.slots > 0).then(|| rays.active as f64 / lights.slots as f64),
+            shadow_rays_per_light_slot: (rays.turns > 0).then(|| rays.active as f64 / lights.slots as f64),
             same_image,
         });
     }
