@@ -111,10 +111,11 @@ pub fn markdown(adapter: &str, kernel: Kernel, rows: &[LanesRow]) -> String {
             let row = r.loops.iter().find(|x| x.name == l);
             let mut cell = pct(row.and_then(|x| x.activity));
             // Transparent scenes bounce in the branching loop.
-            if l == Loop::Bounce && row.is_none_or(|x| x.activity.is_none()) {
-                if let Some(b) = r.loops.iter().find(|x| x.name == Loop::Branching).and_then(|x| x.activity) {
-                    cell = format!("{} (branching)", pct(Some(b)));
-                }
+            if l == Loop::Bounce
+                && row.is_none_or(|x| x.activity.is_none())
+                && let Some(b) = r.loops.iter().find(|x| x.name == Loop::Branching).and_then(|x| x.activity)
+            {
+                cell = format!("{} (branching)", pct(Some(b)));
             }
             s.push_str(&format!(" {cell} |"));
         }

@@ -393,7 +393,7 @@ fn the_lane_counting_kernel_validates_and_the_rendering_one_has_no_hooks() {
     assert_eq!(calls(&general, "lanes_tick("), 0);
     let counting = lanes::instrument(&general, Loops::ALL);
     for l in Loop::ALL {
-        assert!(calls(&counting, &format!("{}", l.constant())) >= 2, "{l:?} has no hook (or no constant)");
+        assert!(calls(&counting, l.constant()) >= 2, "{l:?} has no hook (or no constant)");
     }
     assert_eq!(calls(&counting, "lanes_flush();"), 1);
     // The hooks' indices are `Loop::index`.
