@@ -3,9 +3,10 @@
 //! uninstrumented kernel's bit for bit, and a hook switched off counting nothing.
 //!
 //! The closed forms assume what lavapipe does: a subgroup is 8 consecutive invocations of the
-//! 8x8 workgroup, one row of 8 pixel columns, which renders its rows one after the other. Any
-//! subgroup of a multiple of 8 such lanes gives the same fractions in these scenes, since each of
-//! its rows of 8 is alike.
+//! 8x8 workgroup, one row of 8 pixel columns, which renders its rows one after the other. A
+//! subgroup of a multiple of 8 such invocations (up to the workgroup's 64) gives the same
+//! fractions in these scenes, since each of its rows of 8 is alike; the turns scale with 8 / its
+//! size.
 
 use glam::DVec3;
 use whitted::gpu::lanes::{LaneCounts, Loop, LoopCounts, Loops};
@@ -72,10 +73,10 @@ fn every_lane_alike_is_every_lane_active() {
     s.lights.push(point_light(DVec3::new(0.0, 0.0, 5.0), DVec3::ONE, true));
     let (f, l) = lanes(&r, &s);
     assert_eq!(f.stats.counts.shadow, 256, "precondition: every pixel casts a shadow ray");
-    assert_eq!(l.subgroup, 8, "lavapipe's subgroup");
-    let rows_of_8 = 256 / 8;
+    let lanes = l.subgroup as u64;
+    assert!(lanes % 8 == 0 && lanes <= 64, "a subgroup of {lanes} (lavapipe's is 8)");
     for lp in [Loop::Bounce, Loop::Lights, Loop::ShadowRays] {
-        assert_eq!(l.get(lp), counts(rows_of_8, 256, 256), "{lp:?}");
+        assert_eq!(l.get(lp), counts(256 / lanes, 256, 256), "{lp:?}");
     }
     // The plane is in registers: no walk, and no transmission.
     for lp in [Loop::Branching, Loop::Walk, Loop::WalkCalls, Loop::ShadowWalk, Loop::Leaf] {
@@ -86,7 +87,7 @@ fn every_lane_alike_is_every_lane_active() {
     let (wx, wy) = r.tuning().workgroup;
     let (px, py) = r.tuning().workgroup_pixels();
     let workgroups = 16u32.div_ceil(px) * 16u32.div_ceil(py);
-    assert_eq!(l.subgroups * 8, (workgroups * wx * wy) as u64);
+    assert_eq!(l.subgroups * lanes, (workgroups * wx * wy) as u64);
 }
 
 /// A mirror facing the camera where x < -0.4 (pixel columns 0-3 of each 16), sky elsewhere: a lane
@@ -108,7 +109,8 @@ fn a_mirror_on_half_of_each_subgroup_leaves_a_sixth_of_the_lanes_idle() {
         assert_eq!(reflected, u32::from(i % 16 < 4), "pixel {i}");
     }
     let bounce = l.get(Loop::Bounce);
-    assert_eq!(bounce, counts(16 * 3, 16 * 20, 16 * 24));
+    let rows_per_subgroup = l.subgroup as u64 / 8;
+    assert_eq!(bounce, counts(16 * 3 / rows_per_subgroup, 16 * 20, 16 * 24));
     assert_eq!(bounce.activity(), Some(5.0 / 6.0));
     // No light: the light loop never turns.
     assert_eq!(l.get(Loop::Lights), LoopCounts::default());

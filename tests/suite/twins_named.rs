@@ -13,10 +13,12 @@ fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// Every file of the table: the kernel's, and the driver walk that replaces bvh.wgsl.
+/// Every file of the table: the kernel's, the driver walk that replaces bvh.wgsl, and the lane
+/// counters that the diagnostic kernel appends (src/gpu/lanes.rs).
 fn table() -> Vec<ShaderFile> {
     let mut files = shader::SOURCES.to_vec();
     files.push(shader::DRIVER_WALK);
+    files.push(whitted::gpu::lanes::LANE_STATS);
     files
 }
 
