@@ -43,6 +43,7 @@ TABLES=(
   "bailout|bailout|whitted bench --bailout: own depth, depth 1000 and --max-depth auto"
   "accels|accels|whitted bench --accels: our BVH against the driver's acceleration structures"
   "spheres|spheres|whitted bench --spheres: spheres in the flat list against the BVH"
+  "lanes|lanes|whitted bench --lanes: the share of active lanes in each loop of the kernel"
   "jit|jit|benches/jit_instructions.sh: kernel instructions under callgrind, per kernel and driver"
   "drivers|drivers|benches/compare_drivers.sh: each scene's image on two drivers, and on GL"
   "startup|startup|benches/startup.sh: time and memory to a 64x64 image"
@@ -56,7 +57,7 @@ TABLES=(
   "accuracy|accuracy|whitted accuracy --summary: what accuracy costs in time (docs/accuracy/)"
 )
 # Generators whose output is a count, not a time: they do not wait for a quiet machine.
-UNTIMED=" jit drivers spd_stats spd_segments "
+UNTIMED=" jit drivers spd_stats spd_segments lanes "
 
 quick=0 list=0 names=()
 for a in "$@"; do
@@ -254,6 +255,13 @@ g_spheres() {
   local args=(--size 256 --runs 5)
   [ $quick = 0 ] || args=(--size 32 --runs 1)
   "$bin" bench --spheres "${args[@]}" | md_dedupe | emit spheres a "\`$(W bench --spheres "${args[@]}")\`"
+}
+
+g_lanes() {
+  local args=(--size 256 scenes/*.toml benches/scenes/four_orbs_lit.toml)
+  [ ! -f "$spd/teapot-2.nff" ] || args+=("$spd/teapot-2.nff")
+  [ $quick = 0 ] || args=(--size 32 scenes/four_orbs.toml scenes/sierpinski.toml)
+  "$bin" bench --lanes "${args[@]}" | md_dedupe | emit lanes a "\`$(W bench --lanes "${args[@]}")\`"
 }
 
 g_jit() {
