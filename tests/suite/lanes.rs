@@ -74,7 +74,7 @@ fn every_lane_alike_is_every_lane_active() {
     let (f, l) = lanes(&r, &s);
     assert_eq!(f.stats.counts.shadow, 256, "precondition: every pixel casts a shadow ray");
     let lanes = l.subgroup as u64;
-    assert!(lanes % 8 == 0 && lanes <= 64, "a subgroup of {lanes} (lavapipe's is 8)");
+    assert!(lanes.is_multiple_of(8) && lanes <= 64, "a subgroup of {lanes} (lavapipe's is 8)");
     for lp in [Loop::Bounce, Loop::Lights, Loop::ShadowRays] {
         assert_eq!(l.get(lp), counts(256 / lanes, 256, 256), "{lp:?}");
     }
