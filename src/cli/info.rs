@@ -44,10 +44,11 @@ pub fn print_info(path: &Path, s: &Scene, load_ms: f64) {
         depth_note(&s.render)
     );
     println!(
-        "objects:    {} ({} spheres, {} planes, {} triangles)",
+        "objects:    {} ({} spheres, {} planes, {} quadrics, {} triangles)",
         s.object_count(),
         s.spheres.len(),
         s.planes.len(),
+        s.quadrics.len(),
         s.triangles.len()
     );
     println!("lights:     {} (+ ambient {:?})", s.lights.len(), s.ambient.to_array());
