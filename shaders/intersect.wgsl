@@ -75,19 +75,22 @@ fn sphere_t(s: Sphere, ray: Ray, t_max: real) -> real {
     return select(real(-1.0), t, t > t_min && t > 0.0 && t < t_max);
 }
 
-// t = num / denom only when it lies in (t_min, t_max), checked before dividing.
-// Twin: `plane_beyond`.
-fn plane_t(pl: Plane, ray: Ray, t_max: real) -> real {
-    let t_min = select(real(0.0), BOOK_EPSILON_PLANE, BOOK_EPSILON);
-    let normal = vec3<real>(pl.normal);
-    let denom = dot(ray.d, normal);
-    let num = dot(vec3<real>(pl.point) - ray.o, normal);
+// t = num / denom only when it lies in (t_min, t_max), checked before dividing; else -1.
+// Twin: `plane_quotient`.
+fn plane_quotient(num: real, denom: real, t_min: real, t_max: real) -> real {
     let n = abs(num);
     let d = abs(denom);
     if denom == 0.0 || num * denom <= 0.0 || n >= t_max * d || n <= t_min * d {
         return -1.0;
     }
     return num / denom;
+}
+
+// Twin: `plane_beyond`.
+fn plane_t(pl: Plane, ray: Ray, t_max: real) -> real {
+    let t_min = select(real(0.0), BOOK_EPSILON_PLANE, BOOK_EPSILON);
+    let normal = vec3<real>(pl.normal);
+    return plane_quotient(dot(vec3<real>(pl.point) - ray.o, normal), dot(ray.d, normal), t_min, t_max);
 }
 
 // A cylinder's side or a disk. Cylinder: the sphere's root pair in the plane across the axis,
@@ -105,14 +108,10 @@ fn quadric_t(q: Quadric, ray: Ray, t_max: real) -> real {
     let axis = vec3<real>(q.axis);
     let f = ray.o - base;
     if q.kind == 1u {
-        let denom = dot(ray.d, axis);
-        let num = -dot(f, axis);
-        let n = abs(num);
-        let d = abs(denom);
-        if denom == 0.0 || num * denom <= 0.0 || n >= t_max * d || n <= t_min * d {
+        let t = plane_quotient(-dot(f, axis), dot(ray.d, axis), t_min, t_max);
+        if t < 0.0 {
             return -1.0;
         }
-        let t = num / denom;
         let raw = f + t * ray.d;
         let on = raw - dot(raw, axis) * axis;
         let reach = real(q.radius) + rim_slack(base, f, t);

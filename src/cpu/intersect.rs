@@ -137,15 +137,7 @@ pub fn plane(pl: &Plane, ray: &Ray, t_max: f64) -> Option<Hit> {
 
 /// The hit with `t_min < t < t_max`.
 pub fn plane_beyond(pl: &Plane, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
-    let denom = ray.d.dot(pl.normal);
-    let num = (pl.point - ray.o).dot(pl.normal);
-    // t = num / denom, only when that lies in (t_min, t_max): checked without dividing, so a
-    // ray parallel to the plane (denom = 0, or tiny) never produces inf or garbage.
-    let (n, d) = (num.abs(), denom.abs());
-    if denom == 0.0 || num * denom <= 0.0 || n >= t_max * d || n <= t_min * d {
-        return None;
-    }
-    let t = num / denom;
+    let t = plane_quotient((pl.point - ray.o).dot(pl.normal), ray.d.dot(pl.normal), t_min, t_max)?;
     let raw = ray.o + t * ray.d;
     let p = raw - (raw - pl.point).dot(pl.normal) * pl.normal;
     let err = ERR_K * EPS * (max_abs(p) + max_abs(pl.point));
@@ -233,13 +225,7 @@ fn rim_slack(base: DVec3, f: DVec3, t: f64) -> f64 {
 /// hit point's distance from the centre, up to `rim_slack` beyond the radius.
 fn disk_beyond(q: &Quadric, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
     let n = q.axis;
-    let denom = ray.d.dot(n);
-    let num = (q.base - ray.o).dot(n);
-    let (na, da) = (num.abs(), denom.abs());
-    if denom == 0.0 || num * denom <= 0.0 || na >= t_max * da || na <= t_min * da {
-        return None;
-    }
-    let t = num / denom;
+    let t = plane_quotient((q.base - ray.o).dot(n), ray.d.dot(n), t_min, t_max)?;
     // Relative to the centre, where the rim test's rounding is that of f and t (`rim_slack`).
     let f = ray.o - q.base;
     let raw = f + t * ray.d;
@@ -251,6 +237,16 @@ fn disk_beyond(q: &Quadric, ray: &Ray, t_min: f64, t_max: f64) -> Option<Hit> {
     let p = q.base + on;
     let err = ERR_K * EPS * (max_abs(p) + max_abs(q.base));
     Some(Hit { t, p, ng: n, ns: n, err, material: q.material })
+}
+
+/// t = num / denom, only when that lies in (t_min, t_max): checked without dividing, so a ray
+/// parallel to a plane (denom = 0, or tiny) never produces inf or garbage.
+fn plane_quotient(num: f64, denom: f64, t_min: f64, t_max: f64) -> Option<f64> {
+    let (n, d) = (num.abs(), denom.abs());
+    if denom == 0.0 || num * denom <= 0.0 || n >= t_max * d || n <= t_min * d {
+        return None;
+    }
+    Some(num / denom)
 }
 
 /// The permutation that makes the ray direction's largest component z (Woop et al. sec. 3).

@@ -128,12 +128,16 @@ pub(super) fn sphere_expect(c: &SphereCase, t_min: E) -> Expect {
 pub(super) fn plane_expect(c: &PlaneCase, t_min: E) -> Expect {
     let (o, d, pt, n) = (exact3(c.ray.o), exact3(c.ray.d), exact3(c.pl.point), exact3(c.pl.normal));
     let t_max = E::exact(c.ray.t_max as f64);
-    let denom = dot(d, n);
-    let num = dot(vsub(pt, o), n);
+    let mut path = Path::new();
+    let (miss, t) = quotient_misses(dot(vsub(pt, o), n), dot(d, n), t_min, t_max, &mut path);
+    path.end(!miss, Some(t))
+}
+
+/// `plane_quotient` by the bounds: whether it misses, and t.
+fn quotient_misses(num: E, denom: E, t_min: E, t_max: E, path: &mut Path) -> (bool, E) {
     let (na, da) = (num.abs(), denom.abs());
     let prod = num.mul(denom);
     let (tmd, tnd) = (t_max.mul(da), t_min.mul(da));
-    let mut path = Path::new();
     let miss = any(
         &[
             (eq(denom, ZERO), denom.v == 0.0, "parallel"),
@@ -141,12 +145,9 @@ pub(super) fn plane_expect(c: &PlaneCase, t_min: E) -> Expect {
             (ge(na, tmd), na.v >= tmd.v, "t near t_max"),
             (le(na, tnd), na.v <= tnd.v, "t near t_min"),
         ],
-        &mut path,
+        path,
     );
-    if miss {
-        return path.end(false, Some(num.div(denom)));
-    }
-    path.end(true, Some(num.div(denom)))
+    (miss, num.div(denom))
 }
 
 /// The shader's `rim_slack`: ERR_K roundings of f32 of (max |base_i| + max |f_i| + |t|). The twin's, in f64, is
@@ -178,21 +179,7 @@ pub(super) fn quadric_expect(c: &QuadricCase, t_min: E) -> Expect {
     let rr = r.mul(r);
     let mut path = Path::new();
     if c.q.kind == 1 {
-        let denom = dot(d, axis);
-        let num = dot(f, axis).neg();
-        let (na, da) = (num.abs(), denom.abs());
-        let prod = num.mul(denom);
-        let (tmd, tnd) = (t_max.mul(da), t_min.mul(da));
-        let miss = any(
-            &[
-                (eq(denom, ZERO), denom.v == 0.0, "parallel"),
-                (le(prod, ZERO), prod.v <= 0.0, "origin in the plane"),
-                (ge(na, tmd), na.v >= tmd.v, "t near t_max"),
-                (le(na, tnd), na.v <= tnd.v, "t near t_min"),
-            ],
-            &mut path,
-        );
-        let t = num.div(denom);
+        let (miss, t) = quotient_misses(dot(f, axis).neg(), dot(d, axis), t_min, t_max, &mut path);
         if miss {
             return path.end(false, Some(t));
         }
