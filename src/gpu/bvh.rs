@@ -499,6 +499,62 @@ mod tests {
         }
     }
 
+    /// FNV-1a over everything the build hands the packer, to pin a tree bit for bit.
+    fn fingerprint(bvh: &Bvh) -> u64 {
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        let words = bvh.order.iter().chain(&bvh.sphere_order).map(|&i| i as u64);
+        let words = words.chain(bvh.refs.iter().map(|&r| r as u64)).chain([bvh.depth as u64]);
+        let bytes = bytemuck::cast_slice::<_, u8>(&bvh.nodes).iter().copied();
+        for b in bytes.chain(words.flat_map(u64::to_le_bytes)) {
+            h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+        h
+    }
+
+    /// A displaced grid (many centroids tie, as in a mesh, so the median splits' tie-breaking
+    /// matters), random slivers and spheres: enough primitives that the build forks.
+    fn big_mixed_scene() -> (Vec<Triangle>, Vec<(DVec3, DVec3)>) {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let n = 120;
+        let h = |i: usize, j: usize| ((i * 7 + j * 3) % 11) as f64 * 0.01;
+        let p = |i: usize, j: usize| [i as f64 * 0.1, h(i, j), j as f64 * 0.1];
+        let mut tris = Vec::new();
+        for i in 0..n {
+            for j in 0..n {
+                tris.push(tri(p(i, j), p(i + 1, j), p(i, j + 1)));
+                tris.push(tri(p(i + 1, j), p(i + 1, j + 1), p(i, j + 1)));
+            }
+        }
+        for _ in 0..3000 {
+            let a = [rnd() * 20.0 - 5.0, rnd() * 3.0, rnd() * 20.0 - 5.0];
+            tris.push(tri(a, [a[0] + rnd() * 0.2, a[1], a[2]], [a[0], a[1] + 0.1, a[2] + rnd()]));
+        }
+        let spheres = (0..2000)
+            .map(|_| {
+                let c = DVec3::new(rnd() * 12.0, rnd() - 0.5, rnd() * 12.0);
+                let r = rnd() * 0.05;
+                (c - r, c + r)
+            })
+            .collect();
+        (tris, spheres)
+    }
+
+    /// The tree of a fixed input, pinned to the one the serial build made (commit 80e593d):
+    /// a change to the build that changes the tree (or lets it depend on thread scheduling)
+    /// fails here, and must say why it is worth a different tree.
+    #[test]
+    fn the_tree_is_the_one_the_serial_build_made() {
+        let (tris, spheres) = big_mixed_scene();
+        let bvh = build_with_spheres(&tris, &spheres, DVec3::new(0.5, 2.0, -3.0));
+        assert_eq!(fingerprint(&bvh), 0x7d55_188c_6688_e310, "{} nodes", bvh.nodes.len());
+    }
+
     #[test]
     fn outward_rounding_never_rounds_inward() {
         for x in [0.1f64, -0.1, 1e5 + 0.3, -7.77e-9, 3.0] {
