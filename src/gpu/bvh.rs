@@ -12,8 +12,8 @@
 //!   of primitive tests below the node for rays that hit it. Where the centroids coincide, and
 //!   below level `SAH_LEVELS` (which bounds the depth), the split is the median along the widest
 //!   axis instead.
-//! - **An 8-wide compressed tree** (CWBVH: Ylitie, Karras and Laine 2017), which `obvhs`
-//!   collapses the binary one into by the paper's cost model. A node holds its up to eight
+//! - **An 8-wide compressed tree** (CWBVH: Ylitie, Karras and Laine 2017), which `collapse`
+//!   makes of the binary one by the paper's cost model, as the `obvhs` crate does. A node holds its up to eight
 //!   children's boxes as 8-bit offsets on a grid anchored at its own lower corner, one power of
 //!   two per axis: 80 bytes, five of the 16-byte words lavapipe loads lane by lane, for eight box
 //!   tests. A leaf child holds up to `LEAF_SIZE` consecutive primitive slots. The children sit in
@@ -21,8 +21,8 @@
 //!   bit order, see `traversal order` in shaders/bvh.wgsl). docs/lavapipe.md has what this saved
 //!   over the threaded binary tree it replaced.
 //!
-//! **Boxes are conservative in f32.** obvhs's own quantisation works in rounded f32 and can
-//! pull a box in by an ulp, so this module recomputes every child box (`quantise`). A bound
+//! **Boxes are conservative in f32.** obvhs's quantisation works in rounded f32 and can pull a
+//! box in by an ulp, so this module computes every child box itself (`quantise`). A bound
 //! decodes in the kernel as `origin + scale * q` with `scale` a power of two and `q` a byte: the
 //! product is exact, so the sum rounds once, and identically on host and GPU (with or without a
 //! fused multiply-add). The host picks each `q` by evaluating that very expression, so a decoded
@@ -36,19 +36,23 @@
 //! are packed in slot order, so in a tree of one kind a slot is the buffer index. A tree that
 //! holds spheres too carries `refs`, one word per slot: the index in its kind's buffer, with
 //! `SPHERE_REF` set for spheres.
+//!
+//! **In parallel, and the same tree.** Each step forks (rayon) where there is enough work:
+//! the binary tree's subtrees, the collapse's, the quantisation of each node. What each fork
+//! writes and where follows from the input alone, so the tree never depends on the threads
+//! (`tests::one_thread_builds_the_tree_many_do`); `tests::the_tree_is_the_one_the_serial_build_made`
+//! pins it to the tree of the serial build this replaced.
 
+mod collapse;
 mod sah;
 
 use bytemuck::{Pod, Zeroable};
-use glam::{DVec3, Vec3A};
-use obvhs::{
-    aabb::Aabb,
-    bvh2::{Bvh2, node::Bvh2Node},
-    cwbvh::bvh2_to_cwbvh::bvh2_to_cwbvh,
-};
+use glam::DVec3;
+use rayon::prelude::*;
 
 use crate::scene::Triangle;
-use sah::{BuildNode, Item, round_f32, split};
+use collapse::{NO_CHILD, Wide, collapse};
+use sah::{BuildNode, Item};
 
 /// Primitives per leaf child: the most a child's 8-bit metadata can count (three bits, unary).
 pub const LEAF_SIZE: u32 = 3;
@@ -97,7 +101,8 @@ pub struct GpuBvhNode {
 /// A `refs` word naming a sphere. GPU twin: `SPHERE_REF` in shaders/bvh.wgsl.
 pub const SPHERE_REF: u32 = 1 << 31;
 
-/// What a child slot of a node holds.
+/// What a child slot of a node holds (for the tests' walks of the tree).
+#[cfg(test)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Child {
     Empty,
@@ -121,6 +126,7 @@ impl GpuBvhNode {
         f32::from_bits((self.exp_imask >> (8 * axis) & 0xff) << 23)
     }
 
+    #[cfg(test)]
     pub(crate) fn child(&self, c: usize) -> Child {
         let meta = self.child_meta[c] as u32;
         if meta == 0 {
@@ -204,74 +210,21 @@ pub fn build(triangles: &[Triangle], origin: DVec3) -> Bvh {
 /// spheres whose eye-relative bounds are `spheres` (computed from the f32 values the kernel
 /// tests, so that rounding cannot move a sphere out of its box).
 pub fn build_with_spheres(triangles: &[Triangle], spheres: &[(DVec3, DVec3)], origin: DVec3) -> Bvh {
-    let tris = triangles.iter().enumerate().map(|(index, t)| {
-        let v = t.v.map(|p| p - origin);
-        let lo = v[0].min(v[1]).min(v[2]);
-        let hi = v[0].max(v[1]).max(v[2]);
-        Item { lo, hi, centroid: (lo + hi) * 0.5, index, sphere: false }
-    });
-    let balls = spheres.iter().enumerate().map(|(index, &(lo, hi))| Item {
-        lo,
-        hi,
-        centroid: (lo + hi) * 0.5,
-        index,
-        sphere: true,
-    });
-    let mut items: Vec<Item> = tris.chain(balls).collect();
+    let mut items = items(triangles, spheres, origin);
     if items.is_empty() {
         // Never walked (the kernel checks the primitive counts); one node keeps the buffer valid.
         let empty = GpuBvhNode::zeroed();
         return Bvh { nodes: vec![empty], order: Vec::new(), sphere_order: Vec::new(), refs: Vec::new(), depth: 0 };
     }
-    let n = items.len();
-    let mut nodes = vec![BuildNode::default()];
-    split(&mut items, 0, n, 0, 1, &mut nodes);
+    let nodes = sah::build(&mut items);
 
-    // The collapse only reads the boxes for its cost model and the child order; they are
-    // clamped to where f32 arithmetic on them stays finite (a box beyond is still quantised
-    // from its own bounds below).
-    let limit = 2f32.powi(125);
-    let clamp = |b: [f32; 3]| Vec3A::from_array(b.map(|x| x.clamp(-limit, limit)));
-    let bvh2 = Bvh2 {
-        nodes: nodes
-            .iter()
-            .map(|b| Bvh2Node {
-                aabb: Aabb { min: clamp(b.lo), max: clamp(b.hi) },
-                prim_count: b.count,
-                first_index: b.first,
-                meta1: 0,
-                meta2: 0,
-            })
-            .collect(),
-        primitive_indices: (0..n as u32).collect(),
-        ..Bvh2::default()
-    };
-    let wide = bvh2_to_cwbvh(&bvh2, LEAF_SIZE, true, false);
-    // Item (position in `items`) of each primitive slot.
-    let slots: Vec<usize> = wide.primitive_indices.iter().map(|&i| i as usize).collect();
-    let bounds: Vec<Bounds> = items
-        .iter()
-        .map(|it| Bounds {
-            lo: it.lo.to_array().map(|x| round_f32(x, true).max(f32::MIN)),
-            hi: it.hi.to_array().map(|x| round_f32(x, false).min(f32::MAX)),
-        })
-        .collect();
-    let mut out: Vec<GpuBvhNode> = wide
-        .nodes
-        .iter()
-        .map(|w| GpuBvhNode {
-            origin: [0.0; 3],
-            exp_imask: (w.imask as u32) << 24,
-            child_base: w.child_base_idx,
-            prim_base: w.primitive_base_idx,
-            child_meta: w.child_meta,
-            ..GpuBvhNode::zeroed()
-        })
-        .collect();
-    let (_, depth) = quantise(&mut out, 0, &slots, &bounds);
+    let wide = collapse(&nodes, LEAF_SIZE);
+    let out: Vec<GpuBvhNode> = wide.nodes.par_iter().map(|w| quantise(w, &nodes)).collect();
+    let slots: Vec<usize> = wide.slots.iter().map(|&i| i as usize).collect();
+    let depth = wide.depth;
 
     let of_kind = |sphere: bool| -> Vec<usize> {
-        slots.iter().filter(|&&i| items[i].sphere == sphere).map(|&i| items[i].index).collect()
+        slots.iter().filter(|&&i| items[i].sphere == sphere).map(|&i| items[i].index as usize).collect()
     };
     let (order, sphere_order) = (of_kind(false), of_kind(true));
     let refs = if sphere_order.is_empty() {
@@ -290,26 +243,31 @@ pub fn build_with_spheres(triangles: &[Triangle], spheres: &[(DVec3, DVec3)], or
     Bvh { nodes: out, order, sphere_order, refs, depth }
 }
 
-/// Sets node `i`'s grid and child boxes from the f32 bounds of the primitives below each child
-/// (`bounds` by item, `slots` the item of each slot); returns the node's bounds and the levels of
-/// its subtree.
-fn quantise(nodes: &mut [GpuBvhNode], i: usize, slots: &[usize], bounds: &[Bounds]) -> (Bounds, usize) {
-    let mut node = nodes[i];
-    let mut children = [None; 8];
-    let mut below = 0;
-    for (c, child) in children.iter_mut().enumerate() {
-        *child = match node.child(c) {
-            Child::Empty => None,
-            Child::Node(j) => {
-                let (b, d) = quantise(nodes, j as usize, slots, bounds);
-                below = below.max(d);
-                Some(b)
-            }
-            Child::Leaf { first, count } => {
-                Some((first..first + count).fold(Bounds::EMPTY, |b, s| b.union(bounds[slots[s as usize]])))
-            }
-        };
-    }
+/// The build's view of the triangles (made relative to `origin`) and the sphere bounds.
+fn items(triangles: &[Triangle], spheres: &[(DVec3, DVec3)], origin: DVec3) -> Vec<Item> {
+    let tris = triangles.par_iter().enumerate().map(|(index, t)| {
+        let v = t.v.map(|p| p - origin);
+        let lo = v[0].min(v[1]).min(v[2]);
+        let hi = v[0].max(v[1]).max(v[2]);
+        Item { lo, hi, index: index as u32, sphere: false }
+    });
+    let balls =
+        spheres.par_iter().enumerate().map(|(index, &(lo, hi))| Item { lo, hi, index: index as u32, sphere: true });
+    tris.chain(balls).collect()
+}
+
+/// Node `w` with its grid and child boxes set from the f32 bounds of what lies below each
+/// child: the binary node in its slot's box, clamped to finite values. (That box is the union
+/// of its primitives' f64 bounds rounded outward, which is the union of each one's rounded
+/// bounds: rounding is monotonic.)
+fn quantise(w: &Wide, tree: &[BuildNode]) -> GpuBvhNode {
+    let mut node = w.node;
+    let children = w.kids.map(|k| {
+        (k != NO_CHILD).then(|| {
+            let b = &tree[k as usize];
+            Bounds { lo: b.lo.map(|x| x.max(f32::MIN)), hi: b.hi.map(|x| x.min(f32::MAX)) }
+        })
+    });
     let all = children.iter().flatten().fold(Bounds::EMPTY, |a, &b| a.union(b));
     node.origin = all.lo;
     let mut exp_imask = node.exp_imask & 0xff00_0000;
@@ -342,223 +300,8 @@ fn quantise(nodes: &mut [GpuBvhNode], i: usize, slots: &[usize], bounds: &[Bound
         }
     }
     node.exp_imask = exp_imask;
-    nodes[i] = node;
-    (all, below + 1)
+    node
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn tri(a: [f64; 3], b: [f64; 3], c: [f64; 3]) -> Triangle {
-        Triangle { v: [a, b, c].map(DVec3::from_array), normals: None, material: 0, casts_shadows: true }
-    }
-
-    #[test]
-    fn every_triangle_is_in_exactly_one_leaf_inside_its_ancestors_bounds() {
-        let mut tris = Vec::new();
-        let mut x = 0x1234_5678u64;
-        let mut rnd = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64 * 200.0 - 100.0
-        };
-        for _ in 0..1000 {
-            let p = [rnd(), rnd(), rnd()];
-            tris.push(tri(p, [p[0] + rnd() * 0.01, p[1], p[2]], [p[0], p[1] + rnd() * 0.01, p[2] + 0.3]));
-        }
-        let bvh = check_tree(&tris, DVec3::new(1e5, -3.0, 7.0));
-        assert!(bvh.nodes.len() > 1 && bvh.refs.is_empty());
-    }
-
-    fn check_tree(tris: &[Triangle], origin: DVec3) -> Bvh {
-        check_mixed_tree(tris, &[], origin)
-    }
-
-    /// Builds the tree and walks every child of every node, keeping the decoded boxes of the
-    /// path down: each primitive's f32 bounds (the kernel's vertices for triangles) must lie
-    /// inside every one of them, every primitive be in exactly one leaf, every node be reached
-    /// exactly once, leaves hold at most `LEAF_SIZE`, and the depth stay within `MAX_DEPTH`.
-    fn check_mixed_tree(tris: &[Triangle], spheres: &[(DVec3, DVec3)], origin: DVec3) -> Bvh {
-        let bvh = build_with_spheres(tris, spheres, origin);
-        assert!(bvh.depth <= MAX_DEPTH, "depth {}", bvh.depth);
-        assert_eq!((bvh.order.len(), bvh.sphere_order.len()), (tris.len(), spheres.len()));
-        let slots = tris.len() + spheres.len();
-        assert_eq!(bvh.refs.len(), if spheres.is_empty() { 0 } else { slots });
-        // The primitive in slot `s`: (sphere, index into the caller's list).
-        let prim = |s: usize| -> (bool, usize) {
-            match bvh.refs.get(s) {
-                Some(&r) if r & SPHERE_REF != 0 => (true, bvh.sphere_order[(r & !SPHERE_REF) as usize]),
-                Some(&r) => (false, bvh.order[r as usize]),
-                None => (false, bvh.order[s]),
-            }
-        };
-        let points = |(sphere, i): (bool, usize)| -> Vec<[f32; 3]> {
-            if sphere {
-                let (lo, hi) = spheres[i];
-                vec![lo.to_array().map(|x| x as f32), hi.to_array().map(|x| x as f32)]
-            } else {
-                tris[i].v.iter().map(|&v| (v - origin).to_array().map(|x| x as f32)).collect()
-            }
-        };
-        let mut seen_slots = vec![0; slots];
-        let mut seen_nodes = vec![0; bvh.nodes.len()];
-        let mut stack = vec![(0u32, Vec::<([f32; 3], [f32; 3])>::new())];
-        while let Some((n, path)) = stack.pop() {
-            seen_nodes[n as usize] += 1;
-            assert!(path.len() < MAX_DEPTH);
-            let node = bvh.nodes[n as usize];
-            for c in 0..8 {
-                let mut down = path.clone();
-                down.push(node.child_box(c));
-                match node.child(c) {
-                    Child::Empty => {}
-                    Child::Node(j) => stack.push((j, down)),
-                    Child::Leaf { first, count } => {
-                        assert!((1..=LEAF_SIZE).contains(&count));
-                        for s in first..first + count {
-                            seen_slots[s as usize] += 1;
-                            for p in points(prim(s as usize)) {
-                                let inside = down.iter().all(|(lo, hi)| (0..3).all(|a| lo[a] <= p[a] && p[a] <= hi[a]));
-                                assert!(inside, "slot {s} outside a box on its path: {p:?} {down:?}");
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        assert!(seen_slots.iter().all(|&c| c == 1), "a slot in no leaf or in two");
-        assert!(seen_nodes.iter().all(|&c| c == 1), "a node unreached or reached twice");
-        let mut sorted = bvh.order.clone();
-        sorted.sort();
-        assert!(sorted.iter().copied().eq(0..tris.len()));
-        let mut sorted = bvh.sphere_order.clone();
-        sorted.sort();
-        assert!(sorted.iter().copied().eq(0..spheres.len()));
-        bvh
-    }
-
-    /// Spheres among the triangles, some sharing a leaf-sized region with triangles: every slot
-    /// names its kind and index, and every primitive lies inside its ancestors.
-    #[test]
-    fn spheres_and_triangles_share_one_tree_through_refs() {
-        let tris: Vec<Triangle> = (0..50).map(|i| tiny_tri_at([i as f64, 0.0, 0.0])).collect();
-        let spheres: Vec<(DVec3, DVec3)> = (0..70)
-            .map(|i| {
-                let c = DVec3::new(i as f64 * 0.7, 0.005, 0.0);
-                (c - 0.1, c + 0.1)
-            })
-            .collect();
-        let bvh = check_mixed_tree(&tris, &spheres, DVec3::ZERO);
-        assert_eq!(bvh.refs.iter().filter(|&&r| r & SPHERE_REF != 0).count(), 70);
-    }
-
-    fn tiny_tri_at(p: [f64; 3]) -> Triangle {
-        tri(p, [p[0] + 0.01, p[1], p[2]], [p[0], p[1] + 0.01, p[2]])
-    }
-
-    /// A dense cluster and three outliers far along x: the median split would cut the cluster in
-    /// two and give both halves the outliers' huge box; the area heuristic splits off the
-    /// outliers instead, so no child of the root spans the gap.
-    #[test]
-    fn area_heuristic_splits_off_outliers() {
-        let mut tris: Vec<Triangle> = (0..100).map(|i| tiny_tri_at([i as f64 * 0.02, 0.0, 0.0])).collect();
-        tris.extend((0..3).map(|i| tiny_tri_at([1000.0 + i as f64, 0.0, 0.0])));
-        let bvh = check_tree(&tris, DVec3::ZERO);
-        let root = bvh.nodes[0];
-        let (mut near, mut far) = (0, 0);
-        for c in (0..8).filter(|&c| root.child(c) != Child::Empty) {
-            let (lo, hi) = root.child_box(c);
-            assert!(hi[0] < 10.0 || lo[0] > 990.0, "child {c} spans the gap: {root:?}");
-            if hi[0] < 10.0 { near += 1 } else { far += 1 }
-        }
-        assert!(near > 0 && far > 0);
-    }
-
-    /// Centroids at powers of two make the area heuristic peel off a few triangles per level
-    /// (depth 205 here without the median fallback below `SAH_LEVELS`). The f32 bounds of the
-    /// far ones overflow to infinity; their boxes stop at f32::MAX.
-    #[test]
-    fn depth_stays_bounded_for_geometric_spacing() {
-        let tris: Vec<Triangle> = (0..1000).map(|i| tiny_tri_at([2f64.powi(i), 0.0, 0.0])).collect();
-        let bvh = build(&tris, DVec3::ZERO);
-        assert!(bvh.depth <= MAX_DEPTH, "depth {}", bvh.depth);
-        // The near ones, within f32 range, are checked as any tree's.
-        check_tree(&tris[..120], DVec3::ZERO);
-    }
-
-    /// Boxes are exact where the grid allows: a unit cube's corners land on grid points.
-    #[test]
-    fn quantised_boxes_are_tight_on_the_grid_and_never_inward() {
-        for (lo, hi) in [(0.0f32, 1.0f32), (-3.1, 7.3), (1e-30, 2e-30), (5.0, 5.0), (-1e30, 1e30), (f32::MIN, f32::MAX)]
-        {
-            let k = grid_exponent(lo, hi);
-            assert!(decode(lo, pow2(k), 255) >= hi, "{lo} {hi} {k}");
-            assert!(k == -126 || decode(lo, pow2(k - 1), 255) < hi, "not the smallest: {lo} {hi} {k}");
-        }
-    }
-
-    /// FNV-1a over everything the build hands the packer, to pin a tree bit for bit.
-    fn fingerprint(bvh: &Bvh) -> u64 {
-        let mut h = 0xcbf2_9ce4_8422_2325u64;
-        let words = bvh.order.iter().chain(&bvh.sphere_order).map(|&i| i as u64);
-        let words = words.chain(bvh.refs.iter().map(|&r| r as u64)).chain([bvh.depth as u64]);
-        let bytes = bytemuck::cast_slice::<_, u8>(&bvh.nodes).iter().copied();
-        for b in bytes.chain(words.flat_map(u64::to_le_bytes)) {
-            h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-        }
-        h
-    }
-
-    /// A displaced grid (many centroids tie, as in a mesh, so the median splits' tie-breaking
-    /// matters), random slivers and spheres: enough primitives that the build forks.
-    fn big_mixed_scene() -> (Vec<Triangle>, Vec<(DVec3, DVec3)>) {
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rnd = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let n = 120;
-        let h = |i: usize, j: usize| ((i * 7 + j * 3) % 11) as f64 * 0.01;
-        let p = |i: usize, j: usize| [i as f64 * 0.1, h(i, j), j as f64 * 0.1];
-        let mut tris = Vec::new();
-        for i in 0..n {
-            for j in 0..n {
-                tris.push(tri(p(i, j), p(i + 1, j), p(i, j + 1)));
-                tris.push(tri(p(i + 1, j), p(i + 1, j + 1), p(i, j + 1)));
-            }
-        }
-        for _ in 0..3000 {
-            let a = [rnd() * 20.0 - 5.0, rnd() * 3.0, rnd() * 20.0 - 5.0];
-            tris.push(tri(a, [a[0] + rnd() * 0.2, a[1], a[2]], [a[0], a[1] + 0.1, a[2] + rnd()]));
-        }
-        let spheres = (0..2000)
-            .map(|_| {
-                let c = DVec3::new(rnd() * 12.0, rnd() - 0.5, rnd() * 12.0);
-                let r = rnd() * 0.05;
-                (c - r, c + r)
-            })
-            .collect();
-        (tris, spheres)
-    }
-
-    /// The tree of a fixed input, pinned to the one the serial build made (commit 80e593d):
-    /// a change to the build that changes the tree (or lets it depend on thread scheduling)
-    /// fails here, and must say why it is worth a different tree.
-    #[test]
-    fn the_tree_is_the_one_the_serial_build_made() {
-        let (tris, spheres) = big_mixed_scene();
-        let bvh = build_with_spheres(&tris, &spheres, DVec3::new(0.5, 2.0, -3.0));
-        assert_eq!(fingerprint(&bvh), 0x7d55_188c_6688_e310, "{} nodes", bvh.nodes.len());
-    }
-
-    #[test]
-    fn outward_rounding_never_rounds_inward() {
-        for x in [0.1f64, -0.1, 1e5 + 0.3, -7.77e-9, 3.0] {
-            assert!(round_f32(x, true) as f64 <= x && round_f32(x, false) as f64 >= x);
-        }
-    }
-}
+mod tests;

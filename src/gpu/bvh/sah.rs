@@ -2,11 +2,20 @@
 //! `SAH_BINS` bins of the centroids per axis) down to one primitive per leaf, with the median
 //! along the widest axis where the centroids coincide and below level `SAH_LEVELS`. Its boxes
 //! are f32, rounded outward.
+//!
+//! The two subtrees of a node are built in parallel (rayon) above `FORK_MIN` items. A tree of
+//! `n` one-primitive leaves has exactly `2n - 1` nodes, so a subtree's place in the node array
+//! follows from its item count alone: each fork writes its own slice of one preallocated array,
+//! in the order a serial depth-first build would (a node's two children together, then the left
+//! child's subtree, then the right's). The tree is the same whatever the threads do.
 
 use glam::DVec3;
 
 const SAH_LEVELS: usize = 32;
 const SAH_BINS: usize = 16;
+/// Below this many items a node's subtrees are built one after the other on the thread that
+/// split it: handing one to another thread costs more than the work it would share.
+pub(super) const FORK_MIN: usize = 4096;
 
 /// f64 to f32, rounded toward -inf (`down`) or +inf.
 pub(super) fn round_f32(x: f64, down: bool) -> f32 {
@@ -18,8 +27,9 @@ pub(super) fn round_f32(x: f64, down: bool) -> f32 {
     }
 }
 
-/// The binary tree as built: interior nodes have `count = 0` and children at `first`,
-/// `first + 1` (the layout obvhs's `Bvh2` has); leaves one item, `first`.
+/// The binary tree as built: a node holds `count` items; a leaf (`count == 1`) the item
+/// `first`, an interior node children at `first` and `first + 1`. A node's descendants are
+/// the `2 * count - 2` nodes from its first child on, which lets later passes fork as this one.
 #[derive(Clone, Copy, Default)]
 pub(super) struct BuildNode {
     pub(super) lo: [f32; 3],
@@ -28,70 +38,120 @@ pub(super) struct BuildNode {
     pub(super) count: u32,
 }
 
-/// A primitive as the build sees it: its f64 box and centroid, and its index in its kind's list.
+/// A primitive as the build sees it: its f64 box, and its index in its kind's list. The build
+/// moves items around on every level, so they are kept small (56 bytes): the centroid is
+/// recomputed where it is needed.
 pub(super) struct Item {
     pub(super) lo: DVec3,
     pub(super) hi: DVec3,
-    pub(super) centroid: DVec3,
-    pub(super) index: usize,
+    pub(super) index: u32,
     pub(super) sphere: bool,
 }
 
-/// Builds the binary tree over `items[start..end]` into `nodes[node]` and below, `level` deep.
-pub(super) fn split(
+impl Item {
+    fn centroid(&self) -> DVec3 {
+        (self.lo + self.hi) * 0.5
+    }
+}
+
+/// The bounds of a set of items, of their boxes and of their centroids: what splitting a node
+/// needs. A node gets them from its parent's partition pass rather than from a pass of its own.
+#[derive(Clone, Copy)]
+struct Extent {
+    lo: DVec3,
+    hi: DVec3,
+    clo: DVec3,
+    chi: DVec3,
+}
+
+impl Extent {
+    const EMPTY: Extent =
+        Extent { lo: DVec3::INFINITY, hi: DVec3::NEG_INFINITY, clo: DVec3::INFINITY, chi: DVec3::NEG_INFINITY };
+
+    fn add(&mut self, it: &Item, centroid: DVec3) {
+        self.lo = self.lo.min(it.lo);
+        self.hi = self.hi.max(it.hi);
+        self.clo = self.clo.min(centroid);
+        self.chi = self.chi.max(centroid);
+    }
+
+    fn of(items: &[Item]) -> Extent {
+        let mut e = Extent::EMPTY;
+        for it in items {
+            e.add(it, it.centroid());
+        }
+        e
+    }
+}
+
+/// The binary tree over `items`, which it reorders so that every leaf's item is at its `first`.
+/// Node 0 is the root.
+pub(super) fn build(items: &mut [Item]) -> Vec<BuildNode> {
+    let mut nodes = vec![BuildNode::default(); 2 * items.len() - 1];
+    let (root, below) = nodes.split_first_mut().expect("at least one item");
+    let extent = Extent::of(items);
+    split(items, 0, extent, 1, root, below, 1);
+    nodes
+}
+
+/// Builds the tree over `items` (bounded by `extent`, the first being item `start`, `level`
+/// deep) into `node` and, for the levels below, `below`: its `2 * items.len() - 2` descendants,
+/// the first of which is node `base`.
+fn split(
     items: &mut [Item],
     start: usize,
-    end: usize,
-    node: usize,
+    extent: Extent,
     level: usize,
-    nodes: &mut Vec<BuildNode>,
+    node: &mut BuildNode,
+    below: &mut [BuildNode],
+    base: usize,
 ) {
-    let slice = &mut items[start..end];
-    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    let (mut clo, mut chi) = (lo, hi);
-    for it in slice.iter() {
-        lo = lo.min(it.lo);
-        hi = hi.max(it.hi);
-        clo = clo.min(it.centroid);
-        chi = chi.max(it.centroid);
-    }
-    nodes[node].lo = [round_f32(lo.x, true), round_f32(lo.y, true), round_f32(lo.z, true)];
-    nodes[node].hi = [round_f32(hi.x, false), round_f32(hi.y, false), round_f32(hi.z, false)];
-    if slice.len() == 1 {
-        nodes[node].first = start as u32;
-        nodes[node].count = 1;
+    node.lo = extent.lo.to_array().map(|x| round_f32(x, true));
+    node.hi = extent.hi.to_array().map(|x| round_f32(x, false));
+    if items.len() == 1 {
+        node.first = start as u32;
+        node.count = 1;
         return;
     }
-    let mid = match sah_split(slice, clo, chi).filter(|_| level < SAH_LEVELS) {
-        Some((axis, bin)) => partition(slice, |it| centroid_bin(it, axis, clo, chi) < bin),
+    let sah = if level < SAH_LEVELS { sah_split(items, &extent) } else { None };
+    let (mid, left, right) = match sah {
+        Some((axis, bin)) => partition(items, axis, bin, &extent),
         None => {
-            let extent = chi - clo;
-            let axis = if extent.x >= extent.y && extent.x >= extent.z {
+            let spread = extent.chi - extent.clo;
+            let axis = if spread.x >= spread.y && spread.x >= spread.z {
                 0
-            } else if extent.y >= extent.z {
+            } else if spread.y >= spread.z {
                 1
             } else {
                 2
             };
-            let mid = slice.len() / 2;
-            slice.select_nth_unstable_by(mid, |a, b| a.centroid[axis].total_cmp(&b.centroid[axis]));
-            mid
+            let mid = items.len() / 2;
+            items.select_nth_unstable_by(mid, |a, b| a.centroid()[axis].total_cmp(&b.centroid()[axis]));
+            (mid, Extent::of(&items[..mid]), Extent::of(&items[mid..]))
         }
     };
-    let left = nodes.len();
-    nodes.push(BuildNode::default());
-    nodes.push(BuildNode::default());
-    nodes[node].first = left as u32;
-    nodes[node].count = 0;
-    split(items, start, start + mid, left, level + 1, nodes);
-    split(items, start + mid, end, left + 1, level + 1, nodes);
+    node.first = base as u32;
+    node.count = items.len() as u32;
+    let fork = items.len() >= FORK_MIN;
+    let (children, rest) = below.split_at_mut(2);
+    let [l, r] = children else { unreachable!() };
+    let (l_below, r_below) = rest.split_at_mut(2 * mid - 2);
+    let (l_items, r_items) = items.split_at_mut(mid);
+    let mut build_left = || split(l_items, start, left, level + 1, l, l_below, base + 2);
+    let mut build_right = || split(r_items, start + mid, right, level + 1, r, r_below, base + 2 * mid);
+    if fork {
+        rayon::join(build_left, build_right);
+    } else {
+        build_left();
+        build_right();
+    }
 }
 
-/// The bin of `it`'s centroid along `axis`, of `SAH_BINS` equal bins spanning [clo, chi].
-fn centroid_bin(it: &Item, axis: usize, clo: DVec3, chi: DVec3) -> usize {
-    let extent = chi[axis] - clo[axis];
-    let b = ((it.centroid[axis] - clo[axis]) / extent * SAH_BINS as f64) as usize;
-    b.min(SAH_BINS - 1)
+/// The bins of `centroid` along each axis, of `SAH_BINS` equal bins spanning `extent`'s
+/// centroids (meaningless along an axis where those coincide).
+fn centroid_bins(centroid: DVec3, extent: &Extent) -> [usize; 3] {
+    let t = (centroid - extent.clo) / (extent.chi - extent.clo) * SAH_BINS as f64;
+    t.to_array().map(|x| (x as usize).min(SAH_BINS - 1))
 }
 
 /// Half the surface area of a box (the factor of two cancels in every comparison).
@@ -101,18 +161,22 @@ fn half_area(lo: DVec3, hi: DVec3) -> f64 {
 }
 
 /// The cheapest binned split `(axis, first bin of the right side)`, or None where every
-/// centroid falls in one bin on every axis.
-fn sah_split(slice: &[Item], clo: DVec3, chi: DVec3) -> Option<(usize, usize)> {
-    let empty = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY), 0usize);
-    let mut best: Option<(f64, usize, usize)> = None;
-    for axis in 0..3 {
-        if chi[axis] <= clo[axis] {
-            continue;
-        }
-        let mut bins = [empty; SAH_BINS];
-        for it in slice {
-            let b = &mut bins[centroid_bin(it, axis, clo, chi)];
+/// centroid falls in one bin on every axis. One pass over the items fills the bins of all
+/// three axes.
+fn sah_split(items: &[Item], extent: &Extent) -> Option<(usize, usize)> {
+    let empty = (DVec3::INFINITY, DVec3::NEG_INFINITY, 0usize);
+    let mut bins = [[empty; SAH_BINS]; 3];
+    for it in items {
+        let b = centroid_bins(it.centroid(), extent);
+        for (axis, bins) in bins.iter_mut().enumerate() {
+            let b = &mut bins[b[axis]];
             *b = (b.0.min(it.lo), b.1.max(it.hi), b.2 + 1);
+        }
+    }
+    let mut best: Option<(f64, usize, usize)> = None;
+    for (axis, bins) in bins.iter().enumerate() {
+        if extent.chi[axis] <= extent.clo[axis] {
+            continue;
         }
         // Right-to-left sweep: cost of the right side for each split, then left-to-right.
         let mut right = [(0.0, 0usize); SAH_BINS];
@@ -138,14 +202,21 @@ fn sah_split(slice: &[Item], clo: DVec3, chi: DVec3) -> Option<(usize, usize)> {
     best.map(|(_, axis, bin)| (axis, bin))
 }
 
-/// Moves the items for which `left` holds to the front; returns how many there are.
-fn partition(slice: &mut [Item], left: impl Fn(&Item) -> bool) -> usize {
+/// Moves the items whose centroid falls below bin `bin` along `axis` to the front, keeping
+/// their order (the rest are permuted as a serial swap pass leaves them, which the median
+/// splits below see); returns how many there are and the extents of both sides.
+fn partition(items: &mut [Item], axis: usize, bin: usize, extent: &Extent) -> (usize, Extent, Extent) {
+    let (mut left, mut right) = (Extent::EMPTY, Extent::EMPTY);
     let mut mid = 0;
-    for i in 0..slice.len() {
-        if left(&slice[i]) {
-            slice.swap(i, mid);
+    for i in 0..items.len() {
+        let c = items[i].centroid();
+        if centroid_bins(c, extent)[axis] < bin {
+            left.add(&items[i], c);
+            items.swap(i, mid);
             mid += 1;
+        } else {
+            right.add(&items[i], c);
         }
     }
-    mid
+    (mid, left, right)
 }
