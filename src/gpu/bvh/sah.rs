@@ -113,7 +113,13 @@ fn split(
         node.count = 1;
         return;
     }
-    let sah = if level < SAH_LEVELS { sah_split(items, &extent) } else { None };
+    let sah = if level >= SAH_LEVELS {
+        None
+    } else if items.len() == 2 {
+        pair_split(items, &extent)
+    } else {
+        sah_split(items, &extent)
+    };
     let (mid, left, right) = match sah {
         Some((axis, bin)) => partition(items, axis, bin, &extent),
         None => {
@@ -200,6 +206,15 @@ fn sah_split(items: &[Item], extent: &Extent) -> Option<(usize, usize)> {
         }
     }
     best.map(|(_, axis, bin)| (axis, bin))
+}
+
+/// `sah_split` of two items, which half the interior nodes hold, without the bins: along an axis
+/// where their centroids differ they fall in the first bin and the last, so every split there
+/// costs the same (the sum of the two half areas), and `sah_split` keeps the first of equal
+/// costs: the first bin boundary of the first such axis.
+fn pair_split(items: &[Item], extent: &Extent) -> Option<(usize, usize)> {
+    debug_assert_eq!(items.len(), 2);
+    (0..3).find(|&axis| extent.chi[axis] > extent.clo[axis]).map(|axis| (axis, 1))
 }
 
 /// Moves the items whose centroid falls below bin `bin` along `axis` to the front, keeping
