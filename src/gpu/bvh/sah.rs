@@ -13,6 +13,8 @@ use glam::DVec3;
 
 const SAH_LEVELS: usize = 32;
 const SAH_BINS: usize = 16;
+/// Up to this many items a node is split by `few_split`, which visits only the bins they fill.
+const FEW: usize = 16;
 /// Below this many items a node's subtrees are built one after the other on the thread that
 /// split it: handing one to another thread costs more than the work it would share.
 pub(super) const FORK_MIN: usize = 4096;
@@ -117,6 +119,8 @@ fn split(
         None
     } else if items.len() == 2 {
         pair_split(items, &extent)
+    } else if items.len() <= FEW {
+        few_split(items, &extent)
     } else {
         sah_split(items, &extent)
     };
@@ -215,6 +219,63 @@ fn sah_split(items: &[Item], extent: &Extent) -> Option<(usize, usize)> {
 fn pair_split(items: &[Item], extent: &Extent) -> Option<(usize, usize)> {
     debug_assert_eq!(items.len(), 2);
     (0..3).find(|&axis| extent.chi[axis] > extent.clo[axis]).map(|axis| (axis, 1))
+}
+
+/// `sah_split` of at most `FEW` items, over the bins they fill (in order along each axis) rather
+/// than all of them, for the many small nodes near the leaves. It finds the same split: every
+/// boundary between two filled bins puts the same items on each side, so `sah_split` costs them
+/// all the same (min and max are exact, whatever the order) and keeps the first, the one just
+/// after the last filled bin on the left; and it compares the candidates in the same order.
+fn few_split(items: &[Item], extent: &Extent) -> Option<(usize, usize)> {
+    debug_assert!(items.len() <= FEW);
+    let mut bins = [[0usize; 3]; FEW];
+    for (b, it) in bins.iter_mut().zip(items) {
+        *b = centroid_bins(it.centroid(), extent);
+    }
+    let empty = (0usize, DVec3::INFINITY, DVec3::NEG_INFINITY, 0usize);
+    let union =
+        |a: (usize, DVec3, DVec3, usize), b: (usize, DVec3, DVec3, usize)| (b.0, a.1.min(b.1), a.2.max(b.2), a.3 + b.3);
+    let mut best: Option<(f64, usize, usize)> = None;
+    for axis in 0..3 {
+        if extent.chi[axis] <= extent.clo[axis] {
+            continue;
+        }
+        // The items by bin (insertion sort), then the filled bins: (bin, lo, hi, count).
+        let mut order = [0usize; FEW];
+        for i in 0..items.len() {
+            let mut j = i;
+            while j > 0 && bins[order[j - 1]][axis] > bins[i][axis] {
+                order[j] = order[j - 1];
+                j -= 1;
+            }
+            order[j] = i;
+        }
+        let mut filled = [empty; FEW];
+        let mut count = 0;
+        for &i in &order[..items.len()] {
+            let b = bins[i][axis];
+            if count == 0 || filled[count - 1].0 != b {
+                filled[count] = (b, DVec3::INFINITY, DVec3::NEG_INFINITY, 0);
+                count += 1;
+            }
+            filled[count - 1] = union(filled[count - 1], (b, items[i].lo, items[i].hi, 1));
+        }
+        let mut right = [0.0; FEW];
+        let mut acc = empty;
+        for k in (1..count).rev() {
+            acc = union(acc, filled[k]);
+            right[k] = half_area(acc.1, acc.2) * acc.3 as f64;
+        }
+        let mut acc = empty;
+        for k in 1..count {
+            acc = union(acc, filled[k - 1]);
+            let cost = half_area(acc.1, acc.2) * acc.3 as f64 + right[k];
+            if best.is_none_or(|(c, _, _)| cost < c) {
+                best = Some((cost, axis, filled[k - 1].0 + 1));
+            }
+        }
+    }
+    best.map(|(_, axis, bin)| (axis, bin))
 }
 
 /// Moves the items whose centroid falls below bin `bin` along `axis` to the front, keeping
