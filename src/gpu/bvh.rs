@@ -261,7 +261,13 @@ fn items(triangles: &[Triangle], spheres: &[(DVec3, DVec3)], origin: DVec3) -> V
 /// of its primitives' f64 bounds rounded outward, which is the union of each one's rounded
 /// bounds: rounding is monotonic.)
 fn quantise(w: &Wide, tree: &[BuildNode]) -> GpuBvhNode {
-    let mut node = w.node;
+    let mut node = GpuBvhNode {
+        exp_imask: (w.imask as u32) << 24,
+        child_base: w.child_base,
+        prim_base: w.prim_base,
+        child_meta: w.child_meta,
+        ..GpuBvhNode::zeroed()
+    };
     let children = w.kids.map(|k| {
         (k != NO_CHILD).then(|| {
             let b = &tree[k as usize];

@@ -9,11 +9,9 @@
 //! each child slot's binary node so that the boxes can be quantised in parallel afterwards.
 //! obvhs does all of it on one thread and allocates a `Bvh2` copy of the tree to start from.
 
-use bytemuck::Zeroable;
 use glam::Vec3A;
 use rayon::prelude::*;
 
-use super::GpuBvhNode;
 use super::sah::{BuildNode, FORK_MIN};
 
 /// obvhs's cost of testing a primitive, relative to a box test.
@@ -40,11 +38,24 @@ struct Decision {
     right: u8,
 }
 
-/// A wide node as the collapse leaves it: `node` with `exp_imask`'s imask byte, `child_base`,
-/// `prim_base` and `child_meta` set, and the binary node in each child slot.
+/// A wide node as the collapse leaves it, boxes not yet quantised: the fields of the kernel's
+/// node (`GpuBvhNode` in src/gpu/bvh.rs) that say what its children are, and the binary node in
+/// each child slot.
+#[derive(Clone, Copy)]
 pub(super) struct Wide {
-    pub(super) node: GpuBvhNode,
+    /// Slots holding inner children.
+    pub(super) imask: u8,
+    /// The node of the first inner child.
+    pub(super) child_base: u32,
+    /// The slot of the first leaf child's first primitive.
+    pub(super) prim_base: u32,
+    /// Each child slot's kind and place.
+    pub(super) child_meta: [u8; 8],
     pub(super) kids: [u32; 8],
+}
+
+impl Wide {
+    const EMPTY: Wide = Wide { imask: 0, child_base: 0, prim_base: 0, child_meta: [0; 8], kids: [NO_CHILD; 8] };
 }
 
 /// The wide nodes (the root first) and the item in each primitive slot, in obvhs's order.
@@ -225,11 +236,8 @@ impl Converter<'_> {
         let mut count = 0;
         self.children(n, 0, &mut kids, &mut count);
         self.order(n, &mut kids, count);
-        let mut node = GpuBvhNode {
-            child_base: out.nodes.len() as u32,
-            prim_base: out.slots.len() as u32,
-            ..GpuBvhNode::zeroed()
-        };
+        let mut node =
+            Wide { child_base: out.nodes.len() as u32, prim_base: out.slots.len() as u32, kids, ..Wide::EMPTY };
         let (mut imask, mut inner, mut inner_count, mut prims) = (0u8, [NO_CHILD; 8], 0, 0u32);
         for (slot, &kid) in kids.iter().enumerate() {
             if kid == NO_CHILD {
@@ -247,10 +255,9 @@ impl Converter<'_> {
                 inner_count += 1;
             }
         }
-        node.exp_imask = (imask as u32) << 24;
-        out.nodes
-            .resize_with(out.nodes.len() + inner_count, || Wide { node: GpuBvhNode::zeroed(), kids: [NO_CHILD; 8] });
-        out.nodes[w] = Wide { node, kids };
+        node.imask = imask;
+        out.nodes.resize_with(out.nodes.len() + inner_count, || Wide::EMPTY);
+        out.nodes[w] = node;
         (inner, inner_count)
     }
 
@@ -258,7 +265,7 @@ impl Converter<'_> {
     /// (obvhs's `convert_to_cwbvh_impl`); returns the subtree's levels.
     fn convert(&self, out: &mut Collapsed, w: usize, n: usize) -> usize {
         let (inner, count) = self.make_node(out, w, n);
-        let base = out.nodes[w].node.child_base as usize;
+        let base = out.nodes[w].child_base as usize;
         let mut below = 0;
         for (k, &kid) in inner[..count].iter().enumerate() {
             below = below.max(self.convert(out, base + k, kid as usize));
@@ -270,8 +277,7 @@ impl Converter<'_> {
     /// of its inner children made in parallel where they are large, then joined in the order
     /// `convert` would have made them in: the children's nodes, then each child's descendants.
     fn convert_forked(&self, n: usize) -> Collapsed {
-        let mut out =
-            Collapsed { nodes: vec![Wide { node: GpuBvhNode::zeroed(), kids: [NO_CHILD; 8] }], ..Default::default() };
+        let mut out = Collapsed { nodes: vec![Wide::EMPTY], ..Default::default() };
         if (self.tree[n].count as usize) < FORK_MIN {
             out.depth = self.convert(&mut out, 0, n);
             return out;
@@ -291,11 +297,10 @@ impl Converter<'_> {
         out.nodes.truncate(1);
         out.nodes.reserve(nodes - 1);
         out.slots.reserve(slots - out.slots.len());
-        let shift = |wide: &Wide, (nodes, slots): (usize, usize)| {
-            let mut node = wide.node;
-            node.child_base += nodes as u32 - 1;
-            node.prim_base += slots as u32;
-            Wide { node, kids: wide.kids }
+        let shift = |wide: &Wide, (nodes, slots): (usize, usize)| Wide {
+            child_base: wide.child_base + nodes as u32 - 1,
+            prim_base: wide.prim_base + slots as u32,
+            ..*wide
         };
         for (sub, &at) in subs.iter().zip(&placed) {
             records.push(shift(&sub.nodes[0], at));

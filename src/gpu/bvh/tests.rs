@@ -259,9 +259,8 @@ fn collapse_makes_the_tree_obvhs_makes() {
         assert_eq!(ours.slots, theirs.primitive_indices);
         assert_eq!(ours.nodes.len(), theirs.nodes.len());
         for (i, (a, b)) in ours.nodes.iter().zip(&theirs.nodes).enumerate() {
-            let a = &a.node;
             assert_eq!(
-                (a.imask(), a.child_base, a.prim_base, a.child_meta),
+                (a.imask, a.child_base, a.prim_base, a.child_meta),
                 (b.imask, b.child_base_idx, b.primitive_base_idx, b.child_meta),
                 "node {i}"
             );
