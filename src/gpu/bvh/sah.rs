@@ -236,10 +236,7 @@ fn few_split(items: &[Item], extent: &Extent) -> Option<(usize, usize)> {
     let union =
         |a: (usize, DVec3, DVec3, usize), b: (usize, DVec3, DVec3, usize)| (b.0, a.1.min(b.1), a.2.max(b.2), a.3 + b.3);
     let mut best: Option<(f64, usize, usize)> = None;
-    for axis in 0..3 {
-        if extent.chi[axis] <= extent.clo[axis] {
-            continue;
-        }
+    for axis in (0..3).filter(|&axis| extent.chi[axis] > extent.clo[axis]) {
         // The items by bin (insertion sort), then the filled bins: (bin, lo, hi, count).
         let mut order = [0usize; FEW];
         for i in 0..items.len() {
