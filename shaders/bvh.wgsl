@@ -9,12 +9,59 @@
 // one loop per load instruction, and a struct load is one instruction per member: eleven loops
 // for a node against five as words (docs/lavapipe.md, item 5). The words follow the structs'
 // layouts in pack.wgsl, member by member (tests/suite/layout.rs checks those against the host's).
+//
+// With BVH_TEXELS (twin: `Tuning::bvh_texels`, lavapipe before Mesa 23) the walk reads the same
+// words as the texels of two Rgba32Uint textures, TEXEL_ROW texels a row (twin: `TEXEL_ROW` in
+// src/gpu/buffers.rs): Mesa 22.3.6 loads a storage buffer at per-lane addresses in a loop over
+// the lanes that puts each word into its vector through the stack, a store-forwarding stall per
+// word and lane, where a texel fetch is straight-line code; Mesa 25.0.7 loads buffers in
+// straight-line code, in fewer instructions than the texel fetch (docs/lavapipe.md, "Why Mesa
+// 22.3.6 is slow on the triangle path"). The hit record still reads `triangle_words`.
+override BVH_TEXELS: bool = false;
+const TEXEL_ROW_BITS: u32 = 12u;
+
+@group(0) @binding(13) var bvh_texels: texture_2d<u32>;
+@group(0) @binding(14) var triangle_texels: texture_2d<u32>;
+
+fn texel_of(w: u32) -> vec2<u32> {
+    return vec2<u32>(w & ((1u << TEXEL_ROW_BITS) - 1u), w >> TEXEL_ROW_BITS);
+}
+
+fn bvh_word(w: u32) -> vec4<u32> {
+    if BVH_TEXELS {
+        return textureLoad(bvh_texels, texel_of(w), 0);
+    }
+    return bvh_words[w];
+}
+
+fn triangle_word(w: u32) -> vec4<u32> {
+    if BVH_TEXELS {
+        return textureLoad(triangle_texels, texel_of(w), 0);
+    }
+    return triangle_words[w];
+}
+
+// `load_triangle` (scene.wgsl), through `triangle_word`.
+fn walk_triangle(i: u32) -> Triangle {
+    var tri: Triangle;
+    let a = triangle_word(4u * i);
+    let b = triangle_word(4u * i + 1u);
+    let c = triangle_word(4u * i + 2u);
+    tri.v0 = bitcast<vec3<f32>>(a.xyz);
+    tri.material = a.w;
+    tri.v1 = bitcast<vec3<f32>>(b.xyz);
+    tri.casts_shadows = b.w;
+    tri.v2 = bitcast<vec3<f32>>(c.xyz);
+    tri.normals = c.w;
+    return tri;
+}
+
 fn load_node(i: u32) -> BvhNode {
-    let a = bvh_words[5u * i];
-    let b = bvh_words[5u * i + 1u];
-    let c = bvh_words[5u * i + 2u];
-    let d = bvh_words[5u * i + 3u];
-    let e = bvh_words[5u * i + 4u];
+    let a = bvh_word(5u * i);
+    let b = bvh_word(5u * i + 1u);
+    let c = bvh_word(5u * i + 2u);
+    let d = bvh_word(5u * i + 3u);
+    let e = bvh_word(5u * i + 4u);
     return BvhNode(bitcast<vec3<f32>>(a.xyz), a.w, b.x, b.y, b.zw, c.xy, c.zw, d.xy, d.zw, e.xy, e.zw);
 }
 
@@ -24,7 +71,7 @@ fn load_node(i: u32) -> BvhNode {
 const SPHERE_REF: u32 = 0x80000000u;
 
 fn slot_ref(slot: u32) -> u32 {
-    return bvh_words[settings.bvh_refs + slot / 4u][slot % 4u];
+    return bvh_word(settings.bvh_refs + slot / 4u)[slot % 4u];
 }
 
 // The ray in a node's grid, per axis: t at grid step q is q * step + base (obvhs's transformed
@@ -135,7 +182,7 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
                         closest_sphere(s, ray, &best);
                     }
                 } else {
-                    let tri = load_triangle(i);
+                    let tri = walk_triangle(i);
                     if any_hit {
                         if triangle_occludes(tri, ray, sh, best.t) {
                             best.kind = KIND_TRIANGLE;

@@ -132,6 +132,9 @@ pub fn explain_text(s: &Scene, variant: Option<&KernelVariant>) -> String {
         };
         let constants: Vec<String> = v.constants.iter().map(|(n, x)| format!("{n}={x}")).collect();
         let _ = writeln!(t, "triangles:            {triangles}");
+        if matches!(v.triangles, whitted::gpu::TrianglePath::Bvh { .. }) {
+            let _ = writeln!(t, "bvh loads:            {}: {}", v.bvh_loads.form, v.bvh_loads.reason);
+        }
         let _ = writeln!(
             t,
             "kernel:               {}, {} geometry ({}), {}",

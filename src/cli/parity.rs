@@ -64,7 +64,7 @@ fn run_all(o: &Args) -> anyhow::Result<bool> {
         all.into_iter()
             .map(|c| {
                 let ctx = Arc::new(c?);
-                let tuning = Tuning::for_adapter(ctx.device_type);
+                let tuning = Tuning::for_driver(ctx.device_type, &ctx.adapter.driver);
                 Ok(Renderer::with_tuning(ctx, tuning))
             })
             .collect()

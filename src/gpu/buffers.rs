@@ -24,6 +24,9 @@ pub(super) struct FrameBuffers {
     pub(super) materials: wgpu::Buffer,
     pub(super) lights: wgpu::Buffer,
     pub(super) bvh: wgpu::Buffer,
+    /// The BVH's words and the triangles' as textures (`Tuning::bvh_texels`; 1x1 without).
+    pub(super) bvh_texels: wgpu::TextureView,
+    pub(super) triangle_texels: wgpu::TextureView,
     pub(super) small: wgpu::Buffer,
     pub(super) bailout: wgpu::Buffer,
     /// One band of film rows, rendered into and read back before the next band.
@@ -35,13 +38,50 @@ pub(super) struct FrameBuffers {
     pub(super) timestamps: Option<(wgpu::QuerySet, wgpu::Buffer)>,
 }
 
+/// Texels per row of the BVH walk's textures (`TEXEL_ROW_BITS` in shaders/bvh.wgsl): a power
+/// of two, so the kernel finds a word's texel by mask and shift.
+pub(crate) const TEXEL_ROW: u32 = 1 << 12;
+
+/// Rows of the texture `texels` makes of `bytes` (16-byte words, `TEXEL_ROW` a row).
+pub(crate) fn texel_rows(bytes: usize) -> u32 {
+    ((bytes / 16).max(1) as u32).div_ceil(TEXEL_ROW)
+}
+
+/// `words` (16-byte words) as the texels of a 2D `Rgba32Uint` texture, `TEXEL_ROW` a row (the
+/// last row padded with zeros), for the BVH walk with `Tuning::bvh_texels`; a 1x1 texture of
+/// zeros, which the kernel binds but does not read, without it.
+fn texels(device: &wgpu::Device, queue: &wgpu::Queue, label: &str, words: Option<&[u8]>) -> wgpu::TextureView {
+    let n = words.map_or(1, |w| (w.len() / 16).max(1) as u32);
+    let (width, height) = (n.min(TEXEL_ROW), n.div_ceil(TEXEL_ROW));
+    let mut data = words.unwrap_or_default().to_vec();
+    data.resize((width * height) as usize * 16, 0);
+    let texture = device.create_texture_with_data(
+        queue,
+        &wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d { width, height, depth_or_array_layers: 1 },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba32Uint,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        &data,
+    );
+    texture.create_view(&wgpu::TextureViewDescriptor::default())
+}
+
 impl FrameBuffers {
     pub(super) fn upload(
         device: &wgpu::Device,
+        queue: &wgpu::Queue,
         packed: &Packed,
         plan: &TilePlan,
         passes: u32,
         timestamps: bool,
+        bvh_texels: bool,
     ) -> FrameBuffers {
         let init = |label, contents: &[u8], usage| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
@@ -51,6 +91,7 @@ impl FrameBuffers {
             device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage, mapped_at_creation: false })
         };
         let row_bytes = padded_row_bytes(plan.width);
+        let bvh_bytes = packed.bvh_bytes();
         let out = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
         FrameBuffers {
             settings: init(
@@ -64,7 +105,16 @@ impl FrameBuffers {
             tri_normals: storage("tri_normals", bytemuck::cast_slice(&packed.tri_normals)),
             materials: storage("materials", bytemuck::cast_slice(&packed.materials)),
             lights: storage("lights", bytemuck::cast_slice(&packed.lights)),
-            bvh: storage("bvh", &packed.bvh_bytes()),
+            // With texels the walk reads the BVH from those; the buffer the kernel still binds
+            // holds one word.
+            bvh: storage("bvh", if bvh_texels { &[0; 16] } else { &bvh_bytes }),
+            bvh_texels: texels(device, queue, "bvh texels", bvh_texels.then_some(&bvh_bytes[..])),
+            triangle_texels: texels(
+                device,
+                queue,
+                "triangle texels",
+                bvh_texels.then_some(bytemuck::cast_slice(&packed.triangles)),
+            ),
             small: init("small scene", bytemuck::bytes_of(packed.small.as_ref()), wgpu::BufferUsages::UNIFORM),
             bailout: init("bail-out bounds", bytemuck::cast_slice(&packed.bailout_table), wgpu::BufferUsages::UNIFORM),
             film: empty("film band", row_bytes * plan.band_rows() as u64, out),
@@ -111,6 +161,17 @@ impl FrameBuffers {
             whole(binding::SMALL_SCENE, &self.small),
             whole(binding::BAILOUT, &self.bailout),
         ];
+        if driver.is_none() {
+            // The BVH kernel's (`pipeline::layout_entries`).
+            entries.push(wgpu::BindGroupEntry {
+                binding: binding::BVH_TEXELS,
+                resource: wgpu::BindingResource::TextureView(&self.bvh_texels),
+            });
+            entries.push(wgpu::BindGroupEntry {
+                binding: binding::TRIANGLE_TEXELS,
+                resource: wgpu::BindingResource::TextureView(&self.triangle_texels),
+            });
+        }
         if let Some(d) = driver {
             entries.push(wgpu::BindGroupEntry {
                 binding: binding::TLAS,

@@ -36,6 +36,11 @@ pub(crate) mod binding {
     pub const BAILOUT: u32 = 11;
     /// The driver's TLAS over the triangles (`Accel::Driver` only; shaders/accel.wgsl).
     pub const TLAS: u32 = 12;
+    /// The BVH's words as the texels of a 2D `Rgba32Uint` texture (`Accel::Bvh` only;
+    /// shaders/bvh.wgsl `bvh_word`, read with `Tuning::bvh_texels`, else 1x1 and unread).
+    pub const BVH_TEXELS: u32 = 13;
+    /// The triangles' words as texels, as `BVH_TEXELS` (shaders/bvh.wgsl `triangle_word`).
+    pub const TRIANGLE_TEXELS: u32 = 14;
 }
 
 fn uniform_entry<T>(binding: u32) -> wgpu::BindGroupLayoutEntry {
@@ -86,6 +91,18 @@ pub(crate) fn layout_entries(accel: Accel) -> Vec<wgpu::BindGroupLayoutEntry> {
         uniform_entry::<GpuSmallScene>(SMALL_SCENE),
         uniform_entry_of(BAILOUT, (BAILOUT_ENTRIES * 16) as u64),
     ];
+    for b in if accel == Accel::Bvh { &[BVH_TEXELS, TRIANGLE_TEXELS][..] } else { &[] } {
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: *b,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Uint,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        });
+    }
     if accel == Accel::Driver {
         entries.push(wgpu::BindGroupLayoutEntry {
             binding: TLAS,

@@ -19,8 +19,8 @@ use super::pack::{Packed, pack_with, padded_row_bytes};
 use super::pipeline::{Pipeline, PipelineCache};
 use super::readback::{sum_counters, sum_timestamps, unpad_rows};
 use super::shader;
-use super::tiles::{Tile, TilePlan, check_limits, check_workgroup};
-use super::tuning::Tuning;
+use super::tiles::{Tile, TilePlan, check_limits, check_texel_limits, check_workgroup};
+use super::tuning::{BvhLoads, Tuning, bvh_texels_for};
 use super::variant::{KernelVariant, TrianglePath};
 use crate::bailout::Bailout;
 use crate::output::{RowSink, Window};
@@ -43,7 +43,7 @@ impl Renderer {
     /// Opens the adapter wgpu finds (`GpuContext::new`) with the tuning for its type.
     pub fn new() -> Result<Renderer, GpuError> {
         let ctx = Arc::new(GpuContext::new()?);
-        let tuning = Tuning::for_adapter(ctx.device_type);
+        let tuning = Tuning::for_driver(ctx.device_type, &ctx.adapter.driver);
         Ok(Renderer::with_tuning(ctx, tuning))
     }
 
@@ -83,6 +83,9 @@ impl Renderer {
     /// exceeds.
     pub fn check_limits(&self, packed: &Packed, plan: &TilePlan) -> Result<(), GpuError> {
         check_workgroup(&self.ctx.adapter.name, &self.ctx.limits, self.tuning.workgroup)?;
+        if self.tuning.bvh_texels {
+            check_texel_limits(&self.ctx.adapter.name, &self.ctx.limits, packed)?;
+        }
         check_limits(&self.ctx.adapter.name, &self.ctx.limits, packed, plan)
     }
 
@@ -129,6 +132,7 @@ impl Renderer {
             cached,
             triangles: triangle_path(&packed, &constants, accel),
             accel,
+            bvh_loads: self.bvh_loads(),
         };
 
         let device = &self.ctx.device;
@@ -137,7 +141,15 @@ impl Renderer {
         // Each tile in passes of `pass` samples per pixel, one dispatch each (`Tuning::pass_samples`).
         let pass = self.tuning.pass_samples(r.samples);
         let passes = r.samples.div_ceil(pass);
-        let buffers = FrameBuffers::upload(device, &packed, &plan, passes, self.ctx.timestamps);
+        let buffers = FrameBuffers::upload(
+            device,
+            &self.ctx.queue,
+            &packed,
+            &plan,
+            passes,
+            self.ctx.timestamps,
+            self.tuning.bvh_texels,
+        );
         let driver = (accel == Accel::Driver).then(|| DriverScene::build(&self.ctx, &packed.triangles));
         let bind_group = buffers.bind_group(device, &pipeline, driver.as_ref());
         let (mut pixels, mut census) = (Vec::new(), Vec::new());
@@ -217,11 +229,27 @@ impl Renderer {
         let mut accel = self.accel.resolve(&self.ctx, scene.render.precision, triangles)?;
         let spheres_from = if accel == Accel::Driver { usize::MAX } else { self.tuning.bvh_spheres_from };
         let packed = pack_with(scene, bailout, spheres_from);
-        let constants = self.constants(scene, &packed, kernel);
+        let mut constants = self.constants(scene, &packed, kernel);
         if packed.settings.num_triangles == 0 || shader::triangles_in_registers(&constants) {
             accel = Accel::Bvh;
         }
+        if accel == Accel::Driver {
+            // Declared by bvh.wgsl, which the driver-walk kernel does not hold.
+            constants.retain(|(n, _)| *n != "BVH_TEXELS");
+        }
         Ok((packed, constants, accel))
+    }
+
+    /// The form of load the BVH walk takes on this renderer (`Tuning::bvh_texels`), and why.
+    fn bvh_loads(&self) -> BvhLoads {
+        let default = bvh_texels_for(self.ctx.device_type, &self.ctx.adapter.driver);
+        match (self.tuning.bvh_texels, default.form == "texels") {
+            (a, b) if a == b => default,
+            (texels, _) => BvhLoads {
+                form: if texels { "texels" } else { "buffers" },
+                reason: "the renderer's tuning (WHITTED_BVH_TEXELS, or a caller's) overrides the adapter's default",
+            },
+        }
     }
 
     /// The override constants of the kernel this render needs.

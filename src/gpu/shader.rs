@@ -172,8 +172,11 @@ const NO_BRANCHING: &str = "fn trace_branching(primary: Ray, counts: ptr<functio
 /// `bvh_closest` for a kernel that never calls it (`BVH_WALK` false in shaders/scene.wgsl): NIR
 /// inlines the walk, its stack and its primitive loops at both call sites before the constants
 /// remove them. With the 8-wide walk that took hall_of_mirrors at 64x64 from 146 to 152 MB peak
-/// (benches/startup.sh); with this stub it is 139 MB, four_orbs 116 instead of 128.
-const NO_WALK: &str = "fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
+/// (benches/startup.sh); with this stub it is 139 MB, four_orbs 116 instead of 128. It declares
+/// `BVH_TEXELS`, which every BVH kernel's constants set, and reads nothing.
+const NO_WALK: &str = "override BVH_TEXELS: bool = false;
+
+fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
     var best: Closest;
     best.t = t_max;
     best.kind = KIND_MISS;
@@ -317,6 +320,7 @@ pub fn constants(
         ("WG_Y", wy as f64),
         ("ROWS_PER_INVOCATION", tuning.rows_per_invocation as f64),
         ("BOOK_EPSILON", book),
+        ("BVH_TEXELS", if tuning.bvh_texels { 1.0 } else { 0.0 }),
     ];
     let Some(f) = features else { return v };
     let b = |x: bool| if x { 1.0 } else { 0.0 };

@@ -7,6 +7,7 @@
 //! inside it: only the image's right and bottom edges cut workgroups short, and there the kernel
 //! skips pixels outside the image.
 
+use super::buffers::texel_rows;
 use super::error::GpuError;
 use super::pack::{Packed, padded_row_bytes};
 use super::tuning::Tuning;
@@ -143,6 +144,22 @@ pub fn check_limits(adapter: &str, limits: &wgpu::Limits, packed: &Packed, plan:
     )
 }
 
+/// Checks that the BVH walk's textures (`Tuning::bvh_texels`) fit the adapter's 2D textures.
+pub fn check_texel_limits(adapter: &str, limits: &wgpu::Limits, packed: &Packed) -> Result<(), GpuError> {
+    let limit = limits.max_texture_dimension_2d as u64;
+    let textures = [
+        ("the rows of the BVH's texture (max_texture_dimension_2d)", packed.bvh_bytes().len()),
+        ("the rows of the triangles' texture (max_texture_dimension_2d)", std::mem::size_of_val(&packed.triangles[..])),
+    ];
+    for (what, bytes) in textures {
+        let needed = texel_rows(bytes) as u64;
+        if needed > limit {
+            return Err(GpuError::TooSmall { adapter: adapter.to_string(), what: what.to_string(), needed, limit });
+        }
+    }
+    Ok(())
+}
+
 /// Checks that the kernel's workgroup (`Tuning::workgroup`, which `WHITTED_WORKGROUP` can set)
 /// fits the adapter's compute limits, naming the first it exceeds.
 pub fn check_workgroup(adapter: &str, limits: &wgpu::Limits, (x, y): (u32, u32)) -> Result<(), GpuError> {
@@ -175,6 +192,7 @@ mod tests {
             samples_per_tile,
             samples_per_invocation: u32::MAX,
             bvh_spheres_from: super::super::tuning::BVH_SPHERES_FROM,
+            bvh_texels: false,
         }
     }
 

@@ -31,6 +31,51 @@ pub struct Tuning {
     /// block where they fit), which is faster for a handful. The sphere test is the same either
     /// way, so the image is too (tests/suite/parity.rs).
     pub bvh_spheres_from: usize,
+    /// Whether the BVH walk reads the BVH's nodes and the triangles it tests from 2D textures
+    /// (`BVH_TEXELS` in shaders/bvh.wgsl) rather than from storage buffers; the same words
+    /// either way, so the same image. `bvh_texels_for` says when, and `BvhLoads` why.
+    pub bvh_texels: bool,
+}
+
+/// Which form of load the BVH walk ran (`Tuning::bvh_texels`), and why: `--explain` and
+/// `features.kernel.bvh_loads` in the JSON say it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct BvhLoads {
+    /// `texels` (textureLoad from 2D textures) or `buffers` (storage-buffer loads).
+    pub form: &'static str,
+    /// Why this adapter takes that form.
+    pub reason: &'static str,
+}
+
+/// Whether the BVH walk on this adapter should read textures (`Tuning::bvh_texels`), and why.
+///
+/// Mesa 22.3.6's lavapipe loads a storage buffer at a per-lane address in a loop over the
+/// eight lanes that inserts each lane's word into a vector through the stack, one word at a
+/// time (a store-forwarding stall each), with a bounds check per word; Mesa 25.0.7 loads the
+/// same words in straight-line code. A texel fetch is straight-line code on both. On Sierpinski
+/// and glass_slab (docs/lavapipe.md, "Why Mesa 22.3.6 is slow on the triangle path") texels cut
+/// 22.3.6's time by a third to a half, its instruction count hardly changing, and cost 25.0.7
+/// 17% more instructions with no change in its time beyond the noise; so lavapipe takes texels
+/// before Mesa 23 (the releases between 22.3.6 and 25.0.7 were not measured) and buffers from
+/// then on. GPUs keep buffers: no GPU measured the texel form.
+pub fn bvh_texels_for(device_type: wgpu::DeviceType, driver: &str) -> BvhLoads {
+    let mesa_major = driver
+        .split_once("Mesa ")
+        .and_then(|(_, v)| v.split(|c: char| !c.is_ascii_digit()).next())
+        .and_then(|m| m.parse::<u32>().ok());
+    match (device_type == wgpu::DeviceType::Cpu, mesa_major) {
+        (true, Some(m)) if m < 23 => BvhLoads {
+            form: "texels",
+            reason: "lavapipe before Mesa 23 loads a storage buffer lane by lane through the stack; \
+                     texel fetches are straight-line code there (measured on Mesa 22.3.6)",
+        },
+        (true, Some(_)) => BvhLoads {
+            form: "buffers",
+            reason: "lavapipe from Mesa 23 loads a storage buffer in straight-line code, with fewer \
+                     instructions than texel fetches (measured on Mesa 25.0.7)",
+        },
+        _ => BvhLoads { form: "buffers", reason: "storage-buffer loads everywhere but old lavapipe" },
+    }
 }
 
 /// Spheres from which they go into the BVH by default (`Tuning::bvh_spheres_from`), measured
@@ -59,7 +104,21 @@ pub const CPU_ROWS_PER_INVOCATION: u32 = 4;
 pub const CPU_SAMPLES_PER_INVOCATION: u32 = 16;
 
 impl Tuning {
-    /// The defaults for an adapter of this type, with four overrides for tuning experiments:
+    /// The defaults for an adapter of this type and driver (`AdapterSummary::driver`): those of
+    /// `for_adapter`, with `bvh_texels` as `bvh_texels_for` says, or as `WHITTED_BVH_TEXELS=0|1`
+    /// sets it.
+    pub fn for_driver(device_type: wgpu::DeviceType, driver: &str) -> Tuning {
+        let mut t = Tuning::for_adapter(device_type);
+        t.bvh_texels = bvh_texels_for(device_type, driver).form == "texels";
+        if let Ok(v) = std::env::var("WHITTED_BVH_TEXELS")
+            && let Ok(n) = v.parse::<u32>()
+        {
+            t.bvh_texels = n != 0;
+        }
+        t
+    }
+
+    /// The defaults for an adapter of this type (`bvh_texels` off), with four overrides for tuning experiments:
     /// `WHITTED_WORKGROUP=16x8` (the workgroup shape), `WHITTED_ROWS=N` (rows per invocation),
     /// `WHITTED_INVOCATION_SAMPLES=N` (`samples_per_invocation`) and `WHITTED_BVH_SPHERES=N`
     /// (`bvh_spheres_from`). Values that do not parse are ignored.
@@ -72,6 +131,7 @@ impl Tuning {
             samples_per_tile: SAMPLES_PER_TILE,
             samples_per_invocation: if cpu { CPU_SAMPLES_PER_INVOCATION } else { u32::MAX },
             bvh_spheres_from: BVH_SPHERES_FROM,
+            bvh_texels: false,
         };
         if let Ok(v) = std::env::var("WHITTED_WORKGROUP")
             && let Some((x, y)) = v.split_once('x')
@@ -110,5 +170,22 @@ impl Tuning {
     /// The pixels one workgroup covers in x and in y.
     pub fn workgroup_pixels(&self) -> (u32, u32) {
         (self.workgroup.0, self.workgroup.1 * self.rows_per_invocation)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Texels on lavapipe before Mesa 23 only, by the version in the driver string as
+    /// `AdapterSummary::driver` gives it.
+    #[test]
+    fn texels_for_old_lavapipe_only() {
+        let form = |t, d| bvh_texels_for(t, d).form;
+        assert_eq!(form(wgpu::DeviceType::Cpu, "llvmpipe Mesa 22.3.6 (LLVM 15.0.6)"), "texels");
+        assert_eq!(form(wgpu::DeviceType::Cpu, "llvmpipe Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)"), "buffers");
+        assert_eq!(form(wgpu::DeviceType::Cpu, "llvmpipe Mesa 23.0.0"), "buffers");
+        assert_eq!(form(wgpu::DeviceType::Cpu, ""), "buffers");
+        assert_eq!(form(wgpu::DeviceType::DiscreteGpu, "radv Mesa 22.3.6"), "buffers");
     }
 }

@@ -2,6 +2,7 @@
 //! override constants, and how it found triangle hits.
 
 use super::accel::Accel;
+pub use super::tuning::BvhLoads;
 use crate::render::Kernel;
 use crate::scene::Precision;
 
@@ -51,4 +52,7 @@ pub struct KernelVariant {
     pub triangles: TrianglePath,
     /// Our BVH or the driver's structures (`--accel`), as resolved for this render.
     pub accel: Accel,
+    /// How the BVH walk (where the render runs it: `triangles` is `Bvh`) loads the BVH's nodes
+    /// and the triangles it tests, and why (`Tuning::bvh_texels`).
+    pub bvh_loads: BvhLoads,
 }

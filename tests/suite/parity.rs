@@ -358,3 +358,41 @@ fn spheres_in_the_bvh_match_the_flat_list_bit_for_bit() {
         }
     }
 }
+
+/// The BVH walk's two forms of load (`Tuning::bvh_texels`: storage buffers, or textures, which
+/// lavapipe before Mesa 23 runs faster) read the same words, so they render the same image bit
+/// for bit with the same counts: triangles in the BVH (Sierpinski), and spheres in it (the
+/// slot references), with the general and the specialised kernel, both walks (shadows). Each
+/// render reports the form it ran. Negative control: depth 0 differs.
+#[test]
+fn texel_loads_match_buffer_loads_bit_for_bit() {
+    use whitted::gpu::TrianglePath;
+    if common::gpu().is_none() {
+        return;
+    }
+    let sierpinski = test_scene(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/sierpinski.toml")), 1);
+    let grid = whitted::fixtures::grid_scene(40, 64);
+    for (name, s, spheres_from) in [("sierpinski", &sierpinski, usize::MAX), ("grid of 40 spheres", &grid, 1)] {
+        let with = |texels| {
+            common::gpu_with(|t| {
+                t.bvh_texels = texels;
+                t.bvh_spheres_from = spheres_from.min(t.bvh_spheres_from);
+            })
+            .unwrap()
+        };
+        let (buffers, texels) = (with(false), with(true));
+        for kernel in [Kernel::General, Kernel::Specialised] {
+            let a = common::on_with(&buffers, s, kernel).unwrap();
+            let b = common::on_with(&texels, s, kernel).unwrap();
+            let (va, vb) = (&common::gpu_stats(&a).variant, &common::gpu_stats(&b).variant);
+            assert!(matches!(vb.triangles, TrianglePath::Bvh { .. }), "{name}: {:?}", vb.triangles);
+            assert_eq!((va.bvh_loads.form, vb.bvh_loads.form), ("buffers", "texels"), "{name}");
+            assert!(b.stats.counts.shadow > 0, "{name}: {:?}", b.stats.counts);
+            assert!(bits(&a) == bits(&b), "{name}, {kernel:?} kernel: the texel render differs from the buffer one");
+            assert_eq!(a.stats.counts, b.stats.counts, "{name}");
+            if kernel == Kernel::Specialised {
+                assert_depth_zero_differs(&texels, s, &bits(&b), name);
+            }
+        }
+    }
+}

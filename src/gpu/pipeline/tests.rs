@@ -13,10 +13,16 @@ use crate::scene::Precision;
 /// storage buffer read only or read and written, or an acceleration structure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Kind {
-    Uniform { size: u64 },
+    Uniform {
+        size: u64,
+    },
     StorageRead,
     StorageReadWrite,
-    AccelerationStructure { vertex_return: bool },
+    AccelerationStructure {
+        vertex_return: bool,
+    },
+    /// A 2D texture of u32 texels, not multisampled.
+    TextureUint2d,
 }
 
 /// The layout's bindings, by number.
@@ -36,6 +42,11 @@ fn layout_kinds(entries: &[wgpu::BindGroupLayoutEntry]) -> Result<BTreeMap<u32, 
                 wgpu::BufferBindingType::Storage { read_only: false } => Kind::StorageReadWrite,
             },
             wgpu::BindingType::AccelerationStructure { vertex_return } => Kind::AccelerationStructure { vertex_return },
+            wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Uint,
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            } => Kind::TextureUint2d,
             ty => return Err(format!("binding {}: unexpected {ty:?}", e.binding)),
         };
         if kinds.insert(e.binding, kind).is_some() {
@@ -71,6 +82,14 @@ fn shader_kinds(
             (naga::AddressSpace::Handle, naga::TypeInner::AccelerationStructure { vertex_return }) => {
                 Kind::AccelerationStructure { vertex_return: *vertex_return }
             }
+            (
+                naga::AddressSpace::Handle,
+                naga::TypeInner::Image {
+                    dim: naga::ImageDimension::D2,
+                    arrayed: false,
+                    class: naga::ImageClass::Sampled { kind: naga::ScalarKind::Uint, multi: false },
+                },
+            ) => Kind::TextureUint2d,
             (space, ty) => return Err(format!("{name}: unexpected {space:?} {ty:?}")),
         };
         if kinds.insert(b.binding, (kind, !uses[handle].is_empty())).is_some() {
