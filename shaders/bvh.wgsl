@@ -10,13 +10,14 @@
 // for a node against five as words (docs/lavapipe.md, item 5). The words follow the structs'
 // layouts in pack.wgsl, member by member (tests/suite/layout.rs checks those against the host's).
 //
-// With BVH_TEXELS (twin: `Tuning::bvh_texels`, lavapipe before Mesa 23) the walk reads the same
-// words as the texels of two Rgba32Uint textures, TEXEL_ROW texels a row (twin: `TEXEL_ROW` in
-// src/gpu/buffers.rs): Mesa 22.3.6 loads a storage buffer at per-lane addresses in a loop over
-// the lanes that puts each word into its vector through the stack, a store-forwarding stall per
-// word and lane, where a texel fetch is straight-line code; Mesa 25.0.7 loads buffers in
-// straight-line code, in fewer instructions than the texel fetch (docs/lavapipe.md, "Why Mesa
-// 22.3.6 is slow on the triangle path"). The hit record still reads `triangle_words`.
+// With BVH_TEXELS (twin: `bvh_texels_for` in src/gpu/tuning.rs: lavapipe before Mesa 23)
+// the walk reads the same words as the texels of two Rgba32Uint textures, 2^TEXEL_ROW_BITS a
+// row (twin: `TEXEL_ROW` in src/gpu/buffers.rs). Mesa 22.3.6 loads a storage buffer at
+// per-lane addresses in a loop over the lanes that puts each word into its vector through the
+// stack, a store-forwarding stall per word and lane, where a texel fetch is straight-line
+// code; Mesa 25.0.7 loads buffers in straight-line code, in fewer instructions than the texel
+// fetch (docs/lavapipe.md, "Why Mesa 22.3.6 is slow on the triangle path"). The hit record
+// still reads `triangle_words`.
 override BVH_TEXELS: bool = false;
 const TEXEL_ROW_BITS: u32 = 12u;
 

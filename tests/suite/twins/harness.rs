@@ -30,12 +30,15 @@ pub(crate) fn must_fail<T>(result: Result<T, String>, what: &str) {
     }
 }
 
-/// A buffer bound in group 0.
+/// A buffer (or texture) bound in group 0.
 pub(crate) enum Data<'a> {
     Uniform(&'a [u8]),
     Read(&'a [u8]),
     /// Starts with these bytes; read back after the dispatch.
     ReadWrite(&'a [u8]),
+    /// A 1x1 `Rgba32Uint` texture of zeros: the BVH walk's textures (shaders/bvh.wgsl), which a
+    /// module holding the walk declares and, without `BVH_TEXELS`, does not read.
+    UnreadTexels,
 }
 
 const WORKGROUP: u32 = 64;
@@ -49,12 +52,24 @@ pub(crate) struct Kernel {
     pipeline: wgpu::ComputePipeline,
 }
 
-fn binding_type(data: &Data) -> wgpu::BufferBindingType {
+fn binding_type(data: &Data) -> wgpu::BindingType {
+    let buffer = |ty| wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None };
     match data {
-        Data::Uniform(_) => wgpu::BufferBindingType::Uniform,
-        Data::Read(_) => wgpu::BufferBindingType::Storage { read_only: true },
-        Data::ReadWrite(_) => wgpu::BufferBindingType::Storage { read_only: false },
+        Data::Uniform(_) => buffer(wgpu::BufferBindingType::Uniform),
+        Data::Read(_) => buffer(wgpu::BufferBindingType::Storage { read_only: true }),
+        Data::ReadWrite(_) => buffer(wgpu::BufferBindingType::Storage { read_only: false }),
+        Data::UnreadTexels => wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Uint,
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
     }
+}
+
+/// A resource for `data`, as `Kernel::dispatch` binds it.
+enum Resource {
+    Buffer(wgpu::Buffer),
+    Texels(wgpu::TextureView),
 }
 
 impl Kernel {
@@ -72,11 +87,7 @@ impl Kernel {
             .map(|(binding, data)| wgpu::BindGroupLayoutEntry {
                 binding: *binding,
                 visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Buffer {
-                    ty: binding_type(data),
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
+                ty: binding_type(data),
                 count: None,
             })
             .collect();
@@ -107,24 +118,44 @@ impl Kernel {
         let ctx = common::gpu().expect("a kernel needs a GPU").context();
         let (device, entry) = (&ctx.device, Some(self.entry.as_str()));
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let buffers: Vec<wgpu::Buffer> = bindings
+        let buffers: Vec<Resource> = bindings
             .iter()
             .map(|(_, data)| {
                 let (contents, usage) = match data {
                     Data::Uniform(b) => (*b, wgpu::BufferUsages::UNIFORM),
                     Data::Read(b) => (*b, wgpu::BufferUsages::STORAGE),
                     Data::ReadWrite(b) => (*b, wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC),
+                    Data::UnreadTexels => {
+                        let texture = device.create_texture(&wgpu::TextureDescriptor {
+                            label: entry,
+                            size: wgpu::Extent3d { width: 1, height: 1, depth_or_array_layers: 1 },
+                            mip_level_count: 1,
+                            sample_count: 1,
+                            dimension: wgpu::TextureDimension::D2,
+                            format: wgpu::TextureFormat::Rgba32Uint,
+                            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                            view_formats: &[],
+                        });
+                        return Resource::Texels(texture.create_view(&Default::default()));
+                    }
                 };
                 assert!(!contents.is_empty(), "{}: empty binding", self.entry);
-                device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: entry, contents, usage })
+                Resource::Buffer(device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: entry,
+                    contents,
+                    usage,
+                }))
             })
             .collect();
         let entries: Vec<wgpu::BindGroupEntry> = bindings
             .iter()
             .zip(&buffers)
-            .map(|((binding, _), buffer)| wgpu::BindGroupEntry {
+            .map(|((binding, _), resource)| wgpu::BindGroupEntry {
                 binding: *binding,
-                resource: buffer.as_entire_binding(),
+                resource: match resource {
+                    Resource::Buffer(b) => b.as_entire_binding(),
+                    Resource::Texels(v) => wgpu::BindingResource::TextureView(v),
+                },
             })
             .collect();
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -142,8 +173,11 @@ impl Kernel {
         let staging: Vec<wgpu::Buffer> = bindings
             .iter()
             .zip(&buffers)
-            .filter(|((_, data), _)| matches!(data, Data::ReadWrite(_)))
-            .map(|(_, buffer)| {
+            .filter_map(|((_, data), resource)| match (data, resource) {
+                (Data::ReadWrite(_), Resource::Buffer(b)) => Some(b),
+                _ => None,
+            })
+            .map(|buffer| {
                 let s = device.create_buffer(&wgpu::BufferDescriptor {
                     label: entry,
                     size: buffer.size(),

@@ -311,7 +311,7 @@ fn shade_bindings<'a>(
     materials: &'a [u8],
     cases: &'a [u8],
     out: &'a [u8],
-) -> [(u32, Data<'a>); 11] {
+) -> [(u32, Data<'a>); 13] {
     [
         (0, Data::Uniform(bytemuck::bytes_of(&packed.settings))),
         (1, Data::Read(bytemuck::cast_slice(&packed.spheres))),
@@ -322,6 +322,8 @@ fn shade_bindings<'a>(
         (6, Data::Read(bytemuck::cast_slice(&packed.lights))),
         (9, Data::Read(bvh)),
         (10, Data::Uniform(bytemuck::bytes_of(packed.small.as_ref()))),
+        (13, Data::UnreadTexels),
+        (14, Data::UnreadTexels),
         (20, Data::Read(cases)),
         (21, Data::ReadWrite(out)),
     ]
