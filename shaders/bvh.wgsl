@@ -12,7 +12,7 @@
 //
 // With BVH_TEXELS (twin: `bvh_texels_for` in src/gpu/tuning.rs: lavapipe before Mesa 23)
 // the walk reads the same words as the texels of two Rgba32Uint textures, 2^TEXEL_ROW_BITS a
-// row (twin: `TEXEL_ROW` in src/gpu/buffers.rs). Mesa 22.3.6 loads a storage buffer at
+// row (twin: `TEXEL_ROW` in src/gpu/pack.rs). Mesa 22.3.6 loads a storage buffer at
 // per-lane addresses in a loop over the lanes that puts each word into its vector through the
 // stack, a store-forwarding stall per word and lane, where a texel fetch is straight-line
 // code; Mesa 25.0.7 loads buffers in straight-line code, in fewer instructions than the texel

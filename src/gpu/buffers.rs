@@ -4,7 +4,7 @@
 use wgpu::util::DeviceExt;
 
 use super::accel::DriverScene;
-use super::pack::{Packed, padded_row_bytes};
+use super::pack::{Packed, TEXEL_ROW, padded_row_bytes};
 use super::pipeline::{Pipeline, binding};
 use super::tiles::{COUNTER_STRIDE, TilePlan};
 
@@ -39,15 +39,6 @@ pub(super) struct FrameBuffers {
     pub(super) timestamps: Option<(wgpu::QuerySet, wgpu::Buffer)>,
     /// The lane counters of the instrumented kernel (src/gpu/lanes.rs), where it runs.
     pub(super) lanes: Option<wgpu::Buffer>,
-}
-
-/// Texels per row of the BVH walk's textures (`TEXEL_ROW_BITS` in shaders/bvh.wgsl): a power
-/// of two, so the kernel finds a word's texel by mask and shift.
-pub(crate) const TEXEL_ROW: u32 = 1 << 12;
-
-/// Rows of the texture `texels` makes of `bytes` (16-byte words, `TEXEL_ROW` a row).
-pub(crate) fn texel_rows(bytes: usize) -> u32 {
-    ((bytes / 16).max(1) as u32).div_ceil(TEXEL_ROW)
 }
 
 /// `words` (16-byte words) as the texels of a 2D `Rgba32Uint` texture, `TEXEL_ROW` a row (the

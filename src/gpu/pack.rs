@@ -260,6 +260,15 @@ pub struct GpuSmallScene {
     pub quadrics: [GpuQuadric; SMALL_QUADRICS],
 }
 
+/// Texels per row of the BVH walk's textures (`TEXEL_ROW_BITS` in shaders/bvh.wgsl): a power
+/// of two, so the kernel finds a word's texel by mask and shift.
+pub(crate) const TEXEL_ROW: u32 = 1 << 12;
+
+/// Rows of the texture `buffers::texels` makes of `bytes` (16-byte words, `TEXEL_ROW` a row).
+pub(crate) fn texel_rows(bytes: usize) -> u32 {
+    ((bytes / 16).max(1) as u32).div_ceil(TEXEL_ROW)
+}
+
 /// Bytes per row of the film and its readback: 16 bytes per texel, padded to 256
 /// (`COPY_BYTES_PER_ROW_ALIGNMENT`); `GpuSettings::film_row` is this in texels.
 pub fn padded_row_bytes(width: u32) -> u64 {

@@ -7,9 +7,8 @@
 //! inside it: only the image's right and bottom edges cut workgroups short, and there the kernel
 //! skips pixels outside the image.
 
-use super::buffers::texel_rows;
 use super::error::GpuError;
-use super::pack::{Packed, padded_row_bytes};
+use super::pack::{Packed, padded_row_bytes, texel_rows};
 use super::tuning::Tuning;
 use crate::output::Window;
 
