@@ -44,17 +44,7 @@ fn triangle_word(w: u32) -> vec4<u32> {
 
 // `load_triangle` (scene.wgsl), through `triangle_word`.
 fn walk_triangle(i: u32) -> Triangle {
-    var tri: Triangle;
-    let a = triangle_word(4u * i);
-    let b = triangle_word(4u * i + 1u);
-    let c = triangle_word(4u * i + 2u);
-    tri.v0 = bitcast<vec3<f32>>(a.xyz);
-    tri.material = a.w;
-    tri.v1 = bitcast<vec3<f32>>(b.xyz);
-    tri.casts_shadows = b.w;
-    tri.v2 = bitcast<vec3<f32>>(c.xyz);
-    tri.normals = c.w;
-    return tri;
+    return triangle_of(triangle_word(4u * i), triangle_word(4u * i + 1u), triangle_word(4u * i + 2u));
 }
 
 fn load_node(i: u32) -> BvhNode {

@@ -292,10 +292,13 @@ fn occluded(ray: Ray, t_max: real) -> bool {
 // which only the hit record needs, from the 16-byte words of `triangle_words` (three loads
 // instead of six; see load_node in bvh.wgsl).
 fn load_triangle(i: u32) -> Triangle {
+    return triangle_of(triangle_words[4u * i], triangle_words[4u * i + 1u], triangle_words[4u * i + 2u]);
+}
+
+// A triangle from its first three words, however they were read (`walk_triangle` in bvh.wgsl
+// reads them from texels).
+fn triangle_of(a: vec4<u32>, b: vec4<u32>, c: vec4<u32>) -> Triangle {
     var tri: Triangle;
-    let a = triangle_words[4u * i];
-    let b = triangle_words[4u * i + 1u];
-    let c = triangle_words[4u * i + 2u];
     tri.v0 = bitcast<vec3<f32>>(a.xyz);
     tri.material = a.w;
     tri.v1 = bitcast<vec3<f32>>(b.xyz);
