@@ -17,6 +17,9 @@ use crate::scene::types::*;
 
 pub const MAX_SIERPINSKI_LEVEL: i64 = 7;
 
+/// Why an exact disk or open cylinder is not closed (`warn_if_open`).
+const OPEN_RIM: &str = "a disk or an open cylinder has an open rim";
+
 impl Validator<'_> {
     /// `objects[index]`.
     pub(super) fn object(
@@ -112,7 +115,7 @@ impl Validator<'_> {
                     let rot = transform.rotation();
                     let (c, n) = (transform.point(&rot, center), (rot * normal).normalize());
                     scene.quadrics.push(quadric(QuadricKind::Disk, c, n, 0.0, radius * transform.scale));
-                    self.warn_if_open_quadric(span, field, mat_s, scene);
+                    self.warn_if_open(span, field, (material, mat_s.get_ref()), Some(OPEN_RIM.into()), scene);
                     return Ok(());
                 }
                 shapes::disk(center, normal, radius, segments, &mut tris);
@@ -150,7 +153,7 @@ impl Validator<'_> {
                         scene.quadrics.push(quadric(QuadricKind::Disk, b, -axis, 0.0, r));
                         scene.quadrics.push(quadric(QuadricKind::Disk, e, axis, 0.0, r));
                     } else {
-                        self.warn_if_open_quadric(span, field, mat_s, scene);
+                        self.warn_if_open(span, field, (material, mat_s.get_ref()), Some(OPEN_RIM.into()), scene);
                     }
                     return Ok(());
                 }
@@ -168,7 +171,7 @@ impl Validator<'_> {
         let made = tris.len();
         if scene.materials[material as usize].transmits() {
             let placed: Vec<[DVec3; 3]> = tris.iter().map(|&(v, n)| transform.apply(v, n).0).collect();
-            self.warn_if_open(raw.span(), field, mat_s.get_ref(), shapes::open_edges(&placed), scene);
+            self.warn_if_open(raw.span(), field, (material, mat_s.get_ref()), Self::open_edges(&placed), scene);
         }
         let mut dropped = 0;
         for (v, n) in tris {
@@ -185,30 +188,31 @@ impl Validator<'_> {
         Ok(())
     }
 
-    /// A transparent object (of material `material`) with `open` edges that only one of its
-    /// triangles has: a ray that enters it through one face may leave through none, and inside
-    /// and outside mean nothing. A warning, since such a surface still renders.
-    fn warn_if_open(&self, span: Range<usize>, field: &str, material: &str, open: usize, scene: &mut Scene) {
-        if open > 0 {
+    /// A transparent object (of material `material`, named `name`) that is not closed, for the
+    /// reason `open` (`None`: it is closed): a ray that enters it through one face may leave
+    /// through none, and inside and outside mean nothing. A warning, since such a surface still
+    /// renders.
+    fn warn_if_open(
+        &self,
+        span: Range<usize>,
+        field: &str,
+        (material, name): (u32, &str),
+        open: Option<String>,
+        scene: &mut Scene,
+    ) {
+        if let Some(why) = open.filter(|_| scene.materials[material as usize].transmits()) {
             let (line, col) = self.src.line_col(span.start);
             scene.warnings.push(format!(
-                "{}:{line}:{col}: {field}: its material {material} is transparent, but the object is not closed ({open} edge(s) belong to one triangle only): a ray that enters it need not leave",
+                "{}:{line}:{col}: {field}: its material {name} is transparent, but the object is not closed ({why}): a ray that enters it need not leave",
                 self.src.path.display()
             ));
         }
     }
 
-    /// `warn_if_open` for an exact disk or open cylinder, which always has an open rim.
-    fn warn_if_open_quadric(&self, span: Range<usize>, field: &str, material: &Spanned<String>, scene: &mut Scene) {
-        let index = scene.quadrics.last().map(|q| q.material as usize);
-        if index.is_some_and(|i| scene.materials[i].transmits()) {
-            let (line, col) = self.src.line_col(span.start);
-            scene.warnings.push(format!(
-                "{}:{line}:{col}: {field}: its material {} is transparent, but the object is not closed (a disk or an open cylinder has an open rim): a ray that enters it need not leave",
-                self.src.path.display(),
-                material.get_ref()
-            ));
-        }
+    /// `warn_if_open`'s reason for triangles with `open` edges that only one of them has.
+    fn open_edges(tris: &[[DVec3; 3]]) -> Option<String> {
+        let open = shapes::open_edges(tris);
+        (open > 0).then(|| format!("{open} edge(s) belong to one triangle only"))
     }
 
     /// The warning for an object `field` at `span` whose tessellation or mesh had `dropped` of
@@ -256,9 +260,8 @@ impl Validator<'_> {
         let built = data.build(transform, smooth, material, casts_shadows, &mut scene.triangles);
         if scene.materials[material as usize].transmits() {
             let placed: Vec<[DVec3; 3]> = scene.triangles[first..].iter().map(|t| t.v).collect();
-            let open = shapes::open_edges(&placed);
             let name = o.material.as_ref().map_or(String::new(), |m| m.get_ref().clone());
-            self.warn_if_open(raw.span(), field, &name, open, scene);
+            self.warn_if_open(raw.span(), field, (material, &name), Self::open_edges(&placed), scene);
         }
         if let Some(first) = built.first_dropped_in(&path) {
             let warning = self.dropped_warning(raw.span(), field, built.dropped, built.made);
