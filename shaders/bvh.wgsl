@@ -136,6 +136,15 @@ const BVH_STACK: u32 = 64u;
 // priority first, over the node's inner-slot mask in bits 0-7 (which `countOneBits` turns into
 // the child's node index); `prims` holds the hit leaf children's primitives as bits 0-23 over
 // the node's first slot. A node's primitives are tested before its inner children are entered.
+//
+// The loop's shape is Aila and Laine's (2009) "while-while": a lane steps through inner nodes
+// until it holds primitives (or the tree is done), then tests them all. Lanes run in lockstep
+// here (8 to a subgroup on lavapipe) and a loop turns until its last lane has left, so a lane
+// that found primitives waits in the node loop for the others rather than holding the leaf loop
+// open for them one node at a time: the leaf loop starts with (nearly) every lane holding
+// primitives. Each lane tests the same primitives and enters the same nodes in the same order
+// as with one node step per turn, so the hits are the same bit for bit (docs/lavapipe.md, "Keeping
+// the lanes busy", has the lane counts and times of both shapes).
 fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
     var best: Closest;
     best.t = t_max;
@@ -151,9 +160,42 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
     var group = vec2<u32>(0u, 0x80000000u);
     var prims = vec2<u32>(0u, 0u);
     loop {
-        // lanes: lanes_tick(select(LANES_WALK, LANES_SHADOW_WALK, any_hit));
-        if prims.y != 0u {
-            // Each test sits at the end of its loop (see `render`).
+        // Inner nodes, until this lane holds primitives or has nothing left to visit.
+        var done = false;
+        loop {
+            // lanes: lanes_tick(select(LANES_WALK, LANES_SHADOW_WALK, any_hit));
+            if (group.y & 0xff000000u) != 0u {
+                let hits = group.y;
+                let bit = firstLeadingBit(hits);
+                group.y &= ~(1u << bit);
+                if (group.y & 0xff000000u) != 0u {
+                    stack[depth] = group;
+                    depth++;
+                }
+                let slot = (bit - 24u) ^ (oct_inv4 & 0xffu);
+                let n = load_node(group.x + countOneBits(hits & ~(0xffffffffu << slot)));
+                let m = node_hits(n, ray.o, inv, best.t, oct_inv4);
+                group = vec2<u32>(n.child_base, (m & 0xff000000u) | (n.exp_imask >> 24u));
+                prims = vec2<u32>(n.prim_base, m & 0x00ffffffu);
+            } else {
+                group = vec2<u32>(0u);
+            }
+            if prims.y == 0u && (group.y & 0xff000000u) == 0u {
+                if depth == 0u {
+                    done = true;
+                    break;
+                }
+                depth--;
+                group = stack[depth];
+            }
+            if prims.y != 0u {
+                break;
+            }
+        }
+        // The primitives of the node just entered. Each test sits at the end of its loop, as the
+        // `done` one below does (see `render`): a lane's break in mid-body leaves the rest of the
+        // body to run masked once more.
+        if !done {
             loop {
                 // lanes: lanes_tick(select(LANES_LEAF, LANES_SHADOW_LEAF, any_hit));
                 let k = firstLeadingBit(prims.y);
@@ -191,28 +233,8 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
                 }
             }
         }
-        if (group.y & 0xff000000u) != 0u {
-            let hits = group.y;
-            let bit = firstLeadingBit(hits);
-            group.y &= ~(1u << bit);
-            if (group.y & 0xff000000u) != 0u {
-                stack[depth] = group;
-                depth++;
-            }
-            let slot = (bit - 24u) ^ (oct_inv4 & 0xffu);
-            let n = load_node(group.x + countOneBits(hits & ~(0xffffffffu << slot)));
-            let m = node_hits(n, ray.o, inv, best.t, oct_inv4);
-            group = vec2<u32>(n.child_base, (m & 0xff000000u) | (n.exp_imask >> 24u));
-            prims = vec2<u32>(n.prim_base, m & 0x00ffffffu);
-        } else {
-            group = vec2<u32>(0u);
-        }
-        if prims.y == 0u && (group.y & 0xff000000u) == 0u {
-            if depth == 0u {
-                break;
-            }
-            depth--;
-            group = stack[depth];
+        if done {
+            break;
         }
     }
     return best;
