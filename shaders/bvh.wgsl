@@ -10,41 +10,15 @@
 // for a node against five as words (docs/lavapipe.md, item 5). The words follow the structs'
 // layouts in pack.wgsl, member by member (tests/suite/layout.rs checks those against the host's).
 //
-// With BVH_TEXELS (twin: `bvh_texels_for` in src/gpu/tuning.rs: lavapipe before Mesa 23)
-// the walk reads the same words as the texels of two Rgba32Uint textures, 2^TEXEL_ROW_BITS a
-// row (twin: `TEXEL_ROW` in src/gpu/pack.rs). Mesa 22.3.6 loads a storage buffer at
-// per-lane addresses in a loop over the lanes that puts each word into its vector through the
-// stack, a store-forwarding stall per word and lane, where a texel fetch is straight-line
-// code; Mesa 25.0.7 loads buffers in straight-line code, in fewer instructions than the texel
-// fetch (docs/lavapipe.md, "Why Mesa 22.3.6 is slow on the triangle path"). The hit record
-// still reads `triangle_words`.
-override BVH_TEXELS: bool = false;
-const TEXEL_ROW_BITS: u32 = 12u;
-
+// With BVH_TEXELS (scene.wgsl) the walk reads the node words and sphere references as the texels
+// of an Rgba32Uint texture, as `load_triangle` reads the triangles' words.
 @group(0) @binding(15) var bvh_texels: texture_2d<u32>;
-@group(0) @binding(16) var triangle_texels: texture_2d<u32>;
-
-fn texel_of(w: u32) -> vec2<u32> {
-    return vec2<u32>(w & ((1u << TEXEL_ROW_BITS) - 1u), w >> TEXEL_ROW_BITS);
-}
 
 fn bvh_word(w: u32) -> vec4<u32> {
     if BVH_TEXELS {
         return textureLoad(bvh_texels, texel_of(w), 0);
     }
     return bvh_words[w];
-}
-
-fn triangle_word(w: u32) -> vec4<u32> {
-    if BVH_TEXELS {
-        return textureLoad(triangle_texels, texel_of(w), 0);
-    }
-    return triangle_words[w];
-}
-
-// `load_triangle` (scene.wgsl), through `triangle_word`.
-fn walk_triangle(i: u32) -> Triangle {
-    return triangle_of(triangle_word(4u * i), triangle_word(4u * i + 1u), triangle_word(4u * i + 2u));
 }
 
 fn load_node(i: u32) -> BvhNode {
@@ -219,7 +193,7 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
                         closest_sphere(s, ray, &best);
                     }
                 } else {
-                    let tri = walk_triangle(i);
+                    let tri = load_triangle(i);
                     if any_hit {
                         if triangle_occludes(tri, ray, sh, best.t) {
                             best.kind = KIND_TRIANGLE;
@@ -260,7 +234,7 @@ fn bvh_occludes(ray: Ray, t_max: real) -> bool {
         if BVH_SPHERES && (r & SPHERE_REF) != 0u {
             hit = sphere_occludes(spheres[r & ~SPHERE_REF], ray, t_max);
         } else {
-            hit = triangle_occludes(walk_triangle(r), ray, ray_shear(ray.d), t_max);
+            hit = triangle_occludes(load_triangle(r), ray, ray_shear(ray.d), t_max);
         }
     }
     if !hit {

@@ -288,15 +288,38 @@ fn occluded(ray: Ray, t_max: real) -> bool {
     return hit;
 }
 
-// A triangle as the intersection tests read it: every member but the geometric normal `ng`,
-// which only the hit record needs, from the 16-byte words of `triangle_words` (three loads
-// instead of six; see load_node in bvh.wgsl).
-fn load_triangle(i: u32) -> Triangle {
-    return triangle_of(triangle_words[4u * i], triangle_words[4u * i + 1u], triangle_words[4u * i + 2u]);
+// With BVH_TEXELS (twin: `bvh_texels_for` in src/gpu/tuning.rs: lavapipe before Mesa 23) the
+// triangles' words are read as the texels of an Rgba32Uint texture, 2^TEXEL_ROW_BITS a row
+// (twin: `TEXEL_ROW` in src/gpu/pack.rs), and so are the BVH's (`bvh_word` in bvh.wgsl), and
+// `triangle_words` is left empty. Mesa 22.3.6 loads a storage buffer at per-lane addresses in a
+// loop over the lanes that puts each word into its vector through the stack, a
+// store-forwarding stall per word and lane, where a texel fetch is straight-line code; Mesa
+// 25.0.7 loads buffers in straight-line code, in fewer instructions than the texel fetch
+// (docs/lavapipe.md, "Why Mesa 22.3.6 is slow on the triangle path").
+override BVH_TEXELS: bool = false;
+const TEXEL_ROW_BITS: u32 = 12u;
+
+@group(0) @binding(16) var triangle_texels: texture_2d<u32>;
+
+fn texel_of(w: u32) -> vec2<u32> {
+    return vec2<u32>(w & ((1u << TEXEL_ROW_BITS) - 1u), w >> TEXEL_ROW_BITS);
 }
 
-// A triangle from its first three words, however they were read (`walk_triangle` in bvh.wgsl
-// reads them from texels).
+fn triangle_word(w: u32) -> vec4<u32> {
+    if BVH_TEXELS {
+        return textureLoad(triangle_texels, texel_of(w), 0);
+    }
+    return triangle_words[w];
+}
+
+// A triangle as the intersection tests read it: every member but the geometric normal `ng`,
+// which only the hit record needs, from its 16-byte words (three loads instead of six; see
+// load_node in bvh.wgsl).
+fn load_triangle(i: u32) -> Triangle {
+    return triangle_of(triangle_word(4u * i), triangle_word(4u * i + 1u), triangle_word(4u * i + 2u));
+}
+
+// A triangle from its first three words.
 fn triangle_of(a: vec4<u32>, b: vec4<u32>, c: vec4<u32>) -> Triangle {
     var tri: Triangle;
     tri.v0 = bitcast<vec3<f32>>(a.xyz);
@@ -370,7 +393,7 @@ fn hit_record(c: Closest, ray: Ray) -> Hit {
         tri = c.tri;
     } else {
         tri = load_triangle(c.index);
-        tri.ng = bitcast<vec3<f32>>(triangle_words[4u * c.index + 3u].xyz);
+        tri.ng = bitcast<vec3<f32>>(triangle_word(4u * c.index + 3u).xyz);
     }
     let tb = triangle_tb(tri, ray, ray_shear(ray.d), T_MAX);
     let b = tb.yzw;

@@ -105,7 +105,9 @@ impl FrameBuffers {
             spheres: storage("spheres", bytemuck::cast_slice(&packed.spheres)),
             planes: storage("planes", bytemuck::cast_slice(&packed.planes)),
             quadrics: storage("quadrics", bytemuck::cast_slice(&packed.quadrics)),
-            triangles: storage("triangles", bytemuck::cast_slice(&packed.triangles)),
+            // With texels every triangle load reads those (`triangle_word` in
+            // shaders/scene.wgsl); the buffer the kernel still binds holds one word.
+            triangles: storage("triangles", if bvh_texels { &[0; 16] } else { bytemuck::cast_slice(&packed.triangles) }),
             tri_normals: storage("tri_normals", bytemuck::cast_slice(&packed.tri_normals)),
             materials: storage("materials", bytemuck::cast_slice(&packed.materials)),
             lights: storage("lights", bytemuck::cast_slice(&packed.lights)),
@@ -170,15 +172,15 @@ impl FrameBuffers {
         if let Some(b) = &self.lanes {
             entries.push(whole(binding::LANES, b));
         }
+        // Every kernel's triangle loads (`pipeline::layout_entries`); the BVH kernel's walk.
+        entries.push(wgpu::BindGroupEntry {
+            binding: binding::TRIANGLE_TEXELS,
+            resource: wgpu::BindingResource::TextureView(&self.triangle_texels),
+        });
         if driver.is_none() {
-            // The BVH kernel's (`pipeline::layout_entries`).
             entries.push(wgpu::BindGroupEntry {
                 binding: binding::BVH_TEXELS,
                 resource: wgpu::BindingResource::TextureView(&self.bvh_texels),
-            });
-            entries.push(wgpu::BindGroupEntry {
-                binding: binding::TRIANGLE_TEXELS,
-                resource: wgpu::BindingResource::TextureView(&self.triangle_texels),
             });
         }
         if let Some(d) = driver {

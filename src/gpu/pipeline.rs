@@ -44,7 +44,8 @@ pub(crate) mod binding {
     /// The BVH's words as the texels of a 2D `Rgba32Uint` texture (`Accel::Bvh` only;
     /// shaders/bvh.wgsl `bvh_word`, read with `Tuning::bvh_texels`, else 1x1 and unread).
     pub const BVH_TEXELS: u32 = 15;
-    /// The triangles' words as texels, as `BVH_TEXELS` (shaders/bvh.wgsl `triangle_word`).
+    /// The triangles' words as texels, as `BVH_TEXELS`, for every kernel (shaders/scene.wgsl
+    /// `triangle_word`).
     pub const TRIANGLE_TEXELS: u32 = 16;
 }
 
@@ -97,7 +98,7 @@ pub(crate) fn layout_entries(accel: Accel) -> Vec<wgpu::BindGroupLayoutEntry> {
         uniform_entry_of(BAILOUT, (BAILOUT_ENTRIES * 16) as u64),
         storage_entry(QUADRICS, true),
     ];
-    for b in if accel == Accel::Bvh { &[BVH_TEXELS, TRIANGLE_TEXELS][..] } else { &[] } {
+    for b in if accel == Accel::Bvh { &[TRIANGLE_TEXELS, BVH_TEXELS][..] } else { &[TRIANGLE_TEXELS] } {
         entries.push(wgpu::BindGroupLayoutEntry {
             binding: *b,
             visibility: wgpu::ShaderStages::COMPUTE,

@@ -242,13 +242,9 @@ impl Renderer {
         let mut accel = self.accel.resolve(&self.ctx, scene.render.precision, triangles)?;
         let spheres_from = if accel == Accel::Driver { usize::MAX } else { self.tuning.bvh_spheres_from };
         let packed = pack_with(scene, bailout, spheres_from);
-        let mut constants = self.constants(scene, &packed, kernel);
+        let constants = self.constants(scene, &packed, kernel);
         if packed.settings.num_triangles == 0 || shader::triangles_in_registers(&constants) {
             accel = Accel::Bvh;
-        }
-        if accel == Accel::Driver {
-            // Declared by bvh.wgsl, which the driver-walk kernel does not hold.
-            constants.retain(|(n, _)| *n != "BVH_TEXELS");
         }
         Ok((packed, constants, accel))
     }

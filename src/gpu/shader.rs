@@ -173,10 +173,8 @@ const NO_BRANCHING: &str = "fn trace_branching(primary: Ray, counts: ptr<functio
 /// inlines the walk, its stack and its primitive loops at both call sites before the constants
 /// remove them. With the 8-wide walk that took hall_of_mirrors at 64x64 from 146 to 152 MB peak
 /// (benches/startup.sh); with this stub it is 139 MB, four_orbs 116 instead of 128. It declares
-/// `BVH_TEXELS`, which every BVH kernel's constants set, and reads nothing.
-const NO_WALK: &str = "override BVH_TEXELS: bool = false;
-
-fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
+/// and reads nothing.
+const NO_WALK: &str = "fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
     var best: Closest;
     best.t = t_max;
     best.kind = KIND_MISS;
