@@ -41,9 +41,3 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
     }
     return best;
 }
-
-// The any-hit query, as bvh.wgsl's `bvh_occludes` (which first tries the last occluder; the
-// driver's query keeps no such state here).
-fn bvh_occludes(ray: Ray, t_max: real) -> bool {
-    return bvh_closest(ray, t_max, true).kind != KIND_MISS;
-}

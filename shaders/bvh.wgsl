@@ -186,7 +186,6 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
                     if any_hit {
                         if sphere_occludes(s, ray, best.t) {
                             best.kind = KIND_SPHERE;
-                            best.index = i | SPHERE_REF;
                             return best;
                         }
                     } else {
@@ -197,7 +196,6 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
                     if any_hit {
                         if triangle_occludes(tri, ray, sh, best.t) {
                             best.kind = KIND_TRIANGLE;
-                            best.index = i;
                             return best;
                         }
                     } else {
@@ -214,35 +212,4 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
         }
     }
     return best;
-}
-
-// The tree's last occluder: the primitive that shadowed this invocation's last shadow ray, as
-// a reference (`SPHERE_REF` set for a sphere), or NO_OCCLUDER. An invocation renders a column of
-// neighbouring pixels (`ROWS_PER_INVOCATION`), whose shadow rays toward a light mostly cross the
-// same primitive, so it is tried before the walk; where it occludes, the lane skips the walk,
-// and the walk turns only for the lanes it failed. The answer is the walk's: a primitive that
-// occludes the ray lies in boxes the walk enters (their decode contains it and `BOX_WIDEN`
-// widens them), so the walk would have found an occluder too.
-const NO_OCCLUDER: u32 = 0xffffffffu;
-var<private> last_occluder: u32 = NO_OCCLUDER;
-
-// Whether a shadow-casting primitive of the tree lies on `ray` before t_max.
-fn bvh_occludes(ray: Ray, t_max: real) -> bool {
-    let r = last_occluder;
-    var hit = false;
-    if r != NO_OCCLUDER {
-        if BVH_SPHERES && (r & SPHERE_REF) != 0u {
-            hit = sphere_occludes(spheres[r & ~SPHERE_REF], ray, t_max);
-        } else {
-            hit = triangle_occludes(load_triangle(r), ray, ray_shear(ray.d), t_max);
-        }
-    }
-    if !hit {
-        let c = bvh_closest(ray, t_max, true);
-        hit = c.kind != KIND_MISS;
-        if hit {
-            last_occluder = c.index;
-        }
-    }
-    return hit;
 }

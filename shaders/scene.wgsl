@@ -283,7 +283,7 @@ fn occluded(ray: Ray, t_max: real) -> bool {
         }
     }
     if BVH_WALK && bvh_count() > 0u && !hit {
-        hit = bvh_occludes(ray, t_max);
+        hit = bvh_closest(ray, t_max, true).kind != KIND_MISS;
     }
     return hit;
 }

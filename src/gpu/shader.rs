@@ -180,10 +180,6 @@ const NO_WALK: &str = "fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> C
     best.kind = KIND_MISS;
     return best;
 }
-
-fn bvh_occludes(ray: Ray, t_max: real) -> bool {
-    return false;
-}
 ";
 
 /// `BVH_WALK` in shaders/scene.wgsl for the kernel built with `constants`: false where the
