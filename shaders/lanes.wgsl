@@ -25,7 +25,7 @@ const LANES_LEAF: u32 = 4u;
 const LANES_SHADOW_CALLS: u32 = 5u;
 const LANES_SHADOW_WALK: u32 = 6u;
 const LANES_SHADOW_LEAF: u32 = 7u;
-// The loop over the lights (`direct` in shade.wgsl, `reg_lights_sum` in registers.wgsl).
+// The loop over the lights (`direct` in shade.wgsl).
 const LANES_LIGHTS: u32 = 8u;
 // The shadow-ray block of a light's term (`light_term`): an `if`, which lavapipe runs in every
 // turn of the light loop whatever its lanes, so its active lanes are set against that loop's.

@@ -17,7 +17,7 @@
 // the count fold away (src/gpu/shader.rs `prune_register_fans` drops them from the source
 // first); tests/suite/shaders.rs checks that each fan calls its helper for exactly the slots
 // 0..UNROLL_LIMIT. The lights are the exception: a loop that picks each light by a chain of
-// selects, since a fan of light terms was a fan of shadow rays (see `reg_lights_sum`).
+// selects, since a fan of light terms was a fan of shadow rays (`direct` in shade.wgsl loops over them).
 
 // Capacity of the private copies: src/gpu/shader.rs UNROLL_LIMIT.
 const UNROLL_LIMIT: u32 = 16u;
@@ -171,7 +171,7 @@ fn reg_occluded(ray: Ray, t_max: real) -> bool {
     return hit;
 }
 
-// ---- direct lighting: lights in index order, as shade.wgsl `direct` adds them ----
+// ---- the lights, for shade.wgsl `direct`, which adds them in index order ----
 //
 // A loop over the lights, not a fan: each light's term holds a shadow ray and its whole occlusion
 // fan, so sixteen written-out calls were sixteen inlined copies of it, which NIR built before
@@ -195,23 +195,6 @@ fn reg_light(i: u32) -> Light {
     reg_light_k(10u, i, &light); reg_light_k(11u, i, &light); reg_light_k(12u, i, &light);
     reg_light_k(13u, i, &light); reg_light_k(14u, i, &light); reg_light_k(15u, i, &light);
     return light;
-}
-
-fn reg_lights_sum(s: Surface, l: ptr<function, vec3<f32>>, counts: ptr<function, Counts>) {
-    // Tested at the end of the body (docs/lavapipe.md, item 3); LIGHT_COUNT is at least 1 here,
-    // since a scene without lights has no term to add.
-    if LIGHT_COUNT == 0u {
-        return;
-    }
-    var i = 0u;
-    loop {
-        // lanes: lanes_tick(LANES_LIGHTS);
-        *l += light_term(reg_light(i), s, counts);
-        i++;
-        if i >= LIGHT_COUNT {
-            break;
-        }
-    }
 }
 
 // ---- the hit's material: its index differs per lane, so a chain of selects over all slots ----

@@ -164,32 +164,47 @@ struct Surface {
     m: Material,
 }
 
-// One light's diffuse and glossy specular term, zero when it faces away or is in shadow.
-fn light_term(light: Light, s: Surface, counts: ptr<function, Counts>) -> vec3<f32> {
+// The scene's light i: from registers where the scene is there, else from the
+// scene's buffers.
+fn scene_light(i: u32) -> Light {
+    if IN_REGISTERS {
+        return reg_light(i);
+    }
+    return get_light(i);
+}
+
+// The unit direction from `p` toward the light.
+fn toward_light(light: Light, p: vec3<real>) -> vec3<real> {
     let position = vec3<real>(light.position);
     var wi = position;
     if light.kind == 0u {
-        wi = normalize(position - s.h.p);
+        wi = normalize(position - p);
     }
-    // The BRDF's vectors, in f32.
-    let wi_f = vec3<f32>(wi);
-    let n_f = vec3<f32>(s.n);
-    let ndotwi = dot(n_f, wi_f);
-    var lit = ndotwi > 0.0;
-    if lit && HAS_SHADOWS && light.shadows != 0u {
-        // lanes: lanes_tick(LANES_SHADOW_RAYS);
-        (*counts).shadow += 1u;
-        let o = offset_origin(s.h, wi);
-        var t_max = T_MAX;
-        if light.kind == 0u {
-            t_max = length(position - o);
-        }
-        lit = !occluded(Ray(o, wi), t_max);
+    return wi;
+}
+
+// Whether the shadow ray from the hit toward `light` (direction `wi`) is blocked.
+fn blocked(light: Light, s: Surface, wi: vec3<real>, counts: ptr<function, Counts>) -> bool {
+    // lanes: lanes_tick(LANES_SHADOW_RAYS);
+    (*counts).shadow += 1u;
+    let o = offset_origin(s.h, wi);
+    var t_max = T_MAX;
+    if light.kind == 0u {
+        t_max = length(vec3<real>(light.position) - o);
     }
+    return occluded(Ray(o, wi), t_max);
+}
+
+// The diffuse and glossy specular term of a light toward `wi`, where `ndotwi` is n . wi in f32,
+// zero unless `lit`.
+fn lit_term(light: Light, s: Surface, wi: vec3<real>, ndotwi: f32, lit: bool) -> vec3<f32> {
     var l = vec3<f32>(0.0);
     if lit {
         var f = s.m.diffuse;
         if HAS_SPECULAR && s.m.has_specular != 0u {
+            // The BRDF's vectors, in f32.
+            let wi_f = vec3<f32>(wi);
+            let n_f = vec3<f32>(s.n);
             let r = -wi_f + 2.0 * ndotwi * n_f;
             let rdotwo = dot(r, vec3<f32>(s.wo));
             if rdotwo > 0.0 {
@@ -201,15 +216,98 @@ fn light_term(light: Light, s: Surface, counts: ptr<function, Counts>) -> vec3<f
     return l;
 }
 
+// One light's term, zero when it faces away or is in shadow: the shadow ray cast here.
+fn light_term(light: Light, s: Surface, counts: ptr<function, Counts>) -> vec3<f32> {
+    let wi = toward_light(light, s.h.p);
+    let ndotwi = dot(vec3<f32>(s.n), vec3<f32>(wi));
+    var lit = ndotwi > 0.0;
+    if lit && HAS_SHADOWS && light.shadows != 0u {
+        lit = !blocked(light, s, wi, counts);
+    }
+    return lit_term(light, s, wi, ndotwi, lit);
+}
+
+// With lights that cast shadows beside lights that cast none (twin: `Features::shadowless_lights`),
+// `direct` casts the shadow rays in a loop over the casting lights alone, before the loop over
+// every light adds the terms; otherwise each light's term casts its own (`light_term`). Lavapipe
+// runs an `if` whose lanes are all off (docs/lavapipe.md, item 3), so a shadow ray in the term of
+// a light that casts none was a whole masked walk per hit: 18% of Sierpinski's kernel
+// instructions on Mesa 22.3.6, for its shadowless fill light. Where every light casts, the
+// second loop only costs (hence the two forms; docs/lavapipe.md, "Keeping the lanes busy").
+override SHADOW_LOOP: bool = true;
+
+// Which of the `count` (at most 32) lights from `first` on reach the hit unshadowed, for
+// SHADOW_LOOP: bit k for light first + k, set unless that light casts shadows, faces the hit and
+// its shadow ray is blocked.
+fn unshadowed(s: Surface, first: u32, count: u32, counts: ptr<function, Counts>) -> u32 {
+    var open = 0xffffffffu;
+    // The casting lights' bits (a light's flag is the same in every lane). Tested at the end of
+    // the body (docs/lavapipe.md, item 3), as every loop here: count is at least 1.
+    var casters = 0u;
+    var k = 0u;
+    loop {
+        casters |= select(0u, 1u << k, scene_light(first + k).shadows != 0u);
+        k++;
+        if k >= count {
+            break;
+        }
+    }
+    if casters != 0u {
+        loop {
+            let j = firstTrailingBit(casters);
+            casters &= casters - 1u;
+            let light = scene_light(first + j);
+            let wi = toward_light(light, s.h.p);
+            if dot(vec3<f32>(s.n), vec3<f32>(wi)) > 0.0 && blocked(light, s, wi, counts) {
+                open &= ~(1u << j);
+            }
+            if casters == 0u {
+                break;
+            }
+        }
+    }
+    return open;
+}
+
 // Ambient plus every light's term, in index order.
 fn direct(s: Surface, counts: ptr<function, Counts>) -> vec3<f32> {
     var l = s.m.ambient;
-    if IN_REGISTERS {
-        reg_lights_sum(s, &l, counts);
+    let n = light_count();
+    if n == 0u {
+        return l;
+    }
+    if HAS_SHADOWS && SHADOW_LOOP {
+        // 32 lights at a time (one turn for every shipped scene).
+        var first = 0u;
+        loop {
+            let count = min(n - first, 32u);
+            let open = unshadowed(s, first, count, counts);
+            var k = 0u;
+            loop {
+                // lanes: lanes_tick(LANES_LIGHTS);
+                let light = scene_light(first + k);
+                let wi = toward_light(light, s.h.p);
+                let ndotwi = dot(vec3<f32>(s.n), vec3<f32>(wi));
+                l += lit_term(light, s, wi, ndotwi, ndotwi > 0.0 && ((open >> k) & 1u) != 0u);
+                k++;
+                if k >= count {
+                    break;
+                }
+            }
+            first += 32u;
+            if first >= n {
+                break;
+            }
+        }
     } else {
-        for (var i = 0u; i < light_count(); i++) {
+        var i = 0u;
+        loop {
             // lanes: lanes_tick(LANES_LIGHTS);
-            l += light_term(get_light(i), s, counts);
+            l += light_term(scene_light(i), s, counts);
+            i++;
+            if i >= n {
+                break;
+            }
         }
     }
     return l;

@@ -45,7 +45,7 @@ pub enum Loop {
     ShadowWalk,
     /// Its loop over primitives.
     ShadowLeaf,
-    /// The loop over the lights (`direct`, or `reg_lights_sum` on the register path).
+    /// The loop over the lights (`direct` in shaders/shade.wgsl, on both paths).
     Lights,
     /// The shadow-ray block of a light's term: an `if`, which lavapipe runs in every turn of
     /// the light loop whatever its lanes (docs/lavapipe.md, item 3).

@@ -339,6 +339,7 @@ pub fn constants(
         ("HAS_QUADRICS", b(f.quadrics)),
         ("HAS_SMOOTH", b(f.smooth_triangles)),
         ("HAS_SHADOWS", b(f.shadows)),
+        ("SHADOW_LOOP", b(f.shadowless_lights)),
         ("HAS_SPECULAR", b(f.specular)),
         ("HAS_REFLECTION", b(f.reflection)),
         ("HAS_MIRRORS", b(f.mirrors)),

@@ -26,6 +26,9 @@ pub struct Features {
     pub smooth_triangles: bool,
     /// Some light casts shadows and some object casts them.
     pub shadows: bool,
+    /// Shadows are on and some light casts none: the kernel casts the shadow rays in a loop
+    /// over the casting lights alone (`SHADOW_LOOP` in shaders/shade.wgsl).
+    pub shadowless_lights: bool,
     /// Some material in use has a specular highlight (`ks > 0`).
     pub specular: bool,
     /// Some material in use reflects (`kr > 0`, non-black `cr`) and `max_depth > 0`.
@@ -71,6 +74,9 @@ impl Features {
             quadrics: !scene.quadrics.is_empty(),
             smooth_triangles: scene.triangles.iter().any(|t| t.normals.is_some()),
             shadows: casters && scene.lights.iter().any(|l| l.shadows),
+            shadowless_lights: casters
+                && scene.lights.iter().any(|l| l.shadows)
+                && scene.lights.iter().any(|l| !l.shadows),
             specular: in_use().any(|m| m.kind != MaterialKind::Emissive && m.ks > 0.0),
             reflection,
             mirrors,
