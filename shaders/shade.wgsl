@@ -227,13 +227,16 @@ fn light_term(light: Light, s: Surface, counts: ptr<function, Counts>) -> vec3<f
     return lit_term(light, s, wi, ndotwi, lit);
 }
 
-// With lights that cast shadows beside lights that cast none (twin: `Features::shadowless_lights`),
-// `direct` casts the shadow rays in a loop over the casting lights alone, before the loop over
-// every light adds the terms; otherwise each light's term casts its own (`light_term`). Lavapipe
-// runs an `if` whose lanes are all off (docs/lavapipe.md, item 3), so a shadow ray in the term of
-// a light that casts none was a whole masked walk per hit: 18% of Sierpinski's kernel
-// instructions on Mesa 22.3.6, for its shadowless fill light. Where every light casts, the
-// second loop only costs (hence the two forms; docs/lavapipe.md, "Keeping the lanes busy").
+// With lights that cast shadows beside lights that cast none (the host's
+// `Features::shadowless_lights`, src/scene/features.rs), `direct` casts the shadow rays in a loop
+// over the casting lights alone, before the loop over every light adds the terms; otherwise each
+// light's term casts its own (`light_term`). Lavapipe runs an `if` whose lanes are all off
+// (docs/lavapipe.md, item 3), so a shadow ray in the term of a light that casts none was a whole
+// masked walk per hit: 18% of Sierpinski's kernel instructions on Mesa 22.3.6, for its
+// shadowless fill light. Where every light casts, the second loop only costs (hence the two
+// forms; docs/lavapipe.md, "Keeping the lanes busy"). The general kernel takes the loop form, so
+// tests/suite/parity.rs `specialised_kernels_match_the_general_kernel_bit_for_bit` holds the two
+// to each other on every scene whose lights all cast.
 override SHADOW_LOOP: bool = true;
 
 // Which of the `count` (at most 32) lights from `first` on reach the hit unshadowed, for

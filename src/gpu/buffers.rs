@@ -107,7 +107,10 @@ impl FrameBuffers {
             quadrics: storage("quadrics", bytemuck::cast_slice(&packed.quadrics)),
             // With texels every triangle load reads those (`triangle_word` in
             // shaders/scene.wgsl); the buffer the kernel still binds holds one word.
-            triangles: storage("triangles", if bvh_texels { &[0; 16] } else { bytemuck::cast_slice(&packed.triangles) }),
+            triangles: storage(
+                "triangles",
+                if bvh_texels { &[0; 16] } else { bytemuck::cast_slice(&packed.triangles) },
+            ),
             tri_normals: storage("tri_normals", bytemuck::cast_slice(&packed.tri_normals)),
             materials: storage("materials", bytemuck::cast_slice(&packed.materials)),
             lights: storage("lights", bytemuck::cast_slice(&packed.lights)),

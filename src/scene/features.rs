@@ -241,6 +241,23 @@ mod tests {
         assert!(!s.has_shadow_casters());
     }
 
+    /// The separate shadow-ray loop (`SHADOW_LOOP`) is for lights that cast shadows beside
+    /// lights that cast none, and only where shadows are on at all.
+    #[test]
+    fn shadowless_lights_need_a_casting_light_beside_them() {
+        let mut s = base();
+        s.lights.push(point_light(true));
+        s.lights.push(point_light(true));
+        assert!(Features::of(&s).shadows && !Features::of(&s).shadowless_lights, "every light casts");
+        s.lights[1].shadows = false;
+        assert!(Features::of(&s).shadowless_lights);
+        s.planes[0].casts_shadows = false;
+        assert!(!Features::of(&s).shadowless_lights, "no object casts: shadows are off");
+        s.planes[0].casts_shadows = true;
+        s.lights[0].shadows = false;
+        assert!(!Features::of(&s).shadowless_lights, "no light casts");
+    }
+
     #[test]
     fn reflection_needs_depth_and_a_material_in_use() {
         let mut s = base();
