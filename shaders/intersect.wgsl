@@ -171,14 +171,22 @@ fn ray_shear(d: vec3<real>) -> RayShear {
     }
     let kx = (kz + 1u) % 3u;
     let ky = (kx + 1u) % 3u;
-    let dz = d[kz];
-    return RayShear(kx, ky, kz, vec3<real>(-d[kx] / dz, -d[ky] / dz, 1.0 / dz));
+    let dz = axis_of(d, kz);
+    return RayShear(kx, ky, kz, vec3<real>(-axis_of(d, kx) / dz, -axis_of(d, ky) / dz, 1.0 / dz));
+}
+
+// v[k], by selects. The axes differ per lane, and Mesa 22.3.6 indexes a vector by a per-lane
+// value through memory, one store and load per lane (the store-forwarding stalls of
+// docs/lavapipe.md, "Why Mesa 22.3.6 is slow on the triangle path"); the selects pick the same
+// value in a few vector instructions on both drivers.
+fn axis_of(v: vec3<real>, k: u32) -> real {
+    return select(select(v.z, v.y, k == 1u), v.x, k == 0u);
 }
 
 fn shear_vertex(v: vec3<f32>, ray: Ray, sh: RayShear) -> vec3<real> {
     let r = vec3<real>(v) - ray.o;
-    let z = r[sh.kz];
-    return vec3<real>(r[sh.kx] + sh.s.x * z, r[sh.ky] + sh.s.y * z, z);
+    let z = axis_of(r, sh.kz);
+    return vec3<real>(axis_of(r, sh.kx) + sh.s.x * z, axis_of(r, sh.ky) + sh.s.y * z, z);
 }
 
 // Edge functions and t, or barycentrics for the hit record. Returns (t, b0, b1, b2), t < 0 on miss.
