@@ -176,9 +176,9 @@ fn ray_shear(d: vec3<real>) -> RayShear {
 }
 
 // v[k], by selects. The axes differ per lane, and Mesa 22.3.6 indexes a vector by a per-lane
-// value through memory, one store and load per lane (the store-forwarding stalls of
-// docs/lavapipe.md, "Why Mesa 22.3.6 is slow on the triangle path"); the selects pick the same
-// value in a few vector instructions on both drivers.
+// value through memory, lane by lane; the selects pick the same value in a few vector
+// instructions on both drivers (docs/lavapipe.md, "Keeping the lanes busy": fewer instructions,
+// no time measurably saved).
 fn axis_of(v: vec3<real>, k: u32) -> real {
     return select(select(v.z, v.y, k == 1u), v.x, k == 0u);
 }
