@@ -30,10 +30,16 @@ fn load_node(i: u32) -> BvhNode {
     return BvhNode(bitcast<vec3<f32>>(a.xyz), a.w, b.x, b.y, b.zw, c.xy, c.zw, d.xy, d.zw, e.xy, e.zw);
 }
 
-// Twin: `SPHERE_REF`. Where the tree holds spheres, a slot names its primitive through a reference
-// word (the references follow the nodes in `bvh_words`); otherwise the slot is the triangle's
-// index. The general kernel (BVH_SPHERES left true) asks the settings which it is.
+// Twins: `SPHERE_REF`, `QUADRIC_REF`. Where the tree holds spheres or quadrics, a slot names its
+// primitive through a reference word (the references follow the nodes in `bvh_words`); otherwise
+// the slot is the triangle's index. The general kernel (BVH_SPHERES and BVH_QUADRICS left true)
+// asks the settings which it is.
 const SPHERE_REF: u32 = 0x80000000u;
+const QUADRIC_REF: u32 = 0x40000000u;
+
+fn bvh_has_refs() -> bool {
+    return (BVH_SPHERES && settings.num_bvh_spheres > 0u) || (BVH_QUADRICS && settings.num_bvh_quadrics > 0u);
+}
 
 fn slot_ref(slot: u32) -> u32 {
     return bvh_word(settings.bvh_refs + slot / 4u)[slot % 4u];
@@ -101,10 +107,11 @@ fn node_hits(n: BvhNode, o: vec3<real>, inv: vec3<real>, t_max: real, oct_inv4: 
 // bvh::MAX_DEPTH levels.
 const BVH_STACK: u32 = 64u;
 
-// The closest triangle or (with BVH_SPHERES) sphere hit before t_max, or with `any_hit` the
-// first shadow-casting one (callers pass a constant, so each call site compiles to one of the
-// two loops). A sphere hit carries the sphere, as the flat loop's does (`closest_sphere`); a
-// triangle hit its index. Boxes beyond the closest hit so far are pruned.
+// The closest triangle, (with BVH_SPHERES) sphere or (with BVH_QUADRICS) quadric hit before
+// t_max, or with `any_hit` the first shadow-casting one (callers pass a constant, so each call
+// site compiles to one of the two loops). A sphere or quadric hit carries its primitive, as the
+// flat loops' do (`closest_sphere`, `closest_quadric`); a triangle hit its index. Boxes beyond
+// the closest hit so far are pruned.
 //
 // Traversal order: `group` holds a node's hit inner children as bits 24-31 of its y, highest
 // priority first, over the node's inner-slot mask in bits 0-7 (which `countOneBits` turns into
@@ -175,13 +182,14 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
                 let k = firstLeadingBit(prims.y);
                 prims.y &= ~(1u << k);
                 var i = prims.x + k;
-                var sphere = false;
-                if BVH_SPHERES && settings.num_bvh_spheres > 0u {
+                var kind = KIND_TRIANGLE;
+                if bvh_has_refs() {
                     let r = slot_ref(i);
-                    sphere = (r & SPHERE_REF) != 0u;
-                    i = r & ~SPHERE_REF;
+                    kind = select(select(KIND_TRIANGLE, KIND_QUADRIC, (r & QUADRIC_REF) != 0u), KIND_SPHERE,
+                        (r & SPHERE_REF) != 0u);
+                    i = r & ~(SPHERE_REF | QUADRIC_REF);
                 }
-                if sphere {
+                if BVH_SPHERES && kind == KIND_SPHERE {
                     let s = spheres[i];
                     if any_hit {
                         if sphere_occludes(s, ray, best.t) {
@@ -190,6 +198,16 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
                         }
                     } else {
                         closest_sphere(s, ray, &best);
+                    }
+                } else if BVH_QUADRICS && kind == KIND_QUADRIC {
+                    let q = quadrics[i];
+                    if any_hit {
+                        if quadric_occludes(q, ray, best.t) {
+                            best.kind = KIND_QUADRIC;
+                            return best;
+                        }
+                    } else {
+                        closest_quadric(q, ray, &best);
                     }
                 } else {
                     let tri = load_triangle(i);

@@ -33,11 +33,15 @@ struct Settings {              // twin: `GpuSettings`
     window_x0: u32,            // the rendered window of the frame (src/output Window): its
     window_x1: u32,            // first column, the column after its last, and the row after its
     window_y1: u32,            // last; film rows hold the window's columns from window_x0
-    bvh_refs: u32,             // with BVH_SPHERES: the word of `bvh_words` where slot references start
+    bvh_refs: u32,             // with BVH_SPHERES or BVH_QUADRICS: the word of `bvh_words` where slot references start
     sample_begin: u32,         // this dispatch's samples of each pixel: sample_begin..sample_end
     sample_end: u32,           // of `samples` (a pass after the first continues the film's sums)
     transmits: u32,            // 1: some material transmits (shade.wgsl `trace_branching`)
-    num_quadrics: u32,
+    num_quadrics: u32,         // quadrics the flat loop tests (0 when they are in the BVH)
+    num_bvh_quadrics: u32,     // quadrics in the BVH
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 struct Sphere {                // twin: `GpuSphere`

@@ -14,9 +14,10 @@ override HAS_PLANES: bool = true;
 override HAS_TRIANGLES: bool = true;
 override HAS_QUADRICS: bool = true;
 override HAS_SMOOTH: bool = true;
-// Whether the BVH holds spheres (src/gpu/pack.rs puts them there when a scene has many); the
-// flat sphere loop then has none to test.
+// Whether the BVH holds spheres, and whether it holds quadrics (src/gpu/pack.rs puts them there
+// when a scene has many); the flat loop of that kind then has none to test.
 override BVH_SPHERES: bool = true;
+override BVH_QUADRICS: bool = true;
 
 // Primitive and light counts, when the host specialises them (small scenes): a loop whose trip
 // count is known when the pipeline is built unrolls into straight-line code with constant
@@ -112,12 +113,14 @@ fn quadric_count() -> u32 {
 fn triangle_count() -> u32 {
     return settings.num_triangles;
 }
-// Primitives in the BVH: its triangles, and its spheres with BVH_SPHERES.
+// Primitives in the BVH: its triangles, its spheres with BVH_SPHERES, its quadrics with
+// BVH_QUADRICS.
 fn bvh_count() -> u32 {
-    return settings.num_triangles + select(0u, settings.num_bvh_spheres, BVH_SPHERES);
+    return settings.num_triangles + select(0u, settings.num_bvh_spheres, BVH_SPHERES)
+        + select(0u, settings.num_bvh_quadrics, BVH_QUADRICS);
 }
 // Whether this kernel can walk the BVH at all.
-override BVH_WALK: bool = (HAS_TRIANGLES || BVH_SPHERES) && !TRIS_IN_REGISTERS;
+override BVH_WALK: bool = (HAS_TRIANGLES || BVH_SPHERES || BVH_QUADRICS) && !TRIS_IN_REGISTERS;
 fn light_count() -> u32 {
     return select(LIGHT_COUNT, settings.num_lights, LIGHT_COUNT == DYNAMIC);
 }
@@ -235,6 +238,7 @@ fn closest_hit(ray: Ray) -> Closest {
             best.kind = tb.kind;
             best.index = tb.index;
             best.sphere = tb.sphere;
+            best.quadric = tb.quadric;
         }
     }
     return best;

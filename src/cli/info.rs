@@ -69,15 +69,17 @@ pub fn gpu_scene_text(s: &Scene) -> String {
     let started = std::time::Instant::now();
     let p = whitted::gpu::pack::pack(s);
     let pack_ms = started.elapsed().as_secs_f64() * 1e3;
-    let (triangles, spheres) = (p.settings.num_triangles, p.settings.num_bvh_spheres);
+    let n = &p.settings;
+    let kinds = [(n.num_triangles, "triangles"), (n.num_bvh_spheres, "spheres"), (n.num_bvh_quadrics, "quadrics")];
     let mut t = String::new();
-    if triangles + spheres == 0 {
-        t.push_str("BVH:        none (no triangles, spheres in the flat list)\n");
+    let held: Vec<String> = kinds.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!("{n} {what}")).collect();
+    if held.is_empty() {
+        t.push_str("BVH:        none (no triangles; spheres and quadrics in the flat lists)\n");
     } else {
-        let over = match (triangles, spheres) {
-            (_, 0) => format!("{triangles} triangles"),
-            (0, _) => format!("{spheres} spheres"),
-            _ => format!("{triangles} triangles and {spheres} spheres"),
+        let over = match held.as_slice() {
+            [one] => one.clone(),
+            [rest @ .., last] => format!("{} and {last}", rest.join(", ")),
+            [] => unreachable!("held is not empty"),
         };
         let bytes = std::mem::size_of_val(&p.bvh[..]) as u64;
         t.push_str(&format!(
@@ -121,11 +123,17 @@ pub fn explain_text(s: &Scene, variant: Option<&KernelVariant>) -> String {
             whitted::gpu::TrianglePath::Registers { triangles } => {
                 format!("{triangles}, brute force from registers (at most {})", whitted::gpu::shader::UNROLL_LIMIT)
             }
-            whitted::gpu::TrianglePath::Bvh { triangles, spheres: 0, nodes } => {
-                format!("{triangles}, BVH of {nodes} nodes")
-            }
-            whitted::gpu::TrianglePath::Bvh { triangles, spheres, nodes } => {
-                format!("{triangles}, BVH of {nodes} nodes with the {spheres} spheres")
+            whitted::gpu::TrianglePath::Bvh { triangles, spheres, quadrics, nodes } => {
+                let with: Vec<String> = [(spheres, "spheres"), (quadrics, "quadrics")]
+                    .iter()
+                    .filter(|(n, _)| *n > 0)
+                    .map(|(n, what)| format!("the {n} {what}"))
+                    .collect();
+                if with.is_empty() {
+                    format!("{triangles}, BVH of {nodes} nodes")
+                } else {
+                    format!("{triangles}, BVH of {nodes} nodes with {}", with.join(" and "))
+                }
             }
             whitted::gpu::TrianglePath::Driver { triangles } => {
                 format!("{triangles}, the driver's acceleration structures (ray queries)")

@@ -1,8 +1,9 @@
-//! A bounding volume hierarchy over the triangles, and over the spheres when a scene has many,
-//! built on the host and flattened for the kernel (`BvhNode` in shaders/pack.wgsl, walked in
-//! shaders/bvh.wgsl). Planes are unbounded and stay in a flat list; so do the spheres of a scene
-//! with few of them (`Tuning::bvh_spheres_from`), which the kernel tests from registers or a
-//! uniform block faster than it walks a tree.
+//! A bounding volume hierarchy over the triangles, and over the spheres and the quadrics (exact
+//! cylinders and disks) when a scene has many, built on the host and flattened for the kernel
+//! (`BvhNode` in shaders/pack.wgsl, walked in shaders/bvh.wgsl). Planes are unbounded and stay in
+//! a flat list; so do the spheres and quadrics of a scene with few of them
+//! (`Tuning::bvh_spheres_from`), which the kernel tests from registers or a uniform block faster
+//! than it walks a tree.
 //!
 //! It is built in two steps:
 //! - **A binary tree** (`sah`), split by the surface area heuristic (MacDonald and Booth 1990; binned as
@@ -32,10 +33,10 @@
 //! decoded box (`box_hit4`), so the watertight triangle test decides every hit and the hierarchy
 //! only skips primitives that cannot be hit.
 //!
-//! **Slots and kinds.** The kernel reads a leaf's primitives by slot. Triangles (and spheres)
-//! are packed in slot order, so in a tree of one kind a slot is the buffer index. A tree that
-//! holds spheres too carries `refs`, one word per slot: the index in its kind's buffer, with
-//! `SPHERE_REF` set for spheres.
+//! **Slots and kinds.** The kernel reads a leaf's primitives by slot. Triangles (and spheres
+//! and quadrics) are packed in slot order, so in a tree of one kind a slot is the buffer index. A
+//! tree that holds spheres or quadrics too carries `refs`, one word per slot: the index in its
+//! kind's buffer, with `SPHERE_REF` set for spheres and `QUADRIC_REF` for quadrics.
 //!
 //! **In parallel, and the same tree.** Each step forks (rayon) where there is enough work:
 //! the binary tree's subtrees, the collapse's, the quantisation of each node. What each fork
@@ -52,7 +53,7 @@ use rayon::prelude::*;
 
 use crate::scene::Triangle;
 use collapse::{NO_CHILD, Wide, collapse};
-use sah::{BuildNode, Item};
+use sah::{BuildNode, Item, Kind};
 
 /// Primitives per leaf child: the most a child's 8-bit metadata can count (three bits, unary).
 pub const LEAF_SIZE: u32 = 3;
@@ -100,6 +101,8 @@ pub struct GpuBvhNode {
 
 /// A `refs` word naming a sphere. GPU twin: `SPHERE_REF` in shaders/bvh.wgsl.
 pub const SPHERE_REF: u32 = 1 << 31;
+/// A `refs` word naming a quadric (an exact cylinder or disk). GPU twin: `QUADRIC_REF`.
+pub const QUADRIC_REF: u32 = 1 << 30;
 
 /// What a child slot of a node holds (for the tests' walks of the tree).
 #[cfg(test)]
@@ -176,8 +179,11 @@ pub struct Bvh {
     pub order: Vec<usize>,
     /// Indices into the builder's sphere bounds, in slot order.
     pub sphere_order: Vec<usize>,
-    /// With spheres in the tree: per slot, the primitive's index in `order` or (with
-    /// `SPHERE_REF`) in `sphere_order`. Empty otherwise.
+    /// Indices into the builder's quadric bounds, in slot order.
+    pub quadric_order: Vec<usize>,
+    /// With spheres or quadrics in the tree: per slot, the primitive's index in `order`, or
+    /// (with `SPHERE_REF`) in `sphere_order`, or (with `QUADRIC_REF`) in `quadric_order`.
+    /// Empty otherwise.
     pub refs: Vec<u32>,
     /// Levels of the wide tree, the root counting 1 (0 when it is empty).
     pub depth: usize,
@@ -203,18 +209,31 @@ impl Bounds {
 
 /// Builds the hierarchy over `triangles`, with coordinates relative to `origin` (the eye).
 pub fn build(triangles: &[Triangle], origin: DVec3) -> Bvh {
-    build_with_spheres(triangles, &[], origin)
+    build_with(triangles, &[], &[], origin)
 }
 
-/// Builds one hierarchy over `triangles` (world coordinates, made relative to `origin`) and the
-/// spheres whose eye-relative bounds are `spheres` (computed from the f32 values the kernel
-/// tests, so that rounding cannot move a sphere out of its box).
-pub fn build_with_spheres(triangles: &[Triangle], spheres: &[(DVec3, DVec3)], origin: DVec3) -> Bvh {
-    let mut items = items(triangles, spheres, origin);
+/// Builds one hierarchy over `triangles` (world coordinates, made relative to `origin`), the
+/// spheres whose eye-relative bounds are `spheres` and the quadrics whose eye-relative bounds are
+/// `quadrics` (each computed from the f32 values the kernel tests, so that rounding cannot move
+/// a primitive out of its box).
+pub fn build_with(
+    triangles: &[Triangle],
+    spheres: &[(DVec3, DVec3)],
+    quadrics: &[(DVec3, DVec3)],
+    origin: DVec3,
+) -> Bvh {
+    let mut items = items(triangles, spheres, quadrics, origin);
     if items.is_empty() {
         // Never walked (the kernel checks the primitive counts); one node keeps the buffer valid.
         let empty = GpuBvhNode::zeroed();
-        return Bvh { nodes: vec![empty], order: Vec::new(), sphere_order: Vec::new(), refs: Vec::new(), depth: 0 };
+        return Bvh {
+            nodes: vec![empty],
+            order: Vec::new(),
+            sphere_order: Vec::new(),
+            quadric_order: Vec::new(),
+            refs: Vec::new(),
+            depth: 0,
+        };
     }
     let nodes = sah::build(&mut items);
 
@@ -223,37 +242,47 @@ pub fn build_with_spheres(triangles: &[Triangle], spheres: &[(DVec3, DVec3)], or
     let slots: Vec<usize> = wide.slots.iter().map(|&i| i as usize).collect();
     let depth = wide.depth;
 
-    let of_kind = |sphere: bool| -> Vec<usize> {
-        slots.iter().filter(|&&i| items[i].sphere == sphere).map(|&i| items[i].index as usize).collect()
+    let of_kind = |kind: Kind| -> Vec<usize> {
+        slots.iter().filter(|&&i| items[i].kind == kind).map(|&i| items[i].index as usize).collect()
     };
-    let (order, sphere_order) = (of_kind(false), of_kind(true));
-    let refs = if sphere_order.is_empty() {
+    let (order, sphere_order, quadric_order) = (of_kind(Kind::Triangle), of_kind(Kind::Sphere), of_kind(Kind::Quadric));
+    let refs = if sphere_order.is_empty() && quadric_order.is_empty() {
         Vec::new()
     } else {
-        let (mut t, mut s) = (0u32, 0u32);
+        // Each kind's slots are numbered in slot order, which is the order its list is packed in.
+        let mut next = [0u32; 3];
         slots
             .iter()
             .map(|&i| {
-                let (k, tag) = if items[i].sphere { (&mut s, SPHERE_REF) } else { (&mut t, 0) };
-                *k += 1;
-                (*k - 1) | tag
+                let (k, tag) = match items[i].kind {
+                    Kind::Triangle => (0, 0),
+                    Kind::Sphere => (1, SPHERE_REF),
+                    Kind::Quadric => (2, QUADRIC_REF),
+                };
+                next[k] += 1;
+                (next[k] - 1) | tag
             })
             .collect()
     };
-    Bvh { nodes: out, order, sphere_order, refs, depth }
+    Bvh { nodes: out, order, sphere_order, quadric_order, refs, depth }
 }
 
-/// The build's view of the triangles (made relative to `origin`) and the sphere bounds.
-fn items(triangles: &[Triangle], spheres: &[(DVec3, DVec3)], origin: DVec3) -> Vec<Item> {
+/// The build's view of the triangles (made relative to `origin`) and the sphere and quadric
+/// bounds.
+fn items(triangles: &[Triangle], spheres: &[(DVec3, DVec3)], quadrics: &[(DVec3, DVec3)], origin: DVec3) -> Vec<Item> {
     let tris = triangles.par_iter().enumerate().map(|(index, t)| {
         let v = t.v.map(|p| p - origin);
         let lo = v[0].min(v[1]).min(v[2]);
         let hi = v[0].max(v[1]).max(v[2]);
-        Item { lo, hi, index: index as u32, sphere: false }
+        Item { lo, hi, index: index as u32, kind: Kind::Triangle }
     });
-    let balls =
-        spheres.par_iter().enumerate().map(|(index, &(lo, hi))| Item { lo, hi, index: index as u32, sphere: true });
-    tris.chain(balls).collect()
+    let boxes = |list: &[(DVec3, DVec3)], kind| -> Vec<Item> {
+        list.iter().enumerate().map(|(index, &(lo, hi))| Item { lo, hi, index: index as u32, kind }).collect()
+    };
+    let mut items: Vec<Item> = tris.collect();
+    items.extend(boxes(spheres, Kind::Sphere));
+    items.extend(boxes(quadrics, Kind::Quadric));
+    items
 }
 
 /// Node `w` with its grid and child boxes set from the f32 bounds of what lies below each

@@ -90,8 +90,16 @@ pub struct GpuSettings {
     /// 1 where some material in use transmits (`Scene::has_transmission`): the general
     /// kernel then traces with its stack (`trace_branching`), and otherwise as before.
     pub transmits: u32,
-    /// Exact cylinders and disks, in the flat list `quadrics`.
+    /// Exact cylinders and disks the flat loop tests (none when they are in the BVH).
     pub num_quadrics: u32,
+    /// Quadrics in the BVH, in its slot order: all of the scene's or none, as for spheres.
+    pub num_bvh_quadrics: u32,
+    /// Padding to WGSL's 16-byte struct size.
+    pub _pad0: u32,
+    /// Padding.
+    pub _pad1: u32,
+    /// Padding.
+    pub _pad2: u32,
 }
 
 /// `Sphere` in shaders/pack.wgsl.
@@ -342,6 +350,35 @@ impl Packed {
     }
 }
 
+/// The eye-relative box of the quadric the kernel tests, `q`'s f32 values: the exact bounds of
+/// that shape (`scene::Quadric::bounds` on the f32 values widened to f64), widened on every side
+/// by what the kernel's test admits beyond it, so that no hit it would report lies outside.
+///
+/// The test (`quadric_t` in shaders/intersect.wgsl) accepts points past a cylinder's ends or a
+/// disk's rim by its `rim_slack`, `ERR_K * EPS * (|base| + |o - base| + t)` (max norms), with
+/// `ERR_K * EPS` = 64 * 2^-24. For a ray whose origin `o` and hit lie within `reach` of the eye
+/// (every ray but those leaving a plane beyond the bounded objects), `|o - base| <= reach +
+/// |base|` and `t <= 2 sqrt(3) reach`, so the slack is below `ERR_K * EPS * (2 |base| + 5 reach)`.
+/// The kernel's own rounding of the axis projection (its axis is unit only to f32) and of the
+/// radius test is far below that, and the slab test widens each box by `BOX_WIDEN` on top.
+fn quadric_box(q: &GpuQuadric, reach: f64) -> (DVec3, DVec3) {
+    let f = |v: [f32; 3]| DVec3::from(v.map(f64::from));
+    let (base, axis) = (f(q.base), f(q.axis));
+    let exact = crate::scene::Quadric {
+        kind: if q.kind == 0 { QuadricKind::Cylinder } else { QuadricKind::Disk },
+        base,
+        axis,
+        height: q.height as f64,
+        radius: q.radius as f64 * (1.0 + 4.0 * f32::EPSILON as f64),
+        material: q.material,
+        casts_shadows: q.casts_shadows != 0,
+    };
+    let (lo, hi) = exact.bounds();
+    let slack = 64.0 * 2f64.powi(-24) * (2.0 * base.abs().max_element() + 5.0 * reach)
+        + 4.0 * f32::EPSILON as f64 * q.radius as f64;
+    (lo - slack, hi + slack)
+}
+
 fn non_empty<T: Zeroable>(mut v: Vec<T>) -> Vec<T> {
     if v.is_empty() {
         v.push(T::zeroed());
@@ -404,7 +441,11 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         sample_begin: 0,
         sample_end: r.samples,
         transmits: scene.has_transmission() as u32,
-        num_quadrics: scene.quadrics.len() as u32,
+        num_quadrics: 0,     // set below
+        num_bvh_quadrics: 0, // set below
+        _pad0: 0,
+        _pad1: 0,
+        _pad2: 0,
     };
     let spheres: Vec<GpuSphere> = scene
         .spheres
@@ -474,13 +515,25 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
     } else {
         Vec::new()
     };
-    // Packed in the BVH's slot order, so a leaf's triangles (or spheres) are contiguous.
+    // Quadrics go into the tree from the same count as spheres (a quadric test costs more than
+    // a sphere's, so the flat loop does not win for more of them).
+    let quadrics_in_bvh = !quadrics.is_empty() && quadrics.len() >= bvh_spheres_from;
+    let quadric_bounds: Vec<(DVec3, DVec3)> = if quadrics_in_bvh {
+        let reach = scene.bounds().map_or(0.0, |(lo, hi)| (lo - eye).abs().max((hi - eye).abs()).max_element());
+        quadrics.iter().map(|q| quadric_box(q, reach)).collect()
+    } else {
+        Vec::new()
+    };
+    // Packed in the BVH's slot order, so a leaf's triangles (or spheres, or quadrics) are contiguous.
     let started = std::time::Instant::now();
-    let hierarchy = bvh::build_with_spheres(&packable, &sphere_bounds, eye);
+    let hierarchy = bvh::build_with(&packable, &sphere_bounds, &quadric_bounds, eye);
     let bvh_build_ms = started.elapsed().as_secs_f64() * 1e3;
     let spheres: Vec<GpuSphere> =
         if in_bvh { hierarchy.sphere_order.iter().map(|&i| spheres[i]).collect() } else { spheres };
     let num_bvh_spheres = if in_bvh { spheres.len() as u32 } else { 0 };
+    let quadrics: Vec<GpuQuadric> =
+        if quadrics_in_bvh { hierarchy.quadric_order.iter().map(|&i| quadrics[i]).collect() } else { quadrics };
+    let num_bvh_quadrics = if quadrics_in_bvh { quadrics.len() as u32 } else { 0 };
     let triangles: Vec<GpuTriangle> = hierarchy
         .order
         .iter()
@@ -554,12 +607,16 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         num_triangles: triangles.len() as u32,
         num_spheres: spheres.len() as u32 - num_bvh_spheres,
         num_bvh_spheres,
+        num_quadrics: quadrics.len() as u32 - num_bvh_quadrics,
+        num_bvh_quadrics,
         bvh_refs: (size_of_val(&hierarchy.nodes[..]) / 16) as u32,
         ..settings
     };
-    // Spheres in the tree are read from storage as the walk meets them, so the small-scene
-    // block (whose kernel may test triangles from registers instead of walking) is not used.
+    // Spheres and quadrics in the tree are read from storage as the walk meets them, so the
+    // small-scene block (whose kernel may test triangles from registers instead of walking) is
+    // not used.
     let fits_small = !in_bvh
+        && !quadrics_in_bvh
         && spheres.len() <= SMALL_SPHERES
         && planes.len() <= SMALL_PLANES
         && quadrics.len() <= SMALL_QUADRICS

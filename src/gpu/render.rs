@@ -272,7 +272,7 @@ impl Renderer {
             scene.render.ray_offset,
             counts,
             packed.fits_small,
-            s.num_bvh_spheres > 0,
+            shader::InBvh { spheres: s.num_bvh_spheres > 0, quadrics: s.num_bvh_quadrics > 0 },
             &self.tuning,
         )
     }
@@ -402,15 +402,16 @@ impl Renderer {
 /// The triangle path the kernel built with `constants` takes.
 fn triangle_path(packed: &Packed, constants: &[(&str, f64)], accel: Accel) -> TrianglePath {
     let triangles = packed.settings.num_triangles;
-    let spheres = packed.settings.num_bvh_spheres;
-    // Spheres in the tree rule out the register path (pack.rs leaves out the small-scene block).
-    if triangles + spheres == 0 {
+    let (spheres, quadrics) = (packed.settings.num_bvh_spheres, packed.settings.num_bvh_quadrics);
+    // Spheres or quadrics in the tree rule out the register path (pack.rs leaves out the
+    // small-scene block).
+    if triangles + spheres + quadrics == 0 {
         TrianglePath::None
     } else if accel == Accel::Driver {
         TrianglePath::Driver { triangles }
-    } else if spheres == 0 && shader::triangles_in_registers(constants) {
+    } else if spheres + quadrics == 0 && shader::triangles_in_registers(constants) {
         TrianglePath::Registers { triangles }
     } else {
-        TrianglePath::Bvh { triangles, spheres, nodes: packed.bvh.len() as u32 }
+        TrianglePath::Bvh { triangles, spheres, quadrics, nodes: packed.bvh.len() as u32 }
     }
 }

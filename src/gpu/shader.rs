@@ -183,11 +183,11 @@ const NO_WALK: &str = "fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> C
 ";
 
 /// `BVH_WALK` in shaders/scene.wgsl for the kernel built with `constants`: false where the
-/// triangles are tested from registers, or where there are neither triangles nor spheres in a
-/// tree. The general kernel (no constants) walks.
+/// triangles are tested from registers, or where there are neither triangles nor spheres nor
+/// quadrics in a tree. The general kernel (no constants) walks.
 fn walks_bvh(constants: &[(&str, f64)]) -> bool {
     let off = |name| constant(constants, name) == Some(0.0);
-    !(triangles_in_registers(constants) || off("HAS_TRIANGLES") && off("BVH_SPHERES"))
+    !(triangles_in_registers(constants) || off("HAS_TRIANGLES") && off("BVH_SPHERES") && off("BVH_QUADRICS"))
 }
 
 /// `source` with the section of file `name` (`module_source_in` heads each with its name)
@@ -297,6 +297,16 @@ pub fn precision_source(precision: Precision) -> String {
     }
 }
 
+/// Which kinds besides triangles a scene's BVH holds (`pack::GpuSettings::num_bvh_spheres`,
+/// `num_bvh_quadrics`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct InBvh {
+    /// The spheres are in the tree.
+    pub spheres: bool,
+    /// The quadrics are in the tree.
+    pub quadrics: bool,
+}
+
 /// Override constants that specialise the kernel to a scene's features (`HAS_*` in
 /// `shaders/scene.wgsl` and `shaders/shade.wgsl`). `None` gives the general kernel (every
 /// override at its default).
@@ -305,8 +315,8 @@ pub fn precision_source(precision: Precision) -> String {
 /// per invocation come from the `Tuning`, so both kernels take those. `counts` (spheres, planes,
 /// quadrics, lights, materials, packed triangles) fixes the loop trip counts of a specialised kernel when
 /// each is at most `UNROLL_LIMIT`; `small` selects the uniform copy of a scene that fits
-/// `pack::GpuSmallScene`; `bvh_spheres` says the scene's spheres are in the BVH
-/// (`BVH_SPHERES`). With `tuning.register_copies` (CPU adapters), a small scene whose counts
+/// `pack::GpuSmallScene`; `in_bvh` says whether the scene's spheres and its quadrics are in the
+/// BVH (`BVH_SPHERES`, `BVH_QUADRICS`). With `tuning.register_copies` (CPU adapters), a small scene whose counts
 /// are all baked in is copied into registers, its triangles too when there are at most
 /// `UNROLL_LIMIT` (`IN_REGISTERS`, `TRIS_IN_REGISTERS` in shaders/registers.wgsl); more triangles
 /// go through the BVH.
@@ -315,7 +325,7 @@ pub fn constants(
     offset: RayOffset,
     counts: [u32; 6],
     small: bool,
-    bvh_spheres: bool,
+    in_bvh: InBvh,
     tuning: &Tuning,
 ) -> Vec<(&'static str, f64)> {
     let (wx, wy) = tuning.workgroup;
@@ -331,7 +341,8 @@ pub fn constants(
     let b = |x: bool| if x { 1.0 } else { 0.0 };
     v.extend([
         ("SMALL_SCENE", b(small)),
-        ("BVH_SPHERES", b(bvh_spheres)),
+        ("BVH_SPHERES", b(in_bvh.spheres)),
+        ("BVH_QUADRICS", b(in_bvh.quadrics)),
         ("REGISTER_COPIES", b(tuning.register_copies)),
         ("HAS_SPHERES", b(f.spheres)),
         ("HAS_PLANES", b(f.planes)),

@@ -18,18 +18,20 @@ pub enum TrianglePath {
         /// Triangles the kernel tests: the scene's, less any of zero area.
         triangles: u32,
     },
-    /// Through the BVH (`bvh.wgsl`), with the spheres when the scene has many
+    /// Through the BVH (`bvh.wgsl`), with the spheres and the quadrics where the scene has many
     /// (`Tuning::bvh_spheres_from`).
     Bvh {
         /// Triangles the kernel tests: the scene's, less any of zero area.
         triangles: u32,
         /// Spheres in the BVH with them (0: the spheres, if any, are in the flat list).
         spheres: u32,
+        /// Quadrics in the BVH with them (0: the quadrics, if any, are in the flat list).
+        quadrics: u32,
         /// Nodes of the BVH over them.
         nodes: u32,
     },
     /// Through the driver's acceleration structures (`accel.rs`, `accel.wgsl`); the spheres
-    /// are in the flat list.
+    /// and quadrics are in the flat lists.
     Driver {
         /// Triangles the kernel tests: the scene's, less any of zero area.
         triangles: u32,

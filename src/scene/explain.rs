@@ -310,7 +310,7 @@ mod tests {
             s.render.ray_offset,
             [1; 6],
             true,
-            false,
+            crate::gpu::shader::InBvh::default(),
             &crate::gpu::Tuning::for_adapter(wgpu::DeviceType::Cpu),
         );
         for c in e.iter().filter_map(|x| x.constant) {

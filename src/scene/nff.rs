@@ -16,8 +16,9 @@
 //!   white highlight of exponent `Shine`, a white mirror `kr = Ks`, no ambient; with `T > 0`
 //!   the book's Transparent, `kt = T` and NFF's index of refraction (`nff_material`);
 //! - `s` spheres, `p` polygons (triangulated; concave ones ear-clipped), `pp` polygons with
-//!   vertex normals (smooth), `c` open cones and cylinders tessellated with a segment count that
-//!   keeps their outline within half a pixel (`cone_segments`).
+//!   vertex normals (smooth), `c` open cylinders (equal radii) as the book's exact open cylinder,
+//!   and open cones tessellated with a segment count that keeps their outline within half a
+//!   pixel (`cone_segments`; cylinders too where the load gives `LoadOptions::segments`).
 //!
 //! The scene renders to depth 4 (`MAX_DEPTH`) with one sample per pixel and no ambient light.
 //!
@@ -64,6 +65,7 @@ pub(crate) fn load(text: &str, path: &Path, options: &LoadOptions) -> R<Scene> {
         materials: Vec::new(),
         fill: None,
         spheres: Vec::new(),
+        quadrics: Vec::new(),
         triangles: Vec::new(),
         cones: 0,
         empty: (0, None),
@@ -313,6 +315,22 @@ impl<'a> Reader<'a> {
                     return Err(self.error(o, "c", "base and apex coincide: the cone has no axis"));
                 }
                 self.cones += 1;
+                // A cylinder (equal radii) is the book's open cylinder, traced exactly, unless
+                // the load asks for tessellations (`LoadOptions::segments`, as `whitted accuracy`
+                // does to compare the two); a true cone has no exact form here and is cut.
+                if base_radius == apex_radius && base_radius > 0.0 && self.options.segments.is_none() {
+                    let axis = apex - base;
+                    self.quadrics.push(Quadric {
+                        kind: QuadricKind::Cylinder,
+                        base,
+                        axis: axis.normalize(),
+                        height: axis.length(),
+                        radius: base_radius,
+                        material,
+                        casts_shadows: true,
+                    });
+                    return Ok(());
+                }
                 let segments = match self.options.segments {
                     Some(n) => n.max(3),
                     None => cone_segments(eye, pixel_angle, base, base_radius, apex, apex_radius),
@@ -494,6 +512,7 @@ impl<'a> Reader<'a> {
             scene.add_material(m);
         }
         scene.spheres = self.spheres;
+        scene.quadrics = self.quadrics;
         scene.triangles = self.triangles;
         scene.curved_shapes = self.cones;
         let path = self.src.path.display();

@@ -194,18 +194,22 @@ fn small_in_code() -> Scene {
         Some([DVec3::Z, DVec3::new(1.0, 0.0, 1.0).normalize(), DVec3::new(0.0, 1.0, 1.0).normalize()]),
         shiny,
     ));
+    // The cone is tessellated; the cylinder (equal radii) is the book's exact open cylinder.
     let pixel_angle = 2.0 * 15f64.to_radians().tan() / 60.0;
-    for (base, r0, apex, r1) in [
-        (DVec3::new(2.0, 0.0, 0.0), 0.5, DVec3::new(2.0, 0.0, 2.0), 0.0),
-        (DVec3::new(-2.0, 0.0, 0.0), 0.25, DVec3::new(-2.0, 0.0, 2.0), 0.25),
-    ] {
-        let mut out = Vec::new();
-        shapes::cone(base, r0, apex, r1, cone_segments(from, pixel_angle, base, r0, apex, r1), &mut out);
-        s.triangles.extend(out.into_iter().map(|(v, n)| tri(v, n, shiny)));
-    }
+    let (base, r0, apex, r1) = (DVec3::new(2.0, 0.0, 0.0), 0.5, DVec3::new(2.0, 0.0, 2.0), 0.0);
+    let mut out = Vec::new();
+    shapes::cone(base, r0, apex, r1, cone_segments(from, pixel_angle, base, r0, apex, r1), &mut out);
+    s.triangles.extend(out.into_iter().map(|(v, n)| tri(v, n, shiny)));
+    s.quadrics.push(Quadric {
+        kind: QuadricKind::Cylinder,
+        base: DVec3::new(-2.0, 0.0, 0.0),
+        axis: DVec3::Z,
+        height: 2.0,
+        radius: 0.25,
+        material: shiny,
+        casts_shadows: true,
+    });
     s.curved_shapes = 2;
-    let path = data("nff/small.nff");
-    let _ = path;
     s
 }
 
@@ -247,22 +251,34 @@ fn a_small_file_resolves_to_the_scene_built_in_code() {
     assert!(l.iter().all(|t| (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]).z > 0.0));
 }
 
-/// The cone and cylinder of small.nff lie on their true surfaces, with the normals of those
+/// The cone and cylinder of small.nff, tessellated (the cylinder only where the load asks for
+/// segments: it is otherwise exact), lie on their true surfaces, with the normals of those
 /// surfaces, checked from the geometry rather than against `shapes::cone`.
 #[test]
 fn cones_lie_on_their_surfaces_with_their_normals() {
     let s = load(&data("nff/small.nff"));
+    assert_eq!(s.quadrics.len(), 1, "the cylinder is not the exact one");
+    let cut = with_segments(&data("nff/small.nff"), 12);
+    assert!(cut.quadrics.is_empty(), "segments left the cylinder exact");
+    let stacks = |r: f64| whitted::scene::shapes::cone_stacks(2.0, r) as usize;
+    assert_eq!(cut.triangles.len(), 7 + (2 * stacks(0.5) - 1) * 12 + 2 * stacks(0.25) * 12);
     let cones = &s.triangles[7..];
-    for (base, r0, r1) in [(DVec3::new(2.0, 0.0, 0.0), 0.5, 0.0), (DVec3::new(-2.0, 0.0, 0.0), 0.25, 0.25)] {
+    assert!(cones.iter().all(|t| t.v.iter().all(|v| v.x > 1.0)), "a triangle of the cylinder");
+    for (base, r0, r1, cones, segments) in [
+        (DVec3::new(2.0, 0.0, 0.0), 0.5, 0.0, cones, None),
+        (DVec3::new(-2.0, 0.0, 0.0), 0.25, 0.25, &cut.triangles[7..], Some(12)),
+    ] {
         let mine: Vec<_> = cones.iter().filter(|t| (t.v[0].x - base.x).abs() < 1.0).collect();
-        let segments = cone_segments(
-            DVec3::new(0.0, -10.0, 2.0),
-            2.0 * 15f64.to_radians().tan() / 60.0,
-            base,
-            r0,
-            base + 2.0 * DVec3::Z,
-            r1,
-        );
+        let segments = segments.unwrap_or_else(|| {
+            cone_segments(
+                DVec3::new(0.0, -10.0, 2.0),
+                2.0 * 15f64.to_radians().tan() / 60.0,
+                base,
+                r0,
+                base + 2.0 * DVec3::Z,
+                r1,
+            )
+        });
         // A point at the apex leaves one triangle per segment in the last stack.
         let stacks = whitted::scene::shapes::cone_stacks(2.0, r0.max(r1)) as usize;
         let per = if r1 == 0.0 { 2 * stacks - 1 } else { 2 * stacks };
@@ -382,28 +398,40 @@ fn cone_segments_keep_the_outline_within_half_a_pixel() {
     assert_eq!(cone, segments_at(130f64.sqrt() - 1.0, pixel_angle));
 }
 
-/// rings-1's cones, as the loader tessellates them, have the counts the rule gives for each
-/// from the file's own view; `LoadOptions::segments` overrides them.
+/// tree-1's cones (true cones: their radii differ), as the loader tessellates them, have the
+/// counts the rule gives for each from the file's own view; `LoadOptions::segments` overrides
+/// them. rings-1's cones are cylinders (equal radii): exact open cylinders, unless the load
+/// gives segments, and then tessellated with that count.
 #[test]
 fn the_loader_uses_the_rule_and_the_override() {
-    let path = data("spd/rings-1.nff");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let pixel_angle = 2.0 * 22.5f64.to_radians().tan() / 512.0;
-    let eye = DVec3::new(-1.0, -2.61313, 0.5);
-    let mut expected = 2; // the floor
-    let mut expected_40 = 2;
-    for line in text.lines().filter(|l| l.starts_with("c ")) {
-        let x: Vec<f64> = line.split_whitespace().skip(1).map(|w| w.parse().unwrap()).collect();
-        let (base, apex) = (DVec3::new(x[0], x[1], x[2]), DVec3::new(x[4], x[5], x[6]));
-        let n = cone_segments(eye, pixel_angle, base, x[3], apex, x[7]);
-        let stacks = whitted::scene::shapes::cone_stacks((apex - base).length(), x[3].max(x[7]));
-        expected += 2 * (n * stacks) as usize;
-        expected_40 += 2 * 40 * stacks as usize;
+    // (file, eye, half the vertical angle in degrees, polygons' triangles, cylinders).
+    for (name, eye, half_angle, floor, cylinders) in [
+        ("spd/tree-1.nff", DVec3::new(4.5, 0.4, 2.0), 22.5, 2, 0),
+        ("spd/rings-1.nff", DVec3::new(-1.0, -2.61313, 0.5), 22.5, 2, 30),
+    ] {
+        let path = data(name);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let pixel_angle = 2.0 * f64::to_radians(half_angle).tan() / 512.0;
+        let (mut expected, mut expected_40, mut cones) = (floor, floor, 0);
+        let words: Vec<&str> = text.split_whitespace().collect();
+        for (i, _) in words.iter().enumerate().filter(|(_, w)| **w == "c") {
+            let x: Vec<f64> = words[i + 1..i + 9].iter().map(|w| w.parse().unwrap()).collect();
+            let (base, apex) = (DVec3::new(x[0], x[1], x[2]), DVec3::new(x[4], x[5], x[6]));
+            let stacks = whitted::scene::shapes::cone_stacks((apex - base).length(), x[3].max(x[7]));
+            if x[3] != x[7] {
+                let n = cone_segments(eye, pixel_angle, base, x[3], apex, x[7]);
+                expected += 2 * (n * stacks) as usize;
+            }
+            expected_40 += 2 * 40 * stacks as usize;
+            cones += 1;
+        }
+        let s = load(&path);
+        assert_eq!((s.triangles.len(), s.quadrics.len()), (expected, cylinders), "{name}");
+        assert!(s.quadrics.iter().all(|q| q.kind == QuadricKind::Cylinder), "{name}");
+        assert_eq!(s.curved_shapes, cones, "{name}");
+        let cut = with_segments(&path, 40);
+        assert_eq!((cut.triangles.len(), cut.quadrics.len()), (expected_40, 0), "{name}");
     }
-    let s = load(&path);
-    assert_eq!(s.triangles.len(), expected);
-    assert_eq!(s.curved_shapes, 30);
-    assert_eq!(with_segments(&path, 40).triangles.len(), expected_40);
     // A cylinder 8 radii long is cut in two; one 4 radii long is not; a needle is capped.
     assert_eq!(whitted::scene::shapes::cone_stacks(8.0, 1.0), 2);
     assert_eq!(whitted::scene::shapes::cone_stacks(3.99, 1.0), 1);

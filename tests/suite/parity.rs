@@ -360,11 +360,14 @@ fn spheres_in_the_bvh_match_the_flat_list_bit_for_bit() {
 }
 
 /// More exact cylinders and disks than the register path holds (8 solid cylinders, 24 quadrics,
-/// tilted, some mirrors, on a plane under a shadowing light): the specialised kernel reads them
-/// from the uniform block or storage, and still matches the CPU reference (`parity::check`) and
-/// the general kernel bit for bit.
+/// tilted, some mirrors, on a plane under a shadowing light): by default they are in the BVH
+/// (24 is past `Tuning::bvh_spheres_from`, which quadrics share), and match the CPU reference
+/// (`parity::check`). In the BVH and in the flat list (read from storage), with the specialised
+/// and the general kernel, all four render the same image bit for bit with the same counts: the
+/// same quadric test on the same data, met in another order. Negative control: depth 0 differs.
 #[test]
 fn quadrics_beyond_the_registers_keep_parity() {
+    use whitted::gpu::TrianglePath;
     let Some(ctx) = common::gpu() else { return };
     let mut objects = String::new();
     for k in 0..8 {
@@ -392,10 +395,21 @@ fn quadrics_beyond_the_registers_keep_parity() {
         Ok(r) => eprintln!("{r}"),
         Err(e) => panic!("{e}"),
     }
+    let flat = common::gpu_with(|t| t.bvh_spheres_from = usize::MAX).unwrap();
     let special = common::on_with(ctx, &s, Kernel::Specialised).unwrap();
-    let general = common::on_with(ctx, &s, Kernel::General).unwrap();
-    assert!(bits(&special) == bits(&general), "24 quadrics: the specialised kernel differs from the general one");
+    let path = common::gpu_stats(&special).variant.triangles;
+    assert!(matches!(path, TrianglePath::Bvh { quadrics: 24, .. }), "24 quadrics: {path:?}");
     assert!(special.stats.counts.shadow > 0 && special.stats.counts.reflected > 0, "{:?}", special.stats.counts);
+    for (renderer, tree) in [(ctx, "in the BVH"), (&flat, "in the flat list")] {
+        for kernel in [Kernel::Specialised, Kernel::General] {
+            let r = common::on_with(renderer, &s, kernel).unwrap();
+            assert!(bits(&r) == bits(&special), "24 quadrics {tree}, {kernel:?} kernel: the image differs");
+            assert_eq!(r.stats.counts, special.stats.counts, "24 quadrics {tree}, {kernel:?} kernel");
+        }
+    }
+    let path = common::gpu_stats(&common::on(&flat, &s).unwrap()).variant.triangles;
+    assert!(matches!(path, TrianglePath::None), "24 quadrics in the flat list: {path:?}");
+    assert_depth_zero_differs(ctx, &s, &bits(&special), "24 quadrics");
 }
 
 /// The BVH walk's two forms of load (`Tuning::bvh_texels`: storage buffers, or textures, which

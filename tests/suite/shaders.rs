@@ -54,19 +54,21 @@ fn driver_kernel_validates_with_ray_queries() {
     assert_eq!(bvh, shader::kernel_source_for(Precision::F32, &[]));
 }
 
-/// A kernel that cannot walk the BVH (no triangles and no spheres in a tree) is built without
-/// the walk, which NIR would otherwise inline before removing it; one that can keeps it. Both
-/// validate.
+/// A kernel that cannot walk the BVH (no triangles, and no spheres or quadrics in a tree) is
+/// built without the walk, which NIR would otherwise inline before removing it; one that can
+/// keeps it: a tree of spheres alone, or of quadrics alone. All validate.
 #[test]
 fn kernels_that_cannot_walk_leave_the_walk_out() {
-    let none = [("HAS_TRIANGLES", 0.0), ("BVH_SPHERES", 0.0)];
+    let none = [("HAS_TRIANGLES", 0.0), ("BVH_SPHERES", 0.0), ("BVH_QUADRICS", 0.0)];
     let src = shader::kernel_source_for(Precision::F32, &none);
     assert!(!src.contains("fn load_node(") && src.matches("fn bvh_closest(").count() == 1);
     validate(&src).unwrap();
-    let spheres = [("HAS_TRIANGLES", 0.0), ("BVH_SPHERES", 1.0)];
-    let src = shader::kernel_source_for(Precision::F32, &spheres);
-    assert!(src.contains("fn load_node("), "a tree of spheres lost its walk");
-    validate(&src).unwrap();
+    for (kind, spheres, quadrics) in [("spheres", 1.0, 0.0), ("quadrics", 0.0, 1.0)] {
+        let tree = [("HAS_TRIANGLES", 0.0), ("BVH_SPHERES", spheres), ("BVH_QUADRICS", quadrics)];
+        let src = shader::kernel_source_for(Precision::F32, &tree);
+        assert!(src.contains("fn load_node("), "a tree of {kind} lost its walk");
+        validate(&src).unwrap();
+    }
 }
 
 /// A kernel specialised to a transmitting scene gets a stack of exactly `STACK_DEPTH` entries
@@ -118,7 +120,7 @@ fn every_specialisation_validates_in(precision: Precision) {
         whitted::scene::RayOffset::BookEpsilon,
         [1, 1, 1, 1, 1, 1],
         true,
-        true,
+        shader::InBvh { spheres: true, quadrics: true },
         &whitted::gpu::Tuning::for_adapter(wgpu::DeviceType::Cpu),
     ) {
         assert!(declared.contains(&name), "override {name} is not declared in the kernel");

@@ -24,7 +24,9 @@ const EXPECTED: [(&str, u64, u64, u64, u64); 7] = [
     // gears 2183 reflected and 18365 shadow, mount 1428 and 2470).
     ("gears-1", 3724, 3619, 33059, 4762),
     ("mount-1", 2608, 5616, 6797, 5616),
-    ("rings-1", 4096, 771, 12767, 0),
+    // rings' cones are cylinders, traced exactly since they are quadrics (the tessellated ones
+    // gave 771 reflected and 12767 shadow rays).
+    ("rings-1", 4096, 768, 12745, 0),
     ("teapot-1", 2417, 3432, 6250, 0),
     ("tetra-1", 1190, 0, 1190, 0),
     ("tree-1", 2432, 0, 16616, 0),

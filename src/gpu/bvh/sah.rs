@@ -47,7 +47,15 @@ pub(super) struct Item {
     pub(super) lo: DVec3,
     pub(super) hi: DVec3,
     pub(super) index: u32,
-    pub(super) sphere: bool,
+    pub(super) kind: Kind,
+}
+
+/// Which list an item's index is into.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(super) enum Kind {
+    Triangle,
+    Sphere,
+    Quadric,
 }
 
 impl Item {

@@ -26,33 +26,36 @@ fn every_triangle_is_in_exactly_one_leaf_inside_its_ancestors_bounds() {
 }
 
 fn check_tree(tris: &[Triangle], origin: DVec3) -> Bvh {
-    check_mixed_tree(tris, &[], origin)
+    check_mixed_tree(tris, &[], &[], origin)
 }
 
 /// Builds the tree and walks every child of every node, keeping the decoded boxes of the
 /// path down: each primitive's f32 bounds (the kernel's vertices for triangles) must lie
 /// inside every one of them, every primitive be in exactly one leaf, every node be reached
 /// exactly once, leaves hold at most `LEAF_SIZE`, and the depth stay within `MAX_DEPTH`.
-fn check_mixed_tree(tris: &[Triangle], spheres: &[(DVec3, DVec3)], origin: DVec3) -> Bvh {
-    let bvh = build_with_spheres(tris, spheres, origin);
+fn check_mixed_tree(tris: &[Triangle], spheres: &[(DVec3, DVec3)], quadrics: &[(DVec3, DVec3)], origin: DVec3) -> Bvh {
+    let bvh = build_with(tris, spheres, quadrics, origin);
     assert!(bvh.depth <= MAX_DEPTH, "depth {}", bvh.depth);
-    assert_eq!((bvh.order.len(), bvh.sphere_order.len()), (tris.len(), spheres.len()));
-    let slots = tris.len() + spheres.len();
-    assert_eq!(bvh.refs.len(), if spheres.is_empty() { 0 } else { slots });
-    // The primitive in slot `s`: (sphere, index into the caller's list).
-    let prim = |s: usize| -> (bool, usize) {
+    let lens = (bvh.order.len(), bvh.sphere_order.len(), bvh.quadric_order.len());
+    assert_eq!(lens, (tris.len(), spheres.len(), quadrics.len()));
+    let slots = tris.len() + spheres.len() + quadrics.len();
+    let only_triangles = spheres.is_empty() && quadrics.is_empty();
+    assert_eq!(bvh.refs.len(), if only_triangles { 0 } else { slots });
+    // The primitive in slot `s`: its kind and index into the caller's list.
+    let prim = |s: usize| -> (Kind, usize) {
         match bvh.refs.get(s) {
-            Some(&r) if r & SPHERE_REF != 0 => (true, bvh.sphere_order[(r & !SPHERE_REF) as usize]),
-            Some(&r) => (false, bvh.order[r as usize]),
-            None => (false, bvh.order[s]),
+            Some(&r) if r & SPHERE_REF != 0 => (Kind::Sphere, bvh.sphere_order[(r & !SPHERE_REF) as usize]),
+            Some(&r) if r & QUADRIC_REF != 0 => (Kind::Quadric, bvh.quadric_order[(r & !QUADRIC_REF) as usize]),
+            Some(&r) => (Kind::Triangle, bvh.order[r as usize]),
+            None => (Kind::Triangle, bvh.order[s]),
         }
     };
-    let points = |(sphere, i): (bool, usize)| -> Vec<[f32; 3]> {
-        if sphere {
-            let (lo, hi) = spheres[i];
-            vec![lo.to_array().map(|x| x as f32), hi.to_array().map(|x| x as f32)]
-        } else {
-            tris[i].v.iter().map(|&v| (v - origin).to_array().map(|x| x as f32)).collect()
+    let corners = |(lo, hi): (DVec3, DVec3)| vec![lo.to_array().map(|x| x as f32), hi.to_array().map(|x| x as f32)];
+    let points = |(kind, i): (Kind, usize)| -> Vec<[f32; 3]> {
+        match kind {
+            Kind::Sphere => corners(spheres[i]),
+            Kind::Quadric => corners(quadrics[i]),
+            Kind::Triangle => tris[i].v.iter().map(|&v| (v - origin).to_array().map(|x| x as f32)).collect(),
         }
     };
     let mut seen_slots = vec![0; slots];
@@ -89,6 +92,9 @@ fn check_mixed_tree(tris: &[Triangle], spheres: &[(DVec3, DVec3)], origin: DVec3
     let mut sorted = bvh.sphere_order.clone();
     sorted.sort();
     assert!(sorted.iter().copied().eq(0..spheres.len()));
+    let mut sorted = bvh.quadric_order.clone();
+    sorted.sort();
+    assert!(sorted.iter().copied().eq(0..quadrics.len()));
     bvh
 }
 
@@ -103,8 +109,24 @@ fn spheres_and_triangles_share_one_tree_through_refs() {
             (c - 0.1, c + 0.1)
         })
         .collect();
-    let bvh = check_mixed_tree(&tris, &spheres, DVec3::ZERO);
+    let bvh = check_mixed_tree(&tris, &spheres, &[], DVec3::ZERO);
     assert_eq!(bvh.refs.iter().filter(|&&r| r & SPHERE_REF != 0).count(), 70);
+}
+
+/// Quadrics beside spheres and triangles, and quadrics alone (a tree of one kind that is not
+/// triangles still names its primitives through refs): every slot names its kind and index.
+#[test]
+fn quadrics_share_the_tree_through_refs_of_their_own() {
+    let tris: Vec<Triangle> = (0..30).map(|i| tiny_tri_at([i as f64, 0.0, 0.0])).collect();
+    let boxes = |n: usize, y: f64| -> Vec<(DVec3, DVec3)> {
+        (0..n).map(|i| (DVec3::new(i as f64 * 0.5, y, 0.0), DVec3::new(i as f64 * 0.5 + 0.3, y + 2.0, 0.3))).collect()
+    };
+    let (spheres, quadrics) = (boxes(20, 0.0), boxes(40, 0.01));
+    let bvh = check_mixed_tree(&tris, &spheres, &quadrics, DVec3::ZERO);
+    let tagged = |tag| bvh.refs.iter().filter(|&&r| r & (SPHERE_REF | QUADRIC_REF) == tag).count();
+    assert_eq!((tagged(0), tagged(SPHERE_REF), tagged(QUADRIC_REF)), (30, 20, 40));
+    let alone = check_mixed_tree(&[], &[], &quadrics, DVec3::ZERO);
+    assert!(alone.refs.iter().all(|&r| r & QUADRIC_REF != 0) && alone.refs.len() == 40);
 }
 
 fn tiny_tri_at(p: [f64; 3]) -> Triangle {
@@ -203,7 +225,7 @@ fn big_mixed_scene() -> (Vec<Triangle>, Vec<(DVec3, DVec3)>) {
 #[test]
 fn the_tree_is_the_one_the_serial_build_made() {
     let (tris, spheres) = big_mixed_scene();
-    let bvh = build_with_spheres(&tris, &spheres, DVec3::new(0.5, 2.0, -3.0));
+    let bvh = build_with(&tris, &spheres, &[], DVec3::new(0.5, 2.0, -3.0));
     assert_eq!(fingerprint(&bvh), 0x7d55_188c_6688_e310, "{} nodes", bvh.nodes.len());
 }
 
@@ -214,8 +236,8 @@ fn one_thread_builds_the_tree_many_do() {
     let (tris, spheres) = big_mixed_scene();
     let origin = DVec3::new(0.5, 2.0, -3.0);
     let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
-    let one = pool(1).install(|| build_with_spheres(&tris, &spheres, origin));
-    let four = pool(4).install(|| build_with_spheres(&tris, &spheres, origin));
+    let one = pool(1).install(|| build_with(&tris, &spheres, &[], origin));
+    let four = pool(4).install(|| build_with(&tris, &spheres, &[], origin));
     assert!(tris.len() + spheres.len() > 4 * sah::FORK_MIN);
     assert_eq!(fingerprint(&one), fingerprint(&four));
 }
@@ -236,7 +258,7 @@ fn collapse_makes_the_tree_obvhs_makes() {
     let (tris, spheres) = big_mixed_scene();
     let far: Vec<Triangle> = (0..1000).map(|i| tiny_tri_at([2f64.powi(i), 0.0, 0.0])).collect();
     for (tris, spheres) in [(&tris[..], &spheres[..]), (&far[..], &[][..])] {
-        let mut items = items(tris, spheres, DVec3::new(0.5, 2.0, -3.0));
+        let mut items = items(tris, spheres, &[], DVec3::new(0.5, 2.0, -3.0));
         let tree = sah::build(&mut items);
         let ours = collapse(&tree, LEAF_SIZE);
         let limit = 2f32.powi(125);

@@ -65,6 +65,8 @@ pub(super) struct Reader<'a> {
     /// The material of the last `f`, which the objects after it take.
     pub(super) fill: Option<u32>,
     pub(super) spheres: Vec<Sphere>,
+    /// The exact open cylinders of `c` entities with equal radii.
+    pub(super) quadrics: Vec<Quadric>,
     pub(super) triangles: Vec<Triangle>,
     pub(super) cones: usize,
     /// Objects with no area at all (every triangle degenerate), and the first one's line.
