@@ -190,7 +190,7 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
                     i = r & ~(SPHERE_REF | QUADRIC_REF);
                 }
                 if BVH_SPHERES && kind == KIND_SPHERE {
-                    let s = spheres[i];
+                    let s = load_sphere(i);
                     if any_hit {
                         if sphere_occludes(s, ray, best.t) {
                             best.kind = KIND_SPHERE;
@@ -200,7 +200,7 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
                         closest_sphere(s, ray, &best);
                     }
                 } else if BVH_QUADRICS && kind == KIND_QUADRIC {
-                    let q = quadrics[i];
+                    let q = load_quadric(i);
                     if any_hit {
                         if quadric_occludes(q, ray, best.t) {
                             best.kind = KIND_QUADRIC;

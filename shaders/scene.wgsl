@@ -29,7 +29,7 @@ override QUADRIC_COUNT: u32 = DYNAMIC;
 override LIGHT_COUNT: u32 = DYNAMIC;
 
 @group(0) @binding(0) var<uniform> settings_ubo: Settings;
-@group(0) @binding(1) var<storage, read> spheres: array<Sphere>;
+@group(0) @binding(1) var<storage, read> sphere_words: array<vec4<u32>>;   // Sphere, see load_sphere
 @group(0) @binding(2) var<storage, read> planes: array<Plane>;
 @group(0) @binding(3) var<storage, read> triangle_words: array<vec4<u32>>;  // Triangle, see load_triangle (bvh.wgsl)
 @group(0) @binding(4) var<storage, read> tri_normals: array<TriNormals>;
@@ -37,7 +37,7 @@ override LIGHT_COUNT: u32 = DYNAMIC;
 @group(0) @binding(6) var<storage, read> lights: array<Light>;
 @group(0) @binding(9) var<storage, read> bvh_words: array<vec4<u32>>;      // BvhNode, see load_node (bvh.wgsl)
 @group(0) @binding(10) var<uniform> small: SmallScene;
-@group(0) @binding(13) var<storage, read> quadrics: array<Quadric>;
+@group(0) @binding(13) var<storage, read> quadric_words: array<vec4<u32>>; // Quadric, see load_quadric
 
 // Why the kernel copies uniforms into private variables first: lavapipe (Mesa 22.3) turns every
 // uniform-buffer load inside control flow into an eight-lane gather, even at a constant offset,
@@ -69,7 +69,7 @@ fn get_sphere(i: u32) -> Sphere {
     if SMALL_SCENE {
         return small.spheres[i];
     }
-    return spheres[i];
+    return load_sphere(i);
 }
 fn get_plane(i: u32) -> Plane {
     if SMALL_SCENE {
@@ -81,7 +81,7 @@ fn get_quadric(i: u32) -> Quadric {
     if SMALL_SCENE {
         return small.quadrics[i];
     }
-    return quadrics[i];
+    return load_quadric(i);
 }
 fn get_light(i: u32) -> Light {
     if SMALL_SCENE {
@@ -314,6 +314,23 @@ fn triangle_word(w: u32) -> vec4<u32> {
         return textureLoad(triangle_texels, texel_of(w), 0);
     }
     return triangle_words[w];
+}
+
+// A sphere and a quadric from their 16-byte words, as a triangle is (below): the BVH walk loads
+// them at per-lane indices, which lavapipe runs as one loop over the lanes per load, so two and
+// three loads rather than one per member.
+fn load_sphere(i: u32) -> Sphere {
+    let a = sphere_words[2u * i];
+    let b = sphere_words[2u * i + 1u];
+    return Sphere(bitcast<vec3<f32>>(a.xyz), bitcast<f32>(a.w), b.x, b.y, 0u, 0u);
+}
+
+fn load_quadric(i: u32) -> Quadric {
+    let a = quadric_words[3u * i];
+    let b = quadric_words[3u * i + 1u];
+    let c = quadric_words[3u * i + 2u];
+    return Quadric(bitcast<vec3<f32>>(a.xyz), bitcast<f32>(a.w), bitcast<vec3<f32>>(b.xyz), bitcast<f32>(b.w), c.x, c.y,
+        c.z, 0u);
 }
 
 // A triangle as the intersection tests read it: every member but the geometric normal `ng`,
