@@ -209,7 +209,7 @@ fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> Closest {
                     } else {
                         closest_quadric(q, ray, &best);
                     }
-                } else {
+                } else if BVH_TRIANGLES {
                     let tri = load_triangle(i);
                     if any_hit {
                         if triangle_occludes(tri, ray, sh, best.t) {

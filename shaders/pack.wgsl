@@ -39,7 +39,7 @@ struct Settings {              // twin: `GpuSettings`
     transmits: u32,            // 1: some material transmits (shade.wgsl `trace_branching`)
     num_quadrics: u32,         // quadrics the flat loop tests (0 when they are in the BVH)
     num_bvh_quadrics: u32,     // quadrics in the BVH
-    _pad0: u32,
+    flat_triangles: u32,       // 1: the triangles are tested one by one, not in the BVH (scene.wgsl)
     _pad1: u32,
     _pad2: u32,
 }

@@ -18,6 +18,13 @@ override HAS_SMOOTH: bool = true;
 // when a scene has many); the flat loop of that kind then has none to test.
 override BVH_SPHERES: bool = true;
 override BVH_QUADRICS: bool = true;
+// Where a tree holds spheres or quadrics, a handful of triangles beside them (SPD balls' and
+// rings' floor) are tested one by one instead (pack.rs, `settings.flat_triangles`): lavapipe before
+// Mesa 23 runs each of the walk's primitive branches, masked, for every primitive, so a triangle
+// branch in the walk costs every sphere and quadric a triangle test. A specialised kernel sets
+// BVH_TRIANGLES or FLAT_TRIANGLES off, the general one asks the settings.
+override BVH_TRIANGLES: bool = true;
+override FLAT_TRIANGLES: bool = true;
 
 // Primitive and light counts, when the host specialises them (small scenes): a loop whose trip
 // count is known when the pipeline is built unrolls into straight-line code with constant
@@ -113,14 +120,21 @@ fn quadric_count() -> u32 {
 fn triangle_count() -> u32 {
     return settings.num_triangles;
 }
+// Triangles tested one by one (see FLAT_TRIANGLES), their count baked in where it is small.
+fn flat_triangles() -> bool {
+    return HAS_TRIANGLES && FLAT_TRIANGLES && settings.flat_triangles != 0u;
+}
+fn flat_triangle_count() -> u32 {
+    return select(TRIANGLE_COUNT, settings.num_triangles, TRIANGLE_COUNT == DYNAMIC);
+}
 // Primitives in the BVH: its triangles, its spheres with BVH_SPHERES, its quadrics with
 // BVH_QUADRICS.
 fn bvh_count() -> u32 {
-    return settings.num_triangles + select(0u, settings.num_bvh_spheres, BVH_SPHERES)
-        + select(0u, settings.num_bvh_quadrics, BVH_QUADRICS);
+    return select(0u, settings.num_triangles, BVH_TRIANGLES && settings.flat_triangles == 0u)
+        + select(0u, settings.num_bvh_spheres, BVH_SPHERES) + select(0u, settings.num_bvh_quadrics, BVH_QUADRICS);
 }
 // Whether this kernel can walk the BVH at all.
-override BVH_WALK: bool = (HAS_TRIANGLES || BVH_SPHERES || BVH_QUADRICS) && !TRIS_IN_REGISTERS;
+override BVH_WALK: bool = (HAS_TRIANGLES && BVH_TRIANGLES || BVH_SPHERES || BVH_QUADRICS) && !TRIS_IN_REGISTERS;
 fn light_count() -> u32 {
     return select(LIGHT_COUNT, settings.num_lights, LIGHT_COUNT == DYNAMIC);
 }
@@ -230,6 +244,12 @@ fn closest_hit(ray: Ray) -> Closest {
                 closest_quadric(get_quadric(i), ray, &best);
             }
         }
+        if flat_triangles() {
+            let sh = ray_shear(ray.d);
+            for (var i = 0u; i < flat_triangle_count(); i++) {
+                take_triangle(load_triangle(i), i, ray, sh, &best);
+            }
+        }
     }
     if BVH_WALK && bvh_count() > 0u {
         let tb = bvh_closest(ray, best.t, false);
@@ -283,6 +303,12 @@ fn occluded(ray: Ray, t_max: real) -> bool {
         if HAS_QUADRICS {
             for (var i = 0u; i < quadric_count(); i++) {
                 hit = hit | quadric_occludes(get_quadric(i), ray, t_max);
+            }
+        }
+        if flat_triangles() {
+            let sh = ray_shear(ray.d);
+            for (var i = 0u; i < flat_triangle_count(); i++) {
+                hit = hit | triangle_occludes(load_triangle(i), ray, sh, t_max);
             }
         }
     }

@@ -70,7 +70,8 @@ pub fn gpu_scene_text(s: &Scene) -> String {
     let p = whitted::gpu::pack::pack(s);
     let pack_ms = started.elapsed().as_secs_f64() * 1e3;
     let n = &p.settings;
-    let kinds = [(n.num_triangles, "triangles"), (n.num_bvh_spheres, "spheres"), (n.num_bvh_quadrics, "quadrics")];
+    let in_tree = if n.flat_triangles != 0 { 0 } else { n.num_triangles };
+    let kinds = [(in_tree, "triangles"), (n.num_bvh_spheres, "spheres"), (n.num_bvh_quadrics, "quadrics")];
     let mut t = String::new();
     let held: Vec<String> = kinds.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!("{n} {what}")).collect();
     if held.is_empty() {
@@ -123,7 +124,14 @@ pub fn explain_text(s: &Scene, variant: Option<&KernelVariant>) -> String {
             whitted::gpu::TrianglePath::Registers { triangles } => {
                 format!("{triangles}, brute force from registers (at most {})", whitted::gpu::shader::UNROLL_LIMIT)
             }
-            whitted::gpu::TrianglePath::Bvh { triangles, spheres, quadrics, nodes } => {
+            whitted::gpu::TrianglePath::Bvh { triangles, flat: true, spheres, quadrics, nodes } => {
+                format!(
+                    "{triangles}, one by one beside a BVH of {nodes} nodes over the {spheres} spheres and {quadrics} \
+                     quadrics (a triangle in the walk would cost lavapipe before Mesa 23 a masked triangle test for \
+                     each of them)"
+                )
+            }
+            whitted::gpu::TrianglePath::Bvh { triangles, spheres, quadrics, nodes, .. } => {
                 let with: Vec<String> = [(spheres, "spheres"), (quadrics, "quadrics")]
                     .iter()
                     .filter(|(n, _)| *n > 0)

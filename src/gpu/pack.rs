@@ -94,9 +94,10 @@ pub struct GpuSettings {
     pub num_quadrics: u32,
     /// Quadrics in the BVH, in its slot order: all of the scene's or none, as for spheres.
     pub num_bvh_quadrics: u32,
+    /// 1 where the BVH holds spheres or quadrics and the triangles, at most `SMALL_TRIANGLES`,
+    /// are tested one by one beside it instead of in it (`FLAT_TRIANGLES` in shaders/scene.wgsl).
+    pub flat_triangles: u32,
     /// Padding to WGSL's 16-byte struct size.
-    pub _pad0: u32,
-    /// Padding.
     pub _pad1: u32,
     /// Padding.
     pub _pad2: u32,
@@ -443,7 +444,7 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         transmits: scene.has_transmission() as u32,
         num_quadrics: 0,     // set below
         num_bvh_quadrics: 0, // set below
-        _pad0: 0,
+        flat_triangles: 0,   // set below
         _pad1: 0,
         _pad2: 0,
     };
@@ -524,18 +525,22 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
     } else {
         Vec::new()
     };
+    // A few triangles beside spheres or quadrics in the tree (a floor) stay out of it and are
+    // tested one by one (`FLAT_TRIANGLES` in shaders/scene.wgsl says why), in the scene's order.
+    let flat_triangles = (in_bvh || quadrics_in_bvh) && packable.len() <= SMALL_TRIANGLES;
+    let in_tree: &[Triangle] = if flat_triangles { &[] } else { &packable };
     // Packed in the BVH's slot order, so a leaf's triangles (or spheres, or quadrics) are contiguous.
     let started = std::time::Instant::now();
-    let hierarchy = bvh::build_with(&packable, &sphere_bounds, &quadric_bounds, eye);
+    let hierarchy = bvh::build_with(in_tree, &sphere_bounds, &quadric_bounds, eye);
     let bvh_build_ms = started.elapsed().as_secs_f64() * 1e3;
+    let triangle_order: Vec<usize> = if flat_triangles { (0..packable.len()).collect() } else { hierarchy.order };
     let spheres: Vec<GpuSphere> =
         if in_bvh { hierarchy.sphere_order.iter().map(|&i| spheres[i]).collect() } else { spheres };
     let num_bvh_spheres = if in_bvh { spheres.len() as u32 } else { 0 };
     let quadrics: Vec<GpuQuadric> =
         if quadrics_in_bvh { hierarchy.quadric_order.iter().map(|&i| quadrics[i]).collect() } else { quadrics };
     let num_bvh_quadrics = if quadrics_in_bvh { quadrics.len() as u32 } else { 0 };
-    let triangles: Vec<GpuTriangle> = hierarchy
-        .order
+    let triangles: Vec<GpuTriangle> = triangle_order
         .iter()
         .map(|&i| &packable[i])
         .map(|t| {
@@ -609,6 +614,7 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         num_bvh_spheres,
         num_quadrics: quadrics.len() as u32 - num_bvh_quadrics,
         num_bvh_quadrics,
+        flat_triangles: flat_triangles as u32,
         bvh_refs: (size_of_val(&hierarchy.nodes[..]) / 16) as u32,
         ..settings
     };

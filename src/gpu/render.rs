@@ -272,7 +272,11 @@ impl Renderer {
             scene.render.ray_offset,
             counts,
             packed.fits_small,
-            shader::InBvh { spheres: s.num_bvh_spheres > 0, quadrics: s.num_bvh_quadrics > 0 },
+            shader::InBvh {
+                triangles: s.flat_triangles == 0,
+                spheres: s.num_bvh_spheres > 0,
+                quadrics: s.num_bvh_quadrics > 0,
+            },
             &self.tuning,
         )
     }
@@ -412,6 +416,7 @@ fn triangle_path(packed: &Packed, constants: &[(&str, f64)], accel: Accel) -> Tr
     } else if spheres + quadrics == 0 && shader::triangles_in_registers(constants) {
         TrianglePath::Registers { triangles }
     } else {
-        TrianglePath::Bvh { triangles, spheres, quadrics, nodes: packed.bvh.len() as u32 }
+        let flat = packed.settings.flat_triangles != 0;
+        TrianglePath::Bvh { triangles, flat, spheres, quadrics, nodes: packed.bvh.len() as u32 }
     }
 }

@@ -184,10 +184,11 @@ const NO_WALK: &str = "fn bvh_closest(ray: Ray, t_max: real, any_hit: bool) -> C
 
 /// `BVH_WALK` in shaders/scene.wgsl for the kernel built with `constants`: false where the
 /// triangles are tested from registers, or where there are neither triangles nor spheres nor
-/// quadrics in a tree. The general kernel (no constants) walks.
+/// quadrics in a tree (triangles tested one by one are not in it). The general kernel (no constants) walks.
 fn walks_bvh(constants: &[(&str, f64)]) -> bool {
     let off = |name| constant(constants, name) == Some(0.0);
-    !(triangles_in_registers(constants) || off("HAS_TRIANGLES") && off("BVH_SPHERES") && off("BVH_QUADRICS"))
+    let no_triangles = off("HAS_TRIANGLES") || off("BVH_TRIANGLES");
+    !(triangles_in_registers(constants) || no_triangles && off("BVH_SPHERES") && off("BVH_QUADRICS"))
 }
 
 /// `source` with the section of file `name` (`module_source_in` heads each with its name)
@@ -297,14 +298,22 @@ pub fn precision_source(precision: Precision) -> String {
     }
 }
 
-/// Which kinds besides triangles a scene's BVH holds (`pack::GpuSettings::num_bvh_spheres`,
-/// `num_bvh_quadrics`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// Which kinds a scene's BVH holds (`pack::GpuSettings::num_bvh_spheres`, `num_bvh_quadrics`,
+/// `flat_triangles`). The default: triangles only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct InBvh {
+    /// The triangles are in the tree (else tested one by one beside it: `FLAT_TRIANGLES`).
+    pub triangles: bool,
     /// The spheres are in the tree.
     pub spheres: bool,
     /// The quadrics are in the tree.
     pub quadrics: bool,
+}
+
+impl Default for InBvh {
+    fn default() -> InBvh {
+        InBvh { triangles: true, spheres: false, quadrics: false }
+    }
 }
 
 /// Override constants that specialise the kernel to a scene's features (`HAS_*` in
@@ -343,6 +352,8 @@ pub fn constants(
         ("SMALL_SCENE", b(small)),
         ("BVH_SPHERES", b(in_bvh.spheres)),
         ("BVH_QUADRICS", b(in_bvh.quadrics)),
+        ("BVH_TRIANGLES", b(in_bvh.triangles)),
+        ("FLAT_TRIANGLES", b(!in_bvh.triangles)),
         ("REGISTER_COPIES", b(tuning.register_copies)),
         ("HAS_SPHERES", b(f.spheres)),
         ("HAS_PLANES", b(f.planes)),

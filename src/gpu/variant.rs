@@ -23,6 +23,9 @@ pub enum TrianglePath {
     Bvh {
         /// Triangles the kernel tests: the scene's, less any of zero area.
         triangles: u32,
+        /// Whether those triangles are tested one by one beside the tree, not in it (a few beside
+        /// spheres or quadrics in it: `FLAT_TRIANGLES` in shaders/scene.wgsl).
+        flat: bool,
         /// Spheres in the BVH with them (0: the spheres, if any, are in the flat list).
         spheres: u32,
         /// Quadrics in the BVH with them (0: the quadrics, if any, are in the flat list).

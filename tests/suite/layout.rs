@@ -49,7 +49,7 @@ fn rust_structs_match_wgsl_layouts() {
             fields!(GpuSettings: cam_u, pixel_size, cam_v, view_distance, cam_w, projection, background,
             max_depth, width, height, samples, sampler, grid_m, grid_n, num_spheres, num_planes, num_triangles,
             num_lights, tile_x, tile_y, tile_index, film_row, bailout, num_bvh_spheres, window_x0, window_x1,
-            window_y1, bvh_refs, sample_begin, sample_end, transmits, num_quadrics, num_bvh_quadrics, _pad0, _pad1,
+            window_y1, bvh_refs, sample_begin, sample_end, transmits, num_quadrics, num_bvh_quadrics, flat_triangles, _pad1,
             _pad2),
         ),
         ("Sphere", fields!(GpuSphere: center, radius, material, casts_shadows, _pad0, _pad1)),

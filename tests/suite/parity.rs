@@ -360,11 +360,13 @@ fn spheres_in_the_bvh_match_the_flat_list_bit_for_bit() {
 }
 
 /// More exact cylinders and disks than the register path holds (8 solid cylinders, 24 quadrics,
-/// tilted, some mirrors, on a plane under a shadowing light): by default they are in the BVH
-/// (24 is past `Tuning::bvh_spheres_from`, which quadrics share), and match the CPU reference
-/// (`parity::check`). In the BVH and in the flat list (read from storage), with the specialised
-/// and the general kernel, all four render the same image bit for bit with the same counts: the
-/// same quadric test on the same data, met in another order. Negative control: depth 0 differs.
+/// tilted, some mirrors, on a plane under a shadowing light, with a mirror rectangle behind):
+/// by default they are in the BVH (24 is past `Tuning::bvh_spheres_from`, which quadrics share)
+/// and the rectangle's two triangles are tested one by one beside it (`FLAT_TRIANGLES`), and
+/// they match the CPU reference (`parity::check`). With the quadrics in the flat list instead
+/// (read from storage) the triangles are in the BVH; both ways, with the specialised and the
+/// general kernel, all four render the same image bit for bit with the same counts: the same
+/// tests on the same data, met in another order. Negative control: depth 0 differs.
 #[test]
 fn quadrics_beyond_the_registers_keep_parity() {
     use whitted::gpu::TrianglePath;
@@ -387,10 +389,11 @@ fn quadrics_beyond_the_registers_keep_parity() {
          [materials.red]\ntype = \"phong\"\nka = 0.2\nkd = 0.7\ncd = [0.9, 0.2, 0.1]\nks = 0.3\nexp = 20.0\n\n\
          [materials.mirror]\ntype = \"reflective\"\nka = 0.1\nkd = 0.2\ncd = [0.5, 0.5, 0.5]\nkr = 0.7\n\n\
          [materials.floor]\ntype = \"matte\"\nka = 0.3\nkd = 0.6\ncd = [0.8, 0.8, 0.8]\n\n\
-         [[objects]]\ntype = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]\nmaterial = \"floor\"\n\n{objects}"
+         [[objects]]\ntype = \"plane\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]\nmaterial = \"floor\"\n\n\
+         [[objects]]\ntype = \"rectangle\"\np0 = [-6.0, 0.0, -9.0]\na = [12.0, 0.0, 0.0]\nb = [0.0, 5.0, 0.0]\nmaterial = \"mirror\"\n\n{objects}"
     );
     let s = scene::load_str(&text, Path::new("cylinders.toml")).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!((s.quadrics.len(), s.triangles.len()), (24, 0));
+    assert_eq!((s.quadrics.len(), s.triangles.len()), (24, 2));
     match check(ctx, "quadrics", "24 quadrics", &s) {
         Ok(r) => eprintln!("{r}"),
         Err(e) => panic!("{e}"),
@@ -398,7 +401,7 @@ fn quadrics_beyond_the_registers_keep_parity() {
     let flat = common::gpu_with(|t| t.bvh_spheres_from = usize::MAX).unwrap();
     let special = common::on_with(ctx, &s, Kernel::Specialised).unwrap();
     let path = common::gpu_stats(&special).variant.triangles;
-    assert!(matches!(path, TrianglePath::Bvh { quadrics: 24, .. }), "24 quadrics: {path:?}");
+    assert!(matches!(path, TrianglePath::Bvh { quadrics: 24, flat: true, .. }), "24 quadrics: {path:?}");
     assert!(special.stats.counts.shadow > 0 && special.stats.counts.reflected > 0, "{:?}", special.stats.counts);
     for (renderer, tree) in [(ctx, "in the BVH"), (&flat, "in the flat list")] {
         for kernel in [Kernel::Specialised, Kernel::General] {
@@ -408,7 +411,8 @@ fn quadrics_beyond_the_registers_keep_parity() {
         }
     }
     let path = common::gpu_stats(&common::on(&flat, &s).unwrap()).variant.triangles;
-    assert!(matches!(path, TrianglePath::None), "24 quadrics in the flat list: {path:?}");
+    let tree_of_two = TrianglePath::Bvh { triangles: 2, flat: false, spheres: 0, quadrics: 0, nodes: 1 };
+    assert_eq!(path, tree_of_two, "24 quadrics in the flat list");
     assert_depth_zero_differs(ctx, &s, &bits(&special), "24 quadrics");
 }
 

@@ -120,7 +120,7 @@ fn every_specialisation_validates_in(precision: Precision) {
         whitted::scene::RayOffset::BookEpsilon,
         [1, 1, 1, 1, 1, 1],
         true,
-        shader::InBvh { spheres: true, quadrics: true },
+        shader::InBvh { triangles: true, spheres: true, quadrics: true },
         &whitted::gpu::Tuning::for_adapter(wgpu::DeviceType::Cpu),
     ) {
         assert!(declared.contains(&name), "override {name} is not declared in the kernel");
