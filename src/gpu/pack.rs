@@ -659,3 +659,57 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         bvh_build_ms,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every point `quadric_t` can accept on a tilted cylinder, for rays that start and end
+    /// within `reach` of the eye: on its f32 circle (to its rounding) and as far past either end
+    /// as its rim slack lets it (`|f| <= 2 reach`, `t <= 2 sqrt(3) reach`), lies in its box; and
+    /// the box of the exact shape alone (the negative control) leaves out the farthest of them.
+    #[test]
+    fn a_quadric_box_holds_every_point_the_test_accepts() {
+        let axis = DVec3::new(0.3, 0.8, -0.52).normalize();
+        let q = GpuQuadric {
+            base: [1e3, -2.5e2, 7e2],
+            radius: 0.25,
+            axis: v3(axis),
+            height: 40.0,
+            kind: 0,
+            material: 0,
+            casts_shadows: 1,
+            _pad0: 0,
+        };
+        let reach = 2e3;
+        let (lo, hi) = quadric_box(&q, reach);
+        let base = DVec3::from(q.base.map(f64::from));
+        let a = DVec3::from(q.axis.map(f64::from));
+        let (u, w) = a.any_orthonormal_pair();
+        let slack = 64.0 * 2f64.powi(-24) * (base.abs().max_element() + 2.0 * reach + 2.0 * 3f64.sqrt() * reach);
+        let inside = |p: DVec3, lo: DVec3, hi: DVec3| p.cmpge(lo).all() && p.cmple(hi).all();
+        let mut farthest = Vec::new();
+        for k in 0..64 {
+            let angle = k as f64 * std::f64::consts::TAU / 64.0;
+            let radial = (u * angle.cos() + w * angle.sin()) * q.radius as f64 * (1.0 + 2.0 * f32::EPSILON as f64);
+            for z in [-slack, 0.0, 0.5 * q.height as f64, q.height as f64, q.height as f64 + slack] {
+                let p = base + z * a + radial;
+                assert!(inside(p, lo, hi), "z {z}, angle {angle}: {p} outside {lo} .. {hi}");
+                if z == q.height as f64 + slack {
+                    farthest.push(p);
+                }
+            }
+        }
+        let exact = crate::scene::Quadric {
+            kind: QuadricKind::Cylinder,
+            base,
+            axis: a,
+            height: q.height as f64,
+            radius: q.radius as f64,
+            material: 0,
+            casts_shadows: true,
+        };
+        let (elo, ehi) = exact.bounds();
+        assert!(farthest.iter().any(|&p| !inside(p, elo, ehi)), "the control: the exact box holds every point");
+    }
+}
