@@ -169,6 +169,20 @@ fn info_takes_several_scenes() {
     assert!(text.contains("loaded in:") && text.contains("nodes over 1024 triangles"), "{text}");
 }
 
+/// `info` on SPD rings-1: its 30 cylinders are exact quadrics, in the BVH with its 30 spheres,
+/// and its floor's two triangles are tested one by one beside the tree, so the BVH line names no
+/// triangles (`info_takes_several_scenes` sees Sierpinski's line name its own).
+#[test]
+fn info_names_what_the_tree_holds() {
+    let rings = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/spd/rings-1.nff");
+    let out = whitted().args(["info", rings.to_str().unwrap()]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("(30 spheres, 0 planes, 30 quadrics, 2 triangles)"), "{text}");
+    let bvh = text.lines().find(|l| l.starts_with("BVH:")).unwrap_or_default();
+    assert!(bvh.contains("nodes over 30 spheres and 30 quadrics,") && !bvh.contains("triangles"), "{bvh}");
+}
+
 /// A job array on the command line: `--tile I/N` parts merged by `whitted merge` are the
 /// whole-frame render's pixels (tests/suite/parts.rs checks both back ends and both formats through
 /// the library), and bad `--tile` and `--crop` values are one clear error each.
