@@ -42,9 +42,10 @@ pub struct Args {
     kernel: Kernel,
     /// How the GPU kernel finds triangle hits: our BVH, or the driver's acceleration
     /// structures through ray queries (Vulkan ray query; lavapipe has them from Mesa 25).
-    /// auto takes the driver's on GPUs that have them and our BVH on CPU adapters, where it
-    /// measured faster (docs/lavapipe.md). The driver path agrees with the BVH path within
-    /// the parity tolerance, not bit for bit.
+    /// auto takes the driver's on GPUs that have them, unless our tree would also hold the
+    /// scene's spheres or quadrics (which the driver's structures cannot), and our BVH on CPU
+    /// adapters, where it measured faster (docs/lavapipe.md). The driver path agrees with the
+    /// BVH path within the parity tolerance, not bit for bit.
     #[arg(long, value_parser = spelled::<AccelChoice>(), default_value = "auto")]
     accel: AccelChoice,
     /// No progress bar and no summary line (warnings and errors still go to stderr).

@@ -29,7 +29,7 @@ spelled! {
         /// auto takes the driver's, on the expectation that its hardware traversal wins.
         #[default]
         #[strum(
-            message = "The driver's structures on a GPU that has ray queries, our BVH on lavapipe (measured faster there) and elsewhere"
+            message = "The driver's structures on a GPU that has ray queries where our tree would hold only triangles, our BVH on lavapipe (measured faster there) and elsewhere"
         )]
         Auto,
         /// Our BVH (src/gpu/bvh.rs, shaders/bvh.wgsl).
@@ -56,23 +56,37 @@ impl AccelChoice {
     /// The path a render of `triangles` triangles in `precision` takes on `ctx`. A scene
     /// without triangles has nothing for the driver's structures to hold and takes the BVH path
     /// (which then walks nothing); `Driver` is an error where the adapter has no ray queries or
-    /// the geometry is f64 (ray queries are f32).
-    pub fn resolve(self, ctx: &GpuContext, precision: Precision, triangles: u32) -> Result<Accel, GpuError> {
+    /// the geometry is f64 (ray queries are f32). `tree_holds_more` says that our tree would also
+    /// hold the scene's spheres or quadrics (`Tuning::bvh_spheres_from`): the driver's structures
+    /// hold triangles only, so with them every ray would test those one by one, and `Auto` keeps
+    /// our BVH (`auto_picks_driver`).
+    pub fn resolve(
+        self,
+        ctx: &GpuContext,
+        precision: Precision,
+        triangles: u32,
+        tree_holds_more: bool,
+    ) -> Result<Accel, GpuError> {
         match self {
             AccelChoice::Bvh => Ok(Accel::Bvh),
             _ if triangles == 0 => Ok(Accel::Bvh),
-            AccelChoice::Auto => {
-                Ok(if ctx.ray_query && precision == Precision::F32 && ctx.device_type != wgpu::DeviceType::Cpu {
-                    Accel::Driver
-                } else {
-                    Accel::Bvh
-                })
-            }
+            AccelChoice::Auto => Ok(if auto_picks_driver(ctx.ray_query, precision, ctx.device_type, tree_holds_more) {
+                Accel::Driver
+            } else {
+                Accel::Bvh
+            }),
             AccelChoice::Driver if !ctx.ray_query => Err(GpuError::NoRayQuery { adapter: ctx.adapter.name.clone() }),
             AccelChoice::Driver if precision == Precision::F64 => Err(GpuError::NoRayQueryF64),
             AccelChoice::Driver => Ok(Accel::Driver),
         }
     }
+}
+
+/// Whether `--accel auto` takes the driver's structures: on a GPU with ray queries, in f32, and
+/// only where our tree would hold nothing but triangles (SPD balls' 7381 spheres or rings' 4200
+/// cylinders would otherwise be tested by every ray, beside a driver structure over a floor).
+fn auto_picks_driver(ray_query: bool, precision: Precision, device: wgpu::DeviceType, tree_holds_more: bool) -> bool {
+    ray_query && precision == Precision::F32 && device != wgpu::DeviceType::Cpu && !tree_holds_more
 }
 
 /// The driver's structures over a frame's triangles: one BLAS of them in the order of the
@@ -157,5 +171,22 @@ impl DriverScene {
         );
         ctx.queue.submit([enc.finish()]);
         DriverScene { tlas, _blas: blas, _vertices: vbuf }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `auto` takes the driver's structures only on a GPU with ray queries, in f32, where our
+    /// tree would hold triangles alone; each condition alone turns it back to our BVH.
+    #[test]
+    fn auto_takes_the_driver_only_where_the_tree_would_hold_triangles_alone() {
+        use wgpu::DeviceType::{Cpu, DiscreteGpu};
+        assert!(auto_picks_driver(true, Precision::F32, DiscreteGpu, false));
+        assert!(!auto_picks_driver(true, Precision::F32, DiscreteGpu, true), "spheres or quadrics in the tree");
+        assert!(!auto_picks_driver(false, Precision::F32, DiscreteGpu, false), "no ray queries");
+        assert!(!auto_picks_driver(true, Precision::F64, DiscreteGpu, false), "f64");
+        assert!(!auto_picks_driver(true, Precision::F32, Cpu, false), "lavapipe");
     }
 }

@@ -239,7 +239,9 @@ impl Renderer {
         kernel: Kernel,
     ) -> Result<(Packed, Constants, Accel), GpuError> {
         let triangles = scene.triangles.len() as u32;
-        let mut accel = self.accel.resolve(&self.ctx, scene.render.precision, triangles)?;
+        let from = self.tuning.bvh_spheres_from;
+        let tree_holds_more = scene.spheres.len() >= from || scene.quadrics.len() >= from;
+        let mut accel = self.accel.resolve(&self.ctx, scene.render.precision, triangles, tree_holds_more)?;
         let spheres_from = if accel == Accel::Driver { usize::MAX } else { self.tuning.bvh_spheres_from };
         let packed = pack_with(scene, bailout, spheres_from);
         let constants = self.constants(scene, &packed, kernel);
