@@ -375,9 +375,15 @@ fn quadric_box(q: &GpuQuadric, reach: f64) -> (DVec3, DVec3) {
         casts_shadows: q.casts_shadows != 0,
     };
     let (lo, hi) = exact.bounds();
-    let slack = 64.0 * 2f64.powi(-24) * (2.0 * base.abs().max_element() + 5.0 * reach)
-        + 4.0 * f32::EPSILON as f64 * q.radius as f64;
+    let slack = 64.0 * 2f64.powi(-24) * (2.0 * base.abs().max_element() + 5.0 * reach);
     (lo - slack, hi + slack)
+}
+
+/// Whether a scene's `count` spheres (or quadrics) go into the BVH, for the count from which
+/// they do (`Tuning::bvh_spheres_from`): all of them or none. Render's choice of `--accel auto`
+/// asks it too, since the driver's structures would leave them to the flat loop.
+pub fn in_tree(count: usize, from: usize) -> bool {
+    count > 0 && count >= from
 }
 
 fn non_empty<T: Zeroable>(mut v: Vec<T>) -> Vec<T> {
@@ -504,7 +510,7 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
         .collect();
     // Spheres in the tree are bounded by the f32 centre and radius the kernel tests, so that
     // rounding to f32 cannot move a sphere outside its box.
-    let in_bvh = !spheres.is_empty() && spheres.len() >= bvh_spheres_from;
+    let in_bvh = in_tree(spheres.len(), bvh_spheres_from);
     let sphere_bounds: Vec<(DVec3, DVec3)> = if in_bvh {
         spheres
             .iter()
@@ -516,9 +522,9 @@ pub fn pack_with(scene: &Scene, bailout: &Bailout, bvh_spheres_from: usize) -> P
     } else {
         Vec::new()
     };
-    // Quadrics go into the tree from the same count as spheres (a quadric test costs more than
-    // a sphere's, so the flat loop does not win for more of them).
-    let quadrics_in_bvh = !quadrics.is_empty() && quadrics.len() >= bvh_spheres_from;
+    // Quadrics go into the tree from the same count as spheres: below it the register path
+    // wins, above it the tree (docs/lavapipe.md, "Quadrics in the BVH").
+    let quadrics_in_bvh = in_tree(quadrics.len(), bvh_spheres_from);
     let quadric_bounds: Vec<(DVec3, DVec3)> = if quadrics_in_bvh {
         let reach = scene.bounds().map_or(0.0, |(lo, hi)| (lo - eye).abs().max((hi - eye).abs()).max_element());
         quadrics.iter().map(|q| quadric_box(q, reach)).collect()

@@ -16,7 +16,7 @@ use super::buffers::{Extras, FrameBuffers};
 use super::context::GpuContext;
 use super::error::GpuError;
 use super::lanes::{LaneCounts, Loops};
-use super::pack::{Packed, pack_with, padded_row_bytes};
+use super::pack::{Packed, in_tree, pack_with, padded_row_bytes};
 use super::pipeline::{Pipeline, PipelineCache};
 use super::readback::{sum_counters, sum_timestamps, unpad_rows};
 use super::shader;
@@ -240,7 +240,7 @@ impl Renderer {
     ) -> Result<(Packed, Constants, Accel), GpuError> {
         let triangles = scene.triangles.len() as u32;
         let from = self.tuning.bvh_spheres_from;
-        let tree_holds_more = scene.spheres.len() >= from || scene.quadrics.len() >= from;
+        let tree_holds_more = in_tree(scene.spheres.len(), from) || in_tree(scene.quadrics.len(), from);
         let mut accel = self.accel.resolve(&self.ctx, scene.render.precision, triangles, tree_holds_more)?;
         let spheres_from = if accel == Accel::Driver { usize::MAX } else { self.tuning.bvh_spheres_from };
         let packed = pack_with(scene, bailout, spheres_from);
