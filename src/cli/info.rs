@@ -73,7 +73,7 @@ pub fn gpu_scene_text(s: &Scene) -> String {
     let in_tree = if n.flat_triangles != 0 { 0 } else { n.num_triangles };
     let kinds = [(in_tree, "triangles"), (n.num_bvh_spheres, "spheres"), (n.num_bvh_quadrics, "quadrics")];
     let mut t = String::new();
-    let held: Vec<String> = kinds.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!("{n} {what}")).collect();
+    let held = counted(&kinds, "");
     if held.is_empty() {
         t.push_str("BVH:        none (no triangles; spheres and quadrics in the flat lists)\n");
     } else {
@@ -100,6 +100,11 @@ pub fn gpu_scene_text(s: &Scene) -> String {
         BinaryBytes(largest.1 as u64)
     ));
     t
+}
+
+/// "30 spheres" for each kind of which there are some, after `article`.
+fn counted(kinds: &[(u32, &str)], article: &str) -> Vec<String> {
+    kinds.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!("{article}{n} {what}")).collect()
 }
 
 /// " (auto, bail-out 0.0039)", " (bail-out 0.01)" or nothing.
@@ -132,11 +137,7 @@ pub fn explain_text(s: &Scene, variant: Option<&KernelVariant>) -> String {
                 )
             }
             whitted::gpu::TrianglePath::Bvh { triangles, spheres, quadrics, nodes, .. } => {
-                let with: Vec<String> = [(spheres, "spheres"), (quadrics, "quadrics")]
-                    .iter()
-                    .filter(|(n, _)| *n > 0)
-                    .map(|(n, what)| format!("the {n} {what}"))
-                    .collect();
+                let with = counted(&[(spheres, "spheres"), (quadrics, "quadrics")], "the ");
                 if with.is_empty() {
                     format!("{triangles}, BVH of {nodes} nodes")
                 } else {
